@@ -1,0 +1,30 @@
+# The two entry points of the README: `make book` and `make test`.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+export TQDM_DISABLE ?= 1
+
+.PHONY: book test browser clean
+
+$(VENV)/.installed: requirements.txt pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet -r requirements.txt
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
+	touch $@
+
+# Regenerate missing results at each chapter's default profile, execute the
+# notebooks, build the HTML with warnings as errors.
+book: $(VENV)/.installed
+	$(PY) -m devrl regenerate
+	$(VENV)/bin/jupyter-book build . -W -n --keep-going
+
+# Headless Chromium for the test that loads the built pages.
+browser:
+	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || \
+	  { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver; }
+
+test: $(VENV)/.installed browser
+	$(PY) -m pytest
+
+clean:
+	rm -rf _build

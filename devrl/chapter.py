@@ -1,0 +1,63 @@
+"""What a chapter notebook needs: its validated parameters, the result store,
+where its figures and claims go.
+
+A notebook's ``parameters`` cell holds ``profile``, ``results_dir``,
+``figures_dir`` and ``claims_path``; :func:`open_chapter` checks them all
+before anything is computed and returns a :class:`Chapter`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from devrl import plotting
+from devrl.claims import Claim, claims_table, write_claims
+from devrl.profiles import Profile, check_chapter, resolve_profile
+from devrl.provenance import REPO_ROOT
+from devrl.store import ResultStore
+from devrl.validation import check_str
+
+DEFAULT_FIGURES = REPO_ROOT / "figures"
+
+
+@dataclass
+class Chapter:
+    """A chapter being regenerated at one profile."""
+
+    number: int
+    profile: Profile
+    store: ResultStore
+    figures_dir: Path
+    claims_path: Path | None
+    claims: list[Claim] = field(default_factory=list)
+
+    def save_figure(self, fig, number) -> list[Path]:
+        """Save a figure of this chapter as ``fig<chapter>_<number>``."""
+        return plotting.save_figure(fig, self.figures_dir, self.number, number)
+
+    def add_claims(self, claims: list[Claim]):
+        """Record a figure's claims, write every claim so far, return their table
+        for display under the figure."""
+        self.claims.extend(claims)
+        if self.claims_path is not None:
+            write_claims(self.claims_path, self.claims)
+        return claims_table(claims).style.hide(axis="index")
+
+
+def _optional_path(name: str, value) -> Path | None:
+    if value is None or isinstance(value, Path):
+        return value
+    return Path(check_str(name, value))
+
+
+def open_chapter(number: int, profile=None, results_dir=None, figures_dir=None,
+                 claims_path=None) -> Chapter:
+    """Validate a notebook's parameters and set up its chapter."""
+    number = check_chapter(number)
+    resolved = resolve_profile(profile, number)
+    results = _optional_path("results_dir", results_dir)
+    figures = _optional_path("figures_dir", figures_dir) or DEFAULT_FIGURES
+    plotting.use_style()
+    return Chapter(number, resolved, ResultStore(results), figures,
+                   _optional_path("claims_path", claims_path))

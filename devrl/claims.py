@@ -1,0 +1,91 @@
+"""Claims: a thesis sentence about a figure, tested on the regenerated data.
+
+Each claim is reduced to one statistic with a confidence interval (a
+difference of areas under curves, a count, a proportion...) and a direction.
+Its verdict is *holds* when the whole interval lies on the claimed side,
+*does not hold* when the whole interval lies on the other side (or outside the
+equivalence margin), and *inconclusive* otherwise. A claim that does not
+reproduce is reported as such: nothing here is tuned to make it hold.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Iterable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from devrl.validation import check_choice, check_float
+
+HOLDS, FAILS, INCONCLUSIVE = "holds", "does not hold", "inconclusive"
+#: greater: statistic > threshold; less: statistic < threshold;
+#: equivalent: |statistic - threshold| < margin.
+DIRECTIONS = ("greater", "less", "equivalent")
+
+
+def verdict(low: float, high: float, direction: str, threshold: float = 0.0,
+            margin: float = 0.0) -> str:
+    """The verdict of a claim whose statistic has confidence interval [low, high]."""
+    check_choice("direction", direction, DIRECTIONS)
+    check_float("margin", margin, low=0.0)
+    if low > high:
+        raise ValueError(f"confidence interval [{low}, {high}] has low > high")
+    if direction == "greater":
+        return HOLDS if low > threshold else FAILS if high <= threshold else INCONCLUSIVE
+    if direction == "less":
+        return HOLDS if high < threshold else FAILS if low >= threshold else INCONCLUSIVE
+    if threshold - margin < low and high < threshold + margin:
+        return HOLDS
+    if high <= threshold - margin or low >= threshold + margin:
+        return FAILS
+    return INCONCLUSIVE
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One thesis claim about one figure, with its test on the data."""
+
+    chapter: int
+    figure: str  # e.g. "4.2A"
+    thesis: str  # the thesis' sentence, abridged
+    statistic: str  # what is measured, e.g. "AUC C(k): CLIC - CLIC-RND"
+    value: float
+    ci_low: float
+    ci_high: float
+    verdict: str
+    profile: str
+    n: int  # seeds (or items) the statistic is computed over
+
+    @classmethod
+    def test(cls, *, chapter, figure, thesis, statistic, value, ci, direction, profile, n,
+             threshold=0.0, margin=0.0) -> Claim:
+        """Build a claim and compute its verdict from ``ci = (low, high)``."""
+        low, high = (float(c) for c in ci)
+        return cls(chapter, figure, thesis, statistic, float(value), low, high,
+                   verdict(low, high, direction, threshold, margin), profile, int(n))
+
+
+def claims_table(claims: Iterable[Claim]) -> pd.DataFrame:
+    """The claims as a table for display under their figure."""
+    rows = [{"figure": c.figure, "thesis claim": c.thesis, "statistic": c.statistic,
+             "value": f"{c.value:.3g}", "95% CI": f"[{c.ci_low:.3g}, {c.ci_high:.3g}]",
+             "n": c.n, "verdict": c.verdict} for c in claims]
+    return pd.DataFrame(rows, columns=["figure", "thesis claim", "statistic", "value",
+                                       "95% CI", "n", "verdict"])
+
+
+def write_claims(path: str | os.PathLike, claims: Iterable[Claim]) -> None:
+    """Write claims as a JSON list (replacing the file atomically)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps([asdict(c) for c in claims], indent=1))
+    os.replace(tmp, path)
+
+
+def read_claims(path: str | os.PathLike) -> list[Claim]:
+    """Claims written by :func:`write_claims`."""
+    return [Claim(**record) for record in json.loads(Path(path).read_text())]

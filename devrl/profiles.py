@@ -1,0 +1,114 @@
+"""The three run sizes of the book, defined once.
+
+``smoke`` checks that everything runs (CI, seconds to minutes), ``small`` makes
+the thesis' claims visible on a 2-core laptop (about half an hour a chapter),
+``paper`` is the thesis protocol (its seeds, trials and steps). A notebook takes
+only the profile's name and derives every size from it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from dataclasses import dataclass
+
+from devrl.validation import ParameterError, check_choice, check_int
+
+#: Environment variable overriding the default profile of every chapter.
+PROFILE_ENV = "DEVRL_PROFILE"
+
+
+@dataclass(frozen=True)
+class GazeSizes:
+    """Chapter 2 (§2.4.1): trials per configuration and real steps per trial."""
+
+    trials: int
+    steps: int
+    switch_steps: int  # steps after the MATCHING -> OPPOSITE switch (Figure 2.7)
+    planner_trials: int  # trials of the UCT vs value-iteration comparison
+
+
+@dataclass(frozen=True)
+class AbclSizes:
+    """Chapter 3 (§3.3): independent runs per strategy and DDPG training steps."""
+
+    runs: int
+    steps: int
+    log_every: int  # evaluation / curriculum test period (1000 in the thesis)
+    warmup: int  # transitions stored before the first update (192 in the code)
+
+
+@dataclass(frozen=True)
+class ClicSizes:
+    """Chapter 4 (§4.5): seeds per configuration and learner steps."""
+
+    seeds: int
+    steps: int
+    log_every: int  # 2000 in the code
+    warmup: int  # transitions stored before the first update (10,000 in the code)
+    demo_every: int  # F_demo, Bob's demonstration period (5000)
+
+
+@dataclass(frozen=True)
+class Profile:
+    """One size of the whole book: every chapter's sizes under one name."""
+
+    name: str
+    gaze: GazeSizes
+    abcl: AbclSizes
+    clic: ClicSizes
+
+    def __post_init__(self):
+        for sizes in (self.gaze, self.abcl, self.clic):
+            for field in dataclasses.fields(sizes):
+                check_int(f"{self.name}.{type(sizes).__name__}.{field.name}",
+                          getattr(sizes, field.name), low=1)
+
+
+PROFILES: dict[str, Profile] = {
+    "smoke": Profile(
+        "smoke",
+        GazeSizes(trials=2, steps=40, switch_steps=40, planner_trials=2),
+        AbclSizes(runs=2, steps=600, log_every=200, warmup=64),
+        ClicSizes(seeds=2, steps=2_000, log_every=500, warmup=256, demo_every=1_000),
+    ),
+    "small": Profile(
+        "small",
+        GazeSizes(trials=10, steps=800, switch_steps=2_000, planner_trials=5),
+        AbclSizes(runs=4, steps=40_000, log_every=1_000, warmup=192),
+        ClicSizes(seeds=10, steps=100_000, log_every=2_000, warmup=10_000, demo_every=5_000),
+    ),
+    "paper": Profile(
+        "paper",
+        GazeSizes(trials=30, steps=800, switch_steps=2_000, planner_trials=10),
+        AbclSizes(runs=10, steps=500_000, log_every=1_000, warmup=192),
+        ClicSizes(seeds=10, steps=500_000, log_every=2_000, warmup=10_000, demo_every=5_000),
+    ),
+}
+
+#: The profile each chapter's committed results are computed at; the book is
+#: built from these unless ``DEVRL_PROFILE`` or ``--profile`` says otherwise.
+DEFAULT_PROFILES: dict[int, str] = {2: "paper", 3: "small", 4: "small"}
+
+
+def get_profile(name) -> Profile:
+    """Return the profile called ``name``, or raise naming the allowed ones."""
+    return PROFILES[check_choice("profile", name, PROFILES)]
+
+
+def resolve_profile(name, chapter: int) -> Profile:
+    """The profile a chapter runs at: ``name`` if given, else ``$DEVRL_PROFILE``,
+    else the chapter's default."""
+    chapter = check_chapter(chapter)
+    if name is None:
+        name = os.environ.get(PROFILE_ENV) or DEFAULT_PROFILES[chapter]
+    return get_profile(name)
+
+
+def check_chapter(chapter) -> int:
+    """Return ``chapter`` if the book has it."""
+    return check_choice("chapter", chapter, DEFAULT_PROFILES)
+
+
+__all__ = ["ParameterError", "Profile", "PROFILES", "DEFAULT_PROFILES", "get_profile",
+           "resolve_profile", "check_chapter", "GazeSizes", "AbclSizes", "ClicSizes"]

@@ -1,0 +1,48 @@
+"""A process that fills a result store, for the tests that kill it (kill -9).
+
+Usage: python store_worker.py ROOT LOG MODE. It computes runs 0..5 of a toy
+experiment one at a time, appending each computed run index to LOG.
+MODE ``slow`` sleeps in every compute so the test can kill it from outside;
+MODE ``die-mid-write`` kills itself with SIGKILL half-way through writing
+run 2's curves; MODE ``normal`` just runs.
+"""
+
+import os
+import signal
+import sys
+import time
+
+import numpy as np
+
+from devrl.store import ResultStore
+from devrl.seeding import run_generators
+
+CONFIG = {"root_seed": 3, "lr": 0.1}
+RUNS = list(range(6))
+
+
+def compute(config, runs, device):
+    with open(LOG, "a") as log:
+        log.write(" ".join(map(str, runs)) + "\n")
+    if MODE == "slow":
+        time.sleep(0.4)
+    return [{"curve": g.random(1000)} for g in run_generators(config["root_seed"], runs)]
+
+
+_savez = np.savez
+
+
+def dying_savez(handle, **arrays):
+    if os.path.basename(handle.name).endswith("run_2.npz"):
+        handle.write(b"PK\x03\x04 half a zip file")
+        handle.flush()
+        os.kill(os.getpid(), signal.SIGKILL)
+    _savez(handle, **arrays)
+
+
+if __name__ == "__main__":
+    ROOT, LOG, MODE = sys.argv[1:4]
+    if MODE == "die-mid-write":
+        np.savez = dying_savez
+    ResultStore(ROOT).get_or_compute("toy", "smoke", CONFIG, RUNS, compute,
+                                                  code="v1", batch_size=1)

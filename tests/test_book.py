@@ -1,0 +1,145 @@
+"""End to end: every chapter notebook at profile ``smoke`` through papermill (via
+``python -m devrl regenerate``), the book built from them with warnings as
+errors, and its pages loaded in headless Chromium."""
+
+import functools
+import http.server
+import json
+import os
+import shutil
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import nbformat
+import pytest
+from selenium.webdriver.support.ui import WebDriverWait
+
+from devrl.cli import CHAPTER_NOTEBOOKS, available_chapters
+
+REPO = Path(__file__).resolve().parent.parent
+BIN = Path(sys.executable).parent
+#: Figures each chapter's notebook must save (grows with the chapter issues).
+EXPECTED_FIGURES = {4: [1]}
+CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
+
+
+@pytest.fixture(scope="session")
+def regenerated(tmp_path_factory):
+    root = tmp_path_factory.mktemp("smoke")
+    env = {**os.environ, "DEVRL_RESULTS": str(root / "results"), "TQDM_DISABLE": "1"}
+    env.pop("DEVRL_PROFILE", None)
+    result = subprocess.run([sys.executable, "-m", "devrl", "regenerate", "--profile", "smoke",
+                             "--out", str(root / "out")], env=env, capture_output=True,
+                            text=True, timeout=1500)
+    assert result.returncode == 0, result.stderr[-5000:]
+    return root / "out"
+
+
+@pytest.fixture(scope="session")
+def built_book(regenerated, tmp_path_factory):
+    book = tmp_path_factory.mktemp("book")
+    for name in ("_config.yml", "_toc.yml"):
+        shutil.copy(REPO / name, book / name)
+    shutil.copytree(REPO / "book", book / "book")
+    (book / "notebooks").mkdir()
+    for chapter in available_chapters():
+        shutil.copy(regenerated / CHAPTER_NOTEBOOKS[chapter], book / "notebooks")
+    result = subprocess.run([str(BIN / "jupyter-book"), "build", str(book), "-W", "-n",
+                             "--keep-going"], capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, (result.stdout + result.stderr)[-5000:]
+    return book / "_build" / "html"
+
+
+def test_every_chapter_has_a_notebook_with_a_parameters_cell():
+    assert available_chapters(), "no chapter notebook"
+    for chapter in available_chapters():
+        notebook = nbformat.read(REPO / "notebooks" / CHAPTER_NOTEBOOKS[chapter], as_version=4)
+        tagged = [c for c in notebook.cells if "parameters" in c.metadata.get("tags", [])]
+        assert len(tagged) == 1 and "profile = None" in tagged[0].source
+
+
+def test_notebooks_execute_at_smoke(regenerated):
+    for chapter in available_chapters():
+        notebook = nbformat.read(regenerated / CHAPTER_NOTEBOOKS[chapter], as_version=4)
+        assert notebook.metadata.papermill["parameters"]["profile"] == "smoke"
+        assert not notebook.metadata.papermill["exception"]
+
+
+def test_figures_saved_as_png_and_svg(regenerated):
+    for chapter, numbers in EXPECTED_FIGURES.items():
+        for number in numbers:
+            for fmt in ("png", "svg"):
+                path = regenerated / "figures" / f"fig{chapter}_{number}.{fmt}"
+                assert path.stat().st_size > 1000, path
+
+
+def test_claims_collected_for_every_expected_figure(regenerated):
+    claims = json.loads((regenerated / "claims.json").read_text())
+    figures = {c["figure"].rstrip("ABCD") for c in claims}
+    for chapter, numbers in EXPECTED_FIGURES.items():
+        assert {f"{chapter}.{n}" for n in numbers} <= figures
+    assert {c["profile"] for c in claims} == {"smoke"}
+    assert {c["verdict"] for c in claims} <= {"holds", "does not hold", "inconclusive"}
+
+
+def test_book_builds_with_warnings_as_errors(built_book):
+    for chapter in available_chapters():
+        assert (built_book / "notebooks" / f"{Path(CHAPTER_NOTEBOOKS[chapter]).stem}.html").exists()
+
+
+class _QuietHandler(http.server.SimpleHTTPRequestHandler):
+    def log_message(self, *args):
+        pass
+
+
+@pytest.fixture(scope="session")
+def served_book(built_book):
+    handler = functools.partial(_QuietHandler, directory=str(built_book))
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    yield f"http://127.0.0.1:{server.server_address[1]}"
+    server.shutdown()
+
+
+@pytest.fixture(scope="session")
+def browser(tmp_path_factory):
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    assert Path(CHROMIUM).exists() and Path(CHROMEDRIVER).exists(), \
+        "install Debian's chromium and chromium-driver (`make browser`)"
+    options = webdriver.ChromeOptions()
+    options.binary_location = CHROMIUM
+    for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                 "--no-first-run", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync",
+                 f"--user-data-dir={tmp_path_factory.mktemp('chromium')}"):
+        options.add_argument(flag)
+    driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
+    driver.set_page_load_timeout(60)
+    yield driver
+    driver.quit()
+
+
+def _images(driver):
+    return driver.execute_script(
+        "return Array.from(document.images).map(i => [i.src, i.complete, i.naturalWidth]);")
+
+
+def test_pages_and_figures_load_in_chromium(served_book, browser):
+    pages = ["index.html", "book/intro.html"] + [
+        f"notebooks/{Path(CHAPTER_NOTEBOOKS[c]).stem}.html" for c in available_chapters()]
+    for page in pages:
+        browser.get(f"{served_book}/{page}")
+        WebDriverWait(browser, 30).until(lambda d: d.execute_script(
+            "return document.readyState === 'complete' && "
+            "Array.from(document.images).every(i => i.complete)"))
+        assert "devrl" in browser.title, page
+        images = _images(browser)
+        broken = [src for src, complete, width in images if not (complete and width > 0)]
+        assert not broken, (page, broken)
+        if page.startswith("notebooks/"):
+            figures = [src for src, _, _ in images if "/_images/" in src]
+            assert len(figures) >= 1, page

@@ -1,0 +1,45 @@
+import pytest
+
+from devrl.claims import (FAILS, HOLDS, INCONCLUSIVE, Claim, claims_table, read_claims,
+                          verdict, write_claims)
+
+
+@pytest.mark.parametrize("low, high, expected", [
+    (0.1, 0.5, HOLDS), (-0.1, 0.5, INCONCLUSIVE), (-0.5, -0.1, FAILS), (-0.5, 0.0, FAILS)])
+def test_verdict_greater(low, high, expected):
+    assert verdict(low, high, "greater") == expected
+
+
+@pytest.mark.parametrize("low, high, expected", [
+    (-0.5, -0.1, HOLDS), (-0.1, 0.5, INCONCLUSIVE), (0.0, 0.5, FAILS)])
+def test_verdict_less(low, high, expected):
+    assert verdict(low, high, "less") == expected
+
+
+@pytest.mark.parametrize("low, high, expected", [
+    (-0.05, 0.05, HOLDS), (-0.05, 0.2, INCONCLUSIVE), (0.1, 0.3, FAILS), (-0.3, -0.1, FAILS)])
+def test_verdict_equivalent(low, high, expected):
+    assert verdict(low, high, "equivalent", threshold=0.0, margin=0.1) == expected
+
+
+def test_verdict_threshold_shifts_boundary():
+    assert verdict(0.6, 0.9, "greater", threshold=0.5) == HOLDS
+    assert verdict(0.6, 0.9, "greater", threshold=0.7) == INCONCLUSIVE
+
+
+def test_verdict_rejects_bad_input():
+    with pytest.raises(ValueError, match="direction"):
+        verdict(0, 1, "bigger")
+    with pytest.raises(ValueError, match="low > high"):
+        verdict(1, 0, "greater")
+
+
+def test_claim_roundtrip_and_table(tmp_path):
+    claim = Claim.test(chapter=4, figure="4.4", thesis="CLIC beats CLIC-RND in E1",
+                       statistic="AUC difference", value=0.2, ci=(0.1, 0.3),
+                       direction="greater", profile="smoke", n=10)
+    assert claim.verdict == HOLDS
+    write_claims(tmp_path / "c.json", [claim])
+    assert read_claims(tmp_path / "c.json") == [claim]
+    table = claims_table([claim])
+    assert table.loc[0, "95% CI"] == "[0.1, 0.3]" and table.loc[0, "verdict"] == HOLDS

@@ -1,0 +1,28 @@
+import subprocess
+import sys
+
+
+def _regenerate(*args):
+    return subprocess.run([sys.executable, "-m", "devrl", "regenerate", *args],
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_unknown_profile_exits_non_zero_naming_profile_and_allowed_values(tmp_path):
+    result = _regenerate("--profile", "nonsense", "--out", str(tmp_path / "x"))
+    assert result.returncode == 2
+    assert "profile='nonsense'" in result.stderr
+    assert "'smoke', 'small', 'paper'" in result.stderr
+    assert not (tmp_path / "x").exists()
+
+
+def test_unknown_chapter_exits_non_zero(tmp_path):
+    result = _regenerate("--profile", "smoke", "--chapter", "9", "--out", str(tmp_path))
+    assert result.returncode == 2 and "chapter=9 is not allowed" in result.stderr
+    result = _regenerate("--profile", "smoke", "--chapter", "four", "--out", str(tmp_path))
+    assert result.returncode == 2 and "chapter='four'" in result.stderr
+
+
+def test_bad_profile_from_environment_exits_non_zero(tmp_path, monkeypatch):
+    monkeypatch.setenv("DEVRL_PROFILE", "huge")
+    result = _regenerate("--out", str(tmp_path))
+    assert result.returncode == 2 and "profile='huge'" in result.stderr

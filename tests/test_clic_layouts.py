@@ -1,0 +1,43 @@
+import pytest
+
+from devrl.clic.claims import layout_claims
+from devrl.clic.layouts import LAYOUTS, Layout, get_layout, shortest_path_length
+from devrl.validation import ParameterError
+
+
+def test_e6_shortest_paths_are_14():
+    assert [shortest_path_length(c) for c in LAYOUTS["E6"].objects] == [14] * 6
+
+
+def test_eh_shortest_paths():
+    assert [shortest_path_length(c) for c in LAYOUTS["Eh"].objects] == [14, 21, 30, 35, 40, 49]
+
+
+def test_eh_lists_extend_one_cell_at_a_time_except_code_o6():
+    objects = LAYOUTS["Eh"].objects
+    for shorter, longer in zip(objects[:4], objects[1:5]):
+        assert longer[:-1] == shorter
+    assert objects[5] == ((8, 8), (2, 8), (2, 2), (5, 7), (6, 10), (2, 6), (5, 5))
+    nested = LAYOUTS["Eh-nested"].objects
+    assert nested[5] == objects[4] + ((5, 5),)
+
+
+def test_e1_e3_share_e6_objects_with_fewer_controllable():
+    assert LAYOUTS["E1"].objects == LAYOUTS["E3"].objects == LAYOUTS["E6"].objects
+    assert LAYOUTS["E1"].controllable == (True, False, False, False, False, False)
+    assert sum(LAYOUTS["E3"].controllable) == 3 and all(LAYOUTS["E6"].controllable)
+
+
+def test_layout_validation():
+    with pytest.raises(ValueError, match="off the grid"):
+        Layout("bad", (((11, 0),),), (True,))
+    with pytest.raises(ParameterError, match="environment='E7'"):
+        get_layout("E7")
+
+
+def test_layout_claims_report_the_code_lists_discrepancies():
+    claims = {c.statistic: c for c in layout_claims("smoke")}
+    shared = claims["cells shared by two E6 objects"]
+    assert (shared.value, shared.verdict) == (3, "does not hold")
+    assert claims["max l_i − min l_i in E6"].verdict == "holds"
+    assert claims["pairs (L_i, L_i+1) with L_i ⊄ L_i+1"].value == 1

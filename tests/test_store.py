@@ -1,0 +1,135 @@
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from devrl.store import ResultStore, stack
+from devrl.validation import ParameterError
+
+WORKER = Path(__file__).with_name("store_worker.py")
+CONFIG = {"root_seed": 3, "lr": 0.1}
+
+
+class Counting:
+    """A compute function that records which runs it was asked for."""
+
+    def __init__(self):
+        self.calls = []
+
+    def __call__(self, config, runs, device):
+        self.calls.append(list(runs))
+        return [{"curve": np.full(4, 10.0 * r + config["lr"]), "steps": np.arange(4)}
+                for r in runs]
+
+
+def test_compute_then_skip(tmp_path):
+    store, compute = ResultStore(tmp_path), Counting()
+    first = store.get_or_compute("toy", "smoke", CONFIG, [0, 1, 2], compute, code="v1")
+    again = store.get_or_compute("toy", "smoke", CONFIG, [0, 1, 2], compute, code="v1")
+    assert compute.calls == [[0, 1, 2]]
+    np.testing.assert_array_equal(stack(first, "curve"), stack(again, "curve"))
+    np.testing.assert_array_equal(stack(again, "curve")[:, 0], [0.1, 10.1, 20.1])
+
+
+def test_only_missing_runs_are_computed(tmp_path):
+    store, compute = ResultStore(tmp_path), Counting()
+    store.get_or_compute("toy", "smoke", CONFIG, [0, 1], compute, code="v1")
+    store.get_or_compute("toy", "smoke", CONFIG, [0, 1, 2, 3], compute, code="v1", batch_size=1)
+    assert compute.calls == [[0, 1], [2], [3]]
+
+
+@pytest.mark.parametrize("change", [
+    {"config": {"root_seed": 3, "lr": 0.2}}, {"code": "v2"}, {"profile": "small"}])
+def test_changed_config_code_or_profile_is_never_served_a_stale_result(tmp_path, change):
+    store, compute = ResultStore(tmp_path), Counting()
+    store.get_or_compute("toy", "smoke", CONFIG, [0], compute, code="v1")
+    args = {"experiment": "toy", "profile": "smoke", "config": CONFIG, "code": "v1", **change}
+    result = store.get_or_compute(args["experiment"], args["profile"], args["config"], [0],
+                                  compute, code=args["code"])
+    assert compute.calls == [[0], [0]]
+    assert result[0].curves["curve"][0] == args["config"]["lr"]
+
+
+def test_provenance_record(tmp_path):
+    [result] = ResultStore(tmp_path).get_or_compute("toy", "smoke", CONFIG, [1], Counting(),
+                                                    code="v1")
+    record = result.record
+    assert record["config"] == CONFIG and record["profile"] == "smoke" and record["run"] == 1
+    assert record["seed"] == {"root_seed": 3, "spawn_key": [1]}
+    assert record["code_version"] == "v1" and len(record["git"]["commit"] or "x" * 40) == 40
+    assert set(record["git"]) == {"commit", "dirty"}
+    assert record["packages"]["numpy"] == np.__version__
+    assert record["device"]["type"] == "cpu" and record["wall_time_s"] >= 0
+
+
+def test_writes_are_atomic_and_leave_no_temporary_file(tmp_path):
+    store = ResultStore(tmp_path)
+    store.get_or_compute("toy", "smoke", CONFIG, [0], Counting(), code="v1")
+    directory = store.config_dir("toy", "smoke", CONFIG, "v1")
+    assert sorted(p.name for p in directory.iterdir()) == ["run_0.json", "run_0.npz"]
+    json.loads((directory / "run_0.json").read_text())
+
+
+def test_wrong_number_of_runs_from_compute_is_an_error(tmp_path):
+    with pytest.raises(RuntimeError, match="returned 0 runs for 2 requested"):
+        ResultStore(tmp_path).get_or_compute("toy", "smoke", CONFIG, [0, 1],
+                                             lambda c, r, d: [], code="v1")
+
+
+def test_unknown_profile_rejected_before_compute(tmp_path):
+    compute = Counting()
+    with pytest.raises(ParameterError, match="profile='tiny'"):
+        ResultStore(tmp_path).get_or_compute("toy", "tiny", CONFIG, [0], compute, code="v1")
+    assert compute.calls == []
+
+
+def _worker(root, log, mode):
+    return subprocess.Popen([sys.executable, str(WORKER), str(root), str(log), mode])
+
+
+def _finished(root):
+    return sorted(p.name for p in Path(root).rglob("run_*.json"))
+
+
+def test_resume_after_kill_loses_nothing_finished(tmp_path):
+    root, log = tmp_path / "store", tmp_path / "log.txt"
+    process = _worker(root, log, "slow")
+    deadline = time.monotonic() + 60
+    while len(_finished(root)) < 2 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    done_before = _finished(root)
+    assert 2 <= len(done_before) < 6
+    computed_before = log.read_text().split("\n")[:-1]
+
+    assert _worker(root, log, "normal").wait() == 0
+    computed_after = log.read_text().split("\n")[len(computed_before):-1]
+    finished_runs = {int(name[4:-5]) for name in done_before}
+    assert not finished_runs & {int(r) for r in computed_after}
+    assert len(_finished(root)) == 6
+    _check_store_matches_fresh_run(root, tmp_path)
+
+
+def test_kill_in_the_middle_of_a_write_leaves_no_corrupt_result(tmp_path):
+    root, log = tmp_path / "store", tmp_path / "log.txt"
+    assert _worker(root, log, "die-mid-write").wait() == -signal.SIGKILL
+    assert _finished(root) == ["run_0.json", "run_1.json"]
+    assert not list(root.rglob("run_2.npz"))
+    assert _worker(root, log, "normal").wait() == 0
+    assert not [p for p in root.rglob("*") if p.name.startswith(".tmp-")]
+    _check_store_matches_fresh_run(root, tmp_path)
+
+
+def _check_store_matches_fresh_run(root, tmp_path):
+    fresh = tmp_path / "fresh"
+    assert _worker(fresh, tmp_path / "fresh.log", "normal").wait() == 0
+    config = {"root_seed": 3, "lr": 0.1}
+    resumed = ResultStore(root).get_or_compute("toy", "smoke", config, range(6), None, code="v1")
+    clean = ResultStore(fresh).get_or_compute("toy", "smoke", config, range(6), None, code="v1")
+    np.testing.assert_array_equal(stack(resumed, "curve"), stack(clean, "curve"))
