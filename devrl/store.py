@@ -37,6 +37,8 @@ TMP_PREFIX = ".tmp-"
 
 #: ``compute(config, runs, device) -> one dict of curves per run``.
 ComputeFn = Callable[[dict, list[int], object], list[dict[str, np.ndarray]]]
+#: ``compute([(config, run), ...], device) -> one dict of curves per pair``.
+ManyComputeFn = Callable[[list[tuple[dict, int]], object], list[dict[str, np.ndarray]]]
 
 
 @dataclass(frozen=True)
@@ -85,29 +87,44 @@ class ResultStore:
     def get_or_compute(self, experiment: str, profile: str, config: dict, runs: Sequence[int],
                        compute: ComputeFn, code: str, device=None,
                        batch_size: int | None = None) -> list[RunResult]:
-        """Every run in ``runs``: loaded if finished, otherwise computed and stored.
+        """Every run in ``runs`` of one config: loaded if finished, otherwise
+        computed by ``compute(config, runs, device)`` and stored."""
+        def compute_specs(specs, device):
+            return compute(config, [run for _, run in specs], device)
 
-        Missing runs are computed ``batch_size`` at a time (all at once by
-        default) by ``compute``, which trains them as one batched program and
-        returns their curves in order. Each batch is stored as soon as it ends.
+        return self.get_or_compute_many(experiment, profile, [config], runs, compute_specs,
+                                        code, device, batch_size)[0]
+
+    def get_or_compute_many(self, experiment: str, profile: str, configs: Sequence[dict],
+                            runs: Sequence[int], compute: ManyComputeFn, code: str,
+                            device=None, batch_size: int | None = None
+                            ) -> list[list[RunResult]]:
+        """Every run in ``runs`` of every config, loaded if finished, otherwise computed.
+
+        The missing (config, run) pairs are computed ``batch_size`` at a time
+        (all at once by default) by ``compute(pairs, device)``, which trains them
+        as one batched program and returns their curves in order. Each batch is
+        stored as soon as it ends, so a killed computation loses only its
+        unfinished batch.
         """
         runs = [check_int("run", r, low=0) for r in runs]
-        missing = [r for r in runs if self.load(experiment, profile, config, code, r) is None]
-        if missing:
+        missing = [(c, r) for c in configs for r in runs
+                   if self.load(experiment, profile, c, code, r) is None]
+        for config in {provenance.stable_hash(c): c for c, _ in missing}.values():
             self._sweep(self.config_dir(experiment, profile, config, code))
         size = check_int("batch_size", batch_size or max(len(missing), 1), low=1)
         for start in range(0, len(missing), size):
             batch = missing[start:start + size]
             began = time.perf_counter()
-            curves = compute(config, batch, device)
+            curves = compute(batch, device)
             wall = time.perf_counter() - began
             if len(curves) != len(batch):
                 raise RuntimeError(f"{experiment}: compute returned {len(curves)} runs "
                                    f"for {len(batch)} requested")
-            for run, run_curves in zip(batch, curves):
+            for (config, run), run_curves in zip(batch, curves):
                 self._save(experiment, profile, config, code, run, run_curves,
-                           dict(device=device, wall=wall, batch=batch))
-        return [self.load(experiment, profile, config, code, r) for r in runs]
+                           dict(device=device, wall=wall, batch=len(batch)))
+        return [[self.load(experiment, profile, c, code, r) for r in runs] for c in configs]
 
     def _save(self, experiment, profile, config, code, run, curves, context):
         directory = self.config_dir(experiment, profile, config, code)
@@ -136,8 +153,9 @@ class ResultStore:
             "machine": provenance.machine(),
             "device": (describe_device(device) if device is not None
                        else {"type": "cpu", "backend": "numpy"}),
-            "wall_time_s": context["wall"],
-            "computed_with_runs": context["batch"],
+            "wall_time_s": context["wall"] / context["batch"],
+            "batch_wall_time_s": context["wall"],
+            "runs_in_batch": context["batch"],
             "finished_at": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         }
 

@@ -1,0 +1,70 @@
+"""CLIC's learner: a gated multi-head double DQN with large-margin imitation
+(thesis §4.4.1-4.4.3, eqs. 4.1-4.3), for R runs at once.
+
+The Q-network has two hidden layers of 32 ReLU and one head of 5 actions per
+object; the pursued object selects the head (the gated architecture of §4.4.2).
+"""
+
+from __future__ import annotations
+
+import torch
+
+from devrl.clic.environment import N_ACTIONS
+from devrl.clic.layouts import GRID_SIZE
+from devrl.nets import BatchedMLP
+
+HIDDEN = (32, 32)
+
+
+def q_network(runs: int, n_objects: int, generators) -> BatchedMLP:
+    """R Q-networks: 2 + n inputs -> 32 -> 32 -> n heads × 5 actions."""
+    return BatchedMLP(runs, (2 + n_objects, *HIDDEN, n_objects * N_ACTIONS), generators)
+
+
+def agent_inputs(raw: torch.Tensor, lengths: torch.Tensor) -> torch.Tensor:
+    """Raw states (R, N, 2 + n) to the agent's 2 + n inputs (original code):
+    (x − 5) / 5, (y − 5) / 5 and o_i / l_i, with ``lengths`` (R, n)."""
+    centre = (GRID_SIZE - 1) / 2
+    raw = raw.float()
+    return torch.cat([(raw[..., :2] - centre) / centre, raw[..., 2:] / lengths[:, None, :]], -1)
+
+
+def head_values(q: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
+    """Q-values of each input's pursued head: (R, N, n·5) and goal (R, N) -> (R, N, 5)."""
+    q = q.view(*q.shape[:-1], -1, N_ACTIONS)
+    return q.gather(-2, goal[..., None, None].expand(*goal.shape, 1, N_ACTIONS)).squeeze(-2)
+
+
+def object_reward(next_objects: torch.Tensor, lengths: torch.Tensor, goal: torch.Tensor,
+                  reward_success: torch.Tensor, reward_failure: torch.Tensor):
+    """Eq. 4.1 with one-hot w^i and g = l_i: success when o_i' = l_i (terminal).
+
+    ``next_objects`` (R, N, n), ``lengths`` (R, n), ``goal`` (R, N); rewards per
+    run (0 / -1 in the thesis). Returns (reward, terminal), each (R, N).
+    """
+    state = next_objects.gather(-1, goal[..., None]).squeeze(-1)
+    length = lengths.gather(-1, goal)
+    success = state >= length
+    reward = torch.where(success, reward_success[:, None], reward_failure[:, None])
+    return reward, success
+
+
+def double_dqn_target(reward, terminal, q_next_online, q_next_target, gamma, low, high):
+    """Eq. 4.2's target r + γ Q̃(s', argmax_a Q(s', a)), bootstrapped unless
+    terminal, clipped to [low, high] (original code: [-1/(1-γ), 0]).
+
+    ``q_next_*``: (R, N, A); ``reward``, ``terminal``: (R, N); ``gamma``,
+    ``low``, ``high``: per run (R,).
+    """
+    best = q_next_online.argmax(-1, keepdim=True)
+    bootstrap = q_next_target.gather(-1, best).squeeze(-1)
+    target = reward + gamma[:, None] * (~terminal) * bootstrap
+    return torch.minimum(torch.maximum(target, low[:, None]), high[:, None])
+
+
+def margin_loss(q: torch.Tensor, expert_action: torch.Tensor, margin: float) -> torch.Tensor:
+    """Eq. 4.3: max_a [Q(s_B, a) + l(a_B, a)] − Q(s_B, a_B), with l = margin for
+    a ≠ a_B and 0 for a = a_B. ``q``: (..., A), ``expert_action``: (...)."""
+    penalty = torch.full_like(q, margin).scatter(-1, expert_action[..., None], 0.0)
+    expert = q.gather(-1, expert_action[..., None]).squeeze(-1)
+    return (q + penalty).amax(-1) - expert

@@ -1,0 +1,97 @@
+"""The runs behind Figures 4.2-4.7 (thesis §4.5), their settings and their results.
+
+Every configuration of the chapter is named ``<environment>/<agent>/<Bob>``;
+:data:`FIGURES` says which ones each figure plots. All configurations of a
+profile share their shapes and schedule, so every missing run of the chapter
+trains in one batched program.
+"""
+
+from __future__ import annotations
+
+from devrl.clic.layouts import get_layout
+from devrl.clic.training import REWARDS, ClicBatch
+from devrl.device import default_device
+from devrl.profiles import Profile
+from devrl.provenance import code_version
+from devrl.store import ResultStore
+from devrl.validation import check_choice, check_float, check_int
+
+EXPERIMENT = "clic"
+ROOT_SEED = 20190606
+#: ε' of the curriculum (§4.4.4): proportional to LP for CLIC, uniform for CLIC-RND.
+AGENTS = {"CLIC": 0.2, "CLIC-RND": 1.0}
+LP_MEASURES = ("thesis", "code")
+
+#: The agent's settings (§4.4.5, and the original code where the thesis is silent).
+AGENT_SETTINGS = dict(
+    gamma=0.99, lr=1e-3, batch=64, replay=100_000, target_every=1000, timeout=200,
+    window=100, demos=25, n_imit=100, demo_capacity=1000, margin=1.0, min_demos=64,
+    temperature=1.0, bob_horizon=200, lp="thesis", reward="thesis")
+
+#: Bob's behaviour per condition: (mode, objects acted on; empty = all).
+BOBS = {"none": ("none", ()), "all": ("random", ()), "123": ("random", (0, 1, 2)),
+        "4": ("random", (3,)), "56": ("random", (4, 5)), "teaching": ("teaching", ())}
+
+FIGURES = {
+    "4.2A": ["E6/CLIC/none", "E6/CLIC/123", "E6/CLIC/all"],
+    "4.2B": ["Eh/CLIC/none", "Eh/CLIC/4", "Eh/CLIC/56"],
+    "4.3": ["E6/CLIC-RND/teaching", "E6/CLIC/teaching"],
+    "4.4": ["E6/CLIC-RND/all", "E6/CLIC/all", "E3/CLIC-RND/all", "E3/CLIC/all",
+            "E1/CLIC-RND/all", "E1/CLIC/all"],
+    "4.5": ["E1/CLIC-RND/all", "E1/CLIC/all"],
+    "4.6": ["Eh/CLIC-RND/all", "Eh/CLIC/all", "Eh/CLIC-RND/teaching", "Eh/CLIC/teaching"],
+    "4.7": ["Eh/CLIC-RND/teaching", "Eh/CLIC/teaching"],
+}
+#: The modules whose code produces the results (figures and claims are not among them).
+TRAINING_CODE = ("devrl.clic.layouts", "devrl.clic.environment", "devrl.clic.bob",
+                 "devrl.clic.agent", "devrl.clic.curriculum", "devrl.clic.training",
+                 "devrl.nets", "devrl.replay", "devrl.sampling", "devrl.seeding")
+CONFIG_NAMES = list(dict.fromkeys(name for names in FIGURES.values() for name in names))
+
+
+def make_config(name: str, profile: Profile, **overrides) -> dict:
+    """The full settings of configuration ``name`` at ``profile``; ``overrides``
+    set any agent setting (e.g. ``lp="code"``), checked before any compute."""
+    environment, agent, bob = name.split("/")
+    get_layout(environment)
+    check_choice("agent", agent, AGENTS)
+    mode, objects = BOBS[check_choice("bob", bob, BOBS)]
+    unknown = set(overrides) - set(AGENT_SETTINGS)
+    if unknown:
+        raise ValueError(f"unknown CLIC settings {sorted(unknown)}; allowed: {sorted(AGENT_SETTINGS)}")
+    settings = {**AGENT_SETTINGS, **overrides}
+    check_choice("lp", settings["lp"], LP_MEASURES)
+    check_choice("reward", settings["reward"], REWARDS)
+    check_float("gamma", settings["gamma"], low=0.0, high=0.999)
+    for key in ("batch", "replay", "target_every", "timeout", "window", "demos", "n_imit",
+                "demo_capacity", "min_demos", "bob_horizon"):
+        check_int(key, settings[key], low=1)
+    sizes = profile.clic
+    return {"name": name, "environment": environment, "agent": agent,
+            "epsilon": AGENTS[agent], "bob": mode, "bob_objects": list(objects),
+            "steps": sizes.steps, "log_every": sizes.log_every, "warmup": sizes.warmup,
+            "demo_every": sizes.demo_every, "root_seed": ROOT_SEED, **settings}
+
+
+def train(specs, device):
+    """Store-compatible compute: train the (config, run) pairs as one batch."""
+    return ClicBatch(specs, device or "cpu").run()
+
+
+def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAMES,
+            device=None, **overrides) -> dict[str, list]:
+    """The runs of every configuration in ``names`` at ``profile``, computed if missing.
+
+    Returns ``{name: [RunResult per seed]}``.
+    """
+    store = store or ResultStore()
+    configs = [make_config(name, profile, **overrides) for name in names]
+    device = default_device(device)
+    loaded = store.get_or_compute_many(EXPERIMENT, profile.name, configs,
+                                       range(profile.clic.seeds), train,
+                                       code_version(*TRAINING_CODE),
+                                       device)
+    return dict(zip(names, loaded))
+
+
+__all__ = ["AGENTS", "BOBS", "CONFIG_NAMES", "FIGURES", "make_config", "results"]

@@ -1,0 +1,249 @@
+"""Algorithm 7 (CLIC) for many runs at once: one batched program over a leading
+run axis (environments, replay and demo buffers, networks, optimisers,
+curricula). Runs may differ in environment, Bob, ε' and progress measure.
+
+Every random draw of run r comes from r's own generator, in an order fixed by
+the step count alone, and the optimiser keeps a step count per run: a run
+gives the same numbers whether it is trained alone or in a batch.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from tqdm.auto import tqdm
+
+from devrl.clic.agent import (agent_inputs, double_dqn_target, head_values, margin_loss,
+                              object_reward, q_network)
+from devrl.clic.bob import choose_objects, demonstrate
+from devrl.clic.curriculum import Outcomes, code_progress, object_probabilities
+from devrl.clic.environment import BatchedGrid
+from devrl.clic.layouts import START, get_layout
+from devrl.nets import BatchedAdam, copy_where
+from devrl.replay import GroupedRing
+from devrl.sampling import categorical
+from devrl.seeding import run_generators, torch_seed
+
+#: Settings that every run of one batch must share (they fix shapes or the schedule).
+SHARED = ("steps", "log_every", "warmup", "demo_every", "lr", "batch", "replay", "target_every",
+          "timeout", "window", "demos", "n_imit", "demo_capacity", "margin", "min_demos",
+          "temperature", "bob_horizon")
+#: Steps between refills of each run's block of uniforms.
+BLOCK = 1000
+BOB_MODES = {"random": 0, "teaching": 1, "none": 2}
+#: Per-step uniforms: sticky, action, next goal, then one per replay sample.
+U_STICKY, U_ACTION, U_GOAL, U_REPLAY = 0, 1, 2, 3
+CODE_SNAPSHOTS = 10
+REWARDS = {"thesis": (0.0, -1.0), "code": (100.0, 0.0)}  # (success, otherwise)
+
+
+def shared_settings(configs) -> dict:
+    """The settings all ``configs`` share; raises if a batch mixes them."""
+    first = {key: configs[0][key] for key in SHARED}
+    for config in configs[1:]:
+        different = [key for key in SHARED if config[key] != first[key]]
+        if different:
+            raise ValueError(f"configs cannot train in one batch: they differ in {different}")
+    return first
+
+
+class ClicBatch:
+    """The state of R CLIC runs trained together."""
+
+    def __init__(self, specs, device="cpu"):
+        self.configs = [config for config, _ in specs]
+        self.s = shared_settings(self.configs)
+        self.device = device = torch.device(device)
+        self.generators = [run_generators(c["root_seed"], [run])[0] for c, run in specs]
+        torch_generators = [torch.Generator().manual_seed(torch_seed(c["root_seed"], run))
+                            for c, run in specs]
+        self.layouts = [get_layout(c["environment"]) for c in self.configs]
+        self.R, self.n = len(specs), len(self.layouts[0].objects)
+        self.rows = torch.arange(self.R, device=device)
+        self._per_run_settings()
+        self.env = BatchedGrid(self.layouts, "learner", device)
+        self.lengths = self.env.lengths
+        self.online = q_network(self.R, self.n, torch_generators).to(device)
+        self.target = q_network(self.R, self.n, torch_generators).to(device)
+        copy_where(self.target, self.online, torch.ones(self.R, dtype=torch.bool, device=device))
+        self.adam = BatchedAdam(self.online.parameters(), self.R, self.s["lr"])
+        self.imitation_adam = BatchedAdam(self.online.parameters(), self.R, self.s["lr"])
+        # One int8 row per transition: state, action, next state, goal (one gather per sample).
+        packed = {"transition": ((2 * (2 + self.n) + 2,), torch.int8)}
+        self.replay = GroupedRing(self.R, self.s["replay"], packed, device)
+        self.demo_buffer = GroupedRing(self.R * self.n, self.s["demo_capacity"], packed, device)
+        self.outcomes = Outcomes(self.R, self.n, self.s["window"], device)
+        self.snapshots = torch.zeros((self.R, self.n, CODE_SNAPSHOTS), device=device)
+        self.train_steps = torch.zeros(self.R, dtype=torch.long, device=device)
+        self.episode_steps = torch.zeros(self.R, dtype=torch.long, device=device)
+        self.window = {k: torch.zeros((self.R, self.n), device=device)
+                       for k in ("imitation", "pursuit")}
+        self.logs = {k: [] for k in ("competence", "progress", "imitation", "pursuit",
+                                     "q_start", "bob_object")}
+        self.bob_counts = torch.zeros((self.R, self.n), device=device)
+        self.u = None
+        self.goal = categorical(self._probabilities(), self._uniforms((1,))[:, 0])
+
+    def _per_run_settings(self):
+        c, d = self.configs, self.device
+        self.epsilon = torch.tensor([x["epsilon"] for x in c], device=d)
+        self.gamma = torch.tensor([x["gamma"] for x in c], device=d)
+        success, failure = zip(*(REWARDS[x["reward"]] for x in c))
+        self.r_success, self.r_failure = torch.tensor(success, device=d), torch.tensor(failure, device=d)
+        # Q lies between failing forever, r_fail / (1 - γ), and succeeding now, r_success.
+        self.q_low = self.r_failure / (1 - self.gamma)
+        self.q_high = self.r_success
+        self.code_lp = torch.tensor([x["lp"] == "code" for x in c], device=d)
+        self.bob_mode = torch.tensor([BOB_MODES[x["bob"]] for x in c], device=d)
+        allowed = torch.zeros((len(c), len(self.layouts[0].objects)), dtype=torch.bool)
+        for r, x in enumerate(c):
+            allowed[r, list(x["bob_objects"]) or slice(None)] = True
+        self.bob_allowed = allowed.to(d)
+
+    def _uniforms(self, shape) -> torch.Tensor:
+        """One block of uniforms of ``shape`` per run, each from its own generator."""
+        block = np.stack([g.random(shape, dtype=np.float32) for g in self.generators])
+        return torch.from_numpy(block).to(self.device)
+
+    def features(self, raw: torch.Tensor) -> torch.Tensor:
+        return agent_inputs(raw, self.lengths)
+
+    def _progress(self) -> torch.Tensor:
+        return torch.where(self.code_lp[:, None], code_progress(self.snapshots),
+                           self.outcomes.thesis_progress())
+
+    def _probabilities(self, available=None) -> torch.Tensor:
+        return object_probabilities(self._progress(), self.epsilon, available)
+
+    def run(self, progress: bool = True):
+        steps = self.s["steps"]
+        for k in tqdm(range(steps), desc=f"CLIC ×{self.R}", unit="step", mininterval=5,
+                      disable=not progress):
+            if k % BLOCK == 0:
+                self.u = self._uniforms((min(BLOCK, steps - k), U_REPLAY + self.s["batch"]))
+            if k % self.s["demo_every"] == 0:
+                self.demo_phase()
+            self.act(self.u[:, k % BLOCK])
+            self.update(self.u[:, k % BLOCK, U_REPLAY:])
+            if (k + 1) % self.s["log_every"] == 0:
+                self.log()
+        return self.curves()
+
+    def _raw_state(self) -> torch.Tensor:
+        return torch.cat([self.env.position, self.env.objects], 1)
+
+    def act(self, u: torch.Tensor) -> None:
+        """One learner step of every run (Algorithm 7, lines 3-9)."""
+        state = self._raw_state()
+        with torch.no_grad():
+            q = head_values(self.online(self.features(state[:, None])), self.goal[:, None])[:, 0]
+        action = categorical(torch.softmax(q / self.s["temperature"], -1), u[:, U_ACTION])
+        self.env.step(action, u[:, U_STICKY])
+        self.replay.add_all({"transition": self._pack(state, action, self._raw_state(),
+                                                      self.goal)})
+        self.window["pursuit"][self.rows, self.goal] += 1
+        self.episode_steps += 1
+        success = self.env.objects[self.rows, self.goal] >= self.lengths[self.rows, self.goal]
+        done = success | (self.episode_steps >= self.s["timeout"])
+        if done.any():
+            self.outcomes.add(self.rows[done], self.goal[done], success[done])
+            self.env.reset(done)
+            self.episode_steps[done] = 0
+            new_goal = categorical(self._probabilities(), u[:, U_GOAL])
+            self.goal = torch.where(done, new_goal, self.goal)
+
+    @staticmethod
+    def _pack(state, action, next_state, goal) -> torch.Tensor:
+        return torch.cat([state, action[..., None], next_state, goal[..., None]], -1)
+
+    def _unpack(self, packed: torch.Tensor):
+        width = 2 + self.n
+        packed = packed.long()
+        return (packed[..., :width], packed[..., width], packed[..., width + 1:2 * width + 1],
+                packed[..., -1])
+
+    def _td(self, packed):
+        """Per-run double-DQN loss on a minibatch (R, K), with the Q-values of
+        its heads and its actions."""
+        state, action, next_state, goal = self._unpack(packed)
+        k = goal.shape[1]
+        inputs = torch.cat([self.features(state), self.features(next_state)], 1)
+        q_both = self.online(inputs)
+        q = head_values(q_both[:, :k], goal)
+        with torch.no_grad():
+            q_next_online = head_values(q_both[:, k:], goal)
+            q_next_target = head_values(self.target(inputs[:, k:]), goal)
+            reward, terminal = object_reward(next_state[..., 2:], self.lengths,
+                                             goal, self.r_success, self.r_failure)
+            y = double_dqn_target(reward, terminal, q_next_online, q_next_target, self.gamma,
+                                  self.q_low, self.q_high)
+        taken = q.gather(-1, action[..., None]).squeeze(-1)
+        return ((taken - y) ** 2).mean(-1), q, action
+
+    def update(self, u: torch.Tensor) -> None:
+        """One double-DQN minibatch per run once ``warmup`` transitions are stored."""
+        ready = self.replay.size >= self.s["warmup"]
+        if not ready.any():
+            return
+        loss, _, _ = self._td(self.replay.sample(self.rows, u)["transition"])
+        self.online.zero_grad(set_to_none=False)
+        (loss * ready).sum().backward()
+        self.adam.step(ready)
+        self.train_steps += ready
+        copy_where(self.target, self.online,
+                   ready & (self.train_steps % self.s["target_every"] == 0))
+
+    def demo_phase(self) -> None:
+        """Bob's d trajectories, their storage, then N_imit imitation minibatches
+        (Algorithm 7, lines 11-22)."""
+        s = self.s
+        u_object = self._uniforms((1,))[:, 0]
+        u_bob = self._uniforms((s["demos"], s["bob_horizon"], 2))
+        u_imit = self._uniforms((s["n_imit"], 1 + s["batch"]))
+        with_bob = self.bob_mode != BOB_MODES["none"]
+        target = choose_objects(self.bob_mode, self.bob_allowed, self.outcomes.competence(),
+                                u_object)
+        self.bob_counts[self.rows[with_bob], target[with_bob]] += 1
+        demos = demonstrate(self.layouts, target, with_bob, u_bob, self.device)
+        values = {"transition": self._pack(demos.state, demos.action, demos.next_state,
+                                           demos.goal)}
+        self.replay.extend(demos.run, values)
+        self.demo_buffer.extend(demos.run * self.n + demos.goal, values)
+        for m in range(s["n_imit"]):
+            self.imitate(u_imit[:, m])
+
+    def imitate(self, u: torch.Tensor) -> None:
+        """One imitation minibatch: J_DQ + J_I (eqs. 4.2, 4.3) on the demos of an
+        object drawn by the curriculum among those with enough demos."""
+        available = self.demo_buffer.size.view(self.R, self.n) > self.s["min_demos"]
+        active = available.any(-1)
+        if not active.any():
+            return
+        goal = categorical(self._probabilities(available), u[:, 0])
+        batch = self.demo_buffer.sample(self.rows * self.n + goal, u[:, 1:])["transition"]
+        td, q, action = self._td(batch)
+        loss = td + margin_loss(q, action, self.s["margin"]).mean(-1)
+        self.online.zero_grad(set_to_none=False)
+        (loss * active).sum().backward()
+        self.imitation_adam.step(active)
+        self.window["imitation"][self.rows[active], goal[active]] += 1
+
+    def log(self) -> None:
+        competence = self.outcomes.competence()
+        self.snapshots = torch.cat([self.snapshots[..., 1:], competence[..., None]], -1)
+        start = torch.tensor([*START] + [0] * self.n, device=self.device).expand(self.R, 1, -1)
+        with torch.no_grad():
+            q_start = self.online(self.features(start)).view(self.R, self.n, -1).amax(-1)
+        for name, value in (("competence", competence), ("progress", self._progress()),
+                            ("imitation", self.window["imitation"]),
+                            ("pursuit", self.window["pursuit"]), ("q_start", q_start),
+                            ("bob_object", self.bob_counts)):
+            self.logs[name].append(value.detach().cpu().numpy().copy())
+        for value in (*self.window.values(), self.bob_counts):
+            value.zero_()
+
+    def curves(self) -> list[dict[str, np.ndarray]]:
+        """Each run's logged curves, each of shape (logs, objects)."""
+        stacked = {name: np.stack(values, 1) for name, values in self.logs.items()}
+        return [{name: values[r] for name, values in stacked.items()} for r in range(self.R)]
+

@@ -1,0 +1,55 @@
+"""Ring buffers with a leading group axis (one group per run, or per run and object).
+
+Each group is an independent FIFO of ``capacity`` entries; writes for many
+groups at once keep each group's order, sampling is uniform over each group's
+filled entries from explicit uniforms.
+"""
+
+from __future__ import annotations
+
+import torch
+
+from devrl.sampling import uniform_index
+
+
+class GroupedRing:
+    """``groups`` FIFO buffers of ``capacity`` entries with the given fields."""
+
+    def __init__(self, groups: int, capacity: int, fields: dict, device="cpu"):
+        self.capacity = capacity
+        self.data = {name: torch.zeros((groups, capacity, *shape), dtype=dtype, device=device)
+                     for name, (shape, dtype) in fields.items()}
+        self.next = torch.zeros(groups, dtype=torch.long, device=device)
+        self.size = torch.zeros(groups, dtype=torch.long, device=device)
+
+    def add_all(self, values: dict) -> None:
+        """Append one entry to every group (``values[name]``: (groups, ...))."""
+        groups = torch.arange(len(self.next), device=self.next.device)
+        for name, value in values.items():
+            self.data[name][groups, self.next] = value.to(self.data[name].dtype)
+        self.next = (self.next + 1) % self.capacity
+        self.size = (self.size + 1).clamp(max=self.capacity)
+
+    def extend(self, group: torch.Tensor, values: dict) -> None:
+        """Append entries to the groups ``group`` (M,), in the order given; a group
+        receiving more than ``capacity`` entries keeps its last ``capacity``."""
+        if group.numel() == 0:
+            return
+        order = torch.sort(group, stable=True).indices
+        group = group[order]
+        counts = torch.bincount(group, minlength=len(self.next))
+        first = counts.cumsum(0) - counts
+        rank = torch.arange(len(group), device=group.device) - first[group]
+        keep = rank >= counts[group] - self.capacity
+        position = (self.next[group] + rank) % self.capacity
+        for name, value in values.items():
+            self.data[name][group[keep], position[keep]] = value[order][keep].to(
+                self.data[name].dtype)
+        self.next = (self.next + counts) % self.capacity
+        self.size = (self.size + counts).clamp(max=self.capacity)
+
+    def sample(self, group: torch.Tensor, u: torch.Tensor) -> dict:
+        """Entries drawn uniformly from groups ``group`` (G,), one per uniform in
+        ``u`` (G, K): returns fields of shape (G, K, ...)."""
+        index = uniform_index(self.size[group][:, None], u)
+        return {name: data[group[:, None], index] for name, data in self.data.items()}

@@ -1,0 +1,66 @@
+import dataclasses
+
+import numpy as np
+import pytest
+
+from devrl.clic.experiments import make_config
+from devrl.clic.training import ClicBatch, shared_settings
+from devrl.profiles import PROFILES
+
+TINY = dataclasses.replace(PROFILES["smoke"], clic=dataclasses.replace(
+    PROFILES["smoke"].clic, steps=1500, log_every=250, warmup=200, demo_every=500))
+SMALL_SETTINGS = dict(replay=5000, n_imit=10, demos=5, bob_horizon=60, target_every=100)
+NAMES = ["E6/CLIC/all", "E1/CLIC-RND/all", "Eh/CLIC/teaching"]
+
+
+def _specs():
+    configs = [make_config(name, TINY, **SMALL_SETTINGS) for name in NAMES]
+    configs[0] = dict(configs[0], lp="code")
+    return [(config, run) for config in configs for run in (0, 1)]
+
+
+@pytest.fixture(scope="module")
+def batched():
+    return ClicBatch(_specs()).run(progress=False)
+
+
+def test_batched_runs_equal_single_runs(batched):
+    for spec, together in zip(_specs(), batched):
+        alone = ClicBatch([spec]).run(progress=False)[0]
+        assert together.keys() == alone.keys()
+        for name in together:
+            np.testing.assert_allclose(together[name], alone[name], rtol=1e-4, atol=1e-5,
+                                       err_msg=f"{spec[0]['name']} run {spec[1]}: {name}")
+
+
+def test_same_seed_same_numbers_and_seeds_differ(batched):
+    again = ClicBatch(_specs()).run(progress=False)
+    for a, b in zip(batched, again):
+        for name in a:
+            np.testing.assert_array_equal(a[name], b[name])
+    assert not np.array_equal(batched[0]["q_start"], batched[1]["q_start"])
+
+
+def test_curves_have_one_row_per_log_and_one_column_per_object(batched):
+    for curves in batched:
+        for name, values in curves.items():
+            assert values.shape == (6, 6), name
+    e6, e1 = batched[0], batched[2]
+    assert e6["pursuit"].sum() == 1500  # every learner step pursues one object
+    assert e6["imitation"].sum() > 0 and e6["bob_object"].sum() == 3
+    assert e1["imitation"].sum() <= 10 * 3
+
+
+def test_batch_must_share_schedule():
+    first, second = (make_config("E6/CLIC/all", p) for p in (PROFILES["smoke"], PROFILES["small"]))
+    with pytest.raises(ValueError, match="differ in"):
+        shared_settings([first, second])
+
+
+def test_config_validation_names_the_parameter():
+    with pytest.raises(ValueError, match="lp='fancy'"):
+        make_config("E6/CLIC/all", TINY, lp="fancy")
+    with pytest.raises(ValueError, match="agent='DQN'"):
+        make_config("E6/DQN/all", TINY)
+    with pytest.raises(ValueError, match="unknown CLIC settings"):
+        make_config("E6/CLIC/all", TINY, tau=3)
