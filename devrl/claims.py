@@ -16,6 +16,7 @@ from collections.abc import Iterable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from devrl.validation import check_choice, check_float
@@ -31,6 +32,8 @@ def verdict(low: float, high: float, direction: str, threshold: float = 0.0,
     """The verdict of a claim whose statistic has confidence interval [low, high]."""
     check_choice("direction", direction, DIRECTIONS)
     check_float("margin", margin, low=0.0)
+    if np.isnan(low) or np.isnan(high):  # the statistic could not be computed (e.g. no seed got there)
+        return INCONCLUSIVE
     if low > high:
         raise ValueError(f"confidence interval [{low}, {high}] has low > high")
     if direction == "greater":

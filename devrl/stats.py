@@ -63,17 +63,8 @@ def bootstrap_diff_ci(a, b, statistic: Statistic = np.mean, *, n_resamples: int 
 
     Returns ``(estimate, low, high)``.
     """
-    _check_bootstrap(n_resamples, confidence)
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-
-    def difference(sa, sb, axis=-1):
-        return statistic(sa, axis=axis) - statistic(sb, axis=axis)
-
-    result = _scipy_stats.bootstrap((a, b), difference, n_resamples=n_resamples,
-                                    confidence_level=confidence, method="percentile",
-                                    vectorized=True, paired=False, axis=0, rng=rng)
-    ci = result.confidence_interval
-    return float(difference(a, b)), float(ci.low), float(ci.high)
+    return bootstrap_contrast_ci((a, b), (1, -1), statistic, n_resamples=n_resamples,
+                                 confidence=confidence, rng=rng)
 
 
 def area_under_curve(curves, steps):
@@ -81,3 +72,24 @@ def area_under_curve(curves, steps):
     ``steps``: the mean height of the curve over the run."""
     steps = np.asarray(steps, dtype=float)
     return np.trapezoid(np.asarray(curves, dtype=float), steps, axis=-1) / (steps[-1] - steps[0])
+
+
+def bootstrap_contrast_ci(groups, weights, statistic: Statistic = np.mean, *,
+                          n_resamples: int = 10_000, confidence: float = 0.95,
+                          rng: np.random.Generator):
+    """Σ_g weights[g] · statistic(groups[g]) over independent groups of seeds (e.g.
+    a difference of differences with weights (1, −1, −1, 1)) and its percentile
+    bootstrap CI, each group resampled separately. Returns ``(estimate, low, high)``."""
+    _check_bootstrap(n_resamples, confidence)
+    if len(groups) != len(weights):
+        raise ValueError(f"{len(groups)} groups but {len(weights)} weights")
+    groups = tuple(np.asarray(g, dtype=float) for g in groups)
+
+    def contrast(*samples, axis=-1):
+        return sum(w * statistic(x, axis=axis) for w, x in zip(weights, samples))
+
+    result = _scipy_stats.bootstrap(groups, contrast, n_resamples=n_resamples,
+                                    confidence_level=confidence, method="percentile",
+                                    vectorized=True, paired=False, axis=0, rng=rng)
+    ci = result.confidence_interval
+    return float(contrast(*groups)), float(ci.low), float(ci.high)

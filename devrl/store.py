@@ -115,6 +115,7 @@ class ResultStore:
         size = check_int("batch_size", batch_size or max(len(missing), 1), low=1)
         for start in range(0, len(missing), size):
             batch = missing[start:start + size]
+            git = provenance.git_state()  # the code as it was when the computation started
             began = time.perf_counter()
             curves = compute(batch, device)
             wall = time.perf_counter() - began
@@ -123,7 +124,7 @@ class ResultStore:
                                    f"for {len(batch)} requested")
             for (config, run), run_curves in zip(batch, curves):
                 self._save(experiment, profile, config, code, run, run_curves,
-                           dict(device=device, wall=wall, batch=len(batch)))
+                           dict(device=device, wall=wall, batch=len(batch), git=git))
         return [[self.load(experiment, profile, c, code, r) for r in runs] for c in configs]
 
     def _save(self, experiment, profile, config, code, run, curves, context):
@@ -148,7 +149,7 @@ class ResultStore:
             "config": config,
             "config_hash": provenance.stable_hash(config),
             "code_version": code,
-            "git": provenance.git_state(),
+            "git": context["git"],
             "packages": provenance.package_versions(),
             "machine": provenance.machine(),
             "device": (describe_device(device) if device is not None

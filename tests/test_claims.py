@@ -43,3 +43,7 @@ def test_claim_roundtrip_and_table(tmp_path):
     assert read_claims(tmp_path / "c.json") == [claim]
     table = claims_table([claim])
     assert table.loc[0, "95% CI"] == "[0.1, 0.3]" and table.loc[0, "verdict"] == HOLDS
+
+
+def test_nan_statistic_is_inconclusive():
+    assert verdict(float("nan"), float("nan"), "greater") == INCONCLUSIVE

@@ -70,3 +70,11 @@ def test_area_under_curve_is_mean_height():
 def test_bootstrap_parameters_validated():
     with pytest.raises(ValueError, match="confidence"):
         stats.bootstrap_ci([1.0, 2.0], confidence=1.5, rng=np.random.default_rng(0))
+
+
+def test_contrast_of_constant_groups_is_exact():
+    est, low, high = stats.bootstrap_contrast_ci(([1.0, 1.0], [2.0, 2.0], [5.0, 5.0], [3.0, 3.0]),
+                                                 (1, -1, -1, 1), rng=np.random.default_rng(0))
+    assert (est, low, high) == (-3.0, -3.0, -3.0)
+    with pytest.raises(ValueError, match="2 groups but 1 weights"):
+        stats.bootstrap_contrast_ci(([1.0], [2.0]), (1,), rng=np.random.default_rng(0))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from devrl.clic.layouts import get_layout
+from devrl.stats import area_under_curve
 
 
 def log_steps(config: dict) -> np.ndarray:
@@ -15,10 +16,39 @@ def log_steps(config: dict) -> np.ndarray:
 
 def global_competence(runs) -> np.ndarray:
     """C(k) per seed (seeds × logs): mean competence over the learner's controllable objects."""
-    controllable = np.array(get_layout(runs[0].record["config"]["environment"]).controllable)
-    return np.stack([r.curves["competence"][:, controllable].mean(1) for r in runs])
+    mask = controllable(runs)
+    return np.stack([r.curves["competence"][:, mask].mean(1) for r in runs])
 
 
 def per_object(runs, curve: str) -> np.ndarray:
     """A per-object curve of every seed: seeds × logs × objects."""
     return np.stack([r.curves[curve] for r in runs])
+
+
+def steps_of(runs) -> np.ndarray:
+    """The log steps of a configuration's runs."""
+    return log_steps(runs[0].record["config"])
+
+
+def controllable(runs) -> np.ndarray:
+    """The learner-controllable mask of a configuration's environment."""
+    return np.array(get_layout(runs[0].record["config"]["environment"]).controllable)
+
+
+def area(runs, values=None) -> np.ndarray:
+    """Per seed, the area under C(k) divided by the run length: mean C(k) over the run."""
+    values = global_competence(runs) if values is None else values
+    return area_under_curve(values, steps_of(runs))
+
+
+def final(values: np.ndarray, fraction: float = 0.1) -> np.ndarray:
+    """Per seed, the mean of the last ``fraction`` of the logs (last axis 1)."""
+    n = max(1, int(round(values.shape[1] * fraction)))
+    return values[:, -n:].mean(1)
+
+
+def first_reach(values: np.ndarray, threshold: float) -> np.ndarray:
+    """Per seed (and object), the first log index where ``values`` (seeds × logs
+    [× objects]) reaches ``threshold``; the number of logs if never."""
+    reached = values >= threshold
+    return np.where(reached.any(1), reached.argmax(1), values.shape[1])

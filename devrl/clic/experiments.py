@@ -8,6 +8,8 @@ trains in one batched program.
 
 from __future__ import annotations
 
+import os
+
 from devrl.clic.layouts import get_layout
 from devrl.clic.training import REWARDS, ClicBatch
 from devrl.device import default_device
@@ -74,8 +76,9 @@ def make_config(name: str, profile: Profile, **overrides) -> dict:
 
 
 def train(specs, device):
-    """Store-compatible compute: train the (config, run) pairs as one batch."""
-    return ClicBatch(specs, device or "cpu").run()
+    """Store-compatible compute: train the (config, run) pairs as one batch
+    (with a progress bar unless ``TQDM_DISABLE`` is set)."""
+    return ClicBatch(specs, device or "cpu").run(progress=not os.environ.get("TQDM_DISABLE"))
 
 
 def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAMES,
@@ -94,4 +97,22 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
     return dict(zip(names, loaded))
 
 
-__all__ = ["AGENTS", "BOBS", "CONFIG_NAMES", "FIGURES", "make_config", "results"]
+
+def run_summary(results: dict[str, list]):
+    """One row per configuration: seeds, steps, device, wall time and commit of its runs."""
+    import pandas as pd
+
+    rows = []
+    for name, runs in results.items():
+        records = [r.record for r in runs]
+        rows.append({"configuration": name, "seeds": len(runs),
+                     "steps": records[0]["config"]["steps"],
+                     "device": records[0]["device"]["type"],
+                     "wall time per run (min)": round(
+                         sum(r["wall_time_s"] for r in records) / len(records) / 60, 1),
+                     "commit": (records[0]["git"]["commit"] or "?")[:10]
+                     + ("+dirty" if records[0]["git"]["dirty"] else "")})
+    return pd.DataFrame(rows).style.hide(axis="index")
+
+
+__all__ = ["AGENTS", "BOBS", "CONFIG_NAMES", "FIGURES", "make_config", "results", "run_summary"]

@@ -6,7 +6,9 @@ import matplotlib.pyplot as plt
 import seaborn as sns
 from matplotlib.patches import Rectangle
 
+from devrl.clic.analysis import global_competence, per_object, steps_of
 from devrl.clic.layouts import GRID_SIZE, START, Layout
+from devrl.plotting import band_plot
 
 # Where, inside a cell, the marker of object i goes (a 3×2 arrangement, so the
 # six objects of Eh that share a cell stay readable).
@@ -52,3 +54,109 @@ def figure_layouts(layouts) -> plt.Figure:
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False)
     fig.subplots_adjust(bottom=0.12, wspace=0.08)
     return fig
+
+
+AGENT_STYLE = {"CLIC": dict(color="#d62728", linestyle="-"),
+               "CLIC-RND": dict(color="#1f77b4", linestyle="--")}
+BOB_LABELS = {"none": "no Bob", "123": "Bob on O1–O3", "all": "Bob on all", "4": "Bob on O4",
+              "56": "Bob on O5, O6", "teaching": "Bob teaching"}
+
+
+def _band(ax, runs, values, label, **style):
+    line = band_plot(ax, steps_of(runs) / 1000, values, label, color=style.get("color"))
+    line.set_linestyle(style.get("linestyle", "-"))
+
+
+def _competence_panel(ax, results, names, title, label_of):
+    for name in names:
+        environment, agent, bob = name.split("/")
+        style = AGENT_STYLE[agent] if label_of == "agent" else {}
+        _band(ax, results[name], global_competence(results[name]),
+              agent if label_of == "agent" else BOB_LABELS[bob], **style)
+    ax.set(title=title, xlabel="steps (×1000)", ylabel="C(k)", ylim=(-0.02, 1.02))
+    ax.legend(loc="upper left", fontsize="small")
+
+
+def _panels(n, width=4.2, height=3.4):
+    fig, axes = plt.subplots(1, n, figsize=(width * n, height), squeeze=False)
+    return fig, list(axes[0])
+
+
+def figure_4_2(results) -> plt.Figure:
+    """A: C(k) in E6 with Bob doing nothing, acting on O1–O3, acting on all.
+    B: C(k) in Eh with no Bob, Bob on O4, Bob on O5 and O6."""
+    fig, (a, b) = _panels(2)
+    _competence_panel(a, results, ["E6/CLIC/none", "E6/CLIC/123", "E6/CLIC/all"], "A. E6", "bob")
+    _competence_panel(b, results, ["Eh/CLIC/none", "Eh/CLIC/4", "Eh/CLIC/56"], "B. Eh", "bob")
+    return fig
+
+
+def _per_object_panel(ax, runs, curve, title, ylabel, objects=None):
+    values = per_object(runs, curve)
+    colors = sns.color_palette("colorblind", values.shape[-1])
+    for i in objects if objects is not None else range(values.shape[-1]):
+        band_plot(ax, steps_of(runs) / 1000, values[..., i], f"O{i + 1}", color=colors[i])
+    ax.set(title=title, xlabel="steps (×1000)", ylabel=ylabel)
+    ax.legend(loc="upper left", fontsize="x-small", ncol=2)
+
+
+def figure_4_3(results) -> plt.Figure:
+    """Competence per object in E6 with Bob teaching in order: A CLIC-RND, B CLIC."""
+    fig, axes = _panels(2)
+    for ax, (panel, agent) in zip(axes, (("A", "CLIC-RND"), ("B", "CLIC"))):
+        _per_object_panel(ax, results[f"E6/{agent}/teaching"], "competence",
+                          f"{panel}. {agent}", "$C_k(O_i)$")
+        ax.set_ylim(-0.02, 1.02)
+    return fig
+
+
+def figure_4_4(results) -> plt.Figure:
+    """C(k) of CLIC-RND and CLIC with Bob acting on all objects: A E6, B E3, C E1."""
+    fig, axes = _panels(3, width=3.8)
+    for ax, (panel, env) in zip(axes, (("A", "E6"), ("B", "E3"), ("C", "E1"))):
+        _competence_panel(ax, results, [f"{env}/CLIC-RND/all", f"{env}/CLIC/all"],
+                          f"{panel}. {env}", "agent")
+    return fig
+
+
+def figure_4_5(results) -> plt.Figure:
+    """E1 runs of Figure 4.4: A LP_k(O1), B I_k(O1), C C_k(O1), D I_k(O6)."""
+    fig, axes = plt.subplots(2, 2, figsize=(8.4, 6.4))
+    panels = (("A", "progress", 0, "$LP_k(O_1)$"), ("B", "imitation", 0, "$I_k(O_1)$"),
+              ("C", "competence", 0, "$C_k(O_1)$"), ("D", "imitation", 5, "$I_k(O_6)$"))
+    for ax, (panel, curve, obj, label) in zip(axes.flat, panels):
+        for agent in ("CLIC-RND", "CLIC"):
+            runs = results[f"E1/{agent}/all"]
+            _band(ax, runs, per_object(runs, curve)[..., obj], agent, **AGENT_STYLE[agent])
+        ax.set(title=f"{panel}. {label}", xlabel="steps (×1000)")
+        ax.legend(loc="best", fontsize="small")
+    fig.tight_layout()
+    return fig
+
+
+def figure_4_6(results) -> plt.Figure:
+    """C(k) in Eh of CLIC-RND and CLIC: A Bob acting on random objects, B Bob teaching."""
+    fig, axes = _panels(2)
+    for ax, (panel, bob) in zip(axes, (("A", "all"), ("B", "teaching"))):
+        _competence_panel(ax, results, [f"Eh/CLIC-RND/{bob}", f"Eh/CLIC/{bob}"],
+                          f"{panel}. Eh, {BOB_LABELS[bob]}", "agent")
+    return fig
+
+
+def figure_4_7(results) -> plt.Figure:
+    """Eh, Bob teaching: A/C competence per object, B/D imitation minibatches per
+    object, for CLIC-RND (A, B) and CLIC (C, D)."""
+    fig, axes = plt.subplots(2, 2, figsize=(8.4, 6.4))
+    for row, agent in enumerate(("CLIC-RND", "CLIC")):
+        runs = results[f"Eh/{agent}/teaching"]
+        _per_object_panel(axes[row, 0], runs, "competence", f"{'AC'[row]}. {agent}: competence",
+                          "$C_k(O_i)$")
+        axes[row, 0].set_ylim(-0.02, 1.02)
+        _per_object_panel(axes[row, 1], runs, "imitation", f"{'BD'[row]}. {agent}: imitation",
+                          "$I_k(O_i)$")
+    fig.tight_layout()
+    return fig
+
+
+FIGURE_FUNCTIONS = {2: figure_4_2, 3: figure_4_3, 4: figure_4_4, 5: figure_4_5, 6: figure_4_6,
+                    7: figure_4_7}
