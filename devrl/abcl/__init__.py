@@ -1,0 +1,1 @@
+"""Chapter 3.3: accuracy-based curriculum learning (ABCL) for DDPG on MuJoCo Reacher."""

@@ -1,0 +1,151 @@
+"""Reacher with the accuracy in the goal (thesis §3.3.1, eq. 3.4), on MuJoCo.
+
+The physics is gymnasium's ``Reacher-v5`` model (the XML of the gym Reacher the
+thesis used): a two-joint arm whose fingertip must reach a target drawn
+uniformly on the disk of radius 0.2. The goal adds the accuracy ε: the reward
+is 0 when the fingertip is strictly within ε of the target (success, terminal)
+and −1 otherwise; episodes are truncated after 50 steps.
+
+Two faces of the same dynamics:
+
+- :class:`ReacherAccuracyEnv`, a registered gymnasium environment
+  (``devrl/ReacherAccuracy-v0``);
+- :class:`BatchedReacher`, many simulations of the same model stepped by
+  ``mujoco.batch.Batch`` (MuJoCo's own thread pool, no Python loop over
+  simulations), used for training.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from gymnasium.envs.mujoco.reacher_v5 import ReacherEnv
+from mujoco.batch import Batch
+
+from devrl.validation import check_float, check_int
+
+#: The accuracies of the thesis (§3.3.2).
+EPSILONS = (0.02, 0.03, 0.04, 0.05)
+TARGET_RADIUS = 0.2
+EPISODE_STEPS = 50
+QPOS_NOISE, QVEL_NOISE = 0.1, 0.005
+OBS_SIZE = 11
+
+
+def sample_initial_state(rng: np.random.Generator, init_qpos, init_qvel):
+    """Reacher-v5's reset distribution, drawn in its order: arm qpos U(±0.1), a
+    target uniform on the disk of radius 0.2 (rejection from the square), arm
+    qvel U(±0.005), target at rest. Returns (qpos, qvel)."""
+    qpos = rng.uniform(-QPOS_NOISE, QPOS_NOISE, size=len(init_qpos)) + init_qpos
+    while True:
+        goal = rng.uniform(-TARGET_RADIUS, TARGET_RADIUS, size=2)
+        if np.linalg.norm(goal) < TARGET_RADIUS:
+            break
+    qpos[-2:] = goal
+    qvel = init_qvel + rng.uniform(-QVEL_NOISE, QVEL_NOISE, size=len(init_qvel))
+    qvel[-2:] = 0
+    return qpos, qvel
+
+
+def agent_input(qpos, qvel, fingertip, epsilon) -> np.ndarray:
+    """The 11 raw inputs of the original code, along the last axis:
+    cos θ1, cos θ2, sin θ1, sin θ2, θ̇1, θ̇2, fingertip x, y, target x, y, ε."""
+    qpos, qvel, fingertip = np.asarray(qpos), np.asarray(qvel), np.asarray(fingertip)
+    theta = qpos[..., :2]
+    epsilon = np.broadcast_to(np.asarray(epsilon, dtype=float), theta.shape[:-1])
+    return np.concatenate([np.cos(theta), np.sin(theta), qvel[..., :2], fingertip[..., :2],
+                           qpos[..., 2:4], epsilon[..., None]], -1)
+
+
+def reward_and_success(fingertip, target, epsilon):
+    """Eq. 3.4: reward 0 and success when ‖fingertip − target‖ < ε (strict), else −1."""
+    distance = np.linalg.norm(np.asarray(fingertip)[..., :2] - np.asarray(target)[..., :2], axis=-1)
+    success = distance < epsilon
+    return np.where(success, 0.0, -1.0), success
+
+
+class ReacherAccuracyEnv(ReacherEnv):
+    """Reacher-v5's arm and target with the ε-goal of §3.3.1.
+
+    ``epsilon`` is fixed at construction or chosen per episode with
+    ``reset(options={"epsilon": ε})``. Observation: :func:`agent_input`.
+    """
+
+    def __init__(self, epsilon: float = 0.02, **kwargs):
+        super().__init__(**kwargs)
+        self.epsilon = check_float("epsilon", epsilon, low=0.0)
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS_SIZE,), np.float64)
+
+    def reset(self, *, seed=None, options=None):
+        if options and "epsilon" in options:
+            self.epsilon = check_float("epsilon", options["epsilon"], low=0.0)
+        return super().reset(seed=seed, options=options)
+
+    def reset_model(self):
+        self.set_state(*sample_initial_state(self.np_random, self.init_qpos, self.init_qvel))
+        return self._get_obs()
+
+    def _get_obs(self):
+        return agent_input(self.data.qpos, self.data.qvel, self.get_body_com("fingertip"),
+                           self.epsilon)
+
+    def step(self, action):
+        self.do_simulation(action, self.frame_skip)
+        fingertip, target = self.get_body_com("fingertip"), self.get_body_com("target")
+        reward, success = reward_and_success(fingertip, target, self.epsilon)
+        distance = float(np.linalg.norm((fingertip - target)[:2]))
+        return self._get_obs(), float(reward), bool(success), False, {"distance": distance}
+
+
+gym.register(id="devrl/ReacherAccuracy-v0",
+             entry_point="devrl.abcl.environment:ReacherAccuracyEnv",
+             max_episode_steps=EPISODE_STEPS)
+
+
+class BatchedReacher:
+    """``n`` Reacher simulations on one MuJoCo model, stepped together.
+
+    ``reset(ids, rngs)`` draws each listed simulation's start from its own
+    generator (the same draws as the gymnasium face); ``step(actions)``
+    applies (n, 2) controls for ``frame_skip`` substeps in every simulation.
+    """
+
+    def __init__(self, n: int, frame_skip: int = 2, nthread: int = 0):
+        check_int("n", n, low=1)
+        reference = ReacherEnv()  # the model and its initial state, from gymnasium's XML
+        self.model = reference.model
+        self.init_qpos, self.init_qvel = reference.init_qpos.copy(), reference.init_qvel.copy()
+        self.frame_skip = check_int("frame_skip", frame_skip, low=1)
+        self.batch = Batch(self.model, nsim=n, nthread=nthread)
+        self.qpos, self.qvel = self.batch.bind("qpos"), self.batch.bind("qvel")
+        self.ctrl = self.batch.bind("ctrl")
+        self.xpos = self.batch.bind("xpos")
+        self.fingertip_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "fingertip")
+        self.target_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "target")
+        self.n = n
+
+    @property
+    def fingertip(self) -> np.ndarray:
+        return self.xpos[:, self.fingertip_id, :2].copy()
+
+    @property
+    def target(self) -> np.ndarray:
+        return self.xpos[:, self.target_id, :2].copy()
+
+    def reset(self, ids, rngs) -> None:
+        """Reset simulations ``ids`` (indices), drawing from ``rngs`` (one per id)."""
+        ids = np.asarray(ids, dtype=int)
+        for i, rng in zip(ids, rngs):  # only at episode ends: a few simulations at a time
+            self.qpos[i], self.qvel[i] = sample_initial_state(rng, self.init_qpos, self.init_qvel)
+        self.ctrl[ids] = 0.0
+        self.batch.forward(ids)
+
+    def step(self, actions: np.ndarray) -> None:
+        """Apply (n, 2) controls (MuJoCo clamps them to [-1, 1]) for ``frame_skip`` substeps."""
+        self.ctrl[:] = actions
+        self.batch.step(nstep=self.frame_skip)
+
+    def observe(self, epsilon) -> np.ndarray:
+        """(n, 11) agent inputs for each simulation's ε."""
+        return agent_input(self.qpos, self.qvel, self.fingertip, epsilon)

@@ -1,0 +1,27 @@
+"""The book's committed results: every run of every configuration at each
+chapter's committed profile, for the current code, with its provenance. If this
+fails after a change to the training code, rerun the chapter (``make book``)
+and commit the new results."""
+
+import pytest
+
+from devrl.clic.experiments import CONFIG_NAMES, EXPERIMENT, TRAINING_CODE, make_config
+from devrl.profiles import DEFAULT_PROFILES, get_profile
+from devrl.provenance import REPO_ROOT, code_version
+from devrl.store import ResultStore
+
+PROVENANCE = {"experiment", "profile", "run", "seed", "config", "config_hash", "code_version",
+              "git", "packages", "machine", "device", "wall_time_s", "finished_at"}
+
+
+@pytest.mark.parametrize("name", CONFIG_NAMES)
+def test_chapter_4_results_are_committed_for_the_current_code(name):
+    profile = get_profile(DEFAULT_PROFILES[4])
+    config = make_config(name, profile)
+    store, code = ResultStore(REPO_ROOT / "results"), code_version(*TRAINING_CODE)
+    for seed in range(profile.clic.seeds):
+        result = store.load(EXPERIMENT, profile.name, config, code, seed)
+        assert result is not None, f"{name} seed {seed} missing at profile {profile.name}"
+        assert PROVENANCE <= set(result.record)
+        assert result.record["config"] == config and result.record["git"]["commit"]
+        assert result.curves["competence"].shape == (profile.clic.steps // profile.clic.log_every, 6)
