@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from devrl.abcl.environment import (BatchedReacher, ReacherAccuracyEnv, agent_input,
+from devrl.abcl.environment import (BatchedReacher, ReacherAccuracyEnv, initial_states,
                                     reward_and_success, sample_initial_state)
 
 
@@ -18,6 +18,13 @@ def test_targets_stay_on_the_disk_and_cover_it():
     assert abs((radius < 0.1).mean() - 0.25) < 0.03
     quadrants = np.bincount(2 * (goals[:, 0] > 0) + (goals[:, 1] > 0), minlength=4) / len(goals)
     np.testing.assert_allclose(quadrants, 0.25, atol=0.03)
+
+
+def test_vectorised_initial_states_have_the_same_distribution():
+    qpos, qvel = initial_states(np.random.default_rng(0), 4000, np.zeros(4), np.zeros(4))
+    radius = np.linalg.norm(qpos[:, 2:], axis=1)
+    assert radius.max() < 0.2 and abs((radius < 0.1).mean() - 0.25) < 0.03
+    assert np.abs(qpos[:, :2]).max() <= 0.1 and np.all(qvel[:, 2:] == 0)
 
 
 def test_initial_state_noise_and_resting_target():
@@ -72,7 +79,9 @@ def test_batched_and_gym_faces_give_the_same_transitions():
     envs = [ReacherAccuracyEnv(epsilon=0.05) for _ in seeds]
     observations = [env.reset(seed=s)[0] for env, s in zip(envs, seeds)]
     batched = BatchedReacher(len(seeds))
-    batched.reset(range(len(seeds)), [gym.utils.seeding.np_random(s)[0] for s in seeds])
+    starts = [sample_initial_state(gym.utils.seeding.np_random(s)[0], batched.init_qpos,
+                                   batched.init_qvel) for s in seeds]
+    batched.reset(range(len(seeds)), *map(np.array, zip(*starts)))
     np.testing.assert_array_equal(batched.observe(0.05), np.array(observations))
     actions = np.random.default_rng(0).uniform(-1.5, 1.5, size=(60, len(seeds), 2))
     for step_actions in actions:

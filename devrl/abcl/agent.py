@@ -63,7 +63,9 @@ class BatchedCritic(nn.Module):
         """(R, N, obs), (R, N, actions) -> (R, N)."""
         h = torch.relu(torch.baddbmm(self.b1, state, self.w1))
         h = torch.relu(torch.baddbmm(self.b2, torch.cat([h, action], -1), self.w2))
-        return torch.baddbmm(self.b3, h, self.w3).squeeze(-1)
+        # A one-column matrix product takes a batch-size-dependent kernel; a product
+        # and sum per run gives the same bits whether a run is batched or alone.
+        return (h * self.w3[:, None, :, 0]).sum(-1) + self.b3[:, :, 0]
 
 
 def invert_gradients(grad: torch.Tensor, action: torch.Tensor, low=-1.0, high=1.0):

@@ -48,6 +48,21 @@ def sample_initial_state(rng: np.random.Generator, init_qpos, init_qvel):
     return qpos, qvel
 
 
+def initial_states(rng: np.random.Generator, count: int, init_qpos, init_qvel):
+    """``count`` draws of the reset distribution of :func:`sample_initial_state`,
+    vectorised (the same distribution, drawn in another order). Returns
+    (qpos, qvel), each (count, 4)."""
+    qpos = rng.uniform(-QPOS_NOISE, QPOS_NOISE, size=(count, len(init_qpos))) + init_qpos
+    goals = np.empty((0, 2))
+    while len(goals) < count:
+        candidates = rng.uniform(-TARGET_RADIUS, TARGET_RADIUS, size=(2 * count, 2))
+        goals = np.vstack([goals, candidates[np.linalg.norm(candidates, axis=1) < TARGET_RADIUS]])
+    qpos[:, -2:] = goals[:count]
+    qvel = init_qvel + rng.uniform(-QVEL_NOISE, QVEL_NOISE, size=(count, len(init_qvel)))
+    qvel[:, -2:] = 0
+    return qpos, qvel
+
+
 def agent_input(qpos, qvel, fingertip, epsilon) -> np.ndarray:
     """The 11 raw inputs of the original code, along the last axis:
     cos θ1, cos θ2, sin θ1, sin θ2, θ̇1, θ̇2, fingertip x, y, target x, y, ε."""
@@ -106,8 +121,8 @@ gym.register(id="devrl/ReacherAccuracy-v0",
 class BatchedReacher:
     """``n`` Reacher simulations on one MuJoCo model, stepped together.
 
-    ``reset(ids, rngs)`` draws each listed simulation's start from its own
-    generator (the same draws as the gymnasium face); ``step(actions)``
+    ``reset(ids, qpos, qvel)`` puts the listed simulations in given states (e.g.
+    from :func:`sample_initial_state` or :func:`initial_states`); ``step(actions)``
     applies (n, 2) controls for ``frame_skip`` substeps in every simulation.
     """
 
@@ -133,11 +148,10 @@ class BatchedReacher:
     def target(self) -> np.ndarray:
         return self.xpos[:, self.target_id, :2].copy()
 
-    def reset(self, ids, rngs) -> None:
-        """Reset simulations ``ids`` (indices), drawing from ``rngs`` (one per id)."""
+    def reset(self, ids, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        """Put simulations ``ids`` in the given states (rows of ``qpos``, ``qvel``)."""
         ids = np.asarray(ids, dtype=int)
-        for i, rng in zip(ids, rngs):  # only at episode ends: a few simulations at a time
-            self.qpos[i], self.qvel[i] = sample_initial_state(rng, self.init_qpos, self.init_qvel)
+        self.qpos[ids], self.qvel[ids] = qpos, qvel
         self.ctrl[ids] = 0.0
         self.batch.forward(ids)
 

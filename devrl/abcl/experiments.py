@@ -1,0 +1,60 @@
+"""The runs behind Figures 3.3-3.5 (thesis §3.3.3): three strategies over ε."""
+
+from __future__ import annotations
+
+import os
+
+from devrl.abcl.curriculum import STRATEGIES
+from devrl.abcl.environment import EPISODE_STEPS, EPSILONS
+from devrl.abcl.training import AbclBatch
+from devrl.device import default_device
+from devrl.profiles import Profile
+from devrl.provenance import code_version
+from devrl.store import ResultStore
+from devrl.validation import check_choice, check_float, check_int
+
+EXPERIMENT = "abcl"
+ROOT_SEED = 20180423
+NOISES = ("none", "ou")
+
+#: DDPG and curriculum settings (§3.3.2, and the original code where the thesis is silent).
+AGENT_SETTINGS = dict(
+    gamma=0.99, actor_lr=1e-4, critic_lr=1e-3, batch=64, replay=1_000_000, tau=1e-3,
+    epsilons=list(EPSILONS), beta=4.0, mixing=0.0, n_cp=3, test_targets=10, eval_episodes=10,
+    eval_epsilon=0.02, noise="none", episode_steps=EPISODE_STEPS)
+TRAINING_CODE = ("devrl.abcl.environment", "devrl.abcl.agent", "devrl.abcl.curriculum",
+                 "devrl.abcl.training", "devrl.nets", "devrl.replay", "devrl.seeding")
+
+
+def make_config(strategy: str, profile: Profile, **overrides) -> dict:
+    """The full settings of one strategy at ``profile``, checked before any compute."""
+    check_choice("strategy", strategy, STRATEGIES)
+    unknown = set(overrides) - set(AGENT_SETTINGS)
+    if unknown:
+        raise ValueError(f"unknown ABCL settings {sorted(unknown)}; allowed: {sorted(AGENT_SETTINGS)}")
+    settings = {**AGENT_SETTINGS, **overrides}
+    check_choice("noise", settings["noise"], NOISES)
+    check_float("beta", settings["beta"], low=0.0)
+    check_float("mixing", settings["mixing"], low=0.0, high=1.0)
+    check_float("gamma", settings["gamma"], low=0.0, high=0.999)
+    for key in ("batch", "replay", "n_cp", "test_targets", "eval_episodes", "episode_steps"):
+        check_int(key, settings[key], low=1)
+    sizes = profile.abcl
+    return {"strategy": strategy, "steps": sizes.steps, "log_every": sizes.log_every,
+            "warmup": sizes.warmup, "root_seed": ROOT_SEED, **settings}
+
+
+def train(specs, device):
+    """Store-compatible compute: train the (config, run) pairs as one batch."""
+    return AbclBatch(specs, device or "cpu").run(progress=not os.environ.get("TQDM_DISABLE"))
+
+
+def results(profile: Profile, store: ResultStore | None = None, strategies=STRATEGIES,
+            device=None, **overrides) -> dict[str, list]:
+    """The runs of every strategy at ``profile``, computed if missing."""
+    store = store or ResultStore()
+    configs = [make_config(s, profile, **overrides) for s in strategies]
+    loaded = store.get_or_compute_many(EXPERIMENT, profile.name, configs,
+                                       range(profile.abcl.runs), train,
+                                       code_version(*TRAINING_CODE), default_device(device))
+    return dict(zip(strategies, loaded))

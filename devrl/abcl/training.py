@@ -1,0 +1,207 @@
+"""DDPG with an accuracy curriculum (thesis §3.3.2) for many runs at once.
+
+Runs may differ in strategy (baseline, RANDOM-ε, ACTIVE-ε) and curriculum
+parameters; they share shapes and schedule. Each run draws every random number
+from its own generator in an order fixed by the step count, and its optimisers
+keep their own step counts, so batching changes speed, never results.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from tqdm.auto import tqdm
+
+from devrl.abcl.agent import (BatchedActor, BatchedCritic, clipped_target, invert_gradients,
+                              soft_update)
+from devrl.abcl.curriculum import competence_progress, strategy_probabilities
+from devrl.abcl.environment import BatchedReacher, initial_states, reward_and_success
+from devrl.nets import BatchedAdam
+from devrl.replay import GroupedRing
+from devrl.seeding import run_generators, torch_seed
+
+SHARED = ("steps", "log_every", "warmup", "batch", "replay", "episode_steps", "epsilons",
+          "test_targets", "eval_episodes", "eval_epsilon", "actor_lr", "critic_lr", "tau",
+          "n_cp", "gamma")
+BLOCK = 1000
+OU_THETA, OU_SIGMA = 0.15, 0.3  # the original code's Ornstein-Uhlenbeck noise (off by default)
+OBS, ACTIONS = 11, 2
+
+
+def shared_settings(configs) -> dict:
+    """The settings all ``configs`` share; raises if a batch mixes them."""
+    first = {key: configs[0][key] for key in SHARED}
+    for config in configs[1:]:
+        different = [key for key in SHARED if config[key] != first[key]]
+        if different:
+            raise ValueError(f"configs cannot train in one batch: they differ in {different}")
+    return first
+
+
+class AbclBatch:
+    """The state of R DDPG runs trained together on Reacher with ε-goals."""
+
+    def __init__(self, specs, device="cpu"):
+        self.configs = [config for config, _ in specs]
+        self.s = shared_settings(self.configs)
+        self.device = torch.device(device)
+        self.R = len(specs)
+        self.rng = [run_generators(c["root_seed"], [run])[0] for c, run in specs]
+        gens = [torch.Generator().manual_seed(torch_seed(c["root_seed"], run)) for c, run in specs]
+        self.actor, self.critic = (BatchedActor(self.R, gens).to(self.device),
+                                   BatchedCritic(self.R, gens).to(self.device))
+        self.target_actor, self.target_critic = (BatchedActor(self.R, gens).to(self.device),
+                                                 BatchedCritic(self.R, gens).to(self.device))
+        self.target_actor.load_state_dict(self.actor.state_dict())
+        self.target_critic.load_state_dict(self.critic.state_dict())
+        self.actor_adam = BatchedAdam(self.actor.parameters(), self.R, self.s["actor_lr"])
+        self.critic_adam = BatchedAdam(self.critic.parameters(), self.R, self.s["critic_lr"])
+        fields = {"obs": ((OBS,), torch.float32), "action": ((ACTIONS,), torch.float32),
+                  "reward": ((), torch.float32), "next_obs": ((OBS,), torch.float32),
+                  "terminal": ((), torch.bool)}
+        self.replay = GroupedRing(self.R, min(self.s["replay"], self.s["steps"]), fields,
+                                  self.device)
+        self.eps_values = np.array(self.s["epsilons"])
+        self.env = BatchedReacher(self.R)
+        n_test, n_eval = self.s["test_targets"] * len(self.eps_values), self.s["eval_episodes"]
+        self.test_env, self.eval_env = BatchedReacher(self.R * n_test), BatchedReacher(self.R * n_eval)
+        self.noise = np.array([c["noise"] == "ou" for c in self.configs])
+        self.ou = np.zeros((self.R, ACTIONS))
+        self.tests: list[np.ndarray] = []  # (R, 4) competences, one per test
+        self.cp = competence_progress(np.zeros((self.R, 0, len(self.eps_values))), self.s["n_cp"])
+        self.episode_counts = np.zeros((self.R, len(self.eps_values)))
+        self.logs = {k: [] for k in ("success", "competence", "cp", "episodes")}
+        self.t_episode = np.zeros(self.R, dtype=int)
+        self.eps_index = np.zeros(self.R, dtype=int)
+        self._refill(0)
+        self._start_episodes(np.arange(self.R), row=0)
+
+    def _refill(self, k: int) -> None:
+        """Each run's random numbers for the next block of steps, from its own generator."""
+        steps = min(BLOCK, self.s["steps"] - k)
+        blocks = [(g.random((steps, self.s["batch"]), dtype=np.float32),
+                   g.random(steps + 1),
+                   g.standard_normal((steps, ACTIONS)),
+                   initial_states(g, steps + 1, self.env.init_qpos, self.env.init_qvel))
+                  for g in self.rng]
+        self.u = torch.from_numpy(np.stack([b[0] for b in blocks])).to(self.device)
+        self.u_eps = np.stack([b[1] for b in blocks])  # row j: episode starts in step j - 1
+        self.normal = np.stack([b[2] for b in blocks])
+        self.pool_qpos = np.stack([b[3][0] for b in blocks])
+        self.pool_qvel = np.stack([b[3][1] for b in blocks])
+        self.pool_next = np.zeros(self.R, dtype=int)
+        self.k_block = k
+
+    def _start_episodes(self, ids: np.ndarray, row: int) -> None:
+        """Draw ε by each run's strategy (uniform ``row`` of the block) and reset
+        the runs ``ids`` to their next pooled start state."""
+        pool = self.pool_next[ids]
+        self.env.reset(ids, self.pool_qpos[ids, pool], self.pool_qvel[ids, pool])
+        self.pool_next[ids] += 1
+        for run, u_run in zip(ids, self.u_eps[ids, row]):  # a few runs end an episode per step
+            c = self.configs[run]
+            p = strategy_probabilities(c["strategy"], self.cp[run], len(self.eps_values),
+                                       c["beta"], c["mixing"])
+            self.eps_index[run] = min(int(np.searchsorted(np.cumsum(p), u_run * p.sum(),
+                                                         side="right")), len(p) - 1)
+        self.episode_counts[ids, self.eps_index[ids]] += 1
+        self.t_episode[ids] = 0
+        self.ou[ids] = 0.0
+
+    def run(self, progress: bool = True):
+        for k in tqdm(range(self.s["steps"]), desc=f"DDPG ×{self.R}", unit="step", mininterval=5,
+                      **({} if progress else {"disable": True})):
+            if k > 0 and k % BLOCK == 0:
+                self._refill(k)
+            self.act(k - self.k_block)
+            if self.replay.size[0] >= self.s["warmup"]:
+                self.update(self.u[:, k - self.k_block])
+            if (k + 1) % self.s["log_every"] == 0:
+                self.log()
+        return self.curves()
+
+    def _policy(self, actor, obs: np.ndarray) -> np.ndarray:
+        with torch.no_grad():
+            x = torch.as_tensor(obs, dtype=torch.float32, device=self.device)
+            return actor(x.view(self.R, -1, OBS)).view(obs.shape[:-1] + (ACTIONS,)).cpu().numpy()
+
+    def act(self, j: int) -> None:
+        """One environment step of every run (no exploration noise unless OU is on)."""
+        epsilon = self.eps_values[self.eps_index]
+        obs = self.env.observe(epsilon)
+        action = self._policy(self.actor, obs)
+        self.ou += OU_THETA * -self.ou + OU_SIGMA * self.normal[:, j]
+        action = np.where(self.noise[:, None], np.clip(action + self.ou, -1, 1), action)
+        self.env.step(action)
+        reward, success = reward_and_success(self.env.fingertip, self.env.target, epsilon)
+        next_obs = self.env.observe(epsilon)
+        as_tensor = lambda x, dtype=torch.float32: torch.as_tensor(x, dtype=dtype, device=self.device)  # noqa: E731
+        self.replay.add_all({"obs": as_tensor(obs), "action": as_tensor(action),
+                             "reward": as_tensor(reward), "next_obs": as_tensor(next_obs),
+                             "terminal": as_tensor(success, torch.bool)})
+        self.t_episode += 1
+        done = success | (self.t_episode >= self.s["episode_steps"])
+        if done.any():
+            self._start_episodes(np.flatnonzero(done), row=j + 1)
+
+    def update(self, u: torch.Tensor) -> None:
+        """One DDPG update per run: critic, actor (inverted gradients), soft targets."""
+        b = self.replay.sample(torch.arange(self.R, device=self.device), u)
+        gamma = self.s["gamma"]
+        with torch.no_grad():
+            q_next = self.target_critic(b["next_obs"], self.target_actor(b["next_obs"]))
+            y = clipped_target(b["reward"], b["terminal"], q_next, gamma, -1.0 / (1.0 - gamma))
+        active = torch.ones(self.R, dtype=torch.bool, device=self.device)
+        critic_loss = ((self.critic(b["obs"], b["action"]) - y) ** 2).mean(-1).sum()
+        self.critic.zero_grad(set_to_none=False)
+        critic_loss.backward()
+        self.critic_adam.step(active)
+        action = self.actor(b["obs"])
+        dq_da, = torch.autograd.grad(self.critic(b["obs"], action).sum(), action)
+        inverted = invert_gradients(dq_da, action.detach())
+        self.actor.zero_grad(set_to_none=False)
+        (-(action * inverted).sum(-1).mean(-1)).sum().backward()
+        self.actor_adam.step(active)
+        soft_update(self.target_actor, self.actor, self.s["tau"])
+        soft_update(self.target_critic, self.critic, self.s["tau"])
+
+    def _episodes(self, env: BatchedReacher, actor, epsilon: np.ndarray, per_run: int,
+                  qpos, qvel) -> np.ndarray:
+        """Deterministic 50-step episodes, ``per_run`` per run; success of each (R, per_run)."""
+        env.reset(np.arange(env.n), qpos.reshape(env.n, -1), qvel.reshape(env.n, -1))
+        epsilon = np.broadcast_to(np.asarray(epsilon, dtype=float), env.n)
+        success = np.zeros(env.n, dtype=bool)
+        for _ in range(self.s["episode_steps"]):
+            action = self._policy(actor, env.observe(epsilon).reshape(self.R, per_run, OBS))
+            env.step(action.reshape(env.n, ACTIONS))
+            success |= reward_and_success(env.fingertip, env.target, epsilon)[1]
+        return success.reshape(self.R, per_run)
+
+    def _draw_states(self, count: int):
+        states = [initial_states(g, count, self.env.init_qpos, self.env.init_qvel) for g in self.rng]
+        return np.stack([q for q, _ in states]), np.stack([v for _, v in states])
+
+    def log(self) -> None:
+        """Every ``log_every`` steps: the evaluation at ε = 0.02 (Figure 3.3) and the
+        test of the target actor on the same targets with every ε (ACTIVE-ε's
+        competences), then the new competence progress."""
+        n_eps, targets = len(self.eps_values), self.s["test_targets"]
+        qpos, qvel = self._draw_states(self.s["eval_episodes"])
+        evaluation = self._episodes(self.eval_env, self.actor, self.s["eval_epsilon"],
+                                    self.s["eval_episodes"], qpos, qvel)
+        qpos, qvel = self._draw_states(targets)
+        tiled = lambda x: np.repeat(x[:, None], n_eps, 1)  # noqa: E731  (same targets, every ε)
+        epsilon = np.repeat(self.eps_values, targets)[None].repeat(self.R, 0).reshape(-1)
+        test = self._episodes(self.test_env, self.target_actor, epsilon, n_eps * targets,
+                              tiled(qpos), tiled(qvel))
+        self.tests.append(test.reshape(self.R, n_eps, targets).mean(-1))
+        self.cp = competence_progress(np.stack(self.tests, 1), self.s["n_cp"])
+        for name, value in (("success", evaluation.mean(-1)), ("competence", self.tests[-1]),
+                            ("cp", self.cp), ("episodes", self.episode_counts.copy())):
+            self.logs[name].append(np.asarray(value, dtype=np.float32))
+        self.episode_counts[:] = 0
+
+    def curves(self) -> list[dict[str, np.ndarray]]:
+        """Each run's logged curves: success (logs,), the others (logs, ε)."""
+        stacked = {name: np.stack(values, 1) for name, values in self.logs.items()}
+        return [{name: values[r] for name, values in stacked.items()} for r in range(self.R)]

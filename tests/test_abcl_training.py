@@ -1,0 +1,46 @@
+import dataclasses
+
+import numpy as np
+import pytest
+
+from devrl.abcl.experiments import make_config
+from devrl.abcl.training import AbclBatch
+from devrl.profiles import PROFILES
+
+TINY = dataclasses.replace(PROFILES["smoke"], abcl=dataclasses.replace(
+    PROFILES["smoke"].abcl, steps=400, log_every=100, warmup=64))
+SETTINGS = dict(batch=16, test_targets=2, eval_episodes=2, n_cp=1)
+
+
+def _specs():
+    configs = [make_config(s, TINY, **SETTINGS) for s in ("baseline", "random", "active")]
+    configs[1] = dict(configs[1], noise="ou")
+    return [(c, run) for c in configs for run in (0, 1)]
+
+
+@pytest.fixture(scope="module")
+def batched():
+    return AbclBatch(_specs()).run(progress=False)
+
+
+def test_batched_runs_equal_single_runs(batched):
+    for spec, together in zip(_specs(), batched):
+        alone = AbclBatch([spec]).run(progress=False)[0]
+        for name in together:
+            np.testing.assert_allclose(together[name], alone[name], atol=1e-6,
+                                       err_msg=f"{spec[0]['strategy']} run {spec[1]}: {name}")
+
+
+def test_curves_and_strategies(batched):
+    baseline, active = batched[0], batched[4]
+    assert baseline["success"].shape == (4,) and baseline["competence"].shape == (4, 4)
+    assert baseline["episodes"][:, 1:].sum() == 0 and baseline["episodes"][:, 0].sum() >= 8
+    # n_cp = 1: from the second test on, ACTIVE-ε has a real competence progress
+    assert np.all(active["cp"][0] == 0.001)
+
+
+def test_bad_settings_are_rejected_before_compute():
+    with pytest.raises(ValueError, match="strategy='greedy'"):
+        make_config("greedy", TINY)
+    with pytest.raises(ValueError, match="noise='gauss'"):
+        make_config("active", TINY, noise="gauss")
