@@ -1,4 +1,5 @@
 format: jb-book
 root: book/intro
 chapters:
+  - file: notebooks/ch3_abcl
   - file: notebooks/ch4_clic

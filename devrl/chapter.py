@@ -11,6 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import pandas as pd
+
 from devrl import plotting
 from devrl.claims import Claim, claims_table, write_claims
 from devrl.profiles import Profile, check_chapter, resolve_profile
@@ -61,3 +63,19 @@ def open_chapter(number: int, profile=None, results_dir=None, figures_dir=None,
     plotting.use_style()
     return Chapter(number, resolved, ResultStore(results), figures,
                    _optional_path("claims_path", claims_path))
+
+
+def run_summary(results: dict[str, list]):
+    """One row per configuration: seeds, steps, device, wall time and commit of its runs."""
+    rows = []
+    for name, runs in results.items():
+        records = [r.record for r in runs]
+        rows.append({"configuration": name, "seeds": len(runs),
+                     "steps": records[0]["config"]["steps"],
+                     "device": records[0]["device"]["type"],
+                     "wall time per run (min)": round(
+                         sum(r["wall_time_s"] for r in records) / len(records) / 60, 1),
+                     "commit": (records[0]["git"]["commit"] or "?")[:10]
+                     + ("+dirty" if records[0]["git"]["dirty"] else "")})
+    return pd.DataFrame(rows).style.hide(axis="index")
+

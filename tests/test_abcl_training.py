@@ -2,6 +2,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+import torch
 
 from devrl.abcl.experiments import make_config
 from devrl.abcl.training import AbclBatch
@@ -19,7 +20,18 @@ def _specs():
 
 
 @pytest.fixture(scope="module")
-def batched():
+def one_thread():
+    """Multithreaded matrix kernels split their work by batch size, so results then
+    agree only to rounding, which chaotic arm dynamics amplify within a few hundred
+    steps; on one thread the batched and single runs are bit-identical."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+@pytest.fixture(scope="module")
+def batched(one_thread):
     return AbclBatch(_specs()).run(progress=False)
 
 

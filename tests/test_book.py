@@ -21,7 +21,7 @@ from devrl.cli import CHAPTER_NOTEBOOKS, available_chapters
 REPO = Path(__file__).resolve().parent.parent
 BIN = Path(sys.executable).parent
 #: Figures each chapter's notebook must save (grows with the chapter issues).
-EXPECTED_FIGURES = {4: [1, 2, 3, 4, 5, 6, 7]}
+EXPECTED_FIGURES = {3: [3, 4, 5], 4: [1, 2, 3, 4, 5, 6, 7]}
 CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 
 

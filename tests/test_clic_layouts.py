@@ -1,3 +1,4 @@
+import numpy as np
 import pytest
 
 from devrl.clic.claims import layout_claims
@@ -41,3 +42,11 @@ def test_layout_claims_report_the_code_lists_discrepancies():
     assert (shared.value, shared.verdict) == (3, "does not hold")
     assert claims["max l_i − min l_i in E6"].verdict == "holds"
     assert claims["pairs (L_i, L_i+1) with L_i ⊄ L_i+1"].value == 1
+
+
+def test_imitation_running_sum():
+    from devrl.clic.figures import imitation_per_period
+
+    values = np.array([[100.0, 0, 0, 100, 0, 0, 0]])
+    np.testing.assert_array_equal(imitation_per_period(values, logs=3),
+                                  [[100, 100, 100, 100, 100, 100, 0]])

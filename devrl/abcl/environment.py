@@ -121,12 +121,14 @@ gym.register(id="devrl/ReacherAccuracy-v0",
 class BatchedReacher:
     """``n`` Reacher simulations on one MuJoCo model, stepped together.
 
+    ``nthread`` = 1 by default: a Reacher step is tiny, and MuJoCo's own
+    threads (0 = all CPUs) would compete with PyTorch's for the same cores.
     ``reset(ids, qpos, qvel)`` puts the listed simulations in given states (e.g.
     from :func:`sample_initial_state` or :func:`initial_states`); ``step(actions)``
     applies (n, 2) controls for ``frame_skip`` substeps in every simulation.
     """
 
-    def __init__(self, n: int, frame_skip: int = 2, nthread: int = 0):
+    def __init__(self, n: int, frame_skip: int = 2, nthread: int = 1):
         check_int("n", n, low=1)
         reference = ReacherEnv()  # the model and its initial state, from gymnasium's XML
         self.model = reference.model

@@ -98,21 +98,4 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
 
 
 
-def run_summary(results: dict[str, list]):
-    """One row per configuration: seeds, steps, device, wall time and commit of its runs."""
-    import pandas as pd
-
-    rows = []
-    for name, runs in results.items():
-        records = [r.record for r in runs]
-        rows.append({"configuration": name, "seeds": len(runs),
-                     "steps": records[0]["config"]["steps"],
-                     "device": records[0]["device"]["type"],
-                     "wall time per run (min)": round(
-                         sum(r["wall_time_s"] for r in records) / len(records) / 60, 1),
-                     "commit": (records[0]["git"]["commit"] or "?")[:10]
-                     + ("+dirty" if records[0]["git"]["dirty"] else "")})
-    return pd.DataFrame(rows).style.hide(axis="index")
-
-
-__all__ = ["AGENTS", "BOBS", "CONFIG_NAMES", "FIGURES", "make_config", "results", "run_summary"]
+__all__ = ["AGENTS", "BOBS", "CONFIG_NAMES", "FIGURES", "make_config", "results"]

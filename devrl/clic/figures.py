@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
+import numpy as np
 import seaborn as sns
 from matplotlib.patches import Rectangle
 
@@ -91,8 +92,23 @@ def figure_4_2(results) -> plt.Figure:
     return fig
 
 
+#: Logs summed for imitation curves: demos come every 5000 steps and logs every
+#: 2000, so single windows alternate between 0 and 100 minibatches.
+IMITATION_LOGS = 5
+PERIOD_LABEL = "$I(O_%d)$ per 10K steps"
+
+
+def imitation_per_period(values: np.ndarray, logs: int = IMITATION_LOGS) -> np.ndarray:
+    """Imitation minibatches over the last ``logs`` log windows (running sum on axis 1)."""
+    cumulative = np.cumsum(values, axis=1)
+    shifted = np.concatenate([np.zeros_like(cumulative[:, :logs]), cumulative[:, :-logs]], 1)
+    return cumulative - shifted[:, :values.shape[1]]
+
+
 def _per_object_panel(ax, runs, curve, title, ylabel, objects=None):
     values = per_object(runs, curve)
+    if curve == "imitation":
+        values = imitation_per_period(values)
     colors = sns.color_palette("colorblind", values.shape[-1])
     for i in objects if objects is not None else range(values.shape[-1]):
         band_plot(ax, steps_of(runs) / 1000, values[..., i], f"O{i + 1}", color=colors[i])
@@ -122,12 +138,15 @@ def figure_4_4(results) -> plt.Figure:
 def figure_4_5(results) -> plt.Figure:
     """E1 runs of Figure 4.4: A LP_k(O1), B I_k(O1), C C_k(O1), D I_k(O6)."""
     fig, axes = plt.subplots(2, 2, figsize=(8.4, 6.4))
-    panels = (("A", "progress", 0, "$LP_k(O_1)$"), ("B", "imitation", 0, "$I_k(O_1)$"),
-              ("C", "competence", 0, "$C_k(O_1)$"), ("D", "imitation", 5, "$I_k(O_6)$"))
+    panels = (("A", "progress", 0, "$LP_k(O_1)$"), ("B", "imitation", 0, PERIOD_LABEL % 1),
+              ("C", "competence", 0, "$C_k(O_1)$"), ("D", "imitation", 5, PERIOD_LABEL % 6))
     for ax, (panel, curve, obj, label) in zip(axes.flat, panels):
         for agent in ("CLIC-RND", "CLIC"):
             runs = results[f"E1/{agent}/all"]
-            _band(ax, runs, per_object(runs, curve)[..., obj], agent, **AGENT_STYLE[agent])
+            values = per_object(runs, curve)[..., obj]
+            if curve == "imitation":
+                values = imitation_per_period(values)
+            _band(ax, runs, values, agent, **AGENT_STYLE[agent])
         ax.set(title=f"{panel}. {label}", xlabel="steps (×1000)")
         ax.legend(loc="best", fontsize="small")
     fig.tight_layout()
@@ -153,7 +172,7 @@ def figure_4_7(results) -> plt.Figure:
                           "$C_k(O_i)$")
         axes[row, 0].set_ylim(-0.02, 1.02)
         _per_object_panel(axes[row, 1], runs, "imitation", f"{'BD'[row]}. {agent}: imitation",
-                          "$I_k(O_i)$")
+                          "minibatches per 10K steps")
     fig.tight_layout()
     return fig
 

@@ -1,0 +1,69 @@
+"""Figures 3.3-3.5 of the thesis (§3.3.3)."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+import seaborn as sns
+
+from devrl.plotting import band_plot
+
+STRATEGY_LABELS = {"baseline": "baseline (ε = 0.02)", "random": "RANDOM-ε", "active": "ACTIVE-ε"}
+
+
+def steps_of(runs) -> np.ndarray:
+    """The training step of each log of a strategy's runs."""
+    config = runs[0].record["config"]
+    n = config["steps"] // config["log_every"]
+    return config["log_every"] * np.arange(1, n + 1)
+
+
+def curves(runs, name: str) -> np.ndarray:
+    """A logged curve of every run, stacked: runs × logs (× ε)."""
+    return np.stack([r.curves[name] for r in runs])
+
+
+def episode_shares(runs) -> np.ndarray:
+    """Runs × logs × ε: share of the episodes of each log window started with each ε."""
+    episodes = curves(runs, "episodes")
+    return episodes / np.maximum(episodes.sum(-1, keepdims=True), 1)
+
+
+def figure_3_3(results) -> plt.Figure:
+    """Success rate at ε = 0.02, mean ± 1 std over runs, for the three strategies."""
+    fig, ax = plt.subplots(figsize=(6, 3.8))
+    for strategy, runs in results.items():
+        band_plot(ax, steps_of(runs) / 1000, curves(runs, "success"), STRATEGY_LABELS[strategy],
+                  center="mean")
+    ax.set(xlabel="steps (×1000)", ylabel="success rate at ε = 0.02", ylim=(-0.02, 1.02))
+    ax.legend(loc="upper left")
+    return fig
+
+
+def _per_epsilon(ax, runs, values, ylabel):
+    epsilons = runs[0].record["config"]["epsilons"]
+    colors = sns.color_palette("viridis", len(epsilons))
+    for i, eps in enumerate(epsilons):
+        ax.plot(steps_of(runs) / 1000, values[..., i].mean(0), color=colors[i], label=f"ε = {eps}")
+    ax.set(xlabel="steps (×1000)", ylabel=ylabel)
+    ax.legend(loc="best", fontsize="small")
+
+
+def figure_3_4(results) -> plt.Figure:
+    """ACTIVE-ε: competence progress per ε, mean over runs."""
+    fig, ax = plt.subplots(figsize=(6, 3.8))
+    runs = results["active"]
+    _per_epsilon(ax, runs, curves(runs, "cp"), "competence progress $cp_i$")
+    return fig
+
+
+def figure_3_5(results) -> plt.Figure:
+    """ACTIVE-ε: share of the episodes started with each ε, mean over runs."""
+    fig, ax = plt.subplots(figsize=(6, 3.8))
+    runs = results["active"]
+    _per_epsilon(ax, runs, episode_shares(runs), "share of episodes")
+    ax.set_ylim(-0.02, 1.02)
+    return fig
+
+
+FIGURE_FUNCTIONS = {3: figure_3_3, 4: figure_3_4, 5: figure_3_5}
