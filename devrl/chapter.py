@@ -77,5 +77,5 @@ def run_summary(results: dict[str, list]):
                          sum(r["wall_time_s"] for r in records) / len(records) / 60, 1),
                      "commit": (records[0]["git"]["commit"] or "?")[:10]
                      + ("+dirty" if records[0]["git"]["dirty"] else "")})
-    return pd.DataFrame(rows).style.hide(axis="index")
+    return pd.DataFrame(rows).style.hide(axis="index").format(precision=2)
 

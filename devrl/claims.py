@@ -25,6 +25,7 @@ HOLDS, FAILS, INCONCLUSIVE = "holds", "does not hold", "inconclusive"
 #: greater: statistic > threshold; less: statistic < threshold;
 #: equivalent: |statistic - threshold| < margin.
 DIRECTIONS = ("greater", "less", "equivalent")
+ROUNDING = 1e-9
 
 
 def verdict(low: float, high: float, direction: str, threshold: float = 0.0,
@@ -36,6 +37,9 @@ def verdict(low: float, high: float, direction: str, threshold: float = 0.0,
         return INCONCLUSIVE
     if low > high:
         raise ValueError(f"confidence interval [{low}, {high}] has low > high")
+    # Bounds within ROUNDING of the boundary count as on it: float rounding
+    # (a bootstrap quantile of 1e-16 for an exact 0) never decides a verdict.
+    low, high = round(low / ROUNDING) * ROUNDING, round(high / ROUNDING) * ROUNDING
     if direction == "greater":
         return HOLDS if low > threshold else FAILS if high <= threshold else INCONCLUSIVE
     if direction == "less":

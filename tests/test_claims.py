@@ -47,3 +47,9 @@ def test_claim_roundtrip_and_table(tmp_path):
 
 def test_nan_statistic_is_inconclusive():
     assert verdict(float("nan"), float("nan"), "greater") == INCONCLUSIVE
+
+
+def test_float_rounding_never_decides_a_verdict():
+    assert verdict(1.11e-16, 0.1, "greater") == INCONCLUSIVE
+    assert verdict(-0.1, -1e-17, "less") == INCONCLUSIVE
+    assert verdict(2e-9, 0.1, "greater") == HOLDS
