@@ -2,7 +2,7 @@
 agent trained one seed at a time, at the paper configuration's sizes (17
 configurations × 10 seeds, replay 1e5, batch 64), updates included.
 
-    .venv/bin/python benchmarks/clic_batched.py [--steps 1500]
+    .venv/bin/python benchmarks/clic_batched.py [--steps 2000]
 
 Both are measured in this run; the ratio is printed last (goal: ≥ 10).
 """
@@ -34,7 +34,7 @@ def rate(batch_specs) -> float:
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=1500)
+    parser.add_argument("--steps", type=int, default=2000)
     args = parser.parse_args()
     all_specs = specs(args.steps)
     print(f"torch {torch.__version__}, {torch.get_num_threads()} threads, "
