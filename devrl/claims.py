@@ -26,6 +26,13 @@ HOLDS, FAILS, INCONCLUSIVE = "holds", "does not hold", "inconclusive"
 #: equivalent: |statistic - threshold| < margin.
 DIRECTIONS = ("greater", "less", "equivalent")
 ROUNDING = 1e-9
+#: Seed of every bootstrap behind a verdict, so the same data give the same verdict.
+VERDICT_SEED = 2019
+
+
+def verdict_rng() -> np.random.Generator:
+    """A fresh generator for a verdict's bootstrap."""
+    return np.random.default_rng(VERDICT_SEED)
 
 
 def verdict(low: float, high: float, direction: str, threshold: float = 0.0,
@@ -73,6 +80,13 @@ class Claim:
         low, high = (float(c) for c in ci)
         return cls(chapter, figure, thesis, statistic, float(value), low, high,
                    verdict(low, high, direction, threshold, margin), profile, int(n))
+
+
+    @classmethod
+    def from_estimate(cls, estimate, **kwargs) -> Claim:
+        """:meth:`test` from an ``(estimate, low, high)`` triple (as the bootstraps return)."""
+        value, low, high = estimate
+        return cls.test(value=value, ci=(low, high), **kwargs)
 
 
 def claims_table(claims: Iterable[Claim]) -> pd.DataFrame:

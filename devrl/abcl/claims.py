@@ -9,20 +9,16 @@ from __future__ import annotations
 import numpy as np
 
 from devrl.abcl.figures import curves, episode_shares, steps_of
-from devrl.claims import Claim
+from devrl.claims import Claim, verdict_rng
 from devrl.stats import area_under_curve, bootstrap_ci, bootstrap_contrast_ci
 
 EARLY, LATE = 0.3, 0.1
 
 
-def _rng():
-    return np.random.default_rng(3)  # fixed: the same data always give the same verdict
-
-
 def _claim(figure, thesis, statistic, estimate, direction, profile, n, **kwargs) -> Claim:
-    value, low, high = estimate
-    return Claim.test(chapter=3, figure=figure, thesis=thesis, statistic=statistic, value=value,
-                      ci=(low, high), direction=direction, profile=profile, n=n, **kwargs)
+    return Claim.from_estimate(estimate, chapter=3, figure=figure, thesis=thesis,
+                               statistic=statistic, direction=direction, profile=profile, n=n,
+                               **kwargs)
 
 
 def _part(values, first: float | None = None, last: float | None = None):
@@ -34,7 +30,7 @@ def _part(values, first: float | None = None, last: float | None = None):
 
 
 def _diff(a, b, statistic=np.mean):
-    return bootstrap_contrast_ci((a, b), (1, -1), statistic=statistic, rng=_rng())
+    return bootstrap_contrast_ci((a, b), (1, -1), statistic=statistic, rng=verdict_rng())
 
 
 def claims_3_3(results, profile) -> list[Claim]:
@@ -74,10 +70,10 @@ def claims_3_4(results, profile) -> list[Claim]:
     return [
         _claim("3.4", "early on, low precisions progress faster than ε = 0.02",
                "mean cp over the first 30%: ε = 0.05 − ε = 0.02",
-               bootstrap_ci(early_gap, rng=_rng()), "greater", profile, n),
+               bootstrap_ci(early_gap, rng=verdict_rng()), "greater", profile, n),
         _claim("3.4", "ε = 0.02 keeps progressing after the low precisions plateau",
                "step of the largest cp: ε = 0.02 − ε = 0.05",
-               bootstrap_ci(peak[:, 0] - peak[:, -1], rng=_rng()), "greater", profile, n),
+               bootstrap_ci(peak[:, 0] - peak[:, -1], rng=verdict_rng()), "greater", profile, n),
     ]
 
 
@@ -88,11 +84,11 @@ def claims_3_5(results, profile) -> list[Claim]:
     return [
         _claim("3.5", "at first, large ε are sampled most",
                "share of episodes with ε ≥ 0.04, first 30% (> 0.5)",
-               bootstrap_ci(_part(shares[..., 2:].sum(-1), first=EARLY), rng=_rng()),
+               bootstrap_ci(_part(shares[..., 2:].sum(-1), first=EARLY), rng=verdict_rng()),
                "greater", profile, n, threshold=0.5),
         _claim("3.5", "by the end ε = 0.02 is sampled almost exclusively",
                "share of episodes with ε = 0.02, last 10% (> 0.8)",
-               bootstrap_ci(_part(shares[..., 0], last=LATE), rng=_rng()), "greater",
+               bootstrap_ci(_part(shares[..., 0], last=LATE), rng=verdict_rng()), "greater",
                profile, n, threshold=0.8),
     ]
 

@@ -7,7 +7,7 @@ from itertools import combinations
 import numpy as np
 from scipy.stats import kendalltau
 
-from devrl.claims import Claim
+from devrl.claims import Claim, verdict_rng
 from devrl.clic.analysis import (area, final, first_reach, global_competence, per_object,
                                  steps_of)
 from devrl.clic.layouts import LAYOUTS, shortest_path_length
@@ -52,14 +52,10 @@ def layout_claims(profile: str) -> list[Claim]:
 MASTERED = 0.9
 
 
-def _rng():
-    return np.random.default_rng(4)  # fixed: the same data always give the same verdict
-
-
 def _claim(figure, thesis, statistic, estimate, direction, profile, n, **kwargs) -> Claim:
-    value, low, high = estimate
-    return Claim.test(chapter=4, figure=figure, thesis=thesis, statistic=statistic, value=value,
-                      ci=(low, high), direction=direction, profile=profile, n=n, **kwargs)
+    return Claim.from_estimate(estimate, chapter=4, figure=figure, thesis=thesis,
+                               statistic=statistic, direction=direction, profile=profile, n=n,
+                               **kwargs)
 
 
 def _mean(values):
@@ -67,11 +63,11 @@ def _mean(values):
     values = values[~np.isnan(values)]
     if len(values) < 2:
         return float("nan"), float("nan"), float("nan")
-    return bootstrap_ci(values, rng=_rng())
+    return bootstrap_ci(values, rng=verdict_rng())
 
 
 def _contrast(groups, weights):
-    return bootstrap_contrast_ci(groups, weights, rng=_rng())
+    return bootstrap_contrast_ci(groups, weights, rng=verdict_rng())
 
 
 def _auc_difference(results, a, b):
@@ -182,7 +178,7 @@ def claims_4_4(results, profile) -> list[Claim]:
         _claim("4.4", "CLIC-RND's variance grows with the number of uncontrollable objects",
                "std over seeds of CLIC-RND's mean C(k): E1 − E6",
                bootstrap_contrast_ci((auc["E1/CLIC-RND/all"], auc["E6/CLIC-RND/all"]), (1, -1),
-                                     statistic=np.std, rng=_rng()), "greater", profile, n),
+                                     statistic=np.std, rng=verdict_rng()), "greater", profile, n),
     ]
 
 
