@@ -25,3 +25,17 @@ def test_chapter_4_results_are_committed_for_the_current_code(name):
         assert PROVENANCE <= set(result.record)
         assert result.record["config"] == config and result.record["git"]["commit"]
         assert result.curves["competence"].shape == (profile.clic.steps // profile.clic.log_every, 6)
+
+
+@pytest.mark.parametrize("strategy", ["baseline", "random", "active"])
+def test_chapter_3_results_are_committed_for_the_current_code(strategy):
+    from devrl.abcl import experiments as abcl
+
+    profile = get_profile(DEFAULT_PROFILES[3])
+    config = abcl.make_config(strategy, profile)
+    store, code = ResultStore(REPO_ROOT / "results"), code_version(*abcl.TRAINING_CODE)
+    for run in range(profile.abcl.runs):
+        result = store.load(abcl.EXPERIMENT, profile.name, config, code, run)
+        assert result is not None, f"{strategy} run {run} missing at profile {profile.name}"
+        assert PROVENANCE <= set(result.record) and result.record["config"] == config
+        assert result.curves["success"].shape == (profile.abcl.steps // profile.abcl.log_every,)
