@@ -68,6 +68,7 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
     nb_dir = (out or NOTEBOOKS_DIR).resolve()
     root = (out or REPO_ROOT).resolve()
     claims_dir = root / "claims"
+    claims_dir.mkdir(parents=True, exist_ok=True)
     failed = []
     for chapter in tqdm(chapters, desc="regenerate", unit="chapter"):
         name = CHAPTER_NOTEBOOKS[chapter]
@@ -82,9 +83,11 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
                                        progress_bar=False)
         except Exception as error:  # papermill raises many types; report and go on
             failed.append(chapter)
+            claims_path.unlink(missing_ok=True)  # a failed chapter's claims are not its verdicts
             print(f"chapter {chapter} ({name}) failed: {type(error).__name__}: {error}",
                   file=sys.stderr)
-        _hide_injected_parameters(nb_dir / name)
+        if (nb_dir / name).exists():
+            _hide_injected_parameters(nb_dir / name)
     _collect_claims(claims_dir, root / "claims.json")
     return len(failed)
 

@@ -26,3 +26,26 @@ def test_bad_profile_from_environment_exits_non_zero(tmp_path, monkeypatch):
     monkeypatch.setenv("DEVRL_PROFILE", "huge")
     result = _regenerate("--out", str(tmp_path))
     assert result.returncode == 2 and "profile='huge'" in result.stderr
+
+
+def test_failing_notebook_exits_non_zero_and_leaves_no_claims(tmp_path, monkeypatch):
+    import nbformat
+
+    from devrl import cli
+
+    notebooks = tmp_path / "notebooks"
+    notebooks.mkdir()
+    notebook = nbformat.v4.new_notebook()
+    notebook.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
+                                       "language": "python"}
+    parameters = nbformat.v4.new_code_cell("profile = None\nclaims_path = None\n"
+                                           "figures_dir = None\nresults_dir = None")
+    parameters.metadata["tags"] = ["parameters"]
+    notebook.cells = [parameters, nbformat.v4.new_code_cell(
+        "open(claims_path, 'w').write('[]')\nraise RuntimeError('broken chapter')")]
+    nbformat.write(notebook, notebooks / "ch4_clic.ipynb")
+    monkeypatch.setattr(cli, "NOTEBOOKS_DIR", notebooks)
+    out = tmp_path / "out"
+    assert cli.main(["regenerate", "--profile", "smoke", "--chapter", "4", "--out", str(out)]) == 1
+    assert not (out / "claims" / "ch4.json").exists()
+    assert (out / "claims.json").read_text().strip() == "[]"
