@@ -49,6 +49,7 @@ def save_figure(fig, directory: str | Path, chapter: int, number) -> list[Path]:
     return paths
 
 
-def steps_axis(n_points: int, every: int) -> np.ndarray:
-    """Environment steps at which ``n_points`` logs taken every ``every`` steps fall."""
-    return every * np.arange(1, n_points + 1)
+def log_steps(config: dict) -> np.ndarray:
+    """The training step at which each log of a run with ``config`` was taken."""
+    n = config["steps"] // config["log_every"]
+    return config["log_every"] * np.arange(1, n + 1)

@@ -6,16 +6,14 @@ import matplotlib.pyplot as plt
 import numpy as np
 import seaborn as sns
 
-from devrl.plotting import band_plot
+from devrl.plotting import band_plot, log_steps
 
 STRATEGY_LABELS = {"baseline": "baseline (ε = 0.02)", "random": "RANDOM-ε", "active": "ACTIVE-ε"}
 
 
 def steps_of(runs) -> np.ndarray:
     """The training step of each log of a strategy's runs."""
-    config = runs[0].record["config"]
-    n = config["steps"] // config["log_every"]
-    return config["log_every"] * np.arange(1, n + 1)
+    return log_steps(runs[0].record["config"])
 
 
 def curves(runs, name: str) -> np.ndarray:

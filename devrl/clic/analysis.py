@@ -5,13 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from devrl.clic.layouts import get_layout
+from devrl.plotting import log_steps
 from devrl.stats import area_under_curve
-
-
-def log_steps(config: dict) -> np.ndarray:
-    """The learner step at which each log was taken."""
-    n = config["steps"] // config["log_every"]
-    return config["log_every"] * np.arange(1, n + 1)
 
 
 def global_competence(runs) -> np.ndarray:
