@@ -62,37 +62,38 @@ class BatchedMLP(nn.Module):
 class BatchedAdam:
     """Adam (Kingma & Ba 2015) over stacked parameters with a step count per run.
 
-    ``step(active)`` updates only the runs where ``active`` is true and advances
-    only their step counts, so a run's updates (bias correction included) are
-    the same whether it trains alone or beside runs that started earlier.
-    The default ε = 1e-7 is Keras', the framework of the original code.
+    torch's fused Adam sees each run's slice of each stacked parameter as a
+    parameter of its own, so every run has its own moments and step count.
+    ``step(active)`` hands it the gradients of the ``active`` runs only: the
+    others are skipped, step count included, so a run's updates (bias
+    correction included) are the same whether it trains alone or beside runs
+    that started earlier. The default ε = 1e-7 is Keras', the framework of the
+    original code.
     """
 
     def __init__(self, params, runs: int, lr: float, betas=(0.9, 0.999), eps: float = 1e-7):
         self.params = list(params)
-        self.lr, (self.beta1, self.beta2), self.eps = lr, betas, eps
-        size = sum(p[0].numel() for p in self.params)
-        self.m = torch.zeros((runs, size), device=self.params[0].device)
-        self.v = torch.zeros_like(self.m)
-        self.t = torch.zeros((runs, 1), device=self.params[0].device)
+        self.slices = [[p.detach()[r] for p in self.params] for r in range(runs)]
+        fused = self.params[0].device.type in ("cpu", "cuda")
+        self.adam = torch.optim.Adam([s for run in self.slices for s in run], lr=lr, betas=betas,
+                                     eps=eps, fused=fused)
 
     @torch.no_grad()
     def step(self, active: torch.Tensor) -> None:
-        # One flat (runs, parameters) tensor, so each Adam operation is one kernel.
-        on = active[:, None]
-        grad = torch.cat([p.grad.reshape(len(p), -1) for p in self.params], 1)
-        self.t += on
-        self.m = torch.where(on, self.beta1 * self.m + (1 - self.beta1) * grad, self.m)
-        self.v = torch.where(on, self.beta2 * self.v + (1 - self.beta2) * grad * grad, self.v)
-        t = self.t.clamp(min=1)
-        m_hat = self.m / (1 - self.beta1 ** t)
-        v_hat = self.v / (1 - self.beta2 ** t)
-        update = torch.where(on, self.lr * m_hat / (v_hat.sqrt() + self.eps), 0.0)
-        offset = 0
-        for p in self.params:
-            size = p[0].numel()
-            p.sub_(update[:, offset:offset + size].view_as(p))
-            offset += size
+        for r, on in enumerate(active.tolist()):
+            for p, s in zip(self.params, self.slices[r]):
+                s.grad = p.grad[r] if on else None
+        self.adam.step()
+
+
+def flush_subnormals() -> None:
+    """Flush subnormal floats to zero in this process's CPU arithmetic.
+
+    Adam's moments of parameters whose gradient is zero (dead ReLU units) decay
+    geometrically through the subnormal range, where x86 arithmetic is 10-20×
+    slower; rounding them to zero changes no result beyond 1e-38.
+    """
+    torch.set_flush_denormal(True)
 
 
 def copy_where(target: nn.Module, source: nn.Module, runs: torch.Tensor) -> None:

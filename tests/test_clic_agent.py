@@ -98,6 +98,8 @@ def test_competence_and_thesis_progress_on_hand_built_sequences():
     # O1: last 4 = (1,1,1,0) -> 0.75, previous 4 = 0 -> LP 0.75. O2: 2 episodes -> 1.0, LP 1.0.
     np.testing.assert_allclose(outcomes.competence().numpy(), [[0.75, 1.0]])
     np.testing.assert_allclose(outcomes.thesis_progress().numpy(), [[0.75, 1.0]])
+    # Waiting for two full windows: O1 has 8 = 2l outcomes, O2 only 2 -> no progress yet.
+    np.testing.assert_allclose(outcomes.thesis_progress(wait_full=True).numpy(), [[0.75, 0.0]])
     for success in [1, 1, 1, 1]:
         outcomes.add(torch.tensor([0]), torch.tensor([0]), torch.tensor([success]))
     # O1: last 4 = 1.0, the 4 before = 0.75 -> LP 0.25 (outcomes 9+ overwrite the ring).

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from devrl.clic.experiments import make_config
-from devrl.clic.training import ClicBatch, shared_settings
+from devrl.clic.training import ClicBatch
 from devrl.profiles import PROFILES
 
 TINY = dataclasses.replace(PROFILES["smoke"], clic=dataclasses.replace(
@@ -53,8 +53,8 @@ def test_curves_have_one_row_per_log_and_one_column_per_object(batched):
 
 def test_batch_must_share_schedule():
     first, second = (make_config("E6/CLIC/all", p) for p in (PROFILES["smoke"], PROFILES["small"]))
-    with pytest.raises(ValueError, match="differ in"):
-        shared_settings([first, second])
+    with pytest.raises(ValueError, match=r"differ in \['steps'"):
+        ClicBatch([(first, 0), (second, 0)])
 
 
 def test_config_validation_names_the_parameter():

@@ -22,7 +22,7 @@ AGENT_SETTINGS = dict(
     gamma=0.99, actor_lr=1e-4, critic_lr=1e-3, batch=64, replay=1_000_000, tau=1e-3,
     epsilons=list(EPSILONS), beta=4.0, mixing=0.0, n_cp=3, test_targets=10, eval_episodes=10,
     eval_epsilon=0.02, noise="none", episode_steps=EPISODE_STEPS)
-TRAINING_CODE = ("devrl.abcl.environment", "devrl.abcl.agent", "devrl.abcl.curriculum",
+TRAINING_CODE = ("devrl.batching", "devrl.abcl.environment", "devrl.abcl.agent", "devrl.abcl.curriculum",
                  "devrl.abcl.training", "devrl.nets", "devrl.replay", "devrl.seeding")
 
 

@@ -16,7 +16,8 @@ from devrl.abcl.agent import (BatchedActor, BatchedCritic, clipped_target, inver
                               soft_update)
 from devrl.abcl.curriculum import competence_progress, strategy_probabilities
 from devrl.abcl.environment import BatchedReacher, initial_states, reward_and_success
-from devrl.nets import BatchedAdam
+from devrl.batching import shared_settings
+from devrl.nets import BatchedAdam, flush_subnormals
 from devrl.replay import GroupedRing
 from devrl.seeding import run_generators, torch_seed
 
@@ -28,22 +29,13 @@ OU_THETA, OU_SIGMA = 0.15, 0.3  # the original code's Ornstein-Uhlenbeck noise (
 OBS, ACTIONS = 11, 2
 
 
-def shared_settings(configs) -> dict:
-    """The settings all ``configs`` share; raises if a batch mixes them."""
-    first = {key: configs[0][key] for key in SHARED}
-    for config in configs[1:]:
-        different = [key for key in SHARED if config[key] != first[key]]
-        if different:
-            raise ValueError(f"configs cannot train in one batch: they differ in {different}")
-    return first
-
-
 class AbclBatch:
     """The state of R DDPG runs trained together on Reacher with ε-goals."""
 
     def __init__(self, specs, device="cpu"):
         self.configs = [config for config, _ in specs]
-        self.s = shared_settings(self.configs)
+        self.s = shared_settings(self.configs, SHARED)
+        flush_subnormals()
         self.device = torch.device(device)
         self.R = len(specs)
         self.rng = [run_generators(c["root_seed"], [run])[0] for c, run in specs]
@@ -153,13 +145,13 @@ class AbclBatch:
             y = clipped_target(b["reward"], b["terminal"], q_next, gamma, -1.0 / (1.0 - gamma))
         active = torch.ones(self.R, dtype=torch.bool, device=self.device)
         critic_loss = ((self.critic(b["obs"], b["action"]) - y) ** 2).mean(-1).sum()
-        self.critic.zero_grad(set_to_none=False)
+        self.critic.zero_grad()
         critic_loss.backward()
         self.critic_adam.step(active)
         action = self.actor(b["obs"])
         dq_da, = torch.autograd.grad(self.critic(b["obs"], action).sum(), action)
         inverted = invert_gradients(dq_da, action.detach())
-        self.actor.zero_grad(set_to_none=False)
+        self.actor.zero_grad()
         (-(action * inverted).sum(-1).mean(-1)).sum().backward()
         self.actor_adam.step(active)
         soft_update(self.target_actor, self.actor, self.s["tau"])

@@ -44,10 +44,13 @@ class Outcomes:
         """C_k: mean of the last (up to) l outcomes; 0 before any episode."""
         return self._window_mean(0)
 
-    def thesis_progress(self) -> torch.Tensor:
+    def thesis_progress(self, wait_full: torch.Tensor | bool = False) -> torch.Tensor:
         """LP_k = |C_k − C_{k−l}|, with C_{k−l} the mean of the l outcomes before
-        the last l (0 while there are none)."""
-        return (self.competence() - self._window_mean(self.window)).abs()
+        the last l. The thesis is silent on the first 2l episodes: there C_{k−l}
+        is 0 (so LP = C_k), or, for the runs where ``wait_full`` is true, LP = 0."""
+        progress = (self.competence() - self._window_mean(self.window)).abs()
+        early = torch.as_tensor(wait_full, device=progress.device).reshape(-1, 1)
+        return torch.where(early & (self.count < 2 * self.window), 0.0, progress)
 
 
 def code_progress(snapshots: torch.Tensor) -> torch.Tensor:

@@ -23,12 +23,15 @@ ROOT_SEED = 20190606
 #: ε' of the curriculum (§4.4.4): proportional to LP for CLIC, uniform for CLIC-RND.
 AGENTS = {"CLIC": 0.2, "CLIC-RND": 1.0}
 LP_MEASURES = ("thesis", "code")
+#: The thesis' LP before an object has 2l outcomes: C_{k−l} = 0 ("competence", LP = C_k)
+#: or no progress yet ("zero"); the thesis is silent.
+EARLY_LP = ("competence", "zero")
 
 #: The agent's settings (§4.4.5, and the original code where the thesis is silent).
 AGENT_SETTINGS = dict(
     gamma=0.99, lr=1e-3, batch=64, replay=100_000, target_every=1000, timeout=200,
     window=100, demos=25, n_imit=100, demo_capacity=1000, margin=1.0, min_demos=64,
-    temperature=1.0, bob_horizon=200, lp="thesis", reward="thesis")
+    temperature=1.0, bob_horizon=200, lp="thesis", early_lp="competence", reward="thesis")
 
 #: Bob's behaviour per condition: (mode, objects acted on; empty = all).
 BOBS = {"none": ("none", ()), "all": ("random", ()), "123": ("random", (0, 1, 2)),
@@ -45,7 +48,7 @@ FIGURES = {
     "4.7": ["Eh/CLIC-RND/teaching", "Eh/CLIC/teaching"],
 }
 #: The modules whose code produces the results (figures and claims are not among them).
-TRAINING_CODE = ("devrl.clic.layouts", "devrl.clic.environment", "devrl.clic.bob",
+TRAINING_CODE = ("devrl.batching", "devrl.clic.layouts", "devrl.clic.environment", "devrl.clic.bob",
                  "devrl.clic.agent", "devrl.clic.curriculum", "devrl.clic.training",
                  "devrl.nets", "devrl.replay", "devrl.sampling", "devrl.seeding")
 CONFIG_NAMES = list(dict.fromkeys(name for names in FIGURES.values() for name in names))
@@ -63,6 +66,7 @@ def make_config(name: str, profile: Profile, **overrides) -> dict:
         raise ValueError(f"unknown CLIC settings {sorted(unknown)}; allowed: {sorted(AGENT_SETTINGS)}")
     settings = {**AGENT_SETTINGS, **overrides}
     check_choice("lp", settings["lp"], LP_MEASURES)
+    check_choice("early_lp", settings["early_lp"], EARLY_LP)
     check_choice("reward", settings["reward"], REWARDS)
     check_float("gamma", settings["gamma"], low=0.0, high=0.999)
     for key in ("batch", "replay", "target_every", "timeout", "window", "demos", "n_imit",

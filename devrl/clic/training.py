@@ -13,13 +13,14 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
+from devrl.batching import shared_settings
 from devrl.clic.agent import (agent_inputs, double_dqn_target, head_values, margin_loss,
                               object_reward, q_network)
 from devrl.clic.bob import choose_objects, demonstrate
 from devrl.clic.curriculum import Outcomes, code_progress, object_probabilities
 from devrl.clic.environment import BatchedGrid
 from devrl.clic.layouts import START, get_layout
-from devrl.nets import BatchedAdam, copy_where
+from devrl.nets import BatchedAdam, copy_where, flush_subnormals
 from devrl.replay import GroupedRing
 from devrl.sampling import categorical
 from devrl.seeding import run_generators, torch_seed
@@ -37,22 +38,13 @@ CODE_SNAPSHOTS = 10
 REWARDS = {"thesis": (0.0, -1.0), "code": (100.0, 0.0)}  # (success, otherwise)
 
 
-def shared_settings(configs) -> dict:
-    """The settings all ``configs`` share; raises if a batch mixes them."""
-    first = {key: configs[0][key] for key in SHARED}
-    for config in configs[1:]:
-        different = [key for key in SHARED if config[key] != first[key]]
-        if different:
-            raise ValueError(f"configs cannot train in one batch: they differ in {different}")
-    return first
-
-
 class ClicBatch:
     """The state of R CLIC runs trained together."""
 
     def __init__(self, specs, device="cpu"):
         self.configs = [config for config, _ in specs]
-        self.s = shared_settings(self.configs)
+        self.s = shared_settings(self.configs, SHARED)
+        flush_subnormals()
         self.device = device = torch.device(device)
         self.generators = [run_generators(c["root_seed"], [run])[0] for c, run in specs]
         torch_generators = [torch.Generator().manual_seed(torch_seed(c["root_seed"], run))
@@ -94,6 +86,7 @@ class ClicBatch:
         self.q_low = self.r_failure / (1 - self.gamma)
         self.q_high = self.r_success
         self.code_lp = torch.tensor([x["lp"] == "code" for x in c], device=d)
+        self.lp_wait_full = torch.tensor([x["early_lp"] == "zero" for x in c], device=d)
         self.bob_mode = torch.tensor([BOB_MODES[x["bob"]] for x in c], device=d)
         allowed = torch.zeros((len(c), len(self.layouts[0].objects)), dtype=torch.bool)
         for r, x in enumerate(c):
@@ -110,7 +103,7 @@ class ClicBatch:
 
     def _progress(self) -> torch.Tensor:
         return torch.where(self.code_lp[:, None], code_progress(self.snapshots),
-                           self.outcomes.thesis_progress())
+                           self.outcomes.thesis_progress(self.lp_wait_full))
 
     def _probabilities(self, available=None) -> torch.Tensor:
         return object_probabilities(self._progress(), self.epsilon, available)
