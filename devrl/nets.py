@@ -64,26 +64,41 @@ class BatchedAdam:
 
     torch's fused Adam sees each run's slice of each stacked parameter as a
     parameter of its own, so every run has its own moments and step count.
-    ``step(active)`` hands it the gradients of the ``active`` runs only: the
-    others are skipped, step count included, so a run's updates (bias
-    correction included) are the same whether it trains alone or beside runs
-    that started earlier. The default ε = 1e-7 is Keras', the framework of the
-    original code.
+    ``step(active)`` hides the gradients of the idle runs: Adam skips them,
+    step count included, so a run's updates (bias correction included) are the
+    same whether it trains alone or beside runs that started earlier. Callers
+    zero gradients in place (``zero_grad(set_to_none=False)``), which keeps the
+    slices' gradients views of the stacked ones. The default ε = 1e-7 is
+    Keras', the framework of the original code.
     """
 
     def __init__(self, params, runs: int, lr: float, betas=(0.9, 0.999), eps: float = 1e-7):
         self.params = list(params)
+        for p in self.params:
+            if p.grad is None:
+                p.grad = torch.zeros_like(p)
         self.slices = [[p.detach()[r] for p in self.params] for r in range(runs)]
+        self._link_gradients()
         fused = self.params[0].device.type in ("cpu", "cuda")
         self.adam = torch.optim.Adam([s for run in self.slices for s in run], lr=lr, betas=betas,
                                      eps=eps, fused=fused)
 
+    def _link_gradients(self, runs=None) -> None:
+        self.grads = [p.grad for p in self.params]
+        for r in range(len(self.slices)) if runs is None else runs:
+            for p, s in zip(self.params, self.slices[r]):
+                s.grad = p.grad[r]
+
     @torch.no_grad()
     def step(self, active: torch.Tensor) -> None:
-        for r, on in enumerate(active.tolist()):
-            for p, s in zip(self.params, self.slices[r]):
-                s.grad = p.grad[r] if on else None
+        if any(p.grad is not g for p, g in zip(self.params, self.grads)):
+            self._link_gradients()
+        idle = torch.nonzero(~active).flatten().tolist()
+        for r in idle:
+            for s in self.slices[r]:
+                s.grad = None
         self.adam.step()
+        self._link_gradients(idle)
 
 
 def flush_subnormals() -> None:
