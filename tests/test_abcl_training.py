@@ -56,3 +56,14 @@ def test_bad_settings_are_rejected_before_compute():
         make_config("greedy", TINY)
     with pytest.raises(ValueError, match="noise='gauss'"):
         make_config("active", TINY, noise="gauss")
+
+
+@pytest.mark.parametrize("fixed", [False, True])
+def test_test_targets_are_redrawn_unless_fixed(fixed):
+    config = make_config("active", TINY, **SETTINGS, fixed_test_targets=fixed)
+    agent = AbclBatch([(config, 0)])
+    agent.log()
+    first = agent.test_states
+    agent.log()
+    same = all(np.array_equal(a, b) for a, b in zip(first, agent.test_states))
+    assert same == fixed

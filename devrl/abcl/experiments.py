@@ -20,7 +20,8 @@ NOISES = ("none", "ou")
 #: DDPG and curriculum settings (§3.3.2, and the original code where the thesis is silent).
 AGENT_SETTINGS = dict(
     gamma=0.99, actor_lr=1e-4, critic_lr=1e-3, batch=64, replay=1_000_000, tau=1e-3,
-    epsilons=list(EPSILONS), beta=4.0, mixing=0.0, n_cp=3, test_targets=10, eval_episodes=10,
+    epsilons=list(EPSILONS), beta=4.0, mixing=0.0, n_cp=3, test_targets=10,
+    fixed_test_targets=False, eval_episodes=10,
     eval_epsilon=0.02, noise="none", episode_steps=EPISODE_STEPS)
 TRAINING_CODE = ("devrl.batching", "devrl.abcl.environment", "devrl.abcl.agent", "devrl.abcl.curriculum",
                  "devrl.abcl.training", "devrl.nets", "devrl.replay", "devrl.seeding")
@@ -34,6 +35,7 @@ def make_config(strategy: str, profile: Profile, **overrides) -> dict:
         raise ValueError(f"unknown ABCL settings {sorted(unknown)}; allowed: {sorted(AGENT_SETTINGS)}")
     settings = {**AGENT_SETTINGS, **overrides}
     check_choice("noise", settings["noise"], NOISES)
+    check_choice("fixed_test_targets", settings["fixed_test_targets"], (False, True))
     check_float("beta", settings["beta"], low=0.0)
     check_float("mixing", settings["mixing"], low=0.0, high=1.0)
     check_float("gamma", settings["gamma"], low=0.0, high=0.999)

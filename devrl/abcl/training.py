@@ -22,8 +22,8 @@ from devrl.replay import GroupedRing
 from devrl.seeding import run_generators, torch_seed
 
 SHARED = ("steps", "log_every", "warmup", "batch", "replay", "episode_steps", "epsilons",
-          "test_targets", "eval_episodes", "eval_epsilon", "actor_lr", "critic_lr", "tau",
-          "n_cp", "gamma")
+          "test_targets", "fixed_test_targets", "eval_episodes", "eval_epsilon", "actor_lr",
+          "critic_lr", "tau", "n_cp", "gamma")
 BLOCK = 1000
 OU_THETA, OU_SIGMA = 0.15, 0.3  # the original code's Ornstein-Uhlenbeck noise (off by default)
 OBS, ACTIONS = 11, 2
@@ -60,6 +60,7 @@ class AbclBatch:
         self.noise = np.array([c["noise"] == "ou" for c in self.configs])
         self.ou = np.zeros((self.R, ACTIONS))
         self.tests: list[np.ndarray] = []  # (R, 4) competences, one per test
+        self.test_states = None  # the test's start states and targets, kept if fixed
         self.cp = competence_progress(np.zeros((self.R, 0, len(self.eps_values))), self.s["n_cp"])
         self.episode_counts = np.zeros((self.R, len(self.eps_values)))
         self.logs = {k: [] for k in ("success", "competence", "cp", "episodes")}
@@ -176,12 +177,15 @@ class AbclBatch:
     def log(self) -> None:
         """Every ``log_every`` steps: the evaluation at ε = 0.02 (Figure 3.3) and the
         test of the target actor on the same targets with every ε (ACTIVE-ε's
-        competences), then the new competence progress."""
+        competences; new targets at each test unless ``fixed_test_targets``),
+        then the new competence progress."""
         n_eps, targets = len(self.eps_values), self.s["test_targets"]
         qpos, qvel = self._draw_states(self.s["eval_episodes"])
         evaluation = self._episodes(self.eval_env, self.actor, self.s["eval_epsilon"],
                                     self.s["eval_episodes"], qpos, qvel)
-        qpos, qvel = self._draw_states(targets)
+        if self.test_states is None or not self.s["fixed_test_targets"]:
+            self.test_states = self._draw_states(targets)
+        qpos, qvel = self.test_states
         tiled = lambda x: np.repeat(x[:, None], n_eps, 1)  # noqa: E731  (same targets, every ε)
         epsilon = np.repeat(self.eps_values, targets)[None].repeat(self.R, 0).reshape(-1)
         test = self._episodes(self.test_env, self.target_actor, epsilon, n_eps * targets,
