@@ -19,13 +19,19 @@ from devrl.profiles import PROFILES
 
 
 def update_flops(batch: int, hidden=(400, 300), obs=OBS, actions=2) -> float:
-    """Multiply-adds ×2 of one DDPG update of one agent: target actor and critic
-    forwards; critic forward and backward (×3); actor forward, critic forward and
-    its backward to the action (×3), actor backward (×2)."""
+    """Multiply-adds ×2 of one DDPG update of one agent, as autograd computes it:
+    forwards of the target actor and critic, the critic, the actor and the critic on
+    its action (2 actor + 3 critic); the critic's weight gradients and the input
+    gradients of its upper two layers (its inputs need none); the critic's input
+    gradients down to the action; the actor's weight gradients and the input
+    gradients of its upper two layers."""
     first, second = hidden
     actor = obs * first + first * second + second * actions
     critic = obs * first + (first + actions) * second + second
-    return 2 * batch * (actor + critic + 3 * critic + actor + 3 * critic + 2 * actor)
+    critic_upper, actor_upper = critic - obs * first, actor - obs * first
+    forwards = 2 * actor + 3 * critic
+    backwards = (critic + critic_upper) + critic_upper + (actor + actor_upper)
+    return 2 * batch * (forwards + backwards)
 
 
 def filled(runs: int) -> AbclBatch:
