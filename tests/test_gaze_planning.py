@@ -24,3 +24,82 @@ def test_value_iteration_with_a_stochastic_transition():
     rewards = np.array([[1.0], [0.0]])
     q = value_iteration(transitions, rewards, gamma=0.9)
     assert q[0, 0] == pytest.approx(1 / (1 - 0.45), abs=1e-6)
+
+
+from devrl.gaze.environment import LOOK_RED_BOX, N_ACTIONS, RED_BOX, initial_state, step  # noqa: E402
+from devrl.gaze.model import VARIABLE, StateSpace  # noqa: E402
+from devrl.gaze.planning import (UCT, TERMS, Transitions, ValueIteration,  # noqa: E402
+                                 transition_entries)
+
+
+def test_transition_entries_are_the_product_of_the_feature_distributions():
+    certain = [np.array([[0.0, 1.0]]), np.array([[1.0, 0.0, 0.0]])]
+    mixed = [np.array([[0.25, 0.75]]), np.array([[0.0, 0.5, 0.5]])]
+    strides = [3, 1]
+    rows, index, prob = transition_entries([np.concatenate(p) for p in zip(certain, mixed)], strides)
+    entries = sorted(zip(rows.tolist(), index.tolist(), prob.tolist()))
+    assert entries == [(0, 3, 1.0), (1, 1, 0.125), (1, 2, 0.125), (1, 4, 0.375), (1, 5, 0.375)]
+
+
+class TrueModel:
+    """The environment's own deterministic dynamics as marginals over the space."""
+
+    def __init__(self, space):
+        following = np.array([step(tuple(space.states[s]), a)[0]
+                              for s, a in zip(space.pair_state, np.tile(range(N_ACTIONS), space.n))])
+        self.marginals = [np.eye(int(n))[following[:, f]] for n, f in zip(space.sizes, VARIABLE)]
+        self._changed = True
+
+    def take_changed(self):
+        rows = np.arange(len(self.marginals[0])) if self._changed else np.zeros(0, dtype=np.int64)
+        self._changed = False
+        return rows
+
+
+@pytest.fixture(scope="module")
+def true_world():
+    space = StateSpace()
+    model = TrueModel(space)
+    rewards = np.zeros((1, space.n * N_ACTIONS, len(TERMS)))
+    looking = (space.states[space.pair_state][:, 4:6] == RED_BOX).all(1)
+    rewards[0, :, 2] = looking  # the gaze term: J = 1 when looking at the red box
+    rewards[0, :, 1] = 0.1 * (np.arange(space.n * N_ACTIONS) % N_ACTIONS == 0)  # some NORTH bonus
+    return space, model, rewards
+
+
+def test_value_iteration_planner_solves_the_true_model(true_world):
+    space, model, rewards = true_world
+    planner = ValueIteration(1, space, gamma=0.9, tolerance=1e-10, sweeps=1000)
+    q = planner.plan([model], rewards, [space.index(initial_state())])[0]
+    np.testing.assert_allclose(planner.q[0].sum(-1), planner.total[0])  # the terms sum to Q
+    # Looking at the red box earns 1 from the next state on, for ever: Q = 0.9 / (1 - 0.9) + NORTH's 0.1 first.
+    assert q[LOOK_RED_BOX].sum() == pytest.approx(0.9 * (1 + 0.1) / (1 - 0.9), rel=1e-6)
+    assert q.sum(-1).argmax() == LOOK_RED_BOX
+
+
+def test_uct_approaches_value_iteration_as_rollouts_grow(true_world):
+    space, model, rewards = true_world
+    start = [space.index(initial_state())]
+    exact = ValueIteration(1, space, gamma=0.9, tolerance=1e-10, sweeps=1000).plan(
+        [model], rewards, start)[0].sum(-1)
+    errors = []
+    for rollouts in (5, 1000):
+        uct = UCT(1, space, [np.random.default_rng(0)], rollouts=rollouts, depth=30, gamma=0.9,
+                  lam=0.1, reward_range=1.0)
+        estimate = uct.plan([model], rewards, start)[0].sum(-1)
+        errors.append(abs(estimate.max() - exact.max()))
+    assert errors[1] < errors[0] and errors[1] < 0.1 * exact.max()
+
+
+def test_transitions_rebuilt_row_by_row_equal_a_full_build(true_world):
+    space, model, _ = true_world
+    transitions = Transitions(space)
+    transitions.update(model)
+    changed = np.array([5, 17, 2000])
+    model.marginals[0][changed] = 0.5 / model.marginals[0].shape[1] + 0.5 * model.marginals[0][changed]
+    model.take_changed = lambda: changed
+    incremental = transitions.update(model).toarray()
+    full = transition_entries(model.marginals, space.strides)
+    expected = np.zeros_like(incremental)
+    np.add.at(expected, (full[0], full[1]), full[2])
+    np.testing.assert_allclose(incremental, expected)

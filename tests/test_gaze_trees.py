@@ -1,7 +1,9 @@
+import itertools
+
 import numpy as np
 import pytest
 
-from devrl.gaze.trees import Tree, best_split, entropy, gain_ratio
+from devrl.gaze.trees import EQ, LE, Tree, best_split, entropy, gain_ratio, split_ratios
 
 
 def test_gain_ratio_on_a_toy_table_by_hand():
@@ -16,22 +18,56 @@ def test_gain_ratio_on_a_toy_table_by_hand():
     assert entropy(["x", "y", "y", "y"]) == pytest.approx(h(0.25, 0.75))
 
 
+def test_all_candidate_ratios_match_the_one_at_a_time_formula():
+    rng = np.random.default_rng(3)
+    inputs = rng.integers(0, 4, size=(40, 3))
+    labels = (inputs[:, 0] == 2).astype(int) + (inputs[:, 1] <= 1)
+    ratio, present = split_ratios(inputs, labels, 3)
+    for feature, value, kind in itertools.product(range(3), range(4), (LE, EQ)):
+        column = inputs[:, feature]
+        left = column <= value if kind == LE else column == value
+        assert present[feature, value, kind] == (value in column)
+        assert ratio[feature, value, kind] == pytest.approx(gain_ratio(labels, left), abs=1e-12)
+
+
 def test_best_split_finds_the_equality_split():
     inputs = np.array([[0, 1], [1, 1], [2, 0], [3, 1]])
-    labels = ["no", "no", "yes", "no"]  # outcome "yes" exactly when x1 == 0 (or x0 == 2)
-    split = best_split(inputs, labels, np.random.default_rng(0), skip=0.0)
-    assert split.goes_left(inputs).tolist() in ([False, False, True, False],
-                                                [True, True, False, True])
+    labels = np.array([0, 0, 1, 0])  # outcome 1 exactly when x1 == 0 (or x0 == 2)
+    feature, value, kind = best_split(inputs, labels, 2, np.random.default_rng(0), skip=0.0)
+    column = inputs[:, feature]
+    left = column <= value if kind == LE else column == value
+    assert left.tolist() in ([False, False, True, False], [True, True, False, True])
+
+
+def test_every_candidate_skipped_gives_no_split():
+    inputs, labels = np.array([[0], [1]]), np.array([0, 1])
+    assert best_split(inputs, labels, 2, np.random.default_rng(0), skip=1.0) is None
 
 
 def test_tree_predicts_a_deterministic_transition_after_seeing_it():
     inputs = np.array([[0, 0], [0, 1], [1, 0], [1, 1]])
-    labels = [0, 1, 0, -1]  # the change of a feature under each (state, action)
-    tree = Tree(np.random.default_rng(1), skip=0.0).fit(inputs, labels)
+    labels = [1, 2, 1, 0]  # the change of a feature (index 1 = no change) per (state, action)
+    tree = Tree(np.random.default_rng(1), 3, default=1, skip=0.0).fit(inputs, labels)
     for x, y in zip(inputs, labels):
-        assert tree.predict(x) == {y: 1.0}
+        np.testing.assert_array_equal(tree.predict(x), np.eye(3)[y])
+    np.testing.assert_array_equal(tree.leaves_of(inputs), [tree.leaf_of(x) for x in inputs])
 
 
 def test_tree_leaf_returns_a_distribution_when_outcomes_are_mixed():
-    tree = Tree(np.random.default_rng(0)).fit([[0], [0], [0], [0]], [1, 1, 1, 0])
-    assert tree.predict([0]) == {1: 0.75, 0: 0.25}
+    tree = Tree(np.random.default_rng(0), 2, default=0).fit([[0], [0], [0], [0]], [1, 1, 1, 0])
+    np.testing.assert_allclose(tree.predict([0]), [0.25, 0.75])
+
+
+def test_build_on_error_rebuilds_only_below_075():
+    tree = Tree(np.random.default_rng(0), 2, default=0, skip=0.0)
+    np.testing.assert_array_equal(tree.predict([0]), [1, 0])  # empty: the default, surely
+    assert tree.add([0], 1) == "rebuilt"
+    for _ in range(3):
+        assert tree.add([0], 1) == 0  # predicted with probability 1: counts only
+    # p(0) = 0 < 0.75 at the single leaf: rebuilt; x = 1 now splits from x = 0.
+    assert tree.add([1], 0) == "rebuilt"
+    np.testing.assert_array_equal(tree.predict([1]), [1, 0])
+    np.testing.assert_array_equal(tree.predict([0]), [0, 1])
+    leaf = tree.leaf_of(np.array([0]))
+    tree.add([0], 1)
+    np.testing.assert_array_equal(tree.counts[leaf], [0, 5])

@@ -1,14 +1,30 @@
-"""Planning on the learnt tabular model (thesis §2.2.2).
+"""Planning on the learnt tabular model (thesis §2.1.2, eq. 2.5).
 
-:func:`value_iteration` solves the expected model exactly over an enumerated
-state space, which is what UCT's estimates converge to with enough rollouts.
+Both planners keep one Q table per reward term of eq. 2.8 (environment reward,
+novelty, gaze), as the original planner did, so the chosen action's Q splits
+into the three drives (Figure 2.5); their sum is the Q that chooses actions.
+They share one interface: ``plan(models, rewards, states)`` takes each trial's
+model, its rewards (pairs, 3 terms) and its current state, updates the trial's
+tables and returns the per-term Q of every action at the current state.
+
+- :class:`ValueIteration` solves the expected model exactly (to a tolerance),
+  warm-started from the previous step's tables: what UCT converges to.
+- :class:`UCT` runs a fixed number of rollouts per real step with λ-returns
+  (eq. 2.5) and the UCB1 action choice of TEXPLORE's planner, for all trials
+  at once (one rollout step of every trial is one array operation).
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy import sparse
 
+from devrl.gaze.environment import N_ACTIONS
 from devrl.validation import check_float, check_int
+
+TERMS = ("reward", "novelty", "gaze")
+#: Predicted probabilities below this are rounding left by incremental updates.
+SUPPORT = 1e-9
 
 
 def value_iteration(transitions: np.ndarray, rewards: np.ndarray, gamma: float = 0.9,
@@ -24,3 +40,184 @@ def value_iteration(transitions: np.ndarray, rewards: np.ndarray, gamma: float =
             return updated
         q = updated
     return q
+
+
+def transition_entries(marginals, strides):
+    """(row, next state, probability) of every non-zero product of the per-feature
+    next-value distributions ``marginals[f]`` (rows, values of f), the state index
+    being Σ_f value_f · strides[f]. Rows whose features are all certain (most,
+    once the trees have learnt) take a fast path with one successor."""
+    support = [m > SUPPORT for m in marginals]
+    certain = np.logical_and.reduce([s.sum(1) == 1 for s in support])
+    rows = np.flatnonzero(certain)
+    index = sum(m[rows].argmax(1) * stride for m, stride in zip(marginals, strides))
+    prob = np.ones(len(rows))
+    uncertain = np.flatnonzero(~certain)
+    if len(uncertain):
+        more = _expanded([m[uncertain] for m in marginals], [s[uncertain] for s in support], strides)
+        rows = np.concatenate([rows, uncertain[more[0]]])
+        index, prob = np.concatenate([index, more[1]]), np.concatenate([prob, more[2]])
+    return rows, np.asarray(index, dtype=np.int64), prob
+
+
+class Transitions:
+    """One trial's (pairs, states) transition matrix, rebuilt row by row: only the
+    pairs whose predictions changed are expanded again."""
+
+    def __init__(self, space):
+        self.space = space
+        self.entries = (np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0))
+        self.matrix = None
+
+    def update(self, model) -> sparse.csr_matrix:
+        changed = model.take_changed()
+        if self.matrix is None:
+            changed = np.arange(self.space.n * N_ACTIONS)
+        if len(changed):
+            rows, index, prob = self.entries
+            keep = ~np.isin(rows, changed)
+            new = transition_entries([m[changed] for m in model.marginals], self.space.strides)
+            self.entries = (np.concatenate([rows[keep], changed[new[0]]]),
+                            np.concatenate([index[keep], new[1]]), np.concatenate([prob[keep], new[2]]))
+            self.matrix = sparse.csr_matrix((self.entries[2], self.entries[:2]),
+                                            shape=(self.space.n * N_ACTIONS, self.space.n))
+        return self.matrix
+
+
+def _expanded(marginals, support, strides):
+    """(row, next state, probability) of every non-zero product, row by row."""
+    pairs = len(marginals[0])
+    rows, index, prob = np.arange(pairs), np.zeros(pairs, dtype=np.int64), np.ones(pairs)
+    for marginal, nonzero, stride in zip(marginals, support, strides):
+        nz_row, nz_value = np.nonzero(nonzero)
+        per_row = np.bincount(nz_row, minlength=pairs)
+        first = np.cumsum(per_row) - per_row
+        repeat = per_row[rows]
+        entry = np.repeat(np.arange(len(rows)), repeat)
+        within = np.arange(len(entry)) - np.repeat(np.cumsum(repeat) - repeat, repeat)
+        j = first[rows[entry]] + within
+        rows, index = rows[entry], index[entry] + nz_value[j] * stride
+        prob = prob[entry] * marginal[nz_row[j], nz_value[j]]
+    return rows, index, prob
+
+
+def greedy(total: np.ndarray, rng: np.random.Generator) -> int:
+    """argmax of ``total`` with ties (within 1e-9) broken at random."""
+    best = np.flatnonzero(total >= total.max() - 1e-9)
+    return int(best[rng.integers(len(best))]) if len(best) > 1 else int(best[0])
+
+
+class ValueIteration:
+    """Warm-started value iteration on each trial's expected tabular model.
+
+    A sweep is Q_k ← R_k + γ T Q_k(·, π) for the three terms k, π greedy in
+    Q = Σ_k Q_k. Each real step runs sweeps until Q moves less than
+    ``tolerance`` or ``sweeps`` were run: the budget of an anytime planner, as
+    UCT's rollouts are; the tables carry over to the next step.
+    """
+
+    def __init__(self, trials: int, space, gamma: float = 0.9, tolerance: float = 1e-3,
+                 sweeps: int = 200):
+        self.space, self.gamma = space, check_float("gamma", gamma, low=0.0, high=0.999999)
+        self.tolerance = check_float("tolerance", tolerance, low=0.0)
+        self.budget = check_int("sweeps", sweeps, low=1)
+        pairs = space.n * N_ACTIONS
+        self.q = np.zeros((trials, pairs, len(TERMS)))
+        self.total = np.zeros((trials, pairs))
+        self.transitions = [Transitions(space) for _ in range(trials)]
+        self.sweeps = np.zeros(trials, dtype=np.int64)  # sweeps of the last plan, per trial
+
+    def plan(self, models, rewards: np.ndarray, states) -> np.ndarray:
+        out = np.empty((len(models), N_ACTIONS, len(TERMS)))
+        first_pair = np.arange(self.space.n) * N_ACTIONS
+        ones = np.ones(len(TERMS))
+        for t, (model, state) in enumerate(zip(models, states)):
+            matrix, q, total = self.transitions[t].update(model), self.q[t], self.total[t]
+            for sweep in range(1, self.budget + 1):
+                policy = total.reshape(self.space.n, N_ACTIONS).argmax(1)
+                q = rewards[t] + self.gamma * (matrix @ q[first_pair + policy])
+                updated = q @ ones
+                moved = np.abs(updated - total).max()
+                total = updated
+                if moved < self.tolerance:
+                    break
+            self.q[t], self.total[t], self.sweeps[t] = q, total, sweep
+            out[t] = q[state * N_ACTIONS:(state + 1) * N_ACTIONS]
+        return out
+
+
+class UCT:
+    """TEXPLORE's UCT planner with λ-returns (eq. 2.5), ``rollouts`` per real step.
+
+    From the current state each rollout picks actions by UCB1,
+    Q(s,a) + c √(log n(s) / n(s,a)) (untried actions first, c = 2·max(reward
+    range, 1)/(1 − γ)), samples each feature's next value from the model, and
+    stops after ``depth`` steps. Backing up, every visited pair moves towards
+    its λ-return G_i = R_i + γ((1 − λ) max_a Q(s_{i+1}, a) + λ G_{i+1}) with the
+    step size 10/(n(s,a) + 10). Tables start near 0 and persist across steps.
+    """
+
+    def __init__(self, trials: int, space, rng_list, rollouts: int = 20, depth: int = 100,
+                 gamma: float = 0.9, lam: float = 0.1, reward_range: float = 1.0):
+        self.space, self.rngs = space, rng_list
+        self.rollouts = check_int("rollouts", rollouts, low=1)
+        self.depth = check_int("depth", depth, low=1)
+        self.gamma = check_float("gamma", gamma, low=0.0, high=0.999999)
+        self.lam = check_float("lam", lam, low=0.0, high=1.0)
+        self.c = 2 * max(reward_range, 1.0) / (1 - gamma)
+        pairs = space.n * N_ACTIONS
+        self.q = np.stack([g.uniform(0, 1e-6, (pairs, len(TERMS))) for g in rng_list])
+        self.n_pair = np.zeros((trials, pairs))
+        self.n_state = np.zeros((trials, space.n))
+
+    def _cumulative(self, models):
+        """Per trial and feature, the cumulative next-value distributions (trials, pairs, values)."""
+        return [np.stack([np.cumsum(m.marginals[f], 1) for m in models])
+                for f in range(len(self.space.sizes))]
+
+    def plan(self, models, rewards: np.ndarray, states) -> np.ndarray:
+        trials = np.arange(len(models))
+        cumulative = self._cumulative(models)
+        states = np.asarray(states)
+        for _ in range(self.rollouts):
+            path_pairs, path_states, s = [], [], states.copy()
+            for _ in range(self.depth):
+                u = np.stack([g.random(N_ACTIONS + len(cumulative)) for g in self.rngs])
+                pair = self._choose(trials, s, u[:, :N_ACTIONS])
+                u = u[:, N_ACTIONS:]
+                s_next = np.zeros_like(s)
+                for f, cum in enumerate(cumulative):
+                    value = (cum[trials, pair] < u[:, f:f + 1] * cum[trials, pair, -1:]).sum(1)
+                    s_next += np.minimum(value, cum.shape[-1] - 1) * self.space.strides[f]
+                self.n_state[trials, s] += 1
+                self.n_pair[trials, pair] += 1
+                path_pairs.append(pair)
+                path_states.append(s_next)
+                s = s_next
+            self._back_up(trials, rewards, path_pairs, path_states)
+        return self.q.reshape(len(models), self.space.n, N_ACTIONS, len(TERMS))[trials, states]
+
+    def _choose(self, trials, s, keys) -> np.ndarray:
+        """UCB1 actions, ties broken by the uniform ``keys`` (trials, actions)."""
+        pairs = s[:, None] * N_ACTIONS + np.arange(N_ACTIONS)
+        n = self.n_pair[trials[:, None], pairs]
+        total = self.q[trials[:, None], pairs].sum(-1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            bonus = self.c * np.sqrt(np.log(np.maximum(self.n_state[trials, s], 1))[:, None] / n)
+        score = np.where(n == 0, np.inf, total + bonus)
+        ties = score >= score.max(1, keepdims=True) - 1e-9
+        return pairs[np.arange(len(trials)), np.where(ties, keys, -1.0).argmax(1)]
+
+    def _best_next(self, trials, s) -> np.ndarray:
+        """Per-term Q at s of the action greedy in their sum."""
+        pairs = s[:, None] * N_ACTIONS + np.arange(N_ACTIONS)
+        q = self.q[trials[:, None], pairs]
+        return q[np.arange(len(trials)), q.sum(-1).argmax(1)]
+
+    def _back_up(self, trials, rewards, path_pairs, path_states) -> None:
+        g = self._best_next(trials, path_states[-1])
+        for pair, s_next in zip(reversed(path_pairs), reversed(path_states)):
+            bootstrap = self._best_next(trials, s_next)
+            g = rewards[trials, pair] + self.gamma * ((1 - self.lam) * bootstrap + self.lam * g)
+            step = 10.0 / (self.n_pair[trials, pair] + 10.0)
+            self.q[trials, pair] += step[:, None] * (g - self.q[trials, pair])

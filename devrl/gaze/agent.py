@@ -1,0 +1,110 @@
+"""TEXPLORE-VANIR guided by gaze following (thesis Algorithm 3), many trials at once.
+
+At each real step every trial plans on its own learnt model with the reward of
+eq. 2.8, R = r_pred + ν N(s, a, V) + μ J(s, σ_obs), takes the greedy action
+(ties at random), observes the next state, the environment reward and the
+tutor's new gaze σ, trains its predictors, adds (s, a) to V and sets
+σ_obs ← σ. Reward-free trials (§2.4) train no reward model (r_pred = 0); the
+environment reward is still recorded for evaluation. The trials share the
+state space and the planner; models, tutors and generators are per trial.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from devrl.batching import shared_settings
+from devrl.gaze.environment import HIGH, LOW, N_ACTIONS, REWARD, Tutor, initial_state, step
+from devrl.gaze.model import VARIABLE, FactoredModel, StateSpace
+from devrl.gaze.planning import TERMS, UCT, ValueIteration, greedy
+from devrl.seeding import run_generators
+
+SHARED = ("steps", "planner", "rollouts", "depth", "gamma", "lam", "tolerance", "sweeps",
+          "trees", "share", "skip")
+PLACEMENT_NONE, PLACEMENT_CORRECT, PLACEMENT_WRONG = 0, 1, 2
+
+
+def novelty_update(novelty: np.ndarray, space: StateSpace, state, action: int) -> None:
+    """N(·, action, V) after adding (state, action) to V, in place on the (pairs,)
+    table: the min over visited states of the range-scaled L1 distance / 14 (the
+    object features never differ, so only the variable ones count)."""
+    span = (HIGH - LOW).astype(float)
+    variable = list(VARIABLE)
+    distance = (np.abs(space.states[:, variable] - np.asarray(state)[variable]) / span[variable]).sum(1)
+    rows = slice(action, None, N_ACTIONS)
+    novelty[rows] = np.minimum(novelty[rows], distance / len(span))
+
+
+class GazeTrials:
+    """The state of R trials of TEXPLORE-VANIR with the gaze bonus."""
+
+    def __init__(self, specs, space: StateSpace | None = None):
+        self.configs = [config for config, _ in specs]
+        self.s = shared_settings(self.configs, SHARED)
+        self.space = space or StateSpace()
+        self.R = len(specs)
+        self.rngs = [run_generators(c["root_seed"], [trial])[0] for c, trial in specs]
+        self.models = [FactoredModel(self.space, g, c["learn_reward"], c["trees"], c["share"], c["skip"])
+                       for c, g in zip(self.configs, self.rngs)]
+        self.tutors = [Tutor(g) for g in self.rngs]
+        self.nu = np.array([c["nu"] for c in self.configs], dtype=float)
+        self.mu = np.array([c["mu"] for c in self.configs], dtype=float)
+        self.novelty = np.ones((self.R, self.space.n * N_ACTIONS))
+        self.states = [initial_state()] * self.R
+        self.gaze_obs = np.array([tutor.look(s, self._task(r, 0))
+                                  for r, (tutor, s) in enumerate(zip(self.tutors, self.states))])
+        self.planner = self._planner()
+        self.pair_gaze = self.space.states[self.space.pair_state][:, 4:6]
+
+    def _planner(self):
+        s = self.s
+        if s["planner"] == "vi":
+            return ValueIteration(self.R, self.space, s["gamma"], s["tolerance"], s["sweeps"])
+        reward_range = REWARD + self.nu.max() + self.mu.max()
+        return UCT(self.R, self.space, self.rngs, s["rollouts"], s["depth"], s["gamma"], s["lam"],
+                   reward_range)
+
+    def _task(self, r: int, k: int) -> str:
+        c = self.configs[r]
+        switched = c["switch_step"] is not None and k >= c["switch_step"]
+        return c["second_task"] if switched else c["task"]
+
+    def rewards(self) -> np.ndarray:
+        """(trials, pairs, terms) of eq. 2.8: r_pred, ν N(s, a, V), μ J(s, σ_obs)."""
+        predicted = np.stack([m.reward for m in self.models])
+        looking = (self.pair_gaze[None] == self.gaze_obs[:, None]).all(-1)
+        return np.stack([predicted, self.nu[:, None] * self.novelty,
+                         self.mu[:, None] * looking], -1)
+
+    def run(self, progress: bool = True) -> list[dict[str, np.ndarray]]:
+        steps = self.s["steps"]
+        logs = {"action": np.zeros((self.R, steps), np.int8),
+                "reward": np.zeros((self.R, steps), np.float32),
+                "placement": np.zeros((self.R, steps), np.int8),
+                "q_terms": np.zeros((self.R, steps, len(TERMS)), np.float32)}
+        for k in tqdm(range(steps), desc=f"TEXPLORE-VANIR ×{self.R}", unit="step", mininterval=5,
+                      **({} if progress else {"disable": True})):
+            indices = [self.space.index(s) for s in self.states]
+            q = self.planner.plan(self.models, self.rewards(), indices)
+            for r in range(self.R):
+                action = greedy(q[r].sum(-1), self.rngs[r])
+                logs["action"][r, k] = action
+                logs["q_terms"][r, k] = q[r, action]
+                reward, placement = self._real_step(r, k, action)
+                logs["reward"][r, k] = reward
+                logs["placement"][r, k] = placement
+        return [{name: values[r] for name, values in logs.items()} for r in range(self.R)]
+
+    def _real_step(self, r: int, k: int, action: int) -> tuple[float, int]:
+        state, task = self.states[r], self._task(r, k)
+        next_state, placement = step(state, action)
+        correct = placement is not None and placement.counts_for(task)
+        reward = REWARD if correct else 0.0
+        self.gaze_obs[r] = self.tutors[r].look(next_state, self._task(r, k + 1))
+        self.models[r].add(state, action, next_state, reward)
+        novelty_update(self.novelty[r], self.space, state, action)
+        self.states[r] = next_state
+        if placement is None:
+            return reward, PLACEMENT_NONE
+        return reward, PLACEMENT_CORRECT if correct else PLACEMENT_WRONG

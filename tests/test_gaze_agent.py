@@ -1,0 +1,78 @@
+import numpy as np
+import pytest
+
+from devrl.gaze.agent import PLACEMENT_CORRECT, GazeTrials, novelty_update
+from devrl.gaze.environment import HIGH, LOW, N_ACTIONS, GazeEnv, initial_state, step
+from devrl.gaze.model import StateSpace
+from devrl.gaze.novelty import Visited
+
+BASE = dict(steps=25, planner="vi", rollouts=3, depth=10, gamma=0.9, lam=0.1, tolerance=1e-3,
+            sweeps=20, trees=5, share=0.55, skip=0.2, task="ANY", second_task=None,
+            switch_step=None, nu=10.0, mu=1.0, learn_reward=True, root_seed=5)
+
+
+@pytest.fixture(scope="module")
+def space():
+    return StateSpace()
+
+
+def test_novelty_table_equals_the_visited_set_formula(space):
+    rng = np.random.default_rng(0)
+    table = np.ones(space.n * N_ACTIONS)
+    visited = Visited(LOW, HIGH, N_ACTIONS)
+    state = initial_state()
+    for _ in range(30):
+        action = int(rng.integers(N_ACTIONS))
+        novelty_update(table, space, state, action)
+        visited.add(state, action)
+        state = step(state, action)[0]
+    for pair in rng.integers(0, len(table), 60):
+        s, a = divmod(int(pair), N_ACTIONS)
+        assert table[pair] == pytest.approx(visited.novelty(space.states[s], a))
+
+
+@pytest.fixture(scope="module")
+def trials(space):
+    specs = [(dict(BASE, planner=planner, learn_reward=learn), trial)
+             for planner, learn in (("vi", True), ("vi", False)) for trial in (0, 1)]
+    vi = GazeTrials(specs[:4], space)
+    uct = GazeTrials([(dict(c, planner="uct"), t) for c, t in specs[:2]], space)
+    return specs, vi, vi.run(progress=False), uct.run(progress=False)
+
+
+def test_logged_rewards_replay_in_the_gym_environment(trials):
+    _, _, runs, _ = trials
+    for run in runs:
+        env = GazeEnv("ANY")
+        env.reset(seed=0)
+        rewards = [env.step(a)[1] for a in run["action"]]
+        np.testing.assert_array_equal(rewards, run["reward"])
+        assert (run["reward"] > 0).sum() == (run["placement"] == PLACEMENT_CORRECT).sum()
+
+
+def test_the_three_q_terms_sum_to_the_chosen_actions_q(trials):
+    _, vi, _, _ = trials
+    state = vi.space.index(vi.states[0])
+    q = vi.planner.plan(vi.models, vi.rewards(), [vi.space.index(s) for s in vi.states])[0]
+    pair = state * N_ACTIONS + q.sum(-1).argmax()
+    assert q.sum(-1).max() == pytest.approx(vi.planner.total[0, pair])
+
+
+def test_reward_free_trials_learn_no_reward(trials):
+    _, vi, _, _ = trials
+    assert all(m.reward_forest is None and not m.reward.any() for m in vi.models[2:])
+
+
+def test_a_trial_gives_the_same_numbers_alone_and_in_a_batch(space, trials):
+    specs, _, runs, uct_runs = trials
+    alone = GazeTrials([specs[1]], space).run(progress=False)[0]
+    for name in runs[1]:
+        np.testing.assert_array_equal(alone[name], runs[1][name])
+    uct_alone = GazeTrials([(dict(specs[1][0], planner="uct"), 1)], space).run(progress=False)[0]
+    for name in uct_runs[1]:
+        np.testing.assert_array_equal(uct_alone[name], uct_runs[1][name])
+
+
+def test_mixed_schedules_cannot_share_a_batch(space):
+    with pytest.raises(ValueError, match="differ in"):
+        GazeTrials([(BASE, 0), (dict(BASE, steps=30), 1)], space)
