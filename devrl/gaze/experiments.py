@@ -1,0 +1,132 @@
+"""The trials behind Figures 2.3-2.7 (thesis §2.4), their settings and their results.
+
+A configuration is named ``<task>/R<reward>/mu<μ>/nu<ν>``: task ``ANY`` for 800
+steps, or ``SWITCH`` (MATCHING, then OPPOSITE after the switch, Figure 2.7);
+``R100`` learns the environment reward, ``R0`` is reward-free (§2.4.2).
+:data:`FIGURES` says which configurations each figure plots; Figure 2.3's
+configurations also run with the UCT planner for the planner comparison.
+"""
+
+from __future__ import annotations
+
+import os
+
+from devrl.device import default_device
+from devrl.gaze.agent import GazeTrials
+from devrl.gaze.model import StateSpace
+from devrl.profiles import Profile
+from devrl.provenance import code_version
+from devrl.store import ResultStore
+from devrl.validation import ParameterError, check_choice, check_float, check_int
+
+EXPERIMENT = "gaze"
+ROOT_SEED = 20170901
+PLANNERS = ("vi", "uct")
+TASKS = {"ANY": ("ANY", None), "SWITCH": ("MATCHING", "OPPOSITE")}
+
+#: TEXPLORE-VANIR's settings (§2.1.2, §2.2, and the original code where the thesis is silent).
+AGENT_SETTINGS = dict(planner="vi", gamma=0.9, lam=0.1, depth=100, rollouts=20, sweeps=20,
+                      tolerance=1e-3, trees=5, share=0.55, skip=0.2)
+
+
+def _names(task, rewards, mus, nus):
+    return [f"{task}/R{r}/mu{mu:g}/nu{nu:g}" for r in rewards for mu in mus for nu in nus]
+
+
+FIGURES = {
+    "2.3": _names("ANY", [100], [0, 1], [0, 1, 5, 10]),
+    "2.4": _names("ANY", [100], [1], [0, 0.1, 0.5, 1, 2, 5, 10, 15, 20]),
+    "2.5": _names("ANY", [100], [1], [0.1, 10]),
+    "2.6": _names("ANY", [0], [0, 1], [1, 5, 10]),
+    "2.7": _names("SWITCH", [0, 100], [1], [1, 5, 10]),
+}
+CONFIG_NAMES = list(dict.fromkeys(name for names in FIGURES.values() for name in names))
+#: The modules whose code produces the results (figures and claims are not among them).
+TRAINING_CODE = ("devrl.batching", "devrl.gaze.environment", "devrl.gaze.trees", "devrl.gaze.model",
+                 "devrl.gaze.planning", "devrl.gaze.agent", "devrl.seeding")
+
+
+def parse_name(name: str) -> dict:
+    """``ANY/R100/mu1/nu10`` -> task, learn_reward, mu, nu (checked)."""
+    try:
+        task, reward, mu, nu = name.split("/")
+        values = dict(task=task, reward=int(reward.removeprefix("R")),
+                      mu=float(mu.removeprefix("mu")), nu=float(nu.removeprefix("nu")))
+    except ValueError:
+        raise ParameterError(f"configuration {name!r} is not of the form "
+                             "'<ANY|SWITCH>/R<0|100>/mu<μ>/nu<ν>'") from None
+    check_choice("task", values["task"], TASKS)
+    check_choice("reward", values["reward"], (0, 100))
+    check_float("mu", values["mu"], low=0.0)
+    check_float("nu", values["nu"], low=0.0)
+    return values
+
+
+def make_config(name: str, profile: Profile, **overrides) -> dict:
+    """The full settings of configuration ``name`` at ``profile``; ``overrides``
+    set any agent setting (e.g. ``planner="uct"``), checked before any compute."""
+    parsed = parse_name(name)
+    unknown = set(overrides) - set(AGENT_SETTINGS)
+    if unknown:
+        raise ValueError(f"unknown gaze settings {sorted(unknown)}; allowed: {sorted(AGENT_SETTINGS)}")
+    settings = {**AGENT_SETTINGS, **overrides}
+    check_choice("planner", settings["planner"], PLANNERS)
+    check_float("gamma", settings["gamma"], low=0.0, high=0.999)
+    check_float("lam", settings["lam"], low=0.0, high=1.0)
+    check_float("share", settings["share"], low=0.0, high=1.0)
+    check_float("skip", settings["skip"], low=0.0, high=1.0)
+    check_float("tolerance", settings["tolerance"], low=0.0)
+    for key in ("depth", "rollouts", "sweeps", "trees"):
+        check_int(key, settings[key], low=1)
+    sizes = profile.gaze
+    first, second = TASKS[parsed["task"]]
+    switched = second is not None
+    return {"name": name, "task": first, "second_task": second,
+            "switch_step": sizes.steps if switched else None,
+            "steps": sizes.steps + (sizes.switch_steps if switched else 0),
+            "learn_reward": parsed["reward"] > 0, "mu": parsed["mu"], "nu": parsed["nu"],
+            "root_seed": ROOT_SEED, **settings}
+
+
+def train(specs, device):
+    """Store-compatible compute: the (config, trial) pairs as one batch of trials."""
+    return GazeTrials(specs, StateSpace()).run(progress=not os.environ.get("TQDM_DISABLE"))
+
+
+def _by_schedule(configs):
+    """Configurations grouped so that each group can train as one batch."""
+    groups: dict[tuple, list] = {}
+    for config in configs:
+        groups.setdefault((config["steps"], config["planner"]), []).append(config)
+    return list(groups.values())
+
+
+def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAMES,
+            trials: int | None = None, **overrides) -> dict[str, list]:
+    """The trials of every configuration in ``names`` at ``profile`` (``trials``
+    of them, the profile's by default), computed if missing.
+
+    Returns ``{name: [RunResult per trial]}``.
+    """
+    store = store or ResultStore()
+    trials = profile.gaze.trials if trials is None else check_int("trials", trials, low=1)
+    configs = {name: make_config(name, profile, **overrides) for name in names}
+    # The trials are numpy programs: they run on the CPU whatever device is present.
+    code, device = code_version(*TRAINING_CODE), default_device("cpu")
+    loaded = {}
+    for group in _by_schedule(list(configs.values())):
+        runs = store.get_or_compute_many(EXPERIMENT, profile.name, group, range(trials), train,
+                                         code, device)
+        loaded.update({config["name"]: r for config, r in zip(group, runs)})
+    return {name: loaded[name] for name in names}
+
+
+def planner_comparison(profile: Profile, store: ResultStore | None = None) -> dict[str, dict]:
+    """Figure 2.3's configurations with each planner, ``planner_trials`` trials each:
+    ``{planner: {name: runs}}``."""
+    trials = profile.gaze.planner_trials
+    return {planner: results(profile, store, FIGURES["2.3"], trials, planner=planner)
+            for planner in PLANNERS}
+
+
+__all__ = ["CONFIG_NAMES", "FIGURES", "PLANNERS", "make_config", "planner_comparison", "results"]

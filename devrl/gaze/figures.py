@@ -1,0 +1,158 @@
+"""Figures 2.3-2.7 of the thesis (§2.4) and the planner comparison."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+import seaborn as sns
+
+from devrl.gaze.agent import PLACEMENT_CORRECT, PLACEMENT_WRONG
+from devrl.gaze.experiments import FIGURES, parse_name
+from devrl.gaze.planning import TERMS
+from devrl.plotting import band_plot
+
+#: Final-reward bins of Figure 2.4: [0, 1000), ..., [5000, 6000].
+BINS = np.arange(0, 7000, 1000)
+TERM_LABELS = {"reward": "environment reward $r_{pred}$", "novelty": "novelty $\\nu N$",
+               "gaze": "gaze following $\\mu J$"}
+
+
+def stacked(runs, name: str) -> np.ndarray:
+    """A logged curve of every trial: trials × steps (× terms)."""
+    return np.stack([r.curves[name] for r in runs])
+
+
+def accumulated_reward(runs) -> np.ndarray:
+    """Trials × steps: environment reward accumulated since step 0."""
+    return stacked(runs, "reward").cumsum(1)
+
+
+def accumulated_placements(runs) -> np.ndarray:
+    """Trials × steps: blocks put in boxes × 100, accumulated (Figure 2.6)."""
+    return 100 * (stacked(runs, "placement") != 0).cumsum(1)
+
+
+def term_shares(runs) -> np.ndarray:
+    """Trials × steps × terms: each term's share |Q_k| / Σ_k |Q_k| of the chosen
+    action's Q (Figure 2.5); steps where Q = 0 count as no share."""
+    q = np.abs(stacked(runs, "q_terms"))
+    return q / np.maximum(q.sum(-1, keepdims=True), 1e-12)
+
+
+def correct_share_after_switch(runs) -> np.ndarray:
+    """Trials × steps after the switch: the share of correct (OPPOSITE) placements
+    among the placements made since the switch (NaN before the first)."""
+    switch = runs[0].record["config"]["switch_step"]
+    placement = stacked(runs, "placement")[:, switch:]
+    correct = (placement == PLACEMENT_CORRECT).cumsum(1)
+    made = correct + (placement == PLACEMENT_WRONG).cumsum(1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(made > 0, correct / made, np.nan)
+
+
+def mean_over_trials_with_placements(share: np.ndarray) -> np.ndarray:
+    """Per step, the mean over the trials whose share is defined (NaN if none)."""
+    defined = ~np.isnan(share)
+    count = defined.sum(0)
+    return np.where(count > 0, np.where(defined, share, 0).sum(0) / np.maximum(count, 1), np.nan)
+
+
+def _label(name: str, *keys) -> str:
+    parsed = parse_name(name)
+    symbols = {"mu": "μ", "nu": "ν", "reward": "R"}
+    return ", ".join(f"{symbols[k]} = {parsed[k]:g}" for k in keys)
+
+
+def _steps(values) -> np.ndarray:
+    return np.arange(1, values.shape[1] + 1)
+
+
+def _reward_curves(ax, results) -> None:
+    """Figure 2.3's curves on ``ax``: one colour per ν, dashed without the tutor."""
+    nus = sorted({parse_name(n)["nu"] for n in FIGURES["2.3"]})
+    colors = dict(zip(nus, sns.color_palette("colorblind", len(nus))))
+    for name in FIGURES["2.3"]:
+        parsed, values = parse_name(name), accumulated_reward(results[name])
+        ax.plot(_steps(values), values.mean(0), color=colors[parsed["nu"]],
+                linestyle="-" if parsed["mu"] else "--", label=_label(name, "mu", "nu"))
+    ax.set(xlabel="step")
+
+
+def figure_2_3(results) -> plt.Figure:
+    """Accumulated reward, mean over trials: with (μ = 1) and without the tutor."""
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    _reward_curves(ax, results)
+    ax.set_ylabel("accumulated reward")
+    ax.legend(fontsize="small", ncol=2)
+    return fig
+
+
+def figure_2_4(results) -> plt.Figure:
+    """Final accumulated reward of each trial, binned per ν: a circle at the bin's
+    mean, its area proportional to the number of trials in it."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    names = FIGURES["2.4"]
+    for x, name in enumerate(names):
+        final = accumulated_reward(results[name])[:, -1]
+        which = np.clip(np.digitize(final, BINS) - 1, 0, len(BINS) - 2)
+        for b in np.unique(which):
+            inside = final[which == b]
+            ax.scatter(x, inside.mean(), s=600 * len(inside) / len(final), alpha=0.6,
+                       color=sns.color_palette("colorblind")[0], edgecolor="black")
+    ax.set_xticks(range(len(names)), [f"{parse_name(n)['nu']:g}" for n in names])
+    ax.set(xlabel="ν (μ = 1)", ylabel="accumulated reward at the last step")
+    return fig
+
+
+def figure_2_5(results) -> plt.Figure:
+    """Share of each term of eq. 2.8 in the chosen action's Q, mean over trials."""
+    names = FIGURES["2.5"]
+    fig, axes = plt.subplots(1, len(names), figsize=(11, 3.8), sharey=True)
+    for ax, name in zip(axes, names):
+        shares = term_shares(results[name]).mean(0)
+        ax.stackplot(np.arange(1, len(shares) + 1), shares.T, labels=[TERM_LABELS[t] for t in TERMS], alpha=0.8)
+        ax.set(title=_label(name, "mu", "nu"), xlabel="step", ylim=(0, 1))
+    axes[0].set_ylabel("share of the chosen action's Q")
+    axes[-1].legend(loc="lower right", fontsize="small")
+    return fig
+
+
+def figure_2_6(results) -> plt.Figure:
+    """Reward-free learning: blocks put in boxes (×100) accumulated, median and
+    25-75% band over trials."""
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    for name in FIGURES["2.6"]:
+        values = accumulated_placements(results[name])
+        band_plot(ax, _steps(values), values, _label(name, "mu", "nu"))
+    ax.set(xlabel="step", ylabel="blocks put in boxes × 100")
+    ax.legend(fontsize="small", ncol=2)
+    return fig
+
+
+def figure_2_7(results) -> plt.Figure:
+    """After the MATCHING → OPPOSITE switch: share of correct placements since the
+    switch, mean over the trials that placed a block, for R = 0 and R = 100."""
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    for name in FIGURES["2.7"]:
+        parsed, share = parse_name(name), correct_share_after_switch(results[name])
+        mean = mean_over_trials_with_placements(share)
+        ax.plot(_steps(share), mean, linestyle="-" if parsed["reward"] else "--",
+                label=_label(name, "reward", "nu"))
+    ax.axhline(0.5, color="grey", linewidth=0.8)
+    ax.set(xlabel="steps after the switch", ylabel="share of correct placements", ylim=(-0.02, 1.02))
+    ax.legend(fontsize="small", ncol=2)
+    return fig
+
+
+def figure_planners(comparison) -> plt.Figure:
+    """Figure 2.3's curves with each planner, side by side."""
+    fig, axes = plt.subplots(1, len(comparison), figsize=(11, 3.8), sharey=True)
+    for ax, (planner, runs) in zip(axes, comparison.items()):
+        _reward_curves(ax, runs)
+        ax.set_title({"vi": "value iteration", "uct": "UCT"}[planner])
+    axes[0].set_ylabel("accumulated reward")
+    axes[-1].legend(fontsize="small", ncol=2)
+    return fig
+
+
+FIGURE_FUNCTIONS = {3: figure_2_3, 4: figure_2_4, 5: figure_2_5, 6: figure_2_6, 7: figure_2_7}
