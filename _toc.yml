@@ -1,5 +1,6 @@
 format: jb-book
 root: book/intro
 chapters:
+  - file: notebooks/ch2_gaze
   - file: notebooks/ch3_abcl
   - file: notebooks/ch4_clic

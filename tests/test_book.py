@@ -21,7 +21,9 @@ from devrl.cli import CHAPTER_NOTEBOOKS, available_chapters
 REPO = Path(__file__).resolve().parent.parent
 BIN = Path(sys.executable).parent
 #: Figures each chapter's notebook must save (grows with the chapter issues).
-EXPECTED_FIGURES = {3: [3, 4, 5], 4: [1, 2, 3, 4, 5, 6, 7]}
+EXPECTED_FIGURES = {2: [3, 4, 5, 6, 7], 3: [3, 4, 5], 4: [1, 2, 3, 4, 5, 6, 7]}
+#: Figures of the book's own beyond the thesis' (no claims attached).
+EXTRA_FIGURES = {2: ["3_planners"]}
 CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 
 
@@ -69,7 +71,7 @@ def test_notebooks_execute_at_smoke(regenerated):
 
 def test_figures_saved_as_png_and_svg(regenerated):
     for chapter, numbers in EXPECTED_FIGURES.items():
-        for number in numbers:
+        for number in numbers + EXTRA_FIGURES.get(chapter, []):
             for fmt in ("png", "svg"):
                 path = regenerated / "figures" / f"fig{chapter}_{number}.{fmt}"
                 assert path.stat().st_size > 1000, path

@@ -39,3 +39,17 @@ def test_chapter_3_results_are_committed_for_the_current_code(strategy):
         assert result is not None, f"{strategy} run {run} missing at profile {profile.name}"
         assert PROVENANCE <= set(result.record) and result.record["config"] == config
         assert result.curves["success"].shape == (profile.abcl.steps // profile.abcl.log_every,)
+
+
+@pytest.mark.parametrize("name", __import__("devrl.gaze.experiments").gaze.experiments.CONFIG_NAMES)
+def test_chapter_2_results_are_committed_for_the_current_code(name):
+    from devrl.gaze import experiments as gaze
+
+    profile = get_profile(DEFAULT_PROFILES[2])
+    config = gaze.make_config(name, profile)
+    store, code = ResultStore(REPO_ROOT / "results"), code_version(*gaze.TRAINING_CODE)
+    for trial in range(profile.gaze.trials):
+        result = store.load(gaze.EXPERIMENT, profile.name, config, code, trial)
+        assert result is not None, f"{name} trial {trial} missing at profile {profile.name}"
+        assert PROVENANCE <= set(result.record) and result.record["config"] == config
+        assert result.curves["q_terms"].shape == (config["steps"], 3)

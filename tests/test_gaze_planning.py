@@ -41,6 +41,19 @@ def test_transition_entries_are_the_product_of_the_feature_distributions():
     assert entries == [(0, 3, 1.0), (1, 1, 0.125), (1, 2, 0.125), (1, 4, 0.375), (1, 5, 0.375)]
 
 
+class TableRewards:
+    """Rewards from a (trials, pairs, terms) table, in the planners' interface."""
+
+    def __init__(self, table):
+        self.table = table
+
+    def of(self, t, pairs):
+        return self.table[t, pairs]
+
+    def at(self, pairs):
+        return self.table[np.arange(len(pairs)), pairs]
+
+
 class TrueModel:
     """The environment's own deterministic dynamics as marginals over the space."""
 
@@ -64,7 +77,7 @@ def true_world():
     looking = (space.states[space.pair_state][:, 4:6] == RED_BOX).all(1)
     rewards[0, :, 2] = looking  # the gaze term: J = 1 when looking at the red box
     rewards[0, :, 1] = 0.1 * (np.arange(space.n * N_ACTIONS) % N_ACTIONS == 0)  # some NORTH bonus
-    return space, model, rewards
+    return space, model, TableRewards(rewards)
 
 
 def test_value_iteration_planner_solves_the_true_model(true_world):
@@ -72,6 +85,10 @@ def test_value_iteration_planner_solves_the_true_model(true_world):
     planner = ValueIteration(1, space, gamma=0.9, tolerance=1e-10, sweeps=1000)
     q = planner.plan([model], rewards, [space.index(initial_state())])[0]
     np.testing.assert_allclose(planner.q[0].sum(-1), planner.total[0])  # the terms sum to Q
+    reach, _, _ = planner.transitions[0].reachable(space.index(initial_state()))
+    # True dynamics: 25 cells × 4 objects looked at × 3 hands, plus the start (nothing moves
+    # while the agent looks at its own cell, and no action brings the gaze back there).
+    assert len(reach) == 25 * 4 * 3 + 1
     # Looking at the red box earns 1 from the next state on, for ever: Q = 0.9 / (1 - 0.9) + NORTH's 0.1 first.
     assert q[LOOK_RED_BOX].sum() == pytest.approx(0.9 * (1 + 0.1) / (1 - 0.9), rel=1e-6)
     assert q.sum(-1).argmax() == LOOK_RED_BOX

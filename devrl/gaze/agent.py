@@ -36,6 +36,28 @@ def novelty_update(novelty: np.ndarray, space: StateSpace, state, action: int) -
     novelty[rows] = np.minimum(novelty[rows], distance / len(span))
 
 
+class Rewards:
+    """R = r_pred + ν N(s, a, V) + μ J(s, σ_obs) (eq. 2.8), term by term, computed
+    only for the pairs a planner asks about."""
+
+    def __init__(self, predicted, novelty, nu, mu, gaze_obs, pair_gaze):
+        self.predicted, self.novelty, self.nu, self.mu = predicted, novelty, nu, mu
+        self.gaze_obs, self.pair_gaze = gaze_obs, pair_gaze
+
+    def of(self, t: int, pairs) -> np.ndarray:
+        """(pairs, terms) for trial t."""
+        looking = (self.pair_gaze[pairs] == self.gaze_obs[t]).all(-1)
+        return np.stack([self.predicted[t][pairs], self.nu[t] * self.novelty[t, pairs],
+                         self.mu[t] * looking], -1)
+
+    def at(self, pairs) -> np.ndarray:
+        """(trials, terms): trial t's terms at its pair ``pairs[t]``."""
+        trials = np.arange(len(pairs))
+        looking = (self.pair_gaze[pairs] == self.gaze_obs).all(-1)
+        predicted = np.array([p[pair] for p, pair in zip(self.predicted, pairs)])
+        return np.stack([predicted, self.nu * self.novelty[trials, pairs], self.mu * looking], -1)
+
+
 class GazeTrials:
     """The state of R trials of TEXPLORE-VANIR with the gaze bonus."""
 
@@ -70,12 +92,10 @@ class GazeTrials:
         switched = c["switch_step"] is not None and k >= c["switch_step"]
         return c["second_task"] if switched else c["task"]
 
-    def rewards(self) -> np.ndarray:
-        """(trials, pairs, terms) of eq. 2.8: r_pred, ν N(s, a, V), μ J(s, σ_obs)."""
-        predicted = np.stack([m.reward for m in self.models])
-        looking = (self.pair_gaze[None] == self.gaze_obs[:, None]).all(-1)
-        return np.stack([predicted, self.nu[:, None] * self.novelty,
-                         self.mu[:, None] * looking], -1)
+    def rewards(self) -> Rewards:
+        """The three terms of eq. 2.8 at the current step, for every trial."""
+        return Rewards([m.reward for m in self.models], self.novelty, self.nu, self.mu,
+                       self.gaze_obs, self.pair_gaze)
 
     def run(self, progress: bool = True) -> list[dict[str, np.ndarray]]:
         steps = self.s["steps"]

@@ -102,9 +102,11 @@ def _by_schedule(configs):
 
 
 def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAMES,
-            trials: int | None = None, **overrides) -> dict[str, list]:
+            trials: int | None = None, batch_size: int | None = None,
+            **overrides) -> dict[str, list]:
     """The trials of every configuration in ``names`` at ``profile`` (``trials``
-    of them, the profile's by default), computed if missing.
+    of them, the profile's by default), computed if missing, ``batch_size``
+    trials at a time (a killed computation loses only its unfinished batch).
 
     Returns ``{name: [RunResult per trial]}``.
     """
@@ -116,7 +118,7 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
     loaded = {}
     for group in _by_schedule(list(configs.values())):
         runs = store.get_or_compute_many(EXPERIMENT, profile.name, group, range(trials), train,
-                                         code, device)
+                                         code, device, batch_size)
         loaded.update({config["name"]: r for config, r in zip(group, runs)})
     return {name: loaded[name] for name in names}
 

@@ -4,10 +4,13 @@ Both planners keep one Q table per reward term of eq. 2.8 (environment reward,
 novelty, gaze), as the original planner did, so the chosen action's Q splits
 into the three drives (Figure 2.5); their sum is the Q that chooses actions.
 They share one interface: ``plan(models, rewards, states)`` takes each trial's
-model, its rewards (pairs, 3 terms) and its current state, updates the trial's
-tables and returns the per-term Q of every action at the current state.
+model, the rewards (``rewards.of(trial, pairs)`` gives (pairs, 3 terms),
+``rewards.at(pairs)`` one pair per trial) and each trial's current state,
+updates the trial's tables and returns the per-term Q of every action at the
+current state.
 
-- :class:`ValueIteration` solves the expected model exactly (to a tolerance),
+- :class:`ValueIteration` solves the expected model (to a tolerance, within a
+  budget of sweeps) on the states the model can reach from the current one,
   warm-started from the previous step's tables: what UCT converges to.
 - :class:`UCT` runs a fixed number of rollouts per real step with λ-returns
   (eq. 2.5) and the UCB1 action choice of TEXPLORE's planner, for all trials
@@ -18,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy import sparse
+from scipy.sparse import csgraph
 
 from devrl.gaze.environment import N_ACTIONS
 from devrl.validation import check_float, check_int
@@ -62,12 +66,14 @@ def transition_entries(marginals, strides):
 
 class Transitions:
     """One trial's (pairs, states) transition matrix, rebuilt row by row: only the
-    pairs whose predictions changed are expanded again."""
+    pairs whose predictions changed are expanded again; and its restriction to
+    the states the model says can be reached from a given state."""
 
     def __init__(self, space):
         self.space = space
         self.entries = (np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0))
         self.matrix = None
+        self.closure = None  # (reachable states, their pairs, the matrix among them)
 
     def update(self, model) -> sparse.csr_matrix:
         changed = model.take_changed()
@@ -81,7 +87,23 @@ class Transitions:
                             np.concatenate([index[keep], new[1]]), np.concatenate([prob[keep], new[2]]))
             self.matrix = sparse.csr_matrix((self.entries[2], self.entries[:2]),
                                             shape=(self.space.n * N_ACTIONS, self.space.n))
+            self.closure = None
         return self.matrix
+
+    def reachable(self, state: int):
+        """The states reachable from ``state`` under the model (breadth first over
+        the matrix's non-zero entries), their pairs, and the matrix restricted to
+        them: a closed sub-MDP, so the value of ``state`` is exact on it."""
+        if self.closure is None or not self.closure[3][state]:
+            rows, index, _ = self.entries
+            graph = sparse.csr_matrix((np.ones(len(rows)), (rows // N_ACTIONS, index)),
+                                      shape=(self.space.n, self.space.n))
+            states = np.sort(csgraph.breadth_first_order(graph, state, return_predecessors=False))
+            pairs = (states[:, None] * N_ACTIONS + np.arange(N_ACTIONS)).ravel()
+            inside = np.zeros(self.space.n, dtype=bool)
+            inside[states] = True
+            self.closure = (states, pairs, self.matrix[pairs][:, states], inside)
+        return self.closure[:3]
 
 
 def _expanded(marginals, support, strides):
@@ -127,22 +149,24 @@ class ValueIteration:
         self.transitions = [Transitions(space) for _ in range(trials)]
         self.sweeps = np.zeros(trials, dtype=np.int64)  # sweeps of the last plan, per trial
 
-    def plan(self, models, rewards: np.ndarray, states) -> np.ndarray:
+    def plan(self, models, rewards, states) -> np.ndarray:
         out = np.empty((len(models), N_ACTIONS, len(TERMS)))
-        first_pair = np.arange(self.space.n) * N_ACTIONS
         ones = np.ones(len(TERMS))
         for t, (model, state) in enumerate(zip(models, states)):
-            matrix, q, total = self.transitions[t].update(model), self.q[t], self.total[t]
+            self.transitions[t].update(model)
+            reach, pairs, matrix = self.transitions[t].reachable(state)
+            q, total, reward = self.q[t, pairs], self.total[t, pairs], rewards.of(t, pairs)
+            first_pair = np.arange(len(reach)) * N_ACTIONS
             for sweep in range(1, self.budget + 1):
-                policy = total.reshape(self.space.n, N_ACTIONS).argmax(1)
-                q = rewards[t] + self.gamma * (matrix @ q[first_pair + policy])
+                policy = total.reshape(len(reach), N_ACTIONS).argmax(1)
+                q = reward + self.gamma * (matrix @ q[first_pair + policy])
                 updated = q @ ones
                 moved = np.abs(updated - total).max()
                 total = updated
                 if moved < self.tolerance:
                     break
-            self.q[t], self.total[t], self.sweeps[t] = q, total, sweep
-            out[t] = q[state * N_ACTIONS:(state + 1) * N_ACTIONS]
+            self.q[t, pairs], self.total[t, pairs], self.sweeps[t] = q, total, sweep
+            out[t] = self.q[t, state * N_ACTIONS:(state + 1) * N_ACTIONS]
         return out
 
 
@@ -218,6 +242,6 @@ class UCT:
         g = self._best_next(trials, path_states[-1])
         for pair, s_next in zip(reversed(path_pairs), reversed(path_states)):
             bootstrap = self._best_next(trials, s_next)
-            g = rewards[trials, pair] + self.gamma * ((1 - self.lam) * bootstrap + self.lam * g)
+            g = rewards.at(pair) + self.gamma * ((1 - self.lam) * bootstrap + self.lam * g)
             step = 10.0 / (self.n_pair[trials, pair] + 10.0)
             self.q[trials, pair] += step[:, None] * (g - self.q[trials, pair])

@@ -1,0 +1,51 @@
+"""Chapter 2: real steps per second per trial of TEXPLORE-VANIR (model update +
+planning) at the paper sizes, for both planners, and the time the whole paper
+profile takes at the measured rates.
+
+    .venv/bin/python benchmarks/gaze_steps.py [--trials 4] [--steps 200]
+
+The rate falls as the model settles (fewer rebuilds), so the first steps of a
+trial are the slowest: measure at least 200 steps.
+"""
+
+import argparse
+import time
+
+from devrl.gaze.agent import GazeTrials
+from devrl.gaze.experiments import CONFIG_NAMES, FIGURES, make_config
+from devrl.gaze.model import StateSpace
+from devrl.profiles import PROFILES
+
+
+def seconds_per_trial_step(planner: str, trials: int, steps: int) -> float:
+    config = dict(make_config("ANY/R100/mu1/nu10", PROFILES["paper"], planner=planner), steps=steps)
+    batch = GazeTrials([(config, t) for t in range(trials)], StateSpace())
+    began = time.perf_counter()
+    batch.run(progress=False)
+    return (time.perf_counter() - began) / (trials * steps)
+
+
+def paper_trial_steps(planner: str) -> int:
+    paper = PROFILES["paper"]
+    if planner == "uct":
+        return paper.gaze.planner_trials * paper.gaze.steps * len(FIGURES["2.3"])
+    return paper.gaze.trials * sum(make_config(n, paper)["steps"] for n in CONFIG_NAMES)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--trials", type=int, default=4)
+    parser.add_argument("--steps", type=int, default=200)
+    args = parser.parse_args()
+    rates = {p: seconds_per_trial_step(p, args.trials, args.steps) for p in ("vi", "uct")}
+    for planner, seconds in rates.items():
+        print(f"{planner}: {1 / seconds:7.1f} real steps/s per trial "
+              f"({args.trials} trials × {args.steps} steps)")
+    total = sum(paper_trial_steps(p) * s for p, s in rates.items())
+    print(f"paper profile at these rates: {total / 3600:.1f} h on one core "
+          f"({paper_trial_steps('vi'):,} value-iteration and {paper_trial_steps('uct'):,} "
+          f"UCT trial-steps)")
+
+
+if __name__ == "__main__":
+    main()
