@@ -74,7 +74,7 @@ PROFILES: dict[str, Profile] = {
     ),
     "small": Profile(
         "small",
-        GazeSizes(trials=8, steps=800, switch_steps=2_000, planner_trials=4),
+        GazeSizes(trials=5, steps=800, switch_steps=2_000, planner_trials=3),
         AbclSizes(runs=4, steps=100_000, log_every=1_000, warmup=192),
         ClicSizes(seeds=10, steps=150_000, log_every=2_000, warmup=10_000, demo_every=5_000),
     ),

@@ -120,3 +120,10 @@ def test_transitions_rebuilt_row_by_row_equal_a_full_build(true_world):
     expected = np.zeros_like(incremental)
     np.add.at(expected, (full[0], full[1]), full[2])
     np.testing.assert_allclose(incremental, expected)
+
+
+def test_transition_entries_keep_the_most_likely_successors_renormalised():
+    marginals = [np.array([[0.1, 0.2, 0.7]]), np.array([[0.5, 0.5]])]
+    rows, index, prob = transition_entries(marginals, [2, 1], limit=2)
+    assert sorted(index.tolist()) == [4, 5]  # value 2 of the first feature, either of the second
+    np.testing.assert_allclose(prob, [0.5, 0.5])

@@ -29,6 +29,8 @@ from devrl.validation import check_float, check_int
 TERMS = ("reward", "novelty", "gaze")
 #: Predicted probabilities below this are rounding left by incremental updates.
 SUPPORT = 1e-9
+#: Next states kept per (state, action) in value iteration's expected model.
+SUCCESSORS = 16
 
 
 def value_iteration(transitions: np.ndarray, rewards: np.ndarray, gamma: float = 0.9,
@@ -46,11 +48,13 @@ def value_iteration(transitions: np.ndarray, rewards: np.ndarray, gamma: float =
     return q
 
 
-def transition_entries(marginals, strides):
-    """(row, next state, probability) of every non-zero product of the per-feature
-    next-value distributions ``marginals[f]`` (rows, values of f), the state index
-    being Σ_f value_f · strides[f]. Rows whose features are all certain (most,
-    once the trees have learnt) take a fast path with one successor."""
+def transition_entries(marginals, strides, limit: int = SUCCESSORS):
+    """(row, next state, probability) of the products of the per-feature next-value
+    distributions ``marginals[f]`` (rows, values of f), the state index being
+    Σ_f value_f · strides[f]. Rows whose features are all certain (most, once the
+    trees have learnt) take a fast path with one successor. An uncertain early
+    model can spread a pair over hundreds of next states: each row keeps its
+    ``limit`` most likely ones, renormalised (exact up to ``limit``)."""
     support = [m > SUPPORT for m in marginals]
     certain = np.logical_and.reduce([s.sum(1) == 1 for s in support])
     rows = np.flatnonzero(certain)
@@ -58,7 +62,8 @@ def transition_entries(marginals, strides):
     prob = np.ones(len(rows))
     uncertain = np.flatnonzero(~certain)
     if len(uncertain):
-        more = _expanded([m[uncertain] for m in marginals], [s[uncertain] for s in support], strides)
+        more = _expanded([m[uncertain] for m in marginals], [s[uncertain] for s in support], strides,
+                         limit)
         rows = np.concatenate([rows, uncertain[more[0]]])
         index, prob = np.concatenate([index, more[1]]), np.concatenate([prob, more[2]])
     return rows, np.asarray(index, dtype=np.int64), prob
@@ -106,8 +111,9 @@ class Transitions:
         return self.closure[:3]
 
 
-def _expanded(marginals, support, strides):
-    """(row, next state, probability) of every non-zero product, row by row."""
+def _expanded(marginals, support, strides, limit: int):
+    """(row, next state, probability) of the non-zero products, row by row, the
+    ``limit`` most likely per row, renormalised."""
     pairs = len(marginals[0])
     rows, index, prob = np.arange(pairs), np.zeros(pairs, dtype=np.int64), np.ones(pairs)
     for marginal, nonzero, stride in zip(marginals, support, strides):
@@ -120,7 +126,20 @@ def _expanded(marginals, support, strides):
         j = first[rows[entry]] + within
         rows, index = rows[entry], index[entry] + nz_value[j] * stride
         prob = prob[entry] * marginal[nz_row[j], nz_value[j]]
-    return rows, index, prob
+        rows, index, prob = _most_likely(rows, index, prob, limit)
+    return rows, index, prob / np.bincount(rows, prob, minlength=pairs)[rows]
+
+
+def _most_likely(rows, index, prob, limit: int):
+    """The ``limit`` most probable entries of each row (rows stay grouped)."""
+    counts = np.bincount(rows)
+    if counts.max() <= limit:
+        return rows, index, prob
+    order = np.lexsort((-prob, rows))
+    rows, index, prob = rows[order], index[order], prob[order]
+    rank = np.arange(len(rows)) - (np.cumsum(counts) - counts)[rows]
+    keep = rank < limit
+    return rows[keep], index[keep], prob[keep]
 
 
 def greedy(total: np.ndarray, rng: np.random.Generator) -> int:
