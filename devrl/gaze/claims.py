@@ -12,7 +12,7 @@ import numpy as np
 
 from devrl.claims import Claim, verdict_rng
 from devrl.gaze.experiments import FIGURES, parse_name
-from devrl.gaze.figures import (BINS, accumulated_placements, accumulated_reward,
+from devrl.gaze.figures import (BIN_WIDTH, accumulated_placements, accumulated_reward,
                                 correct_share_after_switch, stacked, term_shares)
 from devrl.gaze.planning import TERMS
 from devrl.stats import bootstrap_ci, bootstrap_contrast_ci
@@ -79,7 +79,7 @@ def claims_2_4(results, profile) -> list[Claim]:
     names = FIGURES["2.4"]
     final = {n: _final(accumulated_reward(results[n])) for n in names}
     up_to_10 = np.concatenate([final[n] for n in names if parse_name(n)["nu"] <= 10])
-    middle = ((up_to_10 >= BINS[1]) & (up_to_10 < BINS[4])).astype(float)
+    middle = ((up_to_10 >= BIN_WIDTH) & (up_to_10 < 4 * BIN_WIDTH)).astype(float)
     best = "ANY/R100/mu1/nu10"
     runner_up = max((m for m in names if m != best), key=lambda m: final[m].mean())
     n = len(results[best])

@@ -11,8 +11,8 @@ from devrl.gaze.experiments import FIGURES, parse_name
 from devrl.gaze.planning import TERMS
 from devrl.plotting import band_plot
 
-#: Final-reward bins of Figure 2.4: [0, 1000), ..., [5000, 6000].
-BINS = np.arange(0, 7000, 1000)
+#: Final-reward bins of Figure 2.4: [0, 1000), [1000, 2000), ... (the thesis' go to 6000).
+BIN_WIDTH = 1000
 TERM_LABELS = {"reward": "environment reward $r_{pred}$", "novelty": "novelty $\\nu N$",
                "gaze": "gaze following $\\mu J$"}
 
@@ -94,7 +94,7 @@ def figure_2_4(results) -> plt.Figure:
     names = FIGURES["2.4"]
     for x, name in enumerate(names):
         final = accumulated_reward(results[name])[:, -1]
-        which = np.clip(np.digitize(final, BINS) - 1, 0, len(BINS) - 2)
+        which = final // BIN_WIDTH
         for b in np.unique(which):
             inside = final[which == b]
             ax.scatter(x, inside.mean(), s=600 * len(inside) / len(final), alpha=0.6,
