@@ -74,7 +74,7 @@ PROFILES: dict[str, Profile] = {
     ),
     "small": Profile(
         "small",
-        GazeSizes(trials=10, steps=800, switch_steps=2_000, planner_trials=5),
+        GazeSizes(trials=5, steps=800, switch_steps=2_000, planner_trials=3),
         AbclSizes(runs=4, steps=100_000, log_every=1_000, warmup=192),
         ClicSizes(seeds=10, steps=150_000, log_every=2_000, warmup=10_000, demo_every=5_000),
     ),
@@ -88,7 +88,7 @@ PROFILES: dict[str, Profile] = {
 
 #: The profile each chapter's committed results are computed at; the book is
 #: built from these unless ``DEVRL_PROFILE`` or ``--profile`` says otherwise.
-DEFAULT_PROFILES: dict[int, str] = {2: "paper", 3: "small", 4: "small"}
+DEFAULT_PROFILES: dict[int, str] = {2: "small", 3: "small", 4: "small"}
 
 
 def get_profile(name) -> Profile:
