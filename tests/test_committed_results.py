@@ -5,7 +5,9 @@ and commit the new results."""
 
 import pytest
 
-from devrl.clic.experiments import CONFIG_NAMES, EXPERIMENT, TRAINING_CODE, make_config
+from devrl.abcl import experiments as abcl
+from devrl.clic import experiments as clic
+from devrl.gaze import experiments as gaze
 from devrl.profiles import DEFAULT_PROFILES, get_profile
 from devrl.provenance import REPO_ROOT, code_version
 from devrl.store import ResultStore
@@ -14,42 +16,39 @@ PROVENANCE = {"experiment", "profile", "run", "seed", "config", "config_hash", "
               "git", "packages", "machine", "device", "wall_time_s", "finished_at"}
 
 
-@pytest.mark.parametrize("name", CONFIG_NAMES)
-def test_chapter_4_results_are_committed_for_the_current_code(name):
-    profile = get_profile(DEFAULT_PROFILES[4])
-    config = make_config(name, profile)
-    store, code = ResultStore(REPO_ROOT / "results"), code_version(*TRAINING_CODE)
-    for seed in range(profile.clic.seeds):
-        result = store.load(EXPERIMENT, profile.name, config, code, seed)
-        assert result is not None, f"{name} seed {seed} missing at profile {profile.name}"
+def committed_runs(chapter: int, experiments, name: str, runs_of):
+    """Every committed run of configuration ``name`` of a chapter at its committed
+    profile, checked present, with its provenance, for the current code."""
+    profile = get_profile(DEFAULT_PROFILES[chapter])
+    config = experiments.make_config(name, profile)
+    store = ResultStore(REPO_ROOT / "results")
+    code = code_version(*experiments.TRAINING_CODE)
+    results = []
+    for run in range(runs_of(profile)):
+        result = store.load(experiments.EXPERIMENT, profile.name, config, code, run)
+        assert result is not None, f"{name} run {run} missing at profile {profile.name}"
         assert PROVENANCE <= set(result.record)
         assert result.record["config"] == config and result.record["git"]["commit"]
+        results.append(result)
+    return profile, config, results
+
+
+@pytest.mark.parametrize("name", clic.CONFIG_NAMES)
+def test_chapter_4_results_are_committed_for_the_current_code(name):
+    profile, _, results = committed_runs(4, clic, name, lambda p: p.clic.seeds)
+    for result in results:
         assert result.curves["competence"].shape == (profile.clic.steps // profile.clic.log_every, 6)
 
 
 @pytest.mark.parametrize("strategy", ["baseline", "random", "active"])
 def test_chapter_3_results_are_committed_for_the_current_code(strategy):
-    from devrl.abcl import experiments as abcl
-
-    profile = get_profile(DEFAULT_PROFILES[3])
-    config = abcl.make_config(strategy, profile)
-    store, code = ResultStore(REPO_ROOT / "results"), code_version(*abcl.TRAINING_CODE)
-    for run in range(profile.abcl.runs):
-        result = store.load(abcl.EXPERIMENT, profile.name, config, code, run)
-        assert result is not None, f"{strategy} run {run} missing at profile {profile.name}"
-        assert PROVENANCE <= set(result.record) and result.record["config"] == config
+    profile, _, results = committed_runs(3, abcl, strategy, lambda p: p.abcl.runs)
+    for result in results:
         assert result.curves["success"].shape == (profile.abcl.steps // profile.abcl.log_every,)
 
 
-@pytest.mark.parametrize("name", __import__("devrl.gaze.experiments").gaze.experiments.CONFIG_NAMES)
+@pytest.mark.parametrize("name", gaze.CONFIG_NAMES)
 def test_chapter_2_results_are_committed_for_the_current_code(name):
-    from devrl.gaze import experiments as gaze
-
-    profile = get_profile(DEFAULT_PROFILES[2])
-    config = gaze.make_config(name, profile)
-    store, code = ResultStore(REPO_ROOT / "results"), code_version(*gaze.TRAINING_CODE)
-    for trial in range(profile.gaze.trials):
-        result = store.load(gaze.EXPERIMENT, profile.name, config, code, trial)
-        assert result is not None, f"{name} trial {trial} missing at profile {profile.name}"
-        assert PROVENANCE <= set(result.record) and result.record["config"] == config
+    _, config, results = committed_runs(2, gaze, name, lambda p: p.gaze.trials)
+    for result in results:
         assert result.curves["q_terms"].shape == (config["steps"], 3)
