@@ -2,7 +2,7 @@
 3 strategies × 10 runs) against one agent at a time, and the FLOP/s it achieves
 against a large matrix product, all measured in this run.
 
-    .venv/bin/python benchmarks/abcl_ddpg.py [--updates 50]
+    .venv/bin/python benchmarks/abcl_ddpg.py [--updates 50] [--rounds 5]
 
 Goals on the 2-core machine: ratio ≥ 2.5 and ≥ 60% of the matrix-product peak.
 """
@@ -46,14 +46,11 @@ def filled(runs: int) -> AbclBatch:
     return agent
 
 
-def updates_per_second(runs: int, updates: int) -> float:
-    agent = filled(runs)
-    u = torch.rand(runs, agent.s["batch"])
-    agent.update(u)  # warm-up
+def updates_per_second(agent: AbclBatch, u: torch.Tensor, updates: int) -> float:
     began = time.perf_counter()
     for _ in range(updates):
         agent.update(u)
-    return runs * updates / (time.perf_counter() - began)
+    return agent.R * updates / (time.perf_counter() - began)
 
 
 def matmul_peak(n: int = 2048, repeats: int = 10) -> float:
@@ -65,19 +62,46 @@ def matmul_peak(n: int = 2048, repeats: int = 10) -> float:
     return 2 * n ** 3 * repeats / (time.perf_counter() - began)
 
 
+def largest_layer_flops(runs: int, batch: int = 64, fan_in: int = 400, fan_out: int = 300,
+                        repeats: int = 20) -> float:
+    """FLOP/s of the forward and backward products of the networks' largest layer
+    alone, for all runs: the ceiling for products of this shape here."""
+    w = torch.randn(runs, fan_in, fan_out, requires_grad=True)
+    x = torch.randn(runs, batch, fan_in, requires_grad=True)
+    b, g = torch.zeros(runs, 1, fan_out), torch.randn(runs, batch, fan_out)
+    torch.baddbmm(b, x, w).backward(g)
+    began = time.perf_counter()
+    for _ in range(repeats):
+        torch.baddbmm(b, x, w).backward(g)
+    return 3 * 2 * runs * batch * fan_in * fan_out * repeats / (time.perf_counter() - began)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--updates", type=int, default=50)
+    parser.add_argument("--rounds", type=int, default=5)
     args = parser.parse_args()
     runs = len(STRATEGIES) * PROFILES["paper"].abcl.runs
-    print(f"torch {torch.__version__}, {torch.get_num_threads()} threads")
-    single = updates_per_second(1, args.updates)
-    batched = updates_per_second(runs, args.updates)
-    peak = matmul_peak()
+    print(f"torch {torch.__version__}, {torch.get_num_threads()} threads; best of {args.rounds} "
+          "interleaved rounds (this VM's speed drifts by up to 2× within minutes)")
+    agents = {n: filled(n) for n in (1, runs)}
+    u = {n: torch.rand(n, agent.s["batch"]) for n, agent in agents.items()}
+    for n, agent in agents.items():
+        agent.update(u[n])  # warm-up
+    best = {"single": 0.0, "batched": 0.0, "peak": 0.0, "layer": 0.0}
+    for _ in range(args.rounds):
+        best["single"] = max(best["single"], updates_per_second(agents[1], u[1], args.updates))
+        best["batched"] = max(best["batched"],
+                              updates_per_second(agents[runs], u[runs], args.updates))
+        best["peak"] = max(best["peak"], matmul_peak())
+        best["layer"] = max(best["layer"], largest_layer_flops(runs))
+    single, batched, peak, layer = best["single"], best["batched"], best["peak"], best["layer"]
     flops = update_flops(64) * batched
     print(f"one agent at a time: {single:8.1f} agent-updates/s")
     print(f"batched ({runs} agents): {batched:8.1f} agent-updates/s, {flops / 1e9:.1f} GFLOP/s")
     print(f"matrix product peak: {peak / 1e9:.1f} GFLOP/s")
+    print(f"largest layer's forward + backward products alone ({runs} runs): "
+          f"{layer / 1e9:.1f} GFLOP/s = {layer / peak:.0%} of the peak (the ceiling at this shape)")
     print(f"ratio batched / one at a time: {batched / single:.2f}")
     print(f"share of the matrix-product peak: {flops / peak:.0%}")
 

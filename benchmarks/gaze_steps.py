@@ -1,6 +1,7 @@
 """Chapter 2: real steps per second per trial of TEXPLORE-VANIR (model update +
-planning) at the paper sizes, for both planners, and the time the whole paper
-profile takes at the measured rates.
+planning) at the paper sizes, for both planners, the time the whole paper
+profile takes at the measured rates, and the time it took, summed from the
+committed paper runs' provenance.
 
     .venv/bin/python benchmarks/gaze_steps.py [--trials 4] [--steps 200]
 
@@ -12,9 +13,11 @@ import argparse
 import time
 
 from devrl.gaze.agent import GazeTrials
-from devrl.gaze.experiments import CONFIG_NAMES, FIGURES, make_config
+from devrl.gaze.experiments import CONFIG_NAMES, EXPERIMENT, FIGURES, TRAINING_CODE, make_config
 from devrl.gaze.model import StateSpace
 from devrl.profiles import PROFILES
+from devrl.provenance import code_version
+from devrl.store import ResultStore
 
 
 def seconds_per_trial_step(planner: str, trials: int, steps: int) -> float:
@@ -32,6 +35,24 @@ def paper_trial_steps(planner: str) -> int:
     return paper.gaze.trials * sum(make_config(n, paper)["steps"] for n in CONFIG_NAMES)
 
 
+def committed_core_seconds(store: ResultStore) -> tuple[dict[str, float], int]:
+    """Each planner's core-seconds in the committed paper runs (each run's share of
+    its batch's wall time), and how many of the profile's runs are missing."""
+    paper, code = PROFILES["paper"], code_version(*TRAINING_CODE)
+    wanted = [(make_config(name, paper), paper.gaze.trials) for name in CONFIG_NAMES]
+    wanted += [(make_config(name, paper, planner="uct"), paper.gaze.planner_trials)
+               for name in FIGURES["2.3"]]
+    seconds, missing = {"vi": 0.0, "uct": 0.0}, 0
+    for config, trials in wanted:
+        for trial in range(trials):
+            run = store.load(EXPERIMENT, paper.name, config, code, trial)
+            if run is None:
+                missing += 1
+            else:
+                seconds[config["planner"]] += run.record["wall_time_s"]
+    return seconds, missing
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=4)
@@ -45,6 +66,11 @@ def main():
     print(f"paper profile at these rates: {total / 3600:.1f} h on one core "
           f"({paper_trial_steps('vi'):,} value-iteration and {paper_trial_steps('uct'):,} "
           f"UCT trial-steps)")
+    measured, missing = committed_core_seconds(ResultStore())
+    print("paper profile as committed: " + ", ".join(
+        f"{p} {s / 60:.0f} core-min" for p, s in measured.items())
+        + f"; total {sum(measured.values()) / 3600:.2f} h on one core"
+        + (f" ({missing} runs not computed yet)" if missing else ""))
 
 
 if __name__ == "__main__":

@@ -2,13 +2,14 @@
 
 Layer weights have shape (R, fan_in, fan_out) and inputs (R, N, fan_in), so a
 forward pass of all runs is one batched matrix product per layer. Adam is
-elementwise, so one ``torch.optim.Adam`` over these stacked tensors, minimising
-the *sum* over runs of each run's loss, is exactly R independent Adams.
+elementwise, so Adam over each run's slice of these tensors, minimising the
+*sum* over runs of each run's loss, is exactly R independent Adams.
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 
 import torch
 from torch import nn
@@ -59,46 +60,71 @@ class BatchedMLP(nn.Module):
         return x
 
 
-class BatchedAdam:
-    """Adam (Kingma & Ba 2015) over stacked parameters with a step count per run.
+class FlatParameters:
+    """A network's stacked parameters as views of one (R, P) buffer, and their
+    gradients as views of another: run r's P parameters are row r.
 
-    torch's fused Adam sees each run's slice of each stacked parameter as a
-    parameter of its own, so every run has its own moments and step count.
-    ``step(active)`` hides the gradients of the idle runs: Adam skips them,
-    step count included, so a run's updates (bias correction included) are the
-    same whether it trains alone or beside runs that started earlier. Callers
-    zero gradients in place (``zero_grad(set_to_none=False)``), which keeps the
-    slices' gradients views of the stacked ones. The default ε = 1e-7 is
-    Keras', the framework of the original code.
+    Whole-network passes (Adam, soft target updates, copies) then take one
+    operation per run or per network instead of one per layer. Build it after
+    moving the network to its device (``Module.to`` replaces the storage).
     """
 
-    def __init__(self, params, runs: int, lr: float, betas=(0.9, 0.999), eps: float = 1e-7):
-        self.params = list(params)
-        for p in self.params:
-            if p.grad is None:
-                p.grad = torch.zeros_like(p)
-        self.slices = [[p.detach()[r] for p in self.params] for r in range(runs)]
-        self._link_gradients()
-        fused = self.params[0].device.type in ("cpu", "cuda")
-        self.adam = torch.optim.Adam([s for run in self.slices for s in run], lr=lr, betas=betas,
-                                     eps=eps, fused=fused)
+    def __init__(self, module: nn.Module):
+        self.params = list(module.parameters())
+        runs = self.params[0].shape[0]
+        sizes = [p[0].numel() for p in self.params]
+        like = self.params[0]
+        self.data = torch.empty(runs, sum(sizes), dtype=like.dtype, device=like.device)
+        self.grad = torch.zeros_like(self.data)
+        self._views = []
+        offset = 0
+        for p, size in zip(self.params, sizes):
+            block = slice(offset, offset + size)
+            self.data[:, block].copy_(p.detach().reshape(runs, size))
+            p.data = self.data[:, block].view(p.shape)
+            self._views.append(self.grad[:, block].view(p.shape))
+            offset += size
+        self.link_gradients()
+        # A parameter's gradient must share its row-strided layout for Adam to see
+        # each run's row; autograd's accumulation into it is correct, only its
+        # layout check (meant for data-parallel bucketing) complains.
+        warnings.filterwarnings("ignore", "grad and param do not obey the gradient layout contract")
 
-    def _link_gradients(self, runs=None) -> None:
-        self.grads = [p.grad for p in self.params]
-        for r in range(len(self.slices)) if runs is None else runs:
-            for p, s in zip(self.params, self.slices[r]):
-                s.grad = p.grad[r]
+    def link_gradients(self) -> None:
+        """Point every parameter's ``.grad`` at its view of :attr:`grad`."""
+        for p, view in zip(self.params, self._views):
+            if p.grad is not view:
+                p.grad = view
+
+    def zero_grad(self) -> None:
+        """Zero all gradients in one pass, keeping autograd accumulating into :attr:`grad`."""
+        self.link_gradients()
+        self.grad.zero_()
+
+
+class BatchedAdam:
+    """Adam (Kingma & Ba 2015) over a network's :class:`FlatParameters`, with a
+    step count per run.
+
+    torch's fused Adam sees each run's row as a parameter of its own, so every
+    run has its own moments and step count. ``step(active)`` hides the rows of
+    the idle runs: Adam skips them, step count included, so a run's updates
+    (bias correction included) are the same whether it trains alone or beside
+    runs that started earlier. The default ε = 1e-7 is Keras', the framework of
+    the original code.
+    """
+
+    def __init__(self, flat: FlatParameters, lr: float, betas=(0.9, 0.999), eps: float = 1e-7):
+        self.flat = flat
+        self.rows, self.grads = list(flat.data.detach()), list(flat.grad)
+        fused = flat.data.device.type in ("cpu", "cuda")
+        self.adam = torch.optim.Adam(self.rows, lr=lr, betas=betas, eps=eps, fused=fused)
 
     @torch.no_grad()
     def step(self, active: torch.Tensor) -> None:
-        if any(p.grad is not g for p, g in zip(self.params, self.grads)):
-            self._link_gradients()
-        idle = torch.nonzero(~active).flatten().tolist()
-        for r in idle:
-            for s in self.slices[r]:
-                s.grad = None
+        for row, grad, on in zip(self.rows, self.grads, active.tolist()):
+            row.grad = grad if on else None
         self.adam.step()
-        self._link_gradients(idle)
 
 
 def flush_subnormals() -> None:
@@ -111,8 +137,7 @@ def flush_subnormals() -> None:
     torch.set_flush_denormal(True)
 
 
-def copy_where(target: nn.Module, source: nn.Module, runs: torch.Tensor) -> None:
+def copy_where(target: FlatParameters, source: FlatParameters, runs: torch.Tensor) -> None:
     """Copy ``source``'s parameters into ``target`` for the runs where ``runs`` is true."""
     with torch.no_grad():
-        for t, s in zip(target.parameters(), source.parameters()):
-            t.copy_(torch.where(runs.view((-1,) + (1,) * (t.dim() - 1)), s, t))
+        target.data.copy_(torch.where(runs[:, None], source.data, target.data))

@@ -3,6 +3,7 @@ import torch
 
 from devrl.abcl.agent import (BatchedActor, BatchedCritic, clipped_target, invert_gradients,
                               soft_update)
+from devrl.nets import FlatParameters
 
 
 def _generators(n, seed=0):
@@ -47,5 +48,5 @@ def test_each_run_is_initialised_from_its_own_generator():
 def test_soft_update():
     a, b = BatchedCritic(1, _generators(1)), BatchedCritic(1, _generators(1, 5))
     before = b.w3.detach().clone()
-    soft_update(b, a, tau=0.25)
+    soft_update(FlatParameters(b), FlatParameters(a), tau=0.25)
     torch.testing.assert_close(b.w3, 0.25 * a.w3.detach() + 0.75 * before)

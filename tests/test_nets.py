@@ -1,30 +1,60 @@
+import pytest
 import torch
 
-from devrl.nets import BatchedAdam, BatchedMLP
+from devrl.nets import BatchedAdam, BatchedMLP, FlatParameters, copy_where
 
 SIZES = (3, 5, 2)
 
 
-def _net(runs):
-    generators = [torch.Generator().manual_seed(7 + r) for r in range(runs)]
+def _net(runs, seed=7):
+    generators = [torch.Generator().manual_seed(seed + r) for r in range(runs)]
     return BatchedMLP(runs, SIZES, generators)
 
 
-def _grad_step(net, adam, x, active):
-    net.zero_grad()
+def _grad_step(flat, net, adam, x, active):
+    flat.zero_grad()
     (net(x) ** 2).sum().backward()
     adam.step(active)
+
+
+def test_flat_parameters_are_views_and_collect_the_gradients():
+    net = _net(2)
+    before = [p.detach().clone() for p in net.parameters()]
+    flat = FlatParameters(net)
+    assert flat.data.shape == (2, 3 * 5 + 5 + 5 * 2 + 2)
+    for p, p0 in zip(net.parameters(), before):
+        assert torch.equal(p, p0) and p.untyped_storage().data_ptr() == flat.data.untyped_storage().data_ptr()
+    flat.data[1].zero_()
+    assert all(p[1].abs().sum() == 0 for p in net.parameters())
+    x = torch.randn(2, 4, 3, generator=torch.Generator().manual_seed(0))
+    for _ in range(2):  # the second pass must not add to the first
+        flat.zero_grad()
+        (net(x) ** 2).sum().backward()
+    expected = [p.grad.detach().clone() for p in net.parameters()]
+    net.zero_grad()
+    (net(x) ** 2).sum().backward()
+    assert all(torch.equal(p.grad, e) for p, e in zip(net.parameters(), expected))
+    assert torch.equal(flat.grad, torch.cat([e.reshape(2, -1) for e in expected], 1))
+
+
+def test_copy_where_copies_only_the_chosen_runs():
+    source, target = _net(3), _net(3, seed=20)
+    keep = target.weights[0].detach().clone()
+    copy_where(FlatParameters(target), FlatParameters(source), torch.tensor([True, False, True]))
+    assert torch.equal(target.weights[0][[0, 2]], source.weights[0][[0, 2]])
+    assert torch.equal(target.weights[0][1], keep[1])
 
 
 def test_batched_adam_is_torch_adam_per_run():
     net = _net(2)
     reference = _net(1)
     reference.load_state_dict({k: v[:1] for k, v in net.state_dict().items()})
-    adam = BatchedAdam(net.parameters(), 2, lr=1e-2)
+    flat = FlatParameters(net)
+    adam = BatchedAdam(flat, lr=1e-2)
     torch_adam = torch.optim.Adam(reference.parameters(), lr=1e-2, eps=1e-7)
     x = torch.randn(2, 4, 3, generator=torch.Generator().manual_seed(0))
     for _ in range(5):
-        _grad_step(net, adam, x, torch.tensor([True, True]))
+        _grad_step(flat, net, adam, x, torch.tensor([True, True]))
         reference.zero_grad()
         (reference(x[:1]) ** 2).sum().backward()
         torch_adam.step()
@@ -32,18 +62,18 @@ def test_batched_adam_is_torch_adam_per_run():
         torch.testing.assert_close(batched[:1], single, rtol=1e-6, atol=1e-7)
 
 
-def test_idle_runs_keep_parameters_and_step_count():
-    """Run 1 idles for two steps, then its first update must equal a fresh run's first
-    update (bias correction at t = 1), and run 0 must not notice."""
+@pytest.mark.parametrize("idle_steps", [1, 2])
+def test_idle_runs_keep_parameters_and_step_count(idle_steps):
+    """Run 1 idles, then its first update must equal a fresh run's first update
+    (bias correction at t = 1), and run 0 must not notice."""
     x = torch.randn(2, 4, 3, generator=torch.Generator().manual_seed(1))
     net, alone = _net(2), _net(2)
-    adam, adam_alone = BatchedAdam(net.parameters(), 2, 1e-2), BatchedAdam(alone.parameters(), 2, 1e-2)
-    before = [p.detach().clone() for p in net.parameters()]
-    for _ in range(2):
-        _grad_step(net, adam, x, torch.tensor([True, False]))
-    for p, p0 in zip(net.parameters(), before):
-        assert torch.equal(p[1], p0[1]) and not torch.equal(p[0], p0[0])
-    _grad_step(net, adam, x, torch.tensor([True, True]))
-    _grad_step(alone, adam_alone, x, torch.tensor([False, True]))
-    for p, q in zip(net.parameters(), alone.parameters()):
-        torch.testing.assert_close(p[1], q[1], rtol=0, atol=0)
+    flat, flat_alone = FlatParameters(net), FlatParameters(alone)
+    adam, adam_alone = BatchedAdam(flat, 1e-2), BatchedAdam(flat_alone, 1e-2)
+    before = flat.data.clone()
+    for _ in range(idle_steps):
+        _grad_step(flat, net, adam, x, torch.tensor([True, False]))
+    assert torch.equal(flat.data[1], before[1]) and not torch.equal(flat.data[0], before[0])
+    _grad_step(flat, net, adam, x, torch.tensor([True, True]))
+    _grad_step(flat_alone, alone, adam_alone, x, torch.tensor([False, True]))
+    torch.testing.assert_close(flat.data[1], flat_alone.data[1], rtol=0, atol=0)

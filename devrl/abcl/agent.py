@@ -14,7 +14,7 @@ import math
 import torch
 from torch import nn
 
-from devrl.nets import uniform_
+from devrl.nets import FlatParameters, uniform_
 
 OUT_SCALE = 3e-3
 
@@ -81,8 +81,7 @@ def clipped_target(reward, terminal, q_next, gamma: float, low: float, high: flo
     return reward + gamma * (~terminal) * q_next.clamp(low, high)
 
 
-def soft_update(target: nn.Module, source: nn.Module, tau: float) -> None:
+def soft_update(target: FlatParameters, source: FlatParameters, tau: float) -> None:
     """θ' ← τ θ + (1 − τ) θ'."""
     with torch.no_grad():
-        for t, s in zip(target.parameters(), source.parameters()):
-            t.lerp_(s, tau)
+        target.data.lerp_(source.data, tau)

@@ -17,7 +17,7 @@ from devrl.abcl.agent import (BatchedActor, BatchedCritic, clipped_target, inver
 from devrl.abcl.curriculum import competence_progress, strategy_probabilities
 from devrl.abcl.environment import BatchedReacher, initial_states, reward_and_success
 from devrl.batching import shared_settings
-from devrl.nets import BatchedAdam, flush_subnormals
+from devrl.nets import BatchedAdam, FlatParameters, flush_subnormals
 from devrl.replay import GroupedRing
 from devrl.seeding import run_generators, torch_seed
 
@@ -46,8 +46,11 @@ class AbclBatch:
                                                  BatchedCritic(self.R, gens).to(self.device))
         self.target_actor.load_state_dict(self.actor.state_dict())
         self.target_critic.load_state_dict(self.critic.state_dict())
-        self.actor_adam = BatchedAdam(self.actor.parameters(), self.R, self.s["actor_lr"])
-        self.critic_adam = BatchedAdam(self.critic.parameters(), self.R, self.s["critic_lr"])
+        self.flat = {name: FlatParameters(net) for name, net in (
+            ("actor", self.actor), ("critic", self.critic), ("target_actor", self.target_actor),
+            ("target_critic", self.target_critic))}
+        self.actor_adam = BatchedAdam(self.flat["actor"], self.s["actor_lr"])
+        self.critic_adam = BatchedAdam(self.flat["critic"], self.s["critic_lr"])
         fields = {"obs": ((OBS,), torch.float32), "action": ((ACTIONS,), torch.float32),
                   "reward": ((), torch.float32), "next_obs": ((OBS,), torch.float32),
                   "terminal": ((), torch.bool)}
@@ -146,17 +149,17 @@ class AbclBatch:
             y = clipped_target(b["reward"], b["terminal"], q_next, gamma, -1.0 / (1.0 - gamma))
         active = torch.ones(self.R, dtype=torch.bool, device=self.device)
         critic_loss = ((self.critic(b["obs"], b["action"]) - y) ** 2).mean(-1).sum()
-        self.critic.zero_grad(set_to_none=False)
+        self.flat["critic"].zero_grad()
         critic_loss.backward()
         self.critic_adam.step(active)
         action = self.actor(b["obs"])
         dq_da, = torch.autograd.grad(self.critic(b["obs"], action).sum(), action)
         inverted = invert_gradients(dq_da, action.detach())
-        self.actor.zero_grad(set_to_none=False)
+        self.flat["actor"].zero_grad()
         (-(action * inverted).sum(-1).mean(-1)).sum().backward()
         self.actor_adam.step(active)
-        soft_update(self.target_actor, self.actor, self.s["tau"])
-        soft_update(self.target_critic, self.critic, self.s["tau"])
+        soft_update(self.flat["target_actor"], self.flat["actor"], self.s["tau"])
+        soft_update(self.flat["target_critic"], self.flat["critic"], self.s["tau"])
 
     def _episodes(self, env: BatchedReacher, actor, epsilon: np.ndarray, per_run: int,
                   qpos, qvel) -> np.ndarray:

@@ -20,7 +20,7 @@ from devrl.clic.bob import choose_objects, demonstrate
 from devrl.clic.curriculum import Outcomes, code_progress, object_probabilities
 from devrl.clic.environment import BatchedGrid
 from devrl.clic.layouts import START, get_layout
-from devrl.nets import BatchedAdam, copy_where, flush_subnormals
+from devrl.nets import BatchedAdam, FlatParameters, copy_where, flush_subnormals
 from devrl.replay import GroupedRing
 from devrl.sampling import categorical
 from devrl.seeding import run_generators, torch_seed
@@ -57,9 +57,11 @@ class ClicBatch:
         self.lengths = self.env.lengths
         self.online = q_network(self.R, self.n, torch_generators).to(device)
         self.target = q_network(self.R, self.n, torch_generators).to(device)
-        copy_where(self.target, self.online, torch.ones(self.R, dtype=torch.bool, device=device))
-        self.adam = BatchedAdam(self.online.parameters(), self.R, self.s["lr"])
-        self.imitation_adam = BatchedAdam(self.online.parameters(), self.R, self.s["lr"])
+        self.flat_online, self.flat_target = FlatParameters(self.online), FlatParameters(self.target)
+        copy_where(self.flat_target, self.flat_online, torch.ones(self.R, dtype=torch.bool,
+                                                                  device=device))
+        self.adam = BatchedAdam(self.flat_online, self.s["lr"])
+        self.imitation_adam = BatchedAdam(self.flat_online, self.s["lr"])
         # One int8 row per transition: state, action, next state, goal (one gather per sample).
         packed = {"transition": ((2 * (2 + self.n) + 2,), torch.int8)}
         self.replay = GroupedRing(self.R, self.s["replay"], packed, device)
@@ -179,11 +181,11 @@ class ClicBatch:
         if not ready.any():
             return
         loss, _, _ = self._td(self.replay.sample(self.rows, u)["transition"])
-        self.online.zero_grad(set_to_none=False)
+        self.flat_online.zero_grad()
         (loss * ready).sum().backward()
         self.adam.step(ready)
         self.train_steps += ready
-        copy_where(self.target, self.online,
+        copy_where(self.flat_target, self.flat_online,
                    ready & (self.train_steps % self.s["target_every"] == 0))
 
     def demo_phase(self) -> None:
@@ -216,7 +218,7 @@ class ClicBatch:
         batch = self.demo_buffer.sample(self.rows * self.n + goal, u[:, 1:])["transition"]
         td, q, action = self._td(batch)
         loss = td + margin_loss(q, action, self.s["margin"]).mean(-1)
-        self.online.zero_grad(set_to_none=False)
+        self.flat_online.zero_grad()
         (loss * active).sum().backward()
         self.imitation_adam.step(active)
         self.window["imitation"][self.rows[active], goal[active]] += 1
