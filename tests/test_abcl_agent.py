@@ -32,7 +32,10 @@ def test_networks_shapes_bounds_and_initialisation():
     action = actor(state)
     assert action.shape == (3, 5, 2) and action.abs().max() <= 1
     assert critic(state, action).shape == (3, 5)
-    assert critic.w2.shape == (3, 402, 300)  # the action joins at the second layer
+    # the action joins at the second layer, initialised as one 402-row layer
+    assert critic.w2_hidden.shape == (3, 400, 300) and critic.w2_action.shape == (3, 2, 300)
+    bound = np.sqrt(6 / 402)
+    assert max(critic.w2_hidden.abs().max(), critic.w2_action.abs().max()) <= bound
     bound = np.sqrt(6 / 11)
     assert 0.9 * bound < actor.weights[0].abs().max() <= bound
     assert actor.weights[-1].abs().max() <= 3e-3 and critic.w3.abs().max() <= 3e-3

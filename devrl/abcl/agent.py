@@ -56,13 +56,19 @@ class BatchedCritic(nn.Module):
         super().__init__()
         first, second = hidden
         self.w1, self.b1 = _layer(runs, obs, first, generators, _he(obs))
-        self.w2, self.b2 = _layer(runs, first + actions, second, generators, _he(first + actions))
+        w2, self.b2 = _layer(runs, first + actions, second, generators, _he(first + actions))
+        # The second layer's (first + actions) rows, kept as two matrices: the product
+        # with [h, a] is then two products and no concatenation, and the weight
+        # gradient's transposed input stays 400 wide (402 is 5× slower in MKL here).
+        self.w2_hidden = nn.Parameter(w2.detach()[:, :first].clone())
+        self.w2_action = nn.Parameter(w2.detach()[:, first:].clone())
         self.w3, self.b3 = _layer(runs, second, 1, generators, OUT_SCALE)
 
     def forward(self, state: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """(R, N, obs), (R, N, actions) -> (R, N)."""
         h = torch.relu(torch.baddbmm(self.b1, state, self.w1))
-        h = torch.relu(torch.baddbmm(self.b2, torch.cat([h, action], -1), self.w2))
+        joined = torch.baddbmm(self.b2, action, self.w2_action)
+        h = torch.relu(torch.baddbmm(joined, h, self.w2_hidden))
         # A one-column matrix product takes a batch-size-dependent kernel; a product
         # and sum per run gives the same bits whether a run is batched or alone.
         return (h * self.w3[:, None, :, 0]).sum(-1) + self.b3[:, :, 0]
