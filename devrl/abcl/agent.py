@@ -58,8 +58,9 @@ class BatchedCritic(nn.Module):
         self.w1, self.b1 = _layer(runs, obs, first, generators, _he(obs))
         w2, self.b2 = _layer(runs, first + actions, second, generators, _he(first + actions))
         # The second layer's (first + actions) rows, kept as two matrices: the product
-        # with [h, a] is then two products and no concatenation, and the weight
-        # gradient's transposed input stays 400 wide (402 is 5× slower in MKL here).
+        # with [h, a] is then two products without a concatenated copy of h, and the
+        # weight gradient's transposed input stays 400 wide (faster by
+        # benchmarks/abcl_ddpg.py; same function and initialisation).
         self.w2_hidden = nn.Parameter(w2.detach()[:, :first].clone())
         self.w2_action = nn.Parameter(w2.detach()[:, first:].clone())
         self.w3, self.b3 = _layer(runs, second, 1, generators, OUT_SCALE)
