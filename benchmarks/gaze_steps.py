@@ -13,7 +13,7 @@ import argparse
 import time
 
 from devrl.gaze.agent import GazeTrials
-from devrl.gaze.experiments import CONFIG_NAMES, EXPERIMENT, FIGURES, TRAINING_CODE, make_config
+from devrl.gaze.experiments import EXPERIMENT, TRAINING_CODE, book_configs, make_config
 from devrl.gaze.model import StateSpace
 from devrl.profiles import PROFILES
 from devrl.provenance import code_version
@@ -29,21 +29,16 @@ def seconds_per_trial_step(planner: str, trials: int, steps: int) -> float:
 
 
 def paper_trial_steps(planner: str) -> int:
-    paper = PROFILES["paper"]
-    if planner == "uct":
-        return paper.gaze.planner_trials * paper.gaze.steps * len(FIGURES["2.3"])
-    return paper.gaze.trials * sum(make_config(n, paper)["steps"] for n in CONFIG_NAMES)
+    return sum(trials * config["steps"] for config, trials in book_configs(PROFILES["paper"])
+               if config["planner"] == planner)
 
 
 def committed_core_seconds(store: ResultStore) -> tuple[dict[str, float], int]:
     """Each planner's core-seconds in the committed paper runs (each run's share of
     its batch's wall time), and how many of the profile's runs are missing."""
     paper, code = PROFILES["paper"], code_version(*TRAINING_CODE)
-    wanted = [(make_config(name, paper), paper.gaze.trials) for name in CONFIG_NAMES]
-    wanted += [(make_config(name, paper, planner="uct"), paper.gaze.planner_trials)
-               for name in FIGURES["2.3"]]
     seconds, missing = {"vi": 0.0, "uct": 0.0}, 0
-    for config, trials in wanted:
+    for config, trials in book_configs(paper):
         for trial in range(trials):
             run = store.load(EXPERIMENT, paper.name, config, code, trial)
             if run is None:

@@ -123,6 +123,15 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
     return {name: loaded[name] for name in names}
 
 
+def book_configs(profile: Profile) -> list[tuple[dict, int]]:
+    """Every configuration the chapter shows at ``profile``, with its number of
+    trials: the 25 with value iteration, and Figure 2.3's with UCT for the
+    planner comparison (its value-iteration half is the first trials of the 25)."""
+    return ([(make_config(name, profile), profile.gaze.trials) for name in CONFIG_NAMES]
+            + [(make_config(name, profile, planner="uct"), profile.gaze.planner_trials)
+               for name in FIGURES["2.3"]])
+
+
 def planner_comparison(profile: Profile, store: ResultStore | None = None) -> dict[str, dict]:
     """Figure 2.3's configurations with each planner, ``planner_trials`` trials each:
     ``{planner: {name: runs}}``."""
@@ -131,4 +140,5 @@ def planner_comparison(profile: Profile, store: ResultStore | None = None) -> di
             for planner in PLANNERS}
 
 
-__all__ = ["CONFIG_NAMES", "FIGURES", "PLANNERS", "make_config", "planner_comparison", "results"]
+__all__ = ["CONFIG_NAMES", "FIGURES", "PLANNERS", "book_configs", "make_config", "planner_comparison",
+           "results"]
