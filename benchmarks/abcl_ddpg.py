@@ -12,6 +12,7 @@ import time
 
 import torch
 
+from devrl.abcl.agent import soft_update
 from devrl.abcl.curriculum import STRATEGIES
 from devrl.abcl.experiments import make_config
 from devrl.abcl.training import OBS, AbclBatch
@@ -21,16 +22,18 @@ from devrl.profiles import PROFILES
 def update_flops(batch: int, hidden=(400, 300), obs=OBS, actions=2) -> float:
     """Multiply-adds ×2 of one DDPG update of one agent, as autograd computes it:
     forwards of the target actor and critic, the critic, the actor and the critic on
-    its action (2 actor + 3 critic); the critic's weight gradients and the input
-    gradients of its upper two layers (its inputs need none); the critic's input
-    gradients down to the action; the actor's weight gradients and the input
+    the actor's action (2 actor + 3 critic); the critic loss' weight gradients and
+    the input gradients of the critic's upper two layers (down to its hidden units:
+    states and stored actions need none); dQ/da, through the top layer and the
+    action's rows of the second; the actor's weight gradients and the input
     gradients of its upper two layers."""
     first, second = hidden
     actor = obs * first + first * second + second * actions
     critic = obs * first + (first + actions) * second + second
-    critic_upper, actor_upper = critic - obs * first, actor - obs * first
+    critic_upper, actor_upper = first * second + second, first * second + second * actions
+    dq_da = second + actions * second
     forwards = 2 * actor + 3 * critic
-    backwards = (critic + critic_upper) + critic_upper + (actor + actor_upper)
+    backwards = (critic + critic_upper) + dq_da + (actor + actor_upper)
     return 2 * batch * (forwards + backwards)
 
 
@@ -64,16 +67,35 @@ def matmul_peak(n: int = 2048, repeats: int = 10) -> float:
 
 def largest_layer_flops(runs: int, batch: int = 64, fan_in: int = 400, fan_out: int = 300,
                         repeats: int = 20) -> float:
-    """FLOP/s of the forward and backward products of the networks' largest layer
-    alone, for all runs: the ceiling for products of this shape here."""
-    w = torch.randn(runs, fan_in, fan_out, requires_grad=True)
-    x = torch.randn(runs, batch, fan_in, requires_grad=True)
+    """FLOP/s of the networks' largest layer's three products for all runs (forward,
+    input gradient, weight gradient), alone: no autograd, outputs preallocated."""
+    w, x = torch.randn(runs, fan_in, fan_out), torch.randn(runs, batch, fan_in)
     b, g = torch.zeros(runs, 1, fan_out), torch.randn(runs, batch, fan_out)
-    torch.baddbmm(b, x, w).backward(g)
+    y, gx, gw = torch.empty_like(g), torch.empty_like(x), torch.empty_like(w)
+
+    def products():
+        torch.baddbmm(b, x, w, out=y)
+        torch.bmm(g, w.transpose(1, 2), out=gx)
+        torch.bmm(x.transpose(1, 2), g, out=gw)
+
+    products()
     began = time.perf_counter()
     for _ in range(repeats):
-        torch.baddbmm(b, x, w).backward(g)
+        products()
     return 3 * 2 * runs * batch * fan_in * fan_out * repeats / (time.perf_counter() - began)
+
+
+def parameter_passes(agent: AbclBatch, repeats: int = 20) -> float:
+    """Seconds per update of the passes over every parameter that DDPG makes
+    besides the products: Adam on the critic and the actor, the two soft updates."""
+    active = torch.ones(agent.R, dtype=torch.bool)
+    began = time.perf_counter()
+    for _ in range(repeats):
+        agent.critic_adam.step(active)
+        agent.actor_adam.step(active)
+        soft_update(agent.flat["target_actor"], agent.flat["actor"], agent.s["tau"])
+        soft_update(agent.flat["target_critic"], agent.flat["critic"], agent.s["tau"])
+    return (time.perf_counter() - began) / repeats
 
 
 def main():
@@ -88,23 +110,31 @@ def main():
     u = {n: torch.rand(n, agent.s["batch"]) for n, agent in agents.items()}
     for n, agent in agents.items():
         agent.update(u[n])  # warm-up
-    best = {"single": 0.0, "batched": 0.0, "peak": 0.0, "layer": 0.0}
+    best = {"single": 0.0, "batched": 0.0, "peak": 0.0, "layer": 0.0, "passes": float("inf")}
     for _ in range(args.rounds):
         best["single"] = max(best["single"], updates_per_second(agents[1], u[1], args.updates))
         best["batched"] = max(best["batched"],
                               updates_per_second(agents[runs], u[runs], args.updates))
         best["peak"] = max(best["peak"], matmul_peak())
         best["layer"] = max(best["layer"], largest_layer_flops(runs))
+        best["passes"] = min(best["passes"], parameter_passes(agents[runs]))
     single, batched, peak, layer = best["single"], best["batched"], best["peak"], best["layer"]
     flops = update_flops(64) * batched
+    # The fastest a batched update could be: every product at the largest layer's
+    # rate, plus the parameter passes, and nothing else.
+    floor = update_flops(64) * runs / layer + best["passes"]
     print(f"one agent at a time: {single:8.1f} agent-updates/s")
-    print(f"batched ({runs} agents): {batched:8.1f} agent-updates/s, {flops / 1e9:.1f} GFLOP/s")
+    print(f"batched ({runs} agents): {batched:8.1f} agent-updates/s, {flops / 1e9:.1f} GFLOP/s, "
+          f"{1e3 * runs / batched:.1f} ms per update")
     print(f"matrix product peak: {peak / 1e9:.1f} GFLOP/s")
-    print(f"largest layer's forward + backward products alone ({runs} runs): "
-          f"{layer / 1e9:.1f} GFLOP/s = {layer / peak:.0%} of the peak (the ceiling at this shape)")
+    print(f"largest layer's three products alone ({runs} runs, no autograd): "
+          f"{layer / 1e9:.1f} GFLOP/s = {layer / peak:.0%} of the peak")
+    print(f"Adam + soft updates of actor and critic alone: {1e3 * best['passes']:.1f} ms per update")
+    print(f"floor (all products at that rate + those passes, nothing else): {1e3 * floor:.1f} ms "
+          f"per update: ratio at most {runs / floor / single:.2f}, share at most "
+          f"{update_flops(64) * runs / floor / peak:.0%}")
     print(f"ratio batched / one at a time: {batched / single:.2f}")
     print(f"share of the matrix-product peak: {flops / peak:.0%}")
-
 
 if __name__ == "__main__":
     main()

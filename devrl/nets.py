@@ -87,7 +87,9 @@ class FlatParameters:
         self.link_gradients()
         # A parameter's gradient must share its row-strided layout for Adam to see
         # each run's row; autograd's accumulation into it is correct, only its
-        # layout check (meant for data-parallel bucketing) complains.
+        # layout check (meant for data-parallel bucketing) complains. Set here, not
+        # at import: ``warnings.catch_warnings`` (pytest's, for one) drops filters
+        # added inside it.
         warnings.filterwarnings("ignore", "grad and param do not obey the gradient layout contract")
 
     def link_gradients(self) -> None:
@@ -100,6 +102,13 @@ class FlatParameters:
         """Zero all gradients in one pass, keeping autograd accumulating into :attr:`grad`."""
         self.link_gradients()
         self.grad.zero_()
+
+    def state_dict(self) -> dict:
+        return {"data": self.data.detach()}
+
+    def load_state_dict(self, state: dict) -> None:
+        with torch.no_grad():
+            self.data.copy_(state["data"])
 
 
 class BatchedAdam:
@@ -115,7 +124,6 @@ class BatchedAdam:
     """
 
     def __init__(self, flat: FlatParameters, lr: float, betas=(0.9, 0.999), eps: float = 1e-7):
-        self.flat = flat
         self.rows, self.grads = list(flat.data.detach()), list(flat.grad)
         fused = flat.data.device.type in ("cpu", "cuda")
         self.adam = torch.optim.Adam(self.rows, lr=lr, betas=betas, eps=eps, fused=fused)
@@ -125,6 +133,12 @@ class BatchedAdam:
         for row, grad, on in zip(self.rows, self.grads, active.tolist()):
             row.grad = grad if on else None
         self.adam.step()
+
+    def state_dict(self) -> dict:
+        return self.adam.state_dict()
+
+    def load_state_dict(self, state: dict) -> None:
+        self.adam.load_state_dict(state)
 
 
 def flush_subnormals() -> None:

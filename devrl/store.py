@@ -11,6 +11,11 @@ Both files are written to a temporary name and renamed into place, curves
 first, record last: a run counts as finished exactly when its record exists, so
 a process killed at any instant leaves either a finished run or nothing (a
 stray temporary file at most, which is ignored and swept on the next compute).
+
+A batch that takes long can keep a checkpoint while it computes, in
+``<root>/<experiment>/<profile>/.checkpoints/<batch hash>-<code version>.pt``,
+removed once its runs are stored: a killed batch then resumes from its last
+checkpoint instead of from the start.
 """
 
 from __future__ import annotations
@@ -34,10 +39,12 @@ from devrl.validation import check_int, check_str
 RESULTS_ENV = "DEVRL_RESULTS"
 DEFAULT_ROOT = provenance.REPO_ROOT / "results"
 TMP_PREFIX = ".tmp-"
+CHECKPOINTS = ".checkpoints"
 
 #: ``compute(config, runs, device) -> one dict of curves per run``.
 ComputeFn = Callable[[dict, list[int], object], list[dict[str, np.ndarray]]]
-#: ``compute([(config, run), ...], device) -> one dict of curves per pair``.
+#: ``compute([(config, run), ...], device) -> one dict of curves per pair``, with
+#: ``checkpoint=<path>`` as well when the store is asked for checkpoints.
 ManyComputeFn = Callable[[list[tuple[dict, int]], object], list[dict[str, np.ndarray]]]
 
 
@@ -49,7 +56,8 @@ class RunResult:
     record: dict
 
 
-def _atomic_write(path: Path, write: Callable) -> None:
+def atomic_write(path: Path, write: Callable) -> None:
+    """Write ``path`` with ``write(handle)`` to a temporary name, then rename it into place."""
     tmp = path.with_name(f"{TMP_PREFIX}{uuid.uuid4().hex}-{path.name}")
     try:
         with open(tmp, "wb") as handle:
@@ -97,15 +105,17 @@ class ResultStore:
 
     def get_or_compute_many(self, experiment: str, profile: str, configs: Sequence[dict],
                             runs: Sequence[int], compute: ManyComputeFn, code: str,
-                            device=None, batch_size: int | None = None
-                            ) -> list[list[RunResult]]:
+                            device=None, batch_size: int | None = None,
+                            checkpoints: bool = False) -> list[list[RunResult]]:
         """Every run in ``runs`` of every config, loaded if finished, otherwise computed.
 
         The missing (config, run) pairs are computed ``batch_size`` at a time
         (all at once by default) by ``compute(pairs, device)``, which trains them
         as one batched program and returns their curves in order. Each batch is
         stored as soon as it ends, so a killed computation loses only its
-        unfinished batch.
+        unfinished batch; with ``checkpoints``, ``compute`` also receives
+        ``checkpoint=`` :meth:`checkpoint_path` to keep its progress in, and loses
+        only what it did since its last save.
         """
         runs = [check_int("run", r, low=0) for r in runs]
         missing = [(c, r) for c in configs for r in runs
@@ -117,24 +127,35 @@ class ResultStore:
             batch = missing[start:start + size]
             git = provenance.git_state()  # the code as it was when the computation started
             began = time.perf_counter()
-            curves = compute(batch, device)
+            extra = {"checkpoint": self.checkpoint_path(experiment, profile, batch, code)
+                     } if checkpoints else {}
+            resumed = checkpoints and extra["checkpoint"].exists()
+            curves = compute(batch, device, **extra)
             wall = time.perf_counter() - began
             if len(curves) != len(batch):
                 raise RuntimeError(f"{experiment}: compute returned {len(curves)} runs "
                                    f"for {len(batch)} requested")
             for (config, run), run_curves in zip(batch, curves):
                 self._save(experiment, profile, config, code, run, run_curves,
-                           dict(device=device, wall=wall, batch=len(batch), git=git))
+                           dict(device=device, wall=wall, batch=len(batch), git=git,
+                                resumed=resumed))
+            if checkpoints:
+                extra["checkpoint"].unlink(missing_ok=True)
         return [[self.load(experiment, profile, c, code, r) for r in runs] for c in configs]
+
+    def checkpoint_path(self, experiment: str, profile: str, pairs, code: str) -> Path:
+        """Where the batch of (config, run) ``pairs`` keeps its checkpoint."""
+        key = provenance.stable_hash([[config, run] for config, run in pairs])
+        return self.root / experiment / profile / CHECKPOINTS / f"{key}-{code}.pt"
 
     def _save(self, experiment, profile, config, code, run, curves, context):
         directory = self.config_dir(experiment, profile, config, code)
         directory.mkdir(parents=True, exist_ok=True)
         arrays = {name: np.asarray(value) for name, value in curves.items()}
-        _atomic_write(directory / f"run_{run}.npz", lambda f: np.savez(f, **arrays))
+        atomic_write(directory / f"run_{run}.npz", lambda f: np.savez(f, **arrays))
         record = self._record(experiment, profile, config, code, run, context)
         text = json.dumps(record, indent=1, sort_keys=True, default=str).encode()
-        _atomic_write(directory / f"run_{run}.json", lambda f: f.write(text))
+        atomic_write(directory / f"run_{run}.json", lambda f: f.write(text))
 
     @staticmethod
     def _record(experiment, profile, config, code, run, context) -> dict:
@@ -156,6 +177,8 @@ class ResultStore:
                        else {"type": "cpu", "backend": "numpy"}),
             "wall_time_s": context["wall"] / context["batch"],
             "batch_wall_time_s": context["wall"],
+            # resumed from a checkpoint: the wall times count this last process only
+            "resumed": context["resumed"],
             "runs_in_batch": context["batch"],
             "finished_at": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         }

@@ -91,3 +91,23 @@ def test_batched_and_gym_faces_give_the_same_transitions():
         reward, success = reward_and_success(batched.fingertip, batched.target, 0.05)
         assert reward.tolist() == [r[1] for r in results]
         assert success.tolist() == [r[2] for r in results]
+
+
+def test_restored_simulations_continue_bit_for_bit():
+    """A snapshot taken after a step in which some simulations were reset gives,
+    in a fresh batch, the same observations and next states as the original."""
+    rng = np.random.default_rng(5)
+    original = BatchedReacher(3)
+    qpos, qvel = initial_states(rng, 4, original.init_qpos, original.init_qvel)
+    original.reset(np.arange(3), qpos[:3], qvel[:3])
+    for _ in range(4):
+        original.step(rng.uniform(-1, 1, (3, 2)))
+    original.reset([1], qpos[3:], qvel[3:])
+    restored = BatchedReacher(3)
+    restored.load_state_dict(original.state_dict())
+    actions = rng.uniform(-1, 1, (3, 3, 2))
+    for step in range(3):
+        np.testing.assert_array_equal(restored.observe(0.02), original.observe(0.02))
+        original.step(actions[step])
+        restored.step(actions[step])
+    np.testing.assert_array_equal(restored.batch.state, original.batch.state)

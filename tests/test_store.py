@@ -133,3 +133,37 @@ def _check_store_matches_fresh_run(root, tmp_path):
     resumed = ResultStore(root).get_or_compute("toy", "smoke", config, range(6), None, code="v1")
     clean = ResultStore(fresh).get_or_compute("toy", "smoke", config, range(6), None, code="v1")
     np.testing.assert_array_equal(stack(resumed, "curve"), stack(clean, "curve"))
+
+
+def test_checkpoint_path_is_given_per_batch_and_removed_once_the_batch_is_stored(tmp_path):
+    store, seen = ResultStore(tmp_path), []
+
+    def compute(pairs, device, checkpoint):
+        assert not checkpoint.exists()
+        checkpoint.parent.mkdir(parents=True, exist_ok=True)
+        checkpoint.write_text("progress")  # what a batch saves while it computes
+        seen.append(checkpoint)
+        return [{"curve": np.full(2, float(run))} for _, run in pairs]
+
+    store.get_or_compute_many("toy", "smoke", [CONFIG], range(4), compute, "v1", batch_size=2,
+                              checkpoints=True)
+    assert len(set(seen)) == 2 and all(p.parent.name == ".checkpoints" for p in seen)
+    assert not any(p.exists() for p in seen)
+    assert seen[0] == store.checkpoint_path("toy", "smoke", [(CONFIG, 0), (CONFIG, 1)], "v1")
+    assert seen[0] != store.checkpoint_path("toy", "smoke", [(CONFIG, 0), (CONFIG, 1)], "v2")
+    assert store.load("toy", "smoke", CONFIG, "v1", 3).record["resumed"] is False
+
+
+def test_a_batch_finding_its_checkpoint_is_recorded_as_resumed(tmp_path):
+    store = ResultStore(tmp_path)
+    path = store.checkpoint_path("toy", "smoke", [(CONFIG, 0)], "v1")
+    path.parent.mkdir(parents=True)
+    path.write_text("progress of a killed process")
+
+    def compute(pairs, device, checkpoint):
+        assert checkpoint == path and checkpoint.exists()
+        return [{"curve": np.zeros(2)}]
+
+    store.get_or_compute_many("toy", "smoke", [CONFIG], [0], compute, "v1", checkpoints=True)
+    assert store.load("toy", "smoke", CONFIG, "v1", 0).record["resumed"] is True
+    assert not path.exists()

@@ -141,6 +141,9 @@ class BatchedReacher:
         self.fingertip_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "fingertip")
         self.target_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "target")
         self.n = n
+        # What state_dict needs to rebuild the outputs of the last step (see there).
+        self._before, self._actions = self.batch.state.copy(), np.zeros((n, 2))
+        self._reset = np.ones(n, dtype=bool)
 
     @property
     def fingertip(self) -> np.ndarray:
@@ -156,11 +159,36 @@ class BatchedReacher:
         self.qpos[ids], self.qvel[ids] = qpos, qvel
         self.ctrl[ids] = 0.0
         self.batch.forward(ids)
+        self._reset[ids] = True
 
     def step(self, actions: np.ndarray) -> None:
         """Apply (n, 2) controls (MuJoCo clamps them to [-1, 1]) for ``frame_skip`` substeps."""
+        self._before[:], self._actions[:] = self.batch.state, actions
+        self._reset[:] = False
         self.ctrl[:] = actions
         self.batch.step(nstep=self.frame_skip)
+
+    def state_dict(self) -> dict:
+        """Everything :meth:`load_state_dict` needs to continue these simulations bit for bit.
+
+        The positions MuJoCo reports after a step are those of its last substep's
+        start (as with gymnasium's ``get_body_com``), which the state alone does
+        not give back: it keeps the state before the last step and its
+        controls, to replay it, and the simulations reset since.
+        """
+        return {"before": self._before.copy(), "actions": self._actions.copy(),
+                "state": self.batch.state.copy(), "reset": self._reset.copy()}
+
+    def load_state_dict(self, snapshot: dict) -> None:
+        """Put the simulations back where :meth:`state_dict` found them."""
+        self.batch.state[:] = snapshot["before"]
+        self.step(snapshot["actions"])
+        ids = np.flatnonzero(snapshot["reset"])
+        self.batch.state[ids] = snapshot["state"][ids]
+        self.batch.forward(ids)
+        self._reset[:] = snapshot["reset"]
+        if not np.array_equal(self.batch.state, snapshot["state"]):
+            raise RuntimeError("the restored simulations differ from the snapshot")
 
     def observe(self, epsilon) -> np.ndarray:
         """(n, 11) agent inputs for each simulation's ε."""

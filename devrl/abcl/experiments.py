@@ -46,9 +46,11 @@ def make_config(strategy: str, profile: Profile, **overrides) -> dict:
             "warmup": sizes.warmup, "root_seed": ROOT_SEED, **settings}
 
 
-def train(specs, device):
-    """Store-compatible compute: train the (config, run) pairs as one batch."""
-    return AbclBatch(specs, device or "cpu").run(progress=not os.environ.get("TQDM_DISABLE"))
+def train(specs, device, checkpoint=None):
+    """Store-compatible compute: train the (config, run) pairs as one batch,
+    resuming from and saving to ``checkpoint`` (every 5 minutes)."""
+    return AbclBatch(specs, device or "cpu").run(progress=not os.environ.get("TQDM_DISABLE"),
+                                                 checkpoint=checkpoint)
 
 
 def results(profile: Profile, store: ResultStore | None = None, strategies=STRATEGIES,
@@ -58,5 +60,6 @@ def results(profile: Profile, store: ResultStore | None = None, strategies=STRAT
     configs = [make_config(s, profile, **overrides) for s in strategies]
     loaded = store.get_or_compute_many(EXPERIMENT, profile.name, configs,
                                        range(profile.abcl.runs), train,
-                                       code_version(*TRAINING_CODE), default_device(device))
+                                       code_version(*TRAINING_CODE), default_device(device),
+                                       checkpoints=True)
     return dict(zip(strategies, loaded))

@@ -17,6 +17,7 @@ from devrl.abcl.agent import (BatchedActor, BatchedCritic, clipped_target, inver
 from devrl.abcl.curriculum import competence_progress, strategy_probabilities
 from devrl.abcl.environment import BatchedReacher, initial_states, reward_and_success
 from devrl.batching import shared_settings
+from devrl.checkpoint import Checkpointer, Resumable
 from devrl.nets import BatchedAdam, FlatParameters, flush_subnormals
 from devrl.replay import GroupedRing
 from devrl.seeding import run_generators, torch_seed
@@ -29,8 +30,13 @@ OU_THETA, OU_SIGMA = 0.15, 0.3  # the original code's Ornstein-Uhlenbeck noise (
 OBS, ACTIONS = 11, 2
 
 
-class AbclBatch:
+class AbclBatch(Resumable):
     """The state of R DDPG runs trained together on Reacher with ε-goals."""
+
+    # Networks are saved as their flat buffers (parts); the test and evaluation
+    # simulations are reset at every use.
+    REBUILT = ("configs", "s", "device", "R", "actor", "critic", "target_actor", "target_critic",
+               "flat", "actor_adam", "critic_adam", "env", "test_env", "eval_env")
 
     def __init__(self, specs, device="cpu"):
         self.configs = [config for config, _ in specs]
@@ -69,6 +75,7 @@ class AbclBatch:
         self.logs = {k: [] for k in ("success", "competence", "cp", "episodes")}
         self.t_episode = np.zeros(self.R, dtype=int)
         self.eps_index = np.zeros(self.R, dtype=int)
+        self.done_steps = 0
         self._refill(0)
         self._start_episodes(np.arange(self.R), row=0)
 
@@ -104,17 +111,29 @@ class AbclBatch:
         self.t_episode[ids] = 0
         self.ou[ids] = 0.0
 
-    def run(self, progress: bool = True):
-        for k in tqdm(range(self.s["steps"]), desc=f"DDPG ×{self.R}", unit="step", mininterval=5,
+    def run(self, progress: bool = True, checkpoint=None, save_every: float = 300.0):
+        """Train to the last step and return :meth:`curves`; with a ``checkpoint``
+        path, resume from it and save there after a log every ``save_every`` s."""
+        checkpointer = Checkpointer(checkpoint, save_every)
+        checkpointer.resume(self)
+        for k in tqdm(range(self.done_steps, self.s["steps"]), initial=self.done_steps,
+                      total=self.s["steps"], desc=f"DDPG ×{self.R}", unit="step", mininterval=5,
                       **({} if progress else {"disable": True})):
             if k > 0 and k % BLOCK == 0:
                 self._refill(k)
             self.act(k - self.k_block)
             if self.replay.size[0] >= self.s["warmup"]:
                 self.update(self.u[:, k - self.k_block])
-            if (k + 1) % self.s["log_every"] == 0:
+            self.done_steps = k + 1
+            if self.done_steps % self.s["log_every"] == 0:
                 self.log()
+                checkpointer.save_if_due(self)
         return self.curves()
+
+    def parts(self) -> dict:
+        flat = {f"flat_{name}": part for name, part in self.flat.items()}
+        return {**flat, "actor_adam": self.actor_adam, "critic_adam": self.critic_adam,
+                "env": self.env}
 
     def _policy(self, actor, obs: np.ndarray) -> np.ndarray:
         with torch.no_grad():

@@ -79,10 +79,12 @@ def make_config(name: str, profile: Profile, **overrides) -> dict:
             "demo_every": sizes.demo_every, "root_seed": ROOT_SEED, **settings}
 
 
-def train(specs, device):
-    """Store-compatible compute: train the (config, run) pairs as one batch
-    (with a progress bar unless ``TQDM_DISABLE`` is set)."""
-    return ClicBatch(specs, device or "cpu").run(progress=not os.environ.get("TQDM_DISABLE"))
+def train(specs, device, checkpoint=None):
+    """Store-compatible compute: train the (config, run) pairs as one batch (with a
+    progress bar unless ``TQDM_DISABLE`` is set), resuming from and saving to
+    ``checkpoint`` (every 5 minutes)."""
+    return ClicBatch(specs, device or "cpu").run(progress=not os.environ.get("TQDM_DISABLE"),
+                                                 checkpoint=checkpoint)
 
 
 def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAMES,
@@ -96,8 +98,8 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
     device = default_device(device)
     loaded = store.get_or_compute_many(EXPERIMENT, profile.name, configs,
                                        range(profile.clic.seeds), train,
-                                       code_version(*TRAINING_CODE),
-                                       device)
+                                       code_version(*TRAINING_CODE), device,
+                                       checkpoints=True)
     return dict(zip(names, loaded))
 
 

@@ -14,6 +14,7 @@ import torch
 from tqdm.auto import tqdm
 
 from devrl.batching import shared_settings
+from devrl.checkpoint import Checkpointer, Resumable
 from devrl.clic.agent import (agent_inputs, double_dqn_target, head_values, margin_loss,
                               object_reward, q_network)
 from devrl.clic.bob import choose_objects, demonstrate
@@ -38,8 +39,12 @@ CODE_SNAPSHOTS = 10
 REWARDS = {"thesis": (0.0, -1.0), "code": (100.0, 0.0)}  # (success, otherwise)
 
 
-class ClicBatch:
+class ClicBatch(Resumable):
     """The state of R CLIC runs trained together."""
+
+    # The networks are saved as their flat buffers (parts).
+    REBUILT = ("configs", "s", "device", "online", "target", "flat_online", "flat_target", "adam",
+               "imitation_adam")
 
     def __init__(self, specs, device="cpu"):
         self.configs = [config for config, _ in specs]
@@ -76,6 +81,7 @@ class ClicBatch:
                                      "q_start", "bob_object")}
         self.bob_counts = torch.zeros((self.R, self.n), device=device)
         self.u = None
+        self.done_steps = 0
         self.goal = categorical(self._probabilities(), self._uniforms((1,))[:, 0])
 
     def _per_run_settings(self):
@@ -110,19 +116,28 @@ class ClicBatch:
     def _probabilities(self, available=None) -> torch.Tensor:
         return object_probabilities(self._progress(), self.epsilon, available)
 
-    def run(self, progress: bool = True):
-        steps = self.s["steps"]
-        for k in tqdm(range(steps), desc=f"CLIC ×{self.R}", unit="step", mininterval=5,
-                      disable=not progress):
+    def run(self, progress: bool = True, checkpoint=None, save_every: float = 300.0):
+        """Train to the last step and return :meth:`curves`; with a ``checkpoint``
+        path, resume from it and save there after a log every ``save_every`` s."""
+        steps, checkpointer = self.s["steps"], Checkpointer(checkpoint, save_every)
+        checkpointer.resume(self)
+        for k in tqdm(range(self.done_steps, steps), initial=self.done_steps, total=steps,
+                      desc=f"CLIC ×{self.R}", unit="step", mininterval=5, disable=not progress):
             if k % BLOCK == 0:
                 self.u = self._uniforms((min(BLOCK, steps - k), U_REPLAY + self.s["batch"]))
             if k % self.s["demo_every"] == 0:
                 self.demo_phase()
             self.act(self.u[:, k % BLOCK])
             self.update(self.u[:, k % BLOCK, U_REPLAY:])
-            if (k + 1) % self.s["log_every"] == 0:
+            self.done_steps = k + 1
+            if self.done_steps % self.s["log_every"] == 0:
                 self.log()
+                checkpointer.save_if_due(self)
         return self.curves()
+
+    def parts(self) -> dict:
+        return {"flat_online": self.flat_online, "flat_target": self.flat_target,
+                "adam": self.adam, "imitation_adam": self.imitation_adam}
 
     def _raw_state(self) -> torch.Tensor:
         return torch.cat([self.env.position, self.env.objects], 1)
