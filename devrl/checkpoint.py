@@ -49,7 +49,11 @@ class Resumable:
 class Checkpointer:
     """Resumes a batch from ``path`` if it holds a checkpoint, and saves it there
     when asked once ``every`` seconds have passed since the last save (or the
-    start). With no ``path`` it does nothing."""
+    start). With no ``path`` it does nothing.
+
+    A checkpoint resumes only on the device type it was saved from: the same
+    runs on another device give other numbers, which must not be mixed into one run.
+    """
 
     def __init__(self, path: Path | None, every: float = 300.0):
         self.path, self.every = path, every
@@ -58,11 +62,19 @@ class Checkpointer:
     def resume(self, batch: Resumable) -> None:
         if self.path is not None and self.path.exists():
             # our own file, holding numpy generators and arrays besides tensors
-            batch.load_state_dict(torch.load(self.path, weights_only=False))
+            saved = torch.load(self.path, weights_only=False)
+            if saved["device"] != _device_type(batch):
+                raise RuntimeError(f"{self.path} was saved on {saved['device']}, not "
+                                   f"{_device_type(batch)}: remove it to start the batch afresh")
+            batch.load_state_dict(saved["state"])
 
     def save_if_due(self, batch: Resumable) -> None:
         if self.path is not None and time.monotonic() - self.last >= self.every:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            state = batch.state_dict()
-            atomic_write(self.path, lambda handle: torch.save(state, handle))
+            saved = {"device": _device_type(batch), "state": batch.state_dict()}
+            atomic_write(self.path, lambda handle: torch.save(saved, handle))
             self.last = time.monotonic()
+
+
+def _device_type(batch) -> str:
+    return torch.device(batch.device).type

@@ -25,5 +25,5 @@ def killed_then_resumed(make_batch, path, monkeypatch):
         patch.setattr(batch_class, "log", log_then_die_at_the_third)
         with pytest.raises(Killed):
             make_batch().run(progress=False, checkpoint=path, save_every=0.0)
-    saved_steps = torch.load(path, weights_only=False)["done_steps"]
+    saved_steps = torch.load(path, weights_only=False)["state"]["done_steps"]
     return saved_steps, make_batch().run(progress=False, checkpoint=path)
