@@ -1,5 +1,6 @@
 """A batch killed after its second checkpoint, then resumed in a new process's stead."""
 
+import numpy as np
 import pytest
 import torch
 
@@ -8,10 +9,11 @@ class Killed(Exception):
     """Stands for the process being killed."""
 
 
-def killed_then_resumed(make_batch, path, monkeypatch):
+def resumes_bit_for_bit(make_batch, uninterrupted, path, monkeypatch) -> int:
     """Run ``make_batch()`` saving at every log and kill it at its third log (so
-    after two checkpoints); then run a fresh ``make_batch()`` from the checkpoint.
-    Returns the steps the checkpoint held and the resumed batch's curves."""
+    after two checkpoints); then run a fresh ``make_batch()`` from the checkpoint
+    and check its curves equal the ``uninterrupted`` run's, bit for bit.
+    Returns the steps the checkpoint held."""
     batch_class, calls = type(make_batch()), []
     log = batch_class.log
 
@@ -26,4 +28,8 @@ def killed_then_resumed(make_batch, path, monkeypatch):
         with pytest.raises(Killed):
             make_batch().run(progress=False, checkpoint=path, save_every=0.0)
     saved_steps = torch.load(path, weights_only=False)["state"]["done_steps"]
-    return saved_steps, make_batch().run(progress=False, checkpoint=path)
+    resumed = make_batch().run(progress=False, checkpoint=path)
+    for run, (together, after) in enumerate(zip(uninterrupted, resumed, strict=True)):
+        for name in together:
+            np.testing.assert_array_equal(after[name], together[name], err_msg=f"{run}: {name}")
+    return saved_steps

@@ -7,7 +7,7 @@ import torch
 from devrl.abcl.experiments import make_config
 from devrl.abcl.training import AbclBatch
 from devrl.profiles import PROFILES
-from resuming import killed_then_resumed
+from resuming import resumes_bit_for_bit
 
 TINY = dataclasses.replace(PROFILES["smoke"], abcl=dataclasses.replace(
     PROFILES["smoke"].abcl, steps=400, log_every=100, warmup=64))
@@ -72,9 +72,5 @@ def test_test_targets_are_redrawn_unless_fixed(fixed):
 
 
 def test_a_killed_batch_resumes_from_its_checkpoint_bit_for_bit(batched, tmp_path, monkeypatch):
-    saved_steps, resumed = killed_then_resumed(lambda: AbclBatch(_specs()), tmp_path / "b.pt",
-                                               monkeypatch)
-    assert saved_steps == 200
-    for together, after in zip(batched, resumed):
-        for name in together:
-            np.testing.assert_array_equal(after[name], together[name], err_msg=name)
+    path = tmp_path / "batch.pt"
+    assert resumes_bit_for_bit(lambda: AbclBatch(_specs()), batched, path, monkeypatch) == 200

@@ -6,7 +6,7 @@ import pytest
 from devrl.clic.experiments import make_config
 from devrl.clic.training import ClicBatch
 from devrl.profiles import PROFILES
-from resuming import killed_then_resumed
+from resuming import resumes_bit_for_bit
 
 TINY = dataclasses.replace(PROFILES["smoke"], clic=dataclasses.replace(
     PROFILES["smoke"].clic, steps=1500, log_every=250, warmup=200, demo_every=500))
@@ -44,12 +44,8 @@ def test_same_seed_same_numbers_and_seeds_differ(batched):
 
 def test_a_killed_batch_resumes_from_its_checkpoint_bit_for_bit(batched, tmp_path, monkeypatch):
     """Killed after the checkpoint of step 500: mid-block, just before a demo phase."""
-    saved_steps, resumed = killed_then_resumed(lambda: ClicBatch(_specs()), tmp_path / "b.pt",
-                                               monkeypatch)
-    assert saved_steps == 500
-    for together, after in zip(batched, resumed):
-        for name in together:
-            np.testing.assert_array_equal(after[name], together[name], err_msg=name)
+    path = tmp_path / "batch.pt"
+    assert resumes_bit_for_bit(lambda: ClicBatch(_specs()), batched, path, monkeypatch) == 500
 
 
 def test_curves_have_one_row_per_log_and_one_column_per_object(batched):
