@@ -40,9 +40,9 @@ class Resumable:
 
     def load_state_dict(self, state: dict) -> None:
         """Continue from ``state``, saved by a batch built from the same specs."""
-        state = dict(state)
+        state, parts = dict(state), self.parts()
         for name, part_state in state.pop("parts").items():
-            self.parts()[name].load_state_dict(part_state)
+            parts[name].load_state_dict(part_state)
         vars(self).update(state)
 
 
