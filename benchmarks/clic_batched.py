@@ -28,7 +28,7 @@ def rate(batch_specs) -> float:
     """Agent-steps per second of training ``batch_specs`` as one batch."""
     batch = ClicBatch(batch_specs)
     began = time.perf_counter()
-    batch.run(progress=False)
+    batch.run()
     return len(batch_specs) * batch_specs[0][0]["steps"] / (time.perf_counter() - began)
 
 

@@ -13,10 +13,9 @@ import argparse
 import time
 
 from devrl.gaze.agent import GazeTrials
-from devrl.gaze.experiments import EXPERIMENT, TRAINING_CODE, book_configs, make_config
+from devrl.gaze.experiments import EXPERIMENT, NUMERICS, book_configs, make_config
 from devrl.gaze.model import StateSpace
 from devrl.profiles import PROFILES
-from devrl.provenance import code_version
 from devrl.store import ResultStore
 
 
@@ -24,7 +23,7 @@ def seconds_per_trial_step(planner: str, trials: int, steps: int) -> float:
     config = dict(make_config("ANY/R100/mu1/nu10", PROFILES["paper"], planner=planner), steps=steps)
     batch = GazeTrials([(config, t) for t in range(trials)], StateSpace())
     began = time.perf_counter()
-    batch.run(progress=False)
+    batch.run()
     return (time.perf_counter() - began) / (trials * steps)
 
 
@@ -36,11 +35,11 @@ def paper_trial_steps(planner: str) -> int:
 def committed_core_seconds(store: ResultStore) -> tuple[dict[str, float], int]:
     """Each planner's core-seconds in the committed paper runs (each run's share of
     its batch's wall time), and how many of the profile's runs are missing."""
-    paper, code = PROFILES["paper"], code_version(*TRAINING_CODE)
+    paper = PROFILES["paper"]
     seconds, missing = {"vi": 0.0, "uct": 0.0}, 0
     for config, trials in book_configs(paper):
         for trial in range(trials):
-            run = store.load(EXPERIMENT, paper.name, config, code, trial)
+            run = store.load(EXPERIMENT, paper.name, config, NUMERICS, trial)
             if run is None:
                 missing += 1
             else:

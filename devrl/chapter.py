@@ -16,7 +16,7 @@ import pandas as pd
 from devrl import plotting
 from devrl.claims import Claim, claims_table, write_claims
 from devrl.profiles import Profile, check_chapter, resolve_profile
-from devrl.provenance import REPO_ROOT
+from devrl.provenance import REPO_ROOT, stable_hash
 from devrl.store import ResultStore
 from devrl.validation import check_str
 
@@ -44,7 +44,7 @@ class Chapter:
         self.claims.extend(claims)
         if self.claims_path is not None:
             write_claims(self.claims_path, self.claims)
-        return claims_table(claims).style.hide(axis="index")
+        return Table(claims_table(claims))
 
 
 def _optional_path(name: str, value) -> Path | None:
@@ -77,5 +77,23 @@ def run_summary(results: dict[str, list]):
                          sum(r["wall_time_s"] for r in records) / len(records) / 60, 1),
                      "commit": (records[0]["git"]["commit"] or "?")[:10]
                      + ("+dirty" if records[0]["git"]["dirty"] else "")})
-    return pd.DataFrame(rows).style.hide(axis="index").format(precision=2)
+    return Table(pd.DataFrame(rows), precision=2)
+
+
+class Table:
+    """A table as a page shows it: HTML in the book, plain text elsewhere, both the
+    same at every execution (pandas' Styler gives each table a random id and its
+    plain form is its memory address)."""
+
+    def __init__(self, frame: pd.DataFrame, precision: int | None = None):
+        self.frame, self.precision = frame, precision
+
+    def _repr_html_(self) -> str:
+        styler = self.frame.style.hide(axis="index").set_uuid(stable_hash(self.frame.to_json()))
+        if self.precision is not None:
+            styler = styler.format(precision=self.precision)
+        return styler.to_html()
+
+    def __repr__(self) -> str:
+        return self.frame.to_string(index=False)
 

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from devrl.files import atomic_write
 from devrl.validation import check_choice, check_float
 
 HOLDS, FAILS, INCONCLUSIVE = "holds", "does not hold", "inconclusive"
@@ -102,9 +103,8 @@ def write_claims(path: str | os.PathLike, claims: Iterable[Claim]) -> None:
     """Write claims as a JSON list (replacing the file atomically)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps([asdict(c) for c in claims], indent=1))
-    os.replace(tmp, path)
+    text = json.dumps([asdict(c) for c in claims], indent=1).encode()
+    atomic_write(path, lambda handle: handle.write(text))
 
 
 def read_claims(path: str | os.PathLike) -> list[Claim]:

@@ -1,11 +1,17 @@
-"""Command line: ``python -m devrl regenerate``.
+"""Command line: ``python -m devrl regenerate | status | fingerprint``.
 
-``regenerate`` executes chapter notebooks with papermill at a profile. With
-``--out DIR`` the executed notebooks go to ``DIR``, figures to
+``regenerate`` prints what the store holds for each chapter (``status``), then
+executes the chapter notebooks with papermill at a profile. With ``--out DIR``
+the executed notebooks go to ``DIR``, figures to
 ``DIR/figures/fig<chapter>_<n>.{png,svg}`` and every claim to
 ``DIR/claims.json``; without it, the book's own notebooks (``notebooks/``),
 ``figures/`` and ``claims.json`` are regenerated in place. Results come from
 (and missing ones go to) the result store, ``results/`` by default.
+
+``status`` prints, per chapter, how many runs are stored, stale, corrupt or
+missing and how long computing the missing ones would take; it computes
+nothing. ``fingerprint`` checks (or, with ``--record``, records) the
+fingerprints that guard each experiment's numerics version.
 """
 
 from __future__ import annotations
@@ -18,12 +24,14 @@ from dataclasses import asdict
 from pathlib import Path
 
 from devrl.claims import read_claims
-from devrl.profiles import DEFAULT_PROFILES, PROFILE_ENV, PROFILES, check_chapter, get_profile
+from devrl.profiles import DEFAULT_PROFILES, PROFILE_ENV, PROFILES, check_chapter, get_profile, resolve_profile
 from devrl.provenance import REPO_ROOT
 from devrl.validation import ParameterError
 
 NOTEBOOKS_DIR = REPO_ROOT / "notebooks"
 CHAPTER_NOTEBOOKS = {2: "ch2_gaze.ipynb", 3: "ch3_abcl.ipynb", 4: "ch4_clic.ipynb"}
+#: Notebook metadata that changes at every execution (papermill's clock and paths).
+VOLATILE_METADATA = ("start_time", "end_time", "duration", "input_path", "output_path")
 
 
 def available_chapters() -> list[int]:
@@ -36,13 +44,22 @@ def _parser() -> argparse.ArgumentParser:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     commands = parser.add_subparsers(dest="command", required=True)
     regen = commands.add_parser("regenerate", help="execute chapter notebooks at a profile")
-    regen.add_argument("--profile", help=f"one of {', '.join(PROFILES)} (default: "
-                       f"${PROFILE_ENV}, else each chapter's committed profile "
-                       f"{DEFAULT_PROFILES})")
-    regen.add_argument("--chapter", action="append", help="chapter to regenerate "
-                       "(repeatable; default: every chapter with a notebook)")
+    status = commands.add_parser("status", help="what the store holds; computes nothing")
+    for sub in (regen, status):
+        sub.add_argument("--profile", help=f"one of {', '.join(PROFILES)} (default: "
+                         f"${PROFILE_ENV}, else each chapter's committed profile "
+                         f"{DEFAULT_PROFILES})")
+        sub.add_argument("--chapter", action="append", help="chapter (repeatable; default: "
+                         "every chapter with a notebook)")
+        sub.add_argument("--results", type=Path, help="result store (default: results/)")
     regen.add_argument("--out", type=Path, help="output directory (default: the book itself)")
-    regen.add_argument("--results", type=Path, help="result store (default: results/)")
+    regen.add_argument("--strict", action="store_true", help="a corrupt stored run is an "
+                       "error naming every bad file, before any compute (also DEVRL_STRICT=1)")
+    regen.add_argument("--dry-run", action="store_true", help="print the status and stop")
+    finger = commands.add_parser("fingerprint", help="check or record the numerics fingerprints")
+    finger.add_argument("experiment", nargs="*", help="gaze, abcl, clic (default: all)")
+    finger.add_argument("--record", action="store_true", help="write the code's fingerprint "
+                        "(refused if the numbers moved under the same numerics version)")
     return parser
 
 
@@ -59,11 +76,24 @@ def _chapters(values) -> list[int]:
     return sorted(set(chapters))
 
 
+def print_status(profile: str | None, chapters: list[int], results: Path | None) -> list:
+    """Print each chapter's :func:`devrl.status.survey`; return the corrupt runs."""
+    from devrl.status import survey
+    from devrl.store import ResultStore
+
+    store, corrupt = ResultStore(results), []
+    for chapter in chapters:
+        status = survey(chapter, resolve_profile(profile, chapter), store)
+        print(status.summary(), flush=True)
+        corrupt += status.corrupt
+    return corrupt
+
+
 def regenerate(profile: str | None, chapters: list[int], out: Path | None,
                results: Path | None) -> int:
     """Execute the chapters' notebooks; return the number that failed."""
     import papermill
-    from tqdm.auto import tqdm
+    from tqdm import tqdm
 
     nb_dir = (out or NOTEBOOKS_DIR).resolve()
     root = (out or REPO_ROOT).resolve()
@@ -74,8 +104,8 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
         name = CHAPTER_NOTEBOOKS[chapter]
         claims_path = claims_dir / f"ch{chapter}.json"
         claims_path.unlink(missing_ok=True)
-        parameters = {"profile": profile, "figures_dir": str(root / "figures"),
-                      "claims_path": str(claims_path),
+        parameters = {"profile": profile, "figures_dir": _path_for(root / "figures"),
+                      "claims_path": _path_for(claims_path),
                       "results_dir": None if results is None else str(results.resolve())}
         try:
             papermill.execute_notebook(NOTEBOOKS_DIR / name, nb_dir / name,
@@ -87,21 +117,34 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
             print(f"chapter {chapter} ({name}) failed: {type(error).__name__}: {error}",
                   file=sys.stderr)
         if (nb_dir / name).exists():
-            _hide_injected_parameters(nb_dir / name)
+            clean_notebook(nb_dir / name)
     _collect_claims(claims_dir, root / "claims.json")
     return len(failed)
 
 
-def _hide_injected_parameters(path: Path) -> None:
-    """Tag papermill's injected cell ``remove-cell``: its machine-specific paths are
-    not part of the chapter (the page states its profile itself)."""
+def _path_for(path: Path) -> str:
+    """``path`` as the notebook (run in ``notebooks/``) reaches it: relative inside
+    the repository, so that the committed notebooks name no machine's paths."""
+    return os.path.relpath(path, NOTEBOOKS_DIR) if path.is_relative_to(REPO_ROOT) else str(path)
+
+
+def clean_notebook(path: Path) -> None:
+    """Make an executed notebook depend on its inputs only: papermill's injected
+    cell hidden (the page states its profile itself) with a fixed id, and no
+    execution times, durations or absolute paths in any metadata."""
     import nbformat
 
     notebook = nbformat.read(path, as_version=4)
+    for key in VOLATILE_METADATA:
+        notebook.metadata.get("papermill", {}).pop(key, None)
     for cell in notebook.cells:
+        for key in ("execution", "papermill"):
+            cell.metadata.pop(key, None)
         tags = cell.metadata.get("tags", [])
-        if "injected-parameters" in tags and "remove-cell" not in tags:
-            cell.metadata["tags"] = [*tags, "remove-cell"]
+        if "injected-parameters" in tags:
+            cell.id = "injected-parameters"
+            if "remove-cell" not in tags:
+                cell.metadata["tags"] = [*tags, "remove-cell"]
     nbformat.write(notebook, path)
 
 
@@ -113,9 +156,37 @@ def _collect_claims(claims_dir: Path, path: Path) -> None:
     path.write_text(json.dumps(claims, indent=1, ensure_ascii=False) + "\n")
 
 
+def fingerprints(experiments: list[str], record: bool) -> int:
+    """Check or record the fingerprints; return 0 when all agree (or were recorded)."""
+    from devrl import fingerprint
+
+    failed = 0
+    for experiment in experiments or fingerprint.EXPERIMENTS:
+        if experiment not in fingerprint.EXPERIMENTS:
+            raise ParameterError(f"experiment={experiment!r} is not allowed; allowed: "
+                                 f"{', '.join(fingerprint.EXPERIMENTS)}")
+    for experiment in experiments or fingerprint.EXPERIMENTS:
+        if record:
+            try:
+                print(fingerprint.record(experiment))
+            except fingerprint.FingerprintMoved as error:
+                print(f"not recorded: {error}", file=sys.stderr)
+                failed += 1
+            continue
+        result = fingerprint.check(experiment)
+        compared = "both blocks" if result.same_platform else "the early block (another platform)"
+        print(f"{experiment}: {'agrees' if result.ok else 'MOVED'} ({compared})")
+        if not result.ok:
+            print(result.message(), file=sys.stderr)
+            failed += 1
+    return failed
+
+
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     try:
+        if args.command == "fingerprint":
+            return 1 if fingerprints(args.experiment, args.record) else 0
         if args.profile is not None:
             get_profile(args.profile)
         elif os.environ.get(PROFILE_ENV):
@@ -127,6 +198,20 @@ def main(argv=None) -> int:
     if not chapters:
         print("error: no chapter notebook found in notebooks/", file=sys.stderr)
         return 2
+    if args.command == "status":
+        print_status(args.profile, chapters, args.results)
+        return 0
+    if args.strict:
+        from devrl.store import STRICT_ENV
+
+        os.environ[STRICT_ENV] = "1"  # the notebooks' kernels inherit it
+    corrupt = print_status(args.profile, chapters, args.results)
+    if corrupt and args.strict:
+        print("error: corrupt stored runs (strict mode), nothing computed:\n"
+              + "\n".join(f"  {c}" for c in corrupt), file=sys.stderr)
+        return 2
+    if args.dry_run:
+        return 0
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
     failures = regenerate(args.profile, chapters, args.out, args.results)

@@ -1,16 +1,14 @@
-"""Where a result came from: code, packages and machine.
+"""Where a result came from: commit, packages and machine.
 
-``code_version`` hashes the syntax trees of the modules an experiment runs,
-with docstrings removed, so editing prose never invalidates a result but any
-change to what the code computes does.
+A run's record names the commit that computed it and whether the code then
+differed from that commit (``dirty``): the code is the library ``devrl/`` and
+the files that pin what it runs on (``requirements.txt``, ``pyproject.toml``).
+Changes elsewhere (notebooks, the book, results, tests) compute no number.
 """
 
 from __future__ import annotations
 
-import ast
-import functools
 import hashlib
-import importlib
 import importlib.metadata
 import json
 import platform
@@ -19,6 +17,8 @@ from pathlib import Path
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = ("numpy", "scipy", "torch", "gymnasium", "mujoco", "pandas", "matplotlib")
+#: What computes the numbers: a change here, committed or not, is a change of code.
+CODE_PATHS = ("devrl", "requirements.txt", "pyproject.toml")
 
 
 def stable_hash(obj) -> str:
@@ -27,46 +27,31 @@ def stable_hash(obj) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def _strip_docstrings(tree: ast.AST) -> ast.AST:
-    for node in ast.walk(tree):
-        body = getattr(node, "body", None)
-        if (isinstance(body, list) and body and isinstance(body[0], ast.Expr)
-                and isinstance(body[0].value, ast.Constant)
-                and isinstance(body[0].value.value, str)):
-            node.body = body[1:] or [ast.Pass()]
-    return tree
+def _git(*args) -> str:
+    return subprocess.run(["git", *args], cwd=REPO_ROOT, capture_output=True, text=True,
+                          check=True).stdout.strip()
 
 
-def _module_files(module_name: str) -> list[Path]:
-    module = importlib.import_module(module_name)
-    path = Path(module.__file__)
-    if path.name == "__init__.py":
-        return sorted(path.parent.rglob("*.py"))
-    return [path]
-
-
-@functools.cache
-def code_version(*module_names: str) -> str:
-    """Hash of the code (not the docstrings or comments) of the given modules or packages."""
-    digest = hashlib.sha256()
-    for name in sorted(module_names):
-        for file in _module_files(name):
-            tree = _strip_docstrings(ast.parse(file.read_text(), filename=str(file)))
-            digest.update(file.name.encode())
-            digest.update(ast.dump(tree).encode())
-    return digest.hexdigest()[:12]
+def uncommitted_code() -> list[str]:
+    """The code files (:data:`CODE_PATHS`) that differ from the commit, new ones included."""
+    lines = _git("status", "--porcelain", "--untracked-files=all", "--", *CODE_PATHS)
+    return [line[3:] for line in lines.splitlines()]
 
 
 def git_state() -> dict:
-    """The repository's commit and whether the work tree had uncommitted changes."""
-    def git(*args):
-        return subprocess.run(["git", *args], cwd=REPO_ROOT, capture_output=True,
-                              text=True, check=True).stdout.strip()
+    """The repository's commit and whether the code differed from it."""
     try:
-        return {"commit": git("rev-parse", "HEAD"),
-                "dirty": bool(git("status", "--porcelain", "--untracked-files=no"))}
+        return {"commit": _git("rev-parse", "HEAD"), "dirty": bool(uncommitted_code())}
     except (OSError, subprocess.CalledProcessError):
         return {"commit": None, "dirty": None}
+
+
+def commit_exists(commit: str) -> bool:
+    """Whether ``commit`` is a commit of this repository's history."""
+    try:
+        return _git("cat-file", "-t", commit) == "commit"
+    except (OSError, subprocess.CalledProcessError):
+        return False
 
 
 def package_versions() -> dict:

@@ -30,11 +30,6 @@ def mean_std(x, axis: int = 0, ddof: int = 1):
     return x.mean(axis=axis), x.std(axis=axis, ddof=ddof)
 
 
-def iqm(x, axis: int = 0):
-    """Interquartile mean: the mean of the middle 50% of values."""
-    return _scipy_stats.trim_mean(np.asarray(x, dtype=float), 0.25, axis=axis)
-
-
 def _check_bootstrap(n_resamples, confidence):
     check_int("n_resamples", n_resamples, low=100)
     check_float("confidence", confidence, low=0.0, high=1.0)

@@ -1,29 +1,37 @@
 """The result store: every run's curves and provenance, computed once.
 
-A run is identified by (experiment, profile, config, run index). Its files live
-in ``<root>/<experiment>/<profile>/<config hash>-<code version>/``:
+A run is identified by (experiment, profile, config, run index) and computed by
+one *numerics version* of its experiment (``NUMERICS`` in the experiment's
+``experiments.py``, guarded by its fingerprint, :mod:`devrl.fingerprint`). Its
+files live in ``<root>/<experiment>/<profile>/<config hash>-n<numerics>/``:
 ``run_<i>.npz`` holds the logged curves, ``run_<i>.json`` the provenance record
 (full config, seed, profile, git commit and dirty flag, package versions,
-device, wall time). Because the directory name hashes both the config and the
-code, a changed config or a changed algorithm never finds a stale result.
+device, wall time, the curves file's SHA-256). A changed config or a bumped
+numerics version never finds a stale result; a refactor that changes no number
+keeps every result.
 
 Both files are written to a temporary name and renamed into place, curves
 first, record last: a run counts as finished exactly when its record exists, so
 a process killed at any instant leaves either a finished run or nothing (a
 stray temporary file at most, which is ignored and swept on the next compute).
+Loading verifies the checksum: a truncated, emptied or altered curves file, an
+unreadable record or a record without its curves is reported with its path and
+recomputed, or, in strict mode (``DEVRL_STRICT=1``), an error naming every bad
+file before anything is computed.
 
 A batch that takes long can keep a checkpoint while it computes, in
-``<root>/<experiment>/<profile>/.checkpoints/<batch hash>-<code version>.pt``,
+``<root>/<experiment>/<profile>/.checkpoints/<batch hash>-n<numerics>.pt``,
 removed once its runs are stored: a killed batch then resumes from its last
 checkpoint instead of from the start.
 """
 
 from __future__ import annotations
 
+import io
 import json
 import os
+import sys
 import time
-import uuid
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from datetime import datetime, timezone
@@ -32,20 +40,34 @@ from pathlib import Path
 import numpy as np
 
 from devrl import provenance
+from devrl.files import atomic_write, sha256, sweep_temporary
 from devrl.profiles import get_profile
 from devrl.validation import check_int, check_str
 
 #: Environment variable overriding where results are stored.
 RESULTS_ENV = "DEVRL_RESULTS"
+#: Set to 1: a corrupt stored run is an error instead of being recomputed.
+STRICT_ENV = "DEVRL_STRICT"
+#: Set to 1: compute into the committed store from a tree with uncommitted code.
+ALLOW_DIRTY_ENV = "DEVRL_ALLOW_DIRTY"
 DEFAULT_ROOT = provenance.REPO_ROOT / "results"
-TMP_PREFIX = ".tmp-"
 CHECKPOINTS = ".checkpoints"
+#: Profiles whose results are committed with the book (``smoke``'s are gitignored).
+COMMITTED_PROFILES = ("small", "paper")
 
 #: ``compute(config, runs, device) -> one dict of curves per run``.
 ComputeFn = Callable[[dict, list[int], object], list[dict[str, np.ndarray]]]
 #: ``compute([(config, run), ...], device) -> one dict of curves per pair``, with
 #: ``checkpoint=<path>`` as well when the store is asked for checkpoints.
 ManyComputeFn = Callable[[list[tuple[dict, int]], object], list[dict[str, np.ndarray]]]
+
+
+class CorruptResults(RuntimeError):
+    """Stored runs that cannot be served, in strict mode."""
+
+
+class UncommittedCode(RuntimeError):
+    """Results for the committed store asked of code that is not committed."""
 
 
 @dataclass(frozen=True)
@@ -56,44 +78,84 @@ class RunResult:
     record: dict
 
 
-def atomic_write(path: Path, write: Callable) -> None:
-    """Write ``path`` with ``write(handle)`` to a temporary name, then rename it into place."""
-    tmp = path.with_name(f"{TMP_PREFIX}{uuid.uuid4().hex}-{path.name}")
-    try:
-        with open(tmp, "wb") as handle:
-            write(handle)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
+@dataclass(frozen=True)
+class Corrupt:
+    """A stored run that cannot be served: the bad file and what is wrong with it."""
+
+    path: Path
+    reason: str
+
+    def __str__(self) -> str:
+        return f"{self.path}: {self.reason}"
+
+
+def flag_set(name: str) -> bool:
+    """Whether the environment variable ``name`` is set to something other than 0."""
+    return os.environ.get(name, "") not in ("", "0")
+
+
+def version_suffix(numerics: int) -> str:
+    """The directory suffix of numerics version ``numerics``."""
+    return f"n{check_int('numerics', numerics, low=0)}"
 
 
 class ResultStore:
     """Results of every experiment under one root directory."""
 
-    def __init__(self, root: str | os.PathLike | None = None):
+    def __init__(self, root: str | os.PathLike | None = None, strict: bool | None = None):
         self.root = Path(root or os.environ.get(RESULTS_ENV) or DEFAULT_ROOT)
+        self.strict = flag_set(STRICT_ENV) if strict is None else strict
 
-    def config_dir(self, experiment: str, profile: str, config: dict, code: str) -> Path:
-        """Directory of the runs of one (experiment, profile, config, code version)."""
+    def profile_dir(self, experiment: str, profile: str) -> Path:
         check_str("experiment", experiment)
         get_profile(profile)
-        return self.root / experiment / profile / f"{provenance.stable_hash(config)}-{code}"
+        return self.root / experiment / profile
 
-    def load(self, experiment: str, profile: str, config: dict, code: str, run: int):
-        """The finished run ``run``, or None if it has not been computed."""
-        directory = self.config_dir(experiment, profile, config, code)
-        record_path = directory / f"run_{run}.json"
+    def config_dir(self, experiment: str, profile: str, config: dict, numerics: int) -> Path:
+        """Directory of the runs of one (experiment, profile, config, numerics version)."""
+        return (self.profile_dir(experiment, profile)
+                / f"{provenance.stable_hash(config)}-{version_suffix(numerics)}")
+
+    def other_versions(self, experiment: str, profile: str, config: dict, numerics: int) -> list[Path]:
+        """Directories of ``config`` computed by other numerics versions (or the
+        code hashes keyed before them): its stale results."""
+        current = self.config_dir(experiment, profile, config, numerics)
+        return sorted(p for p in current.parent.glob(f"{provenance.stable_hash(config)}-*")
+                      if p != current)
+
+    def read(self, experiment: str, profile: str, config: dict, numerics: int,
+             run: int) -> RunResult | Corrupt | None:
+        """Run ``run`` as stored: its result, why it cannot be served, or None if absent."""
+        directory = self.config_dir(experiment, profile, config, numerics)
+        record_path, curves_path = directory / f"run_{run}.json", directory / f"run_{run}.npz"
         if not record_path.exists():
+            return Corrupt(record_path, "record missing beside its curves file") \
+                if curves_path.exists() else None
+        try:
+            record = json.loads(record_path.read_text())
+            expected = record["curves_sha256"]
+        except (OSError, ValueError, KeyError, TypeError) as error:
+            return Corrupt(record_path, f"unreadable record ({type(error).__name__}: {error})")
+        try:
+            data = curves_path.read_bytes()
+        except OSError as error:
+            return Corrupt(curves_path, f"curves file unreadable ({error.strerror})")
+        if sha256(data) != expected:
+            return Corrupt(curves_path, f"checksum mismatch ({len(data)} bytes: truncated, "
+                                        "emptied or altered)")
+        with np.load(io.BytesIO(data)) as arrays:
+            return RunResult({name: arrays[name] for name in arrays.files}, record)
+
+    def load(self, experiment: str, profile: str, config: dict, numerics: int, run: int):
+        """The finished run ``run``, or None if it is absent or corrupt (reported)."""
+        found = self.read(experiment, profile, config, numerics, run)
+        if isinstance(found, Corrupt):
+            self._report([found])
             return None
-        record = json.loads(record_path.read_text())
-        with np.load(directory / f"run_{run}.npz") as data:
-            curves = {name: data[name] for name in data.files}
-        return RunResult(curves, record)
+        return found
 
     def get_or_compute(self, experiment: str, profile: str, config: dict, runs: Sequence[int],
-                       compute: ComputeFn, code: str, device=None,
+                       compute: ComputeFn, numerics: int, device=None,
                        batch_size: int | None = None) -> list[RunResult]:
         """Every run in ``runs`` of one config: loaded if finished, otherwise
         computed by ``compute(config, runs, device)`` and stored."""
@@ -101,10 +163,10 @@ class ResultStore:
             return compute(config, [run for _, run in specs], device)
 
         return self.get_or_compute_many(experiment, profile, [config], runs, compute_specs,
-                                        code, device, batch_size)[0]
+                                        numerics, device, batch_size)[0]
 
     def get_or_compute_many(self, experiment: str, profile: str, configs: Sequence[dict],
-                            runs: Sequence[int], compute: ManyComputeFn, code: str,
+                            runs: Sequence[int], compute: ManyComputeFn, numerics: int,
                             device=None, batch_size: int | None = None,
                             checkpoints: bool = False) -> list[list[RunResult]]:
         """Every run in ``runs`` of every config, loaded if finished, otherwise computed.
@@ -115,19 +177,27 @@ class ResultStore:
         stored as soon as it ends, so a killed computation loses only its
         unfinished batch; with ``checkpoints``, ``compute`` also receives
         ``checkpoint=`` :meth:`checkpoint_path` to keep its progress in, and loses
-        only what it did since its last save.
+        only what it did since its last save. Corrupt runs are reported (every
+        one, before any compute) and recomputed, or raise in strict mode.
         """
         runs = [check_int("run", r, low=0) for r in runs]
-        missing = [(c, r) for c in configs for r in runs
-                   if self.load(experiment, profile, c, code, r) is None]
-        for config in {provenance.stable_hash(c): c for c, _ in missing}.values():
-            self._sweep(self.config_dir(experiment, profile, config, code))
+        found = {(i, r): self.read(experiment, profile, c, numerics, r)
+                 for i, c in enumerate(configs) for r in runs}
+        corrupt = [f for f in found.values() if isinstance(f, Corrupt)]
+        if corrupt:
+            self._report(corrupt)
+        missing = [(i, r) for (i, r), f in found.items() if not isinstance(f, RunResult)]
+        if missing:
+            self._check_committed_code(profile)
+        for i in sorted({i for i, _ in missing}):
+            sweep_temporary(self.config_dir(experiment, profile, configs[i], numerics))
         size = check_int("batch_size", batch_size or max(len(missing), 1), low=1)
         for start in range(0, len(missing), size):
-            batch = missing[start:start + size]
+            keys = missing[start:start + size]
+            batch = [(configs[i], r) for i, r in keys]
             git = provenance.git_state()  # the code as it was when the computation started
             began = time.perf_counter()
-            extra = {"checkpoint": self.checkpoint_path(experiment, profile, batch, code)
+            extra = {"checkpoint": self.checkpoint_path(experiment, profile, batch, numerics)
                      } if checkpoints else {}
             resumed = checkpoints and extra["checkpoint"].exists()
             curves = compute(batch, device, **extra)
@@ -135,30 +205,61 @@ class ResultStore:
             if len(curves) != len(batch):
                 raise RuntimeError(f"{experiment}: compute returned {len(curves)} runs "
                                    f"for {len(batch)} requested")
-            for (config, run), run_curves in zip(batch, curves):
-                self._save(experiment, profile, config, code, run, run_curves,
-                           dict(device=device, wall=wall, batch=len(batch), git=git,
-                                resumed=resumed))
+            context = dict(device=device, wall=wall, batch=len(batch), git=git, resumed=resumed)
+            for key, (config, run), run_curves in zip(keys, batch, curves):
+                found[key] = self._save(experiment, profile, config, numerics, run, run_curves,
+                                        context)
             if checkpoints:
                 extra["checkpoint"].unlink(missing_ok=True)
-        return [[self.load(experiment, profile, c, code, r) for r in runs] for c in configs]
+        return [[found[i, r] for r in runs] for i in range(len(configs))]
 
-    def checkpoint_path(self, experiment: str, profile: str, pairs, code: str) -> Path:
+    def checkpoint_path(self, experiment: str, profile: str, pairs, numerics: int) -> Path:
         """Where the batch of (config, run) ``pairs`` keeps its checkpoint."""
         key = provenance.stable_hash([[config, run] for config, run in pairs])
-        return self.root / experiment / profile / CHECKPOINTS / f"{key}-{code}.pt"
+        return (self.profile_dir(experiment, profile) / CHECKPOINTS
+                / f"{key}-{version_suffix(numerics)}.pt")
 
-    def _save(self, experiment, profile, config, code, run, curves, context):
-        directory = self.config_dir(experiment, profile, config, code)
+    def commits_results(self, profile: str) -> bool:
+        """Whether runs stored here at ``profile`` are the book's committed results."""
+        return profile in COMMITTED_PROFILES and self.root.resolve() == DEFAULT_ROOT.resolve()
+
+    def _check_committed_code(self, profile: str) -> None:
+        """Refuse, before any compute, to add results to the committed store from
+        code that differs from its commit (the record could not say what computed it)."""
+        if not self.commits_results(profile) or flag_set(ALLOW_DIRTY_ENV):
+            return
+        changed = provenance.uncommitted_code()
+        if changed:
+            shown = ", ".join(changed[:5]) + (" …" if len(changed) > 5 else "")
+            raise UncommittedCode(
+                f"profile {profile!r} computes into the committed store {self.root}, but the "
+                f"code has uncommitted changes ({shown}): commit them first, or set "
+                f"{ALLOW_DIRTY_ENV}=1 for a local experiment (its records then say dirty)")
+
+    def _report(self, corrupt: list[Corrupt]) -> None:
+        if self.strict:
+            raise CorruptResults("stored runs that cannot be served (strict mode; unset "
+                                 f"{STRICT_ENV} to recompute them):\n"
+                                 + "\n".join(f"  {c}" for c in corrupt))
+        for c in corrupt:
+            print(f"devrl: corrupt result, recomputing it: {c}", file=sys.stderr)
+
+    def _save(self, experiment, profile, config, numerics, run, curves, context) -> RunResult:
+        directory = self.config_dir(experiment, profile, config, numerics)
         directory.mkdir(parents=True, exist_ok=True)
         arrays = {name: np.asarray(value) for name, value in curves.items()}
-        atomic_write(directory / f"run_{run}.npz", lambda f: np.savez(f, **arrays))
-        record = self._record(experiment, profile, config, code, run, context)
+        buffer = io.BytesIO()
+        np.savez(buffer, **arrays)
+        data = buffer.getvalue()
+        atomic_write(directory / f"run_{run}.npz", lambda f: f.write(data))
+        record = self._record(experiment, profile, config, numerics, run, context)
+        record["curves_sha256"] = sha256(data)
         text = json.dumps(record, indent=1, sort_keys=True, default=str).encode()
         atomic_write(directory / f"run_{run}.json", lambda f: f.write(text))
+        return RunResult(arrays, json.loads(text))
 
     @staticmethod
-    def _record(experiment, profile, config, code, run, context) -> dict:
+    def _record(experiment, profile, config, numerics, run, context) -> dict:
         from devrl.device import describe_device
 
         device = context["device"]
@@ -169,7 +270,7 @@ class ResultStore:
             "seed": {"root_seed": config.get("root_seed"), "spawn_key": [run]},
             "config": config,
             "config_hash": provenance.stable_hash(config),
-            "code_version": code,
+            "numerics_version": numerics,
             "git": context["git"],
             "packages": provenance.package_versions(),
             "machine": provenance.machine(),
@@ -182,13 +283,6 @@ class ResultStore:
             "runs_in_batch": context["batch"],
             "finished_at": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         }
-
-    @staticmethod
-    def _sweep(directory: Path) -> None:
-        """Remove temporary files left by a killed writer."""
-        if directory.is_dir():
-            for stray in directory.glob(f"{TMP_PREFIX}*"):
-                stray.unlink(missing_ok=True)
 
 
 def stack(results: Sequence[RunResult], name: str) -> np.ndarray:

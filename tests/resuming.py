@@ -26,9 +26,9 @@ def resumes_bit_for_bit(make_batch, uninterrupted, path, monkeypatch) -> int:
     with monkeypatch.context() as patch:
         patch.setattr(batch_class, "log", log_then_die_at_the_third)
         with pytest.raises(Killed):
-            make_batch().run(progress=False, checkpoint=path, save_every=0.0)
-    saved_steps = torch.load(path, weights_only=False)["state"]["done_steps"]
-    resumed = make_batch().run(progress=False, checkpoint=path)
+            make_batch().run(checkpoint=path, save_every=0.0)
+    saved_steps = torch.load(path, weights_only=False)["state"]["saved"]["done_steps"]
+    resumed = make_batch().run(checkpoint=path)
     for run, (together, after) in enumerate(zip(uninterrupted, resumed, strict=True)):
         for name in together:
             np.testing.assert_array_equal(after[name], together[name], err_msg=f"{run}: {name}")

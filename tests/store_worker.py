@@ -4,7 +4,7 @@ Usage: python store_worker.py ROOT LOG MODE. It computes runs 0..5 of a toy
 experiment one at a time, appending each computed run index to LOG.
 MODE ``slow`` sleeps in every compute so the test can kill it from outside;
 MODE ``die-mid-write`` kills itself with SIGKILL half-way through writing
-run 2's curves; MODE ``normal`` just runs.
+run 2's curves (to their temporary file); MODE ``normal`` just runs.
 """
 
 import os
@@ -12,8 +12,7 @@ import signal
 import sys
 import time
 
-import numpy as np
-
+from devrl import store
 from devrl.store import ResultStore
 from devrl.seeding import run_generators
 
@@ -29,20 +28,21 @@ def compute(config, runs, device):
     return [{"curve": g.random(1000)} for g in run_generators(config["root_seed"], runs)]
 
 
-_savez = np.savez
+_atomic_write = store.atomic_write
 
 
-def dying_savez(handle, **arrays):
-    if os.path.basename(handle.name).endswith("run_2.npz"):
+def dying_atomic_write(path, write):
+    def half_then_die(handle):
         handle.write(b"PK\x03\x04 half a zip file")
         handle.flush()
         os.kill(os.getpid(), signal.SIGKILL)
-    _savez(handle, **arrays)
+
+    _atomic_write(path, half_then_die if path.name == "run_2.npz" else write)
 
 
 if __name__ == "__main__":
     ROOT, LOG, MODE = sys.argv[1:4]
     if MODE == "die-mid-write":
-        np.savez = dying_savez
-    ResultStore(ROOT).get_or_compute("toy", "smoke", CONFIG, RUNS, compute,
-                                                  code="v1", batch_size=1)
+        store.atomic_write = dying_atomic_write
+    ResultStore(ROOT).get_or_compute("toy", "smoke", CONFIG, RUNS, compute, numerics=1,
+                                     batch_size=1)

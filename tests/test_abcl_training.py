@@ -33,12 +33,12 @@ def one_thread():
 
 @pytest.fixture(scope="module")
 def batched(one_thread):
-    return AbclBatch(_specs()).run(progress=False)
+    return AbclBatch(_specs()).run()
 
 
 def test_batched_runs_equal_single_runs(batched):
     for spec, together in zip(_specs(), batched):
-        alone = AbclBatch([spec]).run(progress=False)[0]
+        alone = AbclBatch([spec]).run()[0]
         for name in together:
             np.testing.assert_allclose(together[name], alone[name], atol=1e-6,
                                        err_msg=f"{spec[0]['strategy']} run {spec[1]}: {name}")

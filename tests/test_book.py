@@ -3,6 +3,7 @@
 errors, and its pages loaded in headless Chromium."""
 
 import functools
+import hashlib
 import http.server
 import json
 import os
@@ -27,16 +28,35 @@ EXTRA_FIGURES = {2: ["3_planners"]}
 CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 
 
-@pytest.fixture(scope="session")
-def regenerated(tmp_path_factory):
-    root = tmp_path_factory.mktemp("smoke")
-    env = {**os.environ, "DEVRL_RESULTS": str(root / "results"), "TQDM_DISABLE": "1"}
+def _regenerate(results, out, *args):
+    env = {**os.environ, "DEVRL_RESULTS": str(results), "TQDM_DISABLE": "1"}
     env.pop("DEVRL_PROFILE", None)
     result = subprocess.run([sys.executable, "-m", "devrl", "regenerate", "--profile", "smoke",
-                             "--out", str(root / "out")], env=env, capture_output=True,
+                             "--out", str(out), *args], env=env, capture_output=True,
                             text=True, timeout=1500)
     assert result.returncode == 0, result.stderr[-5000:]
-    return root / "out"
+    return result
+
+
+def _snapshot(directory):
+    return {p.relative_to(directory): p.read_bytes() for p in sorted(directory.rglob("*"))
+            if p.is_file()}
+
+
+@pytest.fixture(scope="session")
+def smoke_root(tmp_path_factory):
+    return tmp_path_factory.mktemp("smoke")
+
+
+@pytest.fixture(scope="session")
+def first_regeneration(smoke_root):
+    """The first regeneration at smoke: computes every result into a fresh store."""
+    return _regenerate(smoke_root / "results", smoke_root / "out")
+
+
+@pytest.fixture(scope="session")
+def regenerated(smoke_root, first_regeneration):
+    return smoke_root / "out"
 
 
 @pytest.fixture(scope="session")
@@ -84,6 +104,50 @@ def test_claims_collected_for_every_expected_figure(regenerated):
         assert {f"{chapter}.{n}" for n in numbers} <= figures
     assert {c["profile"] for c in claims} == {"smoke"}
     assert {c["verdict"] for c in claims} <= {"holds", "does not hold", "inconclusive"}
+
+
+def test_regenerate_prints_the_status_of_every_chapter_first(first_regeneration):
+    lines = first_regeneration.stdout.splitlines()
+    for chapter, experiment in ((2, "gaze"), (3, "abcl"), (4, "clic")):
+        assert any(line.startswith(f"chapter {chapter} ({experiment}) at smoke: ") and
+                   "0 stored" in line and "to compute" in line for line in lines), lines
+
+
+def test_a_second_regeneration_computes_nothing_and_rewrites_every_file_byte_for_byte(
+        regenerated, smoke_root):
+    before = _snapshot(regenerated)
+    result = _regenerate(smoke_root / "results", regenerated)
+    assert all(line.endswith("nothing to compute") for line in result.stdout.splitlines()
+               if line.startswith("chapter "))
+    after = _snapshot(regenerated)
+    assert sorted(after) == sorted(before)
+    changed = [str(name) for name in before if after[name] != before[name]]
+    assert not changed, changed
+
+
+def test_executed_notebooks_carry_no_clock_and_no_machine_path(regenerated):
+    for chapter in available_chapters():
+        notebook = nbformat.read(regenerated / CHAPTER_NOTEBOOKS[chapter], as_version=4)
+        assert not {"start_time", "end_time", "duration", "input_path"} & set(
+            notebook.metadata.papermill)
+        for cell in notebook.cells:
+            assert not {"execution", "papermill"} & set(cell.metadata), cell.id
+        injected = [c for c in notebook.cells if "injected-parameters" in c.metadata.get("tags", [])]
+        assert [c.id for c in injected] == ["injected-parameters"]
+        text = nbformat.writes(notebook)
+        assert str(REPO) not in text and ".venv" not in text
+
+
+def test_regenerate_names_a_corrupt_curves_file_and_recovers_it(regenerated, smoke_root, tmp_path):
+    results = tmp_path / "results"
+    shutil.copytree(smoke_root / "results", results)
+    [curves] = sorted(results.glob("abcl/smoke/*/run_1.npz"))[:1]
+    curves.write_bytes(curves.read_bytes()[:100])
+    result = _regenerate(results, tmp_path / "out", "--chapter", "3")
+    assert f"corrupt: {curves}: checksum mismatch" in result.stdout
+    assert "1 corrupt" in result.stdout
+    record = json.loads(curves.with_suffix(".json").read_text())
+    assert record["curves_sha256"] == hashlib.sha256(curves.read_bytes()).hexdigest()
 
 
 def test_book_builds_with_warnings_as_errors(built_book):

@@ -1,19 +1,20 @@
 import pytest
 import torch
 
-from devrl.checkpoint import Checkpointer, Resumable
+from devrl.checkpoint import Checkpointer
+from devrl.runner import Batch
 
 
-class Counter(Resumable):
+class Counter(Batch):
     """A toy batch: ``count`` is its state, ``device`` and ``label`` are rebuilt."""
 
-    REBUILT = ("device", "label")
+    SAVED = ("count",)
 
     def __init__(self, label="fresh"):
         self.device, self.label, self.count = torch.device("cpu"), label, 0
 
 
-def test_resume_restores_the_state_and_not_what_is_rebuilt(tmp_path):
+def test_resume_restores_the_saved_state_and_nothing_else(tmp_path):
     path = tmp_path / "c.pt"
     saved = Counter("saved")
     saved.count = 7

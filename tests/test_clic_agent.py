@@ -1,5 +1,4 @@
 import numpy as np
-import pytest
 import torch
 
 from devrl.clic.agent import double_dqn_target, head_values, margin_loss, object_reward

@@ -22,12 +22,12 @@ def _specs():
 
 @pytest.fixture(scope="module")
 def batched():
-    return ClicBatch(_specs()).run(progress=False)
+    return ClicBatch(_specs()).run()
 
 
 def test_batched_runs_equal_single_runs(batched):
     for spec, together in zip(_specs(), batched):
-        alone = ClicBatch([spec]).run(progress=False)[0]
+        alone = ClicBatch([spec]).run()[0]
         assert together.keys() == alone.keys()
         for name in together:
             np.testing.assert_allclose(together[name], alone[name], rtol=1e-4, atol=1e-5,
@@ -35,7 +35,7 @@ def test_batched_runs_equal_single_runs(batched):
 
 
 def test_same_seed_same_numbers_and_seeds_differ(batched):
-    again = ClicBatch(_specs()).run(progress=False)
+    again = ClicBatch(_specs()).run()
     for a, b in zip(batched, again):
         for name in a:
             np.testing.assert_array_equal(a[name], b[name])

@@ -1,64 +1,70 @@
 """The book's committed results: every run of every configuration at each
-chapter's committed profile, for the current code, with its provenance. If this
-fails after a change to the training code, rerun the chapter (``make book``)
-and commit the new results."""
+chapter's committed profile, stored for the current numerics version, its
+curves matching their checksum, with a provenance that can be trusted. If this
+fails after bumping an experiment's ``NUMERICS``, rerun the chapter
+(``make book``) from a clean commit and commit the new results."""
+
+import json
 
 import pytest
 
+from devrl import provenance
 from devrl.abcl import experiments as abcl
 from devrl.clic import experiments as clic
 from devrl.gaze import experiments as gaze
 from devrl.profiles import DEFAULT_PROFILES, get_profile
-from devrl.provenance import REPO_ROOT, code_version
-from devrl.store import ResultStore
+from devrl.provenance import REPO_ROOT
+from devrl.store import ResultStore, RunResult, version_suffix
 
-PROVENANCE = {"experiment", "profile", "run", "seed", "config", "config_hash", "code_version",
-              "git", "packages", "machine", "device", "wall_time_s", "finished_at"}
+PROVENANCE = {"experiment", "profile", "run", "seed", "config", "config_hash", "numerics_version",
+              "curves_sha256", "git", "packages", "machine", "device", "wall_time_s", "finished_at"}
+CHAPTERS = {2: gaze, 3: abcl, 4: clic}
+EXPERIMENTS = {module.EXPERIMENT: module for module in CHAPTERS.values()}
+RECORDS = sorted((REPO_ROOT / "results").glob("*/*/*/run_*.json"))
 
 
-def committed_runs(experiment: str, profile, config: dict, runs: int, training_code, label: str):
-    """Runs 0 … ``runs`` − 1 of ``config`` at ``profile``, checked present, with
-    their provenance, for the current code."""
-    store = ResultStore(REPO_ROOT / "results")
-    code = code_version(*training_code)
-    results = []
+def _book_runs():
+    for chapter, module in CHAPTERS.items():
+        profile = get_profile(DEFAULT_PROFILES[chapter])
+        for config, runs in module.book_configs(profile):
+            yield pytest.param(module, profile, config, runs, id=f"{chapter}:{config.get('name', config.get('strategy'))}:{config.get('planner', '')}")
+
+
+@pytest.mark.parametrize("module, profile, config, runs", _book_runs())
+def test_every_run_the_book_shows_is_committed_for_the_current_numerics(module, profile, config, runs):
+    store = ResultStore(REPO_ROOT / "results", strict=True)  # a corrupt file fails here
     for run in range(runs):
-        result = store.load(experiment, profile.name, config, code, run)
-        assert result is not None, f"{label} run {run} missing at profile {profile.name}"
-        assert PROVENANCE <= set(result.record)
-        assert result.record["config"] == config and result.record["git"]["commit"]
-        results.append(result)
-    return results
+        result = store.load(module.EXPERIMENT, profile.name, config, module.NUMERICS, run)
+        assert result is not None, f"{config.get('name')} run {run} missing at profile {profile.name}"
+        assert PROVENANCE <= set(result.record) and result.record["config"] == config
+        assert next(iter(result.curves.values())).shape[0] == (
+            config["steps"] if module is gaze else config["steps"] // config["log_every"])
 
 
-def chapter_runs(chapter: int, experiments, name: str, runs_of):
-    """Every committed run of configuration ``name`` at the chapter's committed profile."""
-    profile = get_profile(DEFAULT_PROFILES[chapter])
-    config = experiments.make_config(name, profile)
-    return profile, committed_runs(experiments.EXPERIMENT, profile, config, runs_of(profile),
-                                   experiments.TRAINING_CODE, name)
+def test_every_committed_record_is_keyed_by_a_numerics_version_and_loads():
+    assert RECORDS
+    store = ResultStore(REPO_ROOT / "results")
+    for path in RECORDS:
+        experiment, profile = path.parts[-4], path.parts[-3]
+        module = EXPERIMENTS[experiment]
+        record = json.loads(path.read_text())
+        assert path.parent.name.endswith(f"-{version_suffix(record['numerics_version'])}"), path
+        found = store.read(experiment, profile, record["config"], record["numerics_version"],
+                           record["run"])
+        assert isinstance(found, RunResult), found
+        assert record["numerics_version"] <= module.NUMERICS, path
 
 
-@pytest.mark.parametrize("name", clic.CONFIG_NAMES)
-def test_chapter_4_results_are_committed_for_the_current_code(name):
-    profile, results = chapter_runs(4, clic, name, lambda p: p.clic.seeds)
-    for result in results:
-        assert result.curves["competence"].shape == (profile.clic.steps // profile.clic.log_every, 6)
-
-
-@pytest.mark.parametrize("strategy", ["baseline", "random", "active"])
-def test_chapter_3_results_are_committed_for_the_current_code(strategy):
-    profile, results = chapter_runs(3, abcl, strategy, lambda p: p.abcl.runs)
-    for result in results:
-        assert result.curves["success"].shape == (profile.abcl.steps // profile.abcl.log_every,)
-
-
-@pytest.mark.parametrize("index", range(len(gaze.book_configs(get_profile(DEFAULT_PROFILES[2])))))
-def test_chapter_2_results_are_committed_for_the_current_code(index):
-    """Every configuration the page shows, the UCT half of the planner comparison included."""
-    profile = get_profile(DEFAULT_PROFILES[2])
-    config, trials = gaze.book_configs(profile)[index]
-    results = committed_runs(gaze.EXPERIMENT, profile, config, trials, gaze.TRAINING_CODE,
-                             config["name"])
-    for result in results:
-        assert result.curves["q_terms"].shape == (config["steps"], 3)
+def test_every_committed_record_names_a_commit_of_the_history_and_clean_code():
+    """Runs computed under numerics keys come from a clean commit; the runs migrated
+    from the code-hash keys (issue 11) say so, and their first logs were recomputed
+    identically (scripts/migrate_numerics_keys.py --verify)."""
+    commits = {}
+    for path in RECORDS:
+        record = json.loads(path.read_text())
+        commit = record["git"]["commit"]
+        if commit not in commits:
+            commits[commit] = provenance.commit_exists(commit)
+        assert commits[commit], f"{path}: commit {commit} is not in the history"
+        if "migrated" not in record:
+            assert record["git"]["dirty"] is False, f"{path} was computed from uncommitted code"

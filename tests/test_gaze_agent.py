@@ -4,7 +4,7 @@ import pytest
 from devrl.gaze.agent import PLACEMENT_CORRECT, GazeTrials, novelty_update
 from devrl.gaze.environment import HIGH, LOW, N_ACTIONS, GazeEnv, initial_state, step
 from devrl.gaze.model import StateSpace
-from devrl.gaze.novelty import Visited
+from reference import Visited
 
 BASE = dict(steps=25, planner="vi", rollouts=3, depth=10, gamma=0.9, lam=0.1, tolerance=1e-3,
             sweeps=20, trees=5, share=0.55, skip=0.2, task="ANY", second_task=None,
@@ -37,7 +37,7 @@ def trials(space):
              for planner, learn in (("vi", True), ("vi", False)) for trial in (0, 1)]
     vi = GazeTrials(specs[:4], space)
     uct = GazeTrials([(dict(c, planner="uct"), t) for c, t in specs[:2]], space)
-    return specs, vi, vi.run(progress=False), uct.run(progress=False)
+    return specs, vi, vi.run(), uct.run()
 
 
 def test_logged_rewards_replay_in_the_gym_environment(trials):
@@ -65,10 +65,10 @@ def test_reward_free_trials_learn_no_reward(trials):
 
 def test_a_trial_gives_the_same_numbers_alone_and_in_a_batch(space, trials):
     specs, _, runs, uct_runs = trials
-    alone = GazeTrials([specs[1]], space).run(progress=False)[0]
+    alone = GazeTrials([specs[1]], space).run()[0]
     for name in runs[1]:
         np.testing.assert_array_equal(alone[name], runs[1][name])
-    uct_alone = GazeTrials([(dict(specs[1][0], planner="uct"), 1)], space).run(progress=False)[0]
+    uct_alone = GazeTrials([(dict(specs[1][0], planner="uct"), 1)], space).run()[0]
     for name in uct_runs[1]:
         np.testing.assert_array_equal(uct_alone[name], uct_runs[1][name])
 

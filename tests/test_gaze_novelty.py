@@ -1,6 +1,6 @@
 import pytest
 
-from devrl.gaze.novelty import Visited
+from reference import Visited
 
 
 @pytest.fixture

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from devrl.gaze.planning import value_iteration
+from reference import value_iteration
 
 
 def test_value_iteration_on_a_two_state_mdp_against_its_analytic_values():

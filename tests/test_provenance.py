@@ -1,38 +1,6 @@
-import sys
-
-import pytest
+import subprocess
 
 from devrl import provenance
-
-
-@pytest.fixture
-def module_dir(tmp_path, monkeypatch):
-    monkeypatch.syspath_prepend(str(tmp_path))
-    yield tmp_path
-    for name in [n for n in sys.modules if n.startswith("toy_algo")]:
-        del sys.modules[name]
-
-
-def _version(module_dir, source, name="toy_algo"):
-    (module_dir / f"{name}.py").write_text(source)
-    sys.modules.pop(name, None)
-    return provenance.code_version.__wrapped__(name)
-
-
-def test_code_version_ignores_docstrings_and_comments(module_dir):
-    plain = _version(module_dir, "def f(x):\n    return 2 * x\n")
-    documented = _version(module_dir, '"""Module."""\n\ndef f(x):\n    """Double."""\n'
-                          "    # why: the thesis says so\n    return 2 * x\n")
-    assert plain == documented
-
-
-def test_code_version_changes_with_the_computation(module_dir):
-    assert _version(module_dir, "def f(x):\n    return 2 * x\n") != \
-        _version(module_dir, "def f(x):\n    return 3 * x\n")
-
-
-def test_code_version_of_a_package_covers_its_modules():
-    assert provenance.code_version("devrl.clic") != provenance.code_version("devrl.store")
 
 
 def test_stable_hash_ignores_key_order():
@@ -44,3 +12,22 @@ def test_stable_hash_ignores_key_order():
 def test_git_state_reads_this_repository():
     state = provenance.git_state()
     assert len(state["commit"]) == 40 and isinstance(state["dirty"], bool)
+    assert provenance.commit_exists(state["commit"])
+    assert not provenance.commit_exists("0" * 40)
+
+
+def test_a_new_code_file_makes_the_tree_dirty_and_a_new_notebook_does_not(tmp_path, monkeypatch):
+    repo = tmp_path / "repo"
+    (repo / "devrl").mkdir(parents=True)
+    (repo / "notebooks").mkdir()
+    (repo / "devrl" / "a.py").write_text("x = 1\n")
+    for args in (["init", "-q"], ["add", "."], ["-c", "user.email=t@t", "-c", "user.name=t",
+                                                 "commit", "-qm", "init"]):
+        subprocess.run(["git", *args], cwd=repo, check=True)
+    monkeypatch.setattr(provenance, "REPO_ROOT", repo)
+    assert provenance.git_state()["dirty"] is False
+    (repo / "notebooks" / "n.ipynb").write_text("{}")
+    assert provenance.uncommitted_code() == []
+    (repo / "devrl" / "b.py").write_text("y = 2\n")
+    assert provenance.uncommitted_code() == ["devrl/b.py"]
+    assert provenance.git_state()["dirty"] is True

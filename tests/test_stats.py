@@ -23,10 +23,6 @@ def test_mean_std_by_hand():
     assert sample_std == pytest.approx(np.sqrt(2))
 
 
-def test_iqm_drops_lowest_and_highest_quarter():
-    assert stats.iqm([100.0, 1, 2, 3, 4, 5, 6, -100]) == pytest.approx(3.5)
-
-
 def test_bootstrap_of_constant_is_degenerate():
     est, low, high = stats.bootstrap_ci([2.0, 2, 2, 2], rng=np.random.default_rng(0))
     assert (est, low, high) == (2.0, 2.0, 2.0)

@@ -29,8 +29,8 @@ class Counting:
 
 def test_compute_then_skip(tmp_path):
     store, compute = ResultStore(tmp_path), Counting()
-    first = store.get_or_compute("toy", "smoke", CONFIG, [0, 1, 2], compute, code="v1")
-    again = store.get_or_compute("toy", "smoke", CONFIG, [0, 1, 2], compute, code="v1")
+    first = store.get_or_compute("toy", "smoke", CONFIG, [0, 1, 2], compute, numerics=1)
+    again = store.get_or_compute("toy", "smoke", CONFIG, [0, 1, 2], compute, numerics=1)
     assert compute.calls == [[0, 1, 2]]
     np.testing.assert_array_equal(stack(first, "curve"), stack(again, "curve"))
     np.testing.assert_array_equal(stack(again, "curve")[:, 0], [0.1, 10.1, 20.1])
@@ -38,30 +38,30 @@ def test_compute_then_skip(tmp_path):
 
 def test_only_missing_runs_are_computed(tmp_path):
     store, compute = ResultStore(tmp_path), Counting()
-    store.get_or_compute("toy", "smoke", CONFIG, [0, 1], compute, code="v1")
-    store.get_or_compute("toy", "smoke", CONFIG, [0, 1, 2, 3], compute, code="v1", batch_size=1)
+    store.get_or_compute("toy", "smoke", CONFIG, [0, 1], compute, numerics=1)
+    store.get_or_compute("toy", "smoke", CONFIG, [0, 1, 2, 3], compute, numerics=1, batch_size=1)
     assert compute.calls == [[0, 1], [2], [3]]
 
 
 @pytest.mark.parametrize("change", [
-    {"config": {"root_seed": 3, "lr": 0.2}}, {"code": "v2"}, {"profile": "small"}])
+    {"config": {"root_seed": 3, "lr": 0.2}}, {"numerics": 2}, {"profile": "small"}])
 def test_changed_config_code_or_profile_is_never_served_a_stale_result(tmp_path, change):
     store, compute = ResultStore(tmp_path), Counting()
-    store.get_or_compute("toy", "smoke", CONFIG, [0], compute, code="v1")
-    args = {"experiment": "toy", "profile": "smoke", "config": CONFIG, "code": "v1", **change}
+    store.get_or_compute("toy", "smoke", CONFIG, [0], compute, numerics=1)
+    args = {"experiment": "toy", "profile": "smoke", "config": CONFIG, "numerics": 1, **change}
     result = store.get_or_compute(args["experiment"], args["profile"], args["config"], [0],
-                                  compute, code=args["code"])
+                                  compute, numerics=args["numerics"])
     assert compute.calls == [[0], [0]]
     assert result[0].curves["curve"][0] == args["config"]["lr"]
 
 
 def test_provenance_record(tmp_path):
     [result] = ResultStore(tmp_path).get_or_compute("toy", "smoke", CONFIG, [1], Counting(),
-                                                    code="v1")
+                                                    numerics=1)
     record = result.record
     assert record["config"] == CONFIG and record["profile"] == "smoke" and record["run"] == 1
     assert record["seed"] == {"root_seed": 3, "spawn_key": [1]}
-    assert record["code_version"] == "v1" and len(record["git"]["commit"] or "x" * 40) == 40
+    assert record["numerics_version"] == 1 and len(record["git"]["commit"] or "x" * 40) == 40
     assert set(record["git"]) == {"commit", "dirty"}
     assert record["packages"]["numpy"] == np.__version__
     assert record["device"]["type"] == "cpu" and record["wall_time_s"] >= 0
@@ -69,8 +69,8 @@ def test_provenance_record(tmp_path):
 
 def test_writes_are_atomic_and_leave_no_temporary_file(tmp_path):
     store = ResultStore(tmp_path)
-    store.get_or_compute("toy", "smoke", CONFIG, [0], Counting(), code="v1")
-    directory = store.config_dir("toy", "smoke", CONFIG, "v1")
+    store.get_or_compute("toy", "smoke", CONFIG, [0], Counting(), numerics=1)
+    directory = store.config_dir("toy", "smoke", CONFIG, 1)
     assert sorted(p.name for p in directory.iterdir()) == ["run_0.json", "run_0.npz"]
     json.loads((directory / "run_0.json").read_text())
 
@@ -78,13 +78,13 @@ def test_writes_are_atomic_and_leave_no_temporary_file(tmp_path):
 def test_wrong_number_of_runs_from_compute_is_an_error(tmp_path):
     with pytest.raises(RuntimeError, match="returned 0 runs for 2 requested"):
         ResultStore(tmp_path).get_or_compute("toy", "smoke", CONFIG, [0, 1],
-                                             lambda c, r, d: [], code="v1")
+                                             lambda c, r, d: [], numerics=1)
 
 
 def test_unknown_profile_rejected_before_compute(tmp_path):
     compute = Counting()
     with pytest.raises(ParameterError, match="profile='tiny'"):
-        ResultStore(tmp_path).get_or_compute("toy", "tiny", CONFIG, [0], compute, code="v1")
+        ResultStore(tmp_path).get_or_compute("toy", "tiny", CONFIG, [0], compute, numerics=1)
     assert compute.calls == []
 
 
@@ -130,8 +130,8 @@ def _check_store_matches_fresh_run(root, tmp_path):
     fresh = tmp_path / "fresh"
     assert _worker(fresh, tmp_path / "fresh.log", "normal").wait() == 0
     config = {"root_seed": 3, "lr": 0.1}
-    resumed = ResultStore(root).get_or_compute("toy", "smoke", config, range(6), None, code="v1")
-    clean = ResultStore(fresh).get_or_compute("toy", "smoke", config, range(6), None, code="v1")
+    resumed = ResultStore(root).get_or_compute("toy", "smoke", config, range(6), None, numerics=1)
+    clean = ResultStore(fresh).get_or_compute("toy", "smoke", config, range(6), None, numerics=1)
     np.testing.assert_array_equal(stack(resumed, "curve"), stack(clean, "curve"))
 
 
@@ -145,18 +145,18 @@ def test_checkpoint_path_is_given_per_batch_and_removed_once_the_batch_is_stored
         seen.append(checkpoint)
         return [{"curve": np.full(2, float(run))} for _, run in pairs]
 
-    store.get_or_compute_many("toy", "smoke", [CONFIG], range(4), compute, "v1", batch_size=2,
+    store.get_or_compute_many("toy", "smoke", [CONFIG], range(4), compute, 1, batch_size=2,
                               checkpoints=True)
     assert len(set(seen)) == 2 and all(p.parent.name == ".checkpoints" for p in seen)
     assert not any(p.exists() for p in seen)
-    assert seen[0] == store.checkpoint_path("toy", "smoke", [(CONFIG, 0), (CONFIG, 1)], "v1")
-    assert seen[0] != store.checkpoint_path("toy", "smoke", [(CONFIG, 0), (CONFIG, 1)], "v2")
-    assert store.load("toy", "smoke", CONFIG, "v1", 3).record["resumed"] is False
+    assert seen[0] == store.checkpoint_path("toy", "smoke", [(CONFIG, 0), (CONFIG, 1)], 1)
+    assert seen[0] != store.checkpoint_path("toy", "smoke", [(CONFIG, 0), (CONFIG, 1)], 2)
+    assert store.load("toy", "smoke", CONFIG, 1, 3).record["resumed"] is False
 
 
 def test_a_batch_finding_its_checkpoint_is_recorded_as_resumed(tmp_path):
     store = ResultStore(tmp_path)
-    path = store.checkpoint_path("toy", "smoke", [(CONFIG, 0)], "v1")
+    path = store.checkpoint_path("toy", "smoke", [(CONFIG, 0)], 1)
     path.parent.mkdir(parents=True)
     path.write_text("progress of a killed process")
 
@@ -164,6 +164,6 @@ def test_a_batch_finding_its_checkpoint_is_recorded_as_resumed(tmp_path):
         assert checkpoint == path and checkpoint.exists()
         return [{"curve": np.zeros(2)}]
 
-    store.get_or_compute_many("toy", "smoke", [CONFIG], [0], compute, "v1", checkpoints=True)
-    assert store.load("toy", "smoke", CONFIG, "v1", 0).record["resumed"] is True
+    store.get_or_compute_many("toy", "smoke", [CONFIG], [0], compute, 1, checkpoints=True)
+    assert store.load("toy", "smoke", CONFIG, 1, 0).record["resumed"] is True
     assert not path.exists()

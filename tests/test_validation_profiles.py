@@ -2,8 +2,7 @@ import dataclasses
 
 import pytest
 
-from devrl.profiles import (DEFAULT_PROFILES, PROFILES, ClicSizes, GazeSizes, Profile,
-                            AbclSizes, get_profile, resolve_profile)
+from devrl.profiles import DEFAULT_PROFILES, PROFILES, Profile, get_profile, resolve_profile
 from devrl.validation import ParameterError, check_choice, check_float, check_int
 
 

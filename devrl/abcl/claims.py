@@ -10,7 +10,7 @@ import numpy as np
 
 from devrl.abcl.figures import curves, episode_shares, steps_of
 from devrl.claims import Claim, verdict_rng
-from devrl.stats import area_under_curve, bootstrap_ci, bootstrap_contrast_ci
+from devrl.stats import area_under_curve, bootstrap_ci, bootstrap_diff_ci
 
 EARLY, LATE = 0.3, 0.1
 
@@ -30,7 +30,7 @@ def _part(values, first: float | None = None, last: float | None = None):
 
 
 def _diff(a, b, statistic=np.mean):
-    return bootstrap_contrast_ci((a, b), (1, -1), statistic=statistic, rng=verdict_rng())
+    return bootstrap_diff_ci(a, b, statistic, rng=verdict_rng())
 
 
 def claims_3_3(results, profile) -> list[Claim]:

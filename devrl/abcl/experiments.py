@@ -2,18 +2,19 @@
 
 from __future__ import annotations
 
-import os
-
 from devrl.abcl.curriculum import STRATEGIES
 from devrl.abcl.environment import EPISODE_STEPS, EPSILONS
 from devrl.abcl.training import AbclBatch
 from devrl.device import default_device
 from devrl.profiles import Profile
-from devrl.provenance import code_version
 from devrl.store import ResultStore
 from devrl.validation import check_choice, check_float, check_int
 
 EXPERIMENT = "abcl"
+#: The numerics version: part of every stored run's key. Bump it when a change
+#: moves the numbers (the fingerprint test says so), then re-record the
+#: fingerprint (``python -m devrl fingerprint --record abcl``).
+NUMERICS = 1
 ROOT_SEED = 20180423
 NOISES = ("none", "ou")
 
@@ -23,8 +24,6 @@ AGENT_SETTINGS = dict(
     epsilons=list(EPSILONS), beta=4.0, mixing=0.0, n_cp=3, test_targets=10,
     fixed_test_targets=False, eval_episodes=10,
     eval_epsilon=0.02, noise="none", episode_steps=EPISODE_STEPS)
-TRAINING_CODE = ("devrl.batching", "devrl.abcl.environment", "devrl.abcl.agent", "devrl.abcl.curriculum",
-                 "devrl.abcl.training", "devrl.nets", "devrl.replay", "devrl.seeding")
 
 
 def make_config(strategy: str, profile: Profile, **overrides) -> dict:
@@ -48,9 +47,8 @@ def make_config(strategy: str, profile: Profile, **overrides) -> dict:
 
 def train(specs, device, checkpoint=None):
     """Store-compatible compute: train the (config, run) pairs as one batch,
-    resuming from and saving to ``checkpoint`` (every 5 minutes)."""
-    return AbclBatch(specs, device or "cpu").run(progress=not os.environ.get("TQDM_DISABLE"),
-                                                 checkpoint=checkpoint)
+    resuming from and saving to ``checkpoint``."""
+    return AbclBatch(specs, device or "cpu").run(checkpoint=checkpoint)
 
 
 def results(profile: Profile, store: ResultStore | None = None, strategies=STRATEGIES,
@@ -60,6 +58,10 @@ def results(profile: Profile, store: ResultStore | None = None, strategies=STRAT
     configs = [make_config(s, profile, **overrides) for s in strategies]
     loaded = store.get_or_compute_many(EXPERIMENT, profile.name, configs,
                                        range(profile.abcl.runs), train,
-                                       code_version(*TRAINING_CODE), default_device(device),
-                                       checkpoints=True)
+                                       NUMERICS, default_device(device), checkpoints=True)
     return dict(zip(strategies, loaded))
+
+
+def book_configs(profile: Profile) -> list[tuple[dict, int]]:
+    """Every configuration the chapter shows at ``profile``, with its number of runs."""
+    return [(make_config(s, profile), profile.abcl.runs) for s in STRATEGIES]

@@ -10,16 +10,15 @@ from __future__ import annotations
 
 import numpy as np
 import torch
-from tqdm.auto import tqdm
 
 from devrl.abcl.agent import (BatchedActor, BatchedCritic, clipped_target, invert_gradients,
                               soft_update)
 from devrl.abcl.curriculum import competence_progress, strategy_probabilities
 from devrl.abcl.environment import BatchedReacher, initial_states, reward_and_success
 from devrl.batching import shared_settings
-from devrl.checkpoint import Checkpointer, Resumable
 from devrl.nets import BatchedAdam, FlatParameters, flush_subnormals
 from devrl.replay import GroupedRing
+from devrl.runner import Batch
 from devrl.seeding import run_generators, torch_seed
 
 SHARED = ("steps", "log_every", "warmup", "batch", "replay", "episode_steps", "epsilons",
@@ -30,13 +29,16 @@ OU_THETA, OU_SIGMA = 0.15, 0.3  # the original code's Ornstein-Uhlenbeck noise (
 OBS, ACTIONS = 11, 2
 
 
-class AbclBatch(Resumable):
+class AbclBatch(Batch):
     """The state of R DDPG runs trained together on Reacher with ε-goals."""
 
-    # Networks are saved as their flat buffers (parts); the test and evaluation
+    # Besides these, the networks are saved as their flat buffers and the training
+    # simulations through their own state (parts); the test and evaluation
     # simulations are reset at every use.
-    REBUILT = ("configs", "s", "device", "R", "actor", "critic", "target_actor", "target_critic",
-               "flat", "actor_adam", "critic_adam", "env", "test_env", "eval_env")
+    SAVED = ("rng", "replay", "ou", "tests", "test_states", "cp", "episode_counts", "logs",
+             "t_episode", "eps_index", "done_steps", "u", "u_eps", "normal", "pool_qpos",
+             "pool_qvel", "pool_next", "k_block")
+    NAME = "DDPG"
 
     def __init__(self, specs, device="cpu"):
         self.configs = [config for config, _ in specs]
@@ -111,24 +113,13 @@ class AbclBatch(Resumable):
         self.t_episode[ids] = 0
         self.ou[ids] = 0.0
 
-    def run(self, progress: bool = True, checkpoint=None, save_every: float = 300.0):
-        """Train to the last step and return :meth:`curves`; with a ``checkpoint``
-        path, resume from it and save there after a log every ``save_every`` s."""
-        checkpointer = Checkpointer(checkpoint, save_every)
-        checkpointer.resume(self)
-        for k in tqdm(range(self.done_steps, self.s["steps"]), initial=self.done_steps,
-                      total=self.s["steps"], desc=f"DDPG ×{self.R}", unit="step", mininterval=5,
-                      **({} if progress else {"disable": True})):
-            if k > 0 and k % BLOCK == 0:
-                self._refill(k)
-            self.act(k - self.k_block)
-            if self.replay.size[0] >= self.s["warmup"]:
-                self.update(self.u[:, k - self.k_block])
-            self.done_steps = k + 1
-            if self.done_steps % self.s["log_every"] == 0:
-                self.log()
-                checkpointer.save_if_due(self)
-        return self.curves()
+    def step(self, k: int) -> None:
+        """Training step ``k``: act, then update once the warm-up is stored."""
+        if k > 0 and k % BLOCK == 0:
+            self._refill(k)
+        self.act(k - self.k_block)
+        if self.replay.size[0] >= self.s["warmup"]:
+            self.update(self.u[:, k - self.k_block])
 
     def parts(self) -> dict:
         flat = {f"flat_{name}": part for name, part in self.flat.items()}

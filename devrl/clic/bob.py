@@ -89,7 +89,6 @@ def demonstrate(layouts, target: torch.Tensor, active: torch.Tensor, u: torch.Te
 
 def _label(states, actions, alive, lengths, demos) -> Demonstrations:
     """Hindsight labels: transition t gets object j if j completes at some t_j ≥ t."""
-    n = lengths.shape[1]
     before, after = states[:-1, :, 2:], states[1:, :, 2:]
     completes = (after == lengths) & (before < lengths) & alive[..., None]
     steps = len(actions)

@@ -8,17 +8,18 @@ trains in one batched program.
 
 from __future__ import annotations
 
-import os
-
 from devrl.clic.layouts import get_layout
 from devrl.clic.training import REWARDS, ClicBatch
 from devrl.device import default_device
 from devrl.profiles import Profile
-from devrl.provenance import code_version
 from devrl.store import ResultStore
 from devrl.validation import check_choice, check_float, check_int
 
 EXPERIMENT = "clic"
+#: The numerics version: part of every stored run's key. Bump it when a change
+#: moves the numbers (the fingerprint test says so), then re-record the
+#: fingerprint (``python -m devrl fingerprint --record clic``).
+NUMERICS = 1
 ROOT_SEED = 20190606
 #: ε' of the curriculum (§4.4.4): proportional to LP for CLIC, uniform for CLIC-RND.
 AGENTS = {"CLIC": 0.2, "CLIC-RND": 1.0}
@@ -47,10 +48,6 @@ FIGURES = {
     "4.6": ["Eh/CLIC-RND/all", "Eh/CLIC/all", "Eh/CLIC-RND/teaching", "Eh/CLIC/teaching"],
     "4.7": ["Eh/CLIC-RND/teaching", "Eh/CLIC/teaching"],
 }
-#: The modules whose code produces the results (figures and claims are not among them).
-TRAINING_CODE = ("devrl.batching", "devrl.clic.layouts", "devrl.clic.environment", "devrl.clic.bob",
-                 "devrl.clic.agent", "devrl.clic.curriculum", "devrl.clic.training",
-                 "devrl.nets", "devrl.replay", "devrl.sampling", "devrl.seeding")
 CONFIG_NAMES = list(dict.fromkeys(name for names in FIGURES.values() for name in names))
 
 
@@ -80,11 +77,9 @@ def make_config(name: str, profile: Profile, **overrides) -> dict:
 
 
 def train(specs, device, checkpoint=None):
-    """Store-compatible compute: train the (config, run) pairs as one batch (with a
-    progress bar unless ``TQDM_DISABLE`` is set), resuming from and saving to
-    ``checkpoint`` (every 5 minutes)."""
-    return ClicBatch(specs, device or "cpu").run(progress=not os.environ.get("TQDM_DISABLE"),
-                                                 checkpoint=checkpoint)
+    """Store-compatible compute: train the (config, run) pairs as one batch,
+    resuming from and saving to ``checkpoint``."""
+    return ClicBatch(specs, device or "cpu").run(checkpoint=checkpoint)
 
 
 def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAMES,
@@ -98,10 +93,13 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
     device = default_device(device)
     loaded = store.get_or_compute_many(EXPERIMENT, profile.name, configs,
                                        range(profile.clic.seeds), train,
-                                       code_version(*TRAINING_CODE), device,
-                                       checkpoints=True)
+                                       NUMERICS, device, checkpoints=True)
     return dict(zip(names, loaded))
 
 
+def book_configs(profile: Profile) -> list[tuple[dict, int]]:
+    """Every configuration the chapter shows at ``profile``, with its number of seeds."""
+    return [(make_config(name, profile), profile.clic.seeds) for name in CONFIG_NAMES]
 
-__all__ = ["AGENTS", "BOBS", "CONFIG_NAMES", "FIGURES", "make_config", "results"]
+
+__all__ = ["AGENTS", "BOBS", "CONFIG_NAMES", "FIGURES", "book_configs", "make_config", "results"]

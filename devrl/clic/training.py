@@ -11,10 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 import torch
-from tqdm.auto import tqdm
 
 from devrl.batching import shared_settings
-from devrl.checkpoint import Checkpointer, Resumable
 from devrl.clic.agent import (agent_inputs, double_dqn_target, head_values, margin_loss,
                               object_reward, q_network)
 from devrl.clic.bob import choose_objects, demonstrate
@@ -23,6 +21,7 @@ from devrl.clic.environment import BatchedGrid
 from devrl.clic.layouts import START, get_layout
 from devrl.nets import BatchedAdam, FlatParameters, copy_where, flush_subnormals
 from devrl.replay import GroupedRing
+from devrl.runner import Batch
 from devrl.sampling import categorical
 from devrl.seeding import run_generators, torch_seed
 
@@ -39,12 +38,14 @@ CODE_SNAPSHOTS = 10
 REWARDS = {"thesis": (0.0, -1.0), "code": (100.0, 0.0)}  # (success, otherwise)
 
 
-class ClicBatch(Resumable):
+class ClicBatch(Batch):
     """The state of R CLIC runs trained together."""
 
-    # The networks are saved as their flat buffers (parts).
-    REBUILT = ("configs", "s", "device", "online", "target", "flat_online", "flat_target", "adam",
-               "imitation_adam")
+    # Besides these, the networks are saved as their flat buffers, the optimisers
+    # through their own state (parts).
+    SAVED = ("generators", "env", "replay", "demo_buffer", "outcomes", "snapshots", "train_steps",
+             "episode_steps", "window", "logs", "bob_counts", "u", "done_steps", "goal")
+    NAME = "CLIC"
 
     def __init__(self, specs, device="cpu"):
         self.configs = [config for config, _ in specs]
@@ -116,24 +117,15 @@ class ClicBatch(Resumable):
     def _probabilities(self, available=None) -> torch.Tensor:
         return object_probabilities(self._progress(), self.epsilon, available)
 
-    def run(self, progress: bool = True, checkpoint=None, save_every: float = 300.0):
-        """Train to the last step and return :meth:`curves`; with a ``checkpoint``
-        path, resume from it and save there after a log every ``save_every`` s."""
-        steps, checkpointer = self.s["steps"], Checkpointer(checkpoint, save_every)
-        checkpointer.resume(self)
-        for k in tqdm(range(self.done_steps, steps), initial=self.done_steps, total=steps,
-                      desc=f"CLIC ×{self.R}", unit="step", mininterval=5, disable=not progress):
-            if k % BLOCK == 0:
-                self.u = self._uniforms((min(BLOCK, steps - k), U_REPLAY + self.s["batch"]))
-            if k % self.s["demo_every"] == 0:
-                self.demo_phase()
-            self.act(self.u[:, k % BLOCK])
-            self.update(self.u[:, k % BLOCK, U_REPLAY:])
-            self.done_steps = k + 1
-            if self.done_steps % self.s["log_every"] == 0:
-                self.log()
-                checkpointer.save_if_due(self)
-        return self.curves()
+    def step(self, k: int) -> None:
+        """Training step ``k``: a demonstration phase every ``demo_every`` steps,
+        then one learner step and one update."""
+        if k % BLOCK == 0:
+            self.u = self._uniforms((min(BLOCK, self.s["steps"] - k), U_REPLAY + self.s["batch"]))
+        if k % self.s["demo_every"] == 0:
+            self.demo_phase()
+        self.act(self.u[:, k % BLOCK])
+        self.update(self.u[:, k % BLOCK, U_REPLAY:])
 
     def parts(self) -> dict:
         return {"flat_online": self.flat_online, "flat_target": self.flat_target,

@@ -12,7 +12,7 @@ state space and the planner; models, tutors and generators are per trial.
 from __future__ import annotations
 
 import numpy as np
-from tqdm.auto import tqdm
+from tqdm import tqdm
 
 from devrl.batching import shared_settings
 from devrl.gaze.environment import HIGH, LOW, N_ACTIONS, REWARD, Tutor, initial_state, step
@@ -97,14 +97,15 @@ class GazeTrials:
         return Rewards([m.reward for m in self.models], self.novelty, self.nu, self.mu,
                        self.gaze_obs, self.pair_gaze)
 
-    def run(self, progress: bool = True) -> list[dict[str, np.ndarray]]:
+    def run(self) -> list[dict[str, np.ndarray]]:
+        """Every trial to its last step; each trial's per-step curves (tqdm's
+        ``TQDM_DISABLE`` turns the progress bar off)."""
         steps = self.s["steps"]
         logs = {"action": np.zeros((self.R, steps), np.int8),
                 "reward": np.zeros((self.R, steps), np.float32),
                 "placement": np.zeros((self.R, steps), np.int8),
                 "q_terms": np.zeros((self.R, steps, len(TERMS)), np.float32)}
-        for k in tqdm(range(steps), desc=f"TEXPLORE-VANIR ×{self.R}", unit="step", mininterval=5,
-                      **({} if progress else {"disable": True})):
+        for k in tqdm(range(steps), desc=f"TEXPLORE-VANIR ×{self.R}", unit="step", mininterval=5):
             indices = [self.space.index(s) for s in self.states]
             q = self.planner.plan(self.models, self.rewards(), indices)
             for r in range(self.R):

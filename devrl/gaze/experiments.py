@@ -9,17 +9,18 @@ configurations also run with the UCT planner for the planner comparison.
 
 from __future__ import annotations
 
-import os
-
 from devrl.device import default_device
 from devrl.gaze.agent import GazeTrials
 from devrl.gaze.model import StateSpace
 from devrl.profiles import Profile
-from devrl.provenance import code_version
 from devrl.store import ResultStore
 from devrl.validation import ParameterError, check_choice, check_float, check_int
 
 EXPERIMENT = "gaze"
+#: The numerics version: part of every stored run's key. Bump it when a change
+#: moves the numbers (the fingerprint test says so), then re-record the
+#: fingerprint (``python -m devrl fingerprint --record gaze``).
+NUMERICS = 1
 ROOT_SEED = 20170901
 PLANNERS = ("vi", "uct")
 TASKS = {"ANY": ("ANY", None), "SWITCH": ("MATCHING", "OPPOSITE")}
@@ -41,9 +42,6 @@ FIGURES = {
     "2.7": _names("SWITCH", [0, 100], [1], [1, 5, 10]),
 }
 CONFIG_NAMES = list(dict.fromkeys(name for names in FIGURES.values() for name in names))
-#: The modules whose code produces the results (figures and claims are not among them).
-TRAINING_CODE = ("devrl.batching", "devrl.gaze.environment", "devrl.gaze.trees", "devrl.gaze.model",
-                 "devrl.gaze.planning", "devrl.gaze.agent", "devrl.seeding")
 
 
 def parse_name(name: str) -> dict:
@@ -90,7 +88,7 @@ def make_config(name: str, profile: Profile, **overrides) -> dict:
 
 def train(specs, device):
     """Store-compatible compute: the (config, trial) pairs as one batch of trials."""
-    return GazeTrials(specs, StateSpace()).run(progress=not os.environ.get("TQDM_DISABLE"))
+    return GazeTrials(specs, StateSpace()).run()
 
 
 def _by_schedule(configs):
@@ -114,11 +112,11 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
     trials = profile.gaze.trials if trials is None else check_int("trials", trials, low=1)
     configs = {name: make_config(name, profile, **overrides) for name in names}
     # The trials are numpy programs: they run on the CPU whatever device is present.
-    code, device = code_version(*TRAINING_CODE), default_device("cpu")
+    device = default_device("cpu")
     loaded = {}
     for group in _by_schedule(list(configs.values())):
         runs = store.get_or_compute_many(EXPERIMENT, profile.name, group, range(trials), train,
-                                         code, device, batch_size)
+                                         NUMERICS, device, batch_size)
         loaded.update({config["name"]: r for config, r in zip(group, runs)})
     return {name: loaded[name] for name in names}
 

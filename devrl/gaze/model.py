@@ -19,7 +19,7 @@ import itertools
 
 import numpy as np
 
-from devrl.gaze.environment import FEATURES, HIGH, LOW, N_ACTIONS, initial_state
+from devrl.gaze.environment import HIGH, LOW, N_ACTIONS, initial_state
 from devrl.gaze.trees import SKIP, Tree
 
 #: The features that can change: agent x, y, red held, blue held, gaze x, y.

@@ -27,18 +27,6 @@ def entropy(labels) -> float:
     return float(-(p * np.log2(p)).sum())
 
 
-def gain_ratio(labels, goes_left) -> float:
-    """Quinlan's gain ratio of the binary split ``goes_left`` (bool per example)."""
-    labels, goes_left = np.asarray(labels), np.asarray(goes_left, dtype=bool)
-    n, left = len(labels), int(goes_left.sum())
-    if left in (0, n):
-        return 0.0
-    w = np.array([left, n - left]) / n
-    gain = entropy(labels) - w[0] * entropy(labels[goes_left]) - w[1] * entropy(labels[~goes_left])
-    split_info = float(-(w * np.log2(w)).sum())
-    return gain / split_info
-
-
 def _entropy_of_counts(counts: np.ndarray) -> np.ndarray:
     """Entropy (bits) of the outcome counts along the last axis (0 for no examples)."""
     total = counts.sum(-1)

@@ -1,0 +1,40 @@
+"""Chapter 3's fingerprint (:mod:`devrl.fingerprint`): the three strategies, two
+seeds each, trained for 600 steps in one batch.
+
+Its accuracies are coarser than the book's (ε ∈ {0.05, …, 0.2}, evaluation at
+0.15) so that successes, competences and their progress (hence ACTIVE-ε's
+choices) are already non-zero within 600 steps.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from devrl.abcl.curriculum import STRATEGIES
+from devrl.abcl.experiments import make_config
+from devrl.abcl.training import AbclBatch
+from devrl.fingerprint import checksums
+from devrl.profiles import PROFILES, AbclSizes
+
+SEEDS, STEPS, LOG_EVERY, WARMUP = 2, 600, 200, 64
+#: The ``early`` block: the warm-up, then 8 updates and one log.
+EARLY_STEPS = WARMUP + 8
+SETTINGS = dict(epsilons=[0.05, 0.1, 0.15, 0.2], eval_epsilon=0.15)
+
+
+def _trained(steps: int, log_every: int) -> dict[str, np.ndarray]:
+    sizes = AbclSizes(runs=SEEDS, steps=steps, log_every=log_every, warmup=WARMUP)
+    profile = dataclasses.replace(PROFILES["smoke"], name="fingerprint", abcl=sizes)
+    specs = [(make_config(s, profile, **SETTINGS), run) for s in STRATEGIES for run in range(SEEDS)]
+    batch = AbclBatch(specs, "cpu")
+    curves = batch.run()
+    out = {f"curves/{name}": np.stack([c[name] for c in curves]) for name in curves[0]}
+    parts = {name: part.state_dict() for name, part in batch.parts().items()}
+    out.update(checksums(parts, batch.R, "state/"))
+    return out
+
+
+def compute() -> dict[str, dict[str, np.ndarray]]:
+    return {"early": _trained(EARLY_STEPS, EARLY_STEPS), "full": _trained(STEPS, LOG_EVERY)}

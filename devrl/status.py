@@ -1,0 +1,118 @@
+"""What the store holds for a chapter at a profile, before anything runs.
+
+For every run the chapter's page shows (``book_configs`` of its experiment):
+stored (served as it is), stale (absent for the current numerics version but
+stored for another one: a bump made it stale), corrupt (stored but unusable,
+see :class:`devrl.store.Corrupt`) or missing; and how long computing what is
+not stored would take, from the wall times of the experiment's stored records.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+from collections import defaultdict
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from devrl.profiles import Profile
+from devrl.provenance import stable_hash
+from devrl.store import Corrupt, ResultStore, RunResult
+
+#: The experiment behind each chapter.
+CHAPTER_EXPERIMENTS = {2: "devrl.gaze.experiments", 3: "devrl.abcl.experiments",
+                       4: "devrl.clic.experiments"}
+
+
+@dataclass
+class ChapterStatus:
+    """The runs of one chapter at one profile, as the store holds them."""
+
+    chapter: int
+    experiment: str
+    profile: str
+    runs: int = 0
+    stored: int = 0
+    stale: int = 0
+    corrupt: list[Corrupt] = field(default_factory=list)
+    #: Seconds the runs to compute would take, per device type they were estimated for.
+    estimate: dict[str, float] = field(default_factory=dict)
+    basis: str = ""
+
+    @property
+    def to_compute(self) -> int:
+        return self.runs - self.stored
+
+    def summary(self) -> str:
+        counts = (f"chapter {self.chapter} ({self.experiment}) at {self.profile}: {self.runs} runs, "
+                  f"{self.stored} stored, {self.stale} stale, {len(self.corrupt)} corrupt, "
+                  f"{self.to_compute - self.stale - len(self.corrupt)} never computed")
+        if not self.to_compute:
+            return counts + ": nothing to compute"
+        if not self.estimate:
+            when = "time unknown (no stored run of this experiment to estimate from)"
+        else:
+            when = ", ".join(f"≈ {_duration(s)} on {device}" for device, s in self.estimate.items())
+            when += f" ({self.basis})"
+        lines = [f"{counts}: {self.to_compute} to compute, {when}"]
+        lines += [f"  corrupt: {c}" for c in self.corrupt]
+        return "\n".join(lines)
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 2 * 3600:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
+
+
+def survey(chapter: int, profile: Profile, store: ResultStore) -> ChapterStatus:
+    """The chapter's runs at ``profile`` in ``store``; reads files, computes nothing."""
+    module = importlib.import_module(CHAPTER_EXPERIMENTS[chapter])
+    status = ChapterStatus(chapter, module.EXPERIMENT, profile.name)
+    to_compute = []
+    for config, runs in module.book_configs(profile):
+        for run in range(runs):
+            status.runs += 1
+            found = store.read(module.EXPERIMENT, profile.name, config, module.NUMERICS, run)
+            if isinstance(found, RunResult):
+                status.stored += 1
+                continue
+            to_compute.append(config)
+            if isinstance(found, Corrupt):
+                status.corrupt.append(found)
+            elif any((d / f"run_{run}.json").exists() for d in
+                     store.other_versions(module.EXPERIMENT, profile.name, config, module.NUMERICS)):
+                status.stale += 1
+    if to_compute:
+        status.estimate, status.basis = estimate(store, module.EXPERIMENT, profile.name, to_compute)
+    return status
+
+
+def estimate(store: ResultStore, experiment: str, profile: str, configs: list[dict]):
+    """Seconds to compute one run of each of ``configs``, per device type, from the
+    experiment's stored records (any profile, any numerics version): a run of the
+    same configuration if there is one, else the mean time per step of the
+    profile's runs, else of all runs, times the configuration's steps."""
+    records = defaultdict(list)  # device type -> (config hash, profile, seconds per step)
+    for path in (store.root / experiment).glob("*/*/run_*.json"):
+        try:
+            r = json.loads(path.read_text())
+            records[r["device"]["type"]].append(
+                (r["config_hash"], r["profile"], r["wall_time_s"] / r["config"]["steps"]))
+        except (OSError, ValueError, KeyError, TypeError, ZeroDivisionError):
+            continue  # a corrupt record tells no time
+    totals = {}
+    for device, rows in sorted(records.items()):
+        total = 0.0
+        for config in configs:
+            key = stable_hash(config)
+            rates = ([rate for h, _, rate in rows if h == key]
+                     or [rate for _, p, rate in rows if p == profile]
+                     or [rate for _, _, rate in rows])
+            total += float(np.mean(rates)) * config["steps"]
+        totals[device] = total
+    count = sum(map(len, records.values()))
+    return totals, f"from the wall times of {count} stored {experiment} runs"

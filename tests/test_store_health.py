@@ -1,0 +1,148 @@
+"""Corrupt stored runs are reported with their path and recomputed (or, strict,
+an error naming every one before any compute); the committed store refuses
+results from uncommitted code; ``status`` counts stored, stale, corrupt and
+missing runs and estimates what computing costs."""
+
+import json
+
+import numpy as np
+import pytest
+
+from devrl import provenance, store as store_module
+from devrl.abcl import experiments as abcl
+from devrl.profiles import get_profile
+from devrl.status import survey
+from devrl.store import CorruptResults, ResultStore, UncommittedCode
+
+CONFIG = {"root_seed": 3, "lr": 0.1, "steps": 600}
+
+
+class Counting:
+    def __init__(self):
+        self.calls = []
+
+    def __call__(self, config, runs, device):
+        self.calls.append(list(runs))
+        return [{"curve": np.full(4, 10.0 * r + config["lr"])} for r in runs]
+
+
+def _stored(tmp_path, runs=3):
+    store, compute = ResultStore(tmp_path), Counting()
+    store.get_or_compute("toy", "smoke", CONFIG, range(runs), compute, numerics=1)
+    return store, store.config_dir("toy", "smoke", CONFIG, 1)
+
+
+def _truncate(d):
+    data = (d / "run_1.npz").read_bytes()
+    (d / "run_1.npz").write_bytes(data[:len(data) // 2])
+    return d / "run_1.npz"
+
+
+def _empty(d):
+    (d / "run_1.npz").write_bytes(b"")
+    return d / "run_1.npz"
+
+
+def _flip_a_byte(d):
+    data = bytearray((d / "run_1.npz").read_bytes())
+    data[len(data) // 2] ^= 0x01
+    (d / "run_1.npz").write_bytes(bytes(data))
+    return d / "run_1.npz"
+
+
+def _delete_the_record(d):
+    (d / "run_1.json").unlink()
+    return d / "run_1.json"
+
+
+def _garble_the_record(d):
+    (d / "run_1.json").write_text('{"config": ')
+    return d / "run_1.json"
+
+
+CORRUPTIONS = [_truncate, _empty, _flip_a_byte, _delete_the_record, _garble_the_record]
+
+
+@pytest.mark.parametrize("corrupt", CORRUPTIONS)
+def test_a_corrupt_run_is_named_and_recomputed(tmp_path, capsys, corrupt):
+    store, directory = _stored(tmp_path)
+    bad = corrupt(directory)
+    compute = Counting()
+    results = store.get_or_compute("toy", "smoke", CONFIG, range(3), compute, numerics=1)
+    assert compute.calls == [[1]]
+    assert str(bad) in capsys.readouterr().err
+    np.testing.assert_array_equal(results[1].curves["curve"], np.full(4, 10.1))
+    assert store.load("toy", "smoke", CONFIG, 1, 1).record["curves_sha256"]
+
+
+@pytest.mark.parametrize("corrupt", CORRUPTIONS)
+def test_strict_mode_names_every_bad_file_before_any_compute(tmp_path, corrupt, monkeypatch):
+    _, directory = _stored(tmp_path)
+    bad = [corrupt(directory)]
+    (directory / "run_2.npz").write_bytes(b"not a zip")
+    bad.append(directory / "run_2.npz")
+    monkeypatch.setenv("DEVRL_STRICT", "1")
+    compute = Counting()
+    with pytest.raises(CorruptResults) as error:
+        ResultStore(tmp_path).get_or_compute("toy", "smoke", CONFIG, range(3), compute, numerics=1)
+    assert compute.calls == []
+    assert all(str(path) in str(error.value) for path in bad)
+
+
+def test_the_record_holds_the_checksum_of_its_curves_file(tmp_path):
+    store, directory = _stored(tmp_path, runs=1)
+    record = json.loads((directory / "run_0.json").read_text())
+    assert record["curves_sha256"] == store_module.sha256((directory / "run_0.npz").read_bytes())
+
+
+@pytest.fixture
+def committed_store(tmp_path, monkeypatch):
+    """A store standing for the repository's own results/, with uncommitted code."""
+    monkeypatch.setattr(store_module, "DEFAULT_ROOT", tmp_path)
+    monkeypatch.setattr(provenance, "uncommitted_code", lambda: ["devrl/abcl/agent.py"])
+    monkeypatch.delenv("DEVRL_ALLOW_DIRTY", raising=False)
+    return ResultStore(tmp_path)
+
+
+def test_committed_profiles_refuse_uncommitted_code_before_any_compute(committed_store):
+    compute = Counting()
+    with pytest.raises(UncommittedCode, match="devrl/abcl/agent.py.*DEVRL_ALLOW_DIRTY"):
+        committed_store.get_or_compute("toy", "small", CONFIG, [0], compute, numerics=1)
+    assert compute.calls == []
+
+
+def test_uncommitted_code_may_compute_smoke_elsewhere_or_when_allowed(committed_store, tmp_path,
+                                                                      monkeypatch):
+    compute = Counting()
+    committed_store.get_or_compute("toy", "smoke", CONFIG, [0], compute, numerics=1)
+    ResultStore(tmp_path / "elsewhere").get_or_compute("toy", "paper", CONFIG, [0], compute,
+                                                       numerics=1)
+    monkeypatch.setenv("DEVRL_ALLOW_DIRTY", "1")
+    committed_store.get_or_compute("toy", "paper", CONFIG, [0], compute, numerics=1)
+    assert compute.calls == [[0], [0], [0]]
+
+
+def test_status_counts_stored_stale_corrupt_and_missing_runs_and_estimates_their_time(tmp_path):
+    """Chapter 3 at smoke: 3 strategies × 2 runs. Stored for the current version:
+    baseline's two runs (one of them then corrupted); random's run 0 only under
+    an older version (stale); the rest never computed. Every record says 60 s
+    for 600 steps, so each of the 5 runs to compute is estimated at 60 s."""
+    profile = get_profile("smoke")
+    (baseline, _), (random, _), _ = abcl.book_configs(profile)
+    store = ResultStore(tmp_path)
+
+    def fake(specs, device):
+        return [{"success": np.zeros(3)} for _ in specs]
+
+    store.get_or_compute_many("abcl", "smoke", [baseline], [0, 1], fake, abcl.NUMERICS)
+    store.get_or_compute_many("abcl", "smoke", [random], [0], fake, abcl.NUMERICS - 1)
+    for path in tmp_path.rglob("run_*.json"):
+        record = json.loads(path.read_text())
+        path.write_text(json.dumps(dict(record, wall_time_s=60.0)))
+    bad = _flip_a_byte(store.config_dir("abcl", "smoke", baseline, abcl.NUMERICS))
+
+    status = survey(3, profile, store)
+    assert (status.runs, status.stored, status.stale, len(status.corrupt)) == (6, 1, 1, 1)
+    assert status.to_compute == 5 and status.corrupt[0].path == bad
+    assert status.estimate == {"cpu": pytest.approx(5 * 60.0)}
+    assert "5 to compute, ≈ 5 min on cpu" in status.summary() and str(bad) in status.summary()
