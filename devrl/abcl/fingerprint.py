@@ -2,8 +2,9 @@
 seeds each, trained for 600 steps in one batch.
 
 Its accuracies are coarser than the book's (ε ∈ {0.05, …, 0.2}, evaluation at
-0.15) so that successes, competences and their progress (hence ACTIVE-ε's
-choices) are already non-zero within 600 steps.
+0.15) so that successes and competences are already non-zero within 600 steps,
+and it tests every 100 steps with N = 2 so that the competence progress of
+eq. 3.5 (hence ACTIVE-ε's choices) is computed from the fourth test on.
 """
 
 from __future__ import annotations
@@ -18,10 +19,10 @@ from devrl.abcl.training import AbclBatch
 from devrl.fingerprint import checksums
 from devrl.profiles import PROFILES, AbclSizes
 
-SEEDS, STEPS, LOG_EVERY, WARMUP = 2, 600, 200, 64
+SEEDS, STEPS, LOG_EVERY, WARMUP = 2, 600, 100, 64
 #: The ``early`` block: the warm-up, then 8 updates and one log.
 EARLY_STEPS = WARMUP + 8
-SETTINGS = dict(epsilons=[0.05, 0.1, 0.15, 0.2], eval_epsilon=0.15)
+SETTINGS = dict(epsilons=[0.05, 0.1, 0.15, 0.2], eval_epsilon=0.15, n_cp=2)
 
 
 def _trained(steps: int, log_every: int) -> dict[str, np.ndarray]:
