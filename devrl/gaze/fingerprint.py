@@ -1,7 +1,13 @@
-"""Chapter 2's fingerprint (:mod:`devrl.fingerprint`): value iteration on ANY and
-SWITCH, with and without the environment reward, and UCT, two trials each:
-every trial's per-step actions, rewards, placements and Q-value terms. The
+"""Chapter 2's fingerprint (:mod:`devrl.fingerprint`): every trial's per-step
+actions, rewards, placements and Q-value terms, for value iteration on ANY
+with and without the environment reward and on SWITCH, and for UCT. The
 ``early`` block is their first 10 steps.
+
+The trials are chosen from the committed paper runs so that the code paths of
+the events come early: trials 24 and 3 of ``ANY/R100/mu1/nu10`` place a block
+correctly at steps 51 and 55 (the reward), and trial 15 of
+``SWITCH/R100/mu1/nu5`` places one at step 34, where the fingerprint switches
+MATCHING to OPPOSITE (the task on the step of the switch).
 """
 
 from __future__ import annotations
@@ -10,24 +16,31 @@ import dataclasses
 
 import numpy as np
 
-from devrl.gaze.experiments import _by_schedule, make_config, train
+from devrl.gaze.experiments import make_config, train
 from devrl.profiles import PROFILES, GazeSizes
 
-TRIALS, EARLY_STEPS = 2, 10
-SIZES = GazeSizes(trials=TRIALS, steps=40, switch_steps=20, planner_trials=TRIALS)
-CONFIGS = [("ANY/R100/mu1/nu10", "vi"), ("ANY/R0/mu0/nu1", "vi"), ("SWITCH/R0/mu1/nu5", "vi"),
-           ("SWITCH/R100/mu1/nu1", "vi"), ("ANY/R100/mu0/nu5", "uct"), ("ANY/R100/mu1/nu0", "uct")]
+EARLY_STEPS = 10
+#: (configuration, planner, trials, real steps before the switch, steps after it)
+RUNS = [("ANY/R100/mu1/nu10", "vi", (24, 3), 60, 1), ("ANY/R0/mu0/nu1", "vi", (0, 1), 60, 1),
+        ("SWITCH/R100/mu1/nu5", "vi", (15, 1), 34, 16),
+        ("ANY/R100/mu0/nu5", "uct", (0, 1), 30, 1), ("ANY/R100/mu1/nu0", "uct", (0, 1), 30, 1)]
+
+
+def _config(name, planner, steps, switch_steps):
+    sizes = GazeSizes(trials=2, steps=steps, switch_steps=switch_steps, planner_trials=2)
+    return make_config(name, dataclasses.replace(PROFILES["smoke"], name="fingerprint", gaze=sizes),
+                       planner=planner)
 
 
 def compute() -> dict[str, dict[str, np.ndarray]]:
-    profile = dataclasses.replace(PROFILES["smoke"], name="fingerprint", gaze=SIZES)
-    configs = [make_config(name, profile, planner=planner) for name, planner in CONFIGS]
+    groups: dict[tuple, list] = {}  # one batch per schedule, as the book batches them
+    for name, planner, trials, steps, switch_steps in RUNS:
+        config = _config(name, planner, steps, switch_steps)
+        groups.setdefault((config["steps"], planner), []).extend((config, t) for t in trials)
     full, early = {}, {}
-    for group in _by_schedule(configs):
-        curves = train([(c, trial) for c in group for trial in range(TRIALS)], None)
-        for i, config in enumerate(group):
-            for name in curves[0]:
-                key = f"{config['name']}/{config['planner']}/{name}"
-                full[key] = np.stack([c[name] for c in curves[i * TRIALS:(i + 1) * TRIALS]])
-                early[key] = full[key][:, :EARLY_STEPS]
+    for specs in groups.values():
+        for (config, trial), curves in zip(specs, train(specs, None)):
+            for name, values in curves.items():
+                key = f"{config['name']}/{config['planner']}/trial{trial}/{name}"
+                full[key], early[key] = values, values[:EARLY_STEPS]
     return {"early": early, "full": full}
