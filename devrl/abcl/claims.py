@@ -91,6 +91,3 @@ def claims_3_5(results, profile) -> list[Claim]:
                bootstrap_ci(_part(shares[..., 0], last=LATE), rng=verdict_rng()), "greater",
                profile, n, threshold=0.8),
     ]
-
-
-FIGURE_CLAIMS = {3: claims_3_3, 4: claims_3_4, 5: claims_3_5}

@@ -62,6 +62,3 @@ def figure_3_5(results) -> plt.Figure:
     _per_epsilon(ax, runs, episode_shares(runs), "share of episodes")
     ax.set_ylim(-0.02, 1.02)
     return fig
-
-
-FIGURE_FUNCTIONS = {3: figure_3_3, 4: figure_3_4, 5: figure_3_5}

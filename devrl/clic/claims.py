@@ -279,7 +279,3 @@ def claims_4_7(results, profile) -> list[Claim]:
                "share of imitation on mastered objects, 2nd half: CLIC-RND − CLIC", spent,
                "greater", profile, len(clic)),
     ]
-
-
-FIGURE_CLAIMS = {2: claims_4_2, 3: claims_4_3, 4: claims_4_4, 5: claims_4_5, 6: claims_4_6,
-                 7: claims_4_7}

@@ -175,7 +175,3 @@ def figure_4_7(results) -> plt.Figure:
                           "minibatches per 10K steps")
     fig.tight_layout()
     return fig
-
-
-FIGURE_FUNCTIONS = {2: figure_4_2, 3: figure_4_3, 4: figure_4_4, 5: figure_4_5, 6: figure_4_6,
-                    7: figure_4_7}

@@ -180,6 +180,3 @@ def claims_2_7(results, profile) -> list[Claim]:
                bootstrap_ci(crossing["SWITCH/R100/mu1/nu10"], rng=verdict_rng()), "equivalent",
                profile, n, threshold=1000, margin=500),
     ]
-
-
-FIGURE_CLAIMS = {3: claims_2_3, 4: claims_2_4, 5: claims_2_5, 6: claims_2_6, 7: claims_2_7}

@@ -153,6 +153,3 @@ def figure_planners(comparison) -> plt.Figure:
     axes[0].set_ylabel("accumulated reward")
     axes[-1].legend(fontsize="small", ncol=2)
     return fig
-
-
-FIGURE_FUNCTIONS = {3: figure_2_3, 4: figure_2_4, 5: figure_2_5, 6: figure_2_6, 7: figure_2_7}
