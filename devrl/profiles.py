@@ -35,7 +35,7 @@ class AbclSizes:
     runs: int
     steps: int
     log_every: int  # evaluation / curriculum test period (1000 in the thesis)
-    warmup: int  # transitions stored before the first update (192 in the code)
+    warmup: int  # updates start once more than this many transitions are stored (192)
 
 
 @dataclass(frozen=True)

@@ -48,6 +48,11 @@ class GroupedRing:
         self.next = (self.next + counts) % self.capacity
         self.size = (self.size + counts).clamp(max=self.capacity)
 
+    def clear(self, group: torch.Tensor) -> None:
+        """Empty the groups ``group``."""
+        self.next[group] = 0
+        self.size[group] = 0
+
     def sample(self, group: torch.Tensor, u: torch.Tensor) -> dict:
         """Entries drawn uniformly from groups ``group`` (G,), one per uniform in
         ``u`` (G, K): returns fields of shape (G, K, ...)."""

@@ -74,3 +74,57 @@ def test_test_targets_are_redrawn_unless_fixed(fixed):
 def test_a_killed_batch_resumes_from_its_checkpoint_bit_for_bit(batched, tmp_path, monkeypatch):
     path = tmp_path / "batch.pt"
     assert resumes_bit_for_bit(lambda: AbclBatch(_specs()), batched, path, monkeypatch) == 200
+
+
+def test_ou_noise_is_the_codes_step_of_0_01_and_carries_over_episodes(one_thread):
+    """x ← x − θ x dt + σ √dt n: from 0, one step gives 0.3 · 0.1 · n; an episode
+    start does not reset it."""
+    batch = AbclBatch([(make_config("random", TINY, **SETTINGS, noise="ou"), 0)])
+    batch.act(0)
+    np.testing.assert_allclose(batch.ou, 0.03 * batch.normal[:, 0])
+    before = batch.ou.copy()
+    batch._start_episodes(np.array([0]), row=1)
+    np.testing.assert_array_equal(batch.ou, before)
+    batch.act(1)
+    np.testing.assert_allclose(batch.ou, before * (1 - 0.15 * 0.01) + 0.03 * batch.normal[:, 1])
+
+
+def test_summed_and_averaged_actor_gradients_differ_and_both_run(one_thread):
+    """Adam is nearly invariant to the gradient's scale, not quite (its ε): the
+    actors end close but different."""
+    actors = {}
+    for grad in ("sum", "mean"):
+        batch = AbclBatch([(make_config("baseline", TINY, **SETTINGS, actor_grad=grad), 0)])
+        batch.run()
+        actors[grad] = batch.flat["actor"].data
+    assert not torch.equal(actors["sum"], actors["mean"])
+    with pytest.raises(ValueError, match="actor_grad='median'"):
+        make_config("baseline", TINY, actor_grad="median")
+
+
+@pytest.mark.parametrize("arms", ["fresh", "shared"])
+def test_a_competence_test_shares_its_targets_over_epsilon_and_redraws_the_arm_unless_shared(
+        arms, monkeypatch):
+    batch = AbclBatch([(make_config("active", TINY, **SETTINGS, test_arms=arms), 0)])
+    starts = []
+    episodes = AbclBatch._episodes
+
+    def recording(self, env, actor, epsilon, per_run, qpos, qvel):
+        starts.append(qpos.reshape(self.R, per_run, -1))
+        return episodes(self, env, actor, epsilon, per_run, qpos, qvel)
+
+    monkeypatch.setattr(AbclBatch, "_episodes", recording)
+    batch.log()
+    test = starts[1].reshape(4, 2, -1)  # (ε, targets, qpos) of the one run
+    assert (test[..., -2:] == test[:1, :, -2:]).all()  # the same targets for every ε
+    assert (test[..., :2] == test[:1, :, :2]).all() == (arms == "shared")
+
+
+@pytest.mark.parametrize("last", [False, True])
+def test_a_success_on_the_last_test_step_counts_only_when_asked(last, monkeypatch):
+    batch = AbclBatch([(make_config("baseline", TINY, **SETTINGS, last_step_success=last), 0)])
+    steps = []
+    monkeypatch.setattr(type(batch.test_env), "step", lambda env, action: steps.append(1))
+    batch._episodes(batch.test_env, batch.target_actor, 0.02, 8,
+                    *(np.repeat(x[:, None], 4, 1) for x in batch._draw_states(2)))
+    assert len(steps) == (50 if last else 49)

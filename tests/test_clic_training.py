@@ -2,6 +2,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+import torch
 
 from devrl.clic.experiments import make_config
 from devrl.clic.training import ClicBatch
@@ -71,3 +72,34 @@ def test_config_validation_names_the_parameter():
         make_config("E6/DQN/all", TINY)
     with pytest.raises(ValueError, match="unknown CLIC settings"):
         make_config("E6/CLIC/all", TINY, tau=3)
+
+
+@pytest.mark.parametrize("copy", [True, False])
+def test_imitation_ends_with_a_hard_target_copy_unless_told_not_to(copy):
+    """Step 0 is a demonstration phase: with the code's copy the target equals the
+    online network after it; without, the target keeps its initial copy."""
+    config = make_config("E6/CLIC/all", TINY, **SMALL_SETTINGS, target_after_imitation=copy)
+    batch = ClicBatch([(config, 0)])
+    initial = batch.flat_target.data.clone()
+    batch.demo_phase()
+    assert batch.window["imitation"].sum() > 0  # some minibatches ran
+    same = torch.equal(batch.flat_target.data, batch.flat_online.data)
+    assert same is copy and torch.equal(batch.flat_target.data, initial) is not copy
+
+
+@pytest.mark.parametrize("empty", [False, True])
+def test_the_demonstration_set_is_kept_or_emptied_after_each_phase(empty):
+    config = make_config("E6/CLIC/all", TINY, **SMALL_SETTINGS, empty_demos=empty)
+    batch = ClicBatch([(config, 0)])
+    batch.demo_phase()
+    kept = int(batch.demo_buffer.size.sum())
+    assert (kept == 0) is empty
+    assert int(batch.replay.size.sum()) > 0  # the demos stay in the replay buffer either way
+
+
+def test_each_new_chapter_4_setting_runs_at_smoke():
+    smoke = PROFILES["smoke"]
+    specs = [(make_config("Eh/CLIC/teaching", smoke, empty_demos=True, target_after_imitation=False), 0),
+             (make_config("Eh/CLIC/teaching", smoke), 0)]
+    curves = ClicBatch(specs).run()
+    assert not np.array_equal(curves[0]["q_start"], curves[1]["q_start"])

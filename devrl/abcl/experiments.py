@@ -14,15 +14,21 @@ EXPERIMENT = "abcl"
 #: The numerics version: part of every stored run's key. Bump it when a change
 #: moves the numbers (the fingerprint test says so), then re-record the
 #: fingerprint (``python -m devrl fingerprint --record abcl``).
-NUMERICS = 1
+NUMERICS = 2
 ROOT_SEED = 20180423
 NOISES = ("none", "ou")
+#: The arm's start in a competence test: redrawn for each episode (the code) or
+#: the same for the four ε.
+TEST_ARMS = ("fresh", "shared")
+#: The actor's gradient over a minibatch: summed (the code) or averaged.
+ACTOR_GRADS = ("sum", "mean")
 
 #: DDPG and curriculum settings (§3.3.2, and the original code where the thesis is silent).
 AGENT_SETTINGS = dict(
-    gamma=0.99, actor_lr=1e-4, critic_lr=1e-3, batch=64, replay=1_000_000, tau=1e-3,
+    gamma=0.99, actor_lr=1e-4, critic_lr=1e-3, actor_eps=1e-8, critic_eps=1e-7, actor_grad="sum",
+    batch=64, replay=1_000_000, tau=1e-3,
     epsilons=list(EPSILONS), beta=4.0, mixing=0.0, n_cp=3, test_targets=10,
-    fixed_test_targets=False, eval_episodes=10,
+    fixed_test_targets=False, test_arms="fresh", last_step_success=False, eval_episodes=10,
     eval_epsilon=0.02, noise="none", episode_steps=EPISODE_STEPS)
 
 
@@ -34,10 +40,15 @@ def make_config(strategy: str, profile: Profile, **overrides) -> dict:
         raise ValueError(f"unknown ABCL settings {sorted(unknown)}; allowed: {sorted(AGENT_SETTINGS)}")
     settings = {**AGENT_SETTINGS, **overrides}
     check_choice("noise", settings["noise"], NOISES)
-    check_choice("fixed_test_targets", settings["fixed_test_targets"], (False, True))
+    check_choice("actor_grad", settings["actor_grad"], ACTOR_GRADS)
+    for key in ("fixed_test_targets", "last_step_success"):
+        check_choice(key, settings[key], (False, True))
+    check_choice("test_arms", settings["test_arms"], TEST_ARMS)
     check_float("beta", settings["beta"], low=0.0)
     check_float("mixing", settings["mixing"], low=0.0, high=1.0)
     check_float("gamma", settings["gamma"], low=0.0, high=0.999)
+    for key in ("actor_eps", "critic_eps"):
+        check_float(key, settings[key], low=0.0)
     for key in ("batch", "replay", "n_cp", "test_targets", "eval_episodes", "episode_steps"):
         check_int(key, settings[key], low=1)
     sizes = profile.abcl

@@ -1,5 +1,7 @@
-"""Chapter 3's fingerprint (:mod:`devrl.fingerprint`): the three strategies, two
-seeds each, trained for 600 steps in one batch.
+"""Chapter 3's fingerprint (:mod:`devrl.fingerprint`): the three strategies, and
+ACTIVE-ε with the code's exploration noise and the averaged actor gradient, two
+seeds each, trained for 600 steps in one batch; and ACTIVE-ε with the other
+values of the batch-wide test options in a second batch.
 
 Its accuracies are coarser than the book's (ε ∈ {0.05, …, 0.2}, evaluation at
 0.15) so that successes and competences are already non-zero within 600 steps,
@@ -23,19 +25,27 @@ SEEDS, STEPS, LOG_EVERY, WARMUP = 2, 600, 100, 64
 #: The ``early`` block: the warm-up, then 8 updates and one log.
 EARLY_STEPS = WARMUP + 8
 SETTINGS = dict(epsilons=[0.05, 0.1, 0.15, 0.2], eval_epsilon=0.15, n_cp=2)
+#: Each strategy with the book's settings, and ACTIVE-ε with the other options.
+CONFIGS = [(strategy, {}) for strategy in STRATEGIES] + [("active", dict(noise="ou", actor_grad="mean"))]
+#: The batch-wide options the book's runs leave at their defaults, in a second batch.
+OTHER_OPTIONS = dict(test_arms="shared", last_step_success=True, fixed_test_targets=True)
 
 
-def _trained(steps: int, log_every: int) -> dict[str, np.ndarray]:
+def _trained(steps: int, log_every: int, configs=CONFIGS, options=None,
+             prefix="") -> dict[str, np.ndarray]:
     sizes = AbclSizes(runs=SEEDS, steps=steps, log_every=log_every, warmup=WARMUP)
     profile = dataclasses.replace(PROFILES["smoke"], name="fingerprint", abcl=sizes)
-    specs = [(make_config(s, profile, **SETTINGS), run) for s in STRATEGIES for run in range(SEEDS)]
+    specs = [(make_config(strategy, profile, **SETTINGS, **variant, **(options or {})), run)
+             for strategy, variant in configs for run in range(SEEDS)]
     batch = AbclBatch(specs, "cpu")
     curves = batch.run()
-    out = {f"curves/{name}": np.stack([c[name] for c in curves]) for name in curves[0]}
+    out = {f"{prefix}curves/{name}": np.stack([c[name] for c in curves]) for name in curves[0]}
     parts = {name: part.state_dict() for name, part in batch.parts().items()}
-    out.update(checksums(parts, batch.R, "state/"))
+    out.update(checksums(parts, batch.R, f"{prefix}state/"))
     return out
 
 
 def compute() -> dict[str, dict[str, np.ndarray]]:
-    return {"early": _trained(EARLY_STEPS, EARLY_STEPS), "full": _trained(STEPS, LOG_EVERY)}
+    full = _trained(STEPS, LOG_EVERY)
+    full.update(_trained(STEPS, LOG_EVERY, [("active", {})], OTHER_OPTIONS, "options/"))
+    return {"early": _trained(EARLY_STEPS, EARLY_STEPS), "full": full}

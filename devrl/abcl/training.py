@@ -23,9 +23,12 @@ from devrl.seeding import run_generators, torch_seed
 
 SHARED = ("steps", "log_every", "warmup", "batch", "replay", "episode_steps", "epsilons",
           "test_targets", "fixed_test_targets", "eval_episodes", "eval_epsilon", "actor_lr",
-          "critic_lr", "tau", "n_cp", "gamma")
+          "critic_lr", "actor_eps", "critic_eps", "tau", "n_cp", "gamma", "test_arms",
+          "last_step_success")
 BLOCK = 1000
-OU_THETA, OU_SIGMA = 0.15, 0.3  # the original code's Ornstein-Uhlenbeck noise (off by default)
+#: The original code's Ornstein-Uhlenbeck noise (off by default): time step 0.01,
+#: never reset between episodes.
+OU_THETA, OU_SIGMA, OU_DT = 0.15, 0.3, 0.01
 OBS, ACTIONS = 11, 2
 
 
@@ -57,8 +60,9 @@ class AbclBatch(Batch):
         self.flat = {name: FlatParameters(net) for name, net in (
             ("actor", self.actor), ("critic", self.critic), ("target_actor", self.target_actor),
             ("target_critic", self.target_critic))}
-        self.actor_adam = BatchedAdam(self.flat["actor"], self.s["actor_lr"])
-        self.critic_adam = BatchedAdam(self.flat["critic"], self.s["critic_lr"])
+        self.actor_adam = BatchedAdam(self.flat["actor"], self.s["actor_lr"], eps=self.s["actor_eps"])
+        self.critic_adam = BatchedAdam(self.flat["critic"], self.s["critic_lr"],
+                                       eps=self.s["critic_eps"])
         fields = {"obs": ((OBS,), torch.float32), "action": ((ACTIONS,), torch.float32),
                   "reward": ((), torch.float32), "next_obs": ((OBS,), torch.float32),
                   "terminal": ((), torch.bool)}
@@ -69,6 +73,8 @@ class AbclBatch(Batch):
         n_test, n_eval = self.s["test_targets"] * len(self.eps_values), self.s["eval_episodes"]
         self.test_env, self.eval_env = BatchedReacher(self.R * n_test), BatchedReacher(self.R * n_eval)
         self.noise = np.array([c["noise"] == "ou" for c in self.configs])
+        self.actor_sums = torch.tensor([c["actor_grad"] == "sum" for c in self.configs],
+                                       device=self.device)
         self.ou = np.zeros((self.R, ACTIONS))
         self.tests: list[np.ndarray] = []  # (R, 4) competences, one per test
         self.test_states = None  # the test's start states and targets, kept if fixed
@@ -111,14 +117,14 @@ class AbclBatch(Batch):
                                                          side="right")), len(p) - 1)
         self.episode_counts[ids, self.eps_index[ids]] += 1
         self.t_episode[ids] = 0
-        self.ou[ids] = 0.0
 
     def step(self, k: int) -> None:
-        """Training step ``k``: act, then update once the warm-up is stored."""
+        """Training step ``k``: act, then update once more than ``warmup``
+        transitions are stored."""
         if k > 0 and k % BLOCK == 0:
             self._refill(k)
         self.act(k - self.k_block)
-        if self.replay.size[0] >= self.s["warmup"]:
+        if self.replay.size[0] > self.s["warmup"]:  # the code: once more than 192 are stored
             self.update(self.u[:, k - self.k_block])
 
     def parts(self) -> dict:
@@ -136,7 +142,7 @@ class AbclBatch(Batch):
         epsilon = self.eps_values[self.eps_index]
         obs = self.env.observe(epsilon)
         action = self._policy(self.actor, obs)
-        self.ou += OU_THETA * -self.ou + OU_SIGMA * self.normal[:, j]
+        self.ou += OU_THETA * -self.ou * OU_DT + OU_SIGMA * np.sqrt(OU_DT) * self.normal[:, j]
         action = np.where(self.noise[:, None], np.clip(action + self.ou, -1, 1), action)
         self.env.step(action)
         reward, success = reward_and_success(self.env.fingertip, self.env.target, epsilon)
@@ -151,7 +157,8 @@ class AbclBatch(Batch):
             self._start_episodes(np.flatnonzero(done), row=j + 1)
 
     def update(self, u: torch.Tensor) -> None:
-        """One DDPG update per run: critic, actor (inverted gradients), soft targets."""
+        """One DDPG update per run: critic, actor (inverted gradients, summed over the
+        minibatch as the code, or averaged: ``actor_grad``), soft targets."""
         b = self.replay.sample(torch.arange(self.R, device=self.device), u)
         gamma = self.s["gamma"]
         with torch.no_grad():
@@ -166,18 +173,22 @@ class AbclBatch(Batch):
         dq_da, = torch.autograd.grad(self.critic(b["obs"], action).sum(), action)
         inverted = invert_gradients(dq_da, action.detach())
         self.flat["actor"].zero_grad()
-        (-(action * inverted).sum(-1).mean(-1)).sum().backward()
+        # The code's gradient is summed over the minibatch; "mean" averages it
+        per_sample = -(action * inverted).sum(-1)
+        torch.where(self.actor_sums, per_sample.sum(-1), per_sample.mean(-1)).sum().backward()
         self.actor_adam.step(active)
         soft_update(self.flat["target_actor"], self.flat["actor"], self.s["tau"])
         soft_update(self.flat["target_critic"], self.flat["critic"], self.s["tau"])
 
     def _episodes(self, env: BatchedReacher, actor, epsilon: np.ndarray, per_run: int,
                   qpos, qvel) -> np.ndarray:
-        """Deterministic 50-step episodes, ``per_run`` per run; success of each (R, per_run)."""
+        """Deterministic 50-step episodes, ``per_run`` per run; success of each (R, per_run).
+        A success on the last step counts only with ``last_step_success`` (the code's
+        test loop stops at the step limit before it looks at the success)."""
         env.reset(np.arange(env.n), qpos.reshape(env.n, -1), qvel.reshape(env.n, -1))
         epsilon = np.broadcast_to(np.asarray(epsilon, dtype=float), env.n)
         success = np.zeros(env.n, dtype=bool)
-        for _ in range(self.s["episode_steps"]):
+        for _ in range(self.s["episode_steps"] - (not self.s["last_step_success"])):
             action = self._policy(actor, env.observe(epsilon).reshape(self.R, per_run, OBS))
             env.step(action.reshape(env.n, ACTIONS))
             success |= reward_and_success(env.fingertip, env.target, epsilon)[1]
@@ -188,21 +199,25 @@ class AbclBatch(Batch):
         return np.stack([q for q, _ in states]), np.stack([v for _, v in states])
 
     def log(self) -> None:
-        """Every ``log_every`` steps: the evaluation at ε = 0.02 (Figure 3.3) and the
-        test of the target actor on the same targets with every ε (ACTIVE-ε's
-        competences; new targets at each test unless ``fixed_test_targets``),
-        then the new competence progress."""
+        """Every ``log_every`` steps: the evaluation of the online actor at ε = 0.02
+        and the test of the target actor on the same targets with every ε (the
+        competences: ACTIVE-ε's, and at ε = 0.02 the code's measure of Figure 3.3;
+        new targets at each test unless ``fixed_test_targets``; the arm's start
+        redrawn for each episode, or shared by the four ε: ``test_arms``), then the
+        new competence progress."""
         n_eps, targets = len(self.eps_values), self.s["test_targets"]
         qpos, qvel = self._draw_states(self.s["eval_episodes"])
         evaluation = self._episodes(self.eval_env, self.actor, self.s["eval_epsilon"],
                                     self.s["eval_episodes"], qpos, qvel)
         if self.test_states is None or not self.s["fixed_test_targets"]:
             self.test_states = self._draw_states(targets)
-        qpos, qvel = self.test_states
-        tiled = lambda x: np.repeat(x[:, None], n_eps, 1)  # noqa: E731  (same targets, every ε)
+        qpos, qvel = (np.repeat(x[:, None], n_eps, 1) for x in self.test_states)  # every ε
+        if self.s["test_arms"] == "fresh":  # the same targets, the arm reset for each episode
+            arm_qpos, qvel = (x.reshape(qpos.shape) for x in self._draw_states(n_eps * targets))
+            qpos = np.concatenate([arm_qpos[..., :-2], qpos[..., -2:]], -1)
         epsilon = np.repeat(self.eps_values, targets)[None].repeat(self.R, 0).reshape(-1)
         test = self._episodes(self.test_env, self.target_actor, epsilon, n_eps * targets,
-                              tiled(qpos), tiled(qvel))
+                              qpos, qvel)
         self.tests.append(test.reshape(self.R, n_eps, targets).mean(-1))
         self.cp = competence_progress(np.stack(self.tests, 1), self.s["n_cp"])
         for name, value in (("success", evaluation.mean(-1)), ("competence", self.tests[-1]),

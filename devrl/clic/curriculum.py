@@ -45,9 +45,11 @@ class Outcomes:
         return self._window_mean(0)
 
     def thesis_progress(self, wait_full: torch.Tensor | bool = False) -> torch.Tensor:
-        """LP_k = |C_k − C_{k−l}|, with C_{k−l} the mean of the l outcomes before
-        the last l. The thesis is silent on the first 2l episodes: there C_{k−l}
-        is 0 (so LP = C_k), or, for the runs where ``wait_full`` is true, LP = 0."""
+        """LP_k = |C_k − C_{k−l}|, with C_{k−l} the mean of the (up to) l outcomes
+        before the last l. The thesis is silent on the first 2l episodes: C_{k−l}
+        is 0 while there are at most l outcomes (so LP = C_k), then the mean of the
+        partial older window; for the runs where ``wait_full`` is true, LP = 0
+        until 2l outcomes exist."""
         progress = (self.competence() - self._window_mean(self.window)).abs()
         early = torch.as_tensor(wait_full, device=progress.device).reshape(-1, 1)
         return torch.where(early & (self.count < 2 * self.window), 0.0, progress)

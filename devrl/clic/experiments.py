@@ -19,7 +19,7 @@ EXPERIMENT = "clic"
 #: The numerics version: part of every stored run's key. Bump it when a change
 #: moves the numbers (the fingerprint test says so), then re-record the
 #: fingerprint (``python -m devrl fingerprint --record clic``).
-NUMERICS = 1
+NUMERICS = 2
 ROOT_SEED = 20190606
 #: ε' of the curriculum (§4.4.4): proportional to LP for CLIC, uniform for CLIC-RND.
 AGENTS = {"CLIC": 0.2, "CLIC-RND": 1.0}
@@ -32,7 +32,8 @@ EARLY_LP = ("competence", "zero")
 AGENT_SETTINGS = dict(
     gamma=0.99, lr=1e-3, batch=64, replay=100_000, target_every=1000, timeout=200,
     window=100, demos=25, n_imit=100, demo_capacity=1000, margin=1.0, min_demos=64,
-    temperature=1.0, bob_horizon=200, lp="thesis", early_lp="competence", reward="thesis")
+    temperature=1.0, bob_horizon=200, lp="thesis", early_lp="competence", reward="thesis",
+    target_after_imitation=True, empty_demos=False)
 
 #: Bob's behaviour per condition: (mode, objects acted on; empty = all).
 BOBS = {"none": ("none", ()), "all": ("random", ()), "123": ("random", (0, 1, 2)),
@@ -65,6 +66,8 @@ def make_config(name: str, profile: Profile, **overrides) -> dict:
     check_choice("lp", settings["lp"], LP_MEASURES)
     check_choice("early_lp", settings["early_lp"], EARLY_LP)
     check_choice("reward", settings["reward"], REWARDS)
+    for key in ("target_after_imitation", "empty_demos"):
+        check_choice(key, settings[key], (False, True))
     check_float("gamma", settings["gamma"], low=0.0, high=0.999)
     for key in ("batch", "replay", "target_every", "timeout", "window", "demos", "n_imit",
                 "demo_capacity", "min_demos", "bob_horizon"):

@@ -1,6 +1,7 @@
 """Chapter 4's fingerprint (:mod:`devrl.fingerprint`): four configurations (E6,
 E3 and Eh; CLIC and CLIC-RND; Bob absent, random, restricted and teaching; the
-thesis' and the code's progress, reward and early LP), two seeds each, 3,000
+thesis' and the code's progress, reward, early LP, demonstration set and target
+copy after imitation), two seeds each, 3,000
 steps in one batch: three demonstration phases with their imitation, the
 warm-up, 2,744 updates and two target copies.
 """
@@ -20,7 +21,8 @@ SEEDS, STEPS, LOG_EVERY, WARMUP, DEMO_EVERY = 2, 3_000, 500, 256, 1_000
 #: The ``early`` block: a demonstration phase, the warm-up, 44 updates and one log.
 EARLY_STEPS = 300
 CONFIGS = [("E6/CLIC/all", {}), ("E3/CLIC-RND/none", {}), ("Eh/CLIC/teaching", {}),
-           ("Eh/CLIC-RND/56", dict(lp="code", early_lp="zero", reward="code"))]
+           ("Eh/CLIC-RND/56", dict(lp="code", early_lp="zero", reward="code", empty_demos=True,
+                                   target_after_imitation=False))]
 
 
 def _trained(steps: int, log_every: int) -> dict[str, np.ndarray]:

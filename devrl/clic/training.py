@@ -95,6 +95,8 @@ class ClicBatch(Batch):
         self.q_low = self.r_failure / (1 - self.gamma)
         self.q_high = self.r_success
         self.code_lp = torch.tensor([x["lp"] == "code" for x in c], device=d)
+        self.copy_after_imitation = torch.tensor([x["target_after_imitation"] for x in c], device=d)
+        self.empty_demos = torch.tensor([x["empty_demos"] for x in c], device=d)
         self.lp_wait_full = torch.tensor([x["early_lp"] == "zero" for x in c], device=d)
         self.bob_mode = torch.tensor([BOB_MODES[x["bob"]] for x in c], device=d)
         allowed = torch.zeros((len(c), len(self.layouts[0].objects)), dtype=torch.bool)
@@ -197,7 +199,8 @@ class ClicBatch(Batch):
 
     def demo_phase(self) -> None:
         """Bob's d trajectories, their storage, then N_imit imitation minibatches
-        (Algorithm 7, lines 11-22)."""
+        (Algorithm 7, lines 11-22); the per-object demonstration rings are kept
+        across phases (the code) or emptied after each (``empty_demos``, line 22)."""
         s = self.s
         u_object = self._uniforms((1,))[:, 0]
         u_bob = self._uniforms((s["demos"], s["bob_horizon"], 2))
@@ -213,10 +216,14 @@ class ClicBatch(Batch):
         self.demo_buffer.extend(demos.run * self.n + demos.goal, values)
         for m in range(s["n_imit"]):
             self.imitate(u_imit[:, m])
+        if self.empty_demos.any():  # Algorithm 7, line 22: D ← ∅
+            objects = torch.arange(self.n, device=self.device)
+            self.demo_buffer.clear((self.rows[self.empty_demos, None] * self.n + objects).reshape(-1))
 
     def imitate(self, u: torch.Tensor) -> None:
         """One imitation minibatch: J_DQ + J_I (eqs. 4.2, 4.3) on the demos of an
-        object drawn by the curriculum among those with enough demos."""
+        object drawn by the curriculum among those with enough demos, then (as the
+        code, unless ``target_after_imitation`` is off) a hard target copy."""
         available = self.demo_buffer.size.view(self.R, self.n) > self.s["min_demos"]
         active = available.any(-1)
         if not active.any():
@@ -228,6 +235,8 @@ class ClicBatch(Batch):
         self.flat_online.zero_grad()
         (loss * active).sum().backward()
         self.imitation_adam.step(active)
+        # the original code's imit() ends with a hard target copy
+        copy_where(self.flat_target, self.flat_online, active & self.copy_after_imitation)
         self.window["imitation"][self.rows[active], goal[active]] += 1
 
     def log(self) -> None:
