@@ -80,6 +80,11 @@ def run_summary(results: dict[str, list]):
     return Table(pd.DataFrame(rows), precision=2)
 
 
+def table(rows: list[dict]):
+    """A list of rows (dicts) as a page's :class:`Table`."""
+    return Table(pd.DataFrame(rows))
+
+
 class Table:
     """A table as a page shows it: HTML in the book, plain text elsewhere, both the
     same at every execution (pandas' Styler gives each table a random id and its

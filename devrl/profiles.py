@@ -63,6 +63,10 @@ class Profile:
             for field in dataclasses.fields(sizes):
                 check_int(f"{self.name}.{type(sizes).__name__}.{field.name}",
                           getattr(sizes, field.name), low=1)
+        for sizes in (self.abcl, self.clic):
+            if sizes.steps < sizes.log_every:
+                raise ParameterError(f"{self.name}.{type(sizes).__name__}.steps={sizes.steps} is "
+                                     f"below its log_every={sizes.log_every}: a run would log nothing")
 
 
 PROFILES: dict[str, Profile] = {

@@ -24,7 +24,7 @@ BIN = Path(sys.executable).parent
 #: Figures each chapter's notebook must save (grows with the chapter issues).
 EXPECTED_FIGURES = {2: [3, 4, 5, 6, 7], 3: [3, 4, 5], 4: [1, 2, 3, 4, 5, 6, 7]}
 #: Figures of the book's own beyond the thesis' (no claims attached).
-EXTRA_FIGURES = {2: ["3_planners"]}
+EXTRA_FIGURES = {2: ["3_planners"], 3: ["3_evaluation"]}
 CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 
 

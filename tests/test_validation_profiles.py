@@ -69,3 +69,11 @@ def test_resolve_profile_order(monkeypatch):
 def test_resolve_profile_rejects_unknown_chapter():
     with pytest.raises(ParameterError, match=r"chapter=7 is not allowed; choose one of: 2, 3, 4"):
         resolve_profile("smoke", 7)
+
+
+def test_a_profile_whose_runs_would_log_nothing_is_refused_before_any_compute():
+    smoke = PROFILES["smoke"]
+    with pytest.raises(ParameterError, match=r"AbclSizes.steps=100 is below its log_every=200"):
+        dataclasses.replace(smoke, abcl=dataclasses.replace(smoke.abcl, steps=100))
+    with pytest.raises(ParameterError, match=r"ClicSizes.steps=400 is below its log_every=500"):
+        dataclasses.replace(smoke, clic=dataclasses.replace(smoke.clic, steps=400))

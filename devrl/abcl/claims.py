@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from devrl.abcl.figures import curves, episode_shares, steps_of
+from devrl.abcl.figures import MEASURES, curves, episode_shares, steps_of, success
 from devrl.claims import Claim, verdict_rng
 from devrl.stats import area_under_curve, bootstrap_ci, bootstrap_diff_ci
 
@@ -33,12 +33,13 @@ def _diff(a, b, statistic=np.mean):
     return bootstrap_diff_ci(a, b, statistic, rng=verdict_rng())
 
 
-def claims_3_3(results, profile) -> list[Claim]:
-    success = {s: curves(r, "success") for s, r in results.items()}
+def claims_3_3(results, profile, measure: str = "test") -> list[Claim]:
+    """Figure 3.3's claims on the success at ε = 0.02 by ``measure``."""
+    success_of = {s: success(r, measure) for s, r in results.items()}
     steps = steps_of(results["baseline"])
-    auc = {s: area_under_curve(v, steps) for s, v in success.items()}
-    final = {s: _part(v, last=LATE) for s, v in success.items()}
-    early = {s: _part(v, first=EARLY) for s, v in success.items()}
+    auc = {s: area_under_curve(v, steps) for s, v in success_of.items()}
+    final = {s: _part(v, last=LATE) for s, v in success_of.items()}
+    early = {s: _part(v, first=EARLY) for s, v in success_of.items()}
     n = len(auc["baseline"])
     return [
         _claim("3.3", "RANDOM-ε beats the baseline at ε = 0.02",
@@ -91,3 +92,11 @@ def claims_3_5(results, profile) -> list[Claim]:
                bootstrap_ci(_part(shares[..., 0], last=LATE), rng=verdict_rng()), "greater",
                profile, n, threshold=0.8),
     ]
+
+
+def sensitivity(results, profile):
+    """The verdicts of Figure 3.3's claims under each measure of the success
+    (the deviation that could move them): one row per claim."""
+    verdicts = {m: claims_3_3(results, profile, m) for m in MEASURES}
+    return [{"claim": claim.thesis, **{MEASURES[m]: verdicts[m][i].verdict for m in MEASURES}}
+            for i, claim in enumerate(verdicts["test"])]

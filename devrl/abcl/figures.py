@@ -7,6 +7,7 @@ import numpy as np
 import seaborn as sns
 
 from devrl.plotting import band_plot, log_steps
+from devrl.validation import check_choice
 
 STRATEGY_LABELS = {"baseline": "baseline (ε = 0.02)", "random": "RANDOM-ε", "active": "ACTIVE-ε"}
 
@@ -21,19 +22,36 @@ def curves(runs, name: str) -> np.ndarray:
     return np.stack([r.curves[name] for r in runs])
 
 
+#: Figure 3.3's success at ε = 0.02: the competence test's score (the target actor
+#: on the test's 10 fresh targets: the original code's measure) or the separate
+#: evaluation of the online actor on 10 other targets.
+MEASURES = {"test": "competence test (target actor)", "evaluation": "evaluation (online actor)"}
+
+
+def success(runs, measure: str = "test") -> np.ndarray:
+    """Runs × logs: the success rate at ε = 0.02 by ``measure`` (:data:`MEASURES`)."""
+    check_choice("measure", measure, MEASURES)
+    if measure == "evaluation":
+        return curves(runs, "success")
+    config = runs[0].record["config"]
+    return curves(runs, "competence")[..., config["epsilons"].index(config["eval_epsilon"])]
+
+
 def episode_shares(runs) -> np.ndarray:
     """Runs × logs × ε: share of the episodes of each log window started with each ε."""
     episodes = curves(runs, "episodes")
     return episodes / np.maximum(episodes.sum(-1, keepdims=True), 1)
 
 
-def figure_3_3(results) -> plt.Figure:
-    """Success rate at ε = 0.02, mean ± 1 std over runs, for the three strategies."""
+def figure_3_3(results, measure: str = "test") -> plt.Figure:
+    """Success rate at ε = 0.02 (``measure``), mean ± 1 std over runs, for the three
+    strategies."""
     fig, ax = plt.subplots(figsize=(6, 3.8))
     for strategy, runs in results.items():
-        band_plot(ax, steps_of(runs) / 1000, curves(runs, "success"), STRATEGY_LABELS[strategy],
+        band_plot(ax, steps_of(runs) / 1000, success(runs, measure), STRATEGY_LABELS[strategy],
                   center="mean")
-    ax.set(xlabel="steps (×1000)", ylabel="success rate at ε = 0.02", ylim=(-0.02, 1.02))
+    ax.set(xlabel="steps (×1000)", ylabel="success rate at ε = 0.02", ylim=(-0.02, 1.02),
+           title=MEASURES[measure])
     ax.legend(loc="upper left")
     return fig
 
