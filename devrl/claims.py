@@ -4,8 +4,11 @@ Each claim is reduced to one statistic with a confidence interval (a
 difference of areas under curves, a count, a proportion...) and a direction.
 Its verdict is *holds* when the whole interval lies on the claimed side,
 *does not hold* when the whole interval lies on the other side (or outside the
-equivalence margin), and *inconclusive* otherwise. A claim that does not
-reproduce is reported as such: nothing here is tuned to make it hold.
+equivalence margin), and *inconclusive* otherwise. A claim about steps the
+profile's runs do not reach (the thesis' "first 150K steps" in a 100K-step run)
+is *not testable at this profile*: it is never judged on a rescaled window. A
+claim that does not reproduce is reported as such: nothing here is tuned to
+make it hold.
 """
 
 from __future__ import annotations
@@ -23,6 +26,8 @@ from devrl.files import atomic_write
 from devrl.validation import check_choice, check_float
 
 HOLDS, FAILS, INCONCLUSIVE = "holds", "does not hold", "inconclusive"
+NOT_TESTABLE = "not testable at this profile"
+VERDICTS = (HOLDS, FAILS, INCONCLUSIVE, NOT_TESTABLE)
 #: greater: statistic > threshold; less: statistic < threshold;
 #: equivalent: |statistic - threshold| < margin.
 DIRECTIONS = ("greater", "less", "equivalent")
@@ -72,16 +77,24 @@ class Claim:
     ci_high: float
     verdict: str
     profile: str
-    n: int  # seeds (or items) the statistic is computed over
+    n: int  # seeds (or items) that entered the statistic
+    note: str = ""  # how the interval was computed, or why the claim is not testable
 
     @classmethod
     def test(cls, *, chapter, figure, thesis, statistic, value, ci, direction, profile, n,
-             threshold=0.0, margin=0.0) -> Claim:
+             threshold=0.0, margin=0.0, note="") -> Claim:
         """Build a claim and compute its verdict from ``ci = (low, high)``."""
         low, high = (float(c) for c in ci)
         return cls(chapter, figure, thesis, statistic, float(value), low, high,
-                   verdict(low, high, direction, threshold, margin), profile, int(n))
+                   verdict(low, high, direction, threshold, margin), profile, int(n), note)
 
+    @classmethod
+    def untestable(cls, *, chapter, figure, thesis, statistic, profile, needs: int,
+                   reached: int) -> Claim:
+        """A claim about step ``needs`` of runs that end at step ``reached``."""
+        nan = float("nan")
+        return cls(chapter, figure, thesis, statistic, nan, nan, nan, NOT_TESTABLE, profile, 0,
+                   f"needs runs of {needs:,} steps; this profile's end at {reached:,}")
 
     @classmethod
     def from_estimate(cls, estimate, **kwargs) -> Claim:
@@ -93,10 +106,11 @@ class Claim:
 def claims_table(claims: Iterable[Claim]) -> pd.DataFrame:
     """The claims as a table for display under their figure."""
     rows = [{"figure": c.figure, "thesis claim": c.thesis, "statistic": c.statistic,
-             "value": f"{c.value:.3g}", "95% CI": f"[{c.ci_low:.3g}, {c.ci_high:.3g}]",
-             "n": c.n, "verdict": c.verdict} for c in claims]
+             "value": "—" if np.isnan(c.value) else f"{c.value:.3g}",
+             "95% CI": "—" if np.isnan(c.ci_low) else f"[{c.ci_low:.3g}, {c.ci_high:.3g}]",
+             "n": c.n, "verdict": c.verdict, "interval": c.note} for c in claims]
     return pd.DataFrame(rows, columns=["figure", "thesis claim", "statistic", "value",
-                                       "95% CI", "n", "verdict"])
+                                       "95% CI", "n", "verdict", "interval"])
 
 
 def write_claims(path: str | os.PathLike, claims: Iterable[Claim]) -> None:

@@ -1,9 +1,17 @@
 """Statistics over seeds (the leading axis of every array here).
 
 The thesis plots medians with 25-75% bands (Chapters 2 and 4) and means with
-one standard deviation (Chapter 3). Verdicts on claims use percentile bootstrap
-confidence intervals over seeds; with one task per figure, the stratified
-bootstrap of Agarwal et al. (2021) reduces to this.
+one standard deviation (Chapter 3). Verdicts on claims need intervals whose
+coverage holds at the book's sample sizes (4, 10 and 30 seeds or trials):
+``tests/test_coverage.py`` simulates normal, skewed and 0/1 data at those
+sizes. Student-t intervals of a mean (:func:`t_interval`), of paired
+differences (:func:`paired_t_interval`) and Welch's interval of a difference of
+independent means (:func:`welch_interval`) keep their 95% within a few points
+on normal data and on rates of 10 trials from n = 4 on, and on 0/1 outcomes
+from n = 10; the F interval of a ratio of standard deviations
+(:func:`sd_ratio_interval`) on normal data. The percentile bootstrap, used
+before, covers about 78% at n = 4 and 89% at n = 10 on normal data; it stays
+here for the chapters not yet moved to these intervals.
 """
 
 from __future__ import annotations
@@ -17,6 +25,23 @@ from devrl.validation import check_float, check_int
 
 Statistic = Callable[..., np.ndarray]
 
+#: The intervals a verdict may use, per kind of per-seed value, and the smallest
+#: sample size from which ``tests/test_coverage.py`` verifies their 95% within
+#: ±3 points: "continuous" values are simulated normal, "rate" values as
+#: successes out of 10 trials, "binary" ones as 0/1 outcomes.
+CALIBRATED = {("t", "continuous"): 4, ("t", "rate"): 4, ("t", "binary"): 10,
+              ("paired_t", "continuous"): 4, ("paired_t", "rate"): 4,
+              ("welch", "continuous"): 4, ("welch", "rate"): 4,
+              ("sd_ratio", "continuous"): 4, ("paired_sd_ratio", "continuous"): 4}
+#: The sample sizes of the book (seeds or trials) at which coverage is verified.
+SAMPLE_SIZES = (4, 10, 30)
+
+
+def calibrated(interval: str, kind: str, n: int) -> bool:
+    """Whether ``interval`` is verified for ``n`` values of ``kind`` (:data:`CALIBRATED`)."""
+    smallest = CALIBRATED.get((interval, kind))
+    return smallest is not None and n >= smallest
+
 
 def median_iqr(x, axis: int = 0):
     """Median and the 25th and 75th percentiles (linear interpolation)."""
@@ -28,6 +53,78 @@ def mean_std(x, axis: int = 0, ddof: int = 1):
     """Mean and standard deviation (sample standard deviation by default)."""
     x = np.asarray(x, dtype=float)
     return x.mean(axis=axis), x.std(axis=axis, ddof=ddof)
+
+
+def _t(values, confidence: float):
+    values = np.asarray(values, dtype=float)
+    check_float("confidence", confidence, low=0.0, high=1.0)
+    if values.ndim != 1 or len(values) < 2:
+        raise ValueError(f"a t interval needs at least 2 values, got shape {values.shape}")
+    return values, _scipy_stats.t.ppf(0.5 + confidence / 2, len(values) - 1)
+
+
+def t_interval(x, confidence: float = 0.95) -> tuple[float, float, float]:
+    """The mean of ``x`` (one value per seed) and its Student-t interval."""
+    x, quantile = _t(x, confidence)
+    mean, half = x.mean(), quantile * x.std(ddof=1) / np.sqrt(len(x))
+    return float(mean), float(mean - half), float(mean + half)
+
+
+def paired_t_interval(a, b, confidence: float = 0.95) -> tuple[float, float, float]:
+    """mean(a − b) over seeds paired by index (the same seed under two settings)
+    and its Student-t interval."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if a.shape != b.shape:
+        raise ValueError(f"paired samples differ in shape: {a.shape} vs {b.shape}")
+    return t_interval(a - b, confidence)
+
+
+def welch_interval(a, b, confidence: float = 0.95) -> tuple[float, float, float]:
+    """mean(a) − mean(b) for independent groups and Welch's interval."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    check_float("confidence", confidence, low=0.0, high=1.0)
+    va, vb = a.var(ddof=1) / len(a), b.var(ddof=1) / len(b)
+    diff, se = a.mean() - b.mean(), np.sqrt(va + vb)
+    if se == 0:
+        return float(diff), float(diff), float(diff)
+    dof = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1))
+    half = _scipy_stats.t.ppf(0.5 + confidence / 2, dof) * se
+    return float(diff), float(diff - half), float(diff + half)
+
+
+def sd_ratio_interval(a, b, confidence: float = 0.95) -> tuple[float, float, float]:
+    """sd(a) / sd(b) for independent groups and its F interval (exact for normal
+    data): a claim that a varies less than b holds when the interval is below 1."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    check_float("confidence", confidence, low=0.0, high=1.0)
+    sa, sb = a.std(ddof=1), b.std(ddof=1)
+    if sb == 0:
+        return float("nan"), float("nan"), float("nan")
+    ratio, tail = sa / sb, (1 - confidence) / 2
+    f_high = _scipy_stats.f.ppf(1 - tail, len(a) - 1, len(b) - 1)
+    f_low = _scipy_stats.f.ppf(tail, len(a) - 1, len(b) - 1)
+    return float(ratio), float(ratio / np.sqrt(f_high)), float(ratio / np.sqrt(f_low))
+
+
+def paired_sd_ratio_interval(a, b, confidence: float = 0.95) -> tuple[float, float, float]:
+    """sd(a) / sd(b) over seeds paired by index and its Pitman–Morgan interval
+    (exact for bivariate normal data): with F = s_a²/s_b², r the correlation of a
+    and b and K = 1 + 2(1 − r²) t²(n − 2) / (n − 2), the variance ratio lies in
+    F·[K − √(K² − 1), K + √(K² − 1)]."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    check_float("confidence", confidence, low=0.0, high=1.0)
+    n = len(a)
+    if a.shape != b.shape or n < 3:
+        raise ValueError(f"paired samples of at least 3 values needed, got {a.shape}, {b.shape}")
+    sa, sb = a.std(ddof=1), b.std(ddof=1)
+    if sa == 0 or sb == 0:
+        return float("nan"), float("nan"), float("nan")
+    r = np.corrcoef(a, b)[0, 1]
+    t = _scipy_stats.t.ppf(0.5 + confidence / 2, n - 2)
+    k = 1 + 2 * (1 - r ** 2) * t ** 2 / (n - 2)
+    f = (sa / sb) ** 2
+    spread = np.sqrt(k ** 2 - 1)
+    return float(sa / sb), float(np.sqrt(f * (k - spread))), float(np.sqrt(f * (k + spread)))
 
 
 def _check_bootstrap(n_resamples, confidence):

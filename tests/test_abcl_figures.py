@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from devrl.abcl.figures import success
+from devrl.abcl.figures import episode_shares, success
 from devrl.store import RunResult
 from devrl.validation import ParameterError
 
@@ -21,3 +21,12 @@ def test_figure_3_3_measures_the_tests_epsilon_002_score_or_the_separate_evaluat
     np.testing.assert_array_equal(success(runs, "evaluation"), [[0.0, 0.5, 1.0], [1.0, 1.0, 1.0]])
     with pytest.raises(ParameterError, match="measure='online'"):
         success(runs, "online")
+
+
+def test_episode_shares_per_window_and_since_the_start():
+    run = RunResult({"episodes": np.array([[2.0, 0, 0, 0], [0, 2.0, 0, 0], [0, 0, 0, 0]])},
+                    {"config": CONFIG})
+
+    np.testing.assert_array_equal(episode_shares([run])[0, :, :2], [[1, 0], [0, 1], [0, 0]])
+    np.testing.assert_array_equal(episode_shares([run], cumulative=True)[0, :, :2],
+                                  [[1, 0], [0.5, 0.5], [0.5, 0.5]])

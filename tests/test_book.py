@@ -17,6 +17,7 @@ import nbformat
 import pytest
 from selenium.webdriver.support.ui import WebDriverWait
 
+from devrl.claims import VERDICTS
 from devrl.cli import CHAPTER_NOTEBOOKS, available_chapters
 
 REPO = Path(__file__).resolve().parent.parent
@@ -103,7 +104,7 @@ def test_claims_collected_for_every_expected_figure(regenerated):
     for chapter, numbers in EXPECTED_FIGURES.items():
         assert {f"{chapter}.{n}" for n in numbers} <= figures
     assert {c["profile"] for c in claims} == {"smoke"}
-    assert {c["verdict"] for c in claims} <= {"holds", "does not hold", "inconclusive"}
+    assert {c["verdict"] for c in claims} <= set(VERDICTS)
 
 
 def test_regenerate_prints_the_status_of_every_chapter_first(first_regeneration):

@@ -1,97 +1,192 @@
 """Chapter 3's claims about Figures 3.3-3.5, tested on the regenerated runs.
 
-The thesis speaks of "the first ~150K steps" of 500K-step runs; at a shorter
-profile the same fractions of the run are used (the first 30%, the last 10%).
+Each claim is judged at the thesis' own steps (§3.3.3): "the first 150K steps",
+"after about 150K steps" and "in the end" of its runs, taken as the last 50,000
+of the 500,000 steps the code ran (the thesis states no run length). A claim
+about steps a profile's runs do not reach is not testable at that profile.
+
+The three strategies' runs of one index share their seed (the same initial
+networks, the same first targets): strategies are compared run by run, with
+paired t intervals of the differences, and variances with the Pitman–Morgan
+interval of paired standard deviations (:mod:`devrl.stats`).
+
+Competence progress is mostly the binomial noise of 10 test episodes: a
+competence that does not change still gives eq. 3.5 a positive value, larger
+the closer it is to 0.5. The claims on cp subtract that noise
+(:func:`noise_cp`), and the claim on which ε ACTIVE-ε samples compares with
+the shares eq. 3.6 gives to that noise alone (:func:`noise_share`).
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy import stats as scipy_stats
 
+from devrl.abcl.curriculum import active_probabilities
 from devrl.abcl.figures import MEASURES, curves, episode_shares, steps_of, success
 from devrl.claims import Claim, verdict_rng
-from devrl.stats import area_under_curve, bootstrap_ci, bootstrap_diff_ci
+from devrl.stats import paired_sd_ratio_interval, paired_t_interval, t_interval
 
-EARLY, LATE = 0.3, 0.1
+#: The thesis' time points (§3.3.3), in training steps.
+EARLY_END, THESIS_STEPS, END_START = 150_000, 500_000, 450_000
+#: Noise draws per log for the shares eq. 3.6 gives to noise alone.
+NOISE_DRAWS = 200
 
 
-def _claim(figure, thesis, statistic, estimate, direction, profile, n, **kwargs) -> Claim:
+def _claim(figure, thesis, statistic, estimate, direction, profile, n, note, **kwargs) -> Claim:
     return Claim.from_estimate(estimate, chapter=3, figure=figure, thesis=thesis,
                                statistic=statistic, direction=direction, profile=profile, n=n,
-                               **kwargs)
+                               note=note, **kwargs)
 
 
-def _part(values, first: float | None = None, last: float | None = None):
-    """Per run, the mean over the first or last fraction of the logs (axis 1)."""
-    n = values.shape[1]
-    if first is not None:
-        return values[:, :max(1, int(round(n * first)))].mean(1)
-    return values[:, -max(1, int(round(n * last))):].mean(1)
+def _testable(figure, thesis, statistic, steps, needs, profile) -> Claim | None:
+    """The not-testable claim when the runs end before step ``needs``, else None."""
+    if steps[-1] < needs:
+        return Claim.untestable(chapter=3, figure=figure, thesis=thesis, statistic=statistic,
+                                profile=profile, needs=needs, reached=int(steps[-1]))
+    return None
 
 
-def _diff(a, b, statistic=np.mean):
-    return bootstrap_diff_ci(a, b, statistic, rng=verdict_rng())
+def window_mean(values, steps, start: int, end: int) -> np.ndarray:
+    """Per run, the mean of the logs taken in (start, end] (axis 1), NaN logs left out."""
+    inside = (steps > start) & (steps <= end)
+    if not inside.any():
+        raise ValueError(f"no log in ({start:,}, {end:,}]")
+    return np.nanmean(values[:, inside], 1)
+
+
+def _paired(a, b):
+    return paired_t_interval(a, b), f"paired t over {len(a)} seeds"
 
 
 def claims_3_3(results, profile, measure: str = "test") -> list[Claim]:
     """Figure 3.3's claims on the success at ε = 0.02 by ``measure``."""
-    success_of = {s: success(r, measure) for s, r in results.items()}
+    rate = {s: success(r, measure) for s, r in results.items()}
     steps = steps_of(results["baseline"])
-    auc = {s: area_under_curve(v, steps) for s, v in success_of.items()}
-    final = {s: _part(v, last=LATE) for s, v in success_of.items()}
-    early = {s: _part(v, first=EARLY) for s, v in success_of.items()}
-    n = len(auc["baseline"])
-    return [
-        _claim("3.3", "RANDOM-ε beats the baseline at ε = 0.02",
-               "mean success over the run: RANDOM − baseline",
-               _diff(auc["random"], auc["baseline"]), "greater", profile, n),
-        _claim("3.3", "RANDOM-ε varies less across runs than the baseline",
-               "std over runs of the final success (last 10%): RANDOM − baseline",
-               _diff(final["random"], final["baseline"], np.std), "less", profile, n),
-        _claim("3.3", "ACTIVE-ε beats RANDOM-ε", "mean success over the run: ACTIVE − RANDOM",
-               _diff(auc["active"], auc["random"]), "greater", profile, n),
-        _claim("3.3", "ACTIVE-ε progresses faster early on",
-               "mean success over the first 30%: ACTIVE − RANDOM",
-               _diff(early["active"], early["random"]), "greater", profile, n),
-        _claim("3.3", "ACTIVE-ε reaches a higher final accuracy",
-               "final success (last 10%): ACTIVE − RANDOM",
-               _diff(final["active"], final["random"]), "greater", profile, n),
-        _claim("3.3", "ACTIVE-ε varies less across runs than RANDOM-ε",
-               "std over runs of the final success: ACTIVE − RANDOM",
-               _diff(final["active"], final["random"], np.std), "less", profile, n),
+    n = len(rate["baseline"])
+    specs = [
+        ("RANDOM-ε beats the baseline at ε = 0.02", "mean success over 500K steps: RANDOM − baseline",
+         ("random", "baseline"), (0, THESIS_STEPS), "mean", "greater"),
+        ("RANDOM-ε varies less across runs than the baseline",
+         "sd over runs of the success in the end (450K-500K): RANDOM / baseline",
+         ("random", "baseline"), (END_START, THESIS_STEPS), "sd", "less"),
+        ("ACTIVE-ε beats RANDOM-ε", "mean success over 500K steps: ACTIVE − RANDOM",
+         ("active", "random"), (0, THESIS_STEPS), "mean", "greater"),
+        ("ACTIVE-ε progresses faster early on", "mean success over the first 150K: ACTIVE − RANDOM",
+         ("active", "random"), (0, EARLY_END), "mean", "greater"),
+        ("ACTIVE-ε reaches a higher final accuracy",
+         "success in the end (450K-500K): ACTIVE − RANDOM",
+         ("active", "random"), (END_START, THESIS_STEPS), "mean", "greater"),
+        ("ACTIVE-ε varies less across runs than RANDOM-ε",
+         "sd over runs of the success in the end: ACTIVE / RANDOM",
+         ("active", "random"), (END_START, THESIS_STEPS), "sd", "less"),
     ]
+    claims = []
+    for thesis, statistic, (a, b), (start, end), kind, direction in specs:
+        untestable = _testable("3.3", thesis, statistic, steps, end, profile)
+        if untestable:
+            claims.append(untestable)
+            continue
+        x, y = window_mean(rate[a], steps, start, end), window_mean(rate[b], steps, start, end)
+        if kind == "mean":
+            estimate, note = _paired(x, y)
+            claims.append(_claim("3.3", thesis, statistic, estimate, direction, profile, n, note))
+        else:
+            claims.append(_claim("3.3", thesis, statistic, paired_sd_ratio_interval(x, y),
+                                 direction, profile, n, f"Pitman–Morgan over {n} paired seeds",
+                                 threshold=1.0))
+    return claims
+
+
+def noise_cp(p, n_cp: int, targets: int) -> np.ndarray:
+    """E[cp] of eq. 3.5 when nothing is learned: each of the 2N tests' competences is
+    Binomial(targets, p) / targets around the same p, so cp = |S1 − S2| / (2N · targets)
+    with S1, S2 independent Binomial(N · targets, p)."""
+    m = n_cp * targets
+    k = np.arange(m + 1)
+    pmf = scipy_stats.binom.pmf(k, m, np.asarray(p, dtype=float)[..., None])
+    expected = np.einsum("...k,kl,...l->...", pmf, np.abs(k[:, None] - k[None, :]), pmf)
+    return expected / (2 * n_cp * targets)
+
+
+def window_competence(competence, n_cp: int) -> np.ndarray:
+    """Runs × logs × ε: the mean competence over the 2N tests eq. 3.5 looks at,
+    NaN where fewer than 2N tests exist."""
+    out = np.full(competence.shape, np.nan)
+    for k in range(2 * n_cp - 1, competence.shape[1]):
+        out[:, k] = competence[:, k - 2 * n_cp + 1:k + 1].mean(1)
+    return out
+
+
+def excess_cp(runs) -> np.ndarray:
+    """Runs × logs × ε: cp minus what the tests' noise alone gives it (NaN before 2N tests)."""
+    config = runs[0].record["config"]
+    p = window_competence(curves(runs, "competence"), config["n_cp"])
+    excess = curves(runs, "cp") - noise_cp(np.nan_to_num(p), config["n_cp"], config["test_targets"])
+    return np.where(np.isnan(p), np.nan, excess)
+
+
+def noise_share(p, beta: float, n_cp: int, targets: int, rng, draws: int = NOISE_DRAWS):
+    """The probability eq. 3.6 gives to ε ≥ 0.04 (the last two ε) when cp is the
+    tests' noise around competences ``p`` (..., ε): a Monte Carlo mean."""
+    p = np.asarray(p, dtype=float)
+    m = n_cp * targets
+    s1, s2 = (rng.binomial(m, p, size=(draws, *p.shape)) for _ in range(2))
+    cp = np.abs(s1 - s2) / (2 * n_cp * targets)
+    return active_probabilities(cp, beta)[..., 2:].sum(-1).mean(0)
 
 
 def claims_3_4(results, profile) -> list[Claim]:
     runs = results["active"]
-    cp, steps = curves(runs, "cp"), steps_of(runs)
-    early_gap = _part(cp[..., -1] - cp[..., 0], first=EARLY)
-    peak = steps[cp.argmax(1)]  # runs × ε: step of each ε's largest cp
-    n = len(runs)
-    return [
-        _claim("3.4", "early on, low precisions progress faster than ε = 0.02",
-               "mean cp over the first 30%: ε = 0.05 − ε = 0.02",
-               bootstrap_ci(early_gap, rng=verdict_rng()), "greater", profile, n),
-        _claim("3.4", "ε = 0.02 keeps progressing after the low precisions plateau",
-               "step of the largest cp: ε = 0.02 − ε = 0.05",
-               bootstrap_ci(peak[:, 0] - peak[:, -1], rng=verdict_rng()), "greater", profile, n),
-    ]
+    steps, n = steps_of(runs), len(runs)
+    claims = []
+    specs = [("early on, low precisions progress faster than ε = 0.02",
+              "cp beyond the tests' noise, first 150K: ε = 0.05 − ε = 0.02", (0, EARLY_END), -1, 0),
+             ("after about 150K steps ε = 0.02 keeps progressing while low precisions plateau",
+              "cp beyond the tests' noise, 150K-500K: ε = 0.02 − ε = 0.05",
+              (EARLY_END, THESIS_STEPS), 0, -1)]
+    for thesis, statistic, (start, end), high, low in specs:
+        untestable = _testable("3.4", thesis, statistic, steps, end, profile)
+        if untestable:
+            claims.append(untestable)
+            continue
+        excess = excess_cp(runs)
+        gap = window_mean(excess[..., high] - excess[..., low], steps, start, end)
+        claims.append(_claim("3.4", thesis, statistic, t_interval(gap), "greater", profile, n,
+                             f"t over {n} seeds of the per-run gap"))
+    return claims
 
 
 def claims_3_5(results, profile) -> list[Claim]:
     runs = results["active"]
+    steps, n = steps_of(runs), len(runs)
+    config = runs[0].record["config"]
     shares = episode_shares(runs)
-    n = len(runs)
-    return [
-        _claim("3.5", "at first, large ε are sampled most",
-               "share of episodes with ε ≥ 0.04, first 30% (> 0.5)",
-               bootstrap_ci(_part(shares[..., 2:].sum(-1), first=EARLY), rng=verdict_rng()),
-               "greater", profile, n, threshold=0.5),
-        _claim("3.5", "by the end ε = 0.02 is sampled almost exclusively",
-               "share of episodes with ε = 0.02, last 10% (> 0.8)",
-               bootstrap_ci(_part(shares[..., 0], last=LATE), rng=verdict_rng()), "greater",
-               profile, n, threshold=0.8),
-    ]
+    claims = []
+    thesis = "during the first 150K steps, large ε (low accuracy) are sampled most"
+    statistic = "share of episodes with ε ≥ 0.04, first 150K: ACTIVE − eq. 3.6 on noise alone"
+    untestable = _testable("3.5", thesis, statistic, steps, EARLY_END, profile)
+    if untestable:
+        claims.append(untestable)
+    else:
+        p = window_competence(curves(runs, "competence"), config["n_cp"])
+        # the episodes of window k are drawn with the cp of log k − 1 (uniform before 2N tests)
+        previous = np.concatenate([np.full_like(p[:, :1], np.nan), p[:, :-1]], 1)
+        null = np.where(np.isnan(previous[..., 0]), 0.5,
+                        noise_share(np.nan_to_num(previous), config["beta"], config["n_cp"],
+                                    config["test_targets"], verdict_rng()))
+        observed = shares[..., 2:].sum(-1)
+        estimate = t_interval(window_mean(observed - null, steps, 0, EARLY_END))
+        claims.append(_claim("3.5", thesis, statistic, estimate, "greater", profile, n,
+                             f"t over {n} seeds; the null from {NOISE_DRAWS} noise draws per log"))
+    thesis = "in the end ε = 0.02 is sampled almost exclusively"
+    statistic = "share of episodes with ε = 0.02 in the end (450K-500K) (> 0.8)"
+    untestable = _testable("3.5", thesis, statistic, steps, THESIS_STEPS, profile)
+    claims.append(untestable or _claim(
+        "3.5", thesis, statistic, t_interval(window_mean(shares[..., 0], steps, END_START,
+                                                         THESIS_STEPS)),
+        "greater", profile, n, f"t over {n} seeds", threshold=0.8))
+    return claims
 
 
 def sensitivity(results, profile):

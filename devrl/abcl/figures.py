@@ -37,9 +37,13 @@ def success(runs, measure: str = "test") -> np.ndarray:
     return curves(runs, "competence")[..., config["epsilons"].index(config["eval_epsilon"])]
 
 
-def episode_shares(runs) -> np.ndarray:
-    """Runs × logs × ε: share of the episodes of each log window started with each ε."""
+def episode_shares(runs, cumulative: bool = False) -> np.ndarray:
+    """Runs × logs × ε: share of the episodes started with each ε, in each log
+    window, or (``cumulative``) since the start of training, as the original
+    code counted them and the thesis' caption reads ("proportions of all ε sampled")."""
     episodes = curves(runs, "episodes")
+    if cumulative:
+        episodes = episodes.cumsum(1)
     return episodes / np.maximum(episodes.sum(-1, keepdims=True), 1)
 
 
@@ -74,9 +78,12 @@ def figure_3_4(results) -> plt.Figure:
 
 
 def figure_3_5(results) -> plt.Figure:
-    """ACTIVE-ε: share of the episodes started with each ε, mean over runs."""
-    fig, ax = plt.subplots(figsize=(6, 3.8))
+    """ACTIVE-ε: share of the episodes started with each ε since the start (A, the
+    thesis' and the code's quantity) and in each 1000-step window (B), mean over runs."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
     runs = results["active"]
-    _per_epsilon(ax, runs, episode_shares(runs), "share of episodes")
-    ax.set_ylim(-0.02, 1.02)
+    for ax, cumulative, title in ((axes[0], True, "A: since the start of training"),
+                                  (axes[1], False, "B: in each 1000-step window")):
+        _per_epsilon(ax, runs, episode_shares(runs, cumulative), "share of episodes")
+        ax.set(ylim=(-0.02, 1.02), title=title)
     return fig

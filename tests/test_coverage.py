@@ -1,0 +1,113 @@
+"""Coverage of the intervals behind the verdicts, simulated at the book's sample
+sizes (4, 10, 30): every (interval, kind) that ``devrl.stats.CALIBRATED``
+allows keeps its nominal 95% within ±3 points from its smallest allowed n on;
+the percentile bootstrap used before does not at 4 and 10 seeds, and neither
+does the t interval on 0/1 outcomes at n = 4 or on skewed data."""
+
+import numpy as np
+import pytest
+
+from devrl import stats
+
+REPS = 2000  # coverage's standard error ≈ 0.005: the ±0.03 band is 6 of them
+BAND = (0.92, 0.98)
+
+
+def _draw(kind, rng, n, shift=0.0, scale=1.0):
+    """n values of ``kind`` and their true mean."""
+    if kind == "continuous":
+        return rng.normal(shift, scale, n), shift
+    if kind == "rate":
+        p = 0.2 + 0.1 * shift
+        return rng.binomial(10, p, n) / 10, p
+    if kind == "binary":
+        p = 0.3 + 0.1 * shift
+        return (rng.random(n) < p).astype(float), p
+    if kind == "skewed":
+        return rng.lognormal(shift, 1.0, n), np.exp(shift + 0.5)
+    raise ValueError(kind)
+
+
+def _coverage(interval, kind, n, seed=0):
+    rng = np.random.default_rng(seed)
+    covered = 0
+    for _ in range(REPS):
+        if interval == "t":
+            x, truth = _draw(kind, rng, n)
+            _, low, high = stats.t_interval(x)
+        elif interval == "paired_t":
+            common = rng.normal(0, 1, n)  # the seed's own luck, shared by both settings
+            a, ta = _draw(kind, rng, n, shift=1.0)
+            b, tb = _draw(kind, rng, n)
+            if kind == "continuous":
+                a, b = a + common, b + common
+            _, low, high = stats.paired_t_interval(a, b)
+            truth = ta - tb
+        elif interval == "welch":
+            a, ta = _draw(kind, rng, n, shift=1.0, scale=3.0)
+            b, tb = _draw(kind, rng, n)
+            _, low, high = stats.welch_interval(a, b)
+            truth = ta - tb
+        elif interval == "paired_sd_ratio":
+            common = rng.normal(0, 1, n)
+            a, b = 2.0 * (common + rng.normal(0, 1, n)), common + rng.normal(0, 1, n)
+            _, low, high = stats.paired_sd_ratio_interval(a, b)
+            truth = 2.0
+        elif interval == "sd_ratio":
+            a, b = rng.normal(0, 2.0, n), rng.normal(0, 1.0, n)
+            _, low, high = stats.sd_ratio_interval(a, b)
+            truth = 2.0
+        covered += low <= truth <= high
+    return covered / REPS
+
+
+CASES = [(interval, kind, n) for (interval, kind), smallest in stats.CALIBRATED.items()
+         for n in stats.SAMPLE_SIZES if n >= smallest]
+
+
+@pytest.mark.parametrize("interval, kind, n", CASES)
+def test_allowed_intervals_cover_95_percent_at_the_books_sample_sizes(interval, kind, n):
+    assert BAND[0] <= _coverage(interval, kind, n) <= BAND[1]
+
+
+@pytest.mark.parametrize("interval, kind, n", [("t", "binary", 4), ("t", "skewed", 10),
+                                               ("t", "skewed", 30)])
+def test_the_t_interval_is_not_allowed_where_it_undercovers(interval, kind, n):
+    assert _coverage(interval, kind, n) < BAND[0]
+    assert not stats.calibrated(interval, kind, n)
+
+
+@pytest.mark.parametrize("n", [4, 10])
+def test_the_percentile_bootstrap_undercovers_at_4_and_10_seeds(n):
+    rng, covered, reps = np.random.default_rng(1), 0, 1000
+    for _ in range(reps):
+        _, low, high = stats.bootstrap_ci(rng.normal(0, 1, n), n_resamples=1000, rng=rng)
+        covered += low <= 0.0 <= high
+    assert covered / reps < BAND[0]  # ≈ 0.78 at n = 4, ≈ 0.89 at n = 10
+
+
+def test_paired_and_unpaired_intervals_disagree_where_seeds_share_their_luck():
+    """Two settings on the same 4 seeds: each seed's luck (±10) dwarfs the
+    setting's effect (+1, the same on every seed). Paired, the effect is clear;
+    treated as independent groups, it drowns in the seeds' spread."""
+    luck = np.array([-10.0, -3.0, 4.0, 9.0])
+    a, b = luck + 1.0 + np.array([0.1, -0.1, 0.05, -0.05]), luck
+    _, low, high = stats.paired_t_interval(a, b)
+    assert 0 < low < 1 < high < 2
+    _, low, high = stats.welch_interval(a, b)
+    assert low < 0 < high
+
+
+def test_t_interval_by_hand():
+    # [1, 2, 2, 3]: mean 2, sd sqrt(2/3); half-width t(0.975, 3) · sd / sqrt(4)
+    mean, low, high = stats.t_interval([1.0, 2.0, 2.0, 3.0])
+    half = 3.182446 * np.sqrt(2 / 3) / 2
+    assert mean == 2.0 and low == pytest.approx(2 - half, rel=1e-6) and high == pytest.approx(2 + half)
+
+
+def test_sd_ratio_interval_by_hand():
+    # sd 2 over sd 1, 4 and 4 values: ratio 2 / sqrt(F(0.975; 3, 3)) .. 2 / sqrt(F(0.025; 3, 3))
+    ratio, low, high = stats.sd_ratio_interval([-2.0, -2.0, 2.0, 2.0], [-1.0, -1.0, 1.0, 1.0])
+    assert ratio == 2.0
+    assert low == pytest.approx(2 / np.sqrt(15.439), rel=1e-4)
+    assert high == pytest.approx(2 * np.sqrt(15.439), rel=1e-4)
