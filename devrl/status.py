@@ -74,6 +74,7 @@ def survey(chapter: int, profile: Profile, store: ResultStore) -> ChapterStatus:
     status = ChapterStatus(chapter, module.EXPERIMENT, profile.name)
     to_compute = []
     for config, runs in module.book_configs(profile):
+        others = store.other_versions(module.EXPERIMENT, profile.name, config, module.NUMERICS)
         for run in range(runs):
             status.runs += 1
             found = store.read(module.EXPERIMENT, profile.name, config, module.NUMERICS, run)
@@ -83,8 +84,7 @@ def survey(chapter: int, profile: Profile, store: ResultStore) -> ChapterStatus:
             to_compute.append(config)
             if isinstance(found, Corrupt):
                 status.corrupt.append(found)
-            elif any((d / f"run_{run}.json").exists() for d in
-                     store.other_versions(module.EXPERIMENT, profile.name, config, module.NUMERICS)):
+            elif any((d / f"run_{run}.json").exists() for d in others):
                 status.stale += 1
     if to_compute:
         status.estimate, status.basis = estimate(store, module.EXPERIMENT, profile.name, to_compute)
