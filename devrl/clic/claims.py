@@ -70,6 +70,11 @@ def _contrast(groups, weights):
     return bootstrap_contrast_ci(groups, weights, rng=verdict_rng())
 
 
+def _kept(kept, which: str) -> str:
+    """The note of a CLIC vs CLIC-RND claim that keeps only the seeds with an event."""
+    return f"percentile bootstrap over the seeds {which}: {kept[0]} CLIC, {kept[1]} CLIC-RND"
+
+
 def _auc_difference(results, a, b):
     return _contrast((area(results[a]), area(results[b])), (1, -1))
 
@@ -141,10 +146,11 @@ def claims_4_3(results, profile) -> list[Claim]:
     tau = (_contrast((valid(tau_clic), valid(tau_rnd)), (1, -1))
            if min(len(valid(tau_clic)), len(valid(tau_rnd))) >= 2 else (np.nan,) * 3)
     n = len(clic)
+    kept = (len(valid(tau_clic)), len(valid(tau_rnd)))
     return [
         _claim("4.3", "CLIC follows Bob's teaching order more closely than CLIC-RND",
                "Kendall τ(mastery time, object order): CLIC − CLIC-RND", tau, "greater",
-               profile, n),
+               profile, sum(kept), note=_kept(kept, "that master two objects at different times")),
         _claim("4.3", "CLIC learns mostly one object at a time",
                "mean number of objects with 0.1 < C_k < 0.9: CLIC − CLIC-RND",
                _contrast((_objects_in_progress(clic), _objects_in_progress(rnd)), (1, -1)),
@@ -265,17 +271,20 @@ def claims_4_7(results, profile) -> list[Claim]:
     rnd, clic = results["Eh/CLIC-RND/teaching"], results["Eh/CLIC/teaching"]
     after = {a: _imitation_of_o1_after_mastery(r) for a, r in (("clic", clic), ("rnd", rnd))}
     valid = {a: v[~np.isnan(v)] for a, v in after.items()}
+    kept_o1 = (len(valid["clic"]), len(valid["rnd"]))
     o1 = (_contrast((valid["clic"], valid["rnd"]), (1, -1))
           if min(map(len, valid.values())) >= 2 else (np.nan,) * 3)
     mastered = {a: _imitation_of_mastered(r) for a, r in (("clic", clic), ("rnd", rnd))}
     valid = {a: v[~np.isnan(v)] for a, v in mastered.items()}
+    kept_spent = (len(valid["clic"]), len(valid["rnd"]))
     spent = (_contrast((valid["rnd"], valid["clic"]), (1, -1))
              if min(map(len, valid.values())) >= 2 else (np.nan,) * 3)
     return [
         _claim("4.7", "CLIC stops imitating O1 once it masters it (unlike CLIC-RND)",
                "share of imitation on O1 after C_k(O1) ≥ 0.9: CLIC − CLIC-RND", o1, "less",
-               profile, len(clic)),
+               profile, sum(kept_o1), note=_kept(kept_o1, "that master O1 and imitate after")),
         _claim("4.7", "CLIC-RND keeps imitating mastered easy objects",
                "share of imitation on mastered objects, 2nd half: CLIC-RND − CLIC", spent,
-               "greater", profile, len(clic)),
+               "greater", profile, sum(kept_spent),
+               note=_kept(kept_spent, "that imitate in the 2nd half")),
     ]
