@@ -95,6 +95,16 @@ def checksums(tree, runs: int, prefix: str = "") -> dict[str, np.ndarray]:
     return out
 
 
+def batch_numbers(batch, prefix: str = "") -> dict[str, np.ndarray]:
+    """Train a batched trainer (:class:`devrl.runner.Batch`) to its end: its curves,
+    stacked over runs, and the checksums of its :meth:`~devrl.runner.Batch.parts`."""
+    curves = batch.run()
+    out = {f"{prefix}curves/{name}": np.stack([c[name] for c in curves]) for name in curves[0]}
+    parts = {name: part.state_dict() for name, part in batch.parts().items()}
+    out.update(checksums(parts, batch.R, f"{prefix}state/"))
+    return out
+
+
 def compute(experiment: str) -> dict[str, dict[str, np.ndarray]]:
     """The experiment's fingerprint, computed now on the CPU with one thread."""
     import torch

@@ -18,7 +18,7 @@ import numpy as np
 from devrl.abcl.curriculum import STRATEGIES
 from devrl.abcl.experiments import make_config
 from devrl.abcl.training import AbclBatch
-from devrl.fingerprint import checksums
+from devrl.fingerprint import batch_numbers
 from devrl.profiles import PROFILES, AbclSizes
 
 SEEDS, STEPS, LOG_EVERY, WARMUP = 2, 600, 100, 64
@@ -37,12 +37,7 @@ def _trained(steps: int, log_every: int, configs=CONFIGS, options=None,
     profile = dataclasses.replace(PROFILES["smoke"], name="fingerprint", abcl=sizes)
     specs = [(make_config(strategy, profile, **SETTINGS, **variant, **(options or {})), run)
              for strategy, variant in configs for run in range(SEEDS)]
-    batch = AbclBatch(specs, "cpu")
-    curves = batch.run()
-    out = {f"{prefix}curves/{name}": np.stack([c[name] for c in curves]) for name in curves[0]}
-    parts = {name: part.state_dict() for name, part in batch.parts().items()}
-    out.update(checksums(parts, batch.R, f"{prefix}state/"))
-    return out
+    return batch_numbers(AbclBatch(specs, "cpu"), prefix)
 
 
 def compute() -> dict[str, dict[str, np.ndarray]]:

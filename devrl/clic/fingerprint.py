@@ -14,7 +14,7 @@ import numpy as np
 
 from devrl.clic.experiments import make_config
 from devrl.clic.training import ClicBatch
-from devrl.fingerprint import checksums
+from devrl.fingerprint import batch_numbers
 from devrl.profiles import PROFILES, ClicSizes
 
 SEEDS, STEPS, LOG_EVERY, WARMUP, DEMO_EVERY = 2, 3_000, 500, 256, 1_000
@@ -31,12 +31,7 @@ def _trained(steps: int, log_every: int) -> dict[str, np.ndarray]:
     profile = dataclasses.replace(PROFILES["smoke"], name="fingerprint", clic=sizes)
     specs = [(make_config(name, profile, **settings), seed)
              for name, settings in CONFIGS for seed in range(SEEDS)]
-    batch = ClicBatch(specs, "cpu")
-    curves = batch.run()
-    out = {f"curves/{name}": np.stack([c[name] for c in curves]) for name in curves[0]}
-    parts = {name: part.state_dict() for name, part in batch.parts().items()}
-    out.update(checksums(parts, batch.R, "state/"))
-    return out
+    return batch_numbers(ClicBatch(specs, "cpu"))
 
 
 def compute() -> dict[str, dict[str, np.ndarray]]:

@@ -16,7 +16,7 @@ import dataclasses
 
 import numpy as np
 
-from devrl.gaze.experiments import make_config, train
+from devrl.gaze.experiments import _by_schedule, make_config, train
 from devrl.profiles import PROFILES, GazeSizes
 
 EARLY_STEPS = 10
@@ -33,12 +33,12 @@ def _config(name, planner, steps, switch_steps):
 
 
 def compute() -> dict[str, dict[str, np.ndarray]]:
-    groups: dict[tuple, list] = {}  # one batch per schedule, as the book batches them
-    for name, planner, trials, steps, switch_steps in RUNS:
-        config = _config(name, planner, steps, switch_steps)
-        groups.setdefault((config["steps"], planner), []).extend((config, t) for t in trials)
+    configs = [_config(name, planner, steps, switch_steps)
+               for name, planner, _, steps, switch_steps in RUNS]
+    trials = {(c["name"], c["planner"]): run[2] for c, run in zip(configs, RUNS)}
     full, early = {}, {}
-    for specs in groups.values():
+    for group in _by_schedule(configs):  # one batch per schedule, as the book batches them
+        specs = [(c, t) for c in group for t in trials[c["name"], c["planner"]]]
         for (config, trial), curves in zip(specs, train(specs, None)):
             for name, values in curves.items():
                 key = f"{config['name']}/{config['planner']}/trial{trial}/{name}"
