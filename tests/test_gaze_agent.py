@@ -8,7 +8,8 @@ from reference import Visited
 
 BASE = dict(steps=25, planner="vi", rollouts=3, depth=10, gamma=0.9, lam=0.1, tolerance=1e-3,
             sweeps=20, trees=5, share=0.55, skip=0.2, task="ANY", second_task=None,
-            switch_step=None, nu=10.0, mu=1.0, learn_reward=True, root_seed=5)
+            switch_step=None, nu=10.0, mu=1.0, learn_reward=True, root_seed=5,
+            tutor_retarget=True)
 
 
 @pytest.fixture(scope="module")
@@ -36,7 +37,9 @@ def trials(space):
     specs = [(dict(BASE, planner=planner, learn_reward=learn), trial)
              for planner, learn in (("vi", True), ("vi", False)) for trial in (0, 1)]
     vi = GazeTrials(specs[:4], space)
-    uct = GazeTrials([(dict(c, planner="uct"), t) for c, t in specs[:2]], space)
+    # UCT's batch mixes ν and μ: a trial's plans must not depend on its batch-mates'.
+    uct = GazeTrials([(dict(specs[0][0], planner="uct", nu=0.0, mu=0.0), 0),
+                      (dict(specs[1][0], planner="uct"), 1)], space)
     return specs, vi, vi.run(), uct.run()
 
 
@@ -76,3 +79,20 @@ def test_a_trial_gives_the_same_numbers_alone_and_in_a_batch(space, trials):
 def test_mixed_schedules_cannot_share_a_batch(space):
     with pytest.raises(ValueError, match="differ in"):
         GazeTrials([(BASE, 0), (dict(BASE, steps=30), 1)], space)
+
+
+@pytest.mark.parametrize("retarget", [True, False])
+def test_switch_trials_run_at_smoke_with_either_tutor(retarget):
+    from devrl.gaze.experiments import make_config, train
+    from devrl.profiles import PROFILES
+    config = make_config("SWITCH/R0/mu1/nu5", PROFILES["smoke"], tutor_retarget=retarget)
+    (run,) = train([(config, 0)], None)
+    assert run["action"].shape == (config["steps"],) and config["tutor_retarget"] is retarget
+
+
+def test_tutor_retarget_must_be_a_bool():
+    from devrl.gaze.experiments import make_config
+    from devrl.profiles import PROFILES
+    from devrl.validation import ParameterError
+    with pytest.raises(ParameterError, match="tutor_retarget"):
+        make_config("SWITCH/R0/mu1/nu5", PROFILES["smoke"], tutor_retarget="no")

@@ -62,13 +62,16 @@ def test_put_in_the_right_and_wrong_box_for_each_task(block, box, any_, matching
     assert step(looking_away, PUT) == (looking_away, None)
 
 
-def test_tutor_gaze_over_a_scripted_episode():
-    tutor = Tutor(np.random.default_rng(0))
+@pytest.mark.parametrize("retarget, after_switch", [(True, BLUE_BOX), (False, RED_BOX)])
+def test_tutor_gaze_over_a_scripted_episode(retarget, after_switch):
+    tutor = Tutor(np.random.default_rng(0), retarget)
     empty = _state()
     first = tutor.look(empty, "MATCHING")
     assert first in (RED_SOURCE, (0, 0)) and tutor.look(empty, "MATCHING") == first
     assert tutor.look(_state(red=1), "MATCHING") == RED_BOX
-    assert tutor.look(_state(red=1), "OPPOSITE") == RED_BOX  # keeps looking until the put
+    # The switch while the agent holds the red block: the new task's box, or the old one's.
+    assert tutor.look(_state(red=1), "OPPOSITE") == after_switch
+    assert tutor.look(_state(red=1), "OPPOSITE") == after_switch
     assert tutor.look(empty, "OPPOSITE") in (RED_SOURCE, (0, 0))
     assert tutor.look(_state(blue=1), "OPPOSITE") == RED_BOX
     sources = {Tutor(np.random.default_rng(s)).look(empty, "ANY") for s in range(20)}

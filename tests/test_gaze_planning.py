@@ -29,7 +29,7 @@ def test_value_iteration_with_a_stochastic_transition():
 from devrl.gaze.environment import LOOK_RED_BOX, N_ACTIONS, RED_BOX, initial_state, step  # noqa: E402
 from devrl.gaze.model import VARIABLE, StateSpace  # noqa: E402
 from devrl.gaze.planning import (UCT, TERMS, Transitions, ValueIteration,  # noqa: E402
-                                 transition_entries)
+                                 first_occurrences, transition_entries)
 
 
 def test_transition_entries_are_the_product_of_the_feature_distributions():
@@ -127,3 +127,59 @@ def test_transition_entries_keep_the_most_likely_successors_renormalised():
     rows, index, prob = transition_entries(marginals, [2, 1], limit=2)
     assert sorted(index.tolist()) == [4, 5]  # value 2 of the first feature, either of the second
     np.testing.assert_allclose(prob, [0.5, 0.5])
+
+
+def test_first_occurrences_mark_each_states_outermost_visit_on_the_path():
+    path = np.array([[4, 7, 4, 4, 9], [1, 2, 3, 2, 1]])
+    np.testing.assert_array_equal(first_occurrences(path), [[1, 1, 0, 0, 1], [1, 1, 1, 0, 0]])
+
+
+class _Rewards:
+    """One reward term, 1 at every pair."""
+
+    def at(self, pairs):
+        return np.tile([1.0, 0.0, 0.0], (len(pairs), 1))
+
+
+class _StayModel:
+    """A one-feature model where every action stays in state 0; ``changed`` says
+    whether its predictions changed since the last plan."""
+
+    def __init__(self, changed):
+        self.marginals, self.changed = [np.tile([1.0, 0.0], (2 * N_ACTIONS, 1))], changed
+
+    def take_changed(self):
+        return np.arange(3) if self.changed else np.zeros(0, np.int64)
+
+
+def _uct_on_one_state(depth):
+    space = type("Space", (), {"n": 2, "sizes": (2,), "strides": np.array([1])})()
+    return UCT(1, space, [np.random.default_rng(0)], rollouts=1, depth=depth, gamma=0.5, lam=0.5,
+               reward_range=1.0)
+
+
+def test_uct_updates_a_state_once_per_rollout_at_its_outermost_visit():
+    # Every step stays in state 0: only the first of the 3 visits updates Q and the
+    # counts; the inner ones pass R + γ G on unblended (TEXPLORE's visited guard).
+    uct = _uct_on_one_state(depth=3)
+    q0 = uct.q[0, :N_ACTIONS].copy()
+    uct.plan([_StayModel(False)], _Rewards(), [0])
+    assert uct.n_state[0, 0] == 2 and uct.n_pair[0, :N_ACTIONS].sum() == N_ACTIONS + 1
+    chosen = int(np.flatnonzero(uct.n_pair[0, :N_ACTIONS] == 2)[0])
+    g3 = q0.sum(1).max()                      # depth limit: the best Q of the last state
+    g2 = 1 + 0.5 * g3                         # inner visit: unblended
+    g1 = 1 + 0.5 * g2
+    g0 = 1 + 0.5 * g1                         # the outermost visit gets R + γ G
+    step = 10 / (1 + 10)
+    assert uct.q[0, chosen, 0] == pytest.approx(q0[chosen, 0] + step * (g0 - q0[chosen, 0]))
+
+
+def test_uct_caps_its_counts_when_the_model_changes():
+    uct = _uct_on_one_state(depth=1)
+    uct.n_pair[0, :] = 50
+    uct.n_state[0, :] = 500
+    uct.plan([_StayModel(False)], _Rewards(), [0])
+    assert uct.n_pair[0, :N_ACTIONS].max() == 51
+    uct.plan([_StayModel(True)], _Rewards(), [0])
+    assert uct.n_pair[0, :N_ACTIONS].max() == UCT.RESET_VISITS + 1
+    assert uct.n_state[0, 0] == UCT.RESET_VISITS * N_ACTIONS + 1

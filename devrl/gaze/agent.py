@@ -69,7 +69,7 @@ class GazeTrials:
         self.rngs = [run_generators(c["root_seed"], [trial])[0] for c, trial in specs]
         self.models = [FactoredModel(self.space, g, c["learn_reward"], c["trees"], c["share"], c["skip"])
                        for c, g in zip(self.configs, self.rngs)]
-        self.tutors = [Tutor(g) for g in self.rngs]
+        self.tutors = [Tutor(g, c["tutor_retarget"]) for c, g in zip(self.configs, self.rngs)]
         self.nu = np.array([c["nu"] for c in self.configs], dtype=float)
         self.mu = np.array([c["mu"] for c in self.configs], dtype=float)
         self.novelty = np.ones((self.R, self.space.n * N_ACTIONS))
@@ -83,9 +83,10 @@ class GazeTrials:
         s = self.s
         if s["planner"] == "vi":
             return ValueIteration(self.R, self.space, s["gamma"], s["tolerance"], s["sweeps"])
-        reward_range = REWARD + self.nu.max() + self.mu.max()
+        # The environment's reward range, as TEXPLORE gives its planner: the same
+        # for every trial, so a trial's plans do not depend on its batch.
         return UCT(self.R, self.space, self.rngs, s["rollouts"], s["depth"], s["gamma"], s["lam"],
-                   reward_range)
+                   reward_range=REWARD)
 
     def _task(self, r: int, k: int) -> str:
         c = self.configs[r]

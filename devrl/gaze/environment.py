@@ -85,19 +85,26 @@ def step(state: tuple[int, ...], action: int) -> tuple[tuple[int, ...], Placemen
 
 class Tutor:
     """The tutor's gaze (§2.3): a random source until the agent picks a block, then
-    a box (random for ANY, the rewarded colour otherwise) until the agent puts it."""
+    a box (random for ANY, the rewarded colour otherwise) until the agent puts it.
 
-    def __init__(self, rng: np.random.Generator):
-        self.rng = rng
-        self.gaze = None
-        self.holding = None
+    ``retarget``: when the task changes while the agent holds a block (Figure
+    2.7's switch), the tutor looks at the box the new task rewards (§2.4.3: "the
+    policy of the tutor is adapted to each task at hand, so that it picks boxes
+    of the right color to look at"); ``False`` keeps the old task's box until the
+    block is put (the original code's tutor is not used, see the spec).
+    """
+
+    def __init__(self, rng: np.random.Generator, retarget: bool = True):
+        self.rng, self.retarget = rng, retarget
+        self.gaze = self.holding = self.task = None
 
     def look(self, state, task: str) -> tuple[int, int]:
         """The tutor's gaze for the agent's current state."""
         red, blue = state[2], state[3]
         holding = "red" if red else "blue" if blue else None
-        if holding != self.holding or self.gaze is None:
-            self.holding = holding
+        new_task = self.retarget and holding is not None and task != self.task
+        if holding != self.holding or self.gaze is None or new_task:
+            self.holding, self.task = holding, task
             self.gaze = self._choose(holding, task)
         return self.gaze
 
@@ -123,12 +130,13 @@ class GazeEnv(gym.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, task: str = "ANY", second_task: str | None = None,
-                 switch_step: int | None = None):
+                 switch_step: int | None = None, tutor_retarget: bool = True):
         self.task = check_choice("task", task, TASKS)
         self.second_task = None if second_task is None else check_choice(
             "second_task", second_task, TASKS)
         self.switch_step = None if switch_step is None else check_int("switch_step", switch_step,
                                                                       low=0)
+        self.tutor_retarget = bool(tutor_retarget)
         self.observation_space = gym.spaces.MultiDiscrete(HIGH + 1)
         self.action_space = gym.spaces.Discrete(N_ACTIONS)
 
@@ -140,7 +148,7 @@ class GazeEnv(gym.Env):
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
         self.state, self.steps = initial_state(), 0
-        self.tutor = Tutor(self.np_random)
+        self.tutor = Tutor(self.np_random, self.tutor_retarget)
         self.correct = self.wrong = 0
         return np.array(self.state), {"tutor_gaze": self.tutor.look(self.state, self.task)}
 

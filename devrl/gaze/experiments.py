@@ -20,14 +20,14 @@ EXPERIMENT = "gaze"
 #: The numerics version: part of every stored run's key. Bump it when a change
 #: moves the numbers (the fingerprint test says so), then re-record the
 #: fingerprint (``python -m devrl fingerprint --record gaze``).
-NUMERICS = 1
+NUMERICS = 2
 ROOT_SEED = 20170901
 PLANNERS = ("vi", "uct")
 TASKS = {"ANY": ("ANY", None), "SWITCH": ("MATCHING", "OPPOSITE")}
 
 #: TEXPLORE-VANIR's settings (§2.1.2, §2.2, and the original code where the thesis is silent).
 AGENT_SETTINGS = dict(planner="vi", gamma=0.9, lam=0.1, depth=100, rollouts=20, sweeps=20,
-                      tolerance=1e-3, trees=5, share=0.55, skip=0.2)
+                      tolerance=1e-3, trees=5, share=0.55, skip=0.2, tutor_retarget=True)
 
 
 def _names(task, rewards, mus, nus):
@@ -74,6 +74,8 @@ def make_config(name: str, profile: Profile, **overrides) -> dict:
     check_float("share", settings["share"], low=0.0, high=1.0)
     check_float("skip", settings["skip"], low=0.0, high=1.0)
     check_float("tolerance", settings["tolerance"], low=0.0)
+    if not isinstance(settings["tutor_retarget"], bool):
+        raise ParameterError(f"tutor_retarget must be True or False, got {settings['tutor_retarget']!r}")
     for key in ("depth", "rollouts", "sweeps", "trees"):
         check_int(key, settings[key], low=1)
     sizes = profile.gaze
@@ -121,13 +123,33 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
     return {name: loaded[name] for name in names}
 
 
+#: Trials per configuration behind the sensitivity table's tutor row (Figure 2.7's).
+SENSITIVITY_TRIALS = 10
+
+
 def book_configs(profile: Profile) -> list[tuple[dict, int]]:
     """Every configuration the chapter shows at ``profile``, with its number of
-    trials: the 25 with value iteration, and Figure 2.3's with UCT for the
-    planner comparison (its value-iteration half is the first trials of the 25)."""
+    trials: the 25 with value iteration, Figure 2.3's with UCT for the planner
+    comparison (its value-iteration half is the first trials of the 25), and
+    Figure 2.7's with the tutor that keeps the old task's box for the
+    sensitivity table."""
     return ([(make_config(name, profile), profile.gaze.trials) for name in CONFIG_NAMES]
             + [(make_config(name, profile, planner="uct"), profile.gaze.planner_trials)
-               for name in FIGURES["2.3"]])
+               for name in FIGURES["2.3"]]
+            + [(make_config(name, profile, tutor_retarget=False), _sensitivity_trials(profile))
+               for name in FIGURES["2.7"]])
+
+
+def _sensitivity_trials(profile: Profile) -> int:
+    return min(SENSITIVITY_TRIALS, profile.gaze.trials)
+
+
+def tutor_comparison(profile: Profile, store: ResultStore | None = None) -> dict[bool, dict]:
+    """Figure 2.7's configurations with each tutor (re-targeting at the switch or
+    not), the sensitivity table's trials each: ``{retarget: {name: runs}}``."""
+    trials = _sensitivity_trials(profile)
+    return {retarget: results(profile, store, FIGURES["2.7"], trials, tutor_retarget=retarget)
+            for retarget in (True, False)}
 
 
 def planner_comparison(profile: Profile, store: ResultStore | None = None) -> dict[str, dict]:
@@ -139,4 +161,4 @@ def planner_comparison(profile: Profile, store: ResultStore | None = None) -> di
 
 
 __all__ = ["CONFIG_NAMES", "FIGURES", "PLANNERS", "book_configs", "make_config", "planner_comparison",
-           "results"]
+           "results", "tutor_comparison"]

@@ -178,12 +178,20 @@ class UCT:
     """TEXPLORE's UCT planner with λ-returns (eq. 2.5), ``rollouts`` per real step.
 
     From the current state each rollout picks actions by UCB1,
-    Q(s,a) + c √(log n(s) / n(s,a)) (untried actions first, c = 2·max(reward
-    range, 1)/(1 − γ)), samples each feature's next value from the model, and
-    stops after ``depth`` steps. Backing up, every visited pair moves towards
-    its λ-return G_i = R_i + γ((1 − λ) max_a Q(s_{i+1}, a) + λ G_{i+1}) with the
-    step size 10/(n(s,a) + 10). Tables start near 0 and persist across steps.
+    Q(s,a) + c √(log n(s) / n(s,a)) with c = 2·max(reward range, 1)/(1 − γ) and
+    the counts starting at 1 (TEXPLORE's ``selectUCTAction``), samples each
+    feature's next value from the model, and stops after ``depth`` steps.
+    Backing up, a pair moves towards its λ-return
+    G_i = R_i + γ((1 − λ) max_a Q(s_{i+1}, a) + λ G_{i+1}) with the step size
+    10/(n(s,a) + 10), and its counts grow, only at the first occurrence of its
+    state on the rollout's path (TEXPLORE's ``visited`` guard: a repeated state
+    passes R_i + γ G_{i+1} on unchanged). When a trial's model changes, its counts
+    are capped at 10 per action (TEXPLORE's ``resetUCTCounts``: less confidence in
+    Q-values planned on the old model). Tables start near 0 and persist across steps.
     """
+
+    #: TEXPLORE's ``MIN_VISITS``: the count per action kept when the model changes.
+    RESET_VISITS = 10
 
     def __init__(self, trials: int, space, rng_list, rollouts: int = 20, depth: int = 100,
                  gamma: float = 0.9, lam: float = 0.1, reward_range: float = 1.0):
@@ -192,23 +200,31 @@ class UCT:
         self.depth = check_int("depth", depth, low=1)
         self.gamma = check_float("gamma", gamma, low=0.0, high=0.999999)
         self.lam = check_float("lam", lam, low=0.0, high=1.0)
-        self.c = 2 * max(reward_range, 1.0) / (1 - gamma)
+        self.c = 2 * max(check_float("reward_range", reward_range, low=0.0), 1.0) / (1 - gamma)
         pairs = space.n * N_ACTIONS
         self.q = np.stack([g.uniform(0, 1e-6, (pairs, len(TERMS))) for g in rng_list])
-        self.n_pair = np.zeros((trials, pairs))
-        self.n_state = np.zeros((trials, space.n))
+        self.n_pair = np.ones((trials, pairs))
+        self.n_state = np.ones((trials, space.n))
 
     def _cumulative(self, models):
         """Per trial and feature, the cumulative next-value distributions (trials, pairs, values)."""
         return [np.stack([np.cumsum(m.marginals[f], 1) for m in models])
                 for f in range(len(self.space.sizes))]
 
-    def plan(self, models, rewards: np.ndarray, states) -> np.ndarray:
+    def _reset_counts(self, models) -> None:
+        """Cap the counts of every trial whose model changed since its last plan."""
+        for t, model in enumerate(models):
+            if len(model.take_changed()):
+                np.minimum(self.n_pair[t], self.RESET_VISITS, out=self.n_pair[t])
+                np.minimum(self.n_state[t], self.RESET_VISITS * N_ACTIONS, out=self.n_state[t])
+
+    def plan(self, models, rewards, states) -> np.ndarray:
         trials = np.arange(len(models))
+        self._reset_counts(models)
         cumulative = self._cumulative(models)
         states = np.asarray(states)
         for _ in range(self.rollouts):
-            path_pairs, path_states, s = [], [], states.copy()
+            path_pairs, path_states, s = [], [states], states.copy()
             for _ in range(self.depth):
                 u = np.stack([g.random(N_ACTIONS + len(cumulative)) for g in self.rngs])
                 pair = self._choose(trials, s, u[:, :N_ACTIONS])
@@ -217,8 +233,6 @@ class UCT:
                 for f, cum in enumerate(cumulative):
                     value = (cum[trials, pair] < u[:, f:f + 1] * cum[trials, pair, -1:]).sum(1)
                     s_next += np.minimum(value, cum.shape[-1] - 1) * self.space.strides[f]
-                self.n_state[trials, s] += 1
-                self.n_pair[trials, pair] += 1
                 path_pairs.append(pair)
                 path_states.append(s_next)
                 s = s_next
@@ -230,9 +244,7 @@ class UCT:
         pairs = s[:, None] * N_ACTIONS + np.arange(N_ACTIONS)
         n = self.n_pair[trials[:, None], pairs]
         total = self.q[trials[:, None], pairs].sum(-1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            bonus = self.c * np.sqrt(np.log(np.maximum(self.n_state[trials, s], 1))[:, None] / n)
-        score = np.where(n == 0, np.inf, total + bonus)
+        score = total + self.c * np.sqrt(np.log(self.n_state[trials, s])[:, None] / n)
         ties = score >= score.max(1, keepdims=True) - 1e-9
         return pairs[np.arange(len(trials)), np.where(ties, keys, -1.0).argmax(1)]
 
@@ -243,9 +255,29 @@ class UCT:
         return q[np.arange(len(trials)), q.sum(-1).argmax(1)]
 
     def _back_up(self, trials, rewards, path_pairs, path_states) -> None:
+        visited = np.stack(path_states[:-1], 1)  # (trials, depth): the state each pair left
+        first = first_occurrences(visited)
         g = self._best_next(trials, path_states[-1])
-        for pair, s_next in zip(reversed(path_pairs), reversed(path_states)):
+        for i in reversed(range(len(path_pairs))):
+            pair, s, s_next = path_pairs[i], visited[:, i], path_states[i + 1]
             bootstrap = self._best_next(trials, s_next)
-            g = rewards.at(pair) + self.gamma * ((1 - self.lam) * bootstrap + self.lam * g)
-            step = 10.0 / (self.n_pair[trials, pair] + 10.0)
+            blended = (1 - self.lam) * bootstrap + self.lam * g
+            inner = ~first[:, i + 1] if i + 1 < len(path_pairs) else np.zeros(len(trials), bool)
+            g = rewards.at(pair) + self.gamma * np.where(inner[:, None], g, blended)
+            update = first[:, i]
+            step = 10.0 / (self.n_pair[trials, pair] + 10.0) * update
             self.q[trials, pair] += step[:, None] * (g - self.q[trials, pair])
+            self.n_pair[trials, pair] += update
+            self.n_state[trials, s] += update
+
+
+def first_occurrences(states: np.ndarray) -> np.ndarray:
+    """(rows, depth) booleans: whether each entry is its row's first occurrence of
+    that state (the rollout's outermost visit, the one TEXPLORE updates)."""
+    order = np.argsort(states, axis=1, kind="stable")
+    ranked = np.take_along_axis(states, order, 1)
+    new = np.ones_like(ranked, dtype=bool)
+    new[:, 1:] = ranked[:, 1:] != ranked[:, :-1]
+    first = np.empty_like(new)
+    np.put_along_axis(first, order, new, 1)
+    return first
