@@ -1,4 +1,5 @@
 import dataclasses
+import json
 
 import numpy as np
 import pytest
@@ -103,3 +104,14 @@ def test_each_new_chapter_4_setting_runs_at_smoke():
              (make_config("Eh/CLIC/teaching", smoke), 0)]
     curves = ClicBatch(specs).run()
     assert not np.array_equal(curves[0]["q_start"], curves[1]["q_start"])
+
+
+def test_the_sensitivity_runs_are_distinct_and_differ_from_the_book_runs_only_by_their_deviation():
+    from devrl.clic import experiments
+    from devrl.profiles import PROFILES
+    profile = PROFILES["small"]
+    pairs = experiments.sensitivity_configs(profile)
+    assert len({json.dumps(c, sort_keys=True) for _, c in pairs}) == len(pairs)
+    for deviation, config in pairs:
+        book = experiments.make_config(config["name"], profile)
+        assert {k for k in config if config[k] != book[k]} == {deviation}

@@ -100,9 +100,54 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
     return dict(zip(names, loaded))
 
 
+#: Seeds per configuration behind the sensitivity table.
+SENSITIVITY_SEEDS = 5
+_CLIC_OF = lambda *figures: [n for f in figures for n in FIGURES[f] if "/CLIC/" in n]  # noqa: E731
+#: The deviations that could move a verdict: the other value of each, and the
+#: configurations behind the claims it could move. CLIC-RND draws objects
+#: uniformly (ε' = 1), so the LP variants leave its runs unchanged and only
+#: CLIC's are recomputed.
+SENSITIVITY = {
+    "reward": ({"reward": "code"}, list(dict.fromkeys(FIGURES["4.2A"] + FIGURES["4.4"]))),
+    "empty_demos": ({"empty_demos": True}, FIGURES["4.3"] + FIGURES["4.5"]),
+    "target_after_imitation": ({"target_after_imitation": False},
+                               FIGURES["4.3"] + FIGURES["4.5"]),
+    "lp": ({"lp": "code"}, _CLIC_OF("4.4", "4.6")),
+    "early_lp": ({"early_lp": "zero"}, _CLIC_OF("4.4", "4.6")),
+}
+
+
+def sensitivity_configs(profile: Profile) -> list[tuple[str, dict]]:
+    """(deviation, config) of every run behind the sensitivity table."""
+    return [(deviation, make_config(name, profile, **override))
+            for deviation, (override, names) in SENSITIVITY.items() for name in names]
+
+
+def sensitivity_seeds(profile: Profile) -> int:
+    return min(SENSITIVITY_SEEDS, profile.clic.seeds)
+
+
+def sensitivity_results(profile: Profile, store: ResultStore | None = None,
+                        device=None) -> dict[str, dict[str, list]]:
+    """``{deviation: {name: runs}}`` for the sensitivity table, each deviation's
+    configurations with its other value (computed if missing, in one batch)."""
+    store = store or ResultStore()
+    pairs = sensitivity_configs(profile)
+    loaded = store.get_or_compute_many(EXPERIMENT, profile.name, [c for _, c in pairs],
+                                       range(sensitivity_seeds(profile)), train, NUMERICS,
+                                       default_device(device), checkpoints=True)
+    out: dict[str, dict[str, list]] = {}
+    for (deviation, config), runs in zip(pairs, loaded):
+        out.setdefault(deviation, {})[config["name"]] = runs
+    return out
+
+
 def book_configs(profile: Profile) -> list[tuple[dict, int]]:
-    """Every configuration the chapter shows at ``profile``, with its number of seeds."""
-    return [(make_config(name, profile), profile.clic.seeds) for name in CONFIG_NAMES]
+    """Every configuration the chapter shows at ``profile``, with its number of
+    seeds, and those behind its sensitivity table."""
+    return ([(make_config(name, profile), profile.clic.seeds) for name in CONFIG_NAMES]
+            + [(config, sensitivity_seeds(profile)) for _, config in sensitivity_configs(profile)])
 
 
-__all__ = ["AGENTS", "BOBS", "CONFIG_NAMES", "FIGURES", "book_configs", "make_config", "results"]
+__all__ = ["AGENTS", "BOBS", "CONFIG_NAMES", "FIGURES", "SENSITIVITY", "book_configs", "make_config",
+           "results", "sensitivity_results"]
