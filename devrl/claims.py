@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from devrl import stats
 from devrl.files import atomic_write
 from devrl.validation import check_choice, check_float
 
@@ -39,6 +40,31 @@ VERDICT_SEED = 2019
 def verdict_rng() -> np.random.Generator:
     """A fresh generator for a verdict's bootstrap."""
     return np.random.default_rng(VERDICT_SEED)
+
+
+#: The intervals a claim may use: function, name on the page, and the key its
+#: coverage is verified under in :data:`devrl.stats.CALIBRATED`.
+INTERVALS = {"t": (stats.t_interval, "t", "t"),
+             "paired_t": (stats.paired_t_interval, "paired t", "paired_t"),
+             "paired_sd_ratio": (stats.paired_sd_ratio_interval, "Pitman–Morgan interval",
+                                 "paired_sd_ratio"),
+             "median": (stats.median_interval, "sign-test interval of the median", "median"),
+             "paired_median": (stats.paired_median_interval,
+                               "sign-test interval of the median paired difference", "median")}
+
+
+def interval(method: str, kind: str, *samples, unit: str = "seeds") -> tuple[tuple, str]:
+    """``((estimate, low, high), note)`` of ``method`` on ``samples`` (one value
+    per seed or trial each), when :func:`devrl.stats.calibrated` verifies it for
+    values of ``kind`` at their n; otherwise the interval is (nan, nan), so the
+    verdict is inconclusive, and the note says why."""
+    function, name, key = INTERVALS[check_choice("method", method, INTERVALS)]
+    n = len(samples[0])
+    nan = float("nan")
+    estimate = function(*samples) if n >= 3 else (nan, nan, nan)
+    if stats.calibrated(key, kind, n) and not np.isnan(estimate[1]):
+        return estimate, f"{name} over {n} {unit}"
+    return (estimate[0], nan, nan), f"{name} not verified for {kind} values at n = {n}: no verdict"
 
 
 def verdict(low: float, high: float, direction: str, threshold: float = 0.0,

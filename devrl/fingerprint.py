@@ -91,7 +91,10 @@ def checksums(tree, runs: int, prefix: str = "") -> dict[str, np.ndarray]:
         rows = tree.reshape(runs, -1) if tree.ndim and tree.shape[0] == runs else tree.reshape(1, -1)
         rows = rows.astype(np.float64)
         weights = np.arange(1, rows.shape[1] + 1) / rows.shape[1]
-        out[prefix.rstrip("/")] = np.stack([rows.sum(1), np.abs(rows).sum(1), rows @ weights], 1)
+        # Element-wise then numpy's own sum: a BLAS product (rows @ weights)
+        # splits its sum by the BLAS thread count (OMP_NUM_THREADS).
+        out[prefix.rstrip("/")] = np.stack([rows.sum(1), np.abs(rows).sum(1),
+                                            (rows * weights).sum(1)], 1)
     return out
 
 

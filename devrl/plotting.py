@@ -20,7 +20,8 @@ def use_style() -> None:
                       "axes.titleweight": "bold", "svg.hashsalt": "devrl"})
 
 
-def band_plot(ax, steps, runs, label: str, center: str = "median", color=None):
+def band_plot(ax, steps, runs, label: str, center: str = "median", color=None,
+              linestyle: str = "-"):
     """Plot curves over seeds (``runs``: seeds × steps) as a centre line and band.
 
     ``center="median"``: median with the 25-75% band (Chapters 2 and 4);
@@ -33,7 +34,7 @@ def band_plot(ax, steps, runs, label: str, center: str = "median", color=None):
         low, high = mid - std, mid + std
     else:
         raise ValueError(f"center={center!r}; choose 'median' or 'mean'")
-    (line,) = ax.plot(steps, mid, label=label, color=color)
+    (line,) = ax.plot(steps, mid, label=label, color=color, linestyle=linestyle)
     ax.fill_between(steps, low, high, color=line.get_color(), alpha=0.25, linewidth=0)
     return line
 

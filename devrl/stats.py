@@ -9,30 +9,34 @@ differences (:func:`paired_t_interval`) and Welch's interval of a difference of
 independent means (:func:`welch_interval`) keep their 95% within a few points
 on normal data and on rates of 10 trials from n = 4 on, and on 0/1 outcomes
 from n = 10; the F interval of a ratio of standard deviations
-(:func:`sd_ratio_interval`) on normal data. The percentile bootstrap, used
-before, covers about 78% at n = 4 and 89% at n = 10 on normal data; it stays
-here for the chapters not yet moved to these intervals.
+(:func:`sd_ratio_interval`) on normal data; the exact intervals of a median
+(:func:`median_interval`, the sign test's) and of a share (Clopper–Pearson,
+:func:`binomial_interval`) cover at least their level on any data. The
+percentile bootstrap the book used before covers about 78% at n = 4 and 89%
+at n = 10 on normal data (``tests/test_coverage.py`` shows it) and is gone.
 """
 
 from __future__ import annotations
-
-from collections.abc import Callable
 
 import numpy as np
 from scipy import stats as _scipy_stats
 
 from devrl.validation import check_float, check_int
 
-Statistic = Callable[..., np.ndarray]
-
 #: The intervals a verdict may use, per kind of per-seed value, and the smallest
 #: sample size from which ``tests/test_coverage.py`` verifies their 95% within
 #: ±3 points: "continuous" values are simulated normal, "rate" values as
-#: successes out of 10 trials, "binary" ones as 0/1 outcomes.
+#: successes out of 10 trials, "binary" ones as 0/1 outcomes, "skewed" ones
+#: lognormal. The exact intervals (:data:`CONSERVATIVE`) cover at least 95%
+#: whatever the distribution; their coverage is only bounded from below.
 CALIBRATED = {("t", "continuous"): 4, ("t", "rate"): 4, ("t", "binary"): 10,
-              ("paired_t", "continuous"): 4, ("paired_t", "rate"): 4,
+              ("paired_t", "continuous"): 4, ("paired_t", "rate"): 4, ("paired_t", "binary"): 10,
               ("welch", "continuous"): 4, ("welch", "rate"): 4,
-              ("sd_ratio", "continuous"): 4, ("paired_sd_ratio", "continuous"): 4}
+              ("sd_ratio", "continuous"): 4, ("paired_sd_ratio", "continuous"): 4,
+              ("median", "continuous"): 10, ("median", "skewed"): 10, ("median", "rate"): 10,
+              ("binomial", "binary"): 4}
+#: Exact (distribution-free) intervals: coverage ≥ the nominal level.
+CONSERVATIVE = ("median", "binomial")
 #: The sample sizes of the book (seeds or trials) at which coverage is verified.
 SAMPLE_SIZES = (4, 10, 30)
 
@@ -77,6 +81,46 @@ def paired_t_interval(a, b, confidence: float = 0.95) -> tuple[float, float, flo
     if a.shape != b.shape:
         raise ValueError(f"paired samples differ in shape: {a.shape} vs {b.shape}")
     return t_interval(a - b, confidence)
+
+
+def median_interval(x, confidence: float = 0.95) -> tuple[float, float, float]:
+    """The median of ``x`` and its distribution-free interval between order
+    statistics (the sign test's): [x_(k), x_(n+1−k)] with k the largest rank such
+    that P(Binomial(n, ½) < k) ≤ (1 − confidence)/2; coverage ≥ ``confidence``
+    for any distribution (ties only widen it). Below 6 values no such k exists
+    at 95% and the interval is (nan, nan): no verdict."""
+    x = np.sort(np.asarray(x, dtype=float))
+    check_float("confidence", confidence, low=0.0, high=1.0)
+    n = len(x)
+    tail = (1 - confidence) / 2
+    k = int(_scipy_stats.binom.ppf(tail, n, 0.5))  # P(B ≤ k) ≥ tail: ranks 1..k are outside
+    if _scipy_stats.binom.cdf(k, n, 0.5) > tail:
+        k -= 1
+    median = float(np.median(x)) if n else float("nan")
+    if k < 0 or n == 0:
+        return median, float("nan"), float("nan")
+    return median, float(x[k]), float(x[n - 1 - k])
+
+
+def paired_median_interval(a, b, confidence: float = 0.95) -> tuple[float, float, float]:
+    """The median of the paired differences a − b (seeds paired by index) and its
+    sign-test interval (:func:`median_interval`)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if a.shape != b.shape:
+        raise ValueError(f"paired samples differ in shape: {a.shape} vs {b.shape}")
+    return median_interval(a - b, confidence)
+
+
+def binomial_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float, float]:
+    """The share successes / n and its Clopper–Pearson interval (exact: coverage
+    ≥ ``confidence`` for every true share)."""
+    n = check_int("n", n, low=1)
+    successes = check_int("successes", successes, low=0, high=n)
+    check_float("confidence", confidence, low=0.0, high=1.0)
+    tail = (1 - confidence) / 2
+    low = _scipy_stats.beta.ppf(tail, successes, n - successes + 1) if successes else 0.0
+    high = _scipy_stats.beta.ppf(1 - tail, successes + 1, n - successes) if successes < n else 1.0
+    return successes / n, float(low), float(high)
 
 
 def welch_interval(a, b, confidence: float = 0.95) -> tuple[float, float, float]:
@@ -127,61 +171,8 @@ def paired_sd_ratio_interval(a, b, confidence: float = 0.95) -> tuple[float, flo
     return float(sa / sb), float(np.sqrt(f * (k - spread))), float(np.sqrt(f * (k + spread)))
 
 
-def _check_bootstrap(n_resamples, confidence):
-    check_int("n_resamples", n_resamples, low=100)
-    check_float("confidence", confidence, low=0.0, high=1.0)
-
-
-def bootstrap_ci(x, statistic: Statistic = np.mean, *, n_resamples: int = 10_000,
-                 confidence: float = 0.95, rng: np.random.Generator):
-    """``statistic`` of ``x`` over its seeds and its percentile bootstrap CI.
-
-    Returns ``(estimate, low, high)``. ``statistic(sample, axis=-1)`` must
-    reduce the last axis.
-    """
-    _check_bootstrap(n_resamples, confidence)
-    x = np.asarray(x, dtype=float)
-    result = _scipy_stats.bootstrap((x,), statistic, n_resamples=n_resamples,
-                                    confidence_level=confidence, method="percentile",
-                                    vectorized=True, axis=0, rng=rng)
-    ci = result.confidence_interval
-    return float(statistic(x, axis=-1)), float(ci.low), float(ci.high)
-
-
-def bootstrap_diff_ci(a, b, statistic: Statistic = np.mean, *, n_resamples: int = 10_000,
-                      confidence: float = 0.95, rng: np.random.Generator):
-    """``statistic(a) - statistic(b)`` for two independent groups of seeds and
-    its percentile bootstrap CI (each group resampled separately).
-
-    Returns ``(estimate, low, high)``.
-    """
-    return bootstrap_contrast_ci((a, b), (1, -1), statistic, n_resamples=n_resamples,
-                                 confidence=confidence, rng=rng)
-
-
 def area_under_curve(curves, steps):
     """Per-seed area under each curve (trapezoidal rule) divided by the span of
     ``steps``: the mean height of the curve over the run."""
     steps = np.asarray(steps, dtype=float)
     return np.trapezoid(np.asarray(curves, dtype=float), steps, axis=-1) / (steps[-1] - steps[0])
-
-
-def bootstrap_contrast_ci(groups, weights, statistic: Statistic = np.mean, *,
-                          n_resamples: int = 10_000, confidence: float = 0.95,
-                          rng: np.random.Generator):
-    """Σ_g weights[g] · statistic(groups[g]) over independent groups of seeds (e.g.
-    a difference of differences with weights (1, −1, −1, 1)) and its percentile
-    bootstrap CI, each group resampled separately. Returns ``(estimate, low, high)``."""
-    _check_bootstrap(n_resamples, confidence)
-    if len(groups) != len(weights):
-        raise ValueError(f"{len(groups)} groups but {len(weights)} weights")
-    groups = tuple(np.asarray(g, dtype=float) for g in groups)
-
-    def contrast(*samples, axis=-1):
-        return sum(w * statistic(x, axis=axis) for w, x in zip(weights, samples))
-
-    result = _scipy_stats.bootstrap(groups, contrast, n_resamples=n_resamples,
-                                    confidence_level=confidence, method="percentile",
-                                    vectorized=True, paired=False, axis=0, rng=rng)
-    ci = result.confidence_interval
-    return float(contrast(*groups)), float(ci.low), float(ci.high)

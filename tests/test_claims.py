@@ -1,3 +1,4 @@
+import numpy as np
 import pytest
 
 from devrl.claims import (FAILS, HOLDS, INCONCLUSIVE, Claim, claims_table, read_claims,
@@ -53,3 +54,13 @@ def test_float_rounding_never_decides_a_verdict():
     assert verdict(1.11e-16, 0.1, "greater") == INCONCLUSIVE
     assert verdict(-0.1, -1e-17, "less") == INCONCLUSIVE
     assert verdict(2e-9, 0.1, "greater") == HOLDS
+
+
+def test_an_interval_not_verified_at_its_n_gives_no_verdict():
+    from devrl.claims import interval
+    (value, low, high), note = interval("t", "binary", [0.0, 1.0, 1.0, 0.0, 1.0])
+    assert value == 0.6 and np.isnan(low) and np.isnan(high)
+    assert note == "t not verified for binary values at n = 5: no verdict"
+    (value, low, high), note = interval("paired_t", "continuous", [2.0, 3.0, 5.0, 4.0],
+                                        [1.0, 1.0, 2.0, 2.0])
+    assert value == 2.0 and low < 2.0 < high and note == "paired t over 4 seeds"

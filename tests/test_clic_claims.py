@@ -1,30 +1,102 @@
-"""Chapter 4's claims count the seeds that entered their statistic."""
+"""Chapter 4's claims on hand-built runs: the seeds that entered each statistic
+are counted, the thesis' time points are judged at their steps (not testable
+before them), and both verdicts are reachable."""
 
 import numpy as np
+import pytest
 
-from devrl.clic.claims import claims_4_3
+from devrl.claims import FAILS, HOLDS, NOT_TESTABLE
+from devrl.clic.claims import claims_4_2, claims_4_3, claims_4_5, claims_4_7
 from devrl.store import RunResult
 
-CONFIG = {"steps": 20_000, "log_every": 2000, "environment": "E6"}
+SEEDS = 6
 
 
-def _runs(masters):
-    """One run per seed; ``masters[s]``: whether seed s masters O1 then O2 (in order)."""
+def _run(competence, environment="E6", log_every=2000, **curves):
+    logs = len(competence)
+    config = {"steps": logs * log_every, "log_every": log_every, "environment": environment}
+    zeros = np.zeros((logs, 6))
+    return RunResult({"competence": competence, **{k: curves.get(k, zeros) for k in
+                      ("imitation", "progress", "pursuit", "q_start", "bob_object")}},
+                     {"config": config})
+
+
+def _staircase(order, logs=30, every=4, jitter=0):
+    """Competence 1 on the objects of ``order`` from log every·(i + 1) + jitter on."""
+    competence = np.zeros((logs, 6))
+    for i, obj in enumerate(order):
+        competence[every * (i + 1) + jitter:, obj] = 1.0
+    return competence
+
+
+@pytest.mark.parametrize("order, expected", [((0, 1, 2, 3), HOLDS), ((3, 2, 1, 0), FAILS)])
+def test_clic_follows_the_teaching_order_or_not(order, expected):
+    results = {"E6/CLIC/teaching": [_run(_staircase(order, jitter=s % 2)) for s in range(SEEDS)],
+               "E6/CLIC-RND/teaching": [_run(np.zeros((30, 6))) for _ in range(SEEDS)]}
+    follows = claims_4_3(results, "paper")[0]
+    assert follows.verdict == expected and follows.n == SEEDS
+
+
+def test_the_order_claim_counts_only_the_seeds_that_master_an_object():
+    runs = [_run(_staircase((0, 1))) for _ in range(4)] + [_run(np.zeros((30, 6)))] * 2
+    results = {"E6/CLIC/teaching": runs, "E6/CLIC-RND/teaching": runs}
+    follows = claims_4_3(results, "paper")[0]
+    assert follows.n == 4 and "over 4 seeds that master an object" in follows.note
+
+
+def _ramps(starts, logs=30, length=6):
+    """Competence rising linearly from 0 to 1 over ``length`` logs from each start."""
+    competence = np.zeros((logs, 6))
+    for obj, start in enumerate(starts):
+        competence[:, obj] = np.clip((np.arange(logs) - start) / length, 0, 1)
+    return competence
+
+
+@pytest.mark.parametrize("starts, expected", [((0, 6, 12, 18, 24, 30), HOLDS),
+                                              ((0, 1, 2, 3, 4, 5), FAILS)])
+def test_one_object_at_a_time_or_several(starts, expected):
+    clic = [_run(_ramps(starts)) for _ in range(SEEDS)]
+    results = {"E6/CLIC/teaching": clic, "E6/CLIC-RND/teaching": clic}
+    one_at_a_time = claims_4_3(results, "paper")[2]
+    assert one_at_a_time.verdict == expected
+
+
+def _e1(peak_log, logs, seeds=SEEDS):
     runs = []
-    for mastered in masters:
-        competence = np.zeros((10, 6))
-        if mastered:
-            competence[3:, 0] = 1.0
-            competence[6:, 1] = 1.0
-        zeros = np.zeros((10, 6))
-        runs.append(RunResult({"competence": competence, "imitation": zeros, "progress": zeros,
-                               "pursuit": zeros, "q_start": zeros, "bob_object": zeros},
-                              {"config": CONFIG}))
-    return runs
+    for s in range(seeds):
+        progress = np.zeros((logs, 6))
+        progress[min(peak_log + s % 2, logs - 1), 0] = 1.0
+        runs.append(_run(np.zeros((logs, 6)), "E1", progress=progress,
+                         imitation=np.ones((logs, 6))))
+    return {"E1/CLIC/all": runs, "E1/CLIC-RND/all": runs}
 
 
-def test_the_order_claim_counts_only_the_seeds_that_master_objects_at_different_times():
-    results = {"E6/CLIC/teaching": _runs([True] * 4),
-               "E6/CLIC-RND/teaching": _runs([True, True, False, False])}
-    order = claims_4_3(results, "smoke")[0]
-    assert order.n == 6 and "4 CLIC, 2 CLIC-RND" in order.note
+@pytest.mark.parametrize("peak_log, expected", [(24, HOLDS), (44, FAILS)])
+def test_the_lp_bump_is_judged_at_50k_steps(peak_log, expected):
+    # logs every 2000 steps: log 24 is step 50,000 (log 44: step 90,000)
+    bump = claims_4_5(_e1(peak_log, logs=75), "paper")[0]
+    assert bump.verdict == expected and bump.n == SEEDS
+
+
+def test_time_points_beyond_the_runs_are_not_testable():
+    bump = claims_4_5(_e1(10, logs=40), "small")[0]  # 80,000 steps
+    assert bump.verdict == NOT_TESTABLE and "needs runs of 100,000 steps" in bump.note
+    teaching = [_run(_staircase((0, 1)), "Eh", imitation=np.ones((30, 6))) for _ in range(SEEDS)]
+    late = claims_4_7({"Eh/CLIC/teaching": teaching, "Eh/CLIC-RND/teaching": teaching}, "small")[1]
+    assert late.verdict == NOT_TESTABLE and "needs runs of 420,000 steps" in late.note
+
+
+@pytest.mark.parametrize("rest_at_plateau, expected", [(0.0, HOLDS), (0.5, FAILS)])
+def test_the_plateau_is_reached_by_mastering_the_shown_objects_only(rest_at_plateau, expected):
+    def run(seed):
+        competence = np.zeros((30, 6))
+        competence[5:, :3] = 1.0
+        competence[5:, 3:] = rest_at_plateau + 0.01 * seed
+        competence[25:, 3:] = 1.0
+        return _run(competence)
+    e6 = {f"E6/CLIC/{bob}": [run(s) for s in range(SEEDS)] for bob in ("none", "123", "all")}
+    eh = {f"Eh/CLIC/{bob}": [_run(np.zeros((30, 6)), "Eh") for _ in range(SEEDS)]
+          for bob in ("none", "4", "56")}
+    plateau, autonomous = claims_4_2({**e6, **eh}, "paper")[2:4]
+    assert plateau.verdict == expected and plateau.n == SEEDS
+    assert autonomous.verdict == HOLDS

@@ -6,6 +6,7 @@ does the t interval on 0/1 outcomes at n = 4 or on skewed data."""
 
 import numpy as np
 import pytest
+from scipy import stats as scipy_stats
 
 from devrl import stats
 
@@ -28,6 +29,11 @@ def _draw(kind, rng, n, shift=0.0, scale=1.0):
     raise ValueError(kind)
 
 
+def _median(kind):
+    """The true median of ``_draw(kind, ...)`` at shift 0."""
+    return {"continuous": 0.0, "rate": 0.2, "skewed": 1.0}[kind]
+
+
 def _coverage(interval, kind, n, seed=0):
     rng = np.random.default_rng(seed)
     covered = 0
@@ -41,8 +47,18 @@ def _coverage(interval, kind, n, seed=0):
             b, tb = _draw(kind, rng, n)
             if kind == "continuous":
                 a, b = a + common, b + common
+            elif kind == "binary":  # the seed's luck moves both outcomes together
+                a = np.maximum(a, b * (rng.random(n) < 0.5))
+                ta = ta + (1 - ta) * tb * 0.5
             _, low, high = stats.paired_t_interval(a, b)
             truth = ta - tb
+        elif interval == "median":
+            x, _ = _draw(kind, rng, n)
+            _, low, high = stats.median_interval(x)
+            truth = _median(kind)
+        elif interval == "binomial":
+            x, truth = _draw(kind, rng, n)
+            _, low, high = stats.binomial_interval(int(x.sum()), n)
         elif interval == "welch":
             a, ta = _draw(kind, rng, n, shift=1.0, scale=3.0)
             b, tb = _draw(kind, rng, n)
@@ -67,7 +83,18 @@ CASES = [(interval, kind, n) for (interval, kind), smallest in stats.CALIBRATED.
 
 @pytest.mark.parametrize("interval, kind, n", CASES)
 def test_allowed_intervals_cover_95_percent_at_the_books_sample_sizes(interval, kind, n):
-    assert BAND[0] <= _coverage(interval, kind, n) <= BAND[1]
+    coverage = _coverage(interval, kind, n)
+    assert BAND[0] <= coverage  # the exact intervals may cover more than 95%: never less
+    assert interval in stats.CONSERVATIVE or coverage <= BAND[1]
+
+
+def test_the_median_interval_refuses_below_6_values_and_is_exact_by_hand():
+    assert np.isnan(stats.median_interval([1.0, 2.0, 3.0, 4.0, 5.0])[1])
+    # n = 10: P(B ≤ 1) = 11/1024 ≤ 0.025 < P(B ≤ 2): the 2nd and 9th order statistics
+    assert stats.median_interval(np.arange(10.0)[::-1]) == (4.5, 1.0, 8.0)
+    # Clopper–Pearson for 3 of 10: the Beta(3, 8) 2.5% and Beta(4, 7) 97.5% quantiles
+    share, low, high = stats.binomial_interval(3, 10)
+    assert share == 0.3 and low == pytest.approx(0.06674, abs=1e-5) and high == pytest.approx(0.65245, abs=1e-5)
 
 
 @pytest.mark.parametrize("interval, kind, n", [("t", "binary", 4), ("t", "skewed", 10),
@@ -81,7 +108,9 @@ def test_the_t_interval_is_not_allowed_where_it_undercovers(interval, kind, n):
 def test_the_percentile_bootstrap_undercovers_at_4_and_10_seeds(n):
     rng, covered, reps = np.random.default_rng(1), 0, 1000
     for _ in range(reps):
-        _, low, high = stats.bootstrap_ci(rng.normal(0, 1, n), n_resamples=1000, rng=rng)
+        ci = scipy_stats.bootstrap((rng.normal(0, 1, n),), np.mean, n_resamples=1000,
+                                   method="percentile", rng=rng).confidence_interval
+        low, high = ci.low, ci.high
         covered += low <= 0.0 <= high
     assert covered / reps < BAND[0]  # ≈ 0.78 at n = 4, ≈ 0.89 at n = 10
 

@@ -1,4 +1,17 @@
-"""Chapter 4's claims, each tested on the regenerated data (thesis §4.3-4.5)."""
+"""Chapter 4's claims, each tested on the regenerated data (thesis §4.3-4.5).
+
+Seed s of every configuration draws from the same generators (the root seed
+and s): agents and Bob's conditions are compared seed by seed, with paired t
+intervals of the per-seed differences (or of per-seed contrasts such as a
+difference of differences), and a variance claim with the Pitman–Morgan
+interval of paired standard deviations (:mod:`devrl.stats`, whose coverage
+test verifies them at 4 and 10 seeds). A claim that keeps only the seeds with
+an event (an object mastered, imitation after it) counts those in its n and
+says how many it kept. The thesis' own time points, the LP bump "at 50k
+steps" (Figure 4.5) and "step 400K" (Figure 4.7), are judged at those steps;
+a profile whose runs end before them makes the claim not testable. The other
+claims compare whole runs (mean C(k) over the run) or events.
+"""
 
 from __future__ import annotations
 
@@ -7,11 +20,11 @@ from itertools import combinations
 import numpy as np
 from scipy.stats import kendalltau
 
-from devrl.claims import Claim, verdict_rng
+from devrl.claims import Claim, interval
 from devrl.clic.analysis import (area, final, first_reach, global_competence, per_object,
                                  steps_of)
+from devrl.clic.experiments import SENSITIVITY
 from devrl.clic.layouts import LAYOUTS, shortest_path_length
-from devrl.stats import bootstrap_ci, bootstrap_contrast_ci
 
 
 def _exact(value, **kwargs) -> Claim:
@@ -48,35 +61,40 @@ def layout_claims(profile: str) -> list[Claim]:
     ]
 
 
-#: Competence at which an object counts as mastered.
-MASTERED = 0.9
+#: Competence at which an object counts as mastered, and below which it is not
+#: yet being learnt (between the two, it is "in progress").
+MASTERED, UNLEARNT = 0.9, 0.1
+#: The thesis' time points: Figure 4.5's LP bump "at 50k steps" (to the nearest
+#: 10K, looked for in the first 100K steps) and Figure 4.7's "step 400K" (the
+#: logs within 20K of it).
+BUMP_STEP, BUMP_MARGIN, BUMP_SEARCH = 50_000, 10_000, 100_000
+LATE_STEP, LATE_MARGIN = 400_000, 20_000
 
 
-def _claim(figure, thesis, statistic, estimate, direction, profile, n, **kwargs) -> Claim:
+def _claim(figure, thesis, statistic, estimate, note, direction, profile, n, **kwargs) -> Claim:
     return Claim.from_estimate(estimate, chapter=4, figure=figure, thesis=thesis,
                                statistic=statistic, direction=direction, profile=profile, n=n,
-                               **kwargs)
+                               note=note, **kwargs)
 
 
-def _mean(values):
-    values = np.asarray(values, dtype=float)
-    values = values[~np.isnan(values)]
-    if len(values) < 2:
-        return float("nan"), float("nan"), float("nan")
-    return bootstrap_ci(values, rng=verdict_rng())
+def _paired(a, b, kind="continuous"):
+    """mean(a − b) over seeds paired by index, its t interval and note."""
+    return interval("paired_t", kind, np.asarray(a, float), np.asarray(b, float))
 
 
-def _contrast(groups, weights):
-    return bootstrap_contrast_ci(groups, weights, rng=verdict_rng())
+def _mean(x, kind="continuous"):
+    return interval("t", kind, np.asarray(x, float))
 
 
-def _kept(kept, which: str) -> str:
-    """The note of a CLIC vs CLIC-RND claim that keeps only the seeds with an event."""
-    return f"percentile bootstrap over the seeds {which}: {kept[0]} CLIC, {kept[1]} CLIC-RND"
+def _kept_pairs(a, b):
+    """The seeds where both per-seed values are defined."""
+    keep = ~np.isnan(a) & ~np.isnan(b)
+    return a[keep], b[keep]
 
 
-def _auc_difference(results, a, b):
-    return _contrast((area(results[a]), area(results[b])), (1, -1))
+def _untestable(figure, thesis, statistic, profile, needs, reached) -> Claim:
+    return Claim.untestable(chapter=4, figure=figure, thesis=thesis, statistic=statistic,
+                            profile=profile, needs=needs, reached=reached)
 
 
 def claims_4_2(results, profile) -> list[Claim]:
@@ -84,173 +102,209 @@ def claims_4_2(results, profile) -> list[Claim]:
     e6 = {bob: f"E6/CLIC/{bob}" for bob in ("none", "123", "all")}
     eh = {bob: f"Eh/CLIC/{bob}" for bob in ("none", "4", "56")}
     n = len(results[e6["all"]])
-    plateau = _plateau_at_shown_objects(results[e6["123"]])
     competence_4 = per_object(results[eh["4"]], "competence")
+    shown, later = _plateau(results[e6["123"]])
+    kept = int((~np.isnan(shown)).sum())
     auc = "mean C(k) over the run"
-    return [
+    claims = [
         _claim("4.2A", "CLIC learns faster the more objects Bob acts on: all > O1–O3",
-               f"{auc}: Bob on all − Bob on O1–O3", _auc_difference(results, e6["all"], e6["123"]),
-               "greater", profile, n),
+               f"{auc}: Bob on all − Bob on O1–O3",
+               *_paired(area(results[e6["all"]]), area(results[e6["123"]])), "greater", profile, n),
         _claim("4.2A", "CLIC learns faster the more objects Bob acts on: O1–O3 > none",
-               f"{auc}: Bob on O1–O3 − no Bob", _auc_difference(results, e6["123"], e6["none"]),
-               "greater", profile, n),
-        _claim("4.2A", "with Bob on O1–O3, C(k) first plateaus near 0.5",
-               "C(k) when O1–O3 first reach mean competence 0.9 (≈ 0.5 ± 0.15)",
-               _mean(plateau), "equivalent", profile, int(np.sum(~np.isnan(plateau))),
-               threshold=0.5, margin=0.15),
+               f"{auc}: Bob on O1–O3 − no Bob",
+               *_paired(area(results[e6["123"]]), area(results[e6["none"]])), "greater", profile, n),
+    ]
+    estimate, note = _mean(shown[~np.isnan(shown)], "rate")
+    claims.append(_claim(
+        "4.2A", "with Bob on O1–O3, CLIC first reaches C ≈ 0.5 by mastering the objects Bob "
+        "controls", "Bob on O1–O3: mean C_k of O4–O6 when O1–O3 first reach mean competence 0.9 "
+        "(< 0.1)", estimate, f"{note} that master O1–O3", "less", profile, kept, threshold=UNLEARNT))
+    estimate, note = _mean(later[~np.isnan(later)])
+    claims.append(_claim(
+        "4.2A", "then CLIC explores the rest of the objects autonomously",
+        "Bob on O1–O3: final mean C_k of O4–O6 (last 10% of logs) − theirs at that time",
+        estimate, f"{note} that master O1–O3", "greater", profile, kept))
+    claims += [
         _claim("4.2B", "in Eh, Bob on O5, O6 yields control of all objects",
                "final C(k) (last 10% of logs), Bob on O5, O6 (> 0.9)",
-               _mean(final(global_competence(results[eh["56"]]))), "greater", profile, n,
+               *_mean(final(global_competence(results[eh["56"]])), "rate"), "greater", profile, n,
                threshold=MASTERED),
         _claim("4.2B", "Bob on O4 yields control of O1–O4",
                "final mean C_k over O1–O4, Bob on O4 (> 0.9)",
-               _mean(final(competence_4[..., :4].mean(-1))), "greater", profile, n,
+               *_mean(final(competence_4[..., :4].mean(-1)), "rate"), "greater", profile, n,
                threshold=MASTERED),
         _claim("4.2B", "with Bob on O4, the harder O5, O6 are not discovered",
                "final mean C_k over O5, O6, Bob on O4 (< 0.1)",
-               _mean(final(competence_4[..., 4:].mean(-1))), "less", profile, n, threshold=0.1),
+               *_mean(final(competence_4[..., 4:].mean(-1)), "rate"), "less", profile, n,
+               threshold=UNLEARNT),
         _claim("4.2B", "no Bob learns least: Bob on O4 > none", f"{auc}: Bob on O4 − no Bob",
-               _auc_difference(results, eh["4"], eh["none"]), "greater", profile, n),
+               *_paired(area(results[eh["4"]]), area(results[eh["none"]])), "greater", profile, n),
         _claim("4.2B", "no Bob learns least: Bob on O5, O6 > none",
-               f"{auc}: Bob on O5, O6 − no Bob", _auc_difference(results, eh["56"], eh["none"]),
-               "greater", profile, n),
+               f"{auc}: Bob on O5, O6 − no Bob",
+               *_paired(area(results[eh["56"]]), area(results[eh["none"]])), "greater", profile, n),
     ]
+    return claims
 
 
-def _plateau_at_shown_objects(runs) -> np.ndarray:
-    shown = per_object(runs, "competence")[..., :3].mean(-1)
-    when = first_reach(shown, MASTERED)
-    c = global_competence(runs)
-    return np.array([c[s, t] if t < c.shape[1] else np.nan for s, t in enumerate(when)])
+def _plateau(runs) -> tuple[np.ndarray, np.ndarray]:
+    """Per seed, the mean C_k of O4–O6 when O1–O3 first reach mean competence 0.9,
+    and its rise from then to the end (last 10% of logs); NaN for a seed that
+    never masters O1–O3."""
+    competence = per_object(runs, "competence")
+    when = first_reach(competence[..., :3].mean(-1), MASTERED)
+    rest = competence[..., 3:].mean(-1)
+    at = np.array([rest[s, t] if t < rest.shape[1] else np.nan for s, t in enumerate(when)])
+    return at, final(rest) - at
 
 
 def _order_agreement(runs) -> np.ndarray:
-    """Per seed, Kendall's τ between the objects' mastery times and their order."""
+    """Per seed, Kendall's τ between the objects' order and their mastery times
+    (the run's length for those never mastered); NaN unless two differ."""
     when = first_reach(per_object(runs, "competence"), MASTERED)
     order = np.arange(when.shape[1])
     return np.array([kendalltau(order, w).statistic if len(set(w)) > 1 else np.nan
                      for w in when])
 
 
-def _objects_in_progress(runs) -> np.ndarray:
-    """Per seed, the mean number of objects being learnt (0.1 < C_k < 0.9) at a time."""
+def _one_at_a_time(runs) -> np.ndarray:
+    """Per seed, the share of the logs with an object in progress (0.1 < C_k <
+    0.9) at which only one is (NaN if none ever is)."""
     c = per_object(runs, "competence")
-    return ((c > 0.1) & (c < MASTERED)).sum(-1).mean(-1)
+    in_progress = ((c > UNLEARNT) & (c < MASTERED)).sum(-1)
+    learning = in_progress > 0
+    return np.array([(p[m] == 1).mean() if m.any() else np.nan
+                     for p, m in zip(in_progress, learning)])
+
+
+def _mastered_before_shown(runs, objects=slice(3, 6)) -> np.ndarray:
+    """Per seed, how many of ``objects`` reach competence 0.9 before Bob first
+    demonstrates them."""
+    mastered = first_reach(per_object(runs, "competence")[..., objects], MASTERED)
+    shown = first_reach(per_object(runs, "bob_object")[..., objects], 0.5)
+    logs = runs[0].curves["competence"].shape[0]
+    return ((mastered < shown) & (mastered < logs)).sum(-1).astype(float)
 
 
 def claims_4_3(results, profile) -> list[Claim]:
     """Figure 4.3: following a teaching Bob in E6."""
     rnd, clic = results["E6/CLIC-RND/teaching"], results["E6/CLIC/teaching"]
-    tau_rnd, tau_clic = _order_agreement(rnd), _order_agreement(clic)
-    valid = lambda x: x[~np.isnan(x)]  # noqa: E731
-    tau = (_contrast((valid(tau_clic), valid(tau_rnd)), (1, -1))
-           if min(len(valid(tau_clic)), len(valid(tau_rnd))) >= 2 else (np.nan,) * 3)
     n = len(clic)
-    kept = (len(valid(tau_clic)), len(valid(tau_rnd)))
-    return [
-        _claim("4.3", "CLIC follows Bob's teaching order more closely than CLIC-RND",
-               "Kendall τ(mastery time, object order): CLIC − CLIC-RND", tau, "greater",
-               profile, sum(kept), note=_kept(kept, "that master two objects at different times")),
-        _claim("4.3", "CLIC learns mostly one object at a time",
-               "mean number of objects with 0.1 < C_k < 0.9: CLIC − CLIC-RND",
-               _contrast((_objects_in_progress(clic), _objects_in_progress(rnd)), (1, -1)),
-               "less", profile, n),
-        _claim("4.3", "following Bob's order gives no global speed-up in E6",
-               "mean C(k): CLIC − CLIC-RND (≈ 0 ± 0.05)",
-               _auc_difference(results, "E6/CLIC/teaching", "E6/CLIC-RND/teaching"),
-               "equivalent", profile, n, margin=0.05),
-    ]
+    tau = _order_agreement(clic)
+    kept_tau = tau[~np.isnan(tau)]
+    estimate, note = _mean(kept_tau)
+    claims = [_claim("4.3", "CLIC follows the order of Bob's demonstrations",
+                     "CLIC: Kendall τ(mastery time, object order) (> 0.5)", estimate,
+                     f"{note} that master an object before another", "greater", profile,
+                     len(kept_tau), threshold=0.5)]
+    early = _mastered_before_shown(rnd), _mastered_before_shown(clic)
+    claims.append(_claim("4.3", "CLIC-RND learns O4–O6 before Bob shows them, CLIC does not",
+                         "objects of O4–O6 mastered before Bob first demonstrates them: CLIC-RND − "
+                         "CLIC", *_paired(*early, "rate"), "greater", profile, n))
+    share = _one_at_a_time(clic)
+    kept = share[~np.isnan(share)]
+    estimate, note = _mean(kept, "rate")
+    claims.append(_claim("4.3", "CLIC learns almost always one object at a time",
+                         "CLIC: share of the logs with an object in progress (0.1 < C_k < 0.9) at "
+                         "which only one is (> 0.8)", estimate, note, "greater", profile,
+                         len(kept), threshold=0.8))
+    claims.append(_claim("4.3", "following Bob's order gives no global speed-up in E6",
+                         "mean C(k) over the run: CLIC − CLIC-RND (≈ 0 ± 0.05)",
+                         *_paired(area(clic), area(rnd)), "equivalent", profile, n, margin=0.05))
+    return claims
 
 
 def claims_4_4(results, profile) -> list[Claim]:
     """Figure 4.4: uncontrollable objects in E6, E3, E1."""
     auc = {name: area(results[name]) for name in
            [f"{e}/{a}/all" for e in ("E6", "E3", "E1") for a in ("CLIC", "CLIC-RND")]}
+    gain = {e: auc[f"{e}/CLIC/all"] - auc[f"{e}/CLIC-RND/all"] for e in ("E6", "E3", "E1")}
     n = len(auc["E6/CLIC/all"])
-    diff = "mean C(k): CLIC − CLIC-RND"
+    diff = "mean C(k) over the run: CLIC − CLIC-RND"
     return [
-        _claim("4.4", "in E6, CLIC ≈ CLIC-RND", f"{diff}, E6 (≈ 0 ± 0.05)",
-               _contrast((auc["E6/CLIC/all"], auc["E6/CLIC-RND/all"]), (1, -1)),
+        _claim("4.4", "in E6, CLIC ≈ CLIC-RND", f"{diff}, E6 (≈ 0 ± 0.05)", *_mean(gain["E6"]),
                "equivalent", profile, n, margin=0.05),
-        _claim("4.4", "in E3, CLIC learns faster than CLIC-RND", f"{diff}, E3",
-               _contrast((auc["E3/CLIC/all"], auc["E3/CLIC-RND/all"]), (1, -1)),
+        _claim("4.4", "in E3, CLIC learns faster than CLIC-RND", f"{diff}, E3", *_mean(gain["E3"]),
                "greater", profile, n),
-        _claim("4.4", "in E1, CLIC learns faster than CLIC-RND", f"{diff}, E1",
-               _contrast((auc["E1/CLIC/all"], auc["E1/CLIC-RND/all"]), (1, -1)),
+        _claim("4.4", "in E1, CLIC learns faster than CLIC-RND", f"{diff}, E1", *_mean(gain["E1"]),
                "greater", profile, n),
         _claim("4.4", "the gap is wider in E1 than in E3", f"({diff}) in E1 − in E3",
-               _contrast((auc["E1/CLIC/all"], auc["E1/CLIC-RND/all"], auc["E3/CLIC/all"],
-                          auc["E3/CLIC-RND/all"]), (1, -1, -1, 1)), "greater", profile, n),
+               *_paired(gain["E1"], gain["E3"]), "greater", profile, n),
         _claim("4.4", "CLIC-RND's variance grows with the number of uncontrollable objects",
-               "std over seeds of CLIC-RND's mean C(k): E1 − E6",
-               bootstrap_contrast_ci((auc["E1/CLIC-RND/all"], auc["E6/CLIC-RND/all"]), (1, -1),
-                                     statistic=np.std, rng=verdict_rng()), "greater", profile, n),
+               "sd over seeds of CLIC-RND's mean C(k): E1 / E6 (> 1)",
+               *interval("paired_sd_ratio", "continuous", auc["E1/CLIC-RND/all"],
+                         auc["E6/CLIC-RND/all"]), "greater", profile, n, threshold=1.0),
     ]
 
 
-def _late_share(imitation: np.ndarray, a: int, b: int, fraction: float = 0.25) -> np.ndarray:
-    """Per seed, I(O_a) / (I(O_a) + I(O_b)) over the last ``fraction`` of the logs."""
-    n = max(1, int(round(imitation.shape[1] * fraction)))
-    late = imitation[:, -n:].sum(1)
-    total = late[:, a] + late[:, b]
-    return np.where(total > 0, late[:, a] / np.maximum(total, 1), np.nan)
+def _share_after_mastery(imitation, competence, a: int, b: int) -> np.ndarray:
+    """Per seed, I(O_a) / (I(O_a) + I(O_b)) over the logs after C_k(O_a) first
+    reaches 0.9 (NaN for a seed that never masters O_a or imitates neither after)."""
+    when = first_reach(competence[..., a], MASTERED)
+    shares = []
+    for seed, t in enumerate(when):
+        after = imitation[seed, t + 1:]
+        total = after[:, a].sum() + after[:, b].sum()
+        shares.append(after[:, a].sum() / total if total > 0 else np.nan)
+    return np.array(shares)
 
 
 def claims_4_5(results, profile) -> list[Claim]:
     """Figure 4.5: the E1 runs of Figure 4.4, object by object."""
     rnd, clic = results["E1/CLIC-RND/all"], results["E1/CLIC/all"]
     imitation = {a: per_object(r, "imitation") for a, r in (("rnd", rnd), ("clic", clic))}
-    peak = steps_of(clic)[per_object(clic, "progress")[..., 0].argmax(1)]
-    n = len(clic)
-    return [
-        _claim("4.5", "CLIC's LP on O1 has a bump around 50K steps",
-               "step of CLIC's largest LP_k(O1) (≈ 50,000 ± 25,000)", _mean(peak),
-               "equivalent", profile, n, threshold=50_000, margin=25_000),
+    steps, n = steps_of(clic), len(clic)
+    thesis = "CLIC's CP on O1 has a bump at 50k steps"
+    statistic = (f"step of CLIC's largest LP_k(O1) in the first {BUMP_SEARCH:,} steps "
+                 f"({BUMP_STEP:,} ± {BUMP_MARGIN:,})")
+    if steps[-1] < BUMP_SEARCH:
+        claims = [_untestable("4.5", thesis, statistic, profile, BUMP_SEARCH, int(steps[-1]))]
+    else:
+        early = steps <= BUMP_SEARCH
+        peak = steps[early][per_object(clic, "progress")[:, early, 0].argmax(1)]
+        claims = [_claim("4.5", thesis, statistic, *_mean(peak), "equivalent", profile, n,
+                         threshold=BUMP_STEP, margin=BUMP_MARGIN)]
+    after = _share_after_mastery(imitation["clic"], per_object(clic, "competence"), 0, 5)
+    kept = after[~np.isnan(after)]
+    estimate, note = _mean(kept, "rate")
+    return claims + [
         _claim("4.5", "CLIC imitates O1 more than CLIC-RND", "Σ_k I_k(O1): CLIC − CLIC-RND",
-               _contrast((imitation["clic"][..., 0].sum(1), imitation["rnd"][..., 0].sum(1)),
-                         (1, -1)), "greater", profile, n),
+               *_paired(imitation["clic"][..., 0].sum(1), imitation["rnd"][..., 0].sum(1)),
+               "greater", profile, n),
         _claim("4.5", "CLIC imitates the uncontrollable O6 less than CLIC-RND",
                "Σ_k I_k(O6): CLIC − CLIC-RND",
-               _contrast((imitation["clic"][..., 5].sum(1), imitation["rnd"][..., 5].sum(1)),
-                         (1, -1)), "less", profile, n),
+               *_paired(imitation["clic"][..., 5].sum(1), imitation["rnd"][..., 5].sum(1)),
+               "less", profile, n),
         _claim("4.5", "once O1 is mastered, CLIC imitates O1 and O6 equally again",
-               "CLIC, last quarter: I(O1) / (I(O1) + I(O6)) (≈ 0.5 ± 0.1)",
-               _mean(_late_share(imitation["clic"], 0, 5)), "equivalent", profile, n,
-               threshold=0.5, margin=0.1),
+               "CLIC, after C_k(O1) first reaches 0.9: I(O1) / (I(O1) + I(O6)) (≈ 0.5 ± 0.1)",
+               estimate, f"{note} that master O1 and imitate after", "equivalent", profile,
+               len(kept), threshold=0.5, margin=0.1),
     ]
 
 
 def claims_4_6(results, profile) -> list[Claim]:
     """Figure 4.6: CLIC against CLIC-RND in Eh, Bob random or teaching."""
-    auc = {name: area(results[name]) for name in
-           [f"Eh/{a}/{b}" for a in ("CLIC", "CLIC-RND") for b in ("all", "teaching")]}
-    n = len(auc["Eh/CLIC/all"])
-    diff = "mean C(k): CLIC − CLIC-RND"
+    gain = {b: area(results[f"Eh/CLIC/{b}"]) - area(results[f"Eh/CLIC-RND/{b}"])
+            for b in ("all", "teaching")}
+    n = len(gain["all"])
+    diff = "mean C(k) over the run: CLIC − CLIC-RND"
     return [
         _claim("4.6", "in Eh, CLIC beats CLIC-RND when Bob acts on random objects",
-               f"{diff}, Bob random",
-               _contrast((auc["Eh/CLIC/all"], auc["Eh/CLIC-RND/all"]), (1, -1)), "greater",
-               profile, n),
+               f"{diff}, Bob random", *_mean(gain["all"]), "greater", profile, n),
         _claim("4.6", "in Eh, CLIC beats CLIC-RND when Bob teaches", f"{diff}, Bob teaching",
-               _contrast((auc["Eh/CLIC/teaching"], auc["Eh/CLIC-RND/teaching"]), (1, -1)),
-               "greater", profile, n),
-        _claim("4.6", "the benefit is larger when Bob teaches",
-               f"({diff}) teaching − random",
-               _contrast((auc["Eh/CLIC/teaching"], auc["Eh/CLIC-RND/teaching"],
-                          auc["Eh/CLIC/all"], auc["Eh/CLIC-RND/all"]), (1, -1, -1, 1)),
-               "greater", profile, n),
+               *_mean(gain["teaching"]), "greater", profile, n),
+        _claim("4.6", "the benefit is larger when Bob teaches", f"({diff}) teaching − random",
+               *_paired(gain["teaching"], gain["all"]), "greater", profile, n),
     ]
 
 
-def _imitation_of_mastered(runs, start_fraction: float = 0.5) -> np.ndarray:
+def _imitation_of_mastered(runs, steps, start: int, end: int) -> np.ndarray:
     """Per seed, the share of imitation minibatches spent on objects already
-    mastered (C_k ≥ 0.9 at the previous log), over the second half of the run."""
+    mastered (C_k ≥ 0.9 at the previous log) over the logs in (start, end]."""
     competence, imitation = per_object(runs, "competence"), per_object(runs, "imitation")
     mastered = competence[:, :-1] >= MASTERED
-    imitation = imitation[:, 1:]
-    start = int(imitation.shape[1] * start_fraction)
-    spent = (imitation * mastered)[:, start:].sum((1, 2))
-    total = imitation[:, start:].sum((1, 2))
+    inside = ((steps > start) & (steps <= end))[1:]
+    spent = (imitation[:, 1:] * mastered)[:, inside].sum((1, 2))
+    total = imitation[:, 1:][:, inside].sum((1, 2))
     return np.where(total > 0, spent / np.maximum(total, 1), np.nan)
 
 
@@ -269,22 +323,52 @@ def _imitation_of_o1_after_mastery(runs) -> np.ndarray:
 def claims_4_7(results, profile) -> list[Claim]:
     """Figure 4.7: imitation of mastered objects in Eh with a teaching Bob."""
     rnd, clic = results["Eh/CLIC-RND/teaching"], results["Eh/CLIC/teaching"]
-    after = {a: _imitation_of_o1_after_mastery(r) for a, r in (("clic", clic), ("rnd", rnd))}
-    valid = {a: v[~np.isnan(v)] for a, v in after.items()}
-    kept_o1 = (len(valid["clic"]), len(valid["rnd"]))
-    o1 = (_contrast((valid["clic"], valid["rnd"]), (1, -1))
-          if min(map(len, valid.values())) >= 2 else (np.nan,) * 3)
-    mastered = {a: _imitation_of_mastered(r) for a, r in (("clic", clic), ("rnd", rnd))}
-    valid = {a: v[~np.isnan(v)] for a, v in mastered.items()}
-    kept_spent = (len(valid["clic"]), len(valid["rnd"]))
-    spent = (_contrast((valid["rnd"], valid["clic"]), (1, -1))
-             if min(map(len, valid.values())) >= 2 else (np.nan,) * 3)
-    return [
-        _claim("4.7", "CLIC stops imitating O1 once it masters it (unlike CLIC-RND)",
-               "share of imitation on O1 after C_k(O1) ≥ 0.9: CLIC − CLIC-RND", o1, "less",
-               profile, sum(kept_o1), note=_kept(kept_o1, "that master O1 and imitate after")),
-        _claim("4.7", "CLIC-RND keeps imitating mastered easy objects",
-               "share of imitation on mastered objects, 2nd half: CLIC-RND − CLIC", spent,
-               "greater", profile, sum(kept_spent),
-               note=_kept(kept_spent, "that imitate in the 2nd half")),
-    ]
+    o1 = _kept_pairs(_imitation_of_o1_after_mastery(clic), _imitation_of_o1_after_mastery(rnd))
+    estimate, note = _paired(*o1, "rate")
+    claims = [_claim("4.7", "CLIC stops imitating O1 once it masters it (unlike CLIC-RND)",
+                     "share of imitation on O1 after C_k(O1) ≥ 0.9: CLIC − CLIC-RND", estimate,
+                     f"{note} where both master O1 and imitate after", "less", profile,
+                     len(o1[0]))]
+    thesis = "at step 400K, CLIC-RND keeps imitating mastered easy objects"
+    statistic = ("share of imitation on mastered objects, 380K-420K: CLIC-RND − CLIC")
+    steps = steps_of(clic)
+    if steps[-1] < LATE_STEP + LATE_MARGIN:
+        return claims + [_untestable("4.7", thesis, statistic, profile, LATE_STEP + LATE_MARGIN,
+                                     int(steps[-1]))]
+    window = (LATE_STEP - LATE_MARGIN, LATE_STEP + LATE_MARGIN)
+    spent = _kept_pairs(_imitation_of_mastered(rnd, steps, *window),
+                        _imitation_of_mastered(clic, steps, *window))
+    estimate, note = _paired(*spent, "rate")
+    return claims + [_claim("4.7", thesis, statistic, estimate,
+                            f"{note} where both imitate in the window", "greater", profile,
+                            len(spent[0]))]
+
+
+#: The figures whose claims each deviation of the sensitivity table could move
+#: (their configurations are those of :data:`devrl.clic.experiments.SENSITIVITY`).
+SENSITIVE_FIGURES = {"reward": ("4.2A", "4.4", "4.5"), "empty_demos": ("4.3", "4.5"),
+                     "target_after_imitation": ("4.3", "4.5"), "lp": ("4.4", "4.6"),
+                     "early_lp": ("4.4", "4.6")}
+CLAIMS = {"4.2A": claims_4_2, "4.3": claims_4_3, "4.4": claims_4_4, "4.5": claims_4_5,
+          "4.6": claims_4_6}
+
+
+def sensitivity(results, variants, profile) -> list[dict]:
+    """The verdicts of the claims each deviation could move, on the sensitivity
+    runs' seeds: under this page's default (the same seeds of the book's runs)
+    and under the deviation's other value. ``variants``:
+    :func:`devrl.clic.experiments.sensitivity_results` (CLIC-RND's runs stand
+    for themselves under the LP variants, which do not change them)."""
+    rows = []
+    for deviation, figures in SENSITIVE_FIGURES.items():
+        override, _ = SENSITIVITY[deviation]
+        seeds = len(next(iter(variants[deviation].values())))
+        default = {n: r[:seeds] for n, r in results.items()}
+        other = {**default, **variants[deviation]}
+        label = ", ".join(f"{k} = {v!r}" for k, v in override.items())
+        for figure in figures:
+            pairs = zip(CLAIMS[figure](default, profile), CLAIMS[figure](other, profile))
+            rows += [{"deviation": label, "claim": a.thesis, "default": a.verdict,
+                      "other value": b.verdict, "n": a.n}
+                     for a, b in pairs if a.figure == figure]
+    return rows

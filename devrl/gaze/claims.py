@@ -1,37 +1,75 @@
 """Chapter 2's claims about Figures 2.3-2.7, tested on the regenerated trials.
 
-Each statistic is bootstrapped over trials. "Discovery" is the step of a
-trial's first rewarded placement (the run length if none); "the crossing" is
-the first step after the switch where the share of correct placements since
-the switch reaches 0.5 (the OPPOSITE phase's length if never).
+Every claim is judged at the thesis' own steps (§2.4): the 800 steps of the
+ANY trials (the final reward "at step 800", "the very beginning" as their first
+80 steps, "then" as their last 200) and the 2,000 OPPOSITE steps after the
+switch at step 800 of Figure 2.7; a profile whose trials are shorter makes the
+claim not testable.
+
+Trial t of every configuration draws from the same generator (the root seed and
+t): configurations are compared trial by trial, with paired intervals. The
+values are far from normal (a trial either finds the task or not: final
+rewards and discovery steps are two-valued), so the t intervals are used as
+for 0/1 outcomes, verified from 10 trials on (:data:`devrl.stats.CALIBRATED`);
+shares of trials use the exact Clopper–Pearson interval, medians the exact
+sign-test interval (the crossing steps, censored at 2,000 for the trials
+that never cross).
+
+"Discovery" is the step of a trial's first rewarded placement (800 if none);
+"the crossing" is the first step after the switch at which the trial places
+more blocks in the OPPOSITE box than in the other over the last 200 steps
+(``measure="window"``, the reading of the thesis' "evolution of the
+proportion" tested here), or since the switch (``measure="cumulative"``).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from devrl.claims import Claim, verdict_rng
+from devrl.claims import Claim, interval
 from devrl.gaze.experiments import FIGURES, parse_name
-from devrl.gaze.figures import (BIN_WIDTH, accumulated_placements, accumulated_reward,
-                                correct_share_after_switch, stacked, term_shares)
+from devrl.gaze.figures import (BIN_WIDTH, SHARE_WINDOW, accumulated_placements,
+                                accumulated_reward, correct_share_after_switch, running_share,
+                                stacked, term_shares)
 from devrl.gaze.planning import TERMS
-from devrl.stats import bootstrap_ci, bootstrap_contrast_ci
+from devrl.stats import binomial_interval
 
-EARLY, LATE = 0.1, 0.25
+#: The thesis' time points (§2.4): steps of an ANY trial, its "very beginning",
+#: the start of its last 200 steps, the windows of "throughout", and the
+#: OPPOSITE phase of Figure 2.7 after the switch at step 800.
+THESIS_STEPS, EARLY_END, LATE_START, WINDOW, OPPOSITE_STEPS = 800, 80, 600, 100, 2_000
+#: A final reward "close to zero" and one "high": the thesis' first bin and its
+#: bins from 4000 on ("few values between 1000 and 4000").
+LOW, HIGH = BIN_WIDTH, 4 * BIN_WIDTH
+CROSSING_MEASURES = {"window": f"last {SHARE_WINDOW} steps", "cumulative": "since the switch"}
 
 
-def _claim(figure, thesis, statistic, estimate, direction, profile, n, **kwargs) -> Claim:
+def _claim(figure, thesis, statistic, estimate, note, direction, profile, n, **kwargs) -> Claim:
     return Claim.from_estimate(estimate, chapter=2, figure=figure, thesis=thesis,
                                statistic=statistic, direction=direction, profile=profile, n=n,
-                               **kwargs)
+                               note=note, **kwargs)
 
 
-def _contrast(groups, weights, statistic=np.mean):
-    return bootstrap_contrast_ci(groups, weights, statistic=statistic, rng=verdict_rng())
+def _paired(a, b, kind="binary", method="paired_t"):
+    """The paired interval of a − b over trials, and its note."""
+    return interval(method, kind, a, b, unit="trials paired by generator")
 
 
-def _diff(a, b, statistic=np.mean):
-    return _contrast((a, b), (1, -1), statistic)
+def _share(hits: np.ndarray):
+    """The share of True in ``hits`` and its Clopper–Pearson interval."""
+    hits = np.asarray(hits, dtype=bool)
+    if not len(hits):
+        return (float("nan"),) * 3, "no trial to count"
+    return binomial_interval(int(hits.sum()), len(hits)), f"Clopper–Pearson over {len(hits)} trials"
+
+
+def _untestable(figure, thesis, statistic, profile, needs, reached) -> Claim:
+    return Claim.untestable(chapter=2, figure=figure, thesis=thesis, statistic=statistic,
+                            profile=profile, needs=needs, reached=reached)
+
+
+def _steps(results, names) -> int:
+    return results[names[0]][0].record["config"]["steps"]
 
 
 def discovery_step(runs) -> np.ndarray:
@@ -39,144 +77,255 @@ def discovery_step(runs) -> np.ndarray:
     return np.where(rewarded.any(1), rewarded.argmax(1) + 1, rewarded.shape[1]).astype(float)
 
 
-def crossing_step(runs) -> np.ndarray:
-    share = correct_share_after_switch(runs)
-    reached = np.nan_to_num(share, nan=0.0) >= 0.5
-    return np.where(reached.any(1), reached.argmax(1) + 1, share.shape[1]).astype(float)
+def crossing_step(runs, measure: str = "window") -> np.ndarray:
+    """Per trial, steps after the switch until it does OPPOSITE more often than
+    MATCHING (:data:`CROSSING_MEASURES`); the OPPOSITE phase's length if never.
+    The window measure starts once its window lies wholly after the switch."""
+    switch = runs[0].record["config"]["switch_step"]
+    if measure == "window":
+        share = running_share(runs, SHARE_WINDOW)[:, switch:]
+        share[:, :SHARE_WINDOW - 1] = np.nan
+    else:
+        share = correct_share_after_switch(runs)
+    crossed = np.nan_to_num(share, nan=0.0) > 0.5
+    return np.where(crossed.any(1), crossed.argmax(1) + 1, share.shape[1]).astype(float)
 
 
 def _final(values) -> np.ndarray:
-    return values[:, -1].astype(float)
+    return values[:, THESIS_STEPS - 1].astype(float)
+
+
+def _nu(name: str) -> str:
+    return f"ν = {parse_name(name)['nu']:g}"
+
+
+def claims_2_3(results, profile) -> list[Claim]:
+    names = FIGURES["2.3"]
+    steps = _steps(results, names)
+    claims = []
+    final = {n: _final(accumulated_reward(results[n])) for n in names} if steps >= THESIS_STEPS else {}
+    for nu in sorted({parse_name(n)["nu"] for n in names}):
+        tutor, alone = (f"ANY/R100/mu{mu}/nu{nu:g}" for mu in (1, 0))
+        specs = [("the task is discovered faster with the tutor (μ = 1) than without",
+                  "step of the first reward (800 if none)", discovery_step, "less"),
+                 ("the tutor's gaze leads to better policies",
+                  "accumulated reward at step 800", lambda r: _final(accumulated_reward(r)),
+                  "greater")]
+        for thesis, statistic, measure, direction in specs:
+            thesis, statistic = f"{thesis} ({_nu(tutor)})", f"{statistic}: μ = 1 − μ = 0, {_nu(tutor)}"
+            if steps < THESIS_STEPS:
+                claims.append(_untestable("2.3", thesis, statistic, profile, THESIS_STEPS, steps))
+                continue
+            estimate, note = _paired(measure(results[tutor]), measure(results[alone]))
+            claims.append(_claim("2.3", thesis, statistic, estimate, note, direction, profile,
+                                 len(results[tutor])))
+    best = "ANY/R100/mu1/nu10"
+    thesis = "performances are best for μ = 1, ν = 10"
+    if steps < THESIS_STEPS:
+        return claims + [_untestable("2.3", thesis, "accumulated reward at step 800", profile,
+                                     THESIS_STEPS, steps)]
+    runner_up = max((n for n in names if n != best), key=lambda n: final[n].mean())
+    estimate, note = _paired(final[best], final[runner_up])
+    claims.append(_claim("2.3", thesis, "accumulated reward at step 800: [μ = 1, ν = 10] − the "
+                         f"best other ({runner_up})", estimate, note, "greater", profile,
+                         len(final[best])))
+    return claims
+
+
+def claims_2_4(results, profile) -> list[Claim]:
+    names = FIGURES["2.4"]
+    steps = _steps(results, names)
+    specs = [
+        ("a significant proportion of the trials for ν ≤ 10 obtains few to no reward "
+         "(a remaining circle close to zero)",
+         "share of the trials with ν ≤ 10 whose reward at step 800 is below 1000 (> 0.1)"),
+        ("the majority of the other trials reach high end results",
+         "share of the trials with ν ≤ 10 and a reward ≥ 1000 at step 800 that reach 4000 (> 0.5)"),
+        ("few values between 1000 and 4000 for 0.5 ≤ ν ≤ 10",
+         "share of the trials with 0.5 ≤ ν ≤ 10 whose reward at step 800 is in [1000, 4000) (< 0.2)"),
+        ("ν = 10 gives the most consistent results: many high reward results",
+         "share of trials reaching 4000 at step 800: ν = 10 − the best other ν"),
+        ("performance drops for large ν", "accumulated reward at step 800: ν = 20 − ν = 10"),
+    ]
+    if steps < THESIS_STEPS:
+        return [_untestable("2.4", thesis, statistic, profile, THESIS_STEPS, steps)
+                for thesis, statistic in specs]
+    final = {n: _final(accumulated_reward(results[n])) for n in names}
+    pooled = lambda low, high: np.concatenate(  # noqa: E731
+        [final[n] for n in names if low <= parse_name(n)["nu"] <= high])
+    up_to_10, middle_nus = pooled(0, 10), pooled(0.5, 10)
+    rewarded = up_to_10[up_to_10 >= LOW]
+    high = {n: (final[n] >= HIGH).astype(float) for n in names}
+    best = "ANY/R100/mu1/nu10"
+    runner_up = max((n for n in names if n != best), key=lambda n: high[n].mean())
+    (thesis_low, stat_low), (thesis_high, stat_high), (thesis_mid, stat_mid), \
+        (thesis_best, stat_best), (thesis_drop, stat_drop) = specs
+    n = len(final[best])
+    return [
+        _claim("2.4", thesis_low, stat_low, *_share(up_to_10 < LOW), "greater", profile,
+               len(up_to_10), threshold=0.1),
+        _claim("2.4", thesis_high, stat_high, *_share(rewarded >= HIGH), "greater", profile,
+               len(rewarded), threshold=0.5),
+        _claim("2.4", thesis_mid, stat_mid, *_share((middle_nus >= LOW) & (middle_nus < HIGH)),
+               "less", profile, len(middle_nus), threshold=0.2),
+        _claim("2.4", thesis_best, f"{stat_best} ({_nu(runner_up)})",
+               *_paired(high[best], high[runner_up]), "greater", profile, n),
+        _claim("2.4", thesis_drop, stat_drop,
+               *_paired(final["ANY/R100/mu1/nu20"], final[best]), "less", profile, n),
+    ]
+
+
+def _window_shares(runs, term: str) -> np.ndarray:
+    """Trials × windows: the mean share of ``term`` in each 100-step window of the 800."""
+    shares = term_shares(runs)[:, :THESIS_STEPS, TERMS.index(term)]
+    return shares.reshape(len(shares), -1, WINDOW).mean(-1)
+
+
+def _term_share(runs, term: str, start: int, end: int) -> np.ndarray:
+    return term_shares(runs)[:, start:end, TERMS.index(term)].mean(1)
+
+
+def claims_2_5(results, profile) -> list[Claim]:
+    low, high = "ANY/R100/mu1/nu0.1", "ANY/R100/mu1/nu10"
+    specs = [
+        ("with ν = 0.1 the gaze term dominates throughout",
+         "ν = 0.1, per trial: the smallest share of the gaze term over the eight 100-step "
+         "windows (> 0.5)"),
+        ("with ν = 10 novelty plays the main role at the very beginning",
+         "ν = 10: share of novelty over the first 80 steps (> 0.5)"),
+        ("with ν = 10 novelty then gives way to the environment reward when it is discovered",
+         "ν = 10, trials rewarded before step 600: share of reward − share of novelty over "
+         "steps 600-800"),
+        ("with ν = 10 the tutor's guidance has a moderate intensity",
+         "ν = 10: share of the gaze term over the 800 steps (in [0.05, 0.5])"),
+        ("with ν = 10 the tutor's guidance is continuous",
+         "ν = 10, per trial: the smallest share of the gaze term over the eight 100-step "
+         "windows (> 0.05)"),
+    ]
+    steps = _steps(results, [low])
+    if steps < THESIS_STEPS:
+        return [_untestable("2.5", thesis, statistic, profile, THESIS_STEPS, steps)
+                for thesis, statistic in specs]
+    found = discovery_step(results[high]) <= LATE_START
+    late = (_term_share(results[high], "reward", LATE_START, THESIS_STEPS)
+            - _term_share(results[high], "novelty", LATE_START, THESIS_STEPS))[found]
+    values = [
+        (_window_shares(results[low], "gaze").min(1), "greater", dict(threshold=0.5)),
+        (_term_share(results[high], "novelty", 0, EARLY_END), "greater", dict(threshold=0.5)),
+        (late, "greater", {}),
+        (_term_share(results[high], "gaze", 0, THESIS_STEPS), "equivalent",
+         dict(threshold=0.275, margin=0.225)),
+        (_window_shares(results[high], "gaze").min(1), "greater", dict(threshold=0.05)),
+    ]
+    claims = []
+    for (thesis, statistic), (x, direction, bounds) in zip(specs, values):
+        estimate, note = interval("t", "rate", x, unit="trials")
+        if x is late:
+            note += f" (the {found.sum()} of {len(found)} that found the task by step 600)"
+        claims.append(_claim("2.5", thesis, statistic, estimate, note, direction, profile, len(x),
+                             **bounds))
+    return claims
+
+
+def claims_2_6(results, profile) -> list[Claim]:
+    names = FIGURES["2.6"]
+    steps = _steps(results, names)
+    five = "ANY/R0/mu1/nu5"
+    specs = [(f"without reward, the tutor makes the task happen regularly (μ = 1 ≫ μ = 0, {_nu(n)})",
+              f"blocks put in boxes ×100 by step 800: μ = 1 − μ = 0, {_nu(n)}", "greater")
+             for n in _pick(names, mu=1.0)]
+    specs += [(f"[ν = 5, μ = 1] performs better than [{_short(other)}] (non-overlapping IQRs)",
+               f"blocks put in boxes ×100 by step 800, median paired difference: [ν = 5, μ = 1] − "
+               f"[{_short(other)}]", "greater") for other in ("ANY/R0/mu1/nu1", "ANY/R0/mu1/nu10")]
+    rewarded = "ANY/R100/mu1/nu5"
+    if rewarded in results:
+        specs.append(("learning without external reward remains less efficient than with it",
+                      "blocks put in boxes ×100 by step 800, ν = 5, μ = 1: R = 0 − R = 100", "less"))
+    if steps < THESIS_STEPS:
+        return [_untestable("2.6", thesis, statistic, profile, THESIS_STEPS, steps)
+                for thesis, statistic, _ in specs]
+    final = {n: _final(accumulated_placements(results[n])) for n in list(results)
+             if n in names or n == rewarded}
+    pairs = [(n, n.replace("mu1", "mu0"), "paired_t") for n in _pick(names, mu=1.0)]
+    pairs += [(five, other, "paired_median") for other in ("ANY/R0/mu1/nu1", "ANY/R0/mu1/nu10")]
+    if rewarded in results:
+        pairs.append((five, rewarded, "paired_t"))
+    claims = []
+    for (thesis, statistic, direction), (a, b, method) in zip(specs, pairs):
+        kind = "continuous" if method == "paired_median" else "binary"
+        estimate, note = _paired(final[a], final[b], kind, method)
+        if method == "paired_median":
+            note += f"; IQRs {_iqr(final[a])} and {_iqr(final[b])}"
+        claims.append(_claim("2.6", thesis, statistic, estimate, note, direction, profile,
+                             len(final[a])))
+    return claims
+
+
+def _iqr(values) -> str:
+    q25, q75 = np.percentile(values, [25, 75])
+    return f"[{q25:g}, {q75:g}]"
 
 
 def _pick(names, **wanted):
     return [n for n in names if all(parse_name(n)[k] == v for k, v in wanted.items())]
 
 
-def _pooled(results, names, measure) -> np.ndarray:
-    return np.concatenate([measure(results[n]) for n in names])
+def _short(name: str) -> str:
+    parsed = parse_name(name)
+    return f"ν = {parsed['nu']:g}, μ = {parsed['mu']:g}"
 
 
-def claims_2_3(results, profile) -> list[Claim]:
-    names = FIGURES["2.3"]
-    with_tutor, without = _pick(names, mu=1.0), _pick(names, mu=0.0)
-    best, others = "ANY/R100/mu1/nu10", [n for n in names if n != "ANY/R100/mu1/nu10"]
-    final = {n: _final(accumulated_reward(results[n])) for n in names}
-    runner_up = max(others, key=lambda n: final[n].mean())
-    n = len(results[best])
-    return [
-        _claim("2.3", "with the tutor (μ = 1) the task is discovered faster than without",
-               "step of the first reward, pooled over ν: μ = 1 − μ = 0",
-               _diff(_pooled(results, with_tutor, discovery_step),
-                     _pooled(results, without, discovery_step)), "less", profile, n),
-        _claim("2.3", "the best combination is μ = 1, ν = 10",
-               f"final accumulated reward: [μ=1, ν=10] − the best other ({runner_up})",
-               _diff(final[best], final[runner_up]), "greater", profile, n),
-    ]
-
-
-def claims_2_4(results, profile) -> list[Claim]:
-    names = FIGURES["2.4"]
-    final = {n: _final(accumulated_reward(results[n])) for n in names}
-    up_to_10 = np.concatenate([final[n] for n in names if parse_name(n)["nu"] <= 10])
-    middle = ((up_to_10 >= BIN_WIDTH) & (up_to_10 < 4 * BIN_WIDTH)).astype(float)
-    best = "ANY/R100/mu1/nu10"
-    runner_up = max((m for m in names if m != best), key=lambda m: final[m].mean())
-    n = len(results[best])
-    return [
-        _claim("2.4", "outcomes are bimodal for ν ≤ 10: few trials end between 1000 and 4000",
-               "share of trials (ν ≤ 10) with a final reward in [1000, 4000) (< 0.2)",
-               bootstrap_ci(middle, rng=verdict_rng()), "less", profile, len(middle),
-               threshold=0.2),
-        _claim("2.4", "ν = 10 gives the best mean final reward",
-               f"final reward: ν = 10 − the best other ν ({runner_up})",
-               _diff(final[best], final[runner_up]), "greater", profile, n),
-        _claim("2.4", "ν = 10 is the most consistent", "std over trials of the final reward: "
-               "ν = 10 − the mean std of the other ν ≤ 10", _contrast(
-                   [final[best]] + [final[m] for m in names if m != best
-                                    and parse_name(m)["nu"] <= 10],
-                   [1] + [-1 / 6] * 6, np.std), "less", profile, n),
-        _claim("2.4", "performance drops for large ν", "final reward: ν = 20 − ν = 10",
-               _diff(final["ANY/R100/mu1/nu20"], final[best]), "less", profile, n),
-    ]
-
-
-def _share(results, name, term, first=None, last=None) -> np.ndarray:
-    """Per trial, the mean share of ``term`` over the first or last fraction of steps."""
-    shares = term_shares(results[name])[..., TERMS.index(term)]
-    steps = shares.shape[1]
-    if first is not None:
-        return shares[:, :max(1, int(steps * first))].mean(1)
-    if last is not None:
-        return shares[:, -max(1, int(steps * last)):].mean(1)
-    return shares.mean(1)
-
-
-def claims_2_5(results, profile) -> list[Claim]:
-    low, high = "ANY/R100/mu1/nu0.1", "ANY/R100/mu1/nu10"
-    n = len(results[low])
-    ci = lambda x: bootstrap_ci(x, rng=verdict_rng())  # noqa: E731
-    return [
-        _claim("2.5", "with ν = 0.1 the gaze term dominates throughout",
-               "ν = 0.1: mean share of the gaze term over the run (> 0.5)",
-               ci(_share(results, low, "gaze")), "greater", profile, n, threshold=0.5),
-        _claim("2.5", "with ν = 10 novelty dominates at first",
-               "ν = 10: share of novelty over the first 10% of steps (> 0.5)",
-               ci(_share(results, high, "novelty", first=EARLY)), "greater", profile, n,
-               threshold=0.5),
-        _claim("2.5", "with ν = 10 the environment reward then takes over",
-               "ν = 10, last 25% of steps: share of reward − share of novelty",
-               ci(_share(results, high, "reward", last=LATE)
-                  - _share(results, high, "novelty", last=LATE)), "greater", profile, n),
-        _claim("2.5", "with ν = 10 the gaze term stays moderate",
-               "ν = 10: mean share of the gaze term over the run (< 0.5)",
-               ci(_share(results, high, "gaze")), "less", profile, n, threshold=0.5),
-    ]
-
-
-def claims_2_6(results, profile) -> list[Claim]:
-    names = FIGURES["2.6"]
-    final = {n: _final(accumulated_placements(results[n])) for n in names}
-    n = len(results[names[0]])
-    pooled = lambda mu: np.concatenate([final[m] for m in _pick(names, mu=mu)])  # noqa: E731
-    five = "ANY/R0/mu1/nu5"
-    claims = [
-        _claim("2.6", "without reward the tutor makes the task happen (μ = 1 ≫ μ = 0)",
-               "final placements ×100, pooled over ν: μ = 1 − μ = 0",
-               _diff(pooled(1.0), pooled(0.0)), "greater", profile, n),
-    ]
-    for other in ("ANY/R0/mu1/nu1", "ANY/R0/mu1/nu10"):
-        claims.append(_claim(
-            "2.6", f"[ν = 5, μ = 1] beats [{_short(other)}]",
-            f"median final placements ×100: [ν=5, μ=1] − [{_short(other)}]",
-            _diff(final[five], final[other], np.median), "greater", profile, n))
-    if "ANY/R100/mu1/nu5" in results:
-        rewarded = _final(accumulated_placements(results["ANY/R100/mu1/nu5"]))
-        claims.append(_claim("2.6", "reward-free learning places fewer blocks than with reward",
-                             "final placements ×100, ν = 5, μ = 1: R = 0 − R = 100",
-                             _diff(final[five], rewarded), "less", profile, n))
+def claims_2_7(results, profile, measure: str = "window") -> list[Claim]:
+    names = FIGURES["2.7"]
+    how = CROSSING_MEASURES[measure]
+    nus = sorted({parse_name(n)["nu"] for n in names})
+    to_cross = f"steps after the switch to more OPPOSITE than MATCHING ({how})"
+    specs = [(f"R = 0 reacts faster to the switch than R = 100 ({_nu(f'SWITCH/R0/mu1/nu{nu:g}')})",
+              f"{to_cross}, median paired difference: R = 0 − R = 100, ν = {nu:g}",
+              f"SWITCH/R0/mu1/nu{nu:g}", f"SWITCH/R100/mu1/nu{nu:g}") for nu in nus]
+    specs += [(f"a higher ν adapts faster (R = {r})",
+               f"{to_cross}, median paired difference: ν = 10 − ν = 1, R = {r}",
+               f"SWITCH/R{r}/mu1/nu10", f"SWITCH/R{r}/mu1/nu1") for r in (0, 100)]
+    about = ("only about a thousand iterations are necessary for [R = 100, ν = 10, μ = 1] to "
+             "do OPPOSITE more often than MATCHING")
+    about_statistic = f"median {to_cross}, R = 100, ν = 10 (1000 ± 500)"
+    config = results[names[0]][0].record["config"]
+    after = config["steps"] - config["switch_step"]
+    if config["switch_step"] < THESIS_STEPS or after < OPPOSITE_STEPS:
+        reached = min(config["switch_step"], THESIS_STEPS) + min(after, OPPOSITE_STEPS)
+        return [_untestable("2.7", thesis, statistic, profile, THESIS_STEPS + OPPOSITE_STEPS,
+                            reached) for thesis, statistic, *_ in specs + [(about, about_statistic)]]
+    crossing = {n: crossing_step(results[n], measure) for n in names}
+    claims = []
+    for thesis, statistic, a, b in specs:
+        estimate, note = _paired(crossing[a], crossing[b], "continuous", "paired_median")
+        neither = int(((crossing[a] >= after) & (crossing[b] >= after)).sum())
+        claims.append(_claim("2.7", thesis, statistic, estimate,
+                             f"{note}; in {neither} pairs neither crosses", "less", profile,
+                             len(crossing[a])))
+    best = crossing["SWITCH/R100/mu1/nu10"]
+    estimate, note = interval("median", "continuous", best, unit="trials")
+    never = int((best >= after).sum())
+    claims.append(_claim("2.7", about, about_statistic, estimate,
+                         f"{note}; {never} never cross (counted as {after:,})", "equivalent",
+                         profile, len(best), threshold=1000, margin=500))
     return claims
 
 
-def _short(name: str) -> str:
-    parsed = parse_name(name)
-    return f"ν={parsed['nu']:g}, μ={parsed['mu']:g}"
-
-
-def claims_2_7(results, profile) -> list[Claim]:
-    names = FIGURES["2.7"]
-    crossing = {n: crossing_step(results[n]) for n in names}
-    pooled = lambda **k: np.concatenate([crossing[m] for m in _pick(names, **k)])  # noqa: E731
-    n = len(results[names[0]])
-    return [
-        _claim("2.7", "R = 0 reacts faster to the switch than R = 100",
-               "steps after the switch to 50% correct, pooled over ν: R = 0 − R = 100",
-               _diff(pooled(reward=0), pooled(reward=100)), "less", profile, n),
-        _claim("2.7", "a larger ν adapts faster",
-               "steps to 50% correct, pooled over R: ν = 10 − ν = 1",
-               _diff(pooled(nu=10.0), pooled(nu=1.0)), "less", profile, n),
-        _claim("2.7", "[R = 100, ν = 10] needs about 1000 steps to do OPPOSITE more than MATCHING",
-               "mean steps to 50% correct, R = 100, ν = 10 (1000 ± 500)",
-               bootstrap_ci(crossing["SWITCH/R100/mu1/nu10"], rng=verdict_rng()), "equivalent",
-               profile, n, threshold=1000, margin=500),
+def sensitivity(results, planners, tutors, profile) -> list[dict]:
+    """The verdicts of the claims each deviation could move, under its default
+    and its other value: the planner (Figure 2.3's claims on the planner
+    comparison's trials), the tutor at the switch (Figure 2.7's on the
+    sensitivity table's trials) and the crossing's share (Figure 2.7's)."""
+    variants = [
+        ("planner: value iteration → UCT",
+         [claims_2_3(planners[p], profile) for p in ("vi", "uct")]),
+        ("tutor at the switch: re-targets → keeps the old box",
+         [claims_2_7(tutors[t], profile) for t in (True, False)]),
+        (f"Figure 2.7's share: last {SHARE_WINDOW} steps → since the switch",
+         [claims_2_7(results, profile, m) for m in CROSSING_MEASURES]),
     ]
+    return [{"deviation": deviation, "claim": default.thesis, "default": default.verdict,
+             "other value": other.verdict, "n": default.n}
+            for deviation, (defaults, others) in variants
+            for default, other in zip(defaults, others)]

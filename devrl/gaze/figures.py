@@ -11,8 +11,12 @@ from devrl.gaze.experiments import FIGURES, parse_name
 from devrl.gaze.planning import TERMS
 from devrl.plotting import band_plot
 
-#: Final-reward bins of Figure 2.4: [0, 1000), [1000, 2000), ... (the thesis' go to 6000).
-BIN_WIDTH = 1000
+#: Final-reward bins of Figure 2.4: [0, 1000), [1000, 2000), ..., the thesis' six up
+#: to 6000; a final reward above 6000 falls in the last, [5000, 6000] (none has yet).
+BIN_WIDTH, BINS = 1000, 6
+#: Steps of the trailing window of Figure 2.7's running share of correct placements
+#: (the thesis says "the evolution of the proportion", not over how many steps).
+SHARE_WINDOW = 200
 TERM_LABELS = {"reward": "environment reward $r_{pred}$", "novelty": "novelty $\\nu N$",
                "gaze": "gaze following $\\mu J$"}
 
@@ -50,6 +54,18 @@ def correct_share_after_switch(runs) -> np.ndarray:
         return np.where(made > 0, correct / made, np.nan)
 
 
+def running_share(runs, window: int = SHARE_WINDOW) -> np.ndarray:
+    """Trials × steps: the share of correct placements (for the task of their
+    step: MATCHING, then OPPOSITE) among those of the last ``window`` steps,
+    over the whole run (NaN where the window holds none)."""
+    placement = stacked(runs, "placement")
+    trailing = lambda x: np.convolve(x, np.ones(window))[:len(x)]  # noqa: E731
+    correct = np.apply_along_axis(trailing, 1, (placement == PLACEMENT_CORRECT).astype(float))
+    made = correct + np.apply_along_axis(trailing, 1, (placement == PLACEMENT_WRONG).astype(float))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(made > 0, correct / np.maximum(made, 1), np.nan)
+
+
 def mean_over_trials_with_placements(share: np.ndarray) -> np.ndarray:
     """Per step, the mean over the trials whose share is defined (NaN if none)."""
     defined = ~np.isnan(share)
@@ -67,13 +83,16 @@ def _steps(values) -> np.ndarray:
     return np.arange(1, values.shape[1] + 1)
 
 
+#: One colour per ν, the same on every figure of the chapter; the ν of Figures
+#: 2.3, 2.6 and 2.7 take the most distinct colours.
+NU_COLORS = dict(zip([0, 1, 5, 10, 0.1, 0.5, 2, 15, 20], sns.color_palette("colorblind", 10)))
+
+
 def _reward_curves(ax, results) -> None:
     """Figure 2.3's curves on ``ax``: one colour per ν, dashed without the tutor."""
-    nus = sorted({parse_name(n)["nu"] for n in FIGURES["2.3"]})
-    colors = dict(zip(nus, sns.color_palette("colorblind", len(nus))))
     for name in FIGURES["2.3"]:
         parsed, values = parse_name(name), accumulated_reward(results[name])
-        ax.plot(_steps(values), values.mean(0), color=colors[parsed["nu"]],
+        ax.plot(_steps(values), values.mean(0), color=NU_COLORS[parsed["nu"]],
                 linestyle="-" if parsed["mu"] else "--", label=_label(name, "mu", "nu"))
     ax.set(xlabel="step")
 
@@ -88,13 +107,13 @@ def figure_2_3(results) -> plt.Figure:
 
 
 def figure_2_4(results) -> plt.Figure:
-    """Final accumulated reward of each trial, binned per ν: a circle at the bin's
-    mean, its area proportional to the number of trials in it."""
+    """Final accumulated reward of each trial, binned per ν in the thesis' six bins:
+    a circle at the bin's mean, its area proportional to the number of trials in it."""
     fig, ax = plt.subplots(figsize=(7, 4))
     names = FIGURES["2.4"]
     for x, name in enumerate(names):
         final = accumulated_reward(results[name])[:, -1]
-        which = final // BIN_WIDTH
+        which = np.minimum(final // BIN_WIDTH, BINS - 1)
         for b in np.unique(which):
             inside = final[which == b]
             ax.scatter(x, inside.mean(), s=600 * len(inside) / len(final), alpha=0.6,
@@ -104,14 +123,24 @@ def figure_2_4(results) -> plt.Figure:
     return fig
 
 
+def discovered(runs) -> np.ndarray:
+    """Per trial, whether it was ever rewarded (it found the task)."""
+    return (stacked(runs, "reward") > 0).any(1)
+
+
 def figure_2_5(results) -> plt.Figure:
-    """Share of each term of eq. 2.8 in the chosen action's Q, mean over trials."""
+    """Share of each term of eq. 2.8 in the chosen action's Q, mean over trials;
+    each panel's title says how many of its trials found the task, since the mean
+    mixes those with the ones that never did."""
     names = FIGURES["2.5"]
     fig, axes = plt.subplots(1, len(names), figsize=(11, 3.8), sharey=True)
     for ax, name in zip(axes, names):
-        shares = term_shares(results[name]).mean(0)
-        ax.stackplot(np.arange(1, len(shares) + 1), shares.T, labels=[TERM_LABELS[t] for t in TERMS], alpha=0.8)
-        ax.set(title=_label(name, "mu", "nu"), xlabel="step", ylim=(0, 1))
+        runs = results[name]
+        shares = term_shares(runs).mean(0)
+        ax.stackplot(np.arange(1, len(shares) + 1), shares.T, labels=[TERM_LABELS[t] for t in TERMS],
+                     alpha=0.8)
+        title = f"{_label(name, 'mu', 'nu')}: {discovered(runs).sum()} of {len(runs)} found the task"
+        ax.set(title=title, xlabel="step", ylim=(0, 1))
     axes[0].set_ylabel("share of the chosen action's Q")
     axes[-1].legend(loc="lower right", fontsize="small")
     return fig
@@ -119,28 +148,48 @@ def figure_2_5(results) -> plt.Figure:
 
 def figure_2_6(results) -> plt.Figure:
     """Reward-free learning: blocks put in boxes (×100) accumulated, median and
-    25-75% band over trials."""
+    25-75% band over trials; one colour per ν, dashed without the tutor."""
     fig, ax = plt.subplots(figsize=(6.5, 4))
     for name in FIGURES["2.6"]:
-        values = accumulated_placements(results[name])
-        band_plot(ax, _steps(values), values, _label(name, "mu", "nu"))
+        parsed, values = parse_name(name), accumulated_placements(results[name])
+        band_plot(ax, _steps(values), values, _label(name, "mu", "nu"),
+                  color=NU_COLORS[parsed["nu"]], linestyle="-" if parsed["mu"] else "--")
     ax.set(xlabel="step", ylabel="blocks put in boxes × 100")
     ax.legend(fontsize="small", ncol=2)
     return fig
 
 
-def figure_2_7(results) -> plt.Figure:
-    """After the MATCHING → OPPOSITE switch: share of correct placements since the
-    switch, mean over the trials that placed a block, for R = 0 and R = 100."""
-    fig, ax = plt.subplots(figsize=(6.5, 4))
+def _share_curve(ax, name, share, steps) -> None:
+    parsed = parse_name(name)
+    defined = (~np.isnan(share)).any(1).sum()
+    ax.plot(steps, mean_over_trials_with_placements(share), color=NU_COLORS[parsed["nu"]],
+            linestyle="--" if parsed["reward"] else "-",
+            label=f"{_label(name, 'reward', 'nu')} ({defined}/{len(share)})")
+
+
+def figure_2_7(results, window: int = SHARE_WINDOW) -> plt.Figure:
+    """MATCHING, then OPPOSITE after the switch: left, the share of correct
+    placements over the last ``window`` steps across the whole run (the reading
+    of the thesis' "evolution of the proportion" the book tests); right, the share
+    among all placements since the switch. Plain lines without environment
+    reward (R = 0), dashed with it, as in the thesis; each curve is the mean over
+    the trials with a placement in the window (their count in the legend: trials
+    with at least one)."""
+    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 4), sharey=True)
+    switch = results[FIGURES["2.7"][0]][0].record["config"]["switch_step"]
     for name in FIGURES["2.7"]:
-        parsed, share = parse_name(name), correct_share_after_switch(results[name])
-        mean = mean_over_trials_with_placements(share)
-        ax.plot(_steps(share), mean, linestyle="-" if parsed["reward"] else "--",
-                label=_label(name, "reward", "nu"))
-    ax.axhline(0.5, color="grey", linewidth=0.8)
-    ax.set(xlabel="steps after the switch", ylabel="share of correct placements", ylim=(-0.02, 1.02))
-    ax.legend(fontsize="small", ncol=2)
+        runs = results[name]
+        share = running_share(runs, window)
+        _share_curve(left, name, share, _steps(share))
+        since = correct_share_after_switch(runs)
+        _share_curve(right, name, since, _steps(since))
+    left.axvline(switch, color="grey", linestyle=":", linewidth=1)
+    left.set(xlabel="step (switch at the dotted line)", ylabel="share of correct placements",
+             title=f"last {window} steps", ylim=(-0.02, 1.02))
+    right.set(xlabel="steps after the switch", title="since the switch")
+    for ax in (left, right):
+        ax.axhline(0.5, color="grey", linewidth=0.8)
+    right.legend(fontsize="small", ncol=2)
     return fig
 
 
