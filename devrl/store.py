@@ -54,6 +54,7 @@ DEFAULT_ROOT = provenance.REPO_ROOT / "results"
 CHECKPOINTS = ".checkpoints"
 #: Profiles whose results are committed with the book (``smoke``'s are gitignored).
 COMMITTED_PROFILES = ("small", "paper")
+provenance.code_at_start()  # this process runs the code of the tree as it is now
 
 #: ``compute(config, runs, device) -> one dict of curves per run``.
 ComputeFn = Callable[[dict, list[int], object], list[dict[str, np.ndarray]]]
@@ -195,7 +196,7 @@ class ResultStore:
         for start in range(0, len(missing), size):
             keys = missing[start:start + size]
             batch = [(configs[i], r) for i, r in keys]
-            git = provenance.git_state()  # the code as it was when the computation started
+            git = {k: v for k, v in provenance.code_at_start().items() if k != "changed"}
             began = time.perf_counter()
             extra = {"checkpoint": self.checkpoint_path(experiment, profile, batch, numerics)
                      } if checkpoints else {}
@@ -228,7 +229,7 @@ class ResultStore:
         code that differs from its commit (the record could not say what computed it)."""
         if not self.commits_results(profile) or flag_set(ALLOW_DIRTY_ENV):
             return
-        changed = provenance.uncommitted_code()
+        changed = provenance.code_at_start()["changed"]
         if changed:
             shown = ", ".join(changed[:5]) + (" …" if len(changed) > 5 else "")
             raise UncommittedCode(

@@ -31,3 +31,24 @@ def test_a_new_code_file_makes_the_tree_dirty_and_a_new_notebook_does_not(tmp_pa
     (repo / "devrl" / "b.py").write_text("y = 2\n")
     assert provenance.uncommitted_code() == ["devrl/b.py"]
     assert provenance.git_state()["dirty"] is True
+
+
+def test_the_code_a_process_runs_is_the_tree_when_it_started(tmp_path, monkeypatch):
+    """An edit made while a process computes changes neither what it runs nor
+    its records: the state is taken once."""
+    repo = tmp_path / "repo"
+    (repo / "devrl").mkdir(parents=True)
+    (repo / "devrl" / "a.py").write_text("x = 1\n")
+    for args in (["init", "-q"], ["add", "."], ["-c", "user.email=t@t", "-c", "user.name=t",
+                                                 "commit", "-qm", "init"]):
+        subprocess.run(["git", *args], cwd=repo, check=True)
+    monkeypatch.setattr(provenance, "REPO_ROOT", repo)
+    provenance.code_at_start.cache_clear()
+    try:
+        start = provenance.code_at_start()
+        (repo / "devrl" / "a.py").write_text("x = 2\n")
+        assert provenance.git_state()["dirty"] is True
+        assert provenance.code_at_start() == start and start["dirty"] is False
+        assert start["changed"] == []
+    finally:
+        provenance.code_at_start.cache_clear()

@@ -99,7 +99,8 @@ def test_the_record_holds_the_checksum_of_its_curves_file(tmp_path):
 def committed_store(tmp_path, monkeypatch):
     """A store standing for the repository's own results/, with uncommitted code."""
     monkeypatch.setattr(store_module, "DEFAULT_ROOT", tmp_path)
-    monkeypatch.setattr(provenance, "uncommitted_code", lambda: ["devrl/abcl/agent.py"])
+    monkeypatch.setattr(provenance, "code_at_start", lambda: {
+        "commit": "0" * 40, "dirty": True, "changed": ["devrl/abcl/agent.py"]})
     monkeypatch.delenv("DEVRL_ALLOW_DIRTY", raising=False)
     return ResultStore(tmp_path)
 
