@@ -93,7 +93,7 @@ def train(specs, device):
     return GazeTrials(specs, StateSpace()).run()
 
 
-def _by_schedule(configs):
+def by_schedule(configs):
     """Configurations grouped so that each group can train as one batch."""
     groups: dict[tuple, list] = {}
     for config in configs:
@@ -116,7 +116,7 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
     # The trials are numpy programs: they run on the CPU whatever device is present.
     device = default_device("cpu")
     loaded = {}
-    for group in _by_schedule(list(configs.values())):
+    for group in by_schedule(list(configs.values())):
         runs = store.get_or_compute_many(EXPERIMENT, profile.name, group, range(trials), train,
                                          NUMERICS, device, batch_size)
         loaded.update({config["name"]: r for config, r in zip(group, runs)})
@@ -160,5 +160,6 @@ def planner_comparison(profile: Profile, store: ResultStore | None = None) -> di
             for planner in PLANNERS}
 
 
-__all__ = ["CONFIG_NAMES", "FIGURES", "PLANNERS", "book_configs", "make_config", "planner_comparison",
+__all__ = ["CONFIG_NAMES", "FIGURES", "PLANNERS", "book_configs", "by_schedule", "make_config",
+           "planner_comparison",
            "results", "tutor_comparison"]

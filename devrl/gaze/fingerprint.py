@@ -16,7 +16,7 @@ import dataclasses
 
 import numpy as np
 
-from devrl.gaze.experiments import _by_schedule, make_config, train
+from devrl.gaze.experiments import by_schedule, make_config, train
 from devrl.profiles import PROFILES, GazeSizes
 
 EARLY_STEPS = 10
@@ -37,7 +37,7 @@ def compute() -> dict[str, dict[str, np.ndarray]]:
                for name, planner, _, steps, switch_steps in RUNS]
     trials = {(c["name"], c["planner"]): run[2] for c, run in zip(configs, RUNS)}
     full, early = {}, {}
-    for group in _by_schedule(configs):  # one batch per schedule, as the book batches them
+    for group in by_schedule(configs):  # one batch per schedule, as the book batches them
         specs = [(c, t) for c in group for t in trials[c["name"], c["planner"]]]
         for (config, trial), curves in zip(specs, train(specs, None)):
             for name, values in curves.items():
