@@ -161,5 +161,4 @@ def planner_comparison(profile: Profile, store: ResultStore | None = None) -> di
 
 
 __all__ = ["CONFIG_NAMES", "FIGURES", "PLANNERS", "book_configs", "by_schedule", "make_config",
-           "planner_comparison",
-           "results", "tutor_comparison"]
+           "planner_comparison", "results", "tutor_comparison"]
