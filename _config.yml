@@ -13,6 +13,9 @@ html:
   home_page_in_navbar: true
 
 sphinx:
+  # MathJax served from the built book (_static/mathjax), not a CDN: the pages
+  # typeset their formulas without network.
+  extra_extensions: ["sphinx-mathjax-offline"]
   config:
     html_show_copyright: false
     suppress_warnings: ["mystnb.unknown_mime_type"]

@@ -179,7 +179,9 @@ def browser(tmp_path_factory):
         "install Debian's chromium and chromium-driver (`make browser`)"
     options = webdriver.ChromeOptions()
     options.binary_location = CHROMIUM
+    # Every host but the local server's is unresolvable: the pages must not need the network.
     for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                 "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1",
                  "--no-first-run", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync",
                  f"--user-data-dir={tmp_path_factory.mktemp('chromium')}"):
@@ -195,7 +197,9 @@ def _images(driver):
         "return Array.from(document.images).map(i => [i.src, i.complete, i.naturalWidth]);")
 
 
-def test_pages_and_figures_load_in_chromium(served_book, browser):
+def test_pages_figures_and_math_load_in_chromium_without_network(served_book, browser):
+    """Every page loads with its figures; the chapters' formulas are typeset by
+    the book's own MathJax (the browser resolves no host but the local server)."""
     pages = ["index.html", "book/intro.html"] + [
         f"notebooks/{Path(CHAPTER_NOTEBOOKS[c]).stem}.html" for c in available_chapters()]
     for page in pages:
@@ -210,3 +214,18 @@ def test_pages_and_figures_load_in_chromium(served_book, browser):
         if page.startswith("notebooks/"):
             figures = [src for src, _, _ in images if "/_images/" in src]
             assert len(figures) >= 1, page
+            WebDriverWait(browser, 30).until(lambda d: d.execute_script(
+                "return document.querySelectorAll('mjx-container').length > 0"), message=page)
+        _assert_no_raw_math(browser, page)
+
+
+#: What a formula left untypeset shows: MathJax's delimiters in the page's text.
+RAW_MATH = ("\\(", "\\[", "$$")
+
+
+def _assert_no_raw_math(driver, page):
+    """MathJax (served by the book itself) has typeset every formula: no
+    delimiter is left in the page's text."""
+    text = driver.execute_script("return document.body.innerText")
+    assert not [raw for raw in RAW_MATH if raw in text], (page, [
+        text[max(0, text.index(raw) - 60):text.index(raw) + 60] for raw in RAW_MATH if raw in text])
