@@ -26,6 +26,7 @@ from pathlib import Path
 from devrl.claims import read_claims
 from devrl.profiles import DEFAULT_PROFILES, PROFILE_ENV, PROFILES, check_chapter, get_profile, resolve_profile
 from devrl.provenance import REPO_ROOT
+from devrl.scorecard import write_scorecard
 from devrl.validation import ParameterError
 
 NOTEBOOKS_DIR = REPO_ROOT / "notebooks"
@@ -119,6 +120,9 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
         if (nb_dir / name).exists():
             clean_notebook(nb_dir / name)
     _collect_claims(claims_dir, root / "claims.json")
+    notebooks = {c: nb_dir / n if (nb_dir / n).exists() else NOTEBOOKS_DIR / n
+                 for c, n in CHAPTER_NOTEBOOKS.items()}
+    write_scorecard(root / "claims.json", notebooks, root / "book" / "scorecard.md")
     return len(failed)
 
 

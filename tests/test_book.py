@@ -11,6 +11,7 @@ import shutil
 import subprocess
 import sys
 import threading
+from collections import Counter
 from pathlib import Path
 
 import nbformat
@@ -66,6 +67,7 @@ def built_book(regenerated, tmp_path_factory):
     for name in ("_config.yml", "_toc.yml"):
         shutil.copy(REPO / name, book / name)
     shutil.copytree(REPO / "book", book / "book")
+    shutil.copy(regenerated / "book" / "scorecard.md", book / "book")
     (book / "notebooks").mkdir()
     for chapter in available_chapters():
         shutil.copy(regenerated / CHAPTER_NOTEBOOKS[chapter], book / "notebooks")
@@ -151,6 +153,14 @@ def test_regenerate_names_a_corrupt_curves_file_and_recovers_it(regenerated, smo
     assert record["curves_sha256"] == hashlib.sha256(curves.read_bytes()).hexdigest()
 
 
+def test_the_scorecard_counts_the_regenerated_claims(regenerated):
+    claims = json.loads((regenerated / "claims.json").read_text())
+    page = (regenerated / "book" / "scorecard.md").read_text()
+    counts = Counter(c["verdict"] for c in claims)
+    total = "| **all** | " + " | ".join(str(counts[v]) for v in VERDICTS) + f" | {len(claims)} |"
+    assert total in page and page.count('<a href="../notebooks/') == len(claims)
+
+
 def test_book_builds_with_warnings_as_errors(built_book):
     for chapter in available_chapters():
         assert (built_book / "notebooks" / f"{Path(CHAPTER_NOTEBOOKS[chapter]).stem}.html").exists()
@@ -200,7 +210,7 @@ def _images(driver):
 def test_pages_figures_and_math_load_in_chromium_without_network(served_book, browser):
     """Every page loads with its figures; the chapters' formulas are typeset by
     the book's own MathJax (the browser resolves no host but the local server)."""
-    pages = ["index.html", "book/intro.html"] + [
+    pages = ["index.html", "book/intro.html", "book/scorecard.html"] + [
         f"notebooks/{Path(CHAPTER_NOTEBOOKS[c]).stem}.html" for c in available_chapters()]
     for page in pages:
         browser.get(f"{served_book}/{page}")

@@ -1,0 +1,37 @@
+"""The scorecard page: its counts are claims.json's and its rows link to the
+section of the chapter page that holds each claim's figure."""
+
+import json
+
+from devrl.claims import Claim
+from devrl.scorecard import figure_anchors, scorecard
+
+
+def _claim(chapter, figure, verdict):
+    nan = float("nan")
+    return Claim(chapter, figure, f"claim of {figure}", "s", nan, nan, nan, verdict, "small", 4)
+
+
+def _notebook(tmp_path, name, headings):
+    cells = [{"cell_type": "markdown", "source": [f"## {h}\n", "text\n"]} for h in headings]
+    path = tmp_path / f"{name}.ipynb"
+    path.write_text(json.dumps({"cells": cells + [{"cell_type": "code", "source": ["x = 1"]}]}))
+    return path
+
+
+def test_counts_and_links_follow_the_claims(tmp_path):
+    notebooks = {2: _notebook(tmp_path, "ch2", ["Outcomes per trial (Figure 2.4)"]),
+                 4: _notebook(tmp_path, "ch4", ["Imitating Bob (Figure 4.2)", "Deviations"])}
+    claims = [_claim(2, "2.4", "holds"), _claim(2, "2.4", "inconclusive"),
+              _claim(4, "4.2A", "holds"), _claim(4, "4.2B", "not testable at this profile")]
+    page = scorecard(claims, notebooks)
+    assert "| 2 | 1 | 0 | 1 | 0 | 2 |" in page and "| **all** | 2 | 0 | 1 | 1 | 4 |" in page
+    assert '<a href="../notebooks/ch4.html#imitating-bob-figure-4-2">4.2B</a>' in page
+    assert page.count("../notebooks/ch2.html#outcomes-per-trial-figure-2-4") == 2
+    flipped = scorecard([_claim(2, "2.4", "does not hold")] + claims[1:], notebooks)
+    assert "| 2 | 0 | 1 | 1 | 0 | 2 |" in flipped
+
+
+def test_figure_anchors_are_the_sections_html_ids(tmp_path):
+    notebook = _notebook(tmp_path, "ch3", ["What ACTIVE-ε practises (Figure 3.5)"])
+    assert figure_anchors(notebook) == {"3.5": "what-active-practises-figure-3-5"}
