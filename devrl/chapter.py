@@ -35,7 +35,12 @@ class Chapter:
     claims: list[Claim] = field(default_factory=list)
 
     def save_figure(self, fig, number) -> list[Path]:
-        """Save a figure of this chapter as ``fig<chapter>_<number>``."""
+        """Save a figure of this chapter as ``fig<chapter>_<number>``; one not at
+        the thesis' profile says which it is in its corner, so that a copy of it
+        cannot pass for a thesis figure."""
+        if self.profile.name != "paper":
+            fig.text(0.995, 0.005, profile_label(self.profile, self.number), ha="right",
+                     va="bottom", fontsize=7, color="0.4")
         return plotting.save_figure(fig, self.figures_dir, self.number, number)
 
     def add_claims(self, claims: list[Claim]):
@@ -45,6 +50,24 @@ class Chapter:
         if self.claims_path is not None:
             write_claims(self.claims_path, self.claims)
         return Table(claims_table(claims))
+
+
+def profile_label(profile: Profile, chapter: int) -> str:
+    """``profile small: 4 runs × 100,000 steps`` for a chapter's figures."""
+    sizes = {2: (profile.gaze.trials, "trials", profile.gaze.steps),
+             3: (profile.abcl.runs, "runs", profile.abcl.steps),
+             4: (profile.clic.seeds, "seeds", profile.clic.steps)}
+    count, unit, steps = sizes[check_chapter(chapter)]
+    return f"profile {profile.name}: {count} {unit} × {steps:,} steps"
+
+
+def duration(seconds: float) -> str:
+    """Seconds, minutes or hours, whichever reads best."""
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 2 * 3600:
+        return f"{seconds / 60:.1f} min"
+    return f"{seconds / 3600:.1f} h"
 
 
 def _optional_path(name: str, value) -> Path | None:
@@ -66,18 +89,19 @@ def open_chapter(number: int, profile=None, results_dir=None, figures_dir=None,
 
 
 def run_summary(results: dict[str, list]):
-    """One row per configuration: seeds, steps, device, wall time and commit of its runs."""
+    """One row per configuration: seeds, steps, device, wall time and commits of its runs."""
     rows = []
     for name, runs in results.items():
         records = [r.record for r in runs]
+        commits = sorted({(r["git"]["commit"] or "?")[:10] + ("+dirty" if r["git"]["dirty"] else "")
+                          for r in records})
         rows.append({"configuration": name, "seeds": len(runs),
-                     "steps": records[0]["config"]["steps"],
+                     "steps": f"{records[0]['config']['steps']:,}",
                      "device": records[0]["device"]["type"],
-                     "wall time per run (min)": round(
-                         sum(r["wall_time_s"] for r in records) / len(records) / 60, 1),
-                     "commit": (records[0]["git"]["commit"] or "?")[:10]
-                     + ("+dirty" if records[0]["git"]["dirty"] else "")})
-    return Table(pd.DataFrame(rows), precision=2)
+                     "wall time per run": duration(
+                         sum(r["wall_time_s"] for r in records) / len(records)),
+                     "commits": ", ".join(commits)})
+    return Table(pd.DataFrame(rows))
 
 
 def table(rows: list[dict]):

@@ -129,11 +129,24 @@ class Claim:
         return cls.test(value=value, ci=(low, high), **kwargs)
 
 
+def readable(x: float) -> str:
+    """A number as a reader wants it: whole numbers with thousands separators
+    from 100 on, three significant digits from 1 on, three decimals below, "—"
+    when undefined."""
+    if np.isnan(x):
+        return "—"
+    if abs(x) >= 100:
+        return f"{x:,.0f}"
+    if abs(x) >= 1:
+        return f"{x:.3g}"
+    return f"{x:.3f}"
+
+
 def claims_table(claims: Iterable[Claim]) -> pd.DataFrame:
     """The claims as a table for display under their figure."""
     rows = [{"figure": c.figure, "thesis claim": c.thesis, "statistic": c.statistic,
-             "value": "—" if np.isnan(c.value) else f"{c.value:.3g}",
-             "95% CI": "—" if np.isnan(c.ci_low) else f"[{c.ci_low:.3g}, {c.ci_high:.3g}]",
+             "value": readable(c.value),
+             "95% CI": "—" if np.isnan(c.ci_low) else f"[{readable(c.ci_low)}, {readable(c.ci_high)}]",
              "n": c.n, "verdict": c.verdict, "interval": c.note} for c in claims]
     return pd.DataFrame(rows, columns=["figure", "thesis claim", "statistic", "value",
                                        "95% CI", "n", "verdict", "interval"])

@@ -43,7 +43,7 @@ def test_claim_roundtrip_and_table(tmp_path):
     write_claims(tmp_path / "c.json", [claim])
     assert read_claims(tmp_path / "c.json") == [claim]
     table = claims_table([claim])
-    assert table.loc[0, "95% CI"] == "[0.1, 0.3]" and table.loc[0, "verdict"] == HOLDS
+    assert table.loc[0, "95% CI"] == "[0.100, 0.300]" and table.loc[0, "verdict"] == HOLDS
 
 
 def test_nan_statistic_is_inconclusive():
@@ -64,3 +64,9 @@ def test_an_interval_not_verified_at_its_n_gives_no_verdict():
     (value, low, high), note = interval("paired_t", "continuous", [2.0, 3.0, 5.0, 4.0],
                                         [1.0, 1.0, 2.0, 2.0])
     assert value == 2.0 and low < 2.0 < high and note == "paired t over 4 seeds"
+
+
+def test_numbers_are_shown_for_readers():
+    from devrl.claims import readable
+    assert [readable(x) for x in (48213.3, -0.0769, 12.345, 999.9, 2.0, float("nan"))] == \
+        ["48,213", "-0.077", "12.3", "1,000", "2", "—"]

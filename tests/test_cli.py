@@ -49,3 +49,18 @@ def test_failing_notebook_exits_non_zero_and_leaves_no_claims(tmp_path, monkeypa
     assert cli.main(["regenerate", "--profile", "smoke", "--chapter", "4", "--out", str(out)]) == 1
     assert not (out / "claims" / "ch4.json").exists()
     assert (out / "claims.json").read_text().strip() == "[]"
+
+
+def test_a_figure_says_its_profile_unless_it_is_the_thesis_one(tmp_path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from devrl.chapter import open_chapter
+
+    for profile, label in (("small", "profile small: 4 runs × 100,000 steps"), ("paper", None)):
+        chapter = open_chapter(3, profile=profile, results_dir=tmp_path, figures_dir=tmp_path)
+        fig = plt.figure()
+        chapter.save_figure(fig, 3)
+        assert [t.get_text() for t in fig.texts] == ([label] if label else [])
+        plt.close(fig)
