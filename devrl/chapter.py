@@ -8,19 +8,22 @@ before anything is computed and returns a :class:`Chapter`.
 
 from __future__ import annotations
 
+import html
+import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import pandas as pd
 
 from devrl import plotting
-from devrl.claims import Claim, claims_table, write_claims
+from devrl.claims import Claim, claims_table, interpretation, write_claims
 from devrl.profiles import Profile, check_chapter, resolve_profile
 from devrl.provenance import REPO_ROOT, stable_hash
 from devrl.store import ResultStore
 from devrl.validation import check_str
 
 DEFAULT_FIGURES = REPO_ROOT / "figures"
+CAPTIONS = REPO_ROOT / "book" / "thesis_captions.json"
 
 
 @dataclass
@@ -41,15 +44,47 @@ class Chapter:
         if self.profile.name != "paper":
             fig.text(0.995, 0.005, profile_label(self.profile, self.number), ha="right",
                      va="bottom", fontsize=7, color="0.4")
+        caption = thesis_caption(f"{self.number}.{number}")
+        if caption is not None:
+            from IPython.display import Markdown, display
+            display(Markdown(caption))
         return plotting.save_figure(fig, self.figures_dir, self.number, number)
 
     def add_claims(self, claims: list[Claim]):
-        """Record a figure's claims, write every claim so far, return their table
-        for display under the figure."""
+        """Record a figure's claims, write every claim so far, return what the
+        page shows under the figure: their interpretation and their table."""
         self.claims.extend(claims)
         if self.claims_path is not None:
             write_claims(self.claims_path, self.claims)
-        return Table(claims_table(claims))
+        return ClaimsView(claims)
+
+
+def thesis_caption(figure: str) -> str | None:
+    """The thesis' caption of ``figure`` ("2.3") as the page quotes it above the
+    regenerated figure (``book/thesis_captions.json``, copied from the thesis by
+    ``scripts/extract_captions.py``); None for a figure of the book's own."""
+    found = json.loads(CAPTIONS.read_text()).get(figure)
+    if found is None:
+        return None
+    return f"**Thesis, Figure {figure}** ({found['section']}). *{found['caption']}*"
+
+
+class ClaimsView:
+    """A figure's claims as the page shows them: what they say in words, then
+    their table."""
+
+    def __init__(self, claims: list[Claim]):
+        self.claims, self.table = claims, Table(claims_table(claims))
+
+    def _repr_html_(self) -> str:
+        summary, details = interpretation(self.claims)
+        items = "".join(f"<li>{html.escape(d)}</li>" for d in details)
+        return (f"<p>{html.escape(summary)}</p>" + (f"<ul>{items}</ul>" if items else "")
+                + self.table._repr_html_())
+
+    def __repr__(self) -> str:
+        summary, details = interpretation(self.claims)
+        return "\n".join([summary, *(f"- {d}" for d in details), "", repr(self.table)])
 
 
 def profile_label(profile: Profile, chapter: int) -> str:

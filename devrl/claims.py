@@ -142,6 +142,39 @@ def readable(x: float) -> str:
     return f"{x:.3f}"
 
 
+def _join(parts: list[str]) -> str:
+    return parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
+
+
+def interpretation(claims: list[Claim]) -> tuple[str, list[str]]:
+    """What the data say about a figure's claims, in words: a summary sentence
+    and one line per claim that does not hold as stated (its statistic, value and
+    interval, or why it could not be judged). Written from the claims, so it
+    changes with them."""
+    claims = list(claims)
+    if not claims:
+        return "The thesis makes no claim about this figure that the book tests.", []
+    counts = {v: sum(c.verdict == v for c in claims) for v in VERDICTS}
+    words = {HOLDS: "hold", FAILS: "do not hold", INCONCLUSIVE: "are inconclusive",
+             NOT_TESTABLE: "are not testable at this profile"}
+    parts = [f"{counts[v]} {words[v]}" for v in VERDICTS if counts[v]]
+    figures = sorted({c.figure for c in claims})
+    summary = (f"Of the thesis' {len(claims)} statements about Figure {_join(figures)} tested "
+               f"at profile {claims[0].profile}, {_join(parts)}.")
+    details = []
+    for c in claims:
+        if c.verdict == HOLDS:
+            continue
+        if c.verdict == NOT_TESTABLE:
+            details.append(f"“{c.thesis}”: not testable ({c.note}).")
+            continue
+        interval = "" if np.isnan(c.ci_low) else \
+            f", 95% CI [{readable(c.ci_low)}, {readable(c.ci_high)}]"
+        details.append(f"“{c.thesis}”: {c.verdict}; {c.statistic} = {readable(c.value)}"
+                       f"{interval} (n = {c.n}{'; ' + c.note if c.note else ''}).")
+    return summary, details
+
+
 def claims_table(claims: Iterable[Claim]) -> pd.DataFrame:
     """The claims as a table for display under their figure."""
     rows = [{"figure": c.figure, "thesis claim": c.thesis, "statistic": c.statistic,

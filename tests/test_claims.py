@@ -70,3 +70,21 @@ def test_numbers_are_shown_for_readers():
     from devrl.claims import readable
     assert [readable(x) for x in (48213.3, -0.0769, 12.345, 999.9, 2.0, float("nan"))] == \
         ["48,213", "-0.077", "12.3", "1,000", "2", "—"]
+
+
+def test_the_interpretation_follows_the_claims():
+    from devrl.claims import interpretation
+    nan = float("nan")
+    holds = Claim(2, "2.3", "the tutor helps", "Δ", 1.5, 0.5, 2.5, HOLDS, "paper", 30)
+    fails = Claim(2, "2.3", "ν = 10 is best", "Δ reward", -1234.5, -2000.0, -500.0, FAILS,
+                  "paper", 30, "paired t over 30 trials")
+    summary, details = interpretation([holds, fails])
+    assert summary == ("Of the thesis' 2 statements about Figure 2.3 tested at profile paper, "
+                       "1 hold and 1 do not hold.")
+    assert details == ["“ν = 10 is best”: does not hold; Δ reward = -1,234, 95% CI [-2,000, "
+                       "-500] (n = 30; paired t over 30 trials)."]
+    untestable = Claim(2, "2.3", "ν = 10 is best", "Δ", nan, nan, nan, "not testable at this profile",
+                       "smoke", 0, "needs runs of 800 steps")
+    summary, details = interpretation([holds, untestable])
+    assert "1 hold and 1 are not testable at this profile" in summary
+    assert details == ["“ν = 10 is best”: not testable (needs runs of 800 steps)."]
