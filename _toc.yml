@@ -5,3 +5,4 @@ chapters:
   - file: notebooks/ch2_gaze
   - file: notebooks/ch3_abcl
   - file: notebooks/ch4_clic
+  - file: book/provenance

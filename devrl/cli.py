@@ -26,7 +26,6 @@ from pathlib import Path
 from devrl.claims import read_claims
 from devrl.profiles import DEFAULT_PROFILES, PROFILE_ENV, PROFILES, check_chapter, get_profile, resolve_profile
 from devrl.provenance import REPO_ROOT
-from devrl.scorecard import write_scorecard
 from devrl.validation import ParameterError
 
 NOTEBOOKS_DIR = REPO_ROOT / "notebooks"
@@ -122,7 +121,13 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
     _collect_claims(claims_dir, root / "claims.json")
     notebooks = {c: nb_dir / n if (nb_dir / n).exists() else NOTEBOOKS_DIR / n
                  for c, n in CHAPTER_NOTEBOOKS.items()}
+    from devrl.appendix import write_appendix
+    from devrl.scorecard import write_scorecard
+    from devrl.store import ResultStore
+
     write_scorecard(root / "claims.json", notebooks, root / "book" / "scorecard.md")
+    profiles = {c: resolve_profile(profile, c).name for c in available_chapters()}
+    write_appendix(profiles, ResultStore(results), root / "book" / "provenance.md")
     return len(failed)
 
 

@@ -67,7 +67,8 @@ def built_book(regenerated, tmp_path_factory):
     for name in ("_config.yml", "_toc.yml"):
         shutil.copy(REPO / name, book / name)
     shutil.copytree(REPO / "book", book / "book")
-    shutil.copy(regenerated / "book" / "scorecard.md", book / "book")
+    for page in ("scorecard.md", "provenance.md"):
+        shutil.copy(regenerated / "book" / page, book / "book")
     (book / "notebooks").mkdir()
     for chapter in available_chapters():
         shutil.copy(regenerated / CHAPTER_NOTEBOOKS[chapter], book / "notebooks")
@@ -161,6 +162,18 @@ def test_the_scorecard_counts_the_regenerated_claims(regenerated):
     assert total in page and page.count('<a href="../notebooks/') == len(claims)
 
 
+def test_the_provenance_page_counts_every_run_the_chapters_show(regenerated, smoke_root):
+    from devrl.profiles import get_profile
+    from devrl.status import survey
+    from devrl.store import ResultStore
+
+    page = (regenerated / "book" / "provenance.md").read_text()
+    store = ResultStore(smoke_root / "results")
+    for chapter in available_chapters():
+        runs = survey(chapter, get_profile("smoke"), store).runs
+        assert f"| {chapter} | smoke | {runs} | " in page
+
+
 def test_book_builds_with_warnings_as_errors(built_book):
     for chapter in available_chapters():
         assert (built_book / "notebooks" / f"{Path(CHAPTER_NOTEBOOKS[chapter]).stem}.html").exists()
@@ -210,7 +223,7 @@ def _images(driver):
 def test_pages_figures_and_math_load_in_chromium_without_network(served_book, browser):
     """Every page loads with its figures; the chapters' formulas are typeset by
     the book's own MathJax (the browser resolves no host but the local server)."""
-    pages = ["index.html", "book/intro.html", "book/scorecard.html"] + [
+    pages = ["index.html", "book/intro.html", "book/scorecard.html", "book/provenance.html"] + [
         f"notebooks/{Path(CHAPTER_NOTEBOOKS[c]).stem}.html" for c in available_chapters()]
     for page in pages:
         browser.get(f"{served_book}/{page}")
