@@ -85,7 +85,7 @@ def _steps(values) -> np.ndarray:
 
 #: One colour per ν, the same on every figure of the chapter; the ν of Figures
 #: 2.3, 2.6 and 2.7 take the most distinct colours.
-NU_COLORS = dict(zip([0, 1, 5, 10, 0.1, 0.5, 2, 15, 20], sns.color_palette("colorblind", 10)))
+NU_COLORS = dict(zip([1, 5, 10, 0, 0.1, 0.5, 2, 15, 20], sns.color_palette("colorblind", 10)))
 
 
 def _reward_curves(ax, results) -> None:
