@@ -17,5 +17,7 @@ sphinx:
   # typeset their formulas without network.
   extra_extensions: ["sphinx-mathjax-offline"]
   config:
+    # Markdown outputs (the thesis' captions) parsed as MyST, so their $…$ is math.
+    nb_render_markdown_format: myst
     html_show_copyright: false
     suppress_warnings: ["mystnb.unknown_mime_type"]

@@ -19,9 +19,9 @@ CAPTION = re.compile(r"^Figure (\d\.\d) – (.+)$")
 
 
 def _math(text: str) -> str:
-    """Inline ``$x$`` as ``\\(x\\)`` (what the book's MathJax typesets in outputs),
-    the text extraction's doubled spaces removed."""
-    text = re.sub(r"\$\s*(.+?)\s*\$", lambda m: f"\\({m.group(1)}\\)", text)
+    """Inline ``$ x $`` as ``$x$`` (MyST's dollar math, which the pages typeset in
+    outputs too), the text extraction's doubled spaces removed."""
+    text = re.sub(r"\$\s*(.+?)\s*\$", lambda m: f"${m.group(1)}$", text)
     text = re.sub(r"\s+", " ", text)
     return re.sub(r" ([.,:;)])", r"\1", text).replace("( ", "(")
 

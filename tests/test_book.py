@@ -7,6 +7,7 @@ import hashlib
 import http.server
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -242,13 +243,18 @@ def test_pages_figures_and_math_load_in_chromium_without_network(served_book, br
         _assert_no_raw_math(browser, page)
 
 
-#: What a formula left untypeset shows: MathJax's delimiters in the page's text.
-RAW_MATH = ("\\(", "\\[", "$$")
+#: What a formula left untypeset shows in a page's prose: MathJax's delimiters, or
+#: a TeX command (``\\mu``) whose delimiters were lost.
+RAW_MATH = re.compile(r"\\\(|\\\[|\$\$|\\[A-Za-z]{2,}")
 
 
 def _assert_no_raw_math(driver, page):
     """MathJax (served by the book itself) has typeset every formula: no
-    delimiter is left in the page's text."""
-    text = driver.execute_script("return document.body.innerText")
-    assert not [raw for raw in RAW_MATH if raw in text], (page, [
-        text[max(0, text.index(raw) - 60):text.index(raw) + 60] for raw in RAW_MATH if raw in text])
+    delimiter or TeX command is left in the page's text outside code."""
+    text = driver.execute_script(
+        "if (!document.body) return '';"  # index.html's redirect, before the page it loads
+        "const body = document.body.cloneNode(true);"
+        "body.querySelectorAll('pre, code, mjx-container, script').forEach(e => e.remove());"
+        "return body.innerText;")
+    raw = [text[max(0, m.start() - 60):m.end() + 60] for m in RAW_MATH.finditer(text)]
+    assert not raw, (page, raw[:5])
