@@ -30,7 +30,7 @@ def _book_runs():
             yield pytest.param(module, profile, config, runs, id=f"{chapter}:{config.get('name', config.get('strategy'))}:{config.get('planner', '')}")
 
 
-@pytest.mark.parametrize("module, profile, config, runs", _book_runs())
+@pytest.mark.parametrize("module, profile, config, runs", list(_book_runs()))
 def test_every_run_the_book_shows_is_committed_for_the_current_numerics(module, profile, config, runs):
     store = ResultStore(REPO_ROOT / "results", strict=True)  # a corrupt file fails here
     for run in range(runs):
