@@ -3,6 +3,9 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 export TQDM_DISABLE ?= 1
+# matplotlib's font cache inside this checkout's venv: a cache shared with another
+# checkout names that one's font files, and once they are gone the figures' fonts fall back.
+export MPLCONFIGDIR ?= $(abspath $(VENV))/matplotlib
 
 .PHONY: book test browser clean
 
