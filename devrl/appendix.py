@@ -8,27 +8,13 @@ them, their numerics version, and the command that recomputes the chapter.
 
 from __future__ import annotations
 
-import importlib
 from collections import Counter
 from pathlib import Path
 
-from devrl.chapter import duration
 from devrl.files import atomic_write
 from devrl.profiles import get_profile
-from devrl.status import CHAPTER_EXPERIMENTS
-from devrl.store import ResultStore, RunResult
-
-
-def chapter_records(chapter: int, profile: str, store: ResultStore) -> list[dict]:
-    """The records of the stored runs chapter ``chapter`` shows at ``profile``."""
-    module = importlib.import_module(CHAPTER_EXPERIMENTS[chapter])
-    records = []
-    for config, runs in module.book_configs(get_profile(profile)):
-        for run in range(runs):
-            found = store.read(module.EXPERIMENT, profile, config, module.NUMERICS, run)
-            if isinstance(found, RunResult):
-                records.append(found.record)
-    return records
+from devrl.status import duration, survey
+from devrl.store import ResultStore
 
 
 def _listed(counter: Counter) -> str:
@@ -44,7 +30,7 @@ def appendix(chapters: dict[int, str], store: ResultStore) -> str:
              "", "| chapter | profile | runs | compute | devices | machines | commits | "
              "numerics | recompute |", "|---|---|---|---|---|---|---|---|---|"]
     for chapter, profile in sorted(chapters.items()):
-        records = chapter_records(chapter, profile, store)
+        records = survey(chapter, get_profile(profile), store).records
         devices = Counter(f"{r['device']['type']}" + (f" × {r['device']['threads']} thread"
                           if "threads" in r["device"] else "") for r in records)
         machines = Counter(r["machine"]["processor"] for r in records)

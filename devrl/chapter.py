@@ -8,6 +8,7 @@ before anything is computed and returns a :class:`Chapter`.
 
 from __future__ import annotations
 
+import functools
 import html
 import json
 from dataclasses import dataclass, field
@@ -19,6 +20,7 @@ from devrl import plotting
 from devrl.claims import Claim, claims_table, interpretation, write_claims
 from devrl.profiles import Profile, check_chapter, resolve_profile
 from devrl.provenance import REPO_ROOT, stable_hash
+from devrl.status import duration
 from devrl.store import ResultStore
 from devrl.validation import check_str
 
@@ -59,11 +61,16 @@ class Chapter:
         return ClaimsView(claims)
 
 
+@functools.cache
+def _captions() -> dict:
+    return json.loads(CAPTIONS.read_text())
+
+
 def thesis_caption(figure: str) -> str | None:
     """The thesis' caption of ``figure`` ("2.3") as the page quotes it above the
     regenerated figure (``book/thesis_captions.json``, copied from the thesis by
     ``scripts/extract_captions.py``); None for a figure of the book's own."""
-    found = json.loads(CAPTIONS.read_text()).get(figure)
+    found = _captions().get(figure)
     if found is None:
         return None
     return f"**Thesis, Figure {figure}** ({found['section']}). *{found['caption']}*"
@@ -94,15 +101,6 @@ def profile_label(profile: Profile, chapter: int) -> str:
              4: (profile.clic.seeds, "seeds", profile.clic.steps)}
     count, unit, steps = sizes[check_chapter(chapter)]
     return f"profile {profile.name}: {count} {unit} × {steps:,} steps"
-
-
-def duration(seconds: float) -> str:
-    """Seconds, minutes or hours, whichever reads best."""
-    if seconds < 120:
-        return f"{seconds:.0f} s"
-    if seconds < 2 * 3600:
-        return f"{seconds / 60:.1f} min"
-    return f"{seconds / 3600:.1f} h"
 
 
 def _optional_path(name: str, value) -> Path | None:

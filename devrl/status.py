@@ -34,6 +34,8 @@ class ChapterStatus:
     profile: str
     runs: int = 0
     stored: int = 0
+    #: The provenance records of the stored runs.
+    records: list[dict] = field(default_factory=list)
     stale: int = 0
     corrupt: list[Corrupt] = field(default_factory=list)
     #: Seconds the runs to compute would take, per device type they were estimated for.
@@ -53,18 +55,19 @@ class ChapterStatus:
         if not self.estimate:
             when = "time unknown (no stored run of this experiment to estimate from)"
         else:
-            when = ", ".join(f"≈ {_duration(s)} on {device}" for device, s in self.estimate.items())
+            when = ", ".join(f"≈ {duration(s, minute_digits=0)} on {device}" for device, s in self.estimate.items())
             when += f" ({self.basis})"
         lines = [f"{counts}: {self.to_compute} to compute, {when}"]
         lines += [f"  corrupt: {c}" for c in self.corrupt]
         return "\n".join(lines)
 
 
-def _duration(seconds: float) -> str:
+def duration(seconds: float, minute_digits: int = 1) -> str:
+    """Seconds, minutes (with ``minute_digits`` decimals) or hours, whichever reads best."""
     if seconds < 120:
         return f"{seconds:.0f} s"
     if seconds < 2 * 3600:
-        return f"{seconds / 60:.0f} min"
+        return f"{seconds / 60:.{minute_digits}f} min"
     return f"{seconds / 3600:.1f} h"
 
 
@@ -80,6 +83,7 @@ def survey(chapter: int, profile: Profile, store: ResultStore) -> ChapterStatus:
             found = store.read(module.EXPERIMENT, profile.name, config, module.NUMERICS, run)
             if isinstance(found, RunResult):
                 status.stored += 1
+                status.records.append(found.record)
                 continue
             to_compute.append(config)
             if isinstance(found, Corrupt):

@@ -236,14 +236,15 @@ def claims_4_4(results, profile) -> list[Claim]:
     ]
 
 
-def _share_after_mastery(imitation, competence, a: int, b: int) -> np.ndarray:
-    """Per seed, I(O_a) / (I(O_a) + I(O_b)) over the logs after C_k(O_a) first
-    reaches 0.9 (NaN for a seed that never masters O_a or imitates neither after)."""
+def _share_after_mastery(imitation, competence, a: int, among=slice(None)) -> np.ndarray:
+    """Per seed, I(O_a) over the imitation of the objects ``among`` (all by
+    default), summed over the logs after C_k(O_a) first reaches 0.9 (NaN for a
+    seed that never masters O_a or imitates none of them after)."""
     when = first_reach(competence[..., a], MASTERED)
     shares = []
     for seed, t in enumerate(when):
         after = imitation[seed, t + 1:]
-        total = after[:, a].sum() + after[:, b].sum()
+        total = after[:, among].sum()
         shares.append(after[:, a].sum() / total if total > 0 else np.nan)
     return np.array(shares)
 
@@ -263,7 +264,7 @@ def claims_4_5(results, profile) -> list[Claim]:
         peak = steps[early][per_object(clic, "progress")[:, early, 0].argmax(1)]
         claims = [_claim("4.5", thesis, statistic, *_mean(peak), "equivalent", profile, n,
                          threshold=BUMP_STEP, margin=BUMP_MARGIN)]
-    after = _share_after_mastery(imitation["clic"], per_object(clic, "competence"), 0, 5)
+    after = _share_after_mastery(imitation["clic"], per_object(clic, "competence"), 0, [0, 5])
     kept = after[~np.isnan(after)]
     estimate, note = _mean(kept, "rate")
     return claims + [
@@ -308,22 +309,11 @@ def _imitation_of_mastered(runs, steps, start: int, end: int) -> np.ndarray:
     return np.where(total > 0, spent / np.maximum(total, 1), np.nan)
 
 
-def _imitation_of_o1_after_mastery(runs) -> np.ndarray:
-    """Per seed, the share of imitation spent on O1 after C_k(O1) first reaches 0.9."""
-    competence, imitation = per_object(runs, "competence"), per_object(runs, "imitation")
-    when = first_reach(competence[..., 0], MASTERED)
-    shares = []
-    for seed, t in enumerate(when):
-        after = imitation[seed, t + 1:]
-        total = after.sum()
-        shares.append(after[:, 0].sum() / total if total > 0 else np.nan)
-    return np.array(shares)
-
-
 def claims_4_7(results, profile) -> list[Claim]:
     """Figure 4.7: imitation of mastered objects in Eh with a teaching Bob."""
     rnd, clic = results["Eh/CLIC-RND/teaching"], results["Eh/CLIC/teaching"]
-    o1 = _kept_pairs(_imitation_of_o1_after_mastery(clic), _imitation_of_o1_after_mastery(rnd))
+    o1 = _kept_pairs(*(_share_after_mastery(per_object(r, "imitation"),
+                                            per_object(r, "competence"), 0) for r in (clic, rnd)))
     estimate, note = _paired(*o1, "rate")
     claims = [_claim("4.7", "CLIC stops imitating O1 once it masters it (unlike CLIC-RND)",
                      "share of imitation on O1 after C_k(O1) ≥ 0.9: CLIC − CLIC-RND", estimate,
