@@ -146,6 +146,12 @@ def _join(parts: list[str]) -> str:
     return parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
 
 
+#: Each verdict as a verb, plural and singular.
+_VERB = {HOLDS: ("hold", "holds"), FAILS: ("do not hold", "does not hold"),
+         INCONCLUSIVE: ("are inconclusive", "is inconclusive"),
+         NOT_TESTABLE: ("are not testable at this profile", "is not testable at this profile")}
+
+
 def interpretation(claims: list[Claim]) -> tuple[str, list[str]]:
     """What the data say about a figure's claims, in words: a summary sentence
     and one line per claim that does not hold as stated (its statistic, value and
@@ -155,9 +161,7 @@ def interpretation(claims: list[Claim]) -> tuple[str, list[str]]:
     if not claims:
         return "The thesis makes no claim about this figure that the book tests.", []
     counts = {v: sum(c.verdict == v for c in claims) for v in VERDICTS}
-    words = {HOLDS: "hold", FAILS: "do not hold", INCONCLUSIVE: "are inconclusive",
-             NOT_TESTABLE: "are not testable at this profile"}
-    parts = [f"{counts[v]} {words[v]}" for v in VERDICTS if counts[v]]
+    parts = [f"{counts[v]} {_VERB[v][counts[v] == 1]}" for v in VERDICTS if counts[v]]
     figures = sorted({c.figure for c in claims})
     summary = (f"Of the thesis' {len(claims)} statements about Figure {_join(figures)} tested "
                f"at profile {claims[0].profile}, {_join(parts)}.")
@@ -173,6 +177,69 @@ def interpretation(claims: list[Claim]) -> tuple[str, list[str]]:
         details.append(f"“{c.thesis}”: {c.verdict}; {c.statistic} = {readable(c.value)}"
                        f"{interval} (n = {c.n}{'; ' + c.note if c.note else ''}).")
     return summary, details
+
+
+def _quoted(c: Claim) -> str:
+    return f"Figure {c.figure}, “{c.thesis}”"
+
+
+def _moves(claim: Claim, sensitivity: list[dict]) -> list[str]:
+    """The deviations of the sensitivity table under which ``claim``'s verdict changes."""
+    return [f"“{row['other value']}” under {row['deviation']}" for row in sensitivity
+            if row["claim"] == claim.thesis and row["default"] == claim.verdict
+            and row["other value"] != row["default"]]
+
+
+def _why_undecided(c: Claim) -> str:
+    if np.isnan(c.ci_low):
+        return f"no calibrated interval at n = {c.n}"
+    return (f"{c.statistic} = {readable(c.value)}, 95% CI [{readable(c.ci_low)}, "
+            f"{readable(c.ci_high)}] on n = {c.n} crosses the claim's boundary")
+
+
+def reproduction(claims: list[Claim], sensitivity: list[dict]) -> str:
+    """What reproduces on a chapter page, in words (Markdown): the verdict counts,
+    then every claim that is not reproduced, with the most likely reason the
+    data give: a deviation whose other value changes its verdict (a row of the
+    ``sensitivity`` table: ``claim``, ``deviation``, ``default``, ``other value``),
+    an interval on both sides (seeds, noise), runs too short (not testable);
+    and the claims that hold only under this page's choices. Written from the
+    claims and the table, so it changes with them."""
+    claims = list(claims)
+    if not claims:
+        return "No claim of the thesis is tested on this page."
+    summary, _ = interpretation(claims)
+    lines = [summary.replace("Of the thesis'", "Over the whole page, of the thesis'", 1), ""]
+    by = {v: [c for c in claims if c.verdict == v] for v in VERDICTS}
+    moved = {id(c): _moves(c, sensitivity) for c in claims}
+    for c in by[FAILS]:
+        reason = (f"its verdict is {_join(moved[id(c)])} (sensitivity table): a deviation is "
+                  "the likely reason" if moved[id(c)] else
+                  "no deviation of the sensitivity table changes this verdict")
+        lines.append(f"- Not reproduced: {_quoted(c)}: {c.statistic} = {readable(c.value)}; "
+                     f"{reason}.")
+    for c in by[INCONCLUSIVE]:
+        extra = f"; its verdict is {_join(moved[id(c)])}" if moved[id(c)] else ""
+        lines.append(f"- Undecided: {_quoted(c)}: {_why_undecided(c)}{extra}.")
+    for c in by[NOT_TESTABLE]:
+        lines.append(f"- Not testable: {_quoted(c)}: {c.note}.")
+    fragile = [c for c in by[HOLDS] if moved[id(c)]]
+    for c in fragile:
+        lines.append(f"- Holds only under this page's choices: {_quoted(c)}: its verdict is "
+                     f"{_join(moved[id(c)])}.")
+    if len(lines) == 2:
+        lines.append("- Every claim tested here holds.")
+    reasons = [
+        (sum(bool(moved[id(c)]) for c in by[FAILS] + by[INCONCLUSIVE]),
+         "not reproduced or undecided change verdict under a deviation (see the sensitivity table)"),
+        (sum(not np.isnan(c.ci_low) for c in by[INCONCLUSIVE]),
+         "undecided have intervals that more runs would narrow"),
+        (len(by[NOT_TESTABLE]), "need runs longer than this profile's"),
+        (len(fragile), "that hold depend on a deviation's default")]
+    said = [f"{count} {text}" for count, text in reasons if count]
+    if said:
+        lines += ["", f"Likely reasons, from the data: of these claims, {'; '.join(said)}."]
+    return "\n".join(lines)
 
 
 def claims_table(claims: Iterable[Claim]) -> pd.DataFrame:

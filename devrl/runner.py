@@ -13,6 +13,7 @@ from __future__ import annotations
 from tqdm import tqdm
 
 from devrl.checkpoint import SAVE_EVERY, Checkpointer
+from devrl.validation import ParameterError
 
 
 class Batch:
@@ -47,9 +48,12 @@ class Batch:
         """Train to the last step and return :meth:`curves`; with a ``checkpoint``
         path, resume from it and save there after a log every ``save_every`` s.
         The progress bar follows tqdm's own ``TQDM_DISABLE``."""
+        steps = self.s["steps"]
+        if steps < self.s["log_every"]:  # no log: nothing to return, found before training
+            raise ParameterError(f"{self.NAME}: steps={steps} is below log_every="
+                                 f"{self.s['log_every']}: a run would log nothing")
         checkpointer = Checkpointer(checkpoint, save_every)
         checkpointer.resume(self)
-        steps = self.s["steps"]
         for k in tqdm(range(self.done_steps, steps), initial=self.done_steps, total=steps,
                       desc=f"{self.NAME} ×{self.R}", unit="step", mininterval=5):
             self.step(k)

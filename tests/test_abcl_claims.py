@@ -4,7 +4,8 @@ testable before them, and both verdicts reachable."""
 import numpy as np
 import pytest
 
-from devrl.abcl.claims import claims_3_3, claims_3_4, claims_3_5, noise_cp, noise_share
+from devrl.abcl.claims import (claims_3_3, claims_3_4, claims_3_5, noise_cp, noise_share,
+                               sensitivity)
 from devrl.claims import FAILS, HOLDS, NOT_TESTABLE
 from devrl.store import RunResult
 
@@ -92,3 +93,16 @@ def test_cp_claims_count_only_progress_beyond_the_tests_noise():
     assert abs(at_noise.value) < 0.01 and at_noise.verdict != HOLDS
     beyond = _early_cp_claim(0.2)
     assert beyond.verdict == HOLDS and beyond.value == pytest.approx(0.2 - noise, abs=0.01)
+
+
+def test_the_sensitivity_rows_give_each_measure_its_own_verdict():
+    """The evaluation (online actor) shows the gap reversed: the rows say so per claim."""
+    results = _results(500_000, 0.2)
+    for runs in results.values():
+        for run in runs:
+            run.curves["success"] = 1.0 - run.curves["success"]
+    [beats, *_] = sensitivity(results, "paper")
+    assert beats["claim"] == claims_3_3(results, "paper")[0].thesis
+    assert (beats["default"], beats["other value"], beats["n"]) == (HOLDS, FAILS, 4)
+    assert beats["deviation"] == ("success measure: competence test (target actor) → "
+                                  "evaluation (online actor)")

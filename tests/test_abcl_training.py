@@ -7,6 +7,7 @@ import torch
 from devrl.abcl.experiments import make_config
 from devrl.abcl.training import AbclBatch
 from devrl.profiles import PROFILES
+from devrl.validation import ParameterError
 from resuming import resumes_bit_for_bit
 
 TINY = dataclasses.replace(PROFILES["smoke"], abcl=dataclasses.replace(
@@ -128,3 +129,11 @@ def test_a_success_on_the_last_test_step_counts_only_when_asked(last, monkeypatc
     batch._episodes(batch.test_env, batch.target_actor, 0.02, 8,
                     *(np.repeat(x[:, None], 4, 1) for x in batch._draw_states(2)))
     assert len(steps) == (50 if last else 49)
+
+
+def test_a_run_shorter_than_its_log_period_stops_before_training():
+    config = dict(make_config("active", TINY, **SETTINGS), steps=99)  # log_every 100
+    batch = AbclBatch([(config, 0)])
+    with pytest.raises(ParameterError, match=r"DDPG: steps=99 is below log_every=100"):
+        batch.run()
+    assert batch.done_steps == 0

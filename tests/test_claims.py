@@ -80,11 +80,47 @@ def test_the_interpretation_follows_the_claims():
                   "paper", 30, "paired t over 30 trials")
     summary, details = interpretation([holds, fails])
     assert summary == ("Of the thesis' 2 statements about Figure 2.3 tested at profile paper, "
-                       "1 hold and 1 do not hold.")
+                       "1 holds and 1 does not hold.")
     assert details == ["“ν = 10 is best”: does not hold; Δ reward = -1,234, 95% CI [-2,000, "
                        "-500] (n = 30; paired t over 30 trials)."]
     untestable = Claim(2, "2.3", "ν = 10 is best", "Δ", nan, nan, nan, "not testable at this profile",
                        "smoke", 0, "needs runs of 800 steps")
     summary, details = interpretation([holds, untestable])
-    assert "1 hold and 1 are not testable at this profile" in summary
+    assert "1 holds and 1 is not testable at this profile" in summary
     assert details == ["“ν = 10 is best”: not testable (needs runs of 800 steps)."]
+
+
+def test_the_reproduction_paragraph_gives_each_unreproduced_claim_its_reason_from_the_data():
+    from devrl.claims import reproduction
+    nan = float("nan")
+    holds = Claim(4, "4.4", "CLIC beats CLIC-RND", "Δ AUC", 0.2, 0.1, 0.3, HOLDS, "paper", 10)
+    fails = Claim(4, "4.5", "O1 and O6 equally", "share", 0.85, 0.8, 0.9, FAILS, "paper", 10)
+    undecided = Claim(4, "4.2A", "all > O1–O3", "Δ C", 0.001, -0.012, 0.015, INCONCLUSIVE,
+                      "paper", 10)
+    few = Claim(4, "4.2A", "then explores", "Δ", 0.4, nan, nan, INCONCLUSIVE, "paper", 1)
+    later = Claim(4, "4.7", "at 400K", "Δ", nan, nan, nan, "not testable at this profile",
+                  "small", 0, "needs runs of 420,000 steps")
+    flips = [{"deviation": "early_lp = 'zero'", "claim": "CLIC beats CLIC-RND", "default": HOLDS,
+              "other value": FAILS, "n": 5},
+             {"deviation": "reward = 'code'", "claim": "O1 and O6 equally", "default": FAILS,
+              "other value": FAILS, "n": 5}]
+    text = reproduction([holds, fails, undecided, few, later], flips)
+    lines = text.splitlines()
+    assert lines[0].endswith("1 holds, 1 does not hold, 2 are inconclusive and 1 is not "
+                             "testable at this profile.")
+    assert ("- Not reproduced: Figure 4.5, “O1 and O6 equally”: share = 0.850; no deviation of "
+            "the sensitivity table changes this verdict.") in lines
+    assert ("- Undecided: Figure 4.2A, “all > O1–O3”: Δ C = 0.001, 95% CI [-0.012, 0.015] on "
+            "n = 10 crosses the claim's boundary.") in lines
+    assert "- Undecided: Figure 4.2A, “then explores”: no calibrated interval at n = 1." in lines
+    assert "- Not testable: Figure 4.7, “at 400K”: needs runs of 420,000 steps." in lines
+    assert ("- Holds only under this page's choices: Figure 4.4, “CLIC beats CLIC-RND”: its "
+            "verdict is “does not hold” under early_lp = 'zero'.") in lines
+    assert lines[-1] == ("Likely reasons, from the data: of these claims, 1 undecided have "
+                         "intervals that more runs would narrow; 1 need runs longer than this "
+                         "profile's; 1 that hold depend on a deviation's default.")
+    # the same failure, moved by a deviation, is explained by it
+    moved = [dict(flips[1], **{"other value": HOLDS})]
+    assert ("- Not reproduced: Figure 4.5, “O1 and O6 equally”: share = 0.850; its verdict is "
+            "“holds” under reward = 'code' (sensitivity table): a deviation is the likely "
+            "reason.") in reproduction([fails], moved).splitlines()

@@ -8,6 +8,7 @@ import torch
 from devrl.clic.experiments import make_config
 from devrl.clic.training import ClicBatch
 from devrl.profiles import PROFILES
+from devrl.validation import ParameterError
 from resuming import resumes_bit_for_bit
 
 TINY = dataclasses.replace(PROFILES["smoke"], clic=dataclasses.replace(
@@ -115,3 +116,11 @@ def test_the_sensitivity_runs_are_distinct_and_differ_from_the_book_runs_only_by
     for deviation, config in pairs:
         book = experiments.make_config(config["name"], profile)
         assert {k for k in config if config[k] != book[k]} == {deviation}
+
+
+def test_a_run_shorter_than_its_log_period_stops_before_training():
+    config = dict(make_config(NAMES[0], TINY, **SMALL_SETTINGS), steps=200)  # log_every 250
+    batch = ClicBatch([(config, 0)])
+    with pytest.raises(ParameterError, match=r"CLIC: steps=200 is below log_every=250"):
+        batch.run()
+    assert batch.done_steps == 0

@@ -189,9 +189,11 @@ def claims_3_5(results, profile) -> list[Claim]:
     return claims
 
 
-def sensitivity(results, profile):
+def sensitivity(results, profile) -> list[dict]:
     """The verdicts of Figure 3.3's claims under each measure of the success
-    (the deviation that could move them): one row per claim."""
-    verdicts = {m: claims_3_3(results, profile, m) for m in MEASURES}
-    return [{"claim": claim.thesis, **{MEASURES[m]: verdicts[m][i].verdict for m in MEASURES}}
-            for i, claim in enumerate(verdicts["test"])]
+    (the deviation that could move them), in the rows of the other chapters:
+    the default measure's verdict and the other's."""
+    default, other = (claims_3_3(results, profile, m) for m in MEASURES)
+    label = f"success measure: {MEASURES['test']} → {MEASURES['evaluation']}"
+    return [{"deviation": label, "claim": a.thesis, "default": a.verdict,
+             "other value": b.verdict, "n": a.n} for a, b in zip(default, other)]
