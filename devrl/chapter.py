@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from devrl import plotting
+from devrl import animation, plotting
 from devrl.claims import Claim, claims_table, interpretation, write_claims
 from devrl.profiles import Profile, check_chapter, resolve_profile
 from devrl.provenance import REPO_ROOT, stable_hash
@@ -51,6 +51,19 @@ class Chapter:
             from IPython.display import Markdown, display
             display(Markdown(caption))
         return plotting.save_figure(fig, self.figures_dir, self.number, number)
+
+    def save_animation(self, frames, fps: float, alt: str) -> list[Path]:
+        """Save the chapter's animation (``anim<chapter>.gif`` and its poster PNG)
+        and show it on the page, embedded (the page then needs no file beside it)."""
+        import base64
+
+        from IPython.display import HTML, display
+
+        paths = animation.save_animation(frames, self.figures_dir, self.number, fps)
+        data = base64.b64encode(paths[0].read_bytes()).decode()
+        display(HTML(f'<img class="devrl-animation" alt="{html.escape(alt)}" '
+                     f'src="data:image/gif;base64,{data}">'))
+        return list(paths)
 
     def add_claims(self, claims: list[Claim]):
         """Record a figure's claims, write every claim so far, return what the

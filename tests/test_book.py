@@ -28,6 +28,8 @@ BIN = Path(sys.executable).parent
 EXPECTED_FIGURES = {2: [3, 4, 5, 6, 7], 3: [3, 4, 5], 4: [1, 2, 3, 4, 5, 6, 7]}
 #: Figures of the book's own beyond the thesis' (no claims attached).
 EXTRA_FIGURES = {2: ["3_planners"], 3: ["3_evaluation"]}
+#: Chapters whose page shows an animation of its agent (issue 14).
+ANIMATED = [2]
 CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 
 
@@ -100,6 +102,14 @@ def test_figures_saved_as_png_and_svg(regenerated):
             for fmt in ("png", "svg"):
                 path = regenerated / "figures" / f"fig{chapter}_{number}.{fmt}"
                 assert path.stat().st_size > 1000, path
+
+
+def test_each_animation_and_its_poster_are_saved_under_the_size_limit(regenerated):
+    from devrl.animation import MAX_BYTES
+    for chapter in ANIMATED:
+        gif, poster = (regenerated / "figures" / f"anim{chapter}.{fmt}" for fmt in ("gif", "png"))
+        assert 10_000 < gif.stat().st_size <= MAX_BYTES and poster.stat().st_size > 1000
+        assert gif.read_bytes()[:6] == b"GIF89a"
 
 
 def test_claims_collected_for_every_expected_figure(regenerated):
@@ -238,6 +248,11 @@ def test_pages_figures_and_math_load_in_chromium_without_network(served_book, br
         if page.startswith("notebooks/"):
             figures = [src for src, _, _ in images if "/_images/" in src]
             assert len(figures) >= 1, page
+            chapter = int(page.split("/ch")[1][0])
+            animations = browser.execute_script(
+                "return Array.from(document.querySelectorAll('img.devrl-animation'))"
+                ".map(i => i.naturalWidth);")
+            assert len(animations) == (chapter in ANIMATED) and all(animations), page
             WebDriverWait(browser, 30).until(lambda d: d.execute_script(
                 "return document.querySelectorAll('mjx-container').length > 0"), message=page)
         _assert_no_raw_math(browser, page)

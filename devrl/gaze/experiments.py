@@ -127,13 +127,24 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
 SENSITIVITY_TRIALS = 10
 
 
+#: The trial the chapter's animation replays (:mod:`devrl.gaze.watch`).
+WATCHED, WATCHED_TRIAL = "ANY/R100/mu1/nu10", 0
+
+
+def watch_config(profile: Profile) -> dict:
+    """The watched trial's configuration: the book's, marked so that its replay
+    (which also records the states and the tutor's gaze) is stored apart."""
+    return {**make_config(WATCHED, profile), "watch": True}
+
+
 def book_configs(profile: Profile) -> list[tuple[dict, int]]:
     """Every configuration the chapter shows at ``profile``, with its number of
     trials: the 25 with value iteration, Figure 2.3's with UCT for the planner
-    comparison (its value-iteration half is the first trials of the 25), and
+    comparison (its value-iteration half is the first trials of the 25),
     Figure 2.7's with the tutor that keeps the old task's box for the
-    sensitivity table."""
+    sensitivity table, and the animation's replayed trial."""
     return ([(make_config(name, profile), profile.gaze.trials) for name in CONFIG_NAMES]
+            + [(watch_config(profile), WATCHED_TRIAL + 1)]
             + [(make_config(name, profile, planner="uct"), profile.gaze.planner_trials)
                for name in FIGURES["2.3"]]
             + [(make_config(name, profile, tutor_retarget=False), _sensitivity_trials(profile))

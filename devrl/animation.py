@@ -1,0 +1,69 @@
+"""Agents you can watch: a chapter's animation, drawn frame by frame from a
+stored run, saved as a looping GIF with a poster frame (its first frame, PNG)
+beside the chapter's figures, and embedded in the chapter page.
+
+A chapter writes ``anim<chapter>.gif`` and ``anim<chapter>.png``; both are
+byte-for-byte the same when the run is (frames drawn without clocks, GIF
+written by Pillow), so a rebuild leaves them unchanged.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+
+from devrl.files import atomic_write
+
+#: The largest animation the book accepts (bytes).
+MAX_BYTES = 2_000_000
+#: Colours of each GIF frame (the drawings use a handful).
+COLOURS = 32
+
+
+class AnimationTooLarge(RuntimeError):
+    """An animation would exceed :data:`MAX_BYTES`."""
+
+
+def figure_frame(fig) -> np.ndarray:
+    """The RGB pixels of a drawn matplotlib figure."""
+    fig.canvas.draw()
+    return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+
+
+def gif_bytes(frames: list[np.ndarray], fps: float) -> bytes:
+    """``frames`` (RGB arrays of one shape) as a looping GIF at ``fps``, every frame
+    on the palette of all of them (so that Pillow stores only what changes)."""
+    from PIL import Image
+
+    stacked = Image.fromarray(np.concatenate(frames[::max(1, len(frames) // 16)], 0))
+    palette = stacked.quantize(colors=COLOURS, method=Image.Quantize.MEDIANCUT)
+    images = [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE)
+              for f in frames]
+    buffer = io.BytesIO()
+    images[0].save(buffer, format="GIF", save_all=True, append_images=images[1:],
+                   duration=round(1000 / fps), loop=0)
+    return buffer.getvalue()
+
+
+def save_animation(frames: list[np.ndarray], directory: str | Path, chapter: int,
+                   fps: float) -> tuple[Path, Path]:
+    """Write ``anim<chapter>.gif`` and its poster ``anim<chapter>.png`` (the first
+    frame); refuse, before writing, a GIF over :data:`MAX_BYTES`."""
+    from PIL import Image
+
+    if not frames:
+        raise ValueError("an animation needs at least one frame")
+    data = gif_bytes(frames, fps)
+    if len(data) > MAX_BYTES:
+        raise AnimationTooLarge(f"chapter {chapter}'s animation is {len(data):,} bytes, over "
+                                f"{MAX_BYTES:,}: fewer or smaller frames")
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    gif, poster = directory / f"anim{chapter}.gif", directory / f"anim{chapter}.png"
+    atomic_write(gif, lambda handle: handle.write(data))
+    buffer = io.BytesIO()
+    Image.fromarray(frames[0]).save(buffer, format="PNG")
+    atomic_write(poster, lambda handle: handle.write(buffer.getvalue()))
+    return gif, poster

@@ -1,0 +1,78 @@
+"""The chapters' animations: GIF and poster written exactly as drawn, refused
+over the size limit, and Chapter 2's replay faithful to the stored trial."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from devrl import animation
+from devrl.gaze.agent import GazeTrials
+from devrl.gaze.environment import initial_state, step
+from devrl.gaze.experiments import NUMERICS, WATCHED, WATCHED_TRIAL, make_config, watch_config
+from devrl.gaze.watch import WatchedTrials, frames, watched_run
+from devrl.profiles import PROFILES
+from devrl.store import ResultStore, RunResult
+
+COLOURS = [(255, 0, 0), (0, 0, 255), (255, 255, 255)]
+
+
+def _frames():
+    """Three 8 × 6 frames: a red, a blue and a white square moving right."""
+    out = []
+    for k, colour in enumerate(COLOURS):
+        frame = np.zeros((8, 6, 3), np.uint8)
+        frame[2:4, k:k + 2] = colour
+        out.append(frame)
+    return out
+
+
+def test_the_gif_holds_every_frame_as_drawn_and_the_poster_is_the_first(tmp_path):
+    gif, poster = animation.save_animation(_frames(), tmp_path, 9, fps=4)
+    assert (gif.name, poster.name) == ("anim9.gif", "anim9.png")
+    image = Image.open(gif)
+    assert image.n_frames == 3 and image.info["duration"] == 250 and image.info["loop"] == 0
+    for k, frame in enumerate(_frames()):
+        image.seek(k)
+        np.testing.assert_array_equal(np.asarray(image.convert("RGB")), frame)
+    np.testing.assert_array_equal(np.asarray(Image.open(poster).convert("RGB")), _frames()[0])
+    first = gif.read_bytes()
+    animation.save_animation(_frames(), tmp_path, 9, fps=4)
+    assert gif.read_bytes() == first  # a rebuild rewrites the same bytes
+
+
+def test_an_animation_over_the_limit_is_refused_before_anything_is_written(tmp_path, monkeypatch):
+    monkeypatch.setattr(animation, "MAX_BYTES", 100)
+    with pytest.raises(animation.AnimationTooLarge, match=r"chapter 9's animation is .* over 100"):
+        animation.save_animation(_frames(), tmp_path, 9, fps=4)
+    assert not list(tmp_path.iterdir())
+
+
+SMOKE = dataclasses.replace(PROFILES["smoke"], gaze=dataclasses.replace(PROFILES["smoke"].gaze,
+                                                                         steps=30))
+
+
+def test_the_replay_takes_the_stored_trials_actions_and_records_the_states_it_visits():
+    config = make_config(WATCHED, SMOKE)
+    [plain] = GazeTrials([(config, WATCHED_TRIAL)]).run()
+    [watched] = WatchedTrials([(config, WATCHED_TRIAL)]).run()
+    for name, values in plain.items():
+        np.testing.assert_array_equal(watched[name], values)
+    state = initial_state()
+    for k, action in enumerate(watched["action"]):
+        assert tuple(watched["state"][k]) == state
+        state = step(state, int(action))[0]
+    shown = frames(watched)  # a profile shorter than the shown window shows every step
+    assert len(shown) == 30 and shown[0].shape[-1] == 3
+
+
+def test_a_replay_that_differs_from_the_stored_trial_is_refused(tmp_path):
+    store = ResultStore(tmp_path)
+    config = make_config(WATCHED, SMOKE)
+    [book] = GazeTrials([(config, WATCHED_TRIAL)]).run()
+    assert watched_run(SMOKE, store, RunResult(book, {}))["state"].shape == (30, 14)
+    assert store.load("gaze", "smoke", watch_config(SMOKE), NUMERICS, WATCHED_TRIAL) is not None
+    book["action"] = (book["action"] + 1) % 10
+    with pytest.raises(RuntimeError, match="took other actions than its stored run"):
+        watched_run(SMOKE, store, RunResult(book, {}))
