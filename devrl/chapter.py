@@ -86,7 +86,8 @@ def thesis_caption(figure: str) -> str | None:
     found = _captions().get(figure)
     if found is None:
         return None
-    return f"**Thesis, Figure {figure}** ({found['section']}). *{found['caption']}*"
+    return (f"```{{admonition}} Thesis, Figure {figure} ({found['section']})\n"
+            f":class: thesis-caption\n\n*{found['caption']}*\n```")
 
 
 class ClaimsView:

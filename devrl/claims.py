@@ -129,17 +129,29 @@ class Claim:
         return cls.test(value=value, ci=(low, high), **kwargs)
 
 
-def readable(x: float) -> str:
-    """A number as a reader wants it: whole numbers with thousands separators
-    from 100 on, three significant digits from 1 on, three decimals below, "—"
-    when undefined."""
+def _decimals(numbers) -> int:
+    """Decimals for numbers shown together: none for whole numbers or from 100 on,
+    else three significant digits of the largest."""
+    finite = [abs(x) for x in numbers if np.isfinite(x)]
+    if not finite or all(float(x).is_integer() for x in finite) or max(finite) >= 100:
+        return 0
+    return 1 if max(finite) >= 10 else 2 if max(finite) >= 1 else 3
+
+
+def readable(x: float, *shown_with: float) -> str:
+    """A number as a reader wants it, with the decimals of the numbers it is shown
+    with (a statistic and its interval get the same): thousands separators,
+    three significant digits of the largest, none for whole numbers, "—" when
+    undefined."""
     if np.isnan(x):
         return "—"
-    if abs(x) >= 100:
-        return f"{x:,.0f}"
-    if abs(x) >= 1:
-        return f"{x:.3g}"
-    return f"{x:.3f}"
+    return f"{x:,.{_decimals([x, *shown_with])}f}"
+
+
+def _numbers(c: Claim) -> tuple[str, str, str]:
+    """A claim's value and interval bounds, formatted together."""
+    both = (c.value, c.ci_low, c.ci_high)
+    return tuple(readable(x, *both) for x in both)
 
 
 def _join(parts: list[str]) -> str:
@@ -172,9 +184,9 @@ def interpretation(claims: list[Claim]) -> tuple[str, list[str]]:
         if c.verdict == NOT_TESTABLE:
             details.append(f"“{c.thesis}”: not testable ({c.note}).")
             continue
-        interval = "" if np.isnan(c.ci_low) else \
-            f", 95% CI [{readable(c.ci_low)}, {readable(c.ci_high)}]"
-        details.append(f"“{c.thesis}”: {c.verdict}; {c.statistic} = {readable(c.value)}"
+        value, low, high = _numbers(c)
+        interval = "" if np.isnan(c.ci_low) else f", 95% CI [{low}, {high}]"
+        details.append(f"“{c.thesis}”: {c.verdict}; {c.statistic} = {value}"
                        f"{interval} (n = {c.n}{'; ' + c.note if c.note else ''}).")
     return summary, details
 
@@ -193,8 +205,9 @@ def _moves(claim: Claim, sensitivity: list[dict]) -> list[str]:
 def _why_undecided(c: Claim) -> str:
     if np.isnan(c.ci_low):
         return f"no calibrated interval at n = {c.n}"
-    return (f"{c.statistic} = {readable(c.value)}, 95% CI [{readable(c.ci_low)}, "
-            f"{readable(c.ci_high)}] on n = {c.n} crosses the claim's boundary")
+    value, low, high = _numbers(c)
+    return (f"{c.statistic} = {value}, 95% CI [{low}, {high}] on n = {c.n} crosses the "
+            "claim's boundary")
 
 
 def reproduction(claims: list[Claim], sensitivity: list[dict]) -> str:
@@ -216,7 +229,7 @@ def reproduction(claims: list[Claim], sensitivity: list[dict]) -> str:
         reason = (f"its verdict is {_join(moved[id(c)])} (sensitivity table): a deviation is "
                   "the likely reason" if moved[id(c)] else
                   "no deviation of the sensitivity table changes this verdict")
-        lines.append(f"- Not reproduced: {_quoted(c)}: {c.statistic} = {readable(c.value)}; "
+        lines.append(f"- Not reproduced: {_quoted(c)}: {c.statistic} = {_numbers(c)[0]}; "
                      f"{reason}.")
     for c in by[INCONCLUSIVE]:
         extra = f"; its verdict is {_join(moved[id(c)])}" if moved[id(c)] else ""
@@ -244,10 +257,12 @@ def reproduction(claims: list[Claim], sensitivity: list[dict]) -> str:
 
 def claims_table(claims: Iterable[Claim]) -> pd.DataFrame:
     """The claims as a table for display under their figure."""
-    rows = [{"figure": c.figure, "thesis claim": c.thesis, "statistic": c.statistic,
-             "value": readable(c.value),
-             "95% CI": "—" if np.isnan(c.ci_low) else f"[{readable(c.ci_low)}, {readable(c.ci_high)}]",
-             "n": c.n, "verdict": c.verdict, "interval": c.note} for c in claims]
+    rows = []
+    for c in claims:
+        value, low, high = _numbers(c)
+        rows.append({"figure": c.figure, "thesis claim": c.thesis, "statistic": c.statistic,
+                     "value": value, "95% CI": "—" if np.isnan(c.ci_low) else f"[{low}, {high}]",
+                     "n": c.n, "verdict": c.verdict, "interval": c.note})
     return pd.DataFrame(rows, columns=["figure", "thesis claim", "statistic", "value",
                                        "95% CI", "n", "verdict", "interval"])
 

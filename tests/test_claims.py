@@ -70,6 +70,12 @@ def test_numbers_are_shown_for_readers():
     from devrl.claims import readable
     assert [readable(x) for x in (48213.3, -0.0769, 12.345, 999.9, 2.0, float("nan"))] == \
         ["48,213", "-0.077", "12.3", "1,000", "2", "—"]
+    # a statistic and its interval share their decimals, chosen by the largest
+    assert [readable(x, 1.53, 0.95, 2.1) for x in (1.53, 0.95, 2.1)] == ["1.53", "0.95", "2.10"]
+    assert [readable(x, 0.001, -0.012, 0.015) for x in (0.001, -0.012, 0.015)] == \
+        ["0.001", "-0.012", "0.015"]
+    assert readable(62_000.0, 46_919.4, 77_080.6) == "62,000"
+    assert readable(3.0, float("nan"), float("nan")) == "3"
 
 
 def test_the_interpretation_follows_the_claims():

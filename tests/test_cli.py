@@ -69,6 +69,7 @@ def test_a_figure_says_its_profile_unless_it_is_the_thesis_one(tmp_path):
 def test_thesis_figures_are_quoted_with_their_section_and_the_books_own_are_not():
     from devrl.chapter import thesis_caption
     caption = thesis_caption("2.3")
-    assert caption.startswith("**Thesis, Figure 2.3** (§2.3 Experiments on task-oriented exploration)")
+    assert caption.startswith("```{admonition} Thesis, Figure 2.3 (§2.3 Experiments on "
+                              "task-oriented exploration)\n")
     assert "Performances are best for $\\mu = 1$ and $\\nu = 10$." in caption
     assert thesis_caption("2.3_planners") is None
