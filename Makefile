@@ -7,13 +7,25 @@ export TQDM_DISABLE ?= 1
 # checkout names that one's font files, and once they are gone the figures' fonts fall back.
 export MPLCONFIGDIR ?= $(abspath $(VENV))/matplotlib
 
-.PHONY: book test browser clean
+.PHONY: book test browser cluster benchmarks clean
 
 $(VENV)/.installed: requirements.txt pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet -r requirements.txt
 	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
 	touch $@
+
+# The optional extras, each pinned in its own file: Ray for
+# `regenerate --executor ray` (the tests run its tests), Stable-Baselines3 for benchmarks/.
+$(VENV)/.cluster: requirements-cluster.txt $(VENV)/.installed
+	$(PY) -m pip install --quiet -r requirements-cluster.txt
+	touch $@
+cluster: $(VENV)/.cluster
+
+$(VENV)/.benchmarks: benchmarks/requirements.txt $(VENV)/.installed
+	$(PY) -m pip install --quiet -r benchmarks/requirements.txt
+	touch $@
+benchmarks: $(VENV)/.benchmarks
 
 # Regenerate missing results at each chapter's default profile, execute the
 # notebooks, build the HTML with warnings as errors.
@@ -26,7 +38,7 @@ browser:
 	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || \
 	  { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver; }
 
-test: $(VENV)/.installed browser
+test: $(VENV)/.installed $(VENV)/.cluster browser
 	$(PY) -m pytest
 
 clean:

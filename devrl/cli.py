@@ -26,7 +26,7 @@ from pathlib import Path
 from devrl.claims import read_claims
 from devrl.profiles import DEFAULT_PROFILES, PROFILE_ENV, PROFILES, check_chapter, get_profile, resolve_profile
 from devrl.provenance import REPO_ROOT
-from devrl.validation import ParameterError
+from devrl.validation import ParameterError, check_choice
 
 NOTEBOOKS_DIR = REPO_ROOT / "notebooks"
 CHAPTER_NOTEBOOKS = {2: "ch2_gaze.ipynb", 3: "ch3_abcl.ipynb", 4: "ch4_clic.ipynb"}
@@ -56,11 +56,31 @@ def _parser() -> argparse.ArgumentParser:
     regen.add_argument("--strict", action="store_true", help="a corrupt stored run is an "
                        "error naming every bad file, before any compute (also DEVRL_STRICT=1)")
     regen.add_argument("--dry-run", action="store_true", help="print the status and stop")
+    regen.add_argument("--executor", help="where missing runs are computed: local (this "
+                       "process, the default) or ray (every missing run of the chapters first, "
+                       "as tasks of a Ray cluster; also DEVRL_EXECUTOR)")
+    regen.add_argument("--address", help="the Ray cluster to use (default: RAY_ADDRESS, else "
+                       "a new one on this machine)")
     finger = commands.add_parser("fingerprint", help="check or record the numerics fingerprints")
     finger.add_argument("experiment", nargs="*", help="gaze, abcl, clic (default: all)")
     finger.add_argument("--record", action="store_true", help="write the code's fingerprint "
                         "(refused if the numbers moved under the same numerics version)")
     return parser
+
+
+def _executor(args):
+    """The Ray executor when asked for (None: the notebooks compute what is missing
+    in their own processes); checked, Ray imported and connected, before any compute."""
+    from devrl.executors import ADDRESS_ENV, EXECUTOR_ENV, EXECUTORS, get_executor
+
+    name = check_choice("executor", args.executor or os.environ.get(EXECUTOR_ENV) or "local",
+                        EXECUTORS)
+    # the notebooks' kernels inherit this: they find every run stored, and compute
+    # in their own process whatever the plan could not foresee
+    os.environ[EXECUTOR_ENV] = "local"
+    if name == "local":
+        return None
+    return get_executor("ray", args.address or os.environ.get(ADDRESS_ENV))
 
 
 def _chapters(values) -> list[int]:
@@ -201,6 +221,7 @@ def main(argv=None) -> int:
         elif os.environ.get(PROFILE_ENV):
             get_profile(os.environ[PROFILE_ENV])
         chapters = _chapters(args.chapter)
+        executor = _executor(args) if args.command == "regenerate" else None
     except ParameterError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
@@ -223,6 +244,12 @@ def main(argv=None) -> int:
         return 0
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
+    if executor is not None:
+        from devrl.precompute import compute_missing
+        from devrl.store import ResultStore
+
+        computed = compute_missing(chapters, args.profile, ResultStore(args.results), executor)
+        print(f"computed {computed} runs with the {executor.name} executor")
     failures = regenerate(args.profile, chapters, args.out, args.results)
     if failures:
         print(f"{failures} notebook(s) failed", file=sys.stderr)

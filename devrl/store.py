@@ -27,11 +27,11 @@ checkpoint instead of from the start.
 
 from __future__ import annotations
 
+import functools
 import io
 import json
 import os
 import sys
-import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from datetime import datetime, timezone
@@ -40,6 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from devrl import provenance
+from devrl.executors import BatchTask, Finished, get_executor
 from devrl.files import atomic_write, sha256, sweep_temporary
 from devrl.profiles import get_profile
 from devrl.validation import check_int, check_str
@@ -169,7 +170,7 @@ class ResultStore:
     def get_or_compute_many(self, experiment: str, profile: str, configs: Sequence[dict],
                             runs: Sequence[int], compute: ManyComputeFn, numerics: int,
                             device=None, batch_size: int | None = None,
-                            checkpoints: bool = False) -> list[list[RunResult]]:
+                            checkpoints: bool = False, executor=None) -> list[list[RunResult]]:
         """Every run in ``runs`` of every config, loaded if finished, otherwise computed.
 
         The missing (config, run) pairs are computed ``batch_size`` at a time
@@ -179,8 +180,22 @@ class ResultStore:
         unfinished batch; with ``checkpoints``, ``compute`` also receives
         ``checkpoint=`` :meth:`checkpoint_path` to keep its progress in, and loses
         only what it did since its last save. Corrupt runs are reported (every
-        one, before any compute) and recomputed, or raise in strict mode.
+        one, before any compute) and recomputed, or raise in strict mode. The
+        batches go to ``executor`` (:func:`devrl.executors.get_executor` by
+        default: this process unless ``$DEVRL_EXECUTOR`` says ray).
         """
+        found, tasks = self.plan(experiment, profile, configs, runs, compute, numerics, device,
+                                 batch_size, checkpoints)
+        for done in (executor or get_executor()).run(tasks):
+            found.update(self.store_finished(done))
+        return [[found[i, r] for r in runs] for i in range(len(configs))]
+
+    def plan(self, experiment: str, profile: str, configs: Sequence[dict], runs: Sequence[int],
+             compute: ManyComputeFn, numerics: int, device=None, batch_size: int | None = None,
+             checkpoints: bool = False) -> tuple[dict, list[BatchTask]]:
+        """What is stored of every run in ``runs`` of every config (keyed by
+        (config index, run)), and the batches that would compute the rest; corrupt
+        runs reported, and the committed store refused to uncommitted code, first."""
         runs = [check_int("run", r, low=0) for r in runs]
         found = {(i, r): self.read(experiment, profile, c, numerics, r)
                  for i, c in enumerate(configs) for r in runs}
@@ -193,26 +208,26 @@ class ResultStore:
         for i in sorted({i for i, _ in missing}):
             sweep_temporary(self.config_dir(experiment, profile, configs[i], numerics))
         size = check_int("batch_size", batch_size or max(len(missing), 1), low=1)
-        for start in range(0, len(missing), size):
-            keys = missing[start:start + size]
-            batch = [(configs[i], r) for i, r in keys]
-            git = {k: v for k, v in provenance.code_at_start().items() if k != "changed"}
-            began = time.perf_counter()
-            extra = {"checkpoint": self.checkpoint_path(experiment, profile, batch, numerics)
-                     } if checkpoints else {}
-            resumed = checkpoints and extra["checkpoint"].exists()
-            curves = compute(batch, device, **extra)
-            wall = time.perf_counter() - began
-            if len(curves) != len(batch):
-                raise RuntimeError(f"{experiment}: compute returned {len(curves)} runs "
-                                   f"for {len(batch)} requested")
-            context = dict(device=device, wall=wall, batch=len(batch), git=git, resumed=resumed)
-            for key, (config, run), run_curves in zip(keys, batch, curves):
-                found[key] = self._save(experiment, profile, config, numerics, run, run_curves,
-                                        context)
-            if checkpoints:
-                extra["checkpoint"].unlink(missing_ok=True)
-        return [[found[i, r] for r in runs] for i in range(len(configs))]
+        checkpoint_for = (functools.partial(self.checkpoint_path, experiment, profile,
+                                            numerics=numerics) if checkpoints else None)
+        tasks = [BatchTask(experiment, profile, numerics, compute,
+                           tuple((configs[i], r) for i, r in keys),
+                           tuple(keys), device, checkpoint_for)
+                 for keys in (missing[s:s + size] for s in range(0, len(missing), size))]
+        return {k: f for k, f in found.items() if isinstance(f, RunResult)}, tasks
+
+    def store_finished(self, done: Finished) -> dict:
+        """Store a finished batch's runs (then drop its checkpoint): {key: RunResult}."""
+        task = done.task
+        git = {k: v for k, v in provenance.code_at_start().items() if k != "changed"}
+        context = dict(done.context, batch=len(task.pairs), git=git)
+        out = {key: self._save(task.experiment, task.profile, config, task.numerics, run, curves,
+                               context)
+               for key, (config, run), curves in zip(done.task.keys, done.task.pairs,
+                                                      done.curves)}
+        if done.task.checkpoint is not None:
+            done.task.checkpoint.unlink(missing_ok=True)
+        return out
 
     def checkpoint_path(self, experiment: str, profile: str, pairs, numerics: int) -> Path:
         """Where the batch of (config, run) ``pairs`` keeps its checkpoint."""
@@ -261,9 +276,6 @@ class ResultStore:
 
     @staticmethod
     def _record(experiment, profile, config, numerics, run, context) -> dict:
-        from devrl.device import describe_device
-
-        device = context["device"]
         return {
             "experiment": experiment,
             "profile": profile,
@@ -274,9 +286,8 @@ class ResultStore:
             "numerics_version": numerics,
             "git": context["git"],
             "packages": provenance.package_versions(),
-            "machine": provenance.machine(),
-            "device": (describe_device(device) if device is not None
-                       else {"type": "cpu", "backend": "numpy"}),
+            "machine": context["machine"],
+            "device": context["device"],
             "wall_time_s": context["wall"] / context["batch"],
             "batch_wall_time_s": context["wall"],
             # resumed from a checkpoint: the wall times count this last process only

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from devrl.abcl.curriculum import STRATEGIES
 from devrl.abcl.environment import EPISODE_STEPS, EPSILONS
-from devrl.abcl.training import AbclBatch
+from devrl.abcl.training import SHARED, AbclBatch
 from devrl.device import default_device
 from devrl.profiles import Profile
 from devrl.store import ResultStore
@@ -60,6 +60,11 @@ def train(specs, device, checkpoint=None):
     """Store-compatible compute: train the (config, run) pairs as one batch,
     resuming from and saving to ``checkpoint``."""
     return AbclBatch(specs, device or "cpu").run(checkpoint=checkpoint)
+
+
+#: How the book's missing runs are batched (:mod:`devrl.precompute`): the
+#: settings a batch shares, whether it keeps checkpoints, its device (None: the default).
+SCHEDULE, CHECKPOINTED, DEVICE = SHARED, True, None
 
 
 def results(profile: Profile, store: ResultStore | None = None, strategies=STRATEGIES,

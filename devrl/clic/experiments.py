@@ -9,7 +9,7 @@ trains in one batched program.
 from __future__ import annotations
 
 from devrl.clic.layouts import get_layout
-from devrl.clic.training import REWARDS, ClicBatch
+from devrl.clic.training import REWARDS, SHARED, ClicBatch
 from devrl.device import default_device
 from devrl.profiles import Profile
 from devrl.store import ResultStore
@@ -83,6 +83,11 @@ def train(specs, device, checkpoint=None):
     """Store-compatible compute: train the (config, run) pairs as one batch,
     resuming from and saving to ``checkpoint``."""
     return ClicBatch(specs, device or "cpu").run(checkpoint=checkpoint)
+
+
+#: How the book's missing runs are batched (:mod:`devrl.precompute`): the
+#: settings a batch shares, whether it keeps checkpoints, its device (None: the default).
+SCHEDULE, CHECKPOINTED, DEVICE = SHARED, True, None
 
 
 def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAMES,

@@ -10,7 +10,7 @@ configurations also run with the UCT planner for the planner comparison.
 from __future__ import annotations
 
 from devrl.device import default_device
-from devrl.gaze.agent import GazeTrials
+from devrl.gaze.agent import SHARED, GazeTrials
 from devrl.gaze.model import StateSpace
 from devrl.profiles import Profile
 from devrl.store import ResultStore
@@ -91,6 +91,19 @@ def make_config(name: str, profile: Profile, **overrides) -> dict:
 def train(specs, device):
     """Store-compatible compute: the (config, trial) pairs as one batch of trials."""
     return GazeTrials(specs, StateSpace()).run()
+
+
+#: How the book's missing runs are batched (:mod:`devrl.precompute`): the
+#: settings a batch shares, whether it keeps checkpoints, its device.
+SCHEDULE, CHECKPOINTED, DEVICE = SHARED, False, "cpu"
+
+
+def compute_for(config: dict):
+    """The compute of ``config``'s runs: the animation's replay for the watched trial."""
+    if config.get("watch"):
+        from devrl.gaze.watch import train as watch_train
+        return watch_train
+    return train
 
 
 def by_schedule(configs):

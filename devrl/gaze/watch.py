@@ -44,16 +44,17 @@ class WatchedTrials(GazeTrials):
         return super()._real_step(r, k, action)
 
 
-def _train(config, trials, device):
-    plain = {k: v for k, v in config.items() if k != "watch"}
-    return WatchedTrials([(plain, t) for t in trials], StateSpace()).run()
+def train(specs, device):
+    """Store-compatible compute of watched trials (their configs without the mark)."""
+    plain = [({k: v for k, v in c.items() if k != "watch"}, t) for c, t in specs]
+    return WatchedTrials(plain, StateSpace()).run()
 
 
 def watched_run(profile: Profile, store: ResultStore, book_run) -> dict[str, np.ndarray]:
     """The watched trial's curves (computed if missing); raises if its actions
     differ from ``book_run``'s, the stored trial it replays."""
-    [run] = store.get_or_compute(EXPERIMENT, profile.name, watch_config(profile),
-                                 [WATCHED_TRIAL], _train, NUMERICS, "cpu")
+    [[run]] = store.get_or_compute_many(EXPERIMENT, profile.name, [watch_config(profile)],
+                                        [WATCHED_TRIAL], train, NUMERICS, "cpu")
     if not np.array_equal(run.curves["action"], book_run.curves["action"]):
         raise RuntimeError(f"the replay of {WATCHED} trial {WATCHED_TRIAL} took other actions "
                            "than its stored run: recompute the stored runs (their numerics "

@@ -1,0 +1,51 @@
+"""Every run the book's chapters show that the store lacks, planned as batches
+for one executor at once: the step of ``regenerate --executor ray`` that fans
+the whole run grid out over a cluster before the notebooks read it.
+
+The runs of a chapter are grouped as its experiments' batched trainers require
+(the settings in the experiment's ``SCHEDULE`` shared, one compute, one number
+of runs); the executor may split a group further. Numbers do not depend on the
+grouping: every run draws from its own generators.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+
+from devrl.device import default_device
+from devrl.executors import BatchTask
+from devrl.profiles import resolve_profile
+from devrl.status import CHAPTER_EXPERIMENTS
+from devrl.store import ResultStore
+
+
+def _group_key(module, config: dict, runs: int):
+    compute = getattr(module, "compute_for", lambda _: module.train)(config)
+    shared = json.dumps([config[k] for k in module.SCHEDULE], sort_keys=True, default=str)
+    return compute, runs, shared
+
+
+def book_tasks(chapters, profile: str | None, store: ResultStore) -> list[BatchTask]:
+    """The batches that would compute every missing run of ``chapters`` at
+    ``profile`` (each chapter's committed profile if None)."""
+    tasks = []
+    for chapter in chapters:
+        module = importlib.import_module(CHAPTER_EXPERIMENTS[chapter])
+        resolved = resolve_profile(profile, chapter)
+        groups: dict = {}
+        for config, runs in module.book_configs(resolved):
+            groups.setdefault(_group_key(module, config, runs), []).append(config)
+        device = default_device(module.DEVICE)
+        for (compute, runs, _), configs in groups.items():
+            tasks += store.plan(module.EXPERIMENT, resolved.name, configs, range(runs), compute,
+                                module.NUMERICS, device, checkpoints=module.CHECKPOINTED)[1]
+    return tasks
+
+
+def compute_missing(chapters, profile: str | None, store: ResultStore, executor) -> int:
+    """Compute and store every missing run of ``chapters``; returns how many."""
+    computed = 0
+    for done in executor.run(book_tasks(chapters, profile, store)):
+        computed += len(store.store_finished(done))
+    return computed

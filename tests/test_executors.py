@@ -1,0 +1,145 @@
+"""The executor seam (issue 15): batches computed here or on a local Ray
+cluster give the same stored runs, however they are split; a killed worker is
+retried, a failing batch named; without Ray the local path works."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import torch
+
+from devrl.executors import BatchFailed, BatchTask, LocalExecutor, RayExecutor
+from devrl.precompute import compute_missing
+from devrl.store import ResultStore
+import ray_tasks
+
+CONFIGS = [{"name": "a", "root_seed": 1}, {"name": "b", "root_seed": 2}]
+
+
+def _stored(store, experiment, profile="smoke"):
+    """Every stored run's curves and the record fields that do not depend on when
+    or where it ran."""
+    out = {}
+    for path in sorted((store.root / experiment / profile).glob("*/run_*.json")):
+        result = store.read(experiment, profile, *_key(path))
+        record = {k: result.record[k] for k in ("config", "seed", "numerics_version", "git",
+                                                "curves_sha256", "run")}
+        out[path.parent.name, path.name] = (record, result.curves)
+    return out
+
+
+def _key(path):
+    import json
+    record = json.loads(path.read_text())
+    return record["config"], record["numerics_version"], record["run"]
+
+
+def _assert_same(a, b):
+    assert a.keys() == b.keys() and a
+    for key in a:
+        assert a[key][0] == b[key][0], key
+        for name, values in a[key][1].items():
+            np.testing.assert_array_equal(values, b[key][1][name])
+
+
+def test_a_split_batch_gives_the_numbers_of_the_whole_batch(tmp_path):
+    from devrl.abcl.experiments import make_config, train
+    from devrl.profiles import PROFILES
+    torch.set_num_threads(1)
+    pairs = tuple((make_config(s, PROFILES["smoke"]), r) for s in ("baseline", "active")
+                  for r in (0, 1))
+    whole = BatchTask("abcl", "smoke", 2, train, pairs, tuple(range(4)), torch.device("cpu"))
+    [done] = LocalExecutor().run([whole])
+    parts = list(LocalExecutor().run(whole.split(3)))
+    assert [len(p.task.pairs) for p in parts] == [2, 1, 1]
+    split = [c for p in parts for c in p.curves]
+    for a, b in zip(done.curves, split, strict=True):
+        for name in a:
+            np.testing.assert_array_equal(a[name], b[name])
+
+
+def test_without_ray_the_ray_executor_says_how_to_install_it_and_local_works(tmp_path):
+    blocked = "import sys; sys.modules['ray'] = None; from devrl.cli import main; "
+    env = {**os.environ, "DEVRL_RESULTS": str(tmp_path)}
+    ray_run = subprocess.run([sys.executable, "-c", blocked + "sys.exit(main(['regenerate', "
+                              "'--executor', 'ray', '--dry-run']))"], env=env,
+                             capture_output=True, text=True, timeout=300)
+    assert ray_run.returncode == 2
+    assert "pip install -r requirements-cluster.txt" in ray_run.stderr
+    local = subprocess.run([sys.executable, "-c", blocked + "from devrl.store import ResultStore; "
+                            "import ray_tasks; print(len(ResultStore().get_or_compute_many("
+                            "'toy', 'smoke', [{'root_seed': 1}], [0, 1], ray_tasks.toy, 1)[0]))"],
+                           env={**env, "PYTHONPATH": os.path.dirname(__file__)},
+                           capture_output=True, text=True, timeout=300)
+    assert local.returncode == 0 and local.stdout.strip() == "2", local.stderr
+
+
+@pytest.fixture(scope="module")
+def ray_cluster():
+    ray = pytest.importorskip("ray")
+    ray.cloudpickle.register_pickle_by_value(ray_tasks)  # the workers cannot import tests/
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    yield ray
+    ray.shutdown()
+
+
+def test_a_chapter_through_ray_stores_what_the_local_executor_stores(ray_cluster, tmp_path):
+    torch.set_num_threads(1)  # each Ray task runs on one thread too
+    local, remote = ResultStore(tmp_path / "local"), ResultStore(tmp_path / "ray")
+    n = compute_missing([3], "smoke", local, LocalExecutor())
+    executor = RayExecutor()
+    assert executor.workers() == 2
+    assert compute_missing([3], "smoke", remote, executor) == n == 6
+    _assert_same(_stored(local, "abcl"), _stored(remote, "abcl"))
+    assert compute_missing([3], "smoke", remote, executor) == 0  # nothing left to compute
+
+
+def test_ray_splits_a_batch_for_idle_workers_with_the_same_numbers(ray_cluster, tmp_path):
+    whole = ResultStore(tmp_path / "whole")
+    whole.get_or_compute_many("toy", "smoke", CONFIGS, range(3), ray_tasks.toy, 1,
+                              executor=LocalExecutor())
+    split = ResultStore(tmp_path / "split")
+    _, [task] = split.plan("toy", "smoke", CONFIGS, range(3), ray_tasks.toy, 1)
+    assert [len(t.pairs) for t in RayExecutor().plan([task])] == [3, 3]
+    split.get_or_compute_many("toy", "smoke", CONFIGS, range(3), ray_tasks.toy, 1,
+                              executor=RayExecutor())
+    _assert_same(_stored(whole, "toy"), _stored(split, "toy"))
+
+
+def test_a_killed_worker_is_retried_and_the_store_equals_an_uninterrupted_run(ray_cluster,
+                                                                               tmp_path):
+    marker = tmp_path / "pid"
+    configs = [dict(CONFIGS[0], marker=str(marker))]  # one run: one task, not split
+    reference = ResultStore(tmp_path / "reference")
+    reference.get_or_compute_many("toy", "smoke", configs, range(1), ray_tasks.toy, 1,
+                                  executor=LocalExecutor())
+    store = ResultStore(tmp_path / "killed")
+
+    def kill_when_started():
+        deadline = time.time() + 60
+        while not marker.exists() and time.time() < deadline:
+            time.sleep(0.1)
+        time.sleep(0.3)
+        os.kill(int(marker.read_text()), signal.SIGKILL)
+
+    import threading
+    killer = threading.Thread(target=kill_when_started)
+    killer.start()
+    store.get_or_compute_many("toy", "smoke", configs, range(1), ray_tasks.dies_once, 1,
+                              executor=RayExecutor(retries=2))
+    killer.join()
+    _assert_same(_stored(reference, "toy"), _stored(store, "toy"))
+
+
+def test_a_batch_that_always_fails_ends_with_an_error_naming_it(ray_cluster, tmp_path):
+    store = ResultStore(tmp_path)
+    with pytest.raises(BatchFailed, match=r"(?s)toy batch of 1 run \(configurations a; "
+                                          r"runs \[0\]\) failed on 2 tries.*ValueError: no "
+                                          r"numbers for 1 runs"):
+        store.get_or_compute_many("toy", "smoke", CONFIGS[:1], range(1), ray_tasks.always_fails,
+                                  1, executor=RayExecutor(retries=1))
+    assert not list(tmp_path.rglob("run_*.json"))
