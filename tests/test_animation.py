@@ -76,3 +76,35 @@ def test_a_replay_that_differs_from_the_stored_trial_is_refused(tmp_path):
     book["action"] = (book["action"] + 1) % 10
     with pytest.raises(RuntimeError, match="took other actions than its stored run"):
         watched_run(SMOKE, store, RunResult(book, {}))
+
+
+CLIC_TINY = dataclasses.replace(PROFILES["smoke"], clic=dataclasses.replace(
+    PROFILES["smoke"].clic, steps=1000, log_every=250, warmup=200, demo_every=500))
+
+
+def test_clic_is_watched_greedily_from_the_start_on_each_object_in_turn():
+    from devrl.clic import watch
+    from devrl.clic.experiments import WATCHED, make_config
+    from devrl.clic.training import ClicBatch
+    from devrl.clic.layouts import START
+    [run] = ClicBatch([(dict(make_config(WATCHED, CLIC_TINY), watch=True), 0)]).run()
+    pursuits = watch.rollouts(run["online"])
+    assert [goal for goal, _, _ in pursuits] == list(range(6))
+    for goal, seen, reached in pursuits:
+        assert tuple(seen[0][:2]) == START and not seen[0][2:].any()
+        assert len(seen) <= watch.MAX_STEPS + 1
+        assert reached == (seen[-1][2 + goal] == [2, 3, 4, 5, 6, 7][goal])  # Eh's lengths
+    # greedy: the same network gives the same pursuits
+    assert [len(s) for _, s, _ in watch.rollouts(run["online"])] == [len(s) for _, s, _ in pursuits]
+
+
+def test_a_watched_clic_run_that_differs_from_the_book_run_is_refused(tmp_path):
+    from devrl.clic import watch
+    from devrl.clic.experiments import WATCHED, make_config
+    from devrl.clic.training import ClicBatch
+    [book] = ClicBatch([(make_config(WATCHED, CLIC_TINY), 0)]).run()
+    store = ResultStore(tmp_path)
+    assert "online" in watch.watched_run(CLIC_TINY, store, RunResult(book, {}))
+    book["competence"] = book["competence"] + 0.5
+    with pytest.raises(RuntimeError, match="differs from its stored run in 'competence'"):
+        watch.watched_run(CLIC_TINY, store, RunResult(book, {}))

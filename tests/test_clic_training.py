@@ -124,3 +124,14 @@ def test_a_run_shorter_than_its_log_period_stops_before_training():
     with pytest.raises(ParameterError, match=r"CLIC: steps=200 is below log_every=250"):
         batch.run()
     assert batch.done_steps == 0
+
+
+def test_a_watched_run_is_its_book_run_and_keeps_its_final_network():
+    config = make_config("Eh/CLIC/teaching", TINY, **SMALL_SETTINGS)
+    plain = ClicBatch([(config, 0)])
+    [book] = plain.run()
+    [watched] = ClicBatch([(dict(config, watch=True), 0)]).run()
+    assert watched.keys() == book.keys() | {"online"}
+    for name in book:
+        np.testing.assert_array_equal(watched[name], book[name])
+    np.testing.assert_array_equal(watched["online"], plain.flat_online.data[0].numpy())

@@ -147,12 +147,24 @@ def sensitivity_results(profile: Profile, store: ResultStore | None = None,
     return out
 
 
+#: The run the chapter's animation shows (:mod:`devrl.clic.watch`): CLIC taught in Eh.
+WATCHED, WATCHED_SEED = "Eh/CLIC/teaching", 0
+
+
+def watch_config(profile: Profile) -> dict:
+    """The watched run's configuration: the book's, marked so that its run, which
+    also keeps its final network, is stored apart (its curves are the book run's)."""
+    return {**make_config(WATCHED, profile), "watch": True}
+
+
 def book_configs(profile: Profile) -> list[tuple[dict, int]]:
     """Every configuration the chapter shows at ``profile``, with its number of
-    seeds, and those behind its sensitivity table."""
+    seeds, those behind its sensitivity table, and the animation's run."""
     return ([(make_config(name, profile), profile.clic.seeds) for name in CONFIG_NAMES]
-            + [(config, sensitivity_seeds(profile)) for _, config in sensitivity_configs(profile)])
+            + [(config, sensitivity_seeds(profile)) for _, config in sensitivity_configs(profile)]
+            + [(watch_config(profile), WATCHED_SEED + 1)])
 
 
-__all__ = ["AGENTS", "BOBS", "CONFIG_NAMES", "FIGURES", "SENSITIVITY", "book_configs", "make_config",
+__all__ = ["AGENTS", "BOBS", "CONFIG_NAMES", "FIGURES", "SENSITIVITY", "WATCHED", "WATCHED_SEED",
+           "watch_config", "book_configs", "make_config",
            "results", "sensitivity_results"]

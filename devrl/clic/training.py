@@ -254,7 +254,12 @@ class ClicBatch(Batch):
             value.zero_()
 
     def curves(self) -> list[dict[str, np.ndarray]]:
-        """Each run's logged curves, each of shape (logs, objects)."""
+        """Each run's logged curves, each of shape (logs, objects); a watched run's
+        (config ``watch``) also its final online network, flat (the animation's agent)."""
         stacked = {name: np.stack(values, 1) for name, values in self.logs.items()}
-        return [{name: values[r] for name, values in stacked.items()} for r in range(self.R)]
+        out = [{name: values[r] for name, values in stacked.items()} for r in range(self.R)]
+        for r, config in enumerate(self.configs):
+            if config.get("watch"):
+                out[r]["online"] = self.flat_online.data[r].detach().cpu().numpy().copy()
+        return out
 

@@ -1,0 +1,100 @@
+"""Chapter 4's animation: CLIC taught by Bob in Eh (seed 0, the book's run,
+trained again with its final network kept), pursuing each object in turn from
+the start, greedily, in the environment's gymnasium face.
+
+The watched run is trained beside the book's runs (same numbers: its curves
+must equal the book run's, or it is refused), so this is the agent behind the
+figures at the end of its training.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from devrl.animation import figure_frame
+from devrl.clic.agent import agent_inputs, head_values, q_network
+from devrl.clic.environment import ClicEnv
+from devrl.clic.experiments import (EXPERIMENT, NUMERICS, WATCHED, WATCHED_SEED, train,
+                                    watch_config)
+from devrl.clic.layouts import get_layout
+from devrl.device import default_device
+from devrl.nets import FlatParameters
+from devrl.profiles import Profile
+from devrl.store import ResultStore
+
+FPS = 5
+#: Steps shown per object before giving up (the training episodes' timeout is 200).
+MAX_STEPS = 40
+ENV_SEED = 0  # the sticky actions' draws
+
+
+def watched_run(profile: Profile, store: ResultStore, book_run) -> dict[str, np.ndarray]:
+    """The watched run's curves (computed if missing), refused if they differ
+    from ``book_run``'s, the stored run it repeats."""
+    [[run]] = store.get_or_compute_many(EXPERIMENT, profile.name, [watch_config(profile)],
+                                        [WATCHED_SEED], train, NUMERICS, default_device(),
+                                        checkpoints=True)
+    for name, values in book_run.curves.items():
+        if not np.array_equal(run.curves[name], values):
+            raise RuntimeError(f"the watched run of {WATCHED} differs from its stored run in "
+                               f"{name!r}: recompute the stored runs (their numerics changed)")
+    return run.curves
+
+
+def greedy_policy(online: np.ndarray, layout):
+    """The learner's greedy action for (observation, object pursued), from its
+    final network's flat parameters."""
+    n = len(layout.objects)
+    net = q_network(1, n, [torch.Generator().manual_seed(0)])
+    FlatParameters(net).load_state_dict({"data": torch.as_tensor(online)[None]})
+    lengths = torch.tensor([layout.lengths])
+
+    def act(obs: np.ndarray, goal: int) -> int:
+        with torch.no_grad():
+            q = net(agent_inputs(torch.as_tensor(obs)[None, None], lengths))
+            return int(head_values(q, torch.tensor([[goal]]))[0, 0].argmax())
+    return act
+
+
+def rollouts(online: np.ndarray, layout_name: str = "Eh") -> list[tuple[int, list, bool]]:
+    """For each object in order: (object, observations from the start, reached)."""
+    layout = get_layout(layout_name)
+    act = greedy_policy(online, layout)
+    out = []
+    for goal in range(len(layout.objects)):
+        env = ClicEnv(layout_name, goal=goal)
+        obs, _ = env.reset(seed=ENV_SEED + goal)
+        seen, done = [obs], False
+        while not done and len(seen) <= MAX_STEPS:
+            obs, _, done, _, _ = env.step(act(obs, goal))
+            seen.append(obs)
+        out.append((goal, seen, bool(done)))
+    return out
+
+
+def frames(curves: dict[str, np.ndarray], layout_name: str = "Eh") -> list[np.ndarray]:
+    """The grid of Figure 4.1 with the learner and the objects' states, one frame
+    per step of each pursuit (the last one held a moment)."""
+    import matplotlib.pyplot as plt
+
+    from devrl.clic.figures import draw_layout
+
+    layout = get_layout(layout_name)
+    fig, ax = plt.subplots(figsize=(3.4, 3.9), dpi=80)
+    draw_layout(ax, layout)  # drawn once: only the learner and the texts change
+    learner = ax.scatter([0.5], [0.5], s=160, c="black", marker="D", zorder=5)
+    title = ax.set_title("", fontsize=9)
+    out = []
+    for goal, seen, reached in rollouts(curves["online"], layout_name):
+        for k, obs in enumerate(seen):
+            learner.set_offsets([[obs[0] + 0.5, obs[1] + 0.5]])
+            end = ("" if k < len(seen) - 1 else ": reached" if reached
+                   else f": not reached in {MAX_STEPS} steps")
+            title.set_text(f"{layout_name}, pursuing O{goal + 1}, step {k}{end}")
+            ax.set_xlabel("  ".join(f"O{i + 1} {s}/{n}" for i, (s, n) in
+                                    enumerate(zip(obs[2:], layout.lengths))), fontsize=7)
+            frame = figure_frame(fig)
+            out += [frame] * (1 if k < len(seen) - 1 else 3)
+    plt.close(fig)
+    return out
