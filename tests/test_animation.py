@@ -108,3 +108,40 @@ def test_a_watched_clic_run_that_differs_from_the_book_run_is_refused(tmp_path):
     book["competence"] = book["competence"] + 0.5
     with pytest.raises(RuntimeError, match="differs from its stored run in 'competence'"):
         watch.watched_run(CLIC_TINY, store, RunResult(book, {}))
+
+
+ABCL_TINY = dataclasses.replace(PROFILES["smoke"], abcl=dataclasses.replace(
+    PROFILES["smoke"].abcl, steps=300, log_every=100, warmup=64))
+ABCL_SETTINGS = dict(batch=16, test_targets=2, eval_episodes=2, n_cp=1)
+
+
+@pytest.fixture(scope="module")
+def abcl_watched():
+    from devrl.abcl.experiments import WATCHED, make_config
+    from devrl.abcl.training import AbclBatch
+    config = make_config(WATCHED, ABCL_TINY, **ABCL_SETTINGS)
+    plain = AbclBatch([(config, 0)])
+    [book] = plain.run()
+    [watched] = AbclBatch([(dict(config, watch=True), 0)]).run()
+    return plain, book, watched
+
+
+def test_a_watched_reacher_run_is_its_book_run_and_keeps_its_final_actor(abcl_watched):
+    plain, book, watched = abcl_watched
+    assert watched.keys() == book.keys() | {"actor"}
+    for name in book:
+        np.testing.assert_array_equal(watched[name], book[name])
+    np.testing.assert_array_equal(watched["actor"], plain.flat["actor"].data[0].numpy())
+
+
+def test_the_reacher_is_watched_on_each_epsilon_and_rendered_offscreen(abcl_watched):
+    from devrl.abcl import watch
+    _, _, watched = abcl_watched
+    shown = watch.episodes(watched["actor"], render=False)
+    assert [e for e, _, _, _ in shown] == [0.05] * 3 + [0.02] * 3
+    assert all(1 <= steps <= 50 and (success or steps == 50) for _, _, success, steps in shown)
+    try:
+        pictures = watch.frames(watched)
+    except watch.RenderingUnavailable as error:
+        pytest.skip(str(error))
+    assert pictures[0].shape == (watch.SIZE, watch.SIZE, 3) and pictures[0].std() > 5

@@ -78,6 +78,16 @@ def results(profile: Profile, store: ResultStore | None = None, strategies=STRAT
     return dict(zip(strategies, loaded))
 
 
+#: The run the chapter's animation shows (:mod:`devrl.abcl.watch`): ACTIVE-ε, run 0.
+WATCHED, WATCHED_RUN = "active", 0
+
+
+def watch_config(profile: Profile) -> dict:
+    """The watched run's configuration: the book's, marked so that its run, which
+    also keeps its final actor, is stored apart (its curves are the book run's)."""
+    return {**make_config(WATCHED, profile), "watch": True}
+
+
 def book_configs(profile: Profile) -> list[tuple[dict, int]]:
     """Every configuration the chapter shows at ``profile``, with its number of runs."""
     return [(make_config(s, profile), profile.abcl.runs) for s in STRATEGIES]

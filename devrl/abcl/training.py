@@ -226,6 +226,11 @@ class AbclBatch(Batch):
         self.episode_counts[:] = 0
 
     def curves(self) -> list[dict[str, np.ndarray]]:
-        """Each run's logged curves: success (logs,), the others (logs, ε)."""
+        """Each run's logged curves: success (logs,), the others (logs, ε); a watched
+        run's (config ``watch``) also its final online actor, flat (the animation's agent)."""
         stacked = {name: np.stack(values, 1) for name, values in self.logs.items()}
-        return [{name: values[r] for name, values in stacked.items()} for r in range(self.R)]
+        out = [{name: values[r] for name, values in stacked.items()} for r in range(self.R)]
+        for r, config in enumerate(self.configs):
+            if config.get("watch"):
+                out[r]["actor"] = self.flat["actor"].data[r].detach().cpu().numpy().copy()
+        return out

@@ -1,0 +1,95 @@
+"""Chapter 3's animation: the Reacher arm of ACTIVE-ε (run 0, at the end of its
+training) reaching random targets at ε = 0.05, then at ε = 0.02, deterministic
+actions of its final online actor, rendered by MuJoCo's own renderer offscreen
+(``MUJOCO_GL=egl`` unless set; where no OpenGL context can be made the
+animation is skipped with a message saying why).
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import torch
+
+from devrl.abcl.agent import BatchedActor
+from devrl.abcl.environment import EPISODE_STEPS
+from devrl.nets import FlatParameters
+
+EPSILONS = (0.05, 0.02)
+TARGETS = 3  # episodes per ε
+SIZE = 160  # pixels
+FPS = 12
+ENV_SEED = 0
+#: Seen from above, the arena filling the frame.
+CAMERA = {"trackbodyid": 0, "distance": 0.75, "elevation": -90.0, "azimuth": 90.0,
+          "lookat": np.array([0.0, 0.0, 0.0])}
+
+
+class RenderingUnavailable(RuntimeError):
+    """MuJoCo cannot render offscreen on this machine."""
+
+
+def greedy_actor(actor: np.ndarray):
+    """π(s) of the final online actor, from its flat parameters."""
+    net = BatchedActor(1, [torch.Generator().manual_seed(0)])
+    FlatParameters(net).load_state_dict({"data": torch.as_tensor(actor)[None]})
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        with torch.no_grad():
+            return net(torch.as_tensor(obs, dtype=torch.float32)[None, None])[0, 0].numpy()
+    return act
+
+
+def episodes(actor: np.ndarray, render: bool = True):
+    """Each episode's ε, its frames (or None), whether it succeeded, and its steps."""
+    import gymnasium as gym
+
+    import devrl.abcl.environment  # noqa: F401  (registers devrl/ReacherAccuracy-v0)
+
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    act = greedy_actor(actor)
+    kwargs = dict(render_mode="rgb_array", width=SIZE, height=SIZE,
+                  default_camera_config=CAMERA) if render else {}
+    env = gym.make("devrl/ReacherAccuracy-v0", **kwargs)
+    out = []
+    try:
+        for k, epsilon in enumerate(np.repeat(EPSILONS, TARGETS)):
+            obs, _ = env.reset(seed=ENV_SEED + k, options={"epsilon": float(epsilon)})
+            shown, done, steps = [_render(env)] if render else None, False, 0
+            while not done and steps < EPISODE_STEPS:
+                obs, _, done, _, _ = env.step(act(obs))
+                steps += 1
+                if render:
+                    shown.append(_render(env))
+            out.append((float(epsilon), shown, bool(done), steps))
+    finally:
+        env.close()
+    return out
+
+
+def _render(env) -> np.ndarray:
+    try:
+        return env.render()
+    except Exception as error:  # MuJoCo's GL backends raise many kinds
+        raise RenderingUnavailable(f"MuJoCo cannot render offscreen here "
+                                   f"(MUJOCO_GL={os.environ.get('MUJOCO_GL')}): {error}") from None
+
+
+def frames(curves: dict[str, np.ndarray]) -> list[np.ndarray]:
+    """The episodes' frames, each labelled with its ε and, at its end, its outcome."""
+    from matplotlib import font_manager
+    from PIL import Image, ImageDraw, ImageFont
+
+    font = ImageFont.truetype(font_manager.findfont("DejaVu Sans"), 11)
+    out = []
+    for epsilon, shown, success, steps in episodes(curves["actor"]):
+        for k, frame in enumerate(shown):
+            image = Image.fromarray(frame)
+            draw = ImageDraw.Draw(image)
+            label = f"ε = {epsilon:g}   step {k}"
+            if k == len(shown) - 1:
+                label += "   reached" if success else "   not reached"
+            draw.text((4, 3), label, fill=(0, 0, 0), font=font)
+            out += [np.asarray(image)] * (1 if k < len(shown) - 1 else 6)
+    return out
