@@ -186,8 +186,9 @@ class ResultStore:
         """
         found, tasks = self.plan(experiment, profile, configs, runs, compute, numerics, device,
                                  batch_size, checkpoints)
-        for done in (executor or get_executor()).run(tasks):
-            found.update(self.store_finished(done))
+        if tasks:
+            for done in (executor or get_executor()).run(tasks):
+                found.update(self.store_finished(done))
         return [[found[i, r] for r in runs] for i in range(len(configs))]
 
     def plan(self, experiment: str, profile: str, configs: Sequence[dict], runs: Sequence[int],
