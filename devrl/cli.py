@@ -26,7 +26,7 @@ from pathlib import Path
 from devrl.claims import read_claims
 from devrl.profiles import DEFAULT_PROFILES, PROFILE_ENV, PROFILES, check_chapter, get_profile, resolve_profile
 from devrl.provenance import REPO_ROOT
-from devrl.validation import ParameterError, check_choice
+from devrl.validation import ParameterError
 
 NOTEBOOKS_DIR = REPO_ROOT / "notebooks"
 CHAPTER_NOTEBOOKS = {2: "ch2_gaze.ipynb", 3: "ch3_abcl.ipynb", 4: "ch4_clic.ipynb"}
@@ -71,16 +71,13 @@ def _parser() -> argparse.ArgumentParser:
 def _executor(args):
     """The Ray executor when asked for (None: the notebooks compute what is missing
     in their own processes); checked, Ray imported and connected, before any compute."""
-    from devrl.executors import ADDRESS_ENV, EXECUTOR_ENV, EXECUTORS, get_executor
+    from devrl.executors import EXECUTOR_ENV, get_executor
 
-    name = check_choice("executor", args.executor or os.environ.get(EXECUTOR_ENV) or "local",
-                        EXECUTORS)
+    executor = get_executor(args.executor, args.address)
     # the notebooks' kernels inherit this: they find every run stored, and compute
     # in their own process whatever the plan could not foresee
     os.environ[EXECUTOR_ENV] = "local"
-    if name == "local":
-        return None
-    return get_executor("ray", args.address or os.environ.get(ADDRESS_ENV))
+    return None if executor.name == "local" else executor
 
 
 def _chapters(values) -> list[int]:

@@ -149,8 +149,8 @@ class RayExecutor:
 
     def plan(self, tasks: list[BatchTask]) -> list[BatchTask]:
         """Split the largest batch in two while there are fewer batches than workers."""
-        tasks = list(tasks)
-        while len(tasks) < self.workers() and max((len(t.pairs) for t in tasks), default=1) > 1:
+        tasks, workers = list(tasks), self.workers()
+        while len(tasks) < workers and max((len(t.pairs) for t in tasks), default=1) > 1:
             largest = max(range(len(tasks)), key=lambda i: len(tasks[i].pairs))
             tasks[largest:largest + 1] = tasks[largest].split(2)
         return tasks
