@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from devrl.device import default_device
 from devrl.files import atomic_write
 
 #: The largest animation the book accepts (bytes).
@@ -24,6 +25,31 @@ COLOURS = 32
 
 class AnimationTooLarge(RuntimeError):
     """An animation would exceed :data:`MAX_BYTES`."""
+
+
+def watched(config: dict) -> dict:
+    """A book configuration marked as its chapter's watched run: stored apart
+    (its run also keeps what the animation replays) while its curves are the
+    book run's."""
+    return {**config, "watch": True}
+
+
+def watched_run(experiments, profile, store, book_run, index: int, compared=None) -> dict:
+    """The curves of run ``index`` of ``experiments``' watched configuration at
+    ``profile`` (computed if missing, like every run), refused if any curve of
+    ``compared`` (default: all of ``book_run``'s) differs from ``book_run``'s,
+    the stored run it repeats: the animation shows the agent behind the figures."""
+    config = experiments.watch_config(profile)
+    compute = getattr(experiments, "compute_for", lambda _: experiments.train)(config)
+    [[run]] = store.get_or_compute_many(
+        experiments.EXPERIMENT, profile.name, [config], [index], compute, experiments.NUMERICS,
+        default_device(experiments.DEVICE), checkpoints=experiments.CHECKPOINTED)
+    for name in compared or book_run.curves:
+        if not np.array_equal(run.curves[name], book_run.curves[name]):
+            raise RuntimeError(f"the watched run ({experiments.WATCHED}, run {index}) differs from "
+                               f"its stored run in {name!r}: recompute the stored runs (their "
+                               "numerics changed)")
+    return run.curves
 
 
 def figure_frame(fig) -> np.ndarray:

@@ -74,7 +74,7 @@ def test_a_replay_that_differs_from_the_stored_trial_is_refused(tmp_path):
     assert watched_run(SMOKE, store, RunResult(book, {}))["state"].shape == (30, 14)
     assert store.load("gaze", "smoke", watch_config(SMOKE), NUMERICS, WATCHED_TRIAL) is not None
     book["action"] = (book["action"] + 1) % 10
-    with pytest.raises(RuntimeError, match="took other actions than its stored run"):
+    with pytest.raises(RuntimeError, match="differs from its stored run in .action."):
         watched_run(SMOKE, store, RunResult(book, {}))
 
 
@@ -145,3 +145,15 @@ def test_the_reacher_is_watched_on_each_epsilon_and_rendered_offscreen(abcl_watc
     except watch.RenderingUnavailable as error:
         pytest.skip(str(error))
     assert pictures[0].shape == (watch.SIZE, watch.SIZE, 3) and pictures[0].std() > 5
+
+
+def test_a_watched_reacher_run_that_differs_from_the_book_run_is_refused(tmp_path):
+    from devrl.abcl import watch
+    from devrl.abcl.experiments import WATCHED, make_config
+    from devrl.abcl.training import AbclBatch
+    [book] = AbclBatch([(make_config(WATCHED, ABCL_TINY), 0)]).run()
+    store = ResultStore(tmp_path)
+    assert watch.watched_run(ABCL_TINY, store, RunResult(book, {}))["actor"].ndim == 1
+    book["cp"] = book["cp"] + 0.5
+    with pytest.raises(RuntimeError, match="differs from its stored run in 'cp'"):
+        watch.watched_run(ABCL_TINY, store, RunResult(book, {}))

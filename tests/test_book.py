@@ -29,7 +29,7 @@ EXPECTED_FIGURES = {2: [3, 4, 5, 6, 7], 3: [3, 4, 5], 4: [1, 2, 3, 4, 5, 6, 7]}
 #: Figures of the book's own beyond the thesis' (no claims attached).
 EXTRA_FIGURES = {2: ["3_planners"], 3: ["3_evaluation"]}
 #: Chapters whose page shows an animation of its agent (issue 14).
-ANIMATED = [2, 4]
+ANIMATED = [2, 3, 4]
 CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 
 

@@ -23,11 +23,16 @@ EXPERIMENTS = {module.EXPERIMENT: module for module in CHAPTERS.values()}
 RECORDS = sorted((REPO_ROOT / "results").glob("*/*/*/run_*.json"))
 
 
+def _label(config: dict) -> str:
+    label = config.get("name", config.get("strategy"))
+    return label + (" (watched)" if config.get("watch") else "")
+
+
 def _book_runs():
     for chapter, module in CHAPTERS.items():
         profile = get_profile(DEFAULT_PROFILES[chapter])
         for config, runs in module.book_configs(profile):
-            yield pytest.param(module, profile, config, runs, id=f"{chapter}:{config.get('name', config.get('strategy'))}:{config.get('planner', '')}")
+            yield pytest.param(module, profile, config, runs, id=f"{chapter}:{_label(config)}:{config.get('planner', '')}")
 
 
 @pytest.mark.parametrize("module, profile, config, runs", list(_book_runs()))
@@ -35,7 +40,7 @@ def test_every_run_the_book_shows_is_committed_for_the_current_numerics(module, 
     store = ResultStore(REPO_ROOT / "results", strict=True)  # a corrupt file fails here
     for run in range(runs):
         result = store.load(module.EXPERIMENT, profile.name, config, module.NUMERICS, run)
-        assert result is not None, f"{config.get('name')} run {run} missing at profile {profile.name}"
+        assert result is not None, f"{_label(config)} run {run} missing at profile {profile.name}"
         assert PROVENANCE <= set(result.record) and result.record["config"] == config
         assert next(iter(result.curves.values())).shape[0] == (
             config["steps"] if module is gaze else config["steps"] // config["log_every"])

@@ -5,6 +5,7 @@ from __future__ import annotations
 from devrl.abcl.curriculum import STRATEGIES
 from devrl.abcl.environment import EPISODE_STEPS, EPSILONS
 from devrl.abcl.training import SHARED, AbclBatch
+from devrl.animation import watched
 from devrl.device import default_device
 from devrl.profiles import Profile
 from devrl.store import ResultStore
@@ -85,9 +86,11 @@ WATCHED, WATCHED_RUN = "active", 0
 def watch_config(profile: Profile) -> dict:
     """The watched run's configuration: the book's, marked so that its run, which
     also keeps its final actor, is stored apart (its curves are the book run's)."""
-    return {**make_config(WATCHED, profile), "watch": True}
+    return watched(make_config(WATCHED, profile))
 
 
 def book_configs(profile: Profile) -> list[tuple[dict, int]]:
-    """Every configuration the chapter shows at ``profile``, with its number of runs."""
-    return [(make_config(s, profile), profile.abcl.runs) for s in STRATEGIES]
+    """Every configuration the chapter shows at ``profile``, with its number of
+    runs, and the animation's run."""
+    return ([(make_config(s, profile), profile.abcl.runs) for s in STRATEGIES]
+            + [(watch_config(profile), WATCHED_RUN + 1)])

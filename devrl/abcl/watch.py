@@ -12,9 +12,14 @@ import os
 import numpy as np
 import torch
 
+from devrl import animation
+from devrl.abcl import experiments
 from devrl.abcl.agent import BatchedActor
 from devrl.abcl.environment import EPISODE_STEPS
+from devrl.abcl.experiments import WATCHED_RUN
 from devrl.nets import FlatParameters
+from devrl.profiles import Profile
+from devrl.store import ResultStore
 
 EPSILONS = (0.05, 0.02)
 TARGETS = 3  # episodes per ε
@@ -28,6 +33,12 @@ CAMERA = {"trackbodyid": 0, "distance": 0.75, "elevation": -90.0, "azimuth": 90.
 
 class RenderingUnavailable(RuntimeError):
     """MuJoCo cannot render offscreen on this machine."""
+
+
+def watched_run(profile: Profile, store: ResultStore, book_run) -> dict[str, np.ndarray]:
+    """The watched run's curves (computed if missing), refused if they differ
+    from ``book_run``'s, the stored run it repeats."""
+    return animation.watched_run(experiments, profile, store, book_run, WATCHED_RUN)
 
 
 def greedy_actor(actor: np.ndarray):

@@ -8,6 +8,7 @@ trains in one batched program.
 
 from __future__ import annotations
 
+from devrl.animation import watched
 from devrl.clic.layouts import get_layout
 from devrl.clic.training import REWARDS, SHARED, ClicBatch
 from devrl.device import default_device
@@ -154,7 +155,7 @@ WATCHED, WATCHED_SEED = "Eh/CLIC/teaching", 0
 def watch_config(profile: Profile) -> dict:
     """The watched run's configuration: the book's, marked so that its run, which
     also keeps its final network, is stored apart (its curves are the book run's)."""
-    return {**make_config(WATCHED, profile), "watch": True}
+    return watched(make_config(WATCHED, profile))
 
 
 def book_configs(profile: Profile) -> list[tuple[dict, int]]:

@@ -12,13 +12,13 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from devrl import animation
 from devrl.animation import figure_frame
 from devrl.clic.agent import agent_inputs, head_values, q_network
 from devrl.clic.environment import ClicEnv
-from devrl.clic.experiments import (EXPERIMENT, NUMERICS, WATCHED, WATCHED_SEED, train,
-                                    watch_config)
+from devrl.clic import experiments
+from devrl.clic.experiments import WATCHED_SEED
 from devrl.clic.layouts import get_layout
-from devrl.device import default_device
 from devrl.nets import FlatParameters
 from devrl.profiles import Profile
 from devrl.store import ResultStore
@@ -32,14 +32,7 @@ ENV_SEED = 0  # the sticky actions' draws
 def watched_run(profile: Profile, store: ResultStore, book_run) -> dict[str, np.ndarray]:
     """The watched run's curves (computed if missing), refused if they differ
     from ``book_run``'s, the stored run it repeats."""
-    [[run]] = store.get_or_compute_many(EXPERIMENT, profile.name, [watch_config(profile)],
-                                        [WATCHED_SEED], train, NUMERICS, default_device(),
-                                        checkpoints=True)
-    for name, values in book_run.curves.items():
-        if not np.array_equal(run.curves[name], values):
-            raise RuntimeError(f"the watched run of {WATCHED} differs from its stored run in "
-                               f"{name!r}: recompute the stored runs (their numerics changed)")
-    return run.curves
+    return animation.watched_run(experiments, profile, store, book_run, WATCHED_SEED)
 
 
 def greedy_policy(online: np.ndarray, layout):

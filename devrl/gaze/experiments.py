@@ -9,6 +9,7 @@ configurations also run with the UCT planner for the planner comparison.
 
 from __future__ import annotations
 
+from devrl.animation import watched
 from devrl.device import default_device
 from devrl.gaze.agent import SHARED, GazeTrials
 from devrl.gaze.model import StateSpace
@@ -147,7 +148,7 @@ WATCHED, WATCHED_TRIAL = "ANY/R100/mu1/nu10", 0
 def watch_config(profile: Profile) -> dict:
     """The watched trial's configuration: the book's, marked so that its replay
     (which also records the states and the tutor's gaze) is stored apart."""
-    return {**make_config(WATCHED, profile), "watch": True}
+    return watched(make_config(WATCHED, profile))
 
 
 def book_configs(profile: Profile) -> list[tuple[dict, int]]:

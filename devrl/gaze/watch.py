@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from devrl import animation
 from devrl.animation import figure_frame
 from devrl.gaze.agent import PLACEMENT_CORRECT, GazeTrials
 from devrl.gaze.environment import (BLUE_BOX, BLUE_SOURCE, PICK, PUT, RED_BOX, RED_SOURCE,
                                     SIZE)
-from devrl.gaze.experiments import EXPERIMENT, NUMERICS, WATCHED, WATCHED_TRIAL, watch_config
+from devrl.gaze import experiments
+from devrl.gaze.experiments import WATCHED_TRIAL
 from devrl.gaze.model import StateSpace
 from devrl.profiles import Profile
 from devrl.store import ResultStore
@@ -51,15 +53,10 @@ def train(specs, device):
 
 
 def watched_run(profile: Profile, store: ResultStore, book_run) -> dict[str, np.ndarray]:
-    """The watched trial's curves (computed if missing); raises if its actions
+    """The watched trial's curves (computed if missing); refused if its actions
     differ from ``book_run``'s, the stored trial it replays."""
-    [[run]] = store.get_or_compute_many(EXPERIMENT, profile.name, [watch_config(profile)],
-                                        [WATCHED_TRIAL], train, NUMERICS, "cpu")
-    if not np.array_equal(run.curves["action"], book_run.curves["action"]):
-        raise RuntimeError(f"the replay of {WATCHED} trial {WATCHED_TRIAL} took other actions "
-                           "than its stored run: recompute the stored runs (their numerics "
-                           "changed)")
-    return run.curves
+    return animation.watched_run(experiments, profile, store, book_run, WATCHED_TRIAL,
+                                 compared=("action",))
 
 
 def frames(curves: dict[str, np.ndarray], shown=SHOWN) -> list[np.ndarray]:
