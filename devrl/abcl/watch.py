@@ -101,6 +101,6 @@ def frames(curves: dict[str, np.ndarray]) -> list[np.ndarray]:
             label = f"ε = {epsilon:g}   step {k}"
             if k == len(shown) - 1:
                 label += "   reached" if success else "   not reached"
-            draw.text((4, 3), label, fill=(0, 0, 0), font=font)
+            draw.text((8, 7), label, fill=(0, 0, 0), font=font)  # inside the arena's border
             out += [np.asarray(image)] * (1 if k < len(shown) - 1 else 6)
     return out
