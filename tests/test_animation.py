@@ -157,3 +157,24 @@ def test_a_watched_reacher_run_that_differs_from_the_book_run_is_refused(tmp_pat
     book["cp"] = book["cp"] + 0.5
     with pytest.raises(RuntimeError, match="differs from its stored run in 'cp'"):
         watch.watched_run(ABCL_TINY, store, RunResult(book, {}))
+
+
+def test_the_reacher_animation_is_summed_up_from_its_episodes(monkeypatch):
+    from devrl.abcl import watch
+    shown = [(0.05, None, True, 9), (0.05, None, False, 50), (0.05, None, True, 4),
+             (0.02, None, False, 50), (0.02, None, False, 50), (0.02, None, False, 50)]
+    monkeypatch.setattr(watch, "episodes", lambda actor, render: shown)
+    assert watch.outcome({"actor": None}) == (
+        "Its final actor: at ε = 0.05 it reaches 2 of 3 targets (in 9, 4 steps); "
+        "at ε = 0.02 it reaches 0 of 3 targets within 50 steps.")
+
+
+def test_the_clic_animation_is_summed_up_from_its_rollouts(monkeypatch):
+    from devrl.clic import watch
+    shown = [(0, [0] * 15, True), (1, [0] * 41, False), (2, [0] * 3, True)]
+    monkeypatch.setattr(watch, "rollouts", lambda online, layout: shown)
+    assert watch.outcome({"online": None}) == (
+        "Its final network completes 2 of 3 objects (O1 in 14 steps, O3 in 2 steps); "
+        "O2 not within 40 steps.")
+    monkeypatch.setattr(watch, "rollouts", lambda online, layout: shown[:1])
+    assert watch.outcome({"online": None}) == "Its final network completes 1 of 1 objects (O1 in 14 steps)."

@@ -79,6 +79,19 @@ def episodes(actor: np.ndarray, render: bool = True):
     return out
 
 
+def outcome(curves: dict[str, np.ndarray]) -> str:
+    """What the animation shows, in a sentence: per ε, the targets reached and
+    in how many steps."""
+    shown = episodes(curves["actor"], render=False)
+    parts = []
+    for epsilon in EPSILONS:
+        steps = [n for e, _, success, n in shown if e == epsilon and success]
+        parts.append(f"at ε = {epsilon:g} it reaches {len(steps)} of {TARGETS} targets"
+                     + (f" (in {', '.join(map(str, steps))} steps)" if steps else
+                        f" within {EPISODE_STEPS} steps"))
+    return "Its final actor: " + "; ".join(parts) + "."
+
+
 def _render(env) -> np.ndarray:
     try:
         return env.render()

@@ -66,6 +66,17 @@ def rollouts(online: np.ndarray, layout_name: str = "Eh") -> list[tuple[int, lis
     return out
 
 
+def outcome(curves: dict[str, np.ndarray], layout_name: str = "Eh") -> str:
+    """What the animation shows, in a sentence: the objects reached, in how many
+    steps, and those not reached within :data:`MAX_STEPS`."""
+    shown = rollouts(curves["online"], layout_name)
+    reached = [f"O{goal + 1} in {len(seen) - 1} steps" for goal, seen, done in shown if done]
+    missed = [f"O{goal + 1}" for goal, _, done in shown if not done]
+    return (f"Its final network completes {len(reached)} of {len(shown)} objects"
+            + (f" ({', '.join(reached)})" if reached else "")
+            + (f"; {', '.join(missed)} not within {MAX_STEPS} steps." if missed else "."))
+
+
 def frames(curves: dict[str, np.ndarray], layout_name: str = "Eh") -> list[np.ndarray]:
     """The grid of Figure 4.1 with the learner and the objects' states, one frame
     per step of each pursuit (the last one held a moment)."""
