@@ -140,9 +140,15 @@ class RayExecutor:
         self.ray = _ray()
         self.threads = check_int("threads", threads, low=1)
         self.retries = check_int("retries", retries, low=0)
-        if not self.ray.is_initialized():
-            # None: the cluster of RAY_ADDRESS if set, else a new one on this machine
+        if self.ray.is_initialized():
+            return
+        if address or os.environ.get(ADDRESS_ENV):
             self.ray.init(address=address, log_to_driver=False, include_dashboard=False)
+        else:
+            # A new cluster on this machine, its workers at the driver's priority: at
+            # Ray's default niceness (15) any other busy process would starve them.
+            self.ray.init(log_to_driver=False, include_dashboard=False,
+                          _system_config={"worker_niceness": 0})
 
     def workers(self) -> int:
         return max(1, int(self.ray.cluster_resources().get("CPU", 1)) // self.threads)

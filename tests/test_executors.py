@@ -78,6 +78,19 @@ def test_without_ray_the_ray_executor_says_how_to_install_it_and_local_works(tmp
     assert local.returncode == 0 and local.stdout.strip() == "2", local.stderr
 
 
+def test_a_new_local_cluster_runs_its_workers_at_the_drivers_priority():
+    """Ray's workers default to niceness 15, where any other busy process starves them."""
+    pytest.importorskip("ray")
+    script = ("import os, ray; from devrl.executors import RayExecutor; RayExecutor(); "
+              "print(os.nice(0), ray.get(ray.remote(lambda: os.nice(0)).remote()))")
+    env = {k: v for k, v in os.environ.items() if k != "RAY_ADDRESS"}
+    run = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True,
+                         text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-3000:]
+    driver, worker = run.stdout.split()
+    assert worker == driver
+
+
 @pytest.fixture(scope="module")
 def ray_cluster():
     ray = pytest.importorskip("ray")
