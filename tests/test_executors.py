@@ -95,7 +95,8 @@ def test_a_new_local_cluster_runs_its_workers_at_the_drivers_priority():
 def ray_cluster():
     ray = pytest.importorskip("ray")
     ray.cloudpickle.register_pickle_by_value(ray_tasks)  # the workers cannot import tests/
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False,
+             _system_config={"worker_niceness": 0})  # as RayExecutor starts one
     yield ray
     ray.shutdown()
 
@@ -106,7 +107,7 @@ def test_a_chapter_through_ray_stores_what_the_local_executor_stores(ray_cluster
     n = compute_missing([3], "smoke", local, LocalExecutor())
     executor = RayExecutor()
     assert executor.workers() == 2
-    assert compute_missing([3], "smoke", remote, executor) == n == 6
+    assert compute_missing([3], "smoke", remote, executor) == n == 7  # with the watched run
     _assert_same(_stored(local, "abcl"), _stored(remote, "abcl"))
     assert compute_missing([3], "smoke", remote, executor) == 0  # nothing left to compute
 
