@@ -26,3 +26,14 @@ def dies_once(pairs, device):
 
 def always_fails(pairs, device):
     raise ValueError(f"no numbers for {len(pairs)} runs")
+
+
+def slow_when_asked(pairs, device):
+    """Waits (to be interrupted) for a config marked ``slow``, else :func:`toy`."""
+    if any(config.get("slow") for config, _ in pairs):
+        time.sleep(300)
+    return toy(pairs, device)
+
+
+#: Two runs whose batches Ray computes apart: the second waits to be interrupted.
+CONFIGS = [{"root_seed": 1}, {"root_seed": 2, "slow": True}]

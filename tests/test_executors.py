@@ -91,6 +91,37 @@ def test_a_new_local_cluster_runs_its_workers_at_the_drivers_priority():
     assert worker == driver
 
 
+CTRL_C_DRIVER = """
+import sys
+import ray
+import ray_tasks
+from devrl.executors import RayExecutor
+from devrl.store import ResultStore
+ray.cloudpickle.register_pickle_by_value(ray_tasks)
+ResultStore(sys.argv[1]).get_or_compute_many("toy", "smoke", ray_tasks.CONFIGS, [0],
+                                             ray_tasks.slow_when_asked, 1, executor=RayExecutor())
+"""
+
+
+def test_a_driver_stopped_with_ctrl_c_keeps_what_came_back_and_a_rerun_computes_the_rest(
+        tmp_path):
+    pytest.importorskip("ray")
+    env = {**{k: v for k, v in os.environ.items() if k != "RAY_ADDRESS"},
+           "PYTHONPATH": os.path.dirname(__file__)}
+    driver = subprocess.Popen([sys.executable, "-c", CTRL_C_DRIVER, str(tmp_path)], env=env,
+                              stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 240
+    while not list(tmp_path.rglob("run_*.json")) and time.monotonic() < deadline:
+        time.sleep(0.5)  # the fast batch (one of the two Ray tasks) comes back
+    driver.send_signal(signal.SIGINT)
+    _, stderr = driver.communicate(timeout=120)  # the slow task would wait 300 s
+    assert driver.returncode != 0 and "KeyboardInterrupt" in stderr
+    store = ResultStore(tmp_path)
+    stored, tasks = store.plan("toy", "smoke", ray_tasks.CONFIGS, [0], ray_tasks.toy, 1)
+    assert list(stored) == [(0, 0)] and [t.pairs for t in tasks] == [((ray_tasks.CONFIGS[1], 0),)]
+    assert sorted(p.suffix for p in tmp_path.rglob("*") if p.is_file()) == [".json", ".npz"]
+
+
 @pytest.fixture(scope="module")
 def ray_cluster():
     ray = pytest.importorskip("ray")
