@@ -1,10 +1,12 @@
 """Computes for the executor tests: a toy batch whose numbers come from each
-run's own generator, one that dies once (after saying where), one that always
-fails. Sent to Ray's workers by value (the tests register this module)."""
+run's own generator, one that dies once (after saying where and saving a
+checkpoint), one that waits to be interrupted, one that always fails. Sent to Ray's workers by value (the tests register this module)."""
 
 import os
 import time
 from pathlib import Path
+
+import numpy as np
 
 from devrl.seeding import run_generators
 
@@ -14,14 +16,21 @@ def toy(pairs, device):
             for config, run in pairs]
 
 
-def dies_once(pairs, device):
-    """The first try writes its process id to ``config['marker']`` and waits to be
-    killed; a later try (the marker exists) computes."""
+def dies_once(pairs, device, checkpoint=None):
+    """The first try saves half of each curve to ``checkpoint``, writes its process
+    id to ``config['marker']`` and waits to be killed; the retry (the marker exists)
+    must resume: it takes the first halves from the checkpoint and computes the rest."""
     marker = Path(pairs[0][0]["marker"])
+    curves = toy(pairs, device)
     if not marker.exists():
+        Path(checkpoint).parent.mkdir(parents=True, exist_ok=True)
+        with open(checkpoint, "wb") as handle:
+            np.save(handle, np.stack([c["curve"][:25] for c in curves]))
         marker.write_text(str(os.getpid()))
         time.sleep(120)
-    return toy(pairs, device)
+    with open(checkpoint, "rb") as handle:  # a retry without its checkpoint fails here
+        saved = np.load(handle)
+    return [{"curve": np.concatenate([first, c["curve"][25:]])} for first, c in zip(saved, curves)]
 
 
 def always_fails(pairs, device):

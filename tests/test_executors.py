@@ -155,8 +155,8 @@ def test_ray_splits_a_batch_for_idle_workers_with_the_same_numbers(ray_cluster, 
     _assert_same(_stored(whole, "toy"), _stored(split, "toy"))
 
 
-def test_a_killed_worker_is_retried_and_the_store_equals_an_uninterrupted_run(ray_cluster,
-                                                                               tmp_path):
+def test_a_killed_worker_is_retried_from_its_checkpoint_and_the_store_equals_an_uninterrupted_run(
+        ray_cluster, tmp_path):
     marker = tmp_path / "pid"
     configs = [dict(CONFIGS[0], marker=str(marker))]  # one run: one task, not split
     reference = ResultStore(tmp_path / "reference")
@@ -174,10 +174,12 @@ def test_a_killed_worker_is_retried_and_the_store_equals_an_uninterrupted_run(ra
     import threading
     killer = threading.Thread(target=kill_when_started)
     killer.start()
-    store.get_or_compute_many("toy", "smoke", configs, range(1), ray_tasks.dies_once, 1,
-                              executor=RayExecutor(retries=2))
+    [[run]] = store.get_or_compute_many("toy", "smoke", configs, range(1), ray_tasks.dies_once,
+                                        1, executor=RayExecutor(retries=2), checkpoints=True)
     killer.join()
+    assert run.record["resumed"]  # the retry found the killed try's checkpoint
     _assert_same(_stored(reference, "toy"), _stored(store, "toy"))
+    assert not list(tmp_path.rglob("*.pt"))  # the checkpoint, dropped once the batch is stored
 
 
 def test_a_batch_that_always_fails_ends_with_an_error_naming_it(ray_cluster, tmp_path):
