@@ -16,6 +16,7 @@ import numpy as np
 
 from devrl.device import default_device
 from devrl.files import atomic_write
+from devrl.precompute import compute_of
 
 #: The largest animation the book accepts (bytes).
 MAX_BYTES = 2_000_000
@@ -34,17 +35,17 @@ def watched(config: dict) -> dict:
     return {**config, "watch": True}
 
 
-def watched_run(experiments, profile, store, book_run, index: int, compared=None) -> dict:
+def watched_run(experiments, profile, store, book_run, index: int) -> dict:
     """The curves of run ``index`` of ``experiments``' watched configuration at
     ``profile`` (computed if missing, like every run), refused if any curve of
-    ``compared`` (default: all of ``book_run``'s) differs from ``book_run``'s,
-    the stored run it repeats: the animation shows the agent behind the figures."""
+    ``book_run``, the stored run it repeats, differs: the animation shows the
+    agent behind the figures."""
     config = experiments.watch_config(profile)
-    compute = getattr(experiments, "compute_for", lambda _: experiments.train)(config)
     [[run]] = store.get_or_compute_many(
-        experiments.EXPERIMENT, profile.name, [config], [index], compute, experiments.NUMERICS,
-        default_device(experiments.DEVICE), checkpoints=experiments.CHECKPOINTED)
-    for name in compared or book_run.curves:
+        experiments.EXPERIMENT, profile.name, [config], [index], compute_of(experiments, config),
+        experiments.NUMERICS, default_device(experiments.DEVICE),
+        checkpoints=experiments.CHECKPOINTED)
+    for name in book_run.curves:
         if not np.array_equal(run.curves[name], book_run.curves[name]):
             raise RuntimeError(f"the watched run ({experiments.WATCHED}, run {index}) differs from "
                                f"its stored run in {name!r}: recompute the stored runs (their "

@@ -145,9 +145,10 @@ class RayExecutor:
         if address or os.environ.get(ADDRESS_ENV):
             self.ray.init(address=address, log_to_driver=False, include_dashboard=False)
         else:
-            # A new cluster on this machine, its workers at the driver's priority: at
-            # Ray's default niceness (15) any other busy process would starve them.
-            self.ray.init(log_to_driver=False, include_dashboard=False,
+            # A new cluster on this machine ("local": not one started by `ray start`),
+            # its workers at the driver's priority: at Ray's default niceness (15)
+            # any other busy process would starve them.
+            self.ray.init(address="local", log_to_driver=False, include_dashboard=False,
                           _system_config={"worker_niceness": 0})
 
     def workers(self) -> int:

@@ -20,8 +20,14 @@ from devrl.status import CHAPTER_EXPERIMENTS
 from devrl.store import ResultStore
 
 
+def compute_of(module, config: dict):
+    """The compute an experiments ``module`` trains ``config`` with: its
+    ``compute_for(config)`` where it has one (Chapter 2's watched trials), else ``train``."""
+    return getattr(module, "compute_for", lambda _: module.train)(config)
+
+
 def _group_key(module, config: dict, runs: int):
-    compute = getattr(module, "compute_for", lambda _: module.train)(config)
+    compute = compute_of(module, config)
     shared = json.dumps([config[k] for k in module.SCHEDULE], sort_keys=True, default=str)
     return compute, runs, shared
 

@@ -1,6 +1,7 @@
 """Computes for the executor tests: a toy batch whose numbers come from each
 run's own generator, one that dies once (after saying where and saving a
-checkpoint), one that waits to be interrupted, one that always fails. Sent to Ray's workers by value (the tests register this module)."""
+checkpoint), one that waits to be interrupted, one that always fails. Sent to
+Ray's workers by value (the tests register this module)."""
 
 import os
 import time
@@ -44,5 +45,5 @@ def slow_when_asked(pairs, device):
     return toy(pairs, device)
 
 
-#: Two runs whose batches Ray computes apart: the second waits to be interrupted.
+#: Two runs, one batch each: the second waits to be interrupted.
 CONFIGS = [{"root_seed": 1}, {"root_seed": 2, "slow": True}]

@@ -98,7 +98,8 @@ def test_clic_is_watched_greedily_from_the_start_on_each_object_in_turn():
     assert [len(s) for _, s, _ in watch.rollouts(run["online"])] == [len(s) for _, s, _ in pursuits]
 
 
-def test_a_watched_clic_run_that_differs_from_the_book_run_is_refused(tmp_path):
+def test_a_watched_clic_run_that_differs_from_the_book_run_is_refused(tmp_path, monkeypatch):
+    monkeypatch.setenv("DEVRL_DEVICE", "cpu")  # where the book run below is computed
     from devrl.clic import watch
     from devrl.clic.experiments import WATCHED, make_config
     from devrl.clic.training import ClicBatch
@@ -147,7 +148,8 @@ def test_the_reacher_is_watched_on_each_epsilon_and_rendered_offscreen(abcl_watc
     assert pictures[0].shape == (watch.SIZE, watch.SIZE, 3) and pictures[0].std() > 5
 
 
-def test_a_watched_reacher_run_that_differs_from_the_book_run_is_refused(tmp_path):
+def test_a_watched_reacher_run_that_differs_from_the_book_run_is_refused(tmp_path, monkeypatch):
+    monkeypatch.setenv("DEVRL_DEVICE", "cpu")  # where the book run below is computed
     from devrl.abcl import watch
     from devrl.abcl.experiments import WATCHED, make_config
     from devrl.abcl.training import AbclBatch
@@ -177,4 +179,5 @@ def test_the_clic_animation_is_summed_up_from_its_rollouts(monkeypatch):
         "Its final network completes 2 of 3 objects (O1 in 14 steps, O3 in 2 steps); "
         "O2 not within 40 steps.")
     monkeypatch.setattr(watch, "rollouts", lambda online, layout: shown[:1])
-    assert watch.outcome({"online": None}) == "Its final network completes 1 of 1 objects (O1 in 14 steps)."
+    assert watch.outcome({"online": None}) == (
+        "Its final network completes 1 of 1 objects (O1 in 14 steps).")

@@ -28,8 +28,19 @@ BIN = Path(sys.executable).parent
 EXPECTED_FIGURES = {2: [3, 4, 5, 6, 7], 3: [3, 4, 5], 4: [1, 2, 3, 4, 5, 6, 7]}
 #: Figures of the book's own beyond the thesis' (no claims attached).
 EXTRA_FIGURES = {2: ["3_planners"], 3: ["3_evaluation"]}
+
+
+def _renders_offscreen() -> bool:
+    """Whether MuJoCo can make an offscreen GL context here, as Chapter 3's animation
+    needs (``MUJOCO_GL=egl`` unless set); without one its page says why instead."""
+    probe = ("import os; os.environ.setdefault('MUJOCO_GL', 'egl'); import mujoco; "
+             "context = mujoco.GLContext(16, 16); context.make_current(); context.free()")
+    return subprocess.run([sys.executable, "-c", probe], capture_output=True,
+                          timeout=120).returncode == 0
+
+
 #: Chapters whose page shows an animation of its agent (issue 14).
-ANIMATED = [2, 3, 4]
+ANIMATED = [2, 3, 4] if _renders_offscreen() else [2, 4]
 CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 
 

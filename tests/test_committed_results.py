@@ -32,7 +32,8 @@ def _book_runs():
     for chapter, module in CHAPTERS.items():
         profile = get_profile(DEFAULT_PROFILES[chapter])
         for config, runs in module.book_configs(profile):
-            yield pytest.param(module, profile, config, runs, id=f"{chapter}:{_label(config)}:{config.get('planner', '')}")
+            label = f"{chapter}:{_label(config)}:{config.get('planner', '')}"
+            yield pytest.param(module, profile, config, runs, id=label)
 
 
 @pytest.mark.parametrize("module, profile, config, runs", list(_book_runs()))

@@ -99,7 +99,8 @@ from devrl.executors import RayExecutor
 from devrl.store import ResultStore
 ray.cloudpickle.register_pickle_by_value(ray_tasks)
 ResultStore(sys.argv[1]).get_or_compute_many("toy", "smoke", ray_tasks.CONFIGS, [0],
-                                             ray_tasks.slow_when_asked, 1, executor=RayExecutor())
+                                             ray_tasks.slow_when_asked, 1, batch_size=1,
+                                             executor=RayExecutor())
 """
 
 
@@ -114,7 +115,11 @@ def test_a_driver_stopped_with_ctrl_c_keeps_what_came_back_and_a_rerun_computes_
     while not list(tmp_path.rglob("run_*.json")) and time.monotonic() < deadline:
         time.sleep(0.5)  # the fast batch (one of the two Ray tasks) comes back
     driver.send_signal(signal.SIGINT)
-    _, stderr = driver.communicate(timeout=120)  # the slow task would wait 300 s
+    try:
+        _, stderr = driver.communicate(timeout=120)  # the slow task would wait 300 s
+    finally:
+        driver.kill()  # if still running: neither it nor its cluster outlives the test
+        driver.wait()
     assert driver.returncode != 0 and "KeyboardInterrupt" in stderr
     store = ResultStore(tmp_path)
     stored, tasks = store.plan("toy", "smoke", ray_tasks.CONFIGS, [0], ray_tasks.toy, 1)

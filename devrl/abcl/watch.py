@@ -16,7 +16,6 @@ from devrl import animation
 from devrl.abcl import experiments
 from devrl.abcl.agent import BatchedActor
 from devrl.abcl.environment import EPISODE_STEPS
-from devrl.abcl.experiments import WATCHED_RUN
 from devrl.nets import FlatParameters
 from devrl.profiles import Profile
 from devrl.store import ResultStore
@@ -38,7 +37,7 @@ class RenderingUnavailable(RuntimeError):
 def watched_run(profile: Profile, store: ResultStore, book_run) -> dict[str, np.ndarray]:
     """The watched run's curves (computed if missing), refused if they differ
     from ``book_run``'s, the stored run it repeats."""
-    return animation.watched_run(experiments, profile, store, book_run, WATCHED_RUN)
+    return animation.watched_run(experiments, profile, store, book_run, experiments.WATCHED_RUN)
 
 
 def greedy_actor(actor: np.ndarray):

@@ -14,10 +14,9 @@ import torch
 
 from devrl import animation
 from devrl.animation import figure_frame
+from devrl.clic import experiments
 from devrl.clic.agent import agent_inputs, head_values, q_network
 from devrl.clic.environment import ClicEnv
-from devrl.clic import experiments
-from devrl.clic.experiments import WATCHED_SEED
 from devrl.clic.layouts import get_layout
 from devrl.nets import FlatParameters
 from devrl.profiles import Profile
@@ -32,7 +31,7 @@ ENV_SEED = 0  # the sticky actions' draws
 def watched_run(profile: Profile, store: ResultStore, book_run) -> dict[str, np.ndarray]:
     """The watched run's curves (computed if missing), refused if they differ
     from ``book_run``'s, the stored run it repeats."""
-    return animation.watched_run(experiments, profile, store, book_run, WATCHED_SEED)
+    return animation.watched_run(experiments, profile, store, book_run, experiments.WATCHED_SEED)
 
 
 def greedy_policy(online: np.ndarray, layout):

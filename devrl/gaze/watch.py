@@ -13,11 +13,10 @@ import numpy as np
 
 from devrl import animation
 from devrl.animation import figure_frame
+from devrl.gaze import experiments
 from devrl.gaze.agent import PLACEMENT_CORRECT, GazeTrials
 from devrl.gaze.environment import (BLUE_BOX, BLUE_SOURCE, PICK, PUT, RED_BOX, RED_SOURCE,
                                     SIZE)
-from devrl.gaze import experiments
-from devrl.gaze.experiments import WATCHED_TRIAL
 from devrl.gaze.model import StateSpace
 from devrl.profiles import Profile
 from devrl.store import ResultStore
@@ -53,10 +52,9 @@ def train(specs, device):
 
 
 def watched_run(profile: Profile, store: ResultStore, book_run) -> dict[str, np.ndarray]:
-    """The watched trial's curves (computed if missing); refused if its actions
-    differ from ``book_run``'s, the stored trial it replays."""
-    return animation.watched_run(experiments, profile, store, book_run, WATCHED_TRIAL,
-                                 compared=("action",))
+    """The watched trial's curves (computed if missing); refused if they differ
+    from ``book_run``'s, the stored trial it replays."""
+    return animation.watched_run(experiments, profile, store, book_run, experiments.WATCHED_TRIAL)
 
 
 def frames(curves: dict[str, np.ndarray], shown=SHOWN) -> list[np.ndarray]:
