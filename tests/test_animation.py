@@ -151,9 +151,8 @@ def test_the_reacher_is_watched_on_each_epsilon_and_rendered_offscreen(abcl_watc
 def test_a_watched_reacher_run_that_differs_from_the_book_run_is_refused(tmp_path, monkeypatch):
     monkeypatch.setenv("DEVRL_DEVICE", "cpu")  # where the book run below is computed
     from devrl.abcl import watch
-    from devrl.abcl.experiments import WATCHED, make_config
-    from devrl.abcl.training import AbclBatch
-    [book] = AbclBatch([(make_config(WATCHED, ABCL_TINY), 0)]).run()
+    from devrl.abcl.experiments import WATCHED, make_config, train
+    [book] = train([(make_config(WATCHED, ABCL_TINY), 0)], "cpu")  # on one thread, as stored
     store = ResultStore(tmp_path)
     assert watch.watched_run(ABCL_TINY, store, RunResult(book, {}))["actor"].ndim == 1
     book["cp"] = book["cp"] + 0.5
