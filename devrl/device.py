@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from contextlib import contextmanager
 
 from devrl.validation import check_choice
 
@@ -29,3 +30,20 @@ def describe_device(device) -> dict:
     if device.type == "cuda":
         return {"type": "cuda", "name": torch.cuda.get_device_name(device)}
     return {"type": "cpu", "threads": torch.get_num_threads()}
+
+
+@contextmanager
+def one_thread():
+    """Torch on one CPU thread inside the block, the caller's count restored after.
+
+    Every committed run and fingerprint is computed so: on several threads the
+    batched products split their work by the batch's size, so a run's numbers
+    would depend on its batch-mates (Chapter 3's did, at two threads)."""
+    import torch
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(threads)

@@ -5,8 +5,8 @@ The store hands an executor :class:`BatchTask` objects and writes each
 :class:`Finished` one as soon as it comes back, so the workers need no access
 to the result store, and a stopped regeneration keeps every batch that came
 back. Runs draw from their own generators, so a batch gives the same numbers
-however it is split (each task runs on ``threads`` threads, one by default, as
-the fingerprints do).
+however it is split: each task runs on one thread, as the fingerprints and
+every committed run do (:func:`devrl.device.one_thread`).
 """
 
 from __future__ import annotations
@@ -80,24 +80,22 @@ class Finished:
     context: dict  # wall (s), resumed, device, machine
 
 
-def execute(compute, pairs, device, checkpoint, threads: int | None = None):
-    """Train one batch where this runs; returns (curves, context)."""
-    import torch
-
+def execute(compute, pairs, device, checkpoint):
+    """Train one batch where this runs, on one torch thread; returns (curves, context)."""
     from devrl import provenance
-    from devrl.device import describe_device
+    from devrl.device import describe_device, one_thread
 
-    if threads is not None:
-        torch.set_num_threads(threads)
     began = time.perf_counter()
     extra = {} if checkpoint is None else {"checkpoint": Path(checkpoint)}
     resumed = checkpoint is not None and Path(checkpoint).exists()
-    curves = compute(list(pairs), device, **extra)
+    with one_thread():
+        curves = compute(list(pairs), device, **extra)
+        described = (describe_device(device) if device is not None else
+                     {"type": "cpu", "backend": "numpy"})
     if len(curves) != len(pairs):
         raise RuntimeError(f"compute returned {len(curves)} runs for {len(pairs)} requested")
     return curves, {"wall": time.perf_counter() - began, "resumed": resumed,
-                    "device": describe_device(device) if device is not None else
-                    {"type": "cpu", "backend": "numpy"}, "machine": provenance.machine()}
+                    "device": described, "machine": provenance.machine()}
 
 
 def _progress(tasks: list[BatchTask], name: str):
@@ -128,7 +126,7 @@ def _ray():
 
 
 class RayExecutor:
-    """Every batch as a Ray task on ``threads`` CPUs (and one GPU when its device
+    """Every batch as a Ray task on one CPU (and one GPU when its device
     is CUDA), batches split while workers would stay idle; a task whose worker
     dies is retried ``retries`` times, resuming from its checkpoint when the
     worker can reach it; a batch that fails stops the run with
@@ -136,9 +134,8 @@ class RayExecutor:
 
     name = "ray"
 
-    def __init__(self, address: str | None = None, threads: int = 1, retries: int = 3):
+    def __init__(self, address: str | None = None, retries: int = 3):
         self.ray = _ray()
-        self.threads = check_int("threads", threads, low=1)
         self.retries = check_int("retries", retries, low=0)
         if self.ray.is_initialized():
             return
@@ -152,7 +149,7 @@ class RayExecutor:
                           _system_config={"worker_niceness": 0})
 
     def workers(self) -> int:
-        return max(1, int(self.ray.cluster_resources().get("CPU", 1)) // self.threads)
+        return max(1, int(self.ray.cluster_resources().get("CPU", 1)))
 
     def plan(self, tasks: list[BatchTask]) -> list[BatchTask]:
         """Split the largest batch in two while there are fewer batches than workers."""
@@ -170,8 +167,8 @@ class RayExecutor:
         for task in tasks:
             gpus = 1 if getattr(task.device, "type", "cpu") == "cuda" else 0
             checkpoint = None if task.checkpoint is None else str(task.checkpoint)
-            future = remote.options(num_cpus=self.threads, num_gpus=gpus).remote(
-                task.compute, task.pairs, task.device, checkpoint, self.threads)
+            future = remote.options(num_cpus=1, num_gpus=gpus).remote(
+                task.compute, task.pairs, task.device, checkpoint)
             pending[future] = task
         try:
             with _progress(tasks, self.name) as bar:

@@ -110,15 +110,11 @@ def batch_numbers(batch, prefix: str = "") -> dict[str, np.ndarray]:
 
 def compute(experiment: str) -> dict[str, dict[str, np.ndarray]]:
     """The experiment's fingerprint, computed now on the CPU with one thread."""
-    import torch
+    from devrl.device import one_thread
 
     module = importlib.import_module(f"devrl.{experiment}.fingerprint")
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
+    with one_thread():
         blocks = module.compute()
-    finally:
-        torch.set_num_threads(threads)
     return {block: {name: np.asarray(value, dtype=np.float64)
                     for name, value in sorted(blocks[block].items())} for block in BLOCKS}
 

@@ -152,7 +152,8 @@ def test_a_watched_reacher_run_that_differs_from_the_book_run_is_refused(tmp_pat
     monkeypatch.setenv("DEVRL_DEVICE", "cpu")  # where the book run below is computed
     from devrl.abcl import watch
     from devrl.abcl.experiments import WATCHED, make_config, train
-    [book] = train([(make_config(WATCHED, ABCL_TINY), 0)], "cpu")  # on one thread, as stored
+    from devrl.executors import execute
+    [book], _ = execute(train, [(make_config(WATCHED, ABCL_TINY), 0)], "cpu", None)  # as stored
     store = ResultStore(tmp_path)
     assert watch.watched_run(ABCL_TINY, store, RunResult(book, {}))["actor"].ndim == 1
     book["cp"] = book["cp"] + 0.5

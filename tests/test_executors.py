@@ -46,20 +46,47 @@ def _assert_same(a, b):
             np.testing.assert_array_equal(values, b[key][1][name])
 
 
-def test_a_split_batch_gives_the_numbers_of_the_whole_batch(tmp_path):
-    from devrl.abcl.experiments import make_config, train
+def _chapter_pairs(chapter: str):
+    """Four (config, run) pairs of a torch chapter at (nearly) smoke sizes."""
+    import dataclasses
     from devrl.profiles import PROFILES
-    torch.set_num_threads(1)
-    pairs = tuple((make_config(s, PROFILES["smoke"]), r) for s in ("baseline", "active")
-                  for r in (0, 1))
-    whole = BatchTask("abcl", "smoke", 2, train, pairs, tuple(range(4)), torch.device("cpu"))
+    smoke = PROFILES["smoke"]
+    if chapter == "abcl":
+        from devrl.abcl.experiments import make_config, train
+        configs = [make_config(s, smoke) for s in ("baseline", "active")]
+    else:
+        from devrl.clic.experiments import make_config, train
+        tiny = dataclasses.replace(smoke, clic=dataclasses.replace(
+            smoke.clic, steps=1500, log_every=250, warmup=200, demo_every=500))
+        configs = [make_config(n, tiny, replay=5000, n_imit=10, demos=5, bob_horizon=60,
+                               target_every=100) for n in ("E6/CLIC/all", "E1/CLIC-RND/all")]
+    return train, tuple((c, r) for c in configs for r in (0, 1))
+
+
+@pytest.fixture
+def two_threads():
+    """The caller's torch at two threads, where a batched product's result can depend
+    on the batch's size (Chapter 3's did: a run alone and in a batch of six differed)."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(2)
+    yield
+    torch.set_num_threads(threads)
+
+
+@pytest.mark.parametrize("chapter", ["abcl", "clic"])
+def test_a_run_alone_has_the_numbers_it_has_in_a_batch_whatever_the_callers_threads(
+        chapter, two_threads):
+    compute, pairs = _chapter_pairs(chapter)
+    whole = BatchTask(chapter, "smoke", 2, compute, pairs, tuple(range(4)), torch.device("cpu"))
     [done] = LocalExecutor().run([whole])
     parts = list(LocalExecutor().run(whole.split(3)))
     assert [len(p.task.pairs) for p in parts] == [2, 1, 1]
+    assert torch.get_num_threads() == 2  # the caller's count is restored
     split = [c for p in parts for c in p.curves]
     for a, b in zip(done.curves, split, strict=True):
         for name in a:
-            np.testing.assert_array_equal(a[name], b[name])
+            np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+    assert {p.context["device"]["threads"] for p in [done, *parts]} == {1}  # as recorded
 
 
 def test_without_ray_the_ray_executor_says_how_to_install_it_and_local_works(tmp_path):
@@ -138,7 +165,6 @@ def ray_cluster():
 
 
 def test_a_chapter_through_ray_stores_what_the_local_executor_stores(ray_cluster, tmp_path):
-    torch.set_num_threads(1)  # each Ray task runs on one thread too
     local, remote = ResultStore(tmp_path / "local"), ResultStore(tmp_path / "ray")
     n = compute_missing([3], "smoke", local, LocalExecutor())
     executor = RayExecutor()

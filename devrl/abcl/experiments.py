@@ -59,18 +59,9 @@ def make_config(strategy: str, profile: Profile, **overrides) -> dict:
 
 def train(specs, device, checkpoint=None):
     """Store-compatible compute: train the (config, run) pairs as one batch,
-    resuming from and saving to ``checkpoint``, on one CPU thread: under several,
-    the batched products' results depend on the batch's size (a run alone and the
-    same run in a batch of six differed at two threads), and every committed run
-    was computed on one."""
-    import torch
-
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
-        return AbclBatch(specs, device or "cpu").run(checkpoint=checkpoint)
-    finally:
-        torch.set_num_threads(threads)
+    resuming from and saving to ``checkpoint`` (on the one thread that
+    :func:`devrl.executors.execute` gives every batch)."""
+    return AbclBatch(specs, device or "cpu").run(checkpoint=checkpoint)
 
 
 #: How the book's missing runs are batched (:mod:`devrl.precompute`): the
