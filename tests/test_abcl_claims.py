@@ -101,8 +101,23 @@ def test_the_sensitivity_rows_give_each_measure_its_own_verdict():
     for runs in results.values():
         for run in runs:
             run.curves["success"] = 1.0 - run.curves["success"]
-    [beats, *_] = sensitivity(results, "paper")
+    [beats, *_] = sensitivity(results, {}, "paper")
     assert beats["claim"] == claims_3_3(results, "paper")[0].thesis
     assert (beats["default"], beats["other value"], beats["n"]) == (HOLDS, FAILS, 4)
     assert beats["deviation"] == ("success measure: competence test (target actor) → "
                                   "evaluation (online actor)")
+
+
+def test_a_deviation_that_reverses_a_gap_flips_its_verdict_on_the_variants_seeds():
+    """Runs with the code's noise where RANDOM-ε trails the baseline: the noise rows
+    judge the default on the book's runs of the variant's 3 seeds, and every claim
+    of the chapter gets a row."""
+    results = _results(500_000, 0.2)
+    variant = {s: runs[:3] for s, runs in _results(500_000, -0.2).items()}
+    rows = [r for r in sensitivity(results, {"noise": variant}, "paper")
+            if r["deviation"] == "noise = 'ou'"]
+    first = rows[0]
+    assert first["claim"] == claims_3_3(results, "paper")[0].thesis
+    assert (first["default"], first["other value"], first["n"]) == (HOLDS, FAILS, 3)
+    every = claims_3_3(results, "paper") + claims_3_4(results, "paper") + claims_3_5(results, "paper")
+    assert [r["claim"] for r in rows] == [c.thesis for c in every]

@@ -23,6 +23,7 @@ import numpy as np
 from scipy import stats as scipy_stats
 
 from devrl.abcl.curriculum import active_probabilities
+from devrl.abcl.experiments import SENSITIVITY
 from devrl.abcl.figures import MEASURES, curves, episode_shares, steps_of, success
 from devrl.claims import Claim, verdict_rng
 from devrl.stats import paired_sd_ratio_interval, paired_t_interval, t_interval
@@ -189,11 +190,28 @@ def claims_3_5(results, profile) -> list[Claim]:
     return claims
 
 
-def sensitivity(results, profile) -> list[dict]:
-    """The verdicts of Figure 3.3's claims under each measure of the success
-    (the deviation that could move them), in the rows of the other chapters:
-    the default measure's verdict and the other's."""
+def all_claims(results, profile, measure: str = "test") -> list[Claim]:
+    """Every claim of Figures 3.3-3.5, Figure 3.3's on the success by ``measure``."""
+    return (claims_3_3(results, profile, measure) + claims_3_4(results, profile)
+            + claims_3_5(results, profile))
+
+
+def sensitivity(results, variants, profile) -> list[dict]:
+    """The verdicts the deviations could move, under this page's default and
+    under the other value: Figure 3.3's claims under each measure of the success
+    (both recorded in every run, so on all the runs), then every claim under each
+    of ``variants`` (:func:`devrl.abcl.experiments.sensitivity_results`), on its
+    runs' seeds, the book's runs of the same seeds standing for the default."""
     default, other = (claims_3_3(results, profile, m) for m in MEASURES)
     label = f"success measure: {MEASURES['test']} → {MEASURES['evaluation']}"
-    return [{"deviation": label, "claim": a.thesis, "default": a.verdict,
+    rows = [{"deviation": label, "claim": a.thesis, "default": a.verdict,
              "other value": b.verdict, "n": a.n} for a, b in zip(default, other)]
+    for deviation, runs in variants.items():
+        seeds = len(next(iter(runs.values())))
+        default = {s: r[:seeds] for s, r in results.items()}
+        override = SENSITIVITY[deviation]
+        label = ", ".join(f"{k} = {v!r}" for k, v in override.items())
+        rows += [{"deviation": label, "claim": a.thesis, "default": a.verdict,
+                  "other value": b.verdict, "n": a.n}
+                 for a, b in zip(all_claims(default, profile), all_claims(runs, profile))]
+    return rows

@@ -80,6 +80,42 @@ def results(profile: Profile, store: ResultStore | None = None, strategies=STRAT
     return dict(zip(strategies, loaded))
 
 
+#: Runs per strategy behind the sensitivity table (as Chapter 4's seeds).
+SENSITIVITY_RUNS = 5
+#: The departures from the original code that could move a verdict, each with the
+#: code's value: every strategy's runs are recomputed with it. (The others are not
+#: expected to: the weight of the target networks' initial values fades as
+#: (1 − τ)^k, below 1% after 5,000 of the 150,000 steps of the first window; the
+#: replay's two excluded transitions are 2 of 10⁵–10⁶.)
+SENSITIVITY = {"noise": {"noise": "ou"}}
+
+
+def sensitivity_configs(profile: Profile) -> list[tuple[str, dict]]:
+    """(deviation, config) of every run behind the sensitivity table."""
+    return [(deviation, make_config(s, profile, **override))
+            for deviation, override in SENSITIVITY.items() for s in STRATEGIES]
+
+
+def sensitivity_runs(profile: Profile) -> int:
+    return min(SENSITIVITY_RUNS, profile.abcl.runs)
+
+
+def sensitivity_results(profile: Profile, store: ResultStore | None = None,
+                        device=None) -> dict[str, dict[str, list]]:
+    """``{deviation: {strategy: runs}}`` for the sensitivity table: run r of a
+    strategy with the deviation's other value shares its seed with the book's run r
+    (computed if missing, in one batch)."""
+    store = store or ResultStore()
+    pairs = sensitivity_configs(profile)
+    loaded = store.get_or_compute_many(EXPERIMENT, profile.name, [c for _, c in pairs],
+                                       range(sensitivity_runs(profile)), train, NUMERICS,
+                                       default_device(device), checkpoints=True)
+    out: dict[str, dict[str, list]] = {}
+    for (deviation, config), runs in zip(pairs, loaded):
+        out.setdefault(deviation, {})[config["strategy"]] = runs
+    return out
+
+
 #: The run the chapter's animation shows (:mod:`devrl.abcl.watch`): ACTIVE-ε, run 0.
 WATCHED, WATCHED_RUN = "active", 0
 
@@ -92,6 +128,7 @@ def watch_config(profile: Profile) -> dict:
 
 def book_configs(profile: Profile) -> list[tuple[dict, int]]:
     """Every configuration the chapter shows at ``profile``, with its number of
-    runs, and the animation's run."""
+    runs, those behind its sensitivity table, and the animation's run."""
     return ([(make_config(s, profile), profile.abcl.runs) for s in STRATEGIES]
+            + [(config, sensitivity_runs(profile)) for _, config in sensitivity_configs(profile)]
             + [(watch_config(profile), WATCHED_RUN + 1)])
