@@ -49,10 +49,14 @@ def filled(runs: int) -> AbclBatch:
     return agent
 
 
-def updates_per_second(agent: AbclBatch, u: torch.Tensor, updates: int) -> float:
+def updates_per_second(agent: AbclBatch, u: torch.Tensor, updates: int,
+                       bf16: bool = False) -> float:
+    """Agent-updates/s, in fp32 or under bf16 autocast (products in bf16, which this
+    CPU's AMX units run; parameters, Adam and the soft updates stay fp32)."""
     began = time.perf_counter()
-    for _ in range(updates):
-        agent.update(u)
+    with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+        for _ in range(updates):
+            agent.update(u)
     return agent.R * updates / (time.perf_counter() - began)
 
 
@@ -110,11 +114,14 @@ def main():
     u = {n: torch.rand(n, agent.s["batch"]) for n, agent in agents.items()}
     for n, agent in agents.items():
         agent.update(u[n])  # warm-up
-    best = {"single": 0.0, "batched": 0.0, "peak": 0.0, "layer": 0.0, "passes": float("inf")}
+    best = {"single": 0.0, "batched": 0.0, "bf16": 0.0, "peak": 0.0, "layer": 0.0,
+            "passes": float("inf")}
     for _ in range(args.rounds):
         best["single"] = max(best["single"], updates_per_second(agents[1], u[1], args.updates))
         best["batched"] = max(best["batched"],
                               updates_per_second(agents[runs], u[runs], args.updates))
+        best["bf16"] = max(best["bf16"], updates_per_second(agents[runs], u[runs], args.updates,
+                                                            bf16=True))
         best["peak"] = max(best["peak"], matmul_peak())
         best["layer"] = max(best["layer"], largest_layer_flops(runs))
         best["passes"] = min(best["passes"], parameter_passes(agents[runs]))
@@ -133,6 +140,8 @@ def main():
     print(f"floor (all products at that rate + those passes, nothing else): {1e3 * floor:.1f} ms "
           f"per update: ratio at most {runs / floor / single:.2f}, share at most "
           f"{update_flops(64) * runs / floor / peak:.0%}")
+    print(f"batched under bf16 autocast: {best['bf16']:8.1f} agent-updates/s, "
+          f"{best['bf16'] / batched:.2f}× fp32 (not the committed numerics)")
     print(f"ratio batched / one at a time: {batched / single:.2f}")
     print(f"share of the matrix-product peak: {flops / peak:.0%}")
 
