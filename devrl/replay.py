@@ -53,8 +53,17 @@ class GroupedRing:
         self.next[group] = 0
         self.size[group] = 0
 
-    def sample(self, group: torch.Tensor, u: torch.Tensor) -> dict:
+    def sample(self, group: torch.Tensor, u: torch.Tensor,
+               ends_excluded: torch.Tensor | None = None) -> dict:
         """Entries drawn uniformly from groups ``group`` (G,), one per uniform in
-        ``u`` (G, K): returns fields of shape (G, K, ...)."""
-        index = uniform_index(self.size[group][:, None], u)
+        ``u`` (G, K): returns fields of shape (G, K, ...). Where ``ends_excluded``
+        (G,) is true, never a group's oldest nor its newest entry (with fewer than 3,
+        the newest)."""
+        size = self.size[group][:, None]
+        index = uniform_index(size, u)
+        if ends_excluded is not None and ends_excluded.any():
+            # the i-th oldest entry, i uniform in [1, size - 2], is at next - size + i
+            inner = torch.minimum(1 + uniform_index((size - 2).clamp(min=1), u), size - 1)
+            inner = (self.next[group][:, None] - size + inner) % self.capacity
+            index = torch.where(ends_excluded[:, None], inner, index)
         return {name: data[group[:, None], index] for name, data in self.data.items()}

@@ -16,8 +16,12 @@ SETTINGS = dict(batch=16, test_targets=2, eval_episodes=2, n_cp=1)
 
 
 def _specs():
-    configs = [make_config(s, TINY, **SETTINGS) for s in ("baseline", "random", "active")]
+    """Runs that differ in their per-run settings: the code's noise for RANDOM-ε,
+    the code's target start and replay sampling for ACTIVE-ε."""
+    configs = [make_config(s, TINY, **SETTINGS) for s in ("baseline", "random")]
     configs[1] = dict(configs[1], noise="ou")
+    configs.append(make_config("active", TINY, **SETTINGS, target_start="code",
+                               replay_sampling="code"))
     return [(c, run) for c in configs for run in (0, 1)]
 
 
@@ -137,3 +141,22 @@ def test_a_run_shorter_than_its_log_period_stops_before_training():
     with pytest.raises(ParameterError, match=r"DDPG: steps=99 is below log_every=100"):
         batch.run()
     assert batch.done_steps == 0
+
+
+def test_a_late_setting_at_its_default_leaves_the_config_and_its_key_unchanged():
+    default = make_config("active", TINY)
+    assert make_config("active", TINY, target_start="copied", replay_sampling="uniform") == default
+    assert "target_start" not in default and "replay_sampling" not in default
+    code = make_config("active", TINY, target_start="code")
+    assert code == dict(default, target_start="code")
+    with pytest.raises(ParameterError, match="replay_sampling='oldest'"):
+        make_config("active", TINY, replay_sampling="oldest")
+
+
+def test_the_target_networks_start_as_copies_unless_the_codes_start_is_asked(one_thread):
+    copied, code = (make_config("active", TINY, **SETTINGS, target_start=t) for t in ("copied", "code"))
+    agent = AbclBatch([(copied, 0), (code, 0)])
+    for name in ("actor", "critic"):
+        online, target = agent.flat[name].data, agent.flat[f"target_{name}"].data
+        assert torch.equal(online[0], target[0]) and not torch.equal(online[1], target[1])
+        assert torch.equal(online[0], online[1])  # the same seed: the same online networks

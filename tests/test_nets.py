@@ -77,3 +77,16 @@ def test_idle_runs_keep_parameters_and_step_count(idle_steps):
     _grad_step(flat, net, adam, x, torch.tensor([True, True]))
     _grad_step(flat_alone, alone, adam_alone, x, torch.tensor([False, True]))
     torch.testing.assert_close(flat.data[1], flat_alone.data[1], rtol=0, atol=0)
+
+
+def test_a_ring_sampled_as_the_code_never_draws_its_oldest_nor_its_newest_entry():
+    """Capacity 5 after 7 entries 0..6: it holds 2..6 (oldest 2, newest 6), stored as
+    [5, 6, 2, 3, 4]; the code's sampling draws among 3, 4, 5 only, the uniform among all."""
+    from devrl.replay import GroupedRing
+    ring = GroupedRing(2, 5, {"x": ((), torch.long)})
+    for value in range(7):
+        ring.add_all({"x": torch.tensor([value, value])})
+    u = torch.tensor([[0.0, 0.34, 0.5, 0.67, 0.999]] * 2)
+    drawn = ring.sample(torch.arange(2), u, torch.tensor([True, False]))["x"]
+    assert drawn[0].tolist() == [3, 4, 4, 5, 5]
+    assert drawn[1].tolist() == [5, 6, 2, 3, 4]  # uniform over the stored order

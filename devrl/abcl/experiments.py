@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from devrl.abcl.curriculum import STRATEGIES
 from devrl.abcl.environment import EPISODE_STEPS, EPSILONS
-from devrl.abcl.training import SHARED, AbclBatch
+from devrl.abcl.training import LATE_CHOICES, LATE_SETTINGS, SHARED, AbclBatch
 from devrl.animation import watched
 from devrl.device import default_device
 from devrl.profiles import Profile
@@ -36,10 +36,14 @@ AGENT_SETTINGS = dict(
 def make_config(strategy: str, profile: Profile, **overrides) -> dict:
     """The full settings of one strategy at ``profile``, checked before any compute."""
     check_choice("strategy", strategy, STRATEGIES)
-    unknown = set(overrides) - set(AGENT_SETTINGS)
+    allowed = set(AGENT_SETTINGS) | set(LATE_SETTINGS)
+    unknown = set(overrides) - allowed
     if unknown:
-        raise ValueError(f"unknown ABCL settings {sorted(unknown)}; allowed: {sorted(AGENT_SETTINGS)}")
-    settings = {**AGENT_SETTINGS, **overrides}
+        raise ValueError(f"unknown ABCL settings {sorted(unknown)}; allowed: {sorted(allowed)}")
+    late = {k: check_choice(k, v, LATE_CHOICES[k]) for k, v in overrides.items()
+            if k in LATE_SETTINGS}
+    settings = {**AGENT_SETTINGS, **{k: v for k, v in overrides.items() if k not in late},
+                **{k: v for k, v in late.items() if v != LATE_SETTINGS[k]}}
     check_choice("noise", settings["noise"], NOISES)
     check_choice("actor_grad", settings["actor_grad"], ACTOR_GRADS)
     for key in ("fixed_test_targets", "last_step_success"):

@@ -16,7 +16,7 @@ from devrl.abcl.agent import (BatchedActor, BatchedCritic, clipped_target, inver
 from devrl.abcl.curriculum import competence_progress, strategy_probabilities
 from devrl.abcl.environment import BatchedReacher, initial_states, reward_and_success
 from devrl.batching import shared_settings
-from devrl.nets import BatchedAdam, FlatParameters, flush_subnormals
+from devrl.nets import BatchedAdam, FlatParameters, copy_where, flush_subnormals
 from devrl.replay import GroupedRing
 from devrl.runner import Batch
 from devrl.seeding import run_generators, torch_seed
@@ -30,6 +30,19 @@ BLOCK = 1000
 #: never reset between episodes.
 OU_THETA, OU_SIGMA, OU_DT = 0.15, 0.3, 0.01
 OBS, ACTIONS = 11, 2
+#: Settings added after the committed runs, with their defaults (the behaviour those
+#: runs were computed with): a config names one only when it departs from it, so
+#: the committed runs keep their keys. ``target_start``: the target networks start
+#: as copies of the online ones, or (the code) from their own initialisation;
+#: ``replay_sampling``: uniform over every stored transition, or (the code's
+#: ``random_integers(n − 2)``) never the oldest nor the newest.
+LATE_SETTINGS = dict(target_start="copied", replay_sampling="uniform")
+LATE_CHOICES = dict(target_start=("copied", "code"), replay_sampling=("uniform", "code"))
+
+
+def late_setting(config: dict, key: str):
+    """``config``'s value of a setting of :data:`LATE_SETTINGS`, its default if unnamed."""
+    return config.get(key, LATE_SETTINGS[key])
 
 
 class AbclBatch(Batch):
@@ -55,11 +68,15 @@ class AbclBatch(Batch):
                                    BatchedCritic(self.R, gens).to(self.device))
         self.target_actor, self.target_critic = (BatchedActor(self.R, gens).to(self.device),
                                                  BatchedCritic(self.R, gens).to(self.device))
-        self.target_actor.load_state_dict(self.actor.state_dict())
-        self.target_critic.load_state_dict(self.critic.state_dict())
         self.flat = {name: FlatParameters(net) for name, net in (
             ("actor", self.actor), ("critic", self.critic), ("target_actor", self.target_actor),
             ("target_critic", self.target_critic))}
+        copied = torch.tensor([late_setting(c, "target_start") == "copied" for c in self.configs],
+                              device=self.device)
+        for name in ("actor", "critic"):
+            copy_where(self.flat[f"target_{name}"], self.flat[name], copied)
+        self.replay_ends_excluded = torch.tensor(
+            [late_setting(c, "replay_sampling") == "code" for c in self.configs], device=self.device)
         self.actor_adam = BatchedAdam(self.flat["actor"], self.s["actor_lr"], eps=self.s["actor_eps"])
         self.critic_adam = BatchedAdam(self.flat["critic"], self.s["critic_lr"],
                                        eps=self.s["critic_eps"])
@@ -159,7 +176,8 @@ class AbclBatch(Batch):
     def update(self, u: torch.Tensor) -> None:
         """One DDPG update per run: critic, actor (inverted gradients, summed over the
         minibatch as the code, or averaged: ``actor_grad``), soft targets."""
-        b = self.replay.sample(torch.arange(self.R, device=self.device), u)
+        b = self.replay.sample(torch.arange(self.R, device=self.device), u,
+                               self.replay_ends_excluded)
         gamma = self.s["gamma"]
         with torch.no_grad():
             q_next = self.target_critic(b["next_obs"], self.target_actor(b["next_obs"]))
