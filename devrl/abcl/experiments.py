@@ -8,6 +8,7 @@ from devrl.abcl.training import LATE_CHOICES, LATE_SETTINGS, SHARED, AbclBatch
 from devrl.animation import watched
 from devrl.device import default_device
 from devrl.profiles import Profile
+from devrl.sensitivity import deviation_runs
 from devrl.store import ResultStore
 from devrl.validation import check_choice, check_float, check_int
 
@@ -106,18 +107,9 @@ def sensitivity_runs(profile: Profile) -> int:
 
 def sensitivity_results(profile: Profile, store: ResultStore | None = None,
                         device=None) -> dict[str, dict[str, list]]:
-    """``{deviation: {strategy: runs}}`` for the sensitivity table: run r of a
-    strategy with the deviation's other value shares its seed with the book's run r
-    (computed if missing, in one batch)."""
-    store = store or ResultStore()
-    pairs = sensitivity_configs(profile)
-    loaded = store.get_or_compute_many(EXPERIMENT, profile.name, [c for _, c in pairs],
-                                       range(sensitivity_runs(profile)), train, NUMERICS,
-                                       default_device(device), checkpoints=True)
-    out: dict[str, dict[str, list]] = {}
-    for (deviation, config), runs in zip(pairs, loaded):
-        out.setdefault(deviation, {})[config["strategy"]] = runs
-    return out
+    """``{deviation: {strategy: runs}}`` for the sensitivity table (computed if missing)."""
+    return deviation_runs(EXPERIMENT, NUMERICS, train, profile, sensitivity_configs(profile),
+                          sensitivity_runs(profile), "strategy", store, device)
 
 
 #: The run the chapter's animation shows (:mod:`devrl.abcl.watch`): ACTIVE-ε, run 0.

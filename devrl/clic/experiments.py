@@ -13,6 +13,7 @@ from devrl.clic.layouts import get_layout
 from devrl.clic.training import REWARDS, SHARED, ClicBatch
 from devrl.device import default_device
 from devrl.profiles import Profile
+from devrl.sensitivity import deviation_runs
 from devrl.store import ResultStore
 from devrl.validation import check_choice, check_float, check_int
 
@@ -137,15 +138,8 @@ def sensitivity_results(profile: Profile, store: ResultStore | None = None,
                         device=None) -> dict[str, dict[str, list]]:
     """``{deviation: {name: runs}}`` for the sensitivity table, each deviation's
     configurations with its other value (computed if missing, in one batch)."""
-    store = store or ResultStore()
-    pairs = sensitivity_configs(profile)
-    loaded = store.get_or_compute_many(EXPERIMENT, profile.name, [c for _, c in pairs],
-                                       range(sensitivity_seeds(profile)), train, NUMERICS,
-                                       default_device(device), checkpoints=True)
-    out: dict[str, dict[str, list]] = {}
-    for (deviation, config), runs in zip(pairs, loaded):
-        out.setdefault(deviation, {})[config["name"]] = runs
-    return out
+    return deviation_runs(EXPERIMENT, NUMERICS, train, profile, sensitivity_configs(profile),
+                          sensitivity_seeds(profile), "name", store, device)
 
 
 #: The run the chapter's animation shows (:mod:`devrl.clic.watch`): CLIC taught in Eh.

@@ -1,0 +1,24 @@
+"""The runs behind a chapter's sensitivity table (Chapters 3 and 4): the
+chapter's configurations with one deviation set to its other value, on the
+first few seeds of the book's runs."""
+
+from __future__ import annotations
+
+from devrl.device import default_device
+from devrl.store import ResultStore
+
+
+def deviation_runs(experiment: str, numerics: int, train, profile, configs, runs: int,
+                   label: str, store: ResultStore | None = None,
+                   device=None) -> dict[str, dict[str, list]]:
+    """``{deviation: {config[label]: runs}}`` for the (deviation, config) pairs
+    ``configs``: runs 0 to ``runs`` − 1 of each, so run r shares its seed with the
+    book's run r, computed if missing (in one batch where they can share one)."""
+    store = store or ResultStore()
+    loaded = store.get_or_compute_many(experiment, profile.name, [c for _, c in configs],
+                                       range(runs), train, numerics, default_device(device),
+                                       checkpoints=True)
+    out: dict[str, dict[str, list]] = {}
+    for (deviation, config), found in zip(configs, loaded):
+        out.setdefault(deviation, {})[config[label]] = found
+    return out

@@ -1,0 +1,24 @@
+"""The runs behind the sensitivity tables (Chapters 3 and 4), on a toy compute."""
+
+import numpy as np
+
+from devrl.profiles import get_profile
+from devrl.sensitivity import deviation_runs
+from devrl.store import ResultStore
+
+
+def _toy(pairs, device, checkpoint=None):
+    return [{"curve": np.full(3, 10.0 * config["root_seed"] + run)} for config, run in pairs]
+
+
+def test_each_deviations_runs_come_back_by_label_with_the_book_runs_seeds(tmp_path):
+    configs = [("lp", {"name": "x", "root_seed": 1}), ("lp", {"name": "y", "root_seed": 2}),
+               ("reward", {"name": "x", "root_seed": 3})]
+    store = ResultStore(tmp_path)
+    out = deviation_runs("toy", 1, _toy, get_profile("smoke"), configs, 2, "name", store, "cpu")
+    assert {d: sorted(runs) for d, runs in out.items()} == {"lp": ["x", "y"], "reward": ["x"]}
+    assert [r.curves["curve"][0] for r in out["reward"]["x"]] == [30.0, 31.0]  # runs 0 and 1
+    assert out["lp"]["y"][1].record["config"] == configs[1][1]
+    again = deviation_runs("toy", 1, lambda *a, **k: 1 / 0, get_profile("smoke"), configs, 2,
+                           "name", store, "cpu")  # stored: nothing is computed
+    assert again["lp"]["x"][0].curves["curve"].tolist() == [10.0] * 3
