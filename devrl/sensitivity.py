@@ -22,3 +22,15 @@ def deviation_runs(experiment: str, numerics: int, train, profile, configs, runs
     for (deviation, config), found in zip(configs, loaded):
         out.setdefault(deviation, {})[config[label]] = found
     return out
+
+
+def deviation_label(override: dict) -> str:
+    """A deviation's other value as the table names it, e.g. ``noise = 'ou'``."""
+    return ", ".join(f"{k} = {v!r}" for k, v in override.items())
+
+
+def table_rows(label: str, pairs) -> list[dict]:
+    """The table's rows of one deviation: each (default, other value) pair of
+    claims' verdicts, with the number of runs behind the default's statistic."""
+    return [{"deviation": label, "claim": a.thesis, "default": a.verdict,
+             "other value": b.verdict, "n": a.n} for a, b in pairs]

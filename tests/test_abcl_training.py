@@ -6,6 +6,7 @@ import torch
 
 from devrl.abcl.experiments import make_config
 from devrl.abcl.training import AbclBatch
+from devrl.device import one_thread as torch_on_one_thread
 from devrl.profiles import PROFILES
 from devrl.validation import ParameterError
 from resuming import resumes_bit_for_bit
@@ -30,10 +31,8 @@ def one_thread():
     """Multithreaded matrix kernels split their work by batch size, so results then
     agree only to rounding, which chaotic arm dynamics amplify within a few hundred
     steps; on one thread the batched and single runs are bit-identical."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+    with torch_on_one_thread():
+        yield
 
 
 @pytest.fixture(scope="module")

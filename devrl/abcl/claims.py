@@ -26,6 +26,7 @@ from devrl.abcl.curriculum import active_probabilities
 from devrl.abcl.experiments import SENSITIVITY
 from devrl.abcl.figures import MEASURES, curves, episode_shares, steps_of, success
 from devrl.claims import Claim, verdict_rng
+from devrl.sensitivity import deviation_label, table_rows
 from devrl.stats import paired_sd_ratio_interval, paired_t_interval, t_interval
 
 #: The thesis' time points (§3.3.3), in training steps.
@@ -203,15 +204,11 @@ def sensitivity(results, variants, profile) -> list[dict]:
     of ``variants`` (:func:`devrl.abcl.experiments.sensitivity_results`), on its
     runs' seeds, the book's runs of the same seeds standing for the default."""
     default, other = (claims_3_3(results, profile, m) for m in MEASURES)
-    label = f"success measure: {MEASURES['test']} → {MEASURES['evaluation']}"
-    rows = [{"deviation": label, "claim": a.thesis, "default": a.verdict,
-             "other value": b.verdict, "n": a.n} for a, b in zip(default, other)]
+    rows = table_rows(f"success measure: {MEASURES['test']} → {MEASURES['evaluation']}",
+                      zip(default, other))
     for deviation, runs in variants.items():
         seeds = len(next(iter(runs.values())))
         default = {s: r[:seeds] for s, r in results.items()}
-        override = SENSITIVITY[deviation]
-        label = ", ".join(f"{k} = {v!r}" for k, v in override.items())
-        rows += [{"deviation": label, "claim": a.thesis, "default": a.verdict,
-                  "other value": b.verdict, "n": a.n}
-                 for a, b in zip(all_claims(default, profile), all_claims(runs, profile))]
+        rows += table_rows(deviation_label(SENSITIVITY[deviation]),
+                           zip(all_claims(default, profile), all_claims(runs, profile)))
     return rows

@@ -25,6 +25,7 @@ from devrl.clic.analysis import (area, final, first_reach, global_competence, pe
                                  steps_of)
 from devrl.clic.experiments import SENSITIVITY
 from devrl.clic.layouts import LAYOUTS, shortest_path_length
+from devrl.sensitivity import deviation_label, table_rows
 
 
 def _exact(value, **kwargs) -> Claim:
@@ -355,10 +356,8 @@ def sensitivity(results, variants, profile) -> list[dict]:
         seeds = len(next(iter(variants[deviation].values())))
         default = {n: r[:seeds] for n, r in results.items()}
         other = {**default, **variants[deviation]}
-        label = ", ".join(f"{k} = {v!r}" for k, v in override.items())
         for figure in figures:
             pairs = zip(CLAIMS[figure](default, profile), CLAIMS[figure](other, profile))
-            rows += [{"deviation": label, "claim": a.thesis, "default": a.verdict,
-                      "other value": b.verdict, "n": a.n}
-                     for a, b in pairs if a.figure == figure]
+            rows += table_rows(deviation_label(override),
+                               ((a, b) for a, b in pairs if a.figure == figure))
     return rows
