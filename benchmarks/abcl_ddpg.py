@@ -51,12 +51,13 @@ def filled(runs: int) -> AbclBatch:
 
 def updates_per_second(agent: AbclBatch, u: torch.Tensor, updates: int,
                        bf16: bool = False) -> float:
-    """Agent-updates/s, in fp32 or under bf16 autocast (products in bf16, which this
-    CPU's AMX units run; parameters, Adam and the soft updates stay fp32)."""
+    """Agent-updates/s, in fp32 or with the setting ``precision="bf16"`` (products in
+    bf16, which this CPU's AMX units run; parameters, Adam and the soft updates fp32)."""
+    agent.bf16 = bf16  # what precision="bf16" sets; one filled replay serves both
     began = time.perf_counter()
-    with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
-        for _ in range(updates):
-            agent.update(u)
+    for _ in range(updates):
+        agent.update(u)
+    agent.bf16 = False
     return agent.R * updates / (time.perf_counter() - began)
 
 
@@ -140,7 +141,7 @@ def main():
     print(f"floor (all products at that rate + those passes, nothing else): {1e3 * floor:.1f} ms "
           f"per update: ratio at most {runs / floor / single:.2f}, share at most "
           f"{update_flops(64) * runs / floor / peak:.0%}")
-    print(f"batched under bf16 autocast: {best['bf16']:8.1f} agent-updates/s, "
+    print(f"batched, precision=\"bf16\": {best['bf16']:8.1f} agent-updates/s, "
           f"{best['bf16'] / batched:.2f}× fp32 (not the committed numerics)")
     print(f"ratio batched / one at a time: {batched / single:.2f}")
     print(f"share of the matrix-product peak: {flops / peak:.0%}")

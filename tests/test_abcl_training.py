@@ -159,3 +159,28 @@ def test_the_target_networks_start_as_copies_unless_the_codes_start_is_asked(one
         online, target = agent.flat[name].data, agent.flat[f"target_{name}"].data
         assert torch.equal(online[0], target[0]) and not torch.equal(online[1], target[1])
         assert torch.equal(online[0], online[1])  # the same seed: the same online networks
+
+
+def test_bf16_precision_rounds_the_updates_products_only_and_is_repeatable(one_thread):
+    """The same run in fp32 and in bf16: the same acting until the first update,
+    then critics apart by bf16's rounding (8 bits: relative 2⁻⁸ per product, far
+    above fp32's 2⁻²⁴), and two bf16 runs equal bit for bit."""
+    def critic_after(precision, steps):
+        agent = AbclBatch([(make_config("active", TINY, **SETTINGS, precision=precision), 0)])
+        for k in range(steps):
+            agent.step(k)
+        return agent.flat["critic"].data.clone()
+
+    assert torch.equal(critic_after("fp32", 64), critic_after("bf16", 64))  # no update yet
+    fp32, bf16 = critic_after("fp32", 70), critic_after("bf16", 70)
+    assert torch.equal(bf16, critic_after("bf16", 70))
+    moved = (fp32 - critic_after("fp32", 64)).abs().max()
+    assert 1e-3 * moved < (bf16 - fp32).abs().max() < 2 * moved
+
+
+def test_a_batch_cannot_mix_precisions():
+    configs = [make_config("active", TINY, precision=p) for p in ("fp32", "bf16")]
+    with pytest.raises(ValueError, match="differ in \\['precision'\\]"):
+        AbclBatch([(configs[0], 0), (configs[1], 0)])
+    with pytest.raises(ParameterError, match="precision='fp16'"):
+        make_config("active", TINY, precision="fp16")

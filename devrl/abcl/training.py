@@ -35,9 +35,12 @@ OBS, ACTIONS = 11, 2
 #: the committed runs keep their keys. ``target_start``: the target networks start
 #: as copies of the online ones, or (the code) from their own initialisation;
 #: ``replay_sampling``: uniform over every stored transition, or (the code's
-#: ``random_integers(n − 2)``) never the oldest nor the newest.
-LATE_SETTINGS = dict(target_start="copied", replay_sampling="uniform")
-LATE_CHOICES = dict(target_start=("copied", "code"), replay_sampling=("uniform", "code"))
+#: ``random_integers(n − 2)``) never the oldest nor the newest; ``precision``: the
+#: update's products in fp32, or in bf16 under autocast (this CPU's AMX units; the
+#: parameters, Adam, the soft updates, acting and the tests stay fp32), shared by a batch.
+LATE_SETTINGS = dict(target_start="copied", replay_sampling="uniform", precision="fp32")
+LATE_CHOICES = dict(target_start=("copied", "code"), replay_sampling=("uniform", "code"),
+                    precision=("fp32", "bf16"))
 
 
 def late_setting(config: dict, key: str):
@@ -59,6 +62,8 @@ class AbclBatch(Batch):
     def __init__(self, specs, device="cpu"):
         self.configs = [config for config, _ in specs]
         self.s = shared_settings(self.configs, SHARED)
+        self.bf16 = shared_settings([{"precision": late_setting(c, "precision")}
+                                     for c in self.configs], ["precision"])["precision"] == "bf16"
         flush_subnormals()
         self.device = torch.device(device)
         self.R = len(specs)
@@ -176,6 +181,10 @@ class AbclBatch(Batch):
     def update(self, u: torch.Tensor) -> None:
         """One DDPG update per run: critic, actor (inverted gradients, summed over the
         minibatch as the code, or averaged: ``actor_grad``), soft targets."""
+        with torch.autocast(self.device.type, dtype=torch.bfloat16, enabled=self.bf16):
+            self._update(u)
+
+    def _update(self, u: torch.Tensor) -> None:
         b = self.replay.sample(torch.arange(self.R, device=self.device), u,
                                self.replay_ends_excluded)
         gamma = self.s["gamma"]
