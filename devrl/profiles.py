@@ -1,8 +1,9 @@
 """The three run sizes of the book, defined once.
 
-``smoke`` checks that everything runs (CI, seconds to minutes), ``small`` makes
-the thesis' claims visible on a 2-core laptop (about half an hour a chapter),
-``paper`` is the thesis protocol (its seeds, trials and steps). A notebook takes
+``smoke`` checks that everything runs (CI, seconds to minutes), ``small`` is the
+laptop-sized check (a few hours of one core a chapter; Chapter 3's runs end before
+the thesis' time points, so its claims are not testable there), ``paper`` is the
+thesis protocol (its seeds, trials and steps). A notebook takes
 only the profile's name and derives every size from it.
 """
 
