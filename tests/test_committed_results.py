@@ -14,13 +14,15 @@ from devrl.clic import experiments as clic
 from devrl.gaze import experiments as gaze
 from devrl.profiles import DEFAULT_PROFILES, get_profile
 from devrl.provenance import REPO_ROOT
-from devrl.store import ResultStore, RunResult, version_suffix
+from devrl.store import COMMITTED_PROFILES, ResultStore, RunResult, version_suffix
 
 PROVENANCE = {"experiment", "profile", "run", "seed", "config", "config_hash", "numerics_version",
               "curves_sha256", "git", "packages", "machine", "device", "wall_time_s", "finished_at"}
 CHAPTERS = {2: gaze, 3: abcl, 4: clic}
 EXPERIMENTS = {module.EXPERIMENT: module for module in CHAPTERS.values()}
-RECORDS = sorted((REPO_ROOT / "results").glob("*/*/*/run_*.json"))
+# Only the committed profiles: smoke's runs are gitignored, local and may be dirty.
+RECORDS = sorted(path for profile in COMMITTED_PROFILES
+                 for path in (REPO_ROOT / "results").glob(f"*/{profile}/*/run_*.json"))
 
 
 def _label(config: dict) -> str:
