@@ -6,7 +6,9 @@ the executed notebooks go to ``DIR``, figures to
 ``DIR/figures/fig<chapter>_<n>.{png,svg}`` and every claim to
 ``DIR/claims.json``; without it, the book's own notebooks (``notebooks/``),
 ``figures/`` and ``claims.json`` are regenerated in place. Results come from
-(and missing ones go to) the result store, ``results/`` by default.
+(and missing ones go to) the result store, ``results/`` by default. A chapter
+executed at ``paper`` is executed again at ``small`` from its stored small runs
+(never computing one), into ``claims/small/``, for the scorecard's comparison.
 
 ``status`` prints, per chapter, how many runs are stored, stale, corrupt or
 missing and how long computing the missing ones would take; it computes
@@ -32,6 +34,8 @@ NOTEBOOKS_DIR = REPO_ROOT / "notebooks"
 CHAPTER_NOTEBOOKS = {2: "ch2_gaze.ipynb", 3: "ch3_abcl.ipynb", 4: "ch4_clic.ipynb"}
 #: Notebook metadata that changes at every execution (papermill's clock and paths).
 VOLATILE_METADATA = ("start_time", "end_time", "duration", "input_path", "output_path")
+#: The profile whose verdicts the scorecard shows beside each profile's (``claims/<it>/``).
+COMPARED_PROFILES = {"paper": "small"}
 
 
 def available_chapters() -> list[int]:
@@ -108,8 +112,9 @@ def print_status(profile: str | None, chapters: list[int], results: Path | None)
 
 def regenerate(profile: str | None, chapters: list[int], out: Path | None,
                results: Path | None) -> int:
-    """Execute the chapters' notebooks; return the number that failed."""
-    import papermill
+    """Execute the chapters' notebooks; return the number that failed. A chapter at
+    ``paper`` is also executed at ``small`` when the store holds all its small runs
+    (:func:`compare_claims`), for the scorecard's comparison."""
     from tqdm import tqdm
 
     nb_dir = (out or NOTEBOOKS_DIR).resolve()
@@ -118,23 +123,14 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
     claims_dir.mkdir(parents=True, exist_ok=True)
     failed = []
     for chapter in tqdm(chapters, desc="regenerate", unit="chapter"):
-        name = CHAPTER_NOTEBOOKS[chapter]
         claims_path = claims_dir / f"ch{chapter}.json"
-        claims_path.unlink(missing_ok=True)
-        parameters = {"profile": profile, "figures_dir": _path_for(root / "figures"),
-                      "claims_path": _path_for(claims_path),
-                      "results_dir": None if results is None else str(results.resolve())}
-        try:
-            papermill.execute_notebook(NOTEBOOKS_DIR / name, nb_dir / name,
-                                       parameters=parameters, cwd=str(NOTEBOOKS_DIR),
-                                       progress_bar=False)
-        except Exception as error:  # papermill raises many types; report and go on
+        if not _execute(chapter, profile, nb_dir, root / "figures", claims_path, results):
             failed.append(chapter)
-            claims_path.unlink(missing_ok=True)  # a failed chapter's claims are not its verdicts
-            print(f"chapter {chapter} ({name}) failed: {type(error).__name__}: {error}",
-                  file=sys.stderr)
-        if (nb_dir / name).exists():
-            clean_notebook(nb_dir / name)
+            continue
+        compared = COMPARED_PROFILES.get(resolve_profile(profile, chapter).name)
+        if compared:
+            compare_claims(chapter, compared, claims_dir / compared / f"ch{chapter}.json",
+                           results)
     _collect_claims(claims_dir, root / "claims.json")
     notebooks = {c: nb_dir / n if (nb_dir / n).exists() else NOTEBOOKS_DIR / n
                  for c, n in CHAPTER_NOTEBOOKS.items()}
@@ -142,10 +138,58 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
     from devrl.scorecard import write_scorecard
     from devrl.store import ResultStore
 
-    write_scorecard(root / "claims.json", notebooks, root / "book" / "scorecard.md")
+    write_scorecard(root / "claims.json", notebooks, root / "book" / "scorecard.md",
+                    {p: claims_dir / p for p in set(COMPARED_PROFILES.values())})
     profiles = {c: resolve_profile(profile, c).name for c in available_chapters()}
     write_appendix(profiles, ResultStore(results), root / "book" / "provenance.md")
     return len(failed)
+
+
+def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
+             claims_path: Path, results: Path | None) -> bool:
+    """Execute one chapter's notebook into ``nb_dir``, its figures to ``figures`` and
+    its claims to ``claims_path``; False (and no claims file) if it failed."""
+    import papermill
+
+    name = CHAPTER_NOTEBOOKS[chapter]
+    claims_path.parent.mkdir(parents=True, exist_ok=True)
+    claims_path.unlink(missing_ok=True)
+    parameters = {"profile": profile, "figures_dir": _path_for(figures),
+                  "claims_path": _path_for(claims_path),
+                  "results_dir": None if results is None else str(results.resolve())}
+    try:
+        papermill.execute_notebook(NOTEBOOKS_DIR / name, nb_dir / name, parameters=parameters,
+                                   cwd=str(NOTEBOOKS_DIR), progress_bar=False)
+        ok = True
+    except Exception as error:  # papermill raises many types; report and go on
+        claims_path.unlink(missing_ok=True)  # a failed chapter's claims are not its verdicts
+        print(f"chapter {chapter} ({name}) failed: {type(error).__name__}: {error}",
+              file=sys.stderr)
+        ok = False
+    if (nb_dir / name).exists():
+        clean_notebook(nb_dir / name)
+    return ok
+
+
+def compare_claims(chapter: int, profile: str, claims_path: Path, results: Path | None) -> bool:
+    """The chapter's claims on its stored runs at ``profile`` (the scorecard shows them
+    beside the book's verdicts, so that a reader sees which ones the longer runs
+    changed), written to ``claims_path``; only from stored runs: if the store lacks
+    any, nothing is computed and ``claims_path`` is removed, so no stale set remains."""
+    import tempfile
+
+    from devrl.status import survey
+    from devrl.store import ResultStore
+
+    claims_path.unlink(missing_ok=True)
+    status = survey(chapter, get_profile(profile), ResultStore(results))
+    if not status.runs or status.to_compute:
+        print(f"chapter {chapter}: not compared with {profile}: {status.to_compute} of "
+              f"{status.runs} runs not stored")
+        return False
+    with tempfile.TemporaryDirectory() as scratch:  # its notebook and figures are not the book's
+        return _execute(chapter, profile, Path(scratch), Path(scratch) / "figures",
+                        claims_path, results)
 
 
 def _path_for(path: Path) -> str:

@@ -184,6 +184,22 @@ def test_the_scorecard_counts_the_regenerated_claims(regenerated):
     assert total in page and page.count('<a href="../notebooks/') == len(claims)
 
 
+def test_compared_claims_come_from_the_stored_runs_alone(regenerated, smoke_root, tmp_path):
+    from devrl.cli import compare_claims
+
+    results = smoke_root / "results"
+    before = _snapshot(results)
+    path = tmp_path / "claims" / "smoke" / "ch3.json"
+    assert compare_claims(3, "smoke", path, results)
+    # the same runs give the same verdicts as the page's own execution
+    assert json.loads(path.read_text()) == json.loads((regenerated / "claims" / "ch3.json").read_text())
+    stale = tmp_path / "claims" / "small" / "ch3.json"
+    stale.parent.mkdir(parents=True)
+    stale.write_text("[]")
+    assert not compare_claims(3, "small", stale, results)  # no small run stored: none computed
+    assert not stale.exists() and _snapshot(results) == before
+
+
 def test_the_provenance_page_counts_every_run_the_chapters_show(regenerated, smoke_root):
     from devrl.profiles import get_profile
     from devrl.status import survey

@@ -7,9 +7,9 @@ from devrl.claims import Claim
 from devrl.scorecard import figure_anchors, scorecard
 
 
-def _claim(chapter, figure, verdict):
+def _claim(chapter, figure, verdict, profile="small"):
     nan = float("nan")
-    return Claim(chapter, figure, f"claim of {figure}", "s", nan, nan, nan, verdict, "small", 4)
+    return Claim(chapter, figure, f"claim of {figure}", "s", nan, nan, nan, verdict, profile, 4)
 
 
 def _notebook(tmp_path, name, headings):
@@ -35,3 +35,22 @@ def test_counts_and_links_follow_the_claims(tmp_path):
 def test_figure_anchors_are_the_sections_html_ids(tmp_path):
     notebook = _notebook(tmp_path, "ch3", ["What ACTIVE-ε practises (Figure 3.5)"])
     assert figure_anchors(notebook) == {"3.5": "what-active-practises-figure-3-5"}
+
+
+def test_a_comparison_shows_the_other_profiles_verdicts_and_counts_the_changes(tmp_path):
+    notebooks = {4: _notebook(tmp_path, "ch4", ["Imitating Bob (Figure 4.2)"])}
+    claims = [_claim(4, "4.2A", "holds", "paper"), _claim(4, "4.2B", "holds", "paper"),
+              _claim(4, "4.2C", "inconclusive", "paper")]
+    small = [_claim(4, "4.2A", "holds"), _claim(4, "4.2B", "not testable at this profile"),
+             _claim(4, "4.2C", "does not hold")]
+    page = scorecard(claims, notebooks, {4: small})
+    assert "| 4 | 2 | 0 | 1 | 0 | 3 |" in page and "| 4 at small | 1 | 1 | 0 | 1 | 3 |" in page
+    assert "| **all** | 2 | 0 | 1 | 0 | 3 |" in page  # the book's claims only
+    assert "2 of 3 verdicts differ, 1 of them because the claim was not testable" in page
+    assert "4.2A</a> | claim of 4.2A | holds | paper | holds |" in page
+    assert "4.2B</a> | claim of 4.2B | holds | paper | **not testable at this profile** |" in page
+    # a claim the other profile lacks is shown as such and not counted as a change
+    page = scorecard(claims, notebooks, {4: small[:2]})
+    assert "4.2C</a> | claim of 4.2C | inconclusive | paper | — |" in page
+    assert "1 of 3 verdicts differ" in page
+    assert "at small" not in scorecard(claims, notebooks)
