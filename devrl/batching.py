@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 
-def shared_settings(configs, keys) -> dict:
-    """The values of ``keys`` that all ``configs`` share; raises if a batch mixes them."""
-    first = {key: configs[0][key] for key in keys}
-    for config in configs[1:]:
-        different = [key for key in keys if config[key] != first[key]]
+def shared_settings(configs, keys, defaults=None) -> dict:
+    """The values of ``keys`` that all ``configs`` share, a key a config does not
+    name taking its value in ``defaults``; raises if a batch mixes them."""
+    values = [{key: config[key] if defaults is None or key in config else defaults[key]
+               for key in keys} for config in configs]
+    for other in values[1:]:
+        different = [key for key in keys if other[key] != values[0][key]]
         if different:
             raise ValueError(f"configs cannot train in one batch: they differ in {different}")
-    return first
+    return values[0]

@@ -62,8 +62,7 @@ class AbclBatch(Batch):
     def __init__(self, specs, device="cpu"):
         self.configs = [config for config, _ in specs]
         self.s = shared_settings(self.configs, SHARED)
-        self.bf16 = shared_settings([{"precision": late_setting(c, "precision")}
-                                     for c in self.configs], ["precision"])["precision"] == "bf16"
+        self.bf16 = shared_settings(self.configs, ["precision"], LATE_SETTINGS)["precision"] == "bf16"
         flush_subnormals()
         self.device = torch.device(device)
         self.R = len(specs)
