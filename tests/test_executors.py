@@ -119,7 +119,10 @@ def test_a_new_local_cluster_runs_its_workers_at_the_drivers_priority():
 
 
 CTRL_C_DRIVER = """
+import faulthandler
+import signal
 import sys
+faulthandler.register(signal.SIGUSR1)  # the test asks a driver that does not stop where it is
 import ray
 import ray_tasks
 from devrl.executors import RayExecutor
@@ -141,9 +144,17 @@ def test_a_driver_stopped_with_ctrl_c_keeps_what_came_back_and_a_rerun_computes_
     deadline = time.monotonic() + 240
     while not list(tmp_path.rglob("run_*.json")) and time.monotonic() < deadline:
         time.sleep(0.5)  # the fast batch (one of the two Ray tasks) comes back
+    assert list(tmp_path.rglob("run_*.json")), "the fast batch did not come back in 240 s"
     driver.send_signal(signal.SIGINT)
     try:
         _, stderr = driver.communicate(timeout=120)  # the slow task would wait 300 s
+    except subprocess.TimeoutExpired:  # seen once on a loaded machine: say where it hung
+        driver.send_signal(signal.SIGUSR1)
+        time.sleep(5)
+        driver.kill()
+        _, stderr = driver.communicate(timeout=60)
+        pytest.fail(f"the driver did not stop within 120 s of Ctrl-C; its threads:\n"
+                    f"{stderr[-8000:]}")
     finally:
         driver.kill()  # if still running: neither it nor its cluster outlives the test
         driver.wait()
