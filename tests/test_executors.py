@@ -123,6 +123,9 @@ import faulthandler
 import signal
 import sys
 faulthandler.register(signal.SIGUSR1)  # the test asks a driver that does not stop where it is
+# Ctrl-C as a terminal gives it: a test run in the background of a shell without job
+# control (`make test &` in a script) inherits SIGINT ignored, and Python keeps it so
+signal.signal(signal.SIGINT, signal.default_int_handler)
 import ray
 import ray_tasks
 from devrl.executors import RayExecutor
@@ -148,7 +151,7 @@ def test_a_driver_stopped_with_ctrl_c_keeps_what_came_back_and_a_rerun_computes_
     driver.send_signal(signal.SIGINT)
     try:
         _, stderr = driver.communicate(timeout=120)  # the slow task would wait 300 s
-    except subprocess.TimeoutExpired:  # seen once on a loaded machine: say where it hung
+    except subprocess.TimeoutExpired:  # say where it hung
         driver.send_signal(signal.SIGUSR1)
         time.sleep(5)
         driver.kill()
