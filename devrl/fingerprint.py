@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from devrl.provenance import REPO_ROOT, package_versions
+from devrl.provenance import REPO_ROOT, package_versions, torch_cpu_capability
 
 EXPERIMENTS = ("gaze", "abcl", "clic")
 BLOCKS = ("early", "full")
@@ -57,13 +57,12 @@ def experiments_module(experiment: str):
 
 def platform_tag() -> dict:
     """What decides the rounding of a computation on this machine."""
-    import torch
     from numpy._core._multiarray_umath import __cpu_features__
 
     packages = package_versions()
     return {"machine": platform.machine(),
             "cpu_features": sorted(name for name, on in __cpu_features__.items() if on),
-            "torch_cpu_capability": torch.backends.cpu.get_cpu_capability(),
+            "torch_cpu_capability": torch_cpu_capability(),
             "openblas_coretype": os.environ.get("OPENBLAS_CORETYPE"),
             "packages": {name: packages[name] for name in ("python", "numpy", "scipy", "torch",
                                                          "mujoco")}}

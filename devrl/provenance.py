@@ -69,10 +69,31 @@ def package_versions() -> dict:
     return versions
 
 
+def cpu_model(cpuinfo: Path = Path("/proc/cpuinfo")) -> str | None:
+    """The CPU's model name (Linux's ``cpuinfo``, else what ``platform`` knows)."""
+    try:
+        for line in cpuinfo.read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or None
+
+
+def torch_cpu_capability() -> str:
+    """The instruction set torch's CPU kernels dispatch to (AVX2, AVX512, …): with
+    the CPU, what decides a run's rounding, so what another machine must match to
+    give a stored run's numbers bit for bit."""
+    import torch
+
+    return torch.backends.cpu.get_cpu_capability()
+
+
 def machine() -> dict:
     """The host a run computed on."""
     return {"platform": platform.platform(), "processor": platform.machine(),
-            "node": platform.node()}
+            "node": platform.node(), "cpu": cpu_model(),
+            "torch_cpu_capability": torch_cpu_capability()}
 
 
 @functools.cache

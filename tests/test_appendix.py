@@ -1,0 +1,14 @@
+"""The provenance page's machine column, from hand-made records."""
+
+from devrl.appendix import machine_label
+
+
+def test_a_machine_shows_its_cpu_and_torchs_kernels():
+    machine = {"processor": "x86_64", "node": "vm", "cpu": "AMD EPYC 7B13",
+               "torch_cpu_capability": "AVX2"}
+    assert machine_label(machine) == "x86_64, AMD EPYC 7B13, torch AVX2"
+    assert machine_label({**machine, "cpu": None}) == "x86_64, unknown CPU, torch AVX2"
+
+
+def test_a_record_stored_before_the_cpu_was_recorded_says_so():
+    assert machine_label({"processor": "x86_64", "node": "vm"}) == "x86_64, CPU not recorded"
