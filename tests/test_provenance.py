@@ -52,3 +52,11 @@ def test_the_code_a_process_runs_is_the_tree_when_it_started(tmp_path, monkeypat
         assert start["changed"] == []
     finally:
         provenance.code_at_start.cache_clear()
+
+
+def test_the_cpu_model_is_read_from_cpuinfo(tmp_path):
+    cpuinfo = tmp_path / "cpuinfo"
+    cpuinfo.write_text("processor\t: 0\nvendor_id\t: AuthenticAMD\nmodel name\t: AMD EPYC 7B13\n"
+                       "processor\t: 1\nmodel name\t: AMD EPYC 7B13\n")
+    assert provenance.cpu_model(cpuinfo) == "AMD EPYC 7B13"
+    assert provenance.cpu_model(tmp_path / "absent") == (provenance.platform.processor() or None)

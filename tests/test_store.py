@@ -170,16 +170,12 @@ def test_a_batch_finding_its_checkpoint_is_recorded_as_resumed(tmp_path):
 
 
 def test_the_record_names_the_cpu_and_torchs_kernels(tmp_path):
-    from devrl import provenance
-
-    cpuinfo = tmp_path / "cpuinfo"
-    cpuinfo.write_text("processor\t: 0\nvendor_id\t: AuthenticAMD\nmodel name\t: AMD EPYC 7B13\n"
-                       "processor\t: 1\nmodel name\t: AMD EPYC 7B13\n")
-    assert provenance.cpu_model(cpuinfo) == "AMD EPYC 7B13"
-    [result] = ResultStore(tmp_path / "store").get_or_compute("toy", "smoke", CONFIG, [0],
-                                                              Counting(), numerics=1)
     import torch
 
+    from devrl import provenance
+
+    [result] = ResultStore(tmp_path).get_or_compute("toy", "smoke", CONFIG, [0], Counting(),
+                                                    numerics=1)
     machine = result.record["machine"]
     assert machine["torch_cpu_capability"] == torch.backends.cpu.get_cpu_capability()
     assert machine["cpu"] == provenance.cpu_model()
