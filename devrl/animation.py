@@ -4,7 +4,10 @@ beside the chapter's figures, and embedded in the chapter page.
 
 A chapter writes ``anim<chapter>.gif`` and ``anim<chapter>.png``; both are
 byte-for-byte the same when the run is (frames drawn without clocks, GIF
-written by Pillow), so a rebuild leaves them unchanged.
+written by Pillow), so a rebuild leaves them unchanged. A drawing made on
+another machine may differ by a few pixels (Chapter 3's MuJoCo frames: the
+actor's float products and the software renderer depend on the CPU); such a
+redrawing keeps the files already there (:data:`REDRAWN_PIXELS`).
 """
 
 from __future__ import annotations
@@ -22,6 +25,11 @@ from devrl.precompute import compute_of
 MAX_BYTES = 2_000_000
 #: Colours of each GIF frame (the drawings use a handful).
 COLOURS = 32
+#: A redrawing whose every frame differs from the saved one in at most this
+#: share of its pixels is the same picture: the saved file is kept (measured:
+#: Chapter 3's frames drawn from the same run on two machines differ in at most
+#: 14 of their 25,600 pixels).
+REDRAWN_PIXELS = 1e-3
 
 
 class AnimationTooLarge(RuntimeError):
@@ -89,8 +97,25 @@ def save_animation(frames: list[np.ndarray], directory: str | Path, chapter: int
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     gif, poster = directory / f"anim{chapter}.gif", directory / f"anim{chapter}.png"
-    atomic_write(gif, lambda handle: handle.write(data))
     buffer = io.BytesIO()
     Image.fromarray(frames[0]).save(buffer, format="PNG")
-    atomic_write(poster, lambda handle: handle.write(buffer.getvalue()))
+    for path, content in ((gif, data), (poster, buffer.getvalue())):
+        if not (path.exists() and _same_picture(path.read_bytes(), content)):
+            atomic_write(path, lambda handle, content=content: handle.write(content))
     return gif, poster
+
+
+def _same_picture(saved: bytes, drawn: bytes) -> bool:
+    """Whether two images (GIF or PNG) have the same frames, timing and size, each
+    frame differing in at most :data:`REDRAWN_PIXELS` of its pixels."""
+    from PIL import Image, ImageSequence
+
+    a, b = Image.open(io.BytesIO(saved)), Image.open(io.BytesIO(drawn))
+    if (a.format, a.size, getattr(a, "n_frames", 1), a.info.get("duration")) != \
+            (b.format, b.size, getattr(b, "n_frames", 1), b.info.get("duration")):
+        return False
+    for x, y in zip(ImageSequence.Iterator(a), ImageSequence.Iterator(b)):
+        changed = np.any(np.asarray(x.convert("RGB")) != np.asarray(y.convert("RGB")), -1)
+        if changed.mean() > REDRAWN_PIXELS:
+            return False
+    return True

@@ -202,6 +202,46 @@ def _moves(claim: Claim, sensitivity: list[dict]) -> list[str]:
             and row["other value"] != row["default"]]
 
 
+def single_run_influence(evaluate, results: dict[str, list], unit: str = "run") -> list[dict]:
+    """The decided verdicts that one run alone decides. ``evaluate(results)``
+    gives a page's claims from ``{name: [run per seed]}``; each is evaluated again
+    without run i of every name (run i shares its seed across names, so paired
+    runs stay paired). Rows ``figure``, ``claim``, ``verdict``, ``unit``, ``run``
+    (its index), ``without`` (the verdict then) for every claim that holds or does
+    not hold and whose verdict changes, when the interval without the run is still
+    calibrated: a verdict that changes only because no interval is verified at
+    n − 1 says nothing about the run. ``unit`` names a run on the page ("run",
+    "seed", "trial")."""
+    full = evaluate(results)
+    rows = []
+    for i in range(max(len(runs) for runs in results.values())):
+        without = evaluate({name: list(runs[:i]) + list(runs[i + 1:])
+                            for name, runs in results.items()})
+        for a, b in zip(full, without, strict=True):
+            if (a.figure, a.thesis) != (b.figure, b.thesis):
+                raise ValueError(f"evaluate gave {b.thesis!r} where {a.thesis!r} was expected")
+            if a.verdict in (HOLDS, FAILS) and b.verdict != a.verdict and not np.isnan(b.ci_low):
+                rows.append({"figure": a.figure, "claim": a.thesis, "verdict": a.verdict,
+                             "unit": unit, "run": i, "without": b.verdict})
+    return rows
+
+
+def _rests_on(claim: Claim, influence: list[dict]) -> str:
+    """Which single runs overturn ``claim``'s verdict, and into what, in words
+    (a count beyond three runs: the verdict is then at its boundary, not on one
+    outlier)."""
+    rows = [r for r in influence if (r["figure"], r["claim"]) == (claim.figure, claim.thesis)
+            and r["verdict"] == claim.verdict]
+    parts = []
+    for without in dict.fromkeys(r["without"] for r in rows):
+        runs = [r for r in rows if r["without"] == without]
+        unit = runs[0]["unit"]
+        which = (_join([f"{unit} {r['run']}" for r in runs]) if len(runs) <= 3 else
+                 f"any one of {len(runs)} of its {claim.n} {unit}s")
+        parts.append(f"without {which} it is “{without}”")
+    return _join(parts) if parts else ""
+
+
 def _why_undecided(c: Claim) -> str:
     if np.isnan(c.ci_low):
         return f"no calibrated interval at n = {c.n}"
@@ -210,14 +250,17 @@ def _why_undecided(c: Claim) -> str:
             "claim's boundary")
 
 
-def reproduction(claims: list[Claim], sensitivity: list[dict]) -> str:
+def reproduction(claims: list[Claim], sensitivity: list[dict],
+                 influence: list[dict] = ()) -> str:
     """What reproduces on a chapter page, in words (Markdown): the verdict counts,
     then every claim that is not reproduced, with the most likely reason the
     data give: a deviation whose other value changes its verdict (a row of the
     ``sensitivity`` table: ``claim``, ``deviation``, ``default``, ``other value``),
-    an interval on both sides (seeds, noise), runs too short (not testable);
-    and the claims that hold only under this page's choices. Written from the
-    claims and the table, so it changes with them."""
+    a single run without which its verdict changes (``influence``, rows of
+    :func:`single_run_influence`), an interval on both sides (seeds, noise),
+    runs too short (not testable); and the claims that hold only under this
+    page's choices or only with one run. Written from the claims and the tables,
+    so it changes with them."""
     claims = list(claims)
     if not claims:
         return "No claim of the thesis is tested on this page."
@@ -225,10 +268,13 @@ def reproduction(claims: list[Claim], sensitivity: list[dict]) -> str:
     lines = [summary.replace("Of the thesis'", "Over the whole page, of the thesis'", 1), ""]
     by = {v: [c for c in claims if c.verdict == v] for v in VERDICTS}
     moved = {id(c): _moves(c, sensitivity) for c in claims}
+    one_run = {id(c): _rests_on(c, list(influence)) for c in claims}
     for c in by[FAILS]:
         reason = (f"its verdict is {_join(moved[id(c)])} (sensitivity table): a deviation is "
                   "the likely reason" if moved[id(c)] else
                   "no deviation of the sensitivity table changes this verdict")
+        if one_run[id(c)]:
+            reason += f"; one run turns it: {one_run[id(c)]}"
         lines.append(f"- Not reproduced: {_quoted(c)}: {c.statistic} = {_numbers(c)[0]}; "
                      f"{reason}.")
     for c in by[INCONCLUSIVE]:
@@ -240,6 +286,9 @@ def reproduction(claims: list[Claim], sensitivity: list[dict]) -> str:
     for c in fragile:
         lines.append(f"- Holds only under this page's choices: {_quoted(c)}: its verdict is "
                      f"{_join(moved[id(c)])}.")
+    for c in by[HOLDS]:
+        if one_run[id(c)]:
+            lines.append(f"- Holds narrowly: {_quoted(c)}: {one_run[id(c)]}.")
     if len(lines) == 2:
         lines.append("- Every claim tested here holds.")
     reasons = [
@@ -248,7 +297,9 @@ def reproduction(claims: list[Claim], sensitivity: list[dict]) -> str:
         (sum(not np.isnan(c.ci_low) for c in by[INCONCLUSIVE]),
          "undecided have intervals that more runs would narrow"),
         (len(by[NOT_TESTABLE]), "need runs longer than this profile's"),
-        (len(fragile), "that hold depend on a deviation's default")]
+        (len(fragile), "that hold depend on a deviation's default"),
+        (sum(bool(one_run[id(c)]) for c in by[HOLDS] + by[FAILS]),
+         "decided turn on a single run")]
     said = [f"{count} {text}" for count, text in reasons if count]
     if said:
         lines += ["", f"Likely reasons, from the data: of these claims, {'; '.join(said)}."]

@@ -181,3 +181,34 @@ def test_the_clic_animation_is_summed_up_from_its_rollouts(monkeypatch):
     monkeypatch.setattr(watch, "rollouts", lambda online, layout: shown[:1])
     assert watch.outcome({"online": None}) == (
         "Its final network completes 1 of 1 objects (O1 in 14 steps).")
+
+
+def _big_frames(dot=None):
+    """Two 40 × 40 frames (1,600 pixels) of a moving square, with one more pixel
+    lit at ``dot``."""
+    out = []
+    for k in range(2):
+        frame = np.zeros((40, 40, 3), np.uint8)
+        frame[10:20, 10 + k:20 + k] = (255, 0, 0)
+        if dot is not None:
+            frame[dot] = (255, 255, 255)
+        out.append(frame)
+    return out
+
+
+def test_a_redrawing_a_pixel_off_keeps_the_saved_files_and_a_changed_one_replaces_them(
+        tmp_path, monkeypatch):
+    gif, poster = animation.save_animation(_big_frames(), tmp_path, 9, fps=4)
+    saved = gif.read_bytes(), poster.read_bytes()
+    # one pixel of 1,600 (0.06%) is within REDRAWN_PIXELS (0.1%): the same picture
+    animation.save_animation(_big_frames(dot=(30, 30)), tmp_path, 9, fps=4)
+    assert (gif.read_bytes(), poster.read_bytes()) == saved
+    # at 0.05% it is another picture: both files are written as drawn
+    monkeypatch.setattr(animation, "REDRAWN_PIXELS", 5e-4)
+    animation.save_animation(_big_frames(dot=(30, 30)), tmp_path, 9, fps=4)
+    assert gif.read_bytes() != saved[0] and poster.read_bytes() != saved[1]
+    assert np.asarray(Image.open(poster).convert("RGB"))[30, 30].tolist() == [255, 255, 255]
+    # another timing is another animation, whatever its frames
+    monkeypatch.undo()
+    animation.save_animation(_big_frames(dot=(30, 30)), tmp_path, 9, fps=5)
+    assert Image.open(gif).info["duration"] == 200

@@ -130,3 +130,46 @@ def test_the_reproduction_paragraph_gives_each_unreproduced_claim_its_reason_fro
     assert ("- Not reproduced: Figure 4.5, “O1 and O6 equally”: share = 0.850; its verdict is "
             "“holds” under reward = 'code' (sensitivity table): a deviation is the likely "
             "reason.") in reproduction([fails], moved).splitlines()
+
+
+def _gap_claim(results):
+    """A claim on the paired gap a − b: holds above 1, with the interval mean ± 0.5
+    (none below 3 runs)."""
+    gap = np.asarray(results["a"], float) - np.asarray(results["b"], float)
+    ci = (gap.mean() - 0.5, gap.mean() + 0.5) if len(gap) >= 3 else (np.nan, np.nan)
+    return [Claim.test(chapter=3, figure="3.3", thesis="a beats b", statistic="a − b",
+                       value=gap.mean(), ci=ci, direction="greater", threshold=1.0,
+                       profile="paper", n=len(gap))]
+
+
+def test_single_run_influence_finds_the_one_run_that_turns_a_verdict():
+    from devrl.claims import single_run_influence
+    # gaps 1, 1, 1, −5: mean −0.5, [−1, 0], does not hold; without run 3 the mean
+    # is 1, [0.5, 1.5], inconclusive; without run 0 it is −1, still does not hold
+    runs = {"a": [1, 1, 1, -3], "b": [0, 0, 0, 2]}
+    assert _gap_claim(runs)[0].verdict == FAILS
+    assert single_run_influence(_gap_claim, runs) == [
+        {"figure": "3.3", "claim": "a beats b", "verdict": FAILS, "unit": "run", "run": 3,
+         "without": INCONCLUSIVE}]
+    # three runs: without one, no interval is computed at n = 2, so nothing is said
+    assert single_run_influence(_gap_claim, {"a": [1, 1, -5], "b": [0, 0, 0]}) == []
+
+
+def test_the_reproduction_paragraph_says_which_verdicts_one_run_turns():
+    from devrl.claims import reproduction
+    fails = Claim(3, "3.3", "a beats b", "a − b", -0.5, -1.0, 0.0, FAILS, "paper", 4)
+    holds = Claim(4, "4.3", "CLIC-RND first", "Δ", 0.7, 0.02, 1.38, HOLDS, "paper", 10)
+    influence = [{"figure": "3.3", "claim": "a beats b", "verdict": FAILS, "unit": "run",
+                  "run": 3, "without": INCONCLUSIVE}]
+    influence += [{"figure": "4.3", "claim": "CLIC-RND first", "verdict": HOLDS, "unit": "seed",
+                   "run": i, "without": INCONCLUSIVE} for i in (0, 1, 4, 9)]
+    lines = reproduction([fails, holds], [], influence).splitlines()
+    assert ("- Not reproduced: Figure 3.3, “a beats b”: a − b = -0.50; no deviation of the "
+            "sensitivity table changes this verdict; one run turns it: without run 3 it is "
+            "“inconclusive”.") in lines
+    assert ("- Holds narrowly: Figure 4.3, “CLIC-RND first”: without any one of 4 of its 10 "
+            "seeds it is “inconclusive”.") in lines
+    assert lines[-1] == ("Likely reasons, from the data: of these claims, 2 decided turn on a "
+                         "single run.")
+    # a verdict of another figure's claim of the same sentence is not this one's
+    assert "one run turns it" not in reproduction([fails], [], [dict(influence[0], figure="3.4")])

@@ -344,6 +344,11 @@ CLAIMS = {"4.2A": claims_4_2, "4.3": claims_4_3, "4.4": claims_4_4, "4.5": claim
           "4.6": claims_4_6}
 
 
+def all_claims(results, profile) -> list[Claim]:
+    """Every claim of Figures 4.2-4.7 on ``results``, in the page's order."""
+    return [c for claims in (*CLAIMS.values(), claims_4_7) for c in claims(results, profile)]
+
+
 def sensitivity(results, variants, profile) -> list[dict]:
     """The verdicts of the claims each deviation could move, on the sensitivity
     runs' seeds: under this page's default (the same seeds of the book's runs)

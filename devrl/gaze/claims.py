@@ -312,6 +312,12 @@ def claims_2_7(results, profile, measure: str = "window") -> list[Claim]:
     return claims
 
 
+def all_claims(results, profile) -> list[Claim]:
+    """Every claim of Figures 2.3-2.7 on ``results``, in the page's order."""
+    return [c for claims in (claims_2_3, claims_2_4, claims_2_5, claims_2_6, claims_2_7)
+            for c in claims(results, profile)]
+
+
 def sensitivity(results, planners, tutors, profile) -> list[dict]:
     """The verdicts of the claims each deviation could move, under its default
     and its other value: the planner (Figure 2.3's claims on the planner
