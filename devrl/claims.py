@@ -259,8 +259,8 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
     a single run without which its verdict changes (``influence``, rows of
     :func:`single_run_influence`), an interval on both sides (seeds, noise),
     runs too short (not testable); and the claims that hold only under this
-    page's choices or only with one run. Written from the claims and the tables,
-    so it changes with them."""
+    page's choices or so narrowly that one run turns them. Written from the
+    claims and the tables, so it changes with them."""
     claims = list(claims)
     if not claims:
         return "No claim of the thesis is tested on this page."
