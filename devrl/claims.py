@@ -268,7 +268,8 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
     lines = [summary.replace("Of the thesis'", "Over the whole page, of the thesis'", 1), ""]
     by = {v: [c for c in claims if c.verdict == v] for v in VERDICTS}
     moved = {id(c): _moves(c, sensitivity) for c in claims}
-    one_run = {id(c): _rests_on(c, list(influence)) for c in claims}
+    influence = list(influence)
+    one_run = {id(c): _rests_on(c, influence) for c in claims}
     for c in by[FAILS]:
         reason = (f"its verdict is {_join(moved[id(c)])} (sensitivity table): a deviation is "
                   "the likely reason" if moved[id(c)] else
