@@ -30,12 +30,22 @@ def machine_label(machine: dict) -> str:
             f"torch {machine['torch_cpu_capability']}")
 
 
+def compute_label(records: list[dict]) -> str:
+    """The records' summed wall time; a run resumed from a checkpoint recorded the
+    wall time of its last process only, so the sum is a lower bound and says so."""
+    total = duration(sum(r["wall_time_s"] for r in records))
+    resumed = sum(bool(r["resumed"]) for r in records)
+    return f"≥ {total} ({resumed} resumed: their last process only)" if resumed else total
+
+
 def appendix(chapters: dict[int, str], store: ResultStore) -> str:
     """The page (MyST markdown) for ``chapters`` ({chapter: profile})."""
     lines = ["# Provenance of the results", "",
              "Every run behind the chapter pages, from its stored record (`results/`): the "
              "count in parentheses is the number of runs. Compute time is each batch's wall "
-             "time shared among its runs, summed. A machine is its architecture, CPU and the "
+             "time shared among its runs, summed; a run resumed from a checkpoint after a stop "
+             "recorded its last process only, so there the sum is a lower bound (the "
+             "README gives the chapters' measured totals). A machine is its architecture, CPU and the "
              "instruction set torch's kernels used (torch AVX2, …): the rounding a rerun must "
              "share to give a run's numbers bit for bit (elsewhere each run differs by "
              "rounding, which grows over training; runs stored before records named the CPU "
@@ -51,10 +61,9 @@ def appendix(chapters: dict[int, str], store: ResultStore) -> str:
         commits = Counter(f"`{(r['git']['commit'] or '?')[:10]}`"
                           + (" dirty" if r["git"]["dirty"] else "") for r in records)
         numerics = Counter(str(r["numerics_version"]) for r in records)
-        total = sum(r["wall_time_s"] for r in records)
         command = (f"`DEVRL_RESULTS=DIR/results python -m devrl regenerate --chapter {chapter} "
                    f"--profile {profile} --out DIR`")
-        lines.append(f"| {chapter} | {profile} | {len(records)} | {duration(total)} | "
+        lines.append(f"| {chapter} | {profile} | {len(records)} | {compute_label(records)} | "
                      f"{_listed(devices)} | {_listed(machines)} | {_listed(commits)} | "
                      f"{_listed(numerics)} | {command} |")
     return "\n".join(lines) + "\n"

@@ -195,11 +195,22 @@ def _quoted(c: Claim) -> str:
     return f"Figure {c.figure}, “{c.thesis}”"
 
 
-def _moves(claim: Claim, sensitivity: list[dict]) -> list[str]:
-    """The deviations of the sensitivity table under which ``claim``'s verdict changes."""
-    return [f"“{row['other value']}” under {row['deviation']}" for row in sensitivity
-            if row["claim"] == claim.thesis and row["default"] == claim.verdict
-            and row["other value"] != row["default"]]
+def _moves(claim: Claim, sensitivity: list[dict]) -> tuple[list[str], list[str]]:
+    """The deviations of the sensitivity table under which ``claim``'s verdict
+    changes: (reversed, weakened). Reversed: the other value decides it otherwise
+    (holds ↔ does not hold, or an undecided claim decided); weakened: a decided
+    claim the other value leaves undecided, on the table's runs (often fewer than
+    the page's), which neither confirms nor reverses it."""
+    reversed_, weakened = [], []
+    for row in sensitivity:
+        if row["claim"] != claim.thesis or row["default"] != claim.verdict \
+                or row["other value"] == row["default"]:
+            continue
+        decided = row["other value"] in (HOLDS, FAILS)
+        (reversed_ if decided or claim.verdict not in (HOLDS, FAILS) else weakened).append(
+            f"“{row['other value']}” under {row['deviation']}"
+            + ("" if decided else f" on n = {row['n']}"))
+    return reversed_, weakened
 
 
 def single_run_influence(evaluate, results: dict[str, list], unit: str = "run") -> list[dict]:
@@ -254,8 +265,10 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
                  influence: list[dict] = ()) -> str:
     """What reproduces on a chapter page, in words (Markdown): the verdict counts,
     then every claim that is not reproduced, with the most likely reason the
-    data give: a deviation whose other value changes its verdict (a row of the
-    ``sensitivity`` table: ``claim``, ``deviation``, ``default``, ``other value``),
+    data give: a deviation whose other value decides it otherwise (a row of the
+    ``sensitivity`` table: ``claim``, ``deviation``, ``default``, ``other value``,
+    ``n``; one that only leaves a decided claim undecided on the table's runs is
+    reported as such, not taken as the reason),
     a single run without which its verdict changes (``influence``, rows of
     :func:`single_run_influence`), an interval on both sides (seeds, noise),
     runs too short (not testable); and the claims that hold only under this
@@ -268,37 +281,51 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
     lines = [summary.replace("Of the thesis'", "Over the whole page, of the thesis'", 1), ""]
     by = {v: [c for c in claims if c.verdict == v] for v in VERDICTS}
     moved = {id(c): _moves(c, sensitivity) for c in claims}
+    reversed_ = {key: pair[0] for key, pair in moved.items()}
+    weakened = {key: pair[1] for key, pair in moved.items()}
     influence = list(influence)
     one_run = {id(c): _rests_on(c, influence) for c in claims}
     for c in by[FAILS]:
-        reason = (f"its verdict is {_join(moved[id(c)])} (sensitivity table): a deviation is "
-                  "the likely reason" if moved[id(c)] else
-                  "no deviation of the sensitivity table changes this verdict")
+        if reversed_[id(c)]:
+            reason = (f"its verdict is {_join(reversed_[id(c)])} (sensitivity table): a "
+                      "deviation is the likely reason")
+        elif weakened[id(c)]:
+            reason = (f"it is {_join(weakened[id(c)])} (sensitivity table), which neither "
+                      "confirms nor reverses it")
+        else:
+            reason = "no deviation of the sensitivity table changes this verdict"
         if one_run[id(c)]:
             reason += f"; one run turns it: {one_run[id(c)]}"
         lines.append(f"- Not reproduced: {_quoted(c)}: {c.statistic} = {_numbers(c)[0]}; "
                      f"{reason}.")
     for c in by[INCONCLUSIVE]:
-        extra = f"; its verdict is {_join(moved[id(c)])}" if moved[id(c)] else ""
+        extra = f"; its verdict is {_join(reversed_[id(c)])}" if reversed_[id(c)] else ""
         lines.append(f"- Undecided: {_quoted(c)}: {_why_undecided(c)}{extra}.")
     for c in by[NOT_TESTABLE]:
         lines.append(f"- Not testable: {_quoted(c)}: {c.note}.")
-    fragile = [c for c in by[HOLDS] if moved[id(c)]]
+    fragile = [c for c in by[HOLDS] if reversed_[id(c)]]
     for c in fragile:
         lines.append(f"- Holds only under this page's choices: {_quoted(c)}: its verdict is "
-                     f"{_join(moved[id(c)])}.")
+                     f"{_join(reversed_[id(c)])}.")
+    for c in by[HOLDS]:
+        if weakened[id(c)] and not reversed_[id(c)]:
+            lines.append(f"- Holds, not confirmed under every deviation: {_quoted(c)}: it is "
+                         f"{_join(weakened[id(c)])}.")
     for c in by[HOLDS]:
         if one_run[id(c)]:
             lines.append(f"- Holds narrowly: {_quoted(c)}: {one_run[id(c)]}.")
     if len(lines) == 2:
         lines.append("- Every claim tested here holds.")
     reasons = [
-        (sum(bool(moved[id(c)]) for c in by[FAILS] + by[INCONCLUSIVE]),
+        (sum(bool(reversed_[id(c)]) for c in by[FAILS] + by[INCONCLUSIVE]),
          "not reproduced or undecided change verdict under a deviation (see the sensitivity table)"),
         (sum(not np.isnan(c.ci_low) for c in by[INCONCLUSIVE]),
          "undecided have intervals that more runs would narrow"),
         (len(by[NOT_TESTABLE]), "need runs longer than this profile's"),
         (len(fragile), "that hold depend on a deviation's default"),
+        (sum(bool(weakened[id(c)]) and not reversed_[id(c)] for c in by[HOLDS] + by[FAILS]),
+         "decided are undecided under a deviation's other value, on the sensitivity table's "
+         "runs"),
         (sum(bool(one_run[id(c)]) for c in by[HOLDS] + by[FAILS]),
          "decided turn on a single run")]
     said = [f"{count} {text}" for count, text in reasons if count]

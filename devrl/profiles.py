@@ -93,7 +93,7 @@ PROFILES: dict[str, Profile] = {
 
 #: The profile each chapter's committed results are computed at; the book is
 #: built from these unless ``DEVRL_PROFILE`` or ``--profile`` says otherwise.
-DEFAULT_PROFILES: dict[int, str] = {2: "paper", 3: "small", 4: "paper"}
+DEFAULT_PROFILES: dict[int, str] = {2: "paper", 3: "paper", 4: "paper"}
 
 
 def get_profile(name) -> Profile:

@@ -1,6 +1,6 @@
 """The provenance page's machine column, from hand-made records."""
 
-from devrl.appendix import machine_label
+from devrl.appendix import compute_label, machine_label
 
 
 def test_a_machine_shows_its_cpu_and_torchs_kernels():
@@ -12,3 +12,10 @@ def test_a_machine_shows_its_cpu_and_torchs_kernels():
 
 def test_a_record_stored_before_the_cpu_was_recorded_says_so():
     assert machine_label({"processor": "x86_64", "node": "vm"}) == "x86_64, CPU not recorded"
+
+
+def test_compute_time_is_a_lower_bound_once_a_run_was_resumed():
+    fresh = {"wall_time_s": 3600.0, "resumed": False}
+    resumed = {"wall_time_s": 1800.0, "resumed": True}
+    assert compute_label([fresh, fresh]) == "2.0 h"
+    assert compute_label([fresh, resumed, resumed]) == "≥ 2.0 h (2 resumed: their last process only)"

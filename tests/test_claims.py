@@ -130,6 +130,19 @@ def test_the_reproduction_paragraph_gives_each_unreproduced_claim_its_reason_fro
     assert ("- Not reproduced: Figure 4.5, “O1 and O6 equally”: share = 0.850; its verdict is "
             "“holds” under reward = 'code' (sensitivity table): a deviation is the likely "
             "reason.") in reproduction([fails], moved).splitlines()
+    # left undecided on the sensitivity runs: reported, not taken as the reason
+    weakened = [dict(flips[1], **{"other value": INCONCLUSIVE})]
+    lines = reproduction([fails], weakened).splitlines()
+    assert ("- Not reproduced: Figure 4.5, “O1 and O6 equally”: share = 0.850; it is "
+            "“inconclusive” under reward = 'code' on n = 5 (sensitivity table), which neither "
+            "confirms nor reverses it.") in lines
+    assert lines[-1] == ("Likely reasons, from the data: of these claims, 1 decided are "
+                         "undecided under a deviation's other value, on the sensitivity "
+                         "table's runs.")
+    lines = reproduction([holds], [dict(flips[0], **{"other value": INCONCLUSIVE})]).splitlines()
+    assert ("- Holds, not confirmed under every deviation: Figure 4.4, “CLIC beats CLIC-RND”: "
+            "it is “inconclusive” under early_lp = 'zero' on n = 5.") in lines
+    assert not any("only under this page's choices" in line for line in lines)
 
 
 def _gap_claim(results):
