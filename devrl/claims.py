@@ -206,10 +206,11 @@ def _moves(claim: Claim, sensitivity: list[dict]) -> tuple[list[str], list[str]]
         if row["claim"] != claim.thesis or row["default"] != claim.verdict \
                 or row["other value"] == row["default"]:
             continue
-        decided = row["other value"] in (HOLDS, FAILS)
-        (reversed_ if decided or claim.verdict not in (HOLDS, FAILS) else weakened).append(
-            f"“{row['other value']}” under {row['deviation']}"
-            + ("" if decided else f" on n = {row['n']}"))
+        under = f"“{row['other value']}” under {row['deviation']}"
+        if row["other value"] in (HOLDS, FAILS):
+            reversed_.append(under)
+        elif claim.verdict in (HOLDS, FAILS):
+            weakened.append(f"{under} on n = {row['n']}")
     return reversed_, weakened
 
 
@@ -280,9 +281,9 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
     summary, _ = interpretation(claims)
     lines = [summary.replace("Of the thesis'", "Over the whole page, of the thesis'", 1), ""]
     by = {v: [c for c in claims if c.verdict == v] for v in VERDICTS}
-    moved = {id(c): _moves(c, sensitivity) for c in claims}
-    reversed_ = {key: pair[0] for key, pair in moved.items()}
-    weakened = {key: pair[1] for key, pair in moved.items()}
+    reversed_, weakened = {}, {}
+    for c in claims:
+        reversed_[id(c)], weakened[id(c)] = _moves(c, sensitivity)
     influence = list(influence)
     one_run = {id(c): _rests_on(c, influence) for c in claims}
     for c in by[FAILS]:
@@ -307,8 +308,9 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
     for c in fragile:
         lines.append(f"- Holds only under this page's choices: {_quoted(c)}: its verdict is "
                      f"{_join(reversed_[id(c)])}.")
-    for c in by[HOLDS]:
-        if weakened[id(c)] and not reversed_[id(c)]:
+    unconfirmed = [c for c in by[HOLDS] + by[FAILS] if weakened[id(c)] and not reversed_[id(c)]]
+    for c in unconfirmed:
+        if c.verdict == HOLDS:
             lines.append(f"- Holds, not confirmed under every deviation: {_quoted(c)}: it is "
                          f"{_join(weakened[id(c)])}.")
     for c in by[HOLDS]:
@@ -323,8 +325,7 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
          "undecided have intervals that more runs would narrow"),
         (len(by[NOT_TESTABLE]), "need runs longer than this profile's"),
         (len(fragile), "that hold depend on a deviation's default"),
-        (sum(bool(weakened[id(c)]) and not reversed_[id(c)] for c in by[HOLDS] + by[FAILS]),
-         "decided are undecided under a deviation's other value, on the sensitivity table's "
+        (len(unconfirmed), "decided are undecided under a deviation's other value, on the sensitivity table's "
          "runs"),
         (sum(bool(one_run[id(c)]) for c in by[HOLDS] + by[FAILS]),
          "decided turn on a single run")]

@@ -18,4 +18,5 @@ def test_compute_time_is_a_lower_bound_once_a_run_was_resumed():
     fresh = {"wall_time_s": 3600.0, "resumed": False}
     resumed = {"wall_time_s": 1800.0, "resumed": True}
     assert compute_label([fresh, fresh]) == "2.0 h"
-    assert compute_label([fresh, resumed, resumed]) == "≥ 2.0 h (2 resumed: their last process only)"
+    assert compute_label([fresh, resumed, resumed]) == (
+        "≥ 2.0 h (2 resumed: their last process only)")
