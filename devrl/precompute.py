@@ -28,7 +28,8 @@ def compute_of(module, config: dict):
 
 def _group_key(module, config: dict, runs: int):
     compute = compute_of(module, config)
-    shared = json.dumps([config[k] for k in module.SCHEDULE], sort_keys=True, default=str)
+    # A late setting (one a config names only when it departs from its default) may be absent.
+    shared = json.dumps([config.get(k) for k in module.SCHEDULE], sort_keys=True, default=str)
     return compute, runs, shared
 
 

@@ -1,7 +1,8 @@
 """CLIC's learner: a gated multi-head double DQN with large-margin imitation
 (thesis §4.4.1-4.4.3, eqs. 4.1-4.3), for R runs at once.
 
-The Q-network has two hidden layers of 32 ReLU and one head of 5 actions per
+The Q-network has two hidden layers of ReLU (32 × 32 in the thesis, §4.4.5;
+400 × 300 in the original code's ``--layers``) and one head of 5 actions per
 object; the pursued object selects the head (the gated architecture of §4.4.2).
 """
 
@@ -13,12 +14,13 @@ from devrl.clic.environment import N_ACTIONS
 from devrl.clic.layouts import GRID_SIZE
 from devrl.nets import BatchedMLP
 
+#: The thesis' hidden layers (§4.4.5).
 HIDDEN = (32, 32)
 
 
-def q_network(runs: int, n_objects: int, generators) -> BatchedMLP:
-    """R Q-networks: 2 + n inputs -> 32 -> 32 -> n heads × 5 actions."""
-    return BatchedMLP(runs, (2 + n_objects, *HIDDEN, n_objects * N_ACTIONS), generators)
+def q_network(runs: int, n_objects: int, generators, hidden=HIDDEN) -> BatchedMLP:
+    """R Q-networks: 2 + n inputs -> ``hidden`` ReLU layers -> n heads × 5 actions."""
+    return BatchedMLP(runs, (2 + n_objects, *hidden, n_objects * N_ACTIONS), generators)
 
 
 def agent_inputs(raw: torch.Tensor, lengths: torch.Tensor) -> torch.Tensor:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from devrl.animation import watched
 from devrl.clic.layouts import get_layout
-from devrl.clic.training import REWARDS, SHARED, ClicBatch
+from devrl.clic.training import LATE_SETTINGS, REWARDS, SHARED, ClicBatch
 from devrl.device import default_device
 from devrl.profiles import Profile
 from devrl.sensitivity import deviation_runs
@@ -61,10 +61,13 @@ def make_config(name: str, profile: Profile, **overrides) -> dict:
     get_layout(environment)
     check_choice("agent", agent, AGENTS)
     mode, objects = BOBS[check_choice("bob", bob, BOBS)]
-    unknown = set(overrides) - set(AGENT_SETTINGS)
+    allowed = set(AGENT_SETTINGS) | set(LATE_SETTINGS)
+    unknown = set(overrides) - allowed
     if unknown:
-        raise ValueError(f"unknown CLIC settings {sorted(unknown)}; allowed: {sorted(AGENT_SETTINGS)}")
-    settings = {**AGENT_SETTINGS, **overrides}
+        raise ValueError(f"unknown CLIC settings {sorted(unknown)}; allowed: {sorted(allowed)}")
+    late = {k: _check_late(k, v) for k, v in overrides.items() if k in LATE_SETTINGS}
+    settings = {**AGENT_SETTINGS, **{k: v for k, v in overrides.items() if k not in late},
+                **{k: v for k, v in late.items() if v != LATE_SETTINGS[k]}}
     check_choice("lp", settings["lp"], LP_MEASURES)
     check_choice("early_lp", settings["early_lp"], EARLY_LP)
     check_choice("reward", settings["reward"], REWARDS)
@@ -81,6 +84,16 @@ def make_config(name: str, profile: Profile, **overrides) -> dict:
             "demo_every": sizes.demo_every, "root_seed": ROOT_SEED, **settings}
 
 
+def _check_late(key: str, value):
+    """A setting of :data:`LATE_SETTINGS`, checked: ``hidden`` is a non-empty
+    list of positive layer widths."""
+    value = list(value) if isinstance(value, (list, tuple)) else value
+    if not isinstance(value, list) or not value or not all(
+            isinstance(w, int) and not isinstance(w, bool) and w >= 1 for w in value):
+        raise ValueError(f"{key} must be a non-empty list of positive layer widths, got {value!r}")
+    return value
+
+
 def train(specs, device, checkpoint=None):
     """Store-compatible compute: train the (config, run) pairs as one batch,
     resuming from and saving to ``checkpoint``."""
@@ -89,7 +102,7 @@ def train(specs, device, checkpoint=None):
 
 #: How the book's missing runs are batched (:mod:`devrl.precompute`): the
 #: settings a batch shares, whether it keeps checkpoints, its device (None: the default).
-SCHEDULE, CHECKPOINTED, DEVICE = SHARED, True, None
+SCHEDULE, CHECKPOINTED, DEVICE = SHARED + tuple(LATE_SETTINGS), True, None
 
 
 def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAMES,

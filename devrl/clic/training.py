@@ -13,8 +13,8 @@ import numpy as np
 import torch
 
 from devrl.batching import shared_settings
-from devrl.clic.agent import (agent_inputs, double_dqn_target, head_values, margin_loss,
-                              object_reward, q_network)
+from devrl.clic.agent import (HIDDEN, agent_inputs, double_dqn_target, head_values,
+                              margin_loss, object_reward, q_network)
 from devrl.clic.bob import choose_objects, demonstrate
 from devrl.clic.curriculum import Outcomes, code_progress, object_probabilities
 from devrl.clic.environment import BatchedGrid
@@ -36,6 +36,11 @@ BOB_MODES = {"random": 0, "teaching": 1, "none": 2}
 U_STICKY, U_ACTION, U_GOAL, U_REPLAY = 0, 1, 2, 3
 CODE_SNAPSHOTS = 10
 REWARDS = {"thesis": (0.0, -1.0), "code": (100.0, 0.0)}  # (success, otherwise)
+#: Settings added after the committed runs, with their defaults (the behaviour those
+#: runs were computed with): a config names one only when it departs from it, so
+#: the committed runs keep their keys. ``hidden``: the Q-network's hidden layers,
+#: shared by a batch (they fix the parameters' shapes).
+LATE_SETTINGS = dict(hidden=list(HIDDEN))
 
 
 class ClicBatch(Batch):
@@ -61,8 +66,9 @@ class ClicBatch(Batch):
         self._per_run_settings()
         self.env = BatchedGrid(self.layouts, "learner", device)
         self.lengths = self.env.lengths
-        self.online = q_network(self.R, self.n, torch_generators).to(device)
-        self.target = q_network(self.R, self.n, torch_generators).to(device)
+        hidden = shared_settings(self.configs, ["hidden"], LATE_SETTINGS)["hidden"]
+        self.online = q_network(self.R, self.n, torch_generators, hidden).to(device)
+        self.target = q_network(self.R, self.n, torch_generators, hidden).to(device)
         self.flat_online, self.flat_target = FlatParameters(self.online), FlatParameters(self.target)
         copy_where(self.flat_target, self.flat_online, torch.ones(self.R, dtype=torch.bool,
                                                                   device=device))
