@@ -123,6 +123,17 @@ def _optional_path(name: str, value) -> Path | None:
     return Path(check_str(name, value))
 
 
+def show_figures_inline() -> None:
+    """In a notebook's kernel, draw figures into the notebook whatever the
+    environment's ``MPLBACKEND`` says: ipykernel takes the backend it names
+    (``Agg`` on many headless servers), and that one puts no figure in the page."""
+    from IPython import get_ipython
+
+    shell = get_ipython()
+    if shell is not None and getattr(shell, "kernel", None) is not None:
+        shell.run_line_magic("matplotlib", "inline")
+
+
 def open_chapter(number: int, profile=None, results_dir=None, figures_dir=None,
                  claims_path=None) -> Chapter:
     """Validate a notebook's parameters and set up its chapter."""
@@ -130,6 +141,7 @@ def open_chapter(number: int, profile=None, results_dir=None, figures_dir=None,
     resolved = resolve_profile(profile, number)
     results = _optional_path("results_dir", results_dir)
     figures = _optional_path("figures_dir", figures_dir) or DEFAULT_FIGURES
+    show_figures_inline()
     plotting.use_style()
     return Chapter(number, resolved, ResultStore(results), figures,
                    _optional_path("claims_path", claims_path))

@@ -44,11 +44,12 @@ ANIMATED = [2, 3, 4] if _renders_offscreen() else [2, 4]
 CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 
 
-def _regenerate(results, out, *args):
-    env = {**os.environ, "DEVRL_RESULTS": str(results), "TQDM_DISABLE": "1"}
+def _regenerate(results, out, *args, env=None, cwd=None):
+    env = {**(os.environ if env is None else env), "DEVRL_RESULTS": str(results),
+           "TQDM_DISABLE": "1"}
     env.pop("DEVRL_PROFILE", None)
     result = subprocess.run([sys.executable, "-m", "devrl", "regenerate", "--profile", "smoke",
-                             "--out", str(out), *args], env=env, capture_output=True,
+                             "--out", str(out), *args], env=env, cwd=cwd, capture_output=True,
                             text=True, timeout=1500)
     assert result.returncode == 0, result.stderr[-5000:]
     return result
@@ -148,6 +149,38 @@ def test_a_second_regeneration_computes_nothing_and_rewrites_every_file_byte_for
     after = _snapshot(regenerated)
     assert sorted(after) == sorted(before)
     changed = [str(name) for name in before if after[name] != before[name]]
+    assert not changed, changed
+
+
+#: A user's environment that must change no page and no number: a headless server's
+#: backend, another locale and time zone, odd thread counts, another working
+#: directory, an empty home and no matplotlib cache.
+HOSTILE = {"MPLBACKEND": "Agg", "LC_ALL": "C", "LANG": "C", "TZ": "America/Los_Angeles",
+           "OMP_NUM_THREADS": "3", "MKL_NUM_THREADS": "5", "PYTHONHASHSEED": "123"}
+
+
+def _chapter_outputs(out, chapter):
+    """A chapter's regenerated files, its output folder's path masked in the notebook."""
+    files = {name: data for name, data in _snapshot(out).items()
+             if name.name.startswith((CHAPTER_NOTEBOOKS[chapter], f"fig{chapter}_",
+                                      f"anim{chapter}.", f"ch{chapter}.json"))}
+    notebook = Path(CHAPTER_NOTEBOOKS[chapter])
+    files[notebook] = files[notebook].replace(str(out).encode(), b"OUT")
+    return files
+
+
+def test_the_environment_changes_no_page_figure_or_claim(regenerated, smoke_root, tmp_path):
+    home, elsewhere = tmp_path / "home", tmp_path / "elsewhere"
+    home.mkdir(), elsewhere.mkdir()
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("MPL", "XDG_", "LC_"))}
+    env.update(HOSTILE, HOME=str(home))
+    out = tmp_path / "out"
+    result = _regenerate(smoke_root / "results", out, "--chapter", "4", env=env, cwd=elsewhere)
+    assert result.stdout.splitlines()[0].endswith("nothing to compute")
+    hostile, clean = _chapter_outputs(out, 4), _chapter_outputs(regenerated, 4)
+    assert sorted(hostile) == sorted(clean)
+    assert hostile[Path(CHAPTER_NOTEBOOKS[4])].count(b'"image/png"') == len(EXPECTED_FIGURES[4])
+    changed = [str(name) for name in clean if hostile[name] != clean[name]]
     assert not changed, changed
 
 
