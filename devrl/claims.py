@@ -53,18 +53,57 @@ INTERVALS = {"t": (stats.t_interval, "t", "t"),
                                "sign-test interval of the median paired difference", "median")}
 
 
-def interval(method: str, kind: str, *samples, unit: str = "seeds") -> tuple[tuple, str]:
+def interval(method: str, kind: str, *samples, unit: str = "seeds",
+             support: tuple[float, float] | None = None) -> tuple[tuple, str]:
     """``((estimate, low, high), note)`` of ``method`` on ``samples`` (one value
     per seed or trial each), when :func:`devrl.stats.calibrated` verifies it for
     values of ``kind`` at their n; otherwise the interval is (nan, nan), so the
-    verdict is inconclusive, and the note says why."""
+    verdict is inconclusive, and the note says why. ``support``: the values the
+    statistic can take (a share's [0, 1]); the interval is cut to it
+    (:func:`devrl.stats.clipped`, which keeps its coverage)."""
     function, name, key = INTERVALS[check_choice("method", method, INTERVALS)]
     n = len(samples[0])
     nan = float("nan")
     estimate = function(*samples) if n >= 3 else (nan, nan, nan)
     if stats.calibrated(key, kind, n) and not np.isnan(estimate[1]):
+        if support is not None:
+            estimate = stats.clipped(estimate, *support)
         return estimate, f"{name} over {n} {unit}"
     return (estimate[0], nan, nan), f"{name} not verified for {kind} values at n = {n}: no verdict"
+
+
+#: The fewest pairs whose order is known that can decide a time-to-event claim at
+#: 95%: with 5, even 5 of 5 leave the Clopper–Pearson interval across ½.
+MIN_INFORMATIVE = 6
+
+
+def first_event(a, b, horizon: float, unit: str = "trials") -> tuple[tuple, str]:
+    """``((share, low, high), note)``: in how many of the pairs (a[i], b[i]) whose
+    order is known a's event comes first, for times to an event that may never
+    happen within the run (a time ≥ ``horizon`` is censored). A claim "a reacts
+    faster than b" is this share > ½. Pairs where neither event happens are no
+    evidence for either side, never a tie that refutes the claim: with fewer than
+    :data:`MIN_INFORMATIVE` informative pairs the interval cannot exclude ½ and
+    the note says so."""
+    estimate, informative, neither = stats.paired_first_event(a, b, horizon)
+    note = (f"Clopper–Pearson over the {informative} of {len(a)} {unit} whose order is known "
+            f"(events censored at {horizon:,g}); in {neither} neither event happens")
+    if informative < MIN_INFORMATIVE:
+        note += f": fewer than {MIN_INFORMATIVE} informative pairs cannot decide"
+    return estimate, note
+
+
+def sign(a, b, unit: str = "seeds") -> tuple[tuple, str]:
+    """``((share, low, high), note)``: the share of the pairs (a[i], b[i]) that
+    differ in which a > b (the sign test's Clopper–Pearson interval). A claim
+    "a exceeds b" on counts that are mostly tied (0 and 0) is this share > ½:
+    ties are no evidence for either side, and with fewer than
+    :data:`MIN_INFORMATIVE` untied pairs the note says the test cannot decide."""
+    estimate, untied = stats.paired_sign_interval(a, b)
+    note = f"sign test: Clopper–Pearson over the {untied} of {len(a)} {unit} that differ"
+    if untied < MIN_INFORMATIVE:
+        note += f": fewer than {MIN_INFORMATIVE} cannot decide"
+    return estimate, note
 
 
 def verdict(low: float, high: float, direction: str, threshold: float = 0.0,
@@ -78,7 +117,8 @@ def verdict(low: float, high: float, direction: str, threshold: float = 0.0,
         raise ValueError(f"confidence interval [{low}, {high}] has low > high")
     # Bounds within ROUNDING of the boundary count as on it: float rounding
     # (a bootstrap quantile of 1e-16 for an exact 0) never decides a verdict.
-    low, high = round(low / ROUNDING) * ROUNDING, round(high / ROUNDING) * ROUNDING
+    # An unbounded end (a censored upper bound) stays unbounded.
+    low, high = (round(x / ROUNDING) * ROUNDING if np.isfinite(x) else x for x in (low, high))
     if direction == "greater":
         return HOLDS if low > threshold else FAILS if high <= threshold else INCONCLUSIVE
     if direction == "less":
@@ -215,12 +255,14 @@ def _moves(claim: Claim, sensitivity: list[dict]) -> tuple[list[str], list[str]]
 
 
 def single_run_influence(evaluate, results: dict[str, list], unit: str = "run") -> list[dict]:
-    """The decided verdicts that one run alone decides. ``evaluate(results)``
-    gives a page's claims from ``{name: [run per seed]}``; each is evaluated again
-    without run i of every name (run i shares its seed across names, so paired
-    runs stay paired). Rows ``figure``, ``claim``, ``verdict``, ``unit``, ``run``
-    (its index), ``without`` (the verdict then) for every claim that holds or does
-    not hold and whose verdict changes, when the interval without the run is still
+    """The verdicts that one run alone turns, in both directions: a decided
+    verdict that is undecided or reversed without it, and an undecided one that
+    is decided without it. ``evaluate(results)`` gives a page's claims from
+    ``{name: [run per seed]}``; each is evaluated again without run i of every
+    name (run i shares its seed across names, so paired runs stay paired). Rows
+    ``figure``, ``claim``, ``verdict``, ``unit``, ``run`` (its index), ``without``
+    (the verdict then) for every claim that is judged (not "not testable") and
+    whose verdict changes, when the interval without the run is still
     calibrated: a verdict that changes only because no interval is verified at
     n − 1 says nothing about the run. ``unit`` names a run on the page ("run",
     "seed", "trial")."""
@@ -232,7 +274,7 @@ def single_run_influence(evaluate, results: dict[str, list], unit: str = "run") 
         for a, b in zip(full, without, strict=True):
             if (a.figure, a.thesis) != (b.figure, b.thesis):
                 raise ValueError(f"evaluate gave {b.thesis!r} where {a.thesis!r} was expected")
-            if a.verdict in (HOLDS, FAILS) and b.verdict != a.verdict and not np.isnan(b.ci_low):
+            if a.verdict != NOT_TESTABLE and b.verdict != a.verdict and not np.isnan(b.ci_low):
                 rows.append({"figure": a.figure, "claim": a.thesis, "verdict": a.verdict,
                              "unit": unit, "run": i, "without": b.verdict})
     return rows
@@ -301,6 +343,8 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
                      f"{reason}.")
     for c in by[INCONCLUSIVE]:
         extra = f"; its verdict is {_join(reversed_[id(c)])}" if reversed_[id(c)] else ""
+        if one_run[id(c)]:
+            extra += f"; one run keeps it undecided: {one_run[id(c)]}"
         lines.append(f"- Undecided: {_quoted(c)}: {_why_undecided(c)}{extra}.")
     for c in by[NOT_TESTABLE]:
         lines.append(f"- Not testable: {_quoted(c)}: {c.note}.")
@@ -328,7 +372,9 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
         (len(unconfirmed), "decided are undecided under a deviation's other value, on the sensitivity table's "
          "runs"),
         (sum(bool(one_run[id(c)]) for c in by[HOLDS] + by[FAILS]),
-         "decided turn on a single run")]
+         "decided turn on a single run"),
+        (sum(bool(one_run[id(c)]) for c in by[INCONCLUSIVE]),
+         "undecided are decided without a single run")]
     said = [f"{count} {text}" for count, text in reasons if count]
     if said:
         lines += ["", f"Likely reasons, from the data: of these claims, {'; '.join(said)}."]

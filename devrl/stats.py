@@ -34,9 +34,9 @@ CALIBRATED = {("t", "continuous"): 4, ("t", "rate"): 4, ("t", "binary"): 10,
               ("welch", "continuous"): 4, ("welch", "rate"): 4,
               ("sd_ratio", "continuous"): 4, ("paired_sd_ratio", "continuous"): 4,
               ("median", "continuous"): 10, ("median", "skewed"): 10, ("median", "rate"): 10,
-              ("binomial", "binary"): 4}
+              ("binomial", "binary"): 4, ("first_event", "censored"): 4, ("sign", "count"): 4}
 #: Exact (distribution-free) intervals: coverage ≥ the nominal level.
-CONSERVATIVE = ("median", "binomial")
+CONSERVATIVE = ("median", "binomial", "first_event", "sign")
 #: The sample sizes of the book (seeds or trials) at which coverage is verified.
 SAMPLE_SIZES = (4, 10, 30)
 
@@ -45,6 +45,28 @@ def calibrated(interval: str, kind: str, n: int) -> bool:
     """Whether ``interval`` is verified for ``n`` values of ``kind`` (:data:`CALIBRATED`)."""
     smallest = CALIBRATED.get((interval, kind))
     return smallest is not None and n >= smallest
+
+
+#: Stored curves are float32, and a competence of 90 successes in 100 is stored as
+#: 0.899999976 < 0.9: thresholds are compared with this tolerance, so that float
+#: rounding decides no comparison (float32's spacing on [0, 1] is below 1.2e-7; the
+#: curves' own resolution is 1e-2 or coarser).
+THRESHOLD_TOLERANCE = 1e-6
+
+
+def at_least(values, threshold: float) -> np.ndarray:
+    """values ≥ threshold, up to :data:`THRESHOLD_TOLERANCE`."""
+    return np.asarray(values) >= threshold - THRESHOLD_TOLERANCE
+
+
+def above(values, threshold: float) -> np.ndarray:
+    """values > threshold, beyond :data:`THRESHOLD_TOLERANCE`."""
+    return np.asarray(values) > threshold + THRESHOLD_TOLERANCE
+
+
+def below(values, threshold: float) -> np.ndarray:
+    """values < threshold, beyond :data:`THRESHOLD_TOLERANCE`."""
+    return np.asarray(values) < threshold - THRESHOLD_TOLERANCE
 
 
 def median_iqr(x, axis: int = 0):
@@ -121,6 +143,67 @@ def binomial_interval(successes: int, n: int, confidence: float = 0.95) -> tuple
     low = _scipy_stats.beta.ppf(tail, successes, n - successes + 1) if successes else 0.0
     high = _scipy_stats.beta.ppf(1 - tail, successes + 1, n - successes) if successes < n else 1.0
     return successes / n, float(low), float(high)
+
+
+def paired_sign_interval(a, b, confidence: float = 0.95):
+    """The share of the untied pairs in which a > b and its Clopper–Pearson
+    interval (the sign test, exact given the untied pairs), with their number:
+    ``(share, low, high), untied``; (nan, 0, 1) without one. For values with many
+    ties (counts that are mostly 0), where a tie is no evidence either way and a
+    median or mean difference of 0 would read as a refutation."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if a.shape != b.shape:
+        raise ValueError(f"paired samples differ in shape: {a.shape} vs {b.shape}")
+    untied = int((a != b).sum())
+    if not untied:
+        return (float("nan"), 0.0, 1.0), 0
+    return binomial_interval(int((a > b).sum()), untied, confidence), untied
+
+
+def paired_first_event(a, b, horizon: float, confidence: float = 0.95):
+    """Which of two paired runs sees an event first, when a run may end before
+    its event (a time ≥ ``horizon`` is censored: the event never happened).
+
+    A pair is informative when its order is known: both events happen at
+    different times, or one happens and the other never does within the same
+    horizon. Returns ``(share, low, high), informative, both_censored``: the
+    share of informative pairs in which a's event comes first and its
+    Clopper–Pearson interval (the sign test of a paired Gehan comparison, exact
+    given the informative pairs); (nan, 0, 1) without one. Pairs where neither
+    event happens, or both at the same step, say nothing about the order and
+    never count for either side."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if a.shape != b.shape:
+        raise ValueError(f"paired samples differ in shape: {a.shape} vs {b.shape}")
+    a_seen, b_seen = a < horizon, b < horizon
+    a_first = (a_seen & ~b_seen) | (a_seen & b_seen & (a < b))
+    b_first = (b_seen & ~a_seen) | (a_seen & b_seen & (b < a))
+    informative = int((a_first | b_first).sum())
+    both_censored = int((~a_seen & ~b_seen).sum())
+    if not informative:
+        return (float("nan"), 0.0, 1.0), 0, both_censored
+    return binomial_interval(int(a_first.sum()), informative, confidence), informative, both_censored
+
+
+def median_interval_censored(x, horizon: float, confidence: float = 0.95):
+    """:func:`median_interval` of times to an event where a time ≥ ``horizon`` is
+    censored (the event never happened): an order statistic that is censored is
+    only a lower bound, so an upper end that falls on one is +inf."""
+    median, low, high = median_interval(x, confidence)
+    if not np.isnan(high) and high >= horizon:
+        high = float("inf")
+    if not np.isnan(median) and median >= horizon:
+        median = float("inf")
+    return median, low, high
+
+
+def clipped(estimate, low_bound: float, high_bound: float) -> tuple[float, float, float]:
+    """An ``(estimate, low, high)`` interval cut to the support [low_bound, high_bound]
+    of its statistic: a true value lies in the support, so the cut interval covers
+    whenever the whole one does (the same coverage), and it never claims values
+    the statistic cannot take (a share above 1)."""
+    value, low, high = estimate
+    return value, float(np.clip(low, low_bound, high_bound)), float(np.clip(high, low_bound, high_bound))
 
 
 def welch_interval(a, b, confidence: float = 0.95) -> tuple[float, float, float]:

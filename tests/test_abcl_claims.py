@@ -29,16 +29,16 @@ def _runs(steps, competence_at_002, seeds=4, cp=None, episodes=None):
     return runs
 
 
-def _results(steps, random_minus_baseline):
-    luck = [0.0, 0.2, -0.1, 0.1]  # each seed's own level, shared by the strategies
-    jitter = [0.01, -0.02, 0.015, -0.005]
+def _results(steps, random_minus_baseline, seeds=4):
+    luck = [0.0, 0.2, -0.1, 0.1, 0.05]  # each seed's own level, shared by the strategies
+    jitter = [0.01, -0.02, 0.015, -0.005, 0.0]
 
     def level(base):
         return lambda seed, logs: np.clip(base + luck[seed] + jitter[seed] * (logs % 3), 0, 1)
 
-    return {"baseline": _runs(steps, level(0.4)),
-            "random": _runs(steps, level(0.4 + random_minus_baseline)),
-            "active": _runs(steps, level(0.4 + random_minus_baseline))}
+    return {"baseline": _runs(steps, level(0.4), seeds),
+            "random": _runs(steps, level(0.4 + random_minus_baseline), seeds),
+            "active": _runs(steps, level(0.4 + random_minus_baseline), seeds)}
 
 
 def test_at_100k_steps_every_claim_is_not_testable_and_names_the_steps_it_needs():
@@ -110,14 +110,14 @@ def test_the_sensitivity_rows_give_each_measure_its_own_verdict():
 
 def test_a_deviation_that_reverses_a_gap_flips_its_verdict_on_the_variants_seeds():
     """Runs with the code's noise where RANDOM-ε trails the baseline: the noise rows
-    judge the default on the book's runs of the variant's 3 seeds, and every claim
-    of the chapter gets a row."""
-    results = _results(500_000, 0.2)
-    variant = {s: runs[:3] for s, runs in _results(500_000, -0.2).items()}
+    judge the default on the book's runs of the variant's 4 seeds (of 5), and every
+    claim of the chapter gets a row."""
+    results = _results(500_000, 0.2, seeds=5)
+    variant = {s: runs[:4] for s, runs in _results(500_000, -0.2).items()}
     rows = [r for r in sensitivity(results, {"noise": variant}, "paper")
             if r["deviation"] == "noise = 'ou'"]
     first = rows[0]
     assert first["claim"] == claims_3_3(results, "paper")[0].thesis
-    assert (first["default"], first["other value"], first["n"]) == (HOLDS, FAILS, 3)
+    assert (first["default"], first["other value"], first["n"]) == (HOLDS, FAILS, 4)
     every = claims_3_3(results, "paper") + claims_3_4(results, "paper") + claims_3_5(results, "paper")
     assert [r["claim"] for r in rows] == [c.thesis for c in every]

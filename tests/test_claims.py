@@ -186,3 +186,85 @@ def test_the_reproduction_paragraph_says_which_verdicts_one_run_turns():
                          "single run.")
     # a verdict of another figure's claim of the same sentence is not this one's
     assert "one run turns it" not in reproduction([fails], [], [dict(influence[0], figure="3.4")])
+
+
+def test_single_run_influence_also_finds_the_run_that_keeps_a_verdict_undecided():
+    from devrl.claims import reproduction, single_run_influence
+    # gaps 2, 2, 2, 0: mean 1.5, [1, 2], inconclusive above 1; without run 3 the mean
+    # is 2, [1.5, 2.5]: holds; without any other run it stays inconclusive
+    runs = {"a": [2, 2, 2, 0], "b": [0, 0, 0, 0]}
+    [claim] = _gap_claim(runs)
+    assert claim.verdict == INCONCLUSIVE
+    influence = single_run_influence(_gap_claim, runs)
+    assert influence == [{"figure": "3.3", "claim": "a beats b", "verdict": INCONCLUSIVE,
+                          "unit": "run", "run": 3, "without": HOLDS}]
+    lines = reproduction([claim], [], influence).splitlines()
+    assert any(line.startswith("- Undecided: Figure 3.3, “a beats b”") and
+               line.endswith("; one run keeps it undecided: without run 3 it is “holds”.")
+               for line in lines), lines
+    assert "1 undecided are decided without a single run" in lines[-1]
+
+
+def _reaction_claim(a, b, horizon):
+    from devrl.claims import first_event
+    estimate, note = first_event(np.array(a, float), np.array(b, float), horizon)
+    return Claim.from_estimate(estimate, chapter=2, figure="2.7", thesis="a reacts faster",
+                               statistic="share a first", direction="greater", threshold=0.5,
+                               profile="paper", n=len(a), note=note)
+
+
+def test_a_reaction_time_that_most_pairs_never_reach_is_undecided_not_refuted():
+    # 30 pairs, horizon 2000: in 26 neither reacts (censored at 2000); the 4 that do
+    # all favour a. A median paired difference would be 0, [0, 0]: "does not hold".
+    a = [2000.0] * 26 + [300.0, 500.0, 700.0, 900.0]
+    b = [2000.0] * 26 + [1500.0, 2000.0, 2000.0, 1800.0]
+    claim = _reaction_claim(a, b, 2000)
+    assert claim.verdict == INCONCLUSIVE
+    assert (claim.value, claim.ci_high) == (1.0, 1.0)
+    assert claim.ci_low == pytest.approx(0.025 ** 0.25)  # Clopper–Pearson for 4 of 4
+    assert "the 4 of 30 trials whose order is known" in claim.note
+    assert "in 26 neither event happens" in claim.note and "cannot decide" in claim.note
+
+
+def test_a_reaction_time_with_many_one_sided_informative_pairs_holds():
+    # 20 pairs where a reacts and b never does, 2 where b is first, 8 where neither does
+    a = [400.0] * 20 + [900.0, 950.0] + [2000.0] * 8
+    b = [2000.0] * 20 + [800.0, 100.0] + [2000.0] * 8
+    claim = _reaction_claim(a, b, 2000)
+    assert claim.verdict == HOLDS and claim.value == pytest.approx(20 / 22)
+    # the same pairs the other way round: b reacts faster does not hold
+    assert _reaction_claim(b, a, 2000).verdict == FAILS
+    # equal steps are a tie, not informative
+    assert _reaction_claim([100.0] * 10, [100.0] * 10, 2000).verdict == INCONCLUSIVE
+
+
+def test_a_sign_test_on_mostly_tied_counts_does_not_decide_on_four_seeds():
+    from devrl.claims import sign
+    a, b = np.array([1, 2, 1, 3, 0, 0, 0, 0, 0, 0.0]), np.zeros(10)
+    (share, low, high), note = sign(a, b)
+    assert (share, high) == (1.0, 1.0) and low == pytest.approx(0.025 ** 0.25)
+    assert verdict(low, high, "greater", 0.5) == INCONCLUSIVE and "fewer than 6" in note
+    (share, low, high), _ = sign(np.ones(10), np.zeros(10))
+    assert verdict(low, high, "greater", 0.5) == HOLDS
+
+
+def test_a_share_near_1_gets_an_interval_inside_its_support():
+    from devrl.claims import interval
+    shares = np.array([1.0, 1.0, 1.0, 0.99, 0.98, 1.0, 0.4, 1.0, 1.0, 0.97])
+    (_, low, high), _ = interval("t", "rate", shares)
+    assert high > 1.0  # the t interval leaves [0, 1] ...
+    (mean, low_cut, high_cut), note = interval("t", "rate", shares, support=(0.0, 1.0))
+    assert (mean, low_cut, high_cut) == (pytest.approx(shares.mean()), low, 1.0)  # ... not here
+    assert note == "t over 10 seeds"
+
+
+def test_float32_values_exactly_at_a_threshold_reach_it_in_any_precision():
+    from devrl.clic.analysis import first_reach
+    from devrl.stats import above, at_least, below
+    stored = np.array([[0.5, 0.89, 0.9, 0.95]], dtype=np.float32)  # 0.9f = 0.8999999762
+    widened = stored.astype(np.float64)  # as a reader's recomputation may hold them
+    assert not (widened[0, 2] >= 0.9)  # the comparison float rounding would decide
+    assert first_reach(stored, 0.9).tolist() == first_reach(widened, 0.9).tolist() == [2]
+    assert at_least(widened[0, 2], 0.9) and not above(widened[0, 2], 0.9)
+    assert not below(widened[0, 2], 0.9) and below(widened[0, 1], 0.9)
+    assert not above(np.float64(np.float32(0.1)), 0.1)  # 0.1f = 0.100000001 is not above 0.1

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from devrl.clic.claims import layout_claims
+from devrl.clic.claims import layout_facts
 from devrl.clic.layouts import LAYOUTS, Layout, get_layout, shortest_path_length
 from devrl.validation import ParameterError
 
@@ -36,12 +36,15 @@ def test_layout_validation():
         get_layout("E7")
 
 
-def test_layout_claims_report_the_code_lists_discrepancies():
-    claims = {c.statistic: c for c in layout_claims("smoke")}
-    shared = claims["cells shared by two E6 objects"]
-    assert (shared.value, shared.verdict) == (3, "does not hold")
-    assert claims["max l_i − min l_i in E6"].verdict == "holds"
-    assert claims["pairs (L_i, L_i+1) with L_i ⊄ L_i+1"].value == 1
+def test_layout_facts_report_the_code_lists_discrepancies():
+    facts = {f["measured on the lists used"]: f for f in layout_facts()}
+    shared = facts["cells shared by two E6 objects"]
+    assert (shared["value"], shared["as the thesis says"]) == ("3", "no")
+    assert facts["max l_i − min l_i in E6"]["as the thesis says"] == "yes"
+    assert facts["pairs (L_i, L_i+1) with L_i ⊄ L_i+1"]["value"] == "1"
+    # paths 14, 21, 30, 35, 40, 49 against E6's 14: O1 the same (not easier), O2 and O3
+    # harder (not easier, not the same); O4-O6 harder, as stated
+    assert facts["Eh objects whose shortest path compares to E6's (14) as stated"]["value"] == "3 of 6"
 
 
 def test_imitation_running_sum():

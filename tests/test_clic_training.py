@@ -135,3 +135,75 @@ def test_a_watched_run_is_its_book_run_and_keeps_its_final_network():
     for name in book:
         np.testing.assert_array_equal(watched[name], book[name])
     np.testing.assert_array_equal(watched["online"], plain.flat_online.data[0].numpy())
+
+
+def _shifted_run(config, shift: float):
+    """One run of ``config`` with every Q-value started ``shift`` away from the
+    network's own initialisation (its output biases moved, online and target)."""
+    batch = ClicBatch([(config, 0)])
+    with torch.no_grad():
+        for network in (batch.online, batch.target):
+            network.biases[-1].add_(shift)
+    return batch.run()[0]
+
+
+def test_the_codes_reward_is_the_thesis_reward_with_q_values_started_at_minus_100():
+    """The original code's 0 / +100 rewards (clip [0, 100]) are eq. 4.1's 0 / −1
+    (clip [−100, 0]) shifted by +100 at γ = 0.99: softmax, the TD and margin losses
+    and Adam see only differences of Q-values, so a run with the code's rewards is
+    the thesis' run with every Q-value started 100 lower (a pessimistic start), up
+    to float32 rounding (spacing 7.6e-6 at 100), which the updates then amplify as
+    they amplify any perturbation of that size."""
+    short = dataclasses.replace(TINY, clic=dataclasses.replace(TINY.clic, steps=800,
+                                                               log_every=100))
+    thesis = make_config("E6/CLIC/all", short, **SMALL_SETTINGS)
+    code = make_config("E6/CLIC/all", short, **SMALL_SETTINGS, reward="code")
+    with_code, started_low = _shifted_run(code, 0.0), _shifted_run(thesis, -100.0)
+    for name in ("competence", "progress", "imitation", "pursuit", "bob_object"):
+        np.testing.assert_array_equal(with_code[name], started_low[name], err_msg=name)
+    gap = np.abs(with_code["q_start"] - 100.0 - started_low["q_start"]).max(1)
+    assert gap[:2].max() < 0.01 and gap.max() < 3.0  # measured: 3e-5 ... 1.8
+    # without the shift the two are 100 apart: the start is what the setting changes
+    started_at_0 = _shifted_run(thesis, 0.0)
+    assert np.abs(with_code["q_start"] - 100.0 - started_at_0["q_start"]).max(1).min() > 99.0
+
+
+def test_the_hidden_layers_are_a_setting_that_keeps_the_committed_keys():
+    default = make_config("E1/CLIC/all", TINY)
+    assert "hidden" not in default  # the committed runs' keys are unchanged
+    assert make_config("E1/CLIC/all", TINY, hidden=(32, 32)) == default
+    wide = make_config("E1/CLIC/all", TINY, **SMALL_SETTINGS, hidden=[400, 300])
+    assert wide["hidden"] == [400, 300]
+    batch = ClicBatch([(wide, 0)])
+    assert [tuple(w.shape[1:]) for w in batch.online.weights] == [(8, 400), (400, 300), (300, 30)]
+    for bad in ([], [0], "32", [1.5], [True]):
+        with pytest.raises(ValueError, match="hidden"):
+            make_config("E1/CLIC/all", TINY, hidden=bad)
+    with pytest.raises(ValueError, match="differ in"):
+        ClicBatch([(wide, 0), (make_config("E1/CLIC/all", TINY, **SMALL_SETTINGS), 0)])
+
+
+def test_a_run_that_stores_at_episode_end_holds_its_episode_back_from_the_replay():
+    step = make_config("E6/CLIC/all", TINY, **SMALL_SETTINGS)
+    episode = make_config("E6/CLIC/all", TINY, **SMALL_SETTINGS, learner_storage="episode")
+    assert "learner_storage" not in step and episode["learner_storage"] == "episode"
+    batch = ClicBatch([(step, 0), (episode, 0)])
+    flushed = 0
+    for k in range(600):
+        before = batch.pending_count[1].item()
+        batch.step(k)
+        held = batch.pending_count[1].item()
+        flushed += held < before + 1
+        # the same episodes so far (the replays differ only by what is held back)
+        assert batch.replay.size[0] - batch.replay.size[1] == held
+    assert flushed > 0  # episodes ended, and their transitions entered the replay
+
+
+def test_the_codes_output_biases_start_small_and_the_default_at_zero():
+    biased = make_config("E6/CLIC/all", TINY, output_bias="code")
+    batch = ClicBatch([(make_config("E6/CLIC/all", TINY), 0), (biased, 0)])
+    default, code = batch.online.biases[-1][0], batch.online.biases[-1][1]
+    assert torch.count_nonzero(default) == 0
+    assert 0 < code.abs().max() <= 3e-4 and len(torch.unique(code)) == code.numel()
+    with pytest.raises(ValueError, match="output_bias"):
+        make_config("E6/CLIC/all", TINY, output_bias="keras")

@@ -34,6 +34,17 @@ def _median(kind):
     return {"continuous": 0.0, "rate": 0.2, "skewed": 1.0}[kind]
 
 
+def _zero_inflated(rng, n, rate):
+    """Counts that are mostly 0 (objects mastered early, say): Poisson in 30% of seeds."""
+    return rng.poisson(rate, n) * (rng.random(n) < 0.3)
+
+
+#: P(a > b | a ≠ b) for the zero-inflated counts above, from a million draws.
+_SIGN_TRUTH = (lambda a, b: (a > b).sum() / (a != b).sum())(
+    _zero_inflated(np.random.default_rng(99), 1_000_000, 1.0),
+    _zero_inflated(np.random.default_rng(98), 1_000_000, 0.5))
+
+
 def _coverage(interval, kind, n, seed=0):
     rng = np.random.default_rng(seed)
     covered = 0
@@ -69,6 +80,17 @@ def _coverage(interval, kind, n, seed=0):
             a, b = 2.0 * (common + rng.normal(0, 1, n)), common + rng.normal(0, 1, n)
             _, low, high = stats.paired_sd_ratio_interval(a, b)
             truth = 2.0
+        elif interval == "first_event":
+            # paired times to an event, exponential with means 600 and 1200, censored
+            # at 2000: a's event comes first with probability (1/600) / (1/600 + 1/1200)
+            a, b = rng.exponential(600, n), rng.exponential(1200, n)
+            (_, low, high), _, _ = stats.paired_first_event(np.minimum(a, 2000),
+                                                            np.minimum(b, 2000), 2000)
+            truth = 2 / 3
+        elif interval == "sign":
+            a, b = _zero_inflated(rng, n, 1.0), _zero_inflated(rng, n, 0.5)
+            (_, low, high), _ = stats.paired_sign_interval(a, b)
+            truth = _SIGN_TRUTH
         elif interval == "sd_ratio":
             a, b = rng.normal(0, 2.0, n), rng.normal(0, 1.0, n)
             _, low, high = stats.sd_ratio_interval(a, b)

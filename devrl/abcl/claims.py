@@ -25,9 +25,8 @@ from scipy import stats as scipy_stats
 from devrl.abcl.curriculum import active_probabilities
 from devrl.abcl.experiments import SENSITIVITY
 from devrl.abcl.figures import MEASURES, curves, episode_shares, steps_of, success
-from devrl.claims import Claim, verdict_rng
+from devrl.claims import Claim, interval, verdict_rng
 from devrl.sensitivity import deviation_label, table_rows
-from devrl.stats import paired_sd_ratio_interval, paired_t_interval, t_interval
 
 #: The thesis' time points (§3.3.3), in training steps.
 EARLY_END, THESIS_STEPS, END_START = 150_000, 500_000, 450_000
@@ -58,7 +57,8 @@ def window_mean(values, steps, start: int, end: int) -> np.ndarray:
 
 
 def _paired(a, b):
-    return paired_t_interval(a, b), f"paired t over {len(a)} seeds"
+    """Success rates of paired runs: their paired t interval (verified for rates)."""
+    return interval("paired_t", "rate", a, b)
 
 
 def claims_3_3(results, profile, measure: str = "test") -> list[Claim]:
@@ -94,8 +94,8 @@ def claims_3_3(results, profile, measure: str = "test") -> list[Claim]:
             estimate, note = _paired(x, y)
             claims.append(_claim("3.3", thesis, statistic, estimate, direction, profile, n, note))
         else:
-            claims.append(_claim("3.3", thesis, statistic, paired_sd_ratio_interval(x, y),
-                                 direction, profile, n, f"Pitman–Morgan over {n} paired seeds",
+            estimate, note = interval("paired_sd_ratio", "continuous", x, y, unit="paired seeds")
+            claims.append(_claim("3.3", thesis, statistic, estimate, direction, profile, n, note,
                                  threshold=1.0))
     return claims
 
@@ -154,8 +154,9 @@ def claims_3_4(results, profile) -> list[Claim]:
             continue
         excess = excess_cp(runs)
         gap = window_mean(excess[..., high] - excess[..., low], steps, start, end)
-        claims.append(_claim("3.4", thesis, statistic, t_interval(gap), "greater", profile, n,
-                             f"t over {n} seeds of the per-run gap"))
+        estimate, note = interval("t", "continuous", gap)
+        claims.append(_claim("3.4", thesis, statistic, estimate, "greater", profile, n,
+                             f"{note} of the per-run gap"))
     return claims
 
 
@@ -178,16 +179,19 @@ def claims_3_5(results, profile) -> list[Claim]:
                         noise_share(np.nan_to_num(previous), config["beta"], config["n_cp"],
                                     config["test_targets"], verdict_rng()))
         observed = shares[..., 2:].sum(-1)
-        estimate = t_interval(window_mean(observed - null, steps, 0, EARLY_END))
+        estimate, note = interval("t", "rate", window_mean(observed - null, steps, 0, EARLY_END),
+                                  support=(-1.0, 1.0))
         claims.append(_claim("3.5", thesis, statistic, estimate, "greater", profile, n,
-                             f"t over {n} seeds; the null from {NOISE_DRAWS} noise draws per log"))
+                             f"{note}; the null from {NOISE_DRAWS} noise draws per log"))
     thesis = "in the end ε = 0.02 is sampled almost exclusively"
     statistic = "share of episodes with ε = 0.02 in the end (450K-500K) (> 0.8)"
     untestable = _testable("3.5", thesis, statistic, steps, THESIS_STEPS, profile)
-    claims.append(untestable or _claim(
-        "3.5", thesis, statistic, t_interval(window_mean(shares[..., 0], steps, END_START,
-                                                         THESIS_STEPS)),
-        "greater", profile, n, f"t over {n} seeds", threshold=0.8))
+    if untestable:
+        return claims + [untestable]
+    estimate, note = interval("t", "rate", window_mean(shares[..., 0], steps, END_START,
+                                                       THESIS_STEPS), support=(0.0, 1.0))
+    claims.append(_claim("3.5", thesis, statistic, estimate, "greater", profile, n, note,
+                         threshold=0.8))
     return claims
 
 

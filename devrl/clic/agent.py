@@ -12,15 +12,25 @@ import torch
 
 from devrl.clic.environment import N_ACTIONS
 from devrl.clic.layouts import GRID_SIZE
-from devrl.nets import BatchedMLP
+from devrl.nets import BatchedMLP, uniform_
 
 #: The thesis' hidden layers (§4.4.5).
 HIDDEN = (32, 32)
 
 
-def q_network(runs: int, n_objects: int, generators, hidden=HIDDEN) -> BatchedMLP:
-    """R Q-networks: 2 + n inputs -> ``hidden`` ReLU layers -> n heads × 5 actions."""
-    return BatchedMLP(runs, (2 + n_objects, *hidden, n_objects * N_ACTIONS), generators)
+#: The bound of the original code's output biases, U(±3e-4) (its Keras layers).
+CODE_BIAS = 3e-4
+
+
+def q_network(runs: int, n_objects: int, generators, hidden=HIDDEN, biased=None) -> BatchedMLP:
+    """R Q-networks: 2 + n inputs -> ``hidden`` ReLU layers -> n heads × 5 actions.
+    Output biases start at 0, or U(±3e-4) for the runs ``biased`` names (drawn
+    after the weights, from each run's generator)."""
+    network = BatchedMLP(runs, (2 + n_objects, *hidden, n_objects * N_ACTIONS), generators)
+    for r, generator in enumerate(generators):
+        if biased is not None and biased[r]:
+            uniform_(network.biases[-1][r:r + 1], -CODE_BIAS, CODE_BIAS, [generator])
+    return network
 
 
 def agent_inputs(raw: torch.Tensor, lengths: torch.Tensor) -> torch.Tensor:

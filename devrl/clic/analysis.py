@@ -6,7 +6,7 @@ import numpy as np
 
 from devrl.clic.layouts import get_layout
 from devrl.plotting import log_steps
-from devrl.stats import area_under_curve
+from devrl.stats import area_under_curve, at_least
 
 
 def global_competence(runs) -> np.ndarray:
@@ -44,6 +44,7 @@ def final(values: np.ndarray, fraction: float = 0.1) -> np.ndarray:
 
 def first_reach(values: np.ndarray, threshold: float) -> np.ndarray:
     """Per seed (and object), the first log index where ``values`` (seeds × logs
-    [× objects]) reaches ``threshold``; the number of logs if never."""
-    reached = values >= threshold
+    [× objects]) reaches ``threshold`` (:func:`devrl.stats.at_least`); the number
+    of logs if never."""
+    reached = at_least(values, threshold)
     return np.where(reached.any(1), reached.argmax(1), values.shape[1])

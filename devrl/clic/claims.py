@@ -20,21 +20,19 @@ from itertools import combinations
 import numpy as np
 from scipy.stats import kendalltau
 
-from devrl.claims import Claim, interval
+from devrl.claims import Claim, interval, sign
 from devrl.clic.analysis import (area, final, first_reach, global_competence, per_object,
                                  steps_of)
 from devrl.clic.experiments import SENSITIVITY
 from devrl.clic.layouts import LAYOUTS, shortest_path_length
 from devrl.sensitivity import deviation_label, table_rows
+from devrl.stats import above, at_least, below
 
 
-def _exact(value, **kwargs) -> Claim:
-    """A claim about the environment definitions: an exact count, no sampling."""
-    return Claim.test(chapter=4, figure="4.1", value=value, ci=(value, value), **kwargs)
-
-
-def layout_claims(profile: str) -> list[Claim]:
-    """§4.3.3's description of E6 and Eh, checked on the object lists used."""
+def layout_facts() -> list[dict]:
+    """§4.3.3's description of E6 and Eh, checked on the object lists used: facts
+    of the implementation (the same in every run, whatever the agent does), shown
+    beside the claims but never counted as reproduced or refuted."""
     e6, eh = LAYOUTS["E6"], LAYOUTS["Eh"]
     shared = sum(len(set(a) & set(b)) for a, b in combinations(e6.objects, 2))
     spread = max(e6.lengths) - min(e6.lengths)
@@ -44,22 +42,18 @@ def layout_claims(profile: str) -> list[Claim]:
     observed = tuple("<" if p < e6_path else "=" if p == e6_path else ">"
                      for p in map(shortest_path_length, eh.objects))
     matches = sum(e == o for e, o in zip(expected, observed))
-    return [
-        _exact(thesis="E6: objects are independent, L_i ∩ L_j = ∅",
-               statistic="cells shared by two E6 objects", value=shared,
-               direction="less", threshold=0.5, profile=profile, n=len(e6.objects)),
-        _exact(thesis="E6: objects have the same difficulty, l_i = l_j",
-               statistic="max l_i − min l_i in E6", value=spread,
-               direction="equivalent", threshold=0, margin=0.5, profile=profile,
-               n=len(e6.objects)),
-        _exact(thesis="Eh: hierarchical objects, L_1 ⊂ L_2 ⊂ … ⊂ L_6",
-               statistic="pairs (L_i, L_i+1) with L_i ⊄ L_i+1", value=not_nested,
-               direction="less", threshold=0.5, profile=profile, n=len(eh.objects) - 1),
-        _exact(thesis="Eh: O1, O2 easier than E6's objects, O3 the same, O4–O6 harder",
-               statistic="Eh objects whose shortest path compares to E6's (14) as stated",
-               value=matches, direction="equivalent", threshold=len(expected), margin=0.5,
-               profile=profile, n=len(expected)),
-    ]
+    facts = [("E6: objects are independent, L_i ∩ L_j = ∅", "cells shared by two E6 objects",
+              shared, shared == 0),
+             ("E6: objects have the same difficulty, l_i = l_j", "max l_i − min l_i in E6",
+              spread, spread == 0),
+             ("Eh: hierarchical objects, L_1 ⊂ L_2 ⊂ … ⊂ L_6",
+              "pairs (L_i, L_i+1) with L_i ⊄ L_i+1", not_nested, not_nested == 0),
+             ("Eh: O1, O2 easier than E6's objects, O3 the same, O4–O6 harder",
+              f"Eh objects whose shortest path compares to E6's ({e6_path}) as stated",
+              f"{matches} of {len(expected)}", matches == len(expected))]
+    return [{"thesis (§4.3.3)": thesis, "measured on the lists used": measured, "value": str(value),
+             "as the thesis says": "yes" if agrees else "no"}
+            for thesis, measured, value, agrees in facts]
 
 
 #: Competence at which an object counts as mastered, and below which it is not
@@ -171,7 +165,7 @@ def _one_at_a_time(runs) -> np.ndarray:
     """Per seed, the share of the logs with an object in progress (0.1 < C_k <
     0.9) at which only one is (NaN if none ever is)."""
     c = per_object(runs, "competence")
-    in_progress = ((c > UNLEARNT) & (c < MASTERED)).sum(-1)
+    in_progress = (above(c, UNLEARNT) & below(c, MASTERED)).sum(-1)
     learning = in_progress > 0
     return np.array([(p[m] == 1).mean() if m.any() else np.nan
                      for p, m in zip(in_progress, learning)])
@@ -198,9 +192,13 @@ def claims_4_3(results, profile) -> list[Claim]:
                      f"{note} that master an object before another", "greater", profile,
                      len(kept_tau), threshold=0.5)]
     early = _mastered_before_shown(rnd), _mastered_before_shown(clic)
+    estimate, note = sign(*early)
+    mean_gap = float(np.mean(early[0] - early[1]))
     claims.append(_claim("4.3", "CLIC-RND learns O4–O6 before Bob shows them, CLIC does not",
-                         "objects of O4–O6 mastered before Bob first demonstrates them: CLIC-RND − "
-                         "CLIC", *_paired(*early, "rate"), "greater", profile, n))
+                         "objects of O4–O6 mastered before Bob first demonstrates them: share of "
+                         "the seeds that differ in which CLIC-RND masters more (> 0.5)", estimate,
+                         f"{note}; mean difference {mean_gap:.2g} objects", "greater", profile, n,
+                         threshold=0.5))
     share = _one_at_a_time(clic)
     kept = share[~np.isnan(share)]
     estimate, note = _mean(kept, "rate")
@@ -303,7 +301,7 @@ def _imitation_of_mastered(runs, steps, start: int, end: int) -> np.ndarray:
     """Per seed, the share of imitation minibatches spent on objects already
     mastered (C_k ≥ 0.9 at the previous log) over the logs in (start, end]."""
     competence, imitation = per_object(runs, "competence"), per_object(runs, "imitation")
-    mastered = competence[:, :-1] >= MASTERED
+    mastered = at_least(competence[:, :-1], MASTERED)
     inside = ((steps > start) & (steps <= end))[1:]
     spent = (imitation[:, 1:] * mastered)[:, inside].sum((1, 2))
     total = imitation[:, 1:][:, inside].sum((1, 2))

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from devrl.animation import watched
 from devrl.clic.layouts import get_layout
-from devrl.clic.training import LATE_SETTINGS, REWARDS, SHARED, ClicBatch
+from devrl.clic.training import LATE_CHOICES, LATE_SETTINGS, REWARDS, SHARED, ClicBatch
 from devrl.device import default_device
 from devrl.profiles import Profile
 from devrl.sensitivity import deviation_runs
@@ -86,7 +86,9 @@ def make_config(name: str, profile: Profile, **overrides) -> dict:
 
 def _check_late(key: str, value):
     """A setting of :data:`LATE_SETTINGS`, checked: ``hidden`` is a non-empty
-    list of positive layer widths."""
+    list of positive layer widths, the others one of :data:`LATE_CHOICES`."""
+    if key in LATE_CHOICES:
+        return check_choice(key, value, LATE_CHOICES[key])
     value = list(value) if isinstance(value, (list, tuple)) else value
     if not isinstance(value, list) or not value or not all(
             isinstance(w, int) and not isinstance(w, bool) and w >= 1 for w in value):
@@ -102,7 +104,7 @@ def train(specs, device, checkpoint=None):
 
 #: How the book's missing runs are batched (:mod:`devrl.precompute`): the
 #: settings a batch shares, whether it keeps checkpoints, its device (None: the default).
-SCHEDULE, CHECKPOINTED, DEVICE = SHARED + tuple(LATE_SETTINGS), True, None
+SCHEDULE, CHECKPOINTED, DEVICE = SHARED + ("hidden",), True, None
 
 
 def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAMES,

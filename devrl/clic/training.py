@@ -39,8 +39,17 @@ REWARDS = {"thesis": (0.0, -1.0), "code": (100.0, 0.0)}  # (success, otherwise)
 #: Settings added after the committed runs, with their defaults (the behaviour those
 #: runs were computed with): a config names one only when it departs from it, so
 #: the committed runs keep their keys. ``hidden``: the Q-network's hidden layers,
-#: shared by a batch (they fix the parameters' shapes).
-LATE_SETTINGS = dict(hidden=list(HIDDEN))
+#: shared by a batch (they fix the parameters' shapes); ``output_bias``: the output
+#: layer's biases start at 0, or (the code's Keras layers) U(±3e-4);
+#: ``learner_storage``: the learner's transitions enter the replay at every step, or
+#: (the code's ``playroomGM.py``) all at once when their episode ends.
+LATE_SETTINGS = dict(hidden=list(HIDDEN), output_bias="zero", learner_storage="step")
+LATE_CHOICES = dict(output_bias=("zero", "code"), learner_storage=("step", "episode"))
+
+
+def late_setting(config: dict, key: str):
+    """``config``'s value of a setting of :data:`LATE_SETTINGS`, its default if unnamed."""
+    return config.get(key, LATE_SETTINGS[key])
 
 
 class ClicBatch(Batch):
@@ -49,7 +58,8 @@ class ClicBatch(Batch):
     # Besides these, the networks are saved as their flat buffers, the optimisers
     # through their own state (parts).
     SAVED = ("generators", "env", "replay", "demo_buffer", "outcomes", "snapshots", "train_steps",
-             "episode_steps", "window", "logs", "bob_counts", "u", "done_steps", "goal")
+             "episode_steps", "window", "logs", "bob_counts", "u", "done_steps", "goal",
+             "pending", "pending_count")
     NAME = "CLIC"
 
     def __init__(self, specs, device="cpu"):
@@ -67,8 +77,9 @@ class ClicBatch(Batch):
         self.env = BatchedGrid(self.layouts, "learner", device)
         self.lengths = self.env.lengths
         hidden = shared_settings(self.configs, ["hidden"], LATE_SETTINGS)["hidden"]
-        self.online = q_network(self.R, self.n, torch_generators, hidden).to(device)
-        self.target = q_network(self.R, self.n, torch_generators, hidden).to(device)
+        biased = [late_setting(c, "output_bias") == "code" for c in self.configs]
+        self.online = q_network(self.R, self.n, torch_generators, hidden, biased).to(device)
+        self.target = q_network(self.R, self.n, torch_generators, hidden, biased).to(device)
         self.flat_online, self.flat_target = FlatParameters(self.online), FlatParameters(self.target)
         copy_where(self.flat_target, self.flat_online, torch.ones(self.R, dtype=torch.bool,
                                                                   device=device))
@@ -77,6 +88,10 @@ class ClicBatch(Batch):
         # One int8 row per transition: state, action, next state, goal (one gather per sample).
         packed = {"transition": ((2 * (2 + self.n) + 2,), torch.int8)}
         self.replay = GroupedRing(self.R, self.s["replay"], packed, device)
+        # the current episode's transitions of the runs that store them at its end
+        self.pending = torch.zeros((self.R, self.s["timeout"], *packed["transition"][0]),
+                                   dtype=torch.int8, device=device)
+        self.pending_count = torch.zeros(self.R, dtype=torch.long, device=device)
         self.demo_buffer = GroupedRing(self.R * self.n, self.s["demo_capacity"], packed, device)
         self.outcomes = Outcomes(self.R, self.n, self.s["window"], device)
         self.snapshots = torch.zeros((self.R, self.n, CODE_SNAPSHOTS), device=device)
@@ -101,6 +116,8 @@ class ClicBatch(Batch):
         self.q_low = self.r_failure / (1 - self.gamma)
         self.q_high = self.r_success
         self.code_lp = torch.tensor([x["lp"] == "code" for x in c], device=d)
+        self.store_at_end = torch.tensor(
+            [late_setting(x, "learner_storage") == "episode" for x in c], device=d)
         self.copy_after_imitation = torch.tensor([x["target_after_imitation"] for x in c], device=d)
         self.empty_demos = torch.tensor([x["empty_demos"] for x in c], device=d)
         self.lp_wait_full = torch.tensor([x["early_lp"] == "zero" for x in c], device=d)
@@ -149,18 +166,37 @@ class ClicBatch(Batch):
             q = head_values(self.online(self.features(state[:, None])), self.goal[:, None])[:, 0]
         action = categorical(torch.softmax(q / self.s["temperature"], -1), u[:, U_ACTION])
         self.env.step(action, u[:, U_STICKY])
-        self.replay.add_all({"transition": self._pack(state, action, self._raw_state(),
-                                                      self.goal)})
+        transition = self._pack(state, action, self._raw_state(), self.goal)
         self.window["pursuit"][self.rows, self.goal] += 1
         self.episode_steps += 1
         success = self.env.objects[self.rows, self.goal] >= self.lengths[self.rows, self.goal]
         done = success | (self.episode_steps >= self.s["timeout"])
+        self._store(transition, done)
         if done.any():
             self.outcomes.add(self.rows[done], self.goal[done], success[done])
             self.env.reset(done)
             self.episode_steps[done] = 0
             new_goal = categorical(self._probabilities(), u[:, U_GOAL])
             self.goal = torch.where(done, new_goal, self.goal)
+
+    def _store(self, transition: torch.Tensor, done: torch.Tensor) -> None:
+        """Put each run's new transition in its replay now, or, for the runs that
+        store at episode end, with the rest of its episode once ``done``."""
+        if not self.store_at_end.any():
+            self.replay.add_all({"transition": transition})
+            return
+        now = ~self.store_at_end
+        self.replay.extend(self.rows[now], {"transition": transition[now]})
+        later = self.rows[self.store_at_end]
+        self.pending[later, self.pending_count[later]] = transition[later].to(torch.int8)
+        self.pending_count[later] += 1
+        flush = self.store_at_end & done
+        if flush.any():
+            held = (torch.arange(self.s["timeout"], device=self.device)[None]
+                    < self.pending_count[:, None]) & flush[:, None]
+            runs = self.rows[:, None].expand_as(held)[held]
+            self.replay.extend(runs, {"transition": self.pending[held]})
+            self.pending_count[flush] = 0
 
     @staticmethod
     def _pack(state, action, next_state, goal) -> torch.Tensor:

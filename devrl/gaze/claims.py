@@ -12,8 +12,10 @@ values are far from normal (a trial either finds the task or not: final
 rewards and discovery steps are two-valued), so the t intervals are used as
 for 0/1 outcomes, verified from 10 trials on (:data:`devrl.stats.CALIBRATED`);
 shares of trials use the exact Clopper–Pearson interval, medians the exact
-sign-test interval (the crossing steps, censored at 2,000 for the trials
-that never cross).
+sign-test interval. The crossing steps are times to an event that may never
+happen within the 2,000 steps after the switch: a trial that never crosses is
+censored there, never a tie, and two configurations are compared by the order
+of their crossings in the pairs where it is known (:func:`devrl.claims.first_event`).
 
 "Discovery" is the step of a trial's first rewarded placement (800 if none);
 "the crossing" is the first step after the switch at which the trial places
@@ -26,13 +28,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from devrl.claims import Claim, interval
+from devrl.claims import Claim, first_event, interval
 from devrl.gaze.experiments import FIGURES, parse_name
 from devrl.gaze.figures import (BIN_WIDTH, SHARE_WINDOW, accumulated_placements,
                                 accumulated_reward, correct_share_after_switch, running_share,
                                 stacked, term_shares)
 from devrl.gaze.planning import TERMS
-from devrl.stats import binomial_interval
+from devrl.stats import binomial_interval, median_interval_censored
 
 #: The thesis' time points (§2.4): steps of an ANY trial, its "very beginning",
 #: the start of its last 200 steps, the windows of "throughout", and the
@@ -280,11 +282,13 @@ def claims_2_7(results, profile, measure: str = "window") -> list[Claim]:
     how = CROSSING_MEASURES[measure]
     nus = sorted({parse_name(n)["nu"] for n in names})
     to_cross = f"steps after the switch to more OPPOSITE than MATCHING ({how})"
+    first = (f"share of the pairs whose order is known in which the first crosses first, "
+             f"{to_cross}")
     specs = [(f"R = 0 reacts faster to the switch than R = 100 ({_nu(f'SWITCH/R0/mu1/nu{nu:g}')})",
-              f"{to_cross}, median paired difference: R = 0 − R = 100, ν = {nu:g}",
+              f"{first}: R = 0 before R = 100, ν = {nu:g} (> 0.5)",
               f"SWITCH/R0/mu1/nu{nu:g}", f"SWITCH/R100/mu1/nu{nu:g}") for nu in nus]
     specs += [(f"a higher ν adapts faster (R = {r})",
-               f"{to_cross}, median paired difference: ν = 10 − ν = 1, R = {r}",
+               f"{first}: ν = 10 before ν = 1, R = {r} (> 0.5)",
                f"SWITCH/R{r}/mu1/nu10", f"SWITCH/R{r}/mu1/nu1") for r in (0, 100)]
     about = ("only about a thousand iterations are necessary for [R = 100, ν = 10, μ = 1] to "
              "do OPPOSITE more often than MATCHING")
@@ -298,17 +302,18 @@ def claims_2_7(results, profile, measure: str = "window") -> list[Claim]:
     crossing = {n: crossing_step(results[n], measure) for n in names}
     claims = []
     for thesis, statistic, a, b in specs:
-        estimate, note = _paired(crossing[a], crossing[b], "continuous", "paired_median")
-        neither = int(((crossing[a] >= after) & (crossing[b] >= after)).sum())
+        estimate, note = first_event(crossing[a], crossing[b], after, "pairs of trials")
+        median = np.median(crossing[a] - crossing[b])
         claims.append(_claim("2.7", thesis, statistic, estimate,
-                             f"{note}; in {neither} pairs neither crosses", "less", profile,
-                             len(crossing[a])))
+                             f"{note}; median paired difference {median:,g} steps", "greater",
+                             profile, len(crossing[a]), threshold=0.5))
     best = crossing["SWITCH/R100/mu1/nu10"]
-    estimate, note = interval("median", "continuous", best, unit="trials")
+    estimate = median_interval_censored(best, after)
     never = int((best >= after).sum())
     claims.append(_claim("2.7", about, about_statistic, estimate,
-                         f"{note}; {never} never cross (counted as {after:,})", "equivalent",
-                         profile, len(best), threshold=1000, margin=500))
+                         f"sign-test interval of the median over {len(best)} trials; {never} "
+                         f"never cross (censored at {after:,}: an upper end on one is unbounded)",
+                         "equivalent", profile, len(best), threshold=1000, margin=500))
     return claims
 
 
