@@ -20,18 +20,15 @@ the shares eq. 3.6 gives to that noise alone (:func:`noise_share`).
 from __future__ import annotations
 
 import numpy as np
-from scipy import stats as scipy_stats
 
-from devrl.abcl.curriculum import active_probabilities
 from devrl.abcl.experiments import SENSITIVITY
-from devrl.abcl.figures import MEASURES, curves, episode_shares, steps_of, success
+from devrl.abcl.figures import MEASURES, episode_shares, steps_of, success
+from devrl.abcl.noise import NOISE_DRAWS, excess_cp, noise_window_shares
 from devrl.claims import Claim, interval, verdict_rng
 from devrl.sensitivity import deviation_label, table_rows
 
 #: The thesis' time points (§3.3.3), in training steps.
 EARLY_END, THESIS_STEPS, END_START = 150_000, 500_000, 450_000
-#: Noise draws per log for the shares eq. 3.6 gives to noise alone.
-NOISE_DRAWS = 200
 
 
 def _claim(figure, thesis, statistic, estimate, direction, profile, n, note, **kwargs) -> Claim:
@@ -100,44 +97,6 @@ def claims_3_3(results, profile, measure: str = "test") -> list[Claim]:
     return claims
 
 
-def noise_cp(p, n_cp: int, targets: int) -> np.ndarray:
-    """E[cp] of eq. 3.5 when nothing is learned: each of the 2N tests' competences is
-    Binomial(targets, p) / targets around the same p, so cp = |S1 − S2| / (2N · targets)
-    with S1, S2 independent Binomial(N · targets, p)."""
-    m = n_cp * targets
-    k = np.arange(m + 1)
-    pmf = scipy_stats.binom.pmf(k, m, np.asarray(p, dtype=float)[..., None])
-    expected = np.einsum("...k,kl,...l->...", pmf, np.abs(k[:, None] - k[None, :]), pmf)
-    return expected / (2 * n_cp * targets)
-
-
-def window_competence(competence, n_cp: int) -> np.ndarray:
-    """Runs × logs × ε: the mean competence over the 2N tests eq. 3.5 looks at,
-    NaN where fewer than 2N tests exist."""
-    out = np.full(competence.shape, np.nan)
-    for k in range(2 * n_cp - 1, competence.shape[1]):
-        out[:, k] = competence[:, k - 2 * n_cp + 1:k + 1].mean(1)
-    return out
-
-
-def excess_cp(runs) -> np.ndarray:
-    """Runs × logs × ε: cp minus what the tests' noise alone gives it (NaN before 2N tests)."""
-    config = runs[0].record["config"]
-    p = window_competence(curves(runs, "competence"), config["n_cp"])
-    excess = curves(runs, "cp") - noise_cp(np.nan_to_num(p), config["n_cp"], config["test_targets"])
-    return np.where(np.isnan(p), np.nan, excess)
-
-
-def noise_share(p, beta: float, n_cp: int, targets: int, rng, draws: int = NOISE_DRAWS):
-    """The probability eq. 3.6 gives to ε ≥ 0.04 (the last two ε) when cp is the
-    tests' noise around competences ``p`` (..., ε): a Monte Carlo mean."""
-    p = np.asarray(p, dtype=float)
-    m = n_cp * targets
-    s1, s2 = (rng.binomial(m, p, size=(draws, *p.shape)) for _ in range(2))
-    cp = np.abs(s1 - s2) / (2 * n_cp * targets)
-    return active_probabilities(cp, beta)[..., 2:].sum(-1).mean(0)
-
-
 def claims_3_4(results, profile) -> list[Claim]:
     runs = results["active"]
     steps, n = steps_of(runs), len(runs)
@@ -163,7 +122,6 @@ def claims_3_4(results, profile) -> list[Claim]:
 def claims_3_5(results, profile) -> list[Claim]:
     runs = results["active"]
     steps, n = steps_of(runs), len(runs)
-    config = runs[0].record["config"]
     shares = episode_shares(runs)
     claims = []
     thesis = "during the first 150K steps, large ε (low accuracy) are sampled most"
@@ -172,12 +130,7 @@ def claims_3_5(results, profile) -> list[Claim]:
     if untestable:
         claims.append(untestable)
     else:
-        p = window_competence(curves(runs, "competence"), config["n_cp"])
-        # the episodes of window k are drawn with the cp of log k − 1 (uniform before 2N tests)
-        previous = np.concatenate([np.full_like(p[:, :1], np.nan), p[:, :-1]], 1)
-        null = np.where(np.isnan(previous[..., 0]), 0.5,
-                        noise_share(np.nan_to_num(previous), config["beta"], config["n_cp"],
-                                    config["test_targets"], verdict_rng()))
+        null = noise_window_shares(runs, verdict_rng())[..., 2:].sum(-1)
         observed = shares[..., 2:].sum(-1)
         estimate, note = interval("t", "rate", window_mean(observed - null, steps, 0, EARLY_END),
                                   support=(-1.0, 1.0))

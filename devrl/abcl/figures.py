@@ -6,6 +6,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import seaborn as sns
 
+from devrl.abcl.noise import curves, fallback_logs, noise_cp_curves, noise_window_shares
+from devrl.claims import verdict_rng
 from devrl.plotting import band_plot, log_steps
 from devrl.validation import check_choice
 
@@ -15,11 +17,6 @@ STRATEGY_LABELS = {"baseline": "baseline (ε = 0.02)", "random": "RANDOM-ε", "a
 def steps_of(runs) -> np.ndarray:
     """The training step of each log of a strategy's runs."""
     return log_steps(runs[0].record["config"])
-
-
-def curves(runs, name: str) -> np.ndarray:
-    """A logged curve of every run, stacked: runs × logs (× ε)."""
-    return np.stack([r.curves[name] for r in runs])
 
 
 #: Figure 3.3's success at ε = 0.02: the competence test's score (the target actor
@@ -60,30 +57,72 @@ def figure_3_3(results, measure: str = "test") -> plt.Figure:
     return fig
 
 
-def _per_epsilon(ax, runs, values, ylabel):
+def _per_epsilon(ax, runs, values, ylabel, title):
+    """One line per ε, the mean over runs of ``values`` (runs × logs × ε; a log
+    where no run has a value is left blank)."""
     epsilons = runs[0].record["config"]["epsilons"]
     colors = sns.color_palette("viridis", len(epsilons))
+    defined = ~np.isnan(values)
+    mean = np.where(defined.any(0), np.where(defined, values, 0).sum(0)
+                    / np.maximum(defined.sum(0), 1), np.nan)
     for i, eps in enumerate(epsilons):
-        ax.plot(steps_of(runs) / 1000, values[..., i].mean(0), color=colors[i], label=f"ε = {eps}")
-    ax.set(xlabel="steps (×1000)", ylabel=ylabel)
+        ax.plot(steps_of(runs) / 1000, mean[..., i], color=colors[i], label=f"ε = {eps}")
+    ax.set(xlabel="steps (×1000)", ylabel=ylabel, title=title)
     ax.legend(loc="best", fontsize="small")
 
 
 def figure_3_4(results) -> plt.Figure:
-    """ACTIVE-ε: competence progress per ε, mean over runs."""
-    fig, ax = plt.subplots(figsize=(6, 3.8))
+    """ACTIVE-ε: competence progress per ε, mean over runs (A, the thesis' figure),
+    beside the cp the tests' noise alone gives around the competences measured (B)."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
     runs = results["active"]
-    _per_epsilon(ax, runs, curves(runs, "cp"), "competence progress $cp_i$")
+    _per_epsilon(axes[0], runs, curves(runs, "cp"), "competence progress $cp_i$",
+                 "A: measured (eq. 3.5)")
+    _per_epsilon(axes[1], runs, noise_cp_curves(runs), "competence progress $cp_i$",
+                 "B: the tests' noise alone")
     return fig
 
 
 def figure_3_5(results) -> plt.Figure:
     """ACTIVE-ε: share of the episodes started with each ε since the start (A, the
-    thesis' and the code's quantity) and in each 1000-step window (B), mean over runs."""
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
+    thesis' and the code's quantity) and in each 1000-step window (B), mean over
+    runs; beside them (C) the shares eq. 3.6 gives when cp is the tests' noise
+    alone, and (dotted) the share of runs whose every cp is 0, so that the next
+    window falls back to ε = 0.02."""
+    fig, axes = plt.subplots(1, 3, figsize=(14, 3.8), sharey=True)
     runs = results["active"]
-    for ax, cumulative, title in ((axes[0], True, "A: since the start of training"),
-                                  (axes[1], False, "B: in each 1000-step window")):
-        _per_epsilon(ax, runs, episode_shares(runs, cumulative), "share of episodes")
-        ax.set(ylim=(-0.02, 1.02), title=title)
+    _per_epsilon(axes[0], runs, episode_shares(runs, True), "share of episodes",
+                 "A: since the start of training")
+    _per_epsilon(axes[1], runs, episode_shares(runs), "share of episodes",
+                 "B: in each 1000-step window")
+    _per_epsilon(axes[2], runs, noise_window_shares(runs, verdict_rng()), "share of episodes",
+                 "C: eq. 3.6 on the tests' noise alone")
+    axes[2].plot(steps_of(runs) / 1000, fallback_logs(runs).mean(0), color="0.3", linestyle=":",
+                 linewidth=1.2, label="runs with every cp = 0 (→ ε = 0.02)")
+    axes[2].legend(loc="best", fontsize="small")
+    for ax in axes:
+        ax.set(ylim=(-0.02, 1.02))
     return fig
+
+
+def fallback_table(runs, start: int, end: int) -> list[dict]:
+    """Per run of ACTIVE-ε: the logs whose every cp is 0 (the sampler then falls
+    back to ε = 0.02 for the next window), over the whole run and over the logs in
+    (start, end], the share of ε = 0.02 among the episodes of those windows, and
+    the share of those episodes that the fallback drew."""
+    steps = steps_of(runs)
+    inside = (steps > start) & (steps <= end)
+    fallback = fallback_logs(runs)
+    if steps[-1] < end:  # the runs end before the window: only the whole-run count
+        return [{"run": i, "logs with every cp = 0": f"{fallback[i].sum()} of {len(steps)}"}
+                for i in range(len(runs))]
+    episodes = curves(runs, "episodes")[:, inside].sum(-1)  # runs × windows
+    after_fallback = np.concatenate([np.zeros_like(fallback[:, :1]), fallback[:, :-1]], 1)[:, inside]
+    share_002 = curves(runs, "episodes")[:, inside, 0].sum(1) / np.maximum(episodes.sum(1), 1)
+    drawn = (episodes * after_fallback).sum(1) / np.maximum(episodes.sum(1), 1)
+    window = f"{start // 1000}K–{end // 1000}K"
+    return [{"run": i, "logs with every cp = 0": f"{fallback[i].sum()} of {len(steps)}",
+             f"of the {inside.sum()} logs in {window}": int(fallback[i, inside].sum()),
+             f"share of ε = 0.02 in {window}": f"{share_002[i]:.2f}",
+             "share of the episodes there drawn by the fallback": f"{drawn[i]:.2f}"}
+            for i in range(len(runs))]

@@ -48,3 +48,21 @@ def first_reach(values: np.ndarray, threshold: float) -> np.ndarray:
     of logs if never."""
     reached = at_least(values, threshold)
     return np.where(reached.any(1), reached.argmax(1), values.shape[1])
+
+
+#: Where Figure 4.5's learning-progress bump of O1 is (§4.5.3: near 50K) and after.
+START_STEPS = (25_000, 50_000, 75_000, 100_000, 200_000)
+
+
+def start_evidence(starts: dict[str, list], steps=START_STEPS) -> list[dict]:
+    """Which Q-value start reproduces Figure 4.5's timing: for each start
+    (``{label: E1/CLIC/all runs}``, the same seeds), the median over seeds of
+    C_k(O1) at each of ``steps``."""
+    rows = []
+    for label, runs in starts.items():
+        competence = per_object(runs, "competence")[..., 0]
+        at = np.searchsorted(steps_of(runs), steps)
+        rows.append({"Q-values start at": label, "seeds": len(runs),
+                     **{f"C(O1) at {s // 1000}K": f"{np.median(competence[:, i]):.2f}"
+                        for s, i in zip(steps, at)}})
+    return rows

@@ -23,7 +23,7 @@ from scipy.stats import kendalltau
 from devrl.claims import Claim, interval, sign
 from devrl.clic.analysis import (area, final, first_reach, global_competence, per_object,
                                  steps_of)
-from devrl.clic.experiments import SENSITIVITY
+from devrl.clic.experiments import SENSITIVITY, SENSITIVITY_LABELS
 from devrl.clic.layouts import LAYOUTS, shortest_path_length
 from devrl.sensitivity import deviation_label, table_rows
 from devrl.stats import above, at_least, below
@@ -361,6 +361,6 @@ def sensitivity(results, variants, profile) -> list[dict]:
         other = {**default, **variants[deviation]}
         for figure in figures:
             pairs = zip(CLAIMS[figure](default, profile), CLAIMS[figure](other, profile))
-            rows += table_rows(deviation_label(override),
+            rows += table_rows(SENSITIVITY_LABELS.get(deviation, deviation_label(override)),
                                ((a, b) for a, b in pairs if a.figure == figure))
     return rows

@@ -139,6 +139,11 @@ SENSITIVITY = {
 }
 
 
+#: How the sensitivity table names a deviation whose setting's name does not say it:
+#: the code's rewards 0 / +100 are eq. 4.1's with every Q-value started at −100.
+SENSITIVITY_LABELS = {"reward": "Q-values start at −100 (the code's initq; reward = 'code')"}
+
+
 def sensitivity_configs(profile: Profile) -> list[tuple[str, dict]]:
     """(deviation, config) of every run behind the sensitivity table."""
     return [(deviation, make_config(name, profile, **override))

@@ -35,7 +35,11 @@ BOB_MODES = {"random": 0, "teaching": 1, "none": 2}
 #: Per-step uniforms: sticky, action, next goal, then one per replay sample.
 U_STICKY, U_ACTION, U_GOAL, U_REPLAY = 0, 1, 2, 3
 CODE_SNAPSHOTS = 10
-REWARDS = {"thesis": (0.0, -1.0), "code": (100.0, 0.0)}  # (success, otherwise)
+#: (success, otherwise). The code's 0 / +100 are eq. 4.1's 0 / −1 shifted by
+#: +100 (its ``initq = −100`` offset at γ = 0.99), and so is its target clip:
+#: since every loss and the softmax see only differences of Q-values, "code" is
+#: the thesis' reward with every Q-value started at −100 instead of ≈ 0.
+REWARDS = {"thesis": (0.0, -1.0), "code": (100.0, 0.0)}
 #: Settings added after the committed runs, with their defaults (the behaviour those
 #: runs were computed with): a config names one only when it departs from it, so
 #: the committed runs keep their keys. ``hidden``: the Q-network's hidden layers,
