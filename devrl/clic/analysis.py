@@ -61,7 +61,9 @@ def start_evidence(starts: dict[str, list], steps=START_STEPS) -> list[dict]:
     rows = []
     for label, runs in starts.items():
         competence = per_object(runs, "competence")[..., 0]
-        at = np.searchsorted(steps_of(runs), steps)
+        logged = steps_of(runs)
+        steps = [s for s in steps if s <= logged[-1]]
+        at = np.searchsorted(logged, steps)
         rows.append({"Q-values start at": label, "seeds": len(runs),
                      **{f"C(O1) at {s // 1000}K": f"{np.median(competence[:, i]):.2f}"
                         for s, i in zip(steps, at)}})
