@@ -128,9 +128,9 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
             failed.append(chapter)
             continue
         compared = COMPARED_PROFILES.get(resolve_profile(profile, chapter).name)
-        if compared:
-            compare_claims(chapter, compared, claims_dir / compared / f"ch{chapter}.json",
-                           results)
+        if compared and compare_claims(chapter, compared, claims_dir / compared /
+                                       f"ch{chapter}.json", results) is False:
+            failed.append(chapter)  # its comparison's notebook failed: never silently
     _collect_claims(claims_dir, root / "claims.json")
     notebooks = {c: nb_dir / n if (nb_dir / n).exists() else NOTEBOOKS_DIR / n
                  for c, n in CHAPTER_NOTEBOOKS.items()}
@@ -171,11 +171,13 @@ def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
     return ok
 
 
-def compare_claims(chapter: int, profile: str, claims_path: Path, results: Path | None) -> bool:
+def compare_claims(chapter: int, profile: str, claims_path: Path,
+                   results: Path | None) -> bool | None:
     """The chapter's claims on its stored runs at ``profile`` (the scorecard shows them
     beside the book's verdicts, so that a reader sees which ones the longer runs
     changed), written to ``claims_path``; only from stored runs: if the store lacks
-    any, nothing is computed and ``claims_path`` is removed, so no stale set remains."""
+    any, nothing is computed, ``claims_path`` is removed, so no stale set remains,
+    and the result is None. Otherwise whether the notebook ran."""
     import tempfile
 
     from devrl.status import survey
@@ -186,7 +188,7 @@ def compare_claims(chapter: int, profile: str, claims_path: Path, results: Path 
     if not status.runs or status.to_compute:
         print(f"chapter {chapter}: not compared with {profile}: {status.to_compute} of "
               f"{status.runs} runs not stored")
-        return False
+        return None
     with tempfile.TemporaryDirectory() as scratch:  # its notebook and figures are not the book's
         return _execute(chapter, profile, Path(scratch), Path(scratch) / "figures",
                         claims_path, results)

@@ -51,6 +51,18 @@ def test_failing_notebook_exits_non_zero_and_leaves_no_claims(tmp_path, monkeypa
     assert (out / "claims.json").read_text().strip() == "[]"
 
 
+def test_a_failed_comparison_at_another_profile_fails_the_regeneration(tmp_path, monkeypatch):
+    """The scorecard's small column is the chapter executed again at small: when that
+    execution fails, regenerate says so in its exit status instead of dropping the
+    column silently; a comparison skipped for lack of stored runs is no failure."""
+    from devrl import cli
+
+    monkeypatch.setattr(cli, "_execute", lambda *args: True)  # the book's own execution
+    for outcome, failed in ((False, 1), (None, 0), (True, 0)):
+        monkeypatch.setattr(cli, "compare_claims", lambda *args, o=outcome: o)
+        assert cli.regenerate("paper", [4], tmp_path, None) == failed
+
+
 def test_a_figure_says_its_profile_unless_it_is_the_thesis_one(tmp_path):
     import matplotlib
     matplotlib.use("Agg")
