@@ -42,6 +42,42 @@ def verdict_rng() -> np.random.Generator:
     return np.random.default_rng(VERDICT_SEED)
 
 
+class Estimate(tuple):
+    """An ``(estimate, low, high)`` triple that can also give its interval at
+    another confidence level (``at(confidence)``): what a claim's p-value and
+    the book's multiplicity adjustment are computed from."""
+
+    def __new__(cls, triple, at=None):
+        estimate = super().__new__(cls, tuple(float(x) for x in triple))
+        estimate.at = at
+        return estimate
+
+
+def decision_p(at, direction: str, threshold: float = 0.0, margin: float = 0.0) -> float | None:
+    """The p-value of a claim's verdict, by inverting its interval: with c* the
+    largest confidence at which the interval ``at(c)`` still decides the claim (it
+    holds, or it does not hold), p = 1 − c*, so that the claim is decided at 95%
+    exactly when p < 0.05. One decision per claim, whichever way it goes: this is
+    what a family-wise or false-discovery adjustment over the book's claims
+    takes. None without ``at``; 1 when no confidence decides it."""
+    if at is None:
+        return None
+
+    def decided(confidence):
+        _, low, high = at(confidence)
+        return verdict(low, high, direction, threshold, margin) in (HOLDS, FAILS)
+
+    low, high = 0.0, 1.0 - 1e-12
+    if not decided(low + 1e-9):
+        return 1.0
+    if decided(high):
+        return 1e-12
+    for _ in range(50):  # intervals nest as the confidence grows: bisect the boundary
+        middle = (low + high) / 2
+        low, high = (middle, high) if decided(middle) else (low, middle)
+    return 1.0 - low
+
+
 #: The intervals a claim may use: function, name on the page, and the key its
 #: coverage is verified under in :data:`devrl.stats.CALIBRATED`.
 INTERVALS = {"t": (stats.t_interval, "t", "t"),
@@ -66,9 +102,10 @@ def interval(method: str, kind: str, *samples, unit: str = "seeds",
     nan = float("nan")
     estimate = function(*samples) if n >= 3 else (nan, nan, nan)
     if stats.calibrated(key, kind, n) and not np.isnan(estimate[1]):
-        if support is not None:
-            estimate = stats.clipped(estimate, *support)
-        return estimate, f"{name} over {n} {unit}"
+        def at(confidence):
+            found = function(*samples, confidence=confidence)
+            return found if support is None else stats.clipped(found, *support)
+        return Estimate(at(0.95), at), f"{name} over {n} {unit}"
     return (estimate[0], nan, nan), f"{name} not verified for {kind} values at n = {n}: no verdict"
 
 
@@ -86,6 +123,7 @@ def first_event(a, b, horizon: float, unit: str = "trials") -> tuple[tuple, str]
     :data:`MIN_INFORMATIVE` informative pairs the interval cannot exclude ½ and
     the note says so."""
     estimate, informative, neither = stats.paired_first_event(a, b, horizon)
+    estimate = Estimate(estimate, lambda c: stats.paired_first_event(a, b, horizon, c)[0])
     note = (f"Clopper–Pearson over the {informative} of {len(a)} {unit} whose order is known "
             f"(events censored at {horizon:,g}); in {neither} neither event happens")
     if informative < MIN_INFORMATIVE:
@@ -100,6 +138,7 @@ def sign(a, b, unit: str = "seeds") -> tuple[tuple, str]:
     ties are no evidence for either side, and with fewer than
     :data:`MIN_INFORMATIVE` untied pairs the note says the test cannot decide."""
     estimate, untied = stats.paired_sign_interval(a, b)
+    estimate = Estimate(estimate, lambda c: stats.paired_sign_interval(a, b, c)[0])
     note = f"sign test: Clopper–Pearson over the {untied} of {len(a)} {unit} that differ"
     if untied < MIN_INFORMATIVE:
         note += f": fewer than {MIN_INFORMATIVE} cannot decide"
@@ -145,14 +184,17 @@ class Claim:
     profile: str
     n: int  # seeds (or items) that entered the statistic
     note: str = ""  # how the interval was computed, or why the claim is not testable
+    p_value: float | None = None  # of its verdict (:func:`decision_p`); None: none
 
     @classmethod
     def test(cls, *, chapter, figure, thesis, statistic, value, ci, direction, profile, n,
-             threshold=0.0, margin=0.0, note="") -> Claim:
-        """Build a claim and compute its verdict from ``ci = (low, high)``."""
+             threshold=0.0, margin=0.0, note="", at=None) -> Claim:
+        """Build a claim and compute its verdict from ``ci = (low, high)``, and its
+        p-value from ``at`` (the interval at any confidence) where given."""
         low, high = (float(c) for c in ci)
         return cls(chapter, figure, thesis, statistic, float(value), low, high,
-                   verdict(low, high, direction, threshold, margin), profile, int(n), note)
+                   verdict(low, high, direction, threshold, margin), profile, int(n), note,
+                   decision_p(at, direction, threshold, margin))
 
     @classmethod
     def untestable(cls, *, chapter, figure, thesis, statistic, profile, needs: int,
@@ -166,7 +208,7 @@ class Claim:
     def from_estimate(cls, estimate, **kwargs) -> Claim:
         """:meth:`test` from an ``(estimate, low, high)`` triple (as the bootstraps return)."""
         value, low, high = estimate
-        return cls.test(value=value, ci=(low, high), **kwargs)
+        return cls.test(value=value, ci=(low, high), at=getattr(estimate, "at", None), **kwargs)
 
 
 def _decimals(numbers) -> int:
@@ -379,6 +421,31 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
     if said:
         lines += ["", f"Likely reasons, from the data: of these claims, {'; '.join(said)}."]
     return "\n".join(lines)
+
+
+#: The adjustments of the book's verdicts for testing many claims at once.
+ADJUSTMENTS = {"Holm": "family-wise error (Holm)", "BH": "false discovery rate (Benjamini–Hochberg)"}
+
+
+def adjusted_verdicts(claims: list[Claim], method: str) -> list[str | None]:
+    """Each claim's verdict when its p-value is adjusted over all ``claims`` by
+    ``method`` (:data:`ADJUSTMENTS`): a decided claim stays decided when its
+    adjusted p-value is below 0.05, and is inconclusive otherwise; an undecided
+    claim stays so. The family is every claim with a p-value; a decided claim
+    without one has no adjusted verdict (None)."""
+    check_choice("method", method, ADJUSTMENTS)
+    tested = [i for i, c in enumerate(claims) if c.p_value is not None]
+    p = np.array([claims[i].p_value for i in tested])
+    adjusted = dict(zip(tested, stats.holm(p) if method == "Holm" else stats.benjamini_hochberg(p)))
+    out = []
+    for i, c in enumerate(claims):
+        if c.verdict in (HOLDS, FAILS) and i not in adjusted:
+            out.append(None)
+        elif c.verdict in (HOLDS, FAILS):
+            out.append(c.verdict if adjusted[i] < 0.05 else INCONCLUSIVE)
+        else:
+            out.append(c.verdict)
+    return out
 
 
 def claims_table(claims: Iterable[Claim]) -> pd.DataFrame:

@@ -3,7 +3,9 @@
 Written by ``python -m devrl regenerate`` from ``claims.json`` (the claims the
 chapters' notebooks computed), so it cannot disagree with them: counts per
 chapter and overall, then one static table per chapter whose rows link to
-the section of the chapter page that holds the claim's figure. Where the same
+the section of the chapter page that holds the claim's figure, with each claim's
+p-value and its verdict after a Holm or Benjamini–Hochberg adjustment over all
+the book's claims. Where the same
 claims were also computed on a chapter's runs at another profile (``claims/small/``,
 see :func:`devrl.cli.compare_claims`), its table shows those verdicts beside the
 book's and says how many differ: what the longer runs changed.
@@ -18,7 +20,7 @@ from pathlib import Path
 
 from docutils.nodes import make_id
 
-from devrl.claims import NOT_TESTABLE, VERDICTS, Claim, read_claims
+from devrl.claims import ADJUSTMENTS, NOT_TESTABLE, VERDICTS, Claim, adjusted_verdicts, read_claims
 from devrl.files import atomic_write
 
 TITLES = {2: "Novelty search and gaze following", 3: "Accuracy-based curriculum (DDPG)",
@@ -37,9 +39,28 @@ def figure_anchors(notebook: Path) -> dict[str, str]:
     return anchors
 
 
-def _counts_row(label: str, claims: list[Claim]) -> str:
-    counts = Counter(c.verdict for c in claims)
+def _counts_row(label: str, claims: list[Claim], verdicts: list[str] | None = None) -> str:
+    counts = Counter(verdicts if verdicts is not None else [c.verdict for c in claims])
     return f"| {label} | " + " | ".join(str(counts[v]) for v in VERDICTS) + f" | {len(claims)} |"
+
+
+def _multiplicity(claims: list[Claim], adjusted: dict[str, list[str]]) -> list[str]:
+    """The paragraph on the book's many tests: which decided verdicts an adjustment
+    over all the claims leaves undecided."""
+    tested = sum(c.p_value is not None for c in claims)
+    lines = [f"**Many claims at once.** Each verdict above is judged at 95% on its own. Over "
+             f"the book's {tested} claims with a p-value (the p-value of the verdict, from its "
+             "interval: decided at 95% exactly when p < 0.05), the rows *Holm* and *BH* count "
+             "the verdicts that survive an adjustment for testing them all: Holm's controls "
+             "the chance of any false decision, Benjamini–Hochberg's the expected share of "
+             "false decisions among them. A decided claim whose adjusted p-value is 0.05 or "
+             "more is counted inconclusive there.", ""]
+    for method, verdicts in adjusted.items():
+        changed = [c for c, v in zip(claims, verdicts) if v not in (None, c.verdict)]
+        names = "; ".join(f"{c.figure} “{_cell(c.thesis)}” ({c.verdict})" for c in changed)
+        lines.append(f"- {ADJUSTMENTS[method]}: {len(changed)} change"
+                     + (f": {names}." if changed else "."))
+    return lines + [""]
 
 
 def _cell(text: str) -> str:
@@ -63,18 +84,21 @@ def _comparison(claims: list[Claim], other: list[Claim]) -> tuple[list[str], dic
     return [text, ""], verdicts
 
 
-def _table(claims: list[Claim], page: Path, other: list[Claim]) -> list[str]:
+def _table(claims: list[Claim], page: Path, other: list[Claim],
+           adjusted: dict[str, list[str]]) -> list[str]:
     anchors = figure_anchors(page)
     html = f"../notebooks/{page.stem}.html"
     header, verdicts = _comparison(claims, other) if other else ([], {})
     extra = f" at {other[0].profile} |" if other else ""
-    lines = header + ["| figure | thesis claim | verdict | profile |" + extra,
-                      "|---|---|---|---|" + "---|" * bool(other)]
-    for c in claims:
+    lines = header + ["| figure | thesis claim | verdict | p | Holm | BH | profile |" + extra,
+                      "|---|---|---|---|---|---|---|" + "---|" * bool(other)]
+    for c, holm, bh in zip(claims, adjusted["Holm"], adjusted["BH"]):
         anchor = anchors.get(c.figure[:3])
         target = f"{html}#{anchor}" if anchor else html
+        p = "—" if c.p_value is None else f"{c.p_value:.2g}"
+        marks = ["—" if v is None else f"**{v}**" if v != c.verdict else v for v in (holm, bh)]
         row = (f'| <a href="{target}">{c.figure}</a> | {_cell(c.thesis)} | '
-               f"{c.verdict} | {c.profile} |")
+               f"{c.verdict} | {p} | {marks[0]} | {marks[1]} | {c.profile} |")
         if other:
             then = verdicts.get(_key(c), "—")
             row += f" **{then}** |" if then not in ("—", c.verdict) else f" {then} |"
@@ -100,11 +124,15 @@ def scorecard(claims: list[Claim], notebooks: dict[int, Path],
         lines.append(_counts_row(f"{ch}", [c for c in claims if c.chapter == ch]))
         if compared.get(ch):
             lines.append(_counts_row(f"{ch} at {compared[ch][0].profile}", compared[ch]))
-    lines += [_counts_row("**all**", claims), ""]
+    adjusted = {method: adjusted_verdicts(claims, method) for method in ADJUSTMENTS}
+    lines += [_counts_row("**all**", claims)]
+    lines += [_counts_row(f"all, {method}", claims, verdicts) for method, verdicts in adjusted.items()]
+    lines += [""] + _multiplicity(claims, adjusted)
     for chapter in chapters:
         lines += [f"## Chapter {chapter}: {TITLES.get(chapter, '')}", ""]
-        lines += _table([c for c in claims if c.chapter == chapter], notebooks[chapter],
-                        compared.get(chapter, []))
+        mine = [i for i, c in enumerate(claims) if c.chapter == chapter]
+        lines += _table([claims[i] for i in mine], notebooks[chapter], compared.get(chapter, []),
+                        {m: [v[i] for i in mine] for m, v in adjusted.items()})
     return "\n".join(lines)
 
 

@@ -254,6 +254,24 @@ def paired_sd_ratio_interval(a, b, confidence: float = 0.95) -> tuple[float, flo
     return float(sa / sb), float(np.sqrt(f * (k - spread))), float(np.sqrt(f * (k + spread)))
 
 
+def holm(p) -> np.ndarray:
+    """Holm's step-down adjusted p-values (family-wise error): the k-th smallest
+    p times (m − k + 1), made non-decreasing, capped at 1."""
+    p = np.asarray(p, dtype=float)
+    order = np.argsort(p, kind="stable")
+    m = len(p)
+    stepped = np.minimum(1.0, np.maximum.accumulate(p[order] * (m - np.arange(m))))
+    out = np.empty(m)
+    out[order] = stepped
+    return out
+
+
+def benjamini_hochberg(p) -> np.ndarray:
+    """Benjamini–Hochberg adjusted p-values (false discovery rate), by scipy."""
+    p = np.asarray(p, dtype=float)
+    return _scipy_stats.false_discovery_control(p) if len(p) else p
+
+
 def area_under_curve(curves, steps):
     """Per-seed area under each curve (trapezoidal rule) divided by the span of
     ``steps``: the mean height of the curve over the run."""

@@ -268,3 +268,23 @@ def test_float32_values_exactly_at_a_threshold_reach_it_in_any_precision():
     assert at_least(widened[0, 2], 0.9) and not above(widened[0, 2], 0.9)
     assert not below(widened[0, 2], 0.9) and below(widened[0, 1], 0.9)
     assert not above(np.float64(np.float32(0.1)), 0.1)  # 0.1f = 0.100000001 is not above 0.1
+
+
+def test_a_verdicts_p_value_is_the_test_its_interval_inverts():
+    from scipy import stats as scipy_stats
+
+    from devrl.claims import decision_p, interval
+    x = np.array([0.3, 0.1, 0.5, 0.2, -0.1, 0.4])
+    estimate, _ = interval("t", "continuous", x)
+    # a t interval decides "mean > 0" at confidence c until it reaches 0: p is the t test's
+    p = decision_p(estimate.at, "greater")
+    assert p == pytest.approx(scipy_stats.ttest_1samp(x, 0.0).pvalue, rel=1e-6)
+    claim = Claim.from_estimate(estimate, chapter=3, figure="3.3", thesis="x > 0", statistic="x",
+                                direction="greater", profile="paper", n=6)
+    assert claim.p_value == pytest.approx(p) and (claim.verdict == HOLDS) == (p < 0.05)
+    # against a threshold above the mean it does not hold, with the same test at that value
+    p_fails = decision_p(estimate.at, "greater", threshold=0.6)
+    assert p_fails == pytest.approx(scipy_stats.ttest_1samp(x, 0.6).pvalue, rel=1e-6)
+    # an interval never decided, and no interval at all
+    assert decision_p(lambda c: (0.0, -1.0, 1.0), "greater") == 1.0
+    assert decision_p(None, "greater") is None

@@ -3,6 +3,8 @@ section of the chapter page that holds each claim's figure."""
 
 import json
 
+import numpy as np
+
 from devrl.claims import Claim
 from devrl.scorecard import figure_anchors, scorecard
 
@@ -47,10 +49,35 @@ def test_a_comparison_shows_the_other_profiles_verdicts_and_counts_the_changes(t
     assert "| 4 | 2 | 0 | 1 | 0 | 3 |" in page and "| 4 at small | 1 | 1 | 0 | 1 | 3 |" in page
     assert "| **all** | 2 | 0 | 1 | 0 | 3 |" in page  # the book's claims only
     assert "2 of 3 verdicts differ, 1 of them because the claim was not testable" in page
-    assert "4.2A</a> | claim of 4.2A | holds | paper | holds |" in page
-    assert "4.2B</a> | claim of 4.2B | holds | paper | **not testable at this profile** |" in page
+    assert "4.2A</a> | claim of 4.2A | holds | — | — | — | paper | holds |" in page
+    assert ("4.2B</a> | claim of 4.2B | holds | — | — | — | paper | **not testable at this "
+            "profile** |") in page
     # a claim the other profile lacks is shown as such and not counted as a change
     page = scorecard(claims, notebooks, {4: small[:2]})
-    assert "4.2C</a> | claim of 4.2C | inconclusive | paper | — |" in page
+    assert "4.2C</a> | claim of 4.2C | inconclusive | — | inconclusive | inconclusive | paper | — |" in page
     assert "1 of 3 verdicts differ" in page
     assert "at small" not in scorecard(claims, notebooks)
+
+
+def test_the_adjusted_verdicts_follow_holm_and_benjamini_hochberg_by_hand(tmp_path):
+    """Holm multiplies the k-th smallest of m p-values by m − k + 1, Benjamini–
+    Hochberg by m / k (each made monotone); a decided claim survives below 0.05."""
+    from devrl.claims import adjusted_verdicts
+    from devrl.stats import benjamini_hochberg, holm
+
+    def claim(verdict, p):
+        return Claim(3, "3.3", f"c{p}", "s", 0.0, 0.0, 0.0, verdict, "paper", 10, "", p)
+
+    np.testing.assert_allclose(holm([0.01, 0.02, 0.03, 0.04, 0.5]), [0.05, 0.08, 0.09, 0.09, 0.5])
+    np.testing.assert_allclose(benjamini_hochberg([0.01, 0.02, 0.03, 0.04, 0.5]),
+                               [0.05, 0.05, 0.05, 0.05, 0.5])
+    claims = [claim("holds", 0.001), claim("does not hold", 0.012), claim("holds", 0.015),
+              claim("holds", 0.04), claim("inconclusive", 0.5)]
+    # Holm: 0.005, 0.048, 0.045 → 0.048 (non-decreasing), 0.08, 0.5
+    assert adjusted_verdicts(claims, "Holm") == ["holds", "does not hold", "holds",
+                                                 "inconclusive", "inconclusive"]
+    # BH: 0.005, 0.025, 0.025, 0.05, 0.5
+    assert adjusted_verdicts(claims, "BH") == ["holds", "does not hold", "holds",
+                                               "inconclusive", "inconclusive"]
+    # a decided claim without a p-value gets no adjusted verdict
+    assert adjusted_verdicts([claim("holds", None)], "Holm") == [None]

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from devrl.claims import Claim, first_event, interval
+from devrl.claims import Claim, Estimate, first_event, interval
 from devrl.gaze.experiments import FIGURES, parse_name
 from devrl.gaze.figures import (BIN_WIDTH, SHARE_WINDOW, accumulated_placements,
                                 accumulated_reward, correct_share_after_switch, running_share,
@@ -62,7 +62,9 @@ def _share(hits: np.ndarray):
     hits = np.asarray(hits, dtype=bool)
     if not len(hits):
         return (float("nan"),) * 3, "no trial to count"
-    return binomial_interval(int(hits.sum()), len(hits)), f"Clopper–Pearson over {len(hits)} trials"
+    k, n = int(hits.sum()), len(hits)
+    return (Estimate(binomial_interval(k, n), lambda c: binomial_interval(k, n, c)),
+            f"Clopper–Pearson over {n} trials")
 
 
 def _untestable(figure, thesis, statistic, profile, needs, reached) -> Claim:
@@ -308,7 +310,8 @@ def claims_2_7(results, profile, measure: str = "window") -> list[Claim]:
                              f"{note}; median paired difference {median:,g} steps", "greater",
                              profile, len(crossing[a]), threshold=0.5))
     best = crossing["SWITCH/R100/mu1/nu10"]
-    estimate = median_interval_censored(best, after)
+    estimate = Estimate(median_interval_censored(best, after),
+                        lambda c: median_interval_censored(best, after, c))
     never = int((best >= after).sum())
     claims.append(_claim("2.7", about, about_statistic, estimate,
                          f"sign-test interval of the median over {len(best)} trials; {never} "
