@@ -184,3 +184,18 @@ def test_a_batch_cannot_mix_precisions():
         AbclBatch([(configs[0], 0), (configs[1], 0)])
     with pytest.raises(ParameterError, match="precision='fp16'"):
         make_config("active", TINY, precision="fp16")
+
+
+def test_the_cp_window_changes_only_the_logged_cp_of_random_eps_and_the_baseline(one_thread):
+    """n_cp enters eq. 3.5, which only ACTIVE-ε's sampler reads: RANDOM-ε and the
+    baseline train the same with N = 3 and N = 10, so the sensitivity table's
+    N = 10 rows reuse their book runs and recompute ACTIVE-ε's alone."""
+    often = dataclasses.replace(TINY, abcl=dataclasses.replace(TINY.abcl, steps=600,
+                                                               log_every=20))
+    settings = dict(SETTINGS, episode_steps=10)  # 30 short tests: N = 10 needs 20
+    for strategy in ("random", "baseline"):
+        window_3, window_10 = (AbclBatch([(make_config(strategy, often, **dict(settings, n_cp=n)),
+                                           0)]).run()[0] for n in (3, 10))
+        for name in ("competence", "success", "episodes"):
+            np.testing.assert_array_equal(window_3[name], window_10[name], err_msg=strategy)
+        assert not np.array_equal(window_3["cp"], window_10["cp"])
