@@ -28,6 +28,8 @@ BIN = Path(sys.executable).parent
 EXPECTED_FIGURES = {2: [3, 4, 5, 6, 7], 3: [3, 4, 5], 4: [1, 2, 3, 4, 5, 6, 7]}
 #: Figures of the book's own beyond the thesis' (no claims attached).
 EXTRA_FIGURES = {2: ["3_planners"], 3: ["3_evaluation"]}
+#: Figures whose statements are facts of the implementation, shown but not claims.
+FACTS_ONLY = {"4.1"}
 
 
 def _renders_offscreen() -> bool:
@@ -128,7 +130,8 @@ def test_claims_collected_for_every_expected_figure(regenerated):
     claims = json.loads((regenerated / "claims.json").read_text())
     figures = {c["figure"].rstrip("ABCD") for c in claims}
     for chapter, numbers in EXPECTED_FIGURES.items():
-        assert {f"{chapter}.{n}" for n in numbers} <= figures
+        assert {f"{chapter}.{n}" for n in numbers} - FACTS_ONLY <= figures
+    assert not FACTS_ONLY & figures
     assert {c["profile"] for c in claims} == {"smoke"}
     assert {c["verdict"] for c in claims} <= set(VERDICTS)
 
