@@ -76,13 +76,13 @@ def test_eq_3_6_on_noise_alone_favours_the_accuracies_nearest_half_competence():
     assert share > 0.5  # ε ≥ 0.04 drawn most without any progress
 
 
-def _early_cp_claim(cp_005):
+def _early_cp_claim(cp_005, quantity="beyond noise"):
     cp = np.zeros((500, 4))
     runs = _runs(500_000, lambda seed, logs: np.zeros(len(logs)))
     for r, wobble in zip(runs, (0.0, 0.01, -0.01, 0.005)):
         r.curves["cp"] = cp.copy()
         r.curves["cp"][:, 3] = cp_005 + wobble
-    return claims_3_4({"active": runs}, "paper")[0]
+    return claims_3_4({"active": runs}, "paper", quantity)[0]
 
 
 def test_cp_claims_count_only_progress_beyond_the_tests_noise():
@@ -94,6 +94,10 @@ def test_cp_claims_count_only_progress_beyond_the_tests_noise():
     assert abs(at_noise.value) < 0.01 and at_noise.verdict != HOLDS
     beyond = _early_cp_claim(0.2)
     assert beyond.verdict == HOLDS and beyond.value == pytest.approx(0.2 - noise, abs=0.01)
+    # the cp as Figure 3.4 plots it counts the noise as progress: the claim then holds,
+    # and the sensitivity table's analysis row shows the flip
+    raw = _early_cp_claim(noise, "raw")
+    assert raw.verdict == HOLDS and raw.value == pytest.approx(noise, abs=0.01)
 
 
 def test_the_sensitivity_rows_give_each_measure_its_own_verdict():

@@ -23,9 +23,10 @@ import numpy as np
 
 from devrl.abcl.experiments import SENSITIVITY
 from devrl.abcl.figures import MEASURES, episode_shares, steps_of, success
-from devrl.abcl.noise import NOISE_DRAWS, excess_cp, noise_window_shares
+from devrl.abcl.noise import NOISE_DRAWS, curves, excess_cp, noise_window_shares
 from devrl.claims import Claim, interval, verdict_rng
 from devrl.sensitivity import deviation_label, table_rows
+from devrl.validation import check_choice
 
 #: The thesis' time points (§3.3.3), in training steps.
 EARLY_END, THESIS_STEPS, END_START = 150_000, 500_000, 450_000
@@ -97,21 +98,31 @@ def claims_3_3(results, profile, measure: str = "test") -> list[Claim]:
     return claims
 
 
-def claims_3_4(results, profile) -> list[Claim]:
+#: Figure 3.4's quantity: cp minus what the tests' noise alone gives it (this page's
+#: claims), or the logged cp as the figure plots it.
+CP_QUANTITIES = {"beyond noise": "cp beyond the tests' noise", "raw": "cp as plotted"}
+#: Figure 3.5's "sampled most during the first 150K": the window shares against what
+#: eq. 3.6 gives the tests' noise (this page's claim), or the caption's share since
+#: the start, at 150K, against one half.
+EARLY_SHARES = {"beyond noise": "against eq. 3.6 on noise", "cumulative": "since the start (> 0.5)"}
+
+
+def claims_3_4(results, profile, quantity: str = "beyond noise") -> list[Claim]:
+    """Figure 3.4's claims on the cp of ``quantity`` (:data:`CP_QUANTITIES`)."""
     runs = results["active"]
     steps, n = steps_of(runs), len(runs)
     claims = []
+    what = CP_QUANTITIES[check_choice("quantity", quantity, CP_QUANTITIES)]
     specs = [("early on, low precisions progress faster than ε = 0.02",
-              "cp beyond the tests' noise, first 150K: ε = 0.05 − ε = 0.02", (0, EARLY_END), -1, 0),
+              f"{what}, first 150K: ε = 0.05 − ε = 0.02", (0, EARLY_END), -1, 0),
              ("after about 150K steps ε = 0.02 keeps progressing while low precisions plateau",
-              "cp beyond the tests' noise, 150K-500K: ε = 0.02 − ε = 0.05",
-              (EARLY_END, THESIS_STEPS), 0, -1)]
+              f"{what}, 150K-500K: ε = 0.02 − ε = 0.05", (EARLY_END, THESIS_STEPS), 0, -1)]
     for thesis, statistic, (start, end), high, low in specs:
         untestable = _testable("3.4", thesis, statistic, steps, end, profile)
         if untestable:
             claims.append(untestable)
             continue
-        excess = excess_cp(runs)
+        excess = excess_cp(runs) if quantity == "beyond noise" else curves(runs, "cp")
         gap = window_mean(excess[..., high] - excess[..., low], steps, start, end)
         estimate, note = interval("t", "continuous", gap)
         claims.append(_claim("3.4", thesis, statistic, estimate, "greater", profile, n,
@@ -119,16 +130,25 @@ def claims_3_4(results, profile) -> list[Claim]:
     return claims
 
 
-def claims_3_5(results, profile) -> list[Claim]:
+def claims_3_5(results, profile, early: str = "beyond noise") -> list[Claim]:
+    """Figure 3.5's claims, the first read as ``early`` (:data:`EARLY_SHARES`)."""
     runs = results["active"]
     steps, n = steps_of(runs), len(runs)
     shares = episode_shares(runs)
     claims = []
     thesis = "during the first 150K steps, large ε (low accuracy) are sampled most"
-    statistic = "share of episodes with ε ≥ 0.04, first 150K: ACTIVE − eq. 3.6 on noise alone"
+    statistic = ("share of episodes with ε ≥ 0.04, first 150K: ACTIVE − eq. 3.6 on noise alone"
+                 if check_choice("early", early, EARLY_SHARES) == "beyond noise" else
+                 "share of episodes with ε ≥ 0.04 since the start, at 150K (> 0.5)")
     untestable = _testable("3.5", thesis, statistic, steps, EARLY_END, profile)
     if untestable:
         claims.append(untestable)
+    elif early == "cumulative":
+        at = np.searchsorted(steps, EARLY_END)
+        since = episode_shares(runs, cumulative=True)[:, at, 2:].sum(-1)
+        estimate, note = interval("t", "rate", since, support=(0.0, 1.0))
+        claims.append(_claim("3.5", thesis, statistic, estimate, "greater", profile, n, note,
+                             threshold=0.5))
     else:
         null = noise_window_shares(runs, verdict_rng())[..., 2:].sum(-1)
         observed = shares[..., 2:].sum(-1)
@@ -163,6 +183,13 @@ def sensitivity(results, variants, profile) -> list[dict]:
     default, other = (claims_3_3(results, profile, m) for m in MEASURES)
     rows = table_rows(f"success measure: {MEASURES['test']} → {MEASURES['evaluation']}",
                       zip(default, other))
+    rows += table_rows(f"analysis: Figure 3.4's {CP_QUANTITIES['beyond noise']} → "
+                       f"{CP_QUANTITIES['raw']}",
+                       zip(claims_3_4(results, profile), claims_3_4(results, profile, "raw")))
+    rows += table_rows(f"analysis: Figure 3.5's early share {EARLY_SHARES['beyond noise']} → "
+                       f"{EARLY_SHARES['cumulative']}",
+                       zip(claims_3_5(results, profile)[:1],
+                           claims_3_5(results, profile, "cumulative")[:1]))
     for deviation, runs in variants.items():
         seeds = len(next(iter(runs.values())))
         default = {s: r[:seeds] for s, r in results.items()}
