@@ -61,6 +61,18 @@ def test_one_object_at_a_time_or_several(starts, expected):
     assert one_at_a_time.verdict == expected
 
 
+def test_one_object_at_a_time_depends_on_what_counts_as_in_progress():
+    """Ramps of 10 logs, 7 logs apart: inside 0.1–0.9 (logs 2-8 of a ramp) they never
+    overlap (share 1, holds); inside 0.05–0.95 (logs 1-9) each meets the next on 2
+    logs: 34 of the 44 logs with one in progress or more have one (0.77 < 0.8)."""
+    clic = [_run(_ramps((0, 7, 14, 21, 28, 35), logs=60, length=10)) for _ in range(SEEDS)]
+    results = {"E6/CLIC/teaching": clic, "E6/CLIC-RND/teaching": clic}
+    assert claims_4_3(results, "paper")[2].verdict == HOLDS
+    wide = claims_4_3(results, "paper", band=(0.05, 0.95))[2]
+    assert wide.verdict == FAILS and wide.value == pytest.approx(34 / 44)
+    assert "(0.05 < C_k < 0.95)" in wide.statistic
+
+
 def _e1(peak_log, logs, seeds=SEEDS):
     runs = []
     for s in range(seeds):

@@ -161,11 +161,19 @@ def _order_agreement(runs) -> np.ndarray:
                      for w in when])
 
 
-def _one_at_a_time(runs) -> np.ndarray:
-    """Per seed, the share of the logs with an object in progress (0.1 < C_k <
-    0.9) at which only one is (NaN if none ever is)."""
+#: "In progress" for Figure 4.3's "one object at a time": between unlearnt and
+#: mastered, and the band's reasonable ends either side of this page's.
+BAND, BANDS = (UNLEARNT, MASTERED), ((0.2, 0.8), (0.05, 0.95))
+#: The margin of "≈ 0" (mean C(k) differences, Figures 4.3 and 4.4), and the
+#: reasonable ends either side of this page's: half of it and twice it.
+MARGIN, MARGINS = 0.05, (0.025, 0.1)
+
+
+def _one_at_a_time(runs, band=BAND) -> np.ndarray:
+    """Per seed, the share of the logs with an object in progress (C_k inside
+    ``band``) at which only one is (NaN if none ever is)."""
     c = per_object(runs, "competence")
-    in_progress = (above(c, UNLEARNT) & below(c, MASTERED)).sum(-1)
+    in_progress = (above(c, band[0]) & below(c, band[1])).sum(-1)
     learning = in_progress > 0
     return np.array([(p[m] == 1).mean() if m.any() else np.nan
                      for p, m in zip(in_progress, learning)])
@@ -180,7 +188,7 @@ def _mastered_before_shown(runs, objects=slice(3, 6)) -> np.ndarray:
     return ((mastered < shown) & (mastered < logs)).sum(-1).astype(float)
 
 
-def claims_4_3(results, profile) -> list[Claim]:
+def claims_4_3(results, profile, band=BAND, margin=MARGIN) -> list[Claim]:
     """Figure 4.3: following a teaching Bob in E6."""
     rnd, clic = results["E6/CLIC-RND/teaching"], results["E6/CLIC/teaching"]
     n = len(clic)
@@ -199,20 +207,20 @@ def claims_4_3(results, profile) -> list[Claim]:
                          "the seeds that differ in which CLIC-RND masters more (> 0.5)", estimate,
                          f"{note}; mean difference {mean_gap:.2g} objects", "greater", profile, n,
                          threshold=0.5))
-    share = _one_at_a_time(clic)
+    share = _one_at_a_time(clic, band)
     kept = share[~np.isnan(share)]
     estimate, note = _mean(kept, "rate")
     claims.append(_claim("4.3", "CLIC learns almost always one object at a time",
-                         "CLIC: share of the logs with an object in progress (0.1 < C_k < 0.9) at "
-                         "which only one is (> 0.8)", estimate, note, "greater", profile,
-                         len(kept), threshold=0.8))
+                         f"CLIC: share of the logs with an object in progress ({band[0]:g} < C_k "
+                         f"< {band[1]:g}) at which only one is (> 0.8)", estimate, note,
+                         "greater", profile, len(kept), threshold=0.8))
     claims.append(_claim("4.3", "following Bob's order gives no global speed-up in E6",
-                         "mean C(k) over the run: CLIC − CLIC-RND (≈ 0 ± 0.05)",
-                         *_paired(area(clic), area(rnd)), "equivalent", profile, n, margin=0.05))
+                         f"mean C(k) over the run: CLIC − CLIC-RND (≈ 0 ± {margin:g})",
+                         *_paired(area(clic), area(rnd)), "equivalent", profile, n, margin=margin))
     return claims
 
 
-def claims_4_4(results, profile) -> list[Claim]:
+def claims_4_4(results, profile, margin=MARGIN) -> list[Claim]:
     """Figure 4.4: uncontrollable objects in E6, E3, E1."""
     auc = {name: area(results[name]) for name in
            [f"{e}/{a}/all" for e in ("E6", "E3", "E1") for a in ("CLIC", "CLIC-RND")]}
@@ -220,8 +228,8 @@ def claims_4_4(results, profile) -> list[Claim]:
     n = len(auc["E6/CLIC/all"])
     diff = "mean C(k) over the run: CLIC − CLIC-RND"
     return [
-        _claim("4.4", "in E6, CLIC ≈ CLIC-RND", f"{diff}, E6 (≈ 0 ± 0.05)", *_mean(gain["E6"]),
-               "equivalent", profile, n, margin=0.05),
+        _claim("4.4", "in E6, CLIC ≈ CLIC-RND", f"{diff}, E6 (≈ 0 ± {margin:g})",
+               *_mean(gain["E6"]), "equivalent", profile, n, margin=margin),
         _claim("4.4", "in E3, CLIC learns faster than CLIC-RND", f"{diff}, E3", *_mean(gain["E3"]),
                "greater", profile, n),
         _claim("4.4", "in E1, CLIC learns faster than CLIC-RND", f"{diff}, E1", *_mean(gain["E1"]),
@@ -347,13 +355,31 @@ def all_claims(results, profile) -> list[Claim]:
     return [c for claims in (*CLAIMS.values(), claims_4_7) for c in claims(results, profile)]
 
 
+def analysis_rows(results, profile) -> list[dict]:
+    """The verdicts under readings as reasonable as this page's, on all its runs:
+    the "in progress" band of "one object at a time" and the margin of "≈ 0",
+    each at the ends of its range (:data:`BANDS`, :data:`MARGINS`)."""
+    rows = []
+    default_43, default_44 = claims_4_3(results, profile), claims_4_4(results, profile)
+    for band in BANDS:
+        other = claims_4_3(results, profile, band=band)
+        rows += table_rows(f"analysis: “in progress” {BAND[0]:g}–{BAND[1]:g} → {band[0]:g}–{band[1]:g}",
+                           [(default_43[2], other[2])])
+    for margin in MARGINS:
+        other_43, other_44 = claims_4_3(results, profile, margin=margin), claims_4_4(
+            results, profile, margin=margin)
+        rows += table_rows(f"analysis: margin of “≈ 0” ±{MARGIN:g} → ±{margin:g}",
+                           [(default_43[3], other_43[3]), (default_44[0], other_44[0])])
+    return rows
+
+
 def sensitivity(results, variants, profile) -> list[dict]:
     """The verdicts of the claims each deviation could move, on the sensitivity
     runs' seeds: under this page's default (the same seeds of the book's runs)
     and under the deviation's other value. ``variants``:
     :func:`devrl.clic.experiments.sensitivity_results` (CLIC-RND's runs stand
     for themselves under the LP variants, which do not change them)."""
-    rows = []
+    rows = analysis_rows(results, profile)
     for deviation, figures in SENSITIVE_FIGURES.items():
         override, _ = SENSITIVITY[deviation]
         seeds = len(next(iter(variants[deviation].values())))
