@@ -189,7 +189,12 @@ def _term_share(runs, term: str, start: int, end: int) -> np.ndarray:
     return term_shares(runs)[:, start:end, TERMS.index(term)].mean(1)
 
 
-def claims_2_5(results, profile) -> list[Claim]:
+#: "Continuous" guidance (Figure 2.5): the gaze term's share never falls below this in
+#: a 100-step window; the reasonable ends either side of this page's 0.05.
+CONTINUOUS, CONTINUOUS_RANGE = 0.05, (0.02, 0.1)
+
+
+def claims_2_5(results, profile, continuous: float = CONTINUOUS) -> list[Claim]:
     low, high = "ANY/R100/mu1/nu0.1", "ANY/R100/mu1/nu10"
     specs = [
         ("with ν = 0.1 the gaze term dominates throughout",
@@ -204,7 +209,7 @@ def claims_2_5(results, profile) -> list[Claim]:
          "ν = 10: share of the gaze term over the 800 steps (in [0.05, 0.5])"),
         ("with ν = 10 the tutor's guidance is continuous",
          "ν = 10, per trial: the smallest share of the gaze term over the eight 100-step "
-         "windows (> 0.05)"),
+         f"windows (> {continuous:g})"),
     ]
     steps = _steps(results, [low])
     if steps < THESIS_STEPS:
@@ -219,7 +224,7 @@ def claims_2_5(results, profile) -> list[Claim]:
         (late, "greater", {}),
         (_term_share(results[high], "gaze", 0, THESIS_STEPS), "equivalent",
          dict(threshold=0.275, margin=0.225)),
-        (_window_shares(results[high], "gaze").min(1), "greater", dict(threshold=0.05)),
+        (_window_shares(results[high], "gaze").min(1), "greater", dict(threshold=continuous)),
     ]
     claims = []
     for (thesis, statistic), (x, direction, bounds) in zip(specs, values):
@@ -231,7 +236,9 @@ def claims_2_5(results, profile) -> list[Claim]:
     return claims
 
 
-def claims_2_6(results, profile) -> list[Claim]:
+def claims_2_6(results, profile, nu_reward: float = 5) -> list[Claim]:
+    """Figure 2.6's claims; the comparison with the rewarded agent at ν = ``nu_reward``
+    (the thesis' figure shows ν = 5; ν = 1 and 10 are as reasonable readings)."""
     names = FIGURES["2.6"]
     steps = _steps(results, names)
     five = "ANY/R0/mu1/nu5"
@@ -241,10 +248,11 @@ def claims_2_6(results, profile) -> list[Claim]:
     specs += [(f"[ν = 5, μ = 1] performs better than [{_short(other)}] (non-overlapping IQRs)",
                f"blocks put in boxes ×100 by step 800, median paired difference: [ν = 5, μ = 1] − "
                f"[{_short(other)}]", "greater") for other in ("ANY/R0/mu1/nu1", "ANY/R0/mu1/nu10")]
-    rewarded = "ANY/R100/mu1/nu5"
+    unrewarded, rewarded = f"ANY/R0/mu1/nu{nu_reward:g}", f"ANY/R100/mu1/nu{nu_reward:g}"
     if rewarded in results:
         specs.append(("learning without external reward remains less efficient than with it",
-                      "blocks put in boxes ×100 by step 800, ν = 5, μ = 1: R = 0 − R = 100", "less"))
+                      f"blocks put in boxes ×100 by step 800, ν = {nu_reward:g}, μ = 1: "
+                      "R = 0 − R = 100", "less"))
     if steps < THESIS_STEPS:
         return [_untestable("2.6", thesis, statistic, profile, THESIS_STEPS, steps)
                 for thesis, statistic, _ in specs]
@@ -253,7 +261,7 @@ def claims_2_6(results, profile) -> list[Claim]:
     pairs = [(n, n.replace("mu1", "mu0"), "paired_t") for n in _pick(names, mu=1.0)]
     pairs += [(five, other, "paired_median") for other in ("ANY/R0/mu1/nu1", "ANY/R0/mu1/nu10")]
     if rewarded in results:
-        pairs.append((five, rewarded, "paired_t"))
+        pairs.append((unrewarded, rewarded, "paired_t"))
     claims = []
     for (thesis, statistic, direction), (a, b, method) in zip(specs, pairs):
         kind = "continuous" if method == "paired_median" else "binary"
@@ -331,7 +339,13 @@ def sensitivity(results, planners, tutors, profile) -> list[dict]:
     and its other value: the planner (Figure 2.3's claims on the planner
     comparison's trials), the tutor at the switch (Figure 2.7's on the
     sensitivity table's trials) and the crossing's share (Figure 2.7's)."""
-    variants = [
+    analyses = [(f"analysis: “continuous” above {CONTINUOUS:g} → above {t:g}",
+                 [claims_2_5(results, profile)[4:], claims_2_5(results, profile, t)[4:]])
+                for t in CONTINUOUS_RANGE]
+    analyses += [(f"analysis: Figure 2.6's rewarded comparison at ν = 5 → ν = {nu:g}",
+                  [claims_2_6(results, profile)[-1:], claims_2_6(results, profile, nu)[-1:]])
+                 for nu in (1, 10)]
+    variants = analyses + [
         ("planner: value iteration → UCT",
          [claims_2_3(planners[p], profile) for p in ("vi", "uct")]),
         ("tutor at the switch: re-targets → keeps the old box",
