@@ -273,6 +273,10 @@ def interpretation(claims: list[Claim]) -> tuple[str, list[str]]:
     return summary, details
 
 
+#: How a sensitivity row that varies the analysis (not the agent) starts its label.
+ANALYSIS = "under analysis:"
+
+
 def _quoted(c: Claim) -> str:
     return f"Figure {c.figure}, “{c.thesis}”"
 
@@ -371,7 +375,10 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
     influence = list(influence)
     one_run = {id(c): _rests_on(c, influence) for c in claims}
     for c in by[FAILS]:
-        if reversed_[id(c)]:
+        if reversed_[id(c)] and all(ANALYSIS in r for r in reversed_[id(c)]):
+            reason = (f"it is fragile: its verdict is {_join(reversed_[id(c)])} (sensitivity "
+                      "table), a reading as reasonable as the page's")
+        elif reversed_[id(c)]:
             reason = (f"its verdict is {_join(reversed_[id(c)])} (sensitivity table): a "
                       "deviation is the likely reason")
         elif weakened[id(c)]:
@@ -406,7 +413,8 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
         lines.append("- Every claim tested here holds.")
     reasons = [
         (sum(bool(reversed_[id(c)]) for c in by[FAILS] + by[INCONCLUSIVE]),
-         "not reproduced or undecided change verdict under a deviation (see the sensitivity table)"),
+         "not reproduced or undecided change verdict under a deviation or another reading (see "
+         "the sensitivity table)"),
         (sum(not np.isnan(c.ci_low) for c in by[INCONCLUSIVE]),
          "undecided have intervals that more runs would narrow"),
         (len(by[NOT_TESTABLE]), "need runs longer than this profile's"),

@@ -288,3 +288,17 @@ def test_a_verdicts_p_value_is_the_test_its_interval_inverts():
     # an interval never decided, and no interval at all
     assert decision_p(lambda c: (0.0, -1.0, 1.0), "greater") == 1.0
     assert decision_p(None, "greater") is None
+
+
+def test_a_refutation_that_another_reading_reverses_is_called_fragile_not_a_deviation():
+    from devrl.claims import reproduction
+    fails = Claim(2, "2.5", "guidance is continuous", "min share", 0.03, 0.026, 0.033, FAILS,
+                  "paper", 30)
+    row = {"claim": fails.thesis, "default": FAILS, "other value": HOLDS, "n": 30,
+           "deviation": "analysis: “continuous” above 0.05 → above 0.02"}
+    text = reproduction([fails], [row])
+    assert "it is fragile: its verdict is “holds” under analysis: “continuous” above 0.05 → " \
+           "above 0.02 (sensitivity table), a reading as reasonable as the page's" in text
+    assert "a deviation is the likely reason" not in text
+    deviation = dict(row, deviation="noise = 'ou'")
+    assert "a deviation is the likely reason" in reproduction([fails], [deviation])
