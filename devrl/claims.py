@@ -185,6 +185,9 @@ class Claim:
     n: int  # seeds (or items) that entered the statistic
     note: str = ""  # how the interval was computed, or why the claim is not testable
     p_value: float | None = None  # of its verdict (:func:`decision_p`); None: none
+    direction: str = ""  # of the claim (:data:`DIRECTIONS`), against threshold ± margin
+    threshold: float = 0.0
+    margin: float = 0.0
 
     @classmethod
     def test(cls, *, chapter, figure, thesis, statistic, value, ci, direction, profile, n,
@@ -194,7 +197,8 @@ class Claim:
         low, high = (float(c) for c in ci)
         return cls(chapter, figure, thesis, statistic, float(value), low, high,
                    verdict(low, high, direction, threshold, margin), profile, int(n), note,
-                   decision_p(at, direction, threshold, margin))
+                   decision_p(at, direction, threshold, margin), direction, float(threshold),
+                   float(margin))
 
     @classmethod
     def untestable(cls, *, chapter, figure, thesis, statistic, profile, needs: int,
@@ -429,6 +433,35 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
     if said:
         lines += ["", f"Likely reasons, from the data: of these claims, {'; '.join(said)}."]
     return "\n".join(lines)
+
+
+#: The power at which :func:`runs_to_decide` sizes a claim's runs, and the most
+#: runs (a multiple of the current ones) it calls feasible.
+POWER, FEASIBLE = 0.8, 20
+
+
+def runs_to_decide(c: Claim) -> float:
+    """How many runs (seeds or trials, of each configuration the claim compares)
+    an undecided claim needs for its interval to decide it with 80% power, if the
+    effect and spread are what its data show: its interval's half-width h on the
+    side of the nearest boundary, at distance d from the estimate, shrinks as
+    1/√n, and must reach d·z₀.₉₇₅ / (z₀.₉₇₅ + z₀.₈), so n' = n (h (z₀.₉₇₅ + z₀.₈) /
+    (z₀.₉₇₅ d))² (normal theory: a guide, not a guarantee). inf when the estimate
+    sits on a boundary or n' exceeds :data:`FEASIBLE` times n (no feasible number
+    of runs decides it at the observed effect); NaN for a claim that is decided,
+    not testable, or without an interval."""
+    if c.verdict != INCONCLUSIVE or not (np.isfinite(c.ci_low) and np.isfinite(c.ci_high)):
+        return float("nan")
+    from scipy.stats import norm
+    bounds = [b for b in (c.threshold - c.margin, c.threshold + c.margin) if np.isfinite(b)]
+    nearest = min(bounds, key=lambda b: abs(b - c.value))
+    distance = abs(nearest - c.value)
+    half = (c.ci_high - c.value) if nearest > c.value else (c.value - c.ci_low)
+    if distance == 0 or half <= 0:
+        return float("inf")
+    z, z_power = norm.ppf(0.975), norm.ppf(POWER)
+    needed = c.n * (half * (z + z_power) / (z * distance)) ** 2
+    return float(np.ceil(needed)) if needed <= FEASIBLE * c.n else float("inf")
 
 
 #: The adjustments of the book's verdicts for testing many claims at once.

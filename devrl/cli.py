@@ -138,11 +138,25 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
     from devrl.scorecard import write_scorecard
     from devrl.store import ResultStore
 
-    write_scorecard(root / "claims.json", notebooks, root / "book" / "scorecard.md",
-                    {p: claims_dir / p for p in set(COMPARED_PROFILES.values())})
     profiles = {c: resolve_profile(profile, c).name for c in available_chapters()}
+    write_scorecard(root / "claims.json", notebooks, root / "book" / "scorecard.md",
+                    {p: claims_dir / p for p in set(COMPARED_PROFILES.values())},
+                    cost_per_run(profiles, ResultStore(results)))
     write_appendix(profiles, ResultStore(results), root / "book" / "provenance.md")
     return len(failed)
+
+
+def cost_per_run(profiles: dict[int, str], store) -> dict[int, float]:
+    """Each chapter's mean wall time per stored run at its profile (seconds), for
+    the scorecard's cost of the runs an open claim needs."""
+    from devrl.status import survey
+
+    costs = {}
+    for chapter, profile in profiles.items():
+        records = survey(chapter, get_profile(profile), store).records
+        if records:
+            costs[chapter] = sum(r["wall_time_s"] for r in records) / len(records)
+    return costs
 
 
 def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,

@@ -18,9 +18,12 @@ import re
 from collections import Counter
 from pathlib import Path
 
+import numpy as np
 from docutils.nodes import make_id
 
-from devrl.claims import ADJUSTMENTS, NOT_TESTABLE, VERDICTS, Claim, adjusted_verdicts, read_claims
+from devrl.claims import (ADJUSTMENTS, NOT_TESTABLE, VERDICTS, Claim, adjusted_verdicts,
+                          read_claims, runs_to_decide)
+from devrl.status import duration
 from devrl.files import atomic_write
 
 TITLES = {2: "Novelty search and gaze following", 3: "Accuracy-based curriculum (DDPG)",
@@ -84,21 +87,36 @@ def _comparison(claims: list[Claim], other: list[Claim]) -> tuple[list[str], dic
     return [text, ""], verdicts
 
 
+def _to_decide(c: Claim, cost_per_run: float | None) -> str:
+    """What an undecided claim needs (:func:`devrl.claims.runs_to_decide`), with
+    the cost of the extra runs of one configuration on the machine that made the
+    stored ones."""
+    needed = runs_to_decide(c)
+    if np.isnan(needed):
+        return ""
+    if np.isinf(needed):
+        return "no feasible number at the observed effect"
+    cost = "" if cost_per_run is None else (
+        f", ≈ {duration((needed - c.n) * cost_per_run)} per configuration")
+    return f"≈ {int(needed):,} runs (now {c.n}){cost}"
+
+
 def _table(claims: list[Claim], page: Path, other: list[Claim],
-           adjusted: dict[str, list[str]]) -> list[str]:
+           adjusted: dict[str, list[str]], cost_per_run: float | None = None) -> list[str]:
     anchors = figure_anchors(page)
     html = f"../notebooks/{page.stem}.html"
     header, verdicts = _comparison(claims, other) if other else ([], {})
     extra = f" at {other[0].profile} |" if other else ""
-    lines = header + ["| figure | thesis claim | verdict | p | Holm | BH | profile |" + extra,
-                      "|---|---|---|---|---|---|---|" + "---|" * bool(other)]
+    lines = header + ["| figure | thesis claim | verdict | p | Holm | BH | to decide | profile |"
+                      + extra, "|---|---|---|---|---|---|---|---|" + "---|" * bool(other)]
     for c, holm, bh in zip(claims, adjusted["Holm"], adjusted["BH"]):
         anchor = anchors.get(c.figure[:3])
         target = f"{html}#{anchor}" if anchor else html
         p = "—" if c.p_value is None else f"{c.p_value:.2g}"
         marks = ["—" if v is None else f"**{v}**" if v != c.verdict else v for v in (holm, bh)]
         row = (f'| <a href="{target}">{c.figure}</a> | {_cell(c.thesis)} | '
-               f"{c.verdict} | {p} | {marks[0]} | {marks[1]} | {c.profile} |")
+               f"{c.verdict} | {p} | {marks[0]} | {marks[1]} | {_to_decide(c, cost_per_run)} | "
+               f"{c.profile} |")
         if other:
             then = verdicts.get(_key(c), "—")
             row += f" **{then}** |" if then not in ("—", c.verdict) else f" {then} |"
@@ -107,11 +125,14 @@ def _table(claims: list[Claim], page: Path, other: list[Claim],
 
 
 def scorecard(claims: list[Claim], notebooks: dict[int, Path],
-              compared: dict[int, list[Claim]] | None = None) -> str:
+              compared: dict[int, list[Claim]] | None = None,
+              cost_per_run: dict[int, float] | None = None) -> str:
     """The scorecard page (MyST markdown) for ``claims``; ``notebooks`` maps each
     chapter to its notebook, whose page the figure links point at; ``compared``
-    maps a chapter to the same claims computed at another profile."""
+    maps a chapter to the same claims computed at another profile;
+    ``cost_per_run``, a chapter's mean wall time per stored run (seconds)."""
     compared = compared or {}
+    cost_per_run = cost_per_run or {}
     chapters = sorted({c.chapter for c in claims})
     lines = ["# Which of the thesis' claims reproduce?", "",
              "Every claim the chapters test, with the verdict computed from the regenerated "
@@ -127,17 +148,26 @@ def scorecard(claims: list[Claim], notebooks: dict[int, Path],
     adjusted = {method: adjusted_verdicts(claims, method) for method in ADJUSTMENTS}
     lines += [_counts_row("**all**", claims)]
     lines += [_counts_row(f"all, {method}", claims, verdicts) for method, verdicts in adjusted.items()]
-    lines += [""] + _multiplicity(claims, adjusted)
+    lines += [""] + _multiplicity(claims, adjusted) + [
+        "**What would decide the open claims.** For each inconclusive claim, *to decide* gives "
+        "the runs (seeds or trials of each configuration it compares) its interval would need to "
+        "decide it with 80% power if the effect and spread were what its data show (normal "
+        "theory, from its interval's half-width: a guide, not a guarantee), and what the extra "
+        "runs of one configuration would cost at the mean wall time of the chapter's stored runs "
+        "(a lower bound where runs were resumed); an estimate on its boundary, or one that would "
+        "need more than 20 times the runs, has no feasible number.", ""]
     for chapter in chapters:
         lines += [f"## Chapter {chapter}: {TITLES.get(chapter, '')}", ""]
         mine = [i for i, c in enumerate(claims) if c.chapter == chapter]
         lines += _table([claims[i] for i in mine], notebooks[chapter], compared.get(chapter, []),
-                        {m: [v[i] for i in mine] for m, v in adjusted.items()})
+                        {m: [v[i] for i in mine] for m, v in adjusted.items()},
+                        cost_per_run.get(chapter))
     return "\n".join(lines)
 
 
 def write_scorecard(claims_path: Path, notebooks: dict[int, Path], path: Path,
-                    compared_dirs: dict[str, Path] | None = None) -> None:
+                    compared_dirs: dict[str, Path] | None = None,
+                    cost_per_run: dict[int, float] | None = None) -> None:
     """Write the scorecard of the claims in ``claims_path`` to ``path``, beside the
     claims of each chapter found in ``compared_dirs`` (``{profile: dir}``, a
     ``ch<N>.json`` per chapter) at a profile other than the chapter's own."""
@@ -149,6 +179,6 @@ def write_scorecard(claims_path: Path, notebooks: dict[int, Path], path: Path,
             path_other = directory / f"ch{chapter}.json"
             if profile_here != profile and path_other.exists():
                 compared[chapter] = read_claims(path_other)
-    text = scorecard(claims, notebooks, compared).encode()
+    text = scorecard(claims, notebooks, compared, cost_per_run).encode()
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write(path, lambda handle: handle.write(text))

@@ -302,3 +302,26 @@ def test_a_refutation_that_another_reading_reverses_is_called_fragile_not_a_devi
     assert "a deviation is the likely reason" not in text
     deviation = dict(row, deviation="noise = 'ou'")
     assert "a deviation is the likely reason" in reproduction([fails], [deviation])
+
+
+def test_the_runs_an_undecided_claim_needs_grow_as_its_effect_shrinks():
+    from devrl.claims import runs_to_decide
+    from scipy.stats import norm
+
+    def claim(value, low, high, n=10, **kwargs):
+        return Claim.test(chapter=3, figure="3.3", thesis="a > b", statistic="a − b",
+                          value=value, ci=(low, high), direction="greater", profile="paper",
+                          n=n, **kwargs)
+
+    # estimate 0.05, half-width 0.1 toward the boundary 0: n' = 10 (0.1·2.80 / (1.96·0.05))²
+    z = norm.ppf(0.975)
+    expected = np.ceil(10 * (0.1 * (z + norm.ppf(0.8)) / (z * 0.05)) ** 2)
+    assert runs_to_decide(claim(0.05, -0.05, 0.15)) == expected == 82
+    # an effect on the boundary, or one too small to resolve in 20× the runs: infeasible
+    assert runs_to_decide(claim(0.0, -0.1, 0.1)) == np.inf
+    assert runs_to_decide(claim(0.002, -0.1, 0.104)) == np.inf
+    # decided claims need nothing; an equivalence claim is sized to its nearer margin
+    assert np.isnan(runs_to_decide(claim(0.5, 0.2, 0.8)))
+    near = Claim.test(chapter=4, figure="4.4", thesis="a ≈ b", statistic="a − b", value=0.03,
+                      ci=(0.01, 0.07), direction="equivalent", margin=0.05, profile="paper", n=10)
+    assert runs_to_decide(near) == np.ceil(10 * (0.04 * (z + norm.ppf(0.8)) / (z * 0.02)) ** 2)

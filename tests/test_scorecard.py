@@ -49,12 +49,13 @@ def test_a_comparison_shows_the_other_profiles_verdicts_and_counts_the_changes(t
     assert "| 4 | 2 | 0 | 1 | 0 | 3 |" in page and "| 4 at small | 1 | 1 | 0 | 1 | 3 |" in page
     assert "| **all** | 2 | 0 | 1 | 0 | 3 |" in page  # the book's claims only
     assert "2 of 3 verdicts differ, 1 of them because the claim was not testable" in page
-    assert "4.2A</a> | claim of 4.2A | holds | — | — | — | paper | holds |" in page
-    assert ("4.2B</a> | claim of 4.2B | holds | — | — | — | paper | **not testable at this "
+    assert "4.2A</a> | claim of 4.2A | holds | — | — | — |  | paper | holds |" in page
+    assert ("4.2B</a> | claim of 4.2B | holds | — | — | — |  | paper | **not testable at this "
             "profile** |") in page
     # a claim the other profile lacks is shown as such and not counted as a change
     page = scorecard(claims, notebooks, {4: small[:2]})
-    assert "4.2C</a> | claim of 4.2C | inconclusive | — | inconclusive | inconclusive | paper | — |" in page
+    assert ("4.2C</a> | claim of 4.2C | inconclusive | — | inconclusive | inconclusive |  | "
+            "paper | — |") in page
     assert "1 of 3 verdicts differ" in page
     assert "at small" not in scorecard(claims, notebooks)
 
@@ -81,3 +82,15 @@ def test_the_adjusted_verdicts_follow_holm_and_benjamini_hochberg_by_hand(tmp_pa
                                                "inconclusive", "inconclusive"]
     # a decided claim without a p-value gets no adjusted verdict
     assert adjusted_verdicts([claim("holds", None)], "Holm") == [None]
+
+
+def test_an_open_claim_says_the_runs_that_would_decide_it_and_their_cost(tmp_path):
+    notebooks = {3: _notebook(tmp_path, "ch3", ["Success (Figure 3.3)"])}
+    open_claim = Claim.test(chapter=3, figure="3.3", thesis="a > b", statistic="a − b",
+                            value=0.05, ci=(-0.05, 0.15), direction="greater", profile="paper",
+                            n=10)
+    hopeless = Claim.test(chapter=3, figure="3.3", thesis="c > d", statistic="c − d",
+                          value=0.0, ci=(-0.1, 0.1), direction="greater", profile="paper", n=10)
+    page = scorecard([open_claim, hopeless], notebooks, cost_per_run={3: 3600.0})
+    assert "| ≈ 82 runs (now 10), ≈ 72.0 h per configuration |" in page  # 72 more of an hour
+    assert "| no feasible number at the observed effect |" in page
