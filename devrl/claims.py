@@ -169,6 +169,20 @@ def verdict(low: float, high: float, direction: str, threshold: float = 0.0,
     return INCONCLUSIVE
 
 
+#: Greek letters and signs of the thesis' sentences, spelt out in claim ids.
+_SPELT = {"ε": "eps", "ν": "nu", "μ": "mu", "≈": "approx", "≫": "much-more-than", ">": "gt",
+          "<": "lt", "=": "eq", "≤": "le", "≥": "ge", "⊂": "subset", "–": "-", "−": "minus"}
+
+
+def slug(text: str) -> str:
+    """``text`` as a lower-case, hyphenated name, its signs spelt out."""
+    import re
+    for sign, spelt in _SPELT.items():
+        text = text.replace(sign, f" {spelt} ")
+    parts = (p.strip(".") for p in re.findall(r"[a-z0-9.]+", text.lower().replace("'", "")))
+    return "-".join(p for p in parts if p)
+
+
 @dataclass(frozen=True)
 class Claim:
     """One thesis claim about one figure, with its test on the data."""
@@ -188,6 +202,12 @@ class Claim:
     direction: str = ""  # of the claim (:data:`DIRECTIONS`), against threshold ± margin
     threshold: float = 0.0
     margin: float = 0.0
+
+    @property
+    def id(self) -> str:
+        """A stable name for the claim, from its figure and its sentence, e.g.
+        ``3.3-active-eps-beats-random-eps``: the same at every profile and rerun."""
+        return f"{self.figure}-{slug(self.thesis)}"
 
     @classmethod
     def test(cls, *, chapter, figure, thesis, statistic, value, ci, direction, profile, n,
@@ -505,10 +525,11 @@ def write_claims(path: str | os.PathLike, claims: Iterable[Claim]) -> None:
     """Write claims as a JSON list (replacing the file atomically)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    text = json.dumps([asdict(c) for c in claims], indent=1).encode()
+    text = json.dumps([{"id": c.id, **asdict(c)} for c in claims], indent=1).encode()
     atomic_write(path, lambda handle: handle.write(text))
 
 
 def read_claims(path: str | os.PathLike) -> list[Claim]:
     """Claims written by :func:`write_claims`."""
-    return [Claim(**record) for record in json.loads(Path(path).read_text())]
+    return [Claim(**{k: v for k, v in record.items() if k != "id"})
+            for record in json.loads(Path(path).read_text())]

@@ -325,3 +325,19 @@ def test_the_runs_an_undecided_claim_needs_grow_as_its_effect_shrinks():
     near = Claim.test(chapter=4, figure="4.4", thesis="a ≈ b", statistic="a − b", value=0.03,
                       ci=(0.01, 0.07), direction="equivalent", margin=0.05, profile="paper", n=10)
     assert runs_to_decide(near) == np.ceil(10 * (0.04 * (z + norm.ppf(0.8)) / (z * 0.02)) ** 2)
+
+
+def test_every_claim_has_a_stable_id_from_its_figure_and_sentence(tmp_path):
+    claim = Claim(3, "3.3", "ACTIVE-ε beats RANDOM-ε", "Δ", 0.0, -1.0, 1.0, INCONCLUSIVE,
+                  "paper", 10)
+    assert claim.id == "3.3-active-eps-beats-random-eps"
+    write_claims(tmp_path / "c.json", [claim])
+    import json
+    assert json.loads((tmp_path / "c.json").read_text())[0]["id"] == claim.id
+    assert read_claims(tmp_path / "c.json") == [claim]
+
+
+def test_the_books_committed_claims_have_distinct_ids():
+    from pathlib import Path
+    claims = read_claims(Path(__file__).resolve().parent.parent / "claims.json")
+    assert len({c.id for c in claims}) == len(claims)
