@@ -521,11 +521,16 @@ def claims_table(claims: Iterable[Claim]) -> pd.DataFrame:
                                        "95% CI", "n", "verdict", "interval"])
 
 
+def claim_record(claim: Claim) -> dict:
+    """A claim as ``claims.json`` holds it: its id, then its fields."""
+    return {"id": claim.id, **asdict(claim)}
+
+
 def write_claims(path: str | os.PathLike, claims: Iterable[Claim]) -> None:
     """Write claims as a JSON list (replacing the file atomically)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    text = json.dumps([{"id": c.id, **asdict(c)} for c in claims], indent=1).encode()
+    text = json.dumps([claim_record(c) for c in claims], indent=1).encode()
     atomic_write(path, lambda handle: handle.write(text))
 
 

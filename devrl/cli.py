@@ -22,10 +22,9 @@ import argparse
 import json
 import os
 import sys
-from dataclasses import asdict
 from pathlib import Path
 
-from devrl.claims import read_claims
+from devrl.claims import claim_record, read_claims
 from devrl.profiles import DEFAULT_PROFILES, PROFILE_ENV, PROFILES, check_chapter, get_profile, resolve_profile
 from devrl.provenance import REPO_ROOT
 from devrl.validation import ParameterError
@@ -238,7 +237,7 @@ def _collect_claims(claims_dir: Path, path: Path) -> None:
     """Merge every chapter's claims into one file, keeping chapters not rerun."""
     claims = []
     for chapter_file in sorted(claims_dir.glob("ch*.json")):
-        claims.extend(asdict(c) for c in read_claims(chapter_file))
+        claims.extend(claim_record(c) for c in read_claims(chapter_file))
     path.write_text(json.dumps(claims, indent=1, ensure_ascii=False) + "\n")
 
 
