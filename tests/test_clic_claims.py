@@ -112,3 +112,24 @@ def test_the_plateau_is_reached_by_mastering_the_shown_objects_only(rest_at_plat
     plateau, autonomous = claims_4_2({**e6, **eh}, "paper")[2:4]
     assert plateau.verdict == expected and plateau.n == SEEDS
     assert autonomous.verdict == HOLDS
+
+
+def test_once_o1_is_mastered_is_read_from_mastery_or_over_the_last_100k_steps():
+    """O1 mastered at log 5 of 100 (2,000 steps each): CLIC imitates O1 three times as
+    much as O6 until log 49, then both equally. After mastery the share is ≈ 0.64
+    (does not hold); over the last 100K steps (logs 50-99) it is 0.5 (holds)."""
+    competence = np.zeros((100, 6))
+    competence[5:, 0] = 1.0
+    imitation = np.zeros((100, 6))
+    imitation[:50, 0], imitation[:50, 5] = 3.0, 1.0
+    imitation[50:, 0], imitation[50:, 5] = 1.0, 1.0
+    runs = []
+    for s in range(SEEDS):
+        jitter = np.zeros((100, 6))
+        jitter[50:, 0] = 0.01 * (s - SEEDS / 2)  # a spread for the interval
+        runs.append(_run(competence, "E1", imitation=imitation + jitter))
+    results = {"E1/CLIC/all": runs, "E1/CLIC-RND/all": runs}
+    mastery = claims_4_5(results, "paper")[-1]
+    late = claims_4_5(results, "paper", after="last 100K")[-1]
+    assert mastery.verdict == FAILS and mastery.value == pytest.approx((132 + 50) / (176 + 100), abs=0.01)
+    assert late.verdict == HOLDS and late.value == pytest.approx(0.5, abs=0.01)

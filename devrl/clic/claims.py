@@ -27,6 +27,7 @@ from devrl.clic.experiments import SENSITIVITY, SENSITIVITY_LABELS
 from devrl.clic.layouts import LAYOUTS, shortest_path_length
 from devrl.sensitivity import deviation_label, table_rows
 from devrl.stats import above, at_least, below
+from devrl.validation import check_choice
 
 
 def layout_facts() -> list[dict]:
@@ -243,11 +244,20 @@ def claims_4_4(results, profile, margin=MARGIN) -> list[Claim]:
     ]
 
 
-def _share_after_mastery(imitation, competence, a: int, among=slice(None)) -> np.ndarray:
+#: Figure 4.5's "once O1 is mastered": the logs after C_k(O1) first reaches 0.9
+#: (this page), or the run's last 100,000 steps, when every seed has long mastered it.
+AFTER_MASTERY = {"mastery": "after C_k(O1) first reaches 0.9", "last 100K": "over the last 100K steps"}
+
+
+def _share_after_mastery(imitation, competence, a: int, among=slice(None),
+                         start: int | None = None) -> np.ndarray:
     """Per seed, I(O_a) over the imitation of the objects ``among`` (all by
-    default), summed over the logs after C_k(O_a) first reaches 0.9 (NaN for a
-    seed that never masters O_a or imitates none of them after)."""
+    default), summed over the logs after C_k(O_a) first reaches 0.9, or after log
+    ``start`` where given (NaN for a seed that never masters O_a or imitates none
+    of them after)."""
     when = first_reach(competence[..., a], MASTERED)
+    if start is not None:
+        when = np.where(when < competence.shape[1], start, when)
     shares = []
     for seed, t in enumerate(when):
         after = imitation[seed, t + 1:]
@@ -256,8 +266,9 @@ def _share_after_mastery(imitation, competence, a: int, among=slice(None)) -> np
     return np.array(shares)
 
 
-def claims_4_5(results, profile) -> list[Claim]:
-    """Figure 4.5: the E1 runs of Figure 4.4, object by object."""
+def claims_4_5(results, profile, after: str = "mastery") -> list[Claim]:
+    """Figure 4.5: the E1 runs of Figure 4.4, object by object; "once O1 is
+    mastered" read as ``after`` (:data:`AFTER_MASTERY`)."""
     rnd, clic = results["E1/CLIC-RND/all"], results["E1/CLIC/all"]
     imitation = {a: per_object(r, "imitation") for a, r in (("rnd", rnd), ("clic", clic))}
     steps, n = steps_of(clic), len(clic)
@@ -271,8 +282,11 @@ def claims_4_5(results, profile) -> list[Claim]:
         peak = steps[early][per_object(clic, "progress")[:, early, 0].argmax(1)]
         claims = [_claim("4.5", thesis, statistic, *_mean(peak), "equivalent", profile, n,
                          threshold=BUMP_STEP, margin=BUMP_MARGIN)]
-    after = _share_after_mastery(imitation["clic"], per_object(clic, "competence"), 0, [0, 5])
-    kept = after[~np.isnan(after)]
+    start = (None if check_choice("after", after, AFTER_MASTERY) == "mastery" else
+             int(np.searchsorted(steps, steps[-1] - 100_000, side="right")) - 1)
+    shares = _share_after_mastery(imitation["clic"], per_object(clic, "competence"), 0, [0, 5],
+                                  start)
+    kept = shares[~np.isnan(shares)]
     estimate, note = _mean(kept, "rate")
     return claims + [
         _claim("4.5", "CLIC imitates O1 more than CLIC-RND", "Σ_k I_k(O1): CLIC − CLIC-RND",
@@ -283,7 +297,7 @@ def claims_4_5(results, profile) -> list[Claim]:
                *_paired(imitation["clic"][..., 5].sum(1), imitation["rnd"][..., 5].sum(1)),
                "less", profile, n),
         _claim("4.5", "once O1 is mastered, CLIC imitates O1 and O6 equally again",
-               "CLIC, after C_k(O1) first reaches 0.9: I(O1) / (I(O1) + I(O6)) (≈ 0.5 ± 0.1)",
+               f"CLIC, {AFTER_MASTERY[after]}: I(O1) / (I(O1) + I(O6)) (≈ 0.5 ± 0.1)",
                estimate, f"{note} that master O1 and imitate after", "equivalent", profile,
                len(kept), threshold=0.5, margin=0.1),
     ]
@@ -365,6 +379,10 @@ def analysis_rows(results, profile) -> list[dict]:
         other = claims_4_3(results, profile, band=band)
         rows += table_rows(f"analysis: “in progress” {BAND[0]:g}–{BAND[1]:g} → {band[0]:g}–{band[1]:g}",
                            [(default_43[2], other[2])])
+    rows += table_rows(f"analysis: “once O1 is mastered” {AFTER_MASTERY['mastery']} → "
+                       f"{AFTER_MASTERY['last 100K']}",
+                       [(claims_4_5(results, profile)[-1],
+                         claims_4_5(results, profile, "last 100K")[-1])])
     for margin in MARGINS:
         other_43, other_44 = claims_4_3(results, profile, margin=margin), claims_4_4(
             results, profile, margin=margin)
