@@ -15,12 +15,14 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from collections.abc import Iterable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from scipy.stats import norm
 
 from devrl import stats
 from devrl.files import atomic_write
@@ -176,7 +178,6 @@ _SPELT = {"ε": "eps", "ν": "nu", "μ": "mu", "≈": "approx", "≫": "much-mor
 
 def slug(text: str) -> str:
     """``text`` as a lower-case, hyphenated name, its signs spelt out."""
-    import re
     for sign, spelt in _SPELT.items():
         text = text.replace(sign, f" {spelt} ")
     parts = (p.strip(".") for p in re.findall(r"[a-z0-9.]+", text.lower().replace("'", "")))
@@ -472,7 +473,6 @@ def runs_to_decide(c: Claim) -> float:
     not testable, or without an interval."""
     if c.verdict != INCONCLUSIVE or not (np.isfinite(c.ci_low) and np.isfinite(c.ci_high)):
         return float("nan")
-    from scipy.stats import norm
     bounds = [b for b in (c.threshold - c.margin, c.threshold + c.margin) if np.isfinite(b)]
     nearest = min(bounds, key=lambda b: abs(b - c.value))
     distance = abs(nearest - c.value)

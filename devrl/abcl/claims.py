@@ -117,12 +117,12 @@ def claims_3_4(results, profile, quantity: str = "beyond noise") -> list[Claim]:
               f"{what}, first 150K: ε = 0.05 − ε = 0.02", (0, EARLY_END), -1, 0),
              ("after about 150K steps ε = 0.02 keeps progressing while low precisions plateau",
               f"{what}, 150K-500K: ε = 0.02 − ε = 0.05", (EARLY_END, THESIS_STEPS), 0, -1)]
+    excess = excess_cp(runs) if quantity == "beyond noise" else curves(runs, "cp")
     for thesis, statistic, (start, end), high, low in specs:
         untestable = _testable("3.4", thesis, statistic, steps, end, profile)
         if untestable:
             claims.append(untestable)
             continue
-        excess = excess_cp(runs) if quantity == "beyond noise" else curves(runs, "cp")
         gap = window_mean(excess[..., high] - excess[..., low], steps, start, end)
         estimate, note = interval("t", "continuous", gap)
         claims.append(_claim("3.4", thesis, statistic, estimate, "greater", profile, n,

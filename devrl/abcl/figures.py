@@ -116,10 +116,12 @@ def fallback_table(runs, start: int, end: int) -> list[dict]:
     if steps[-1] < end:  # the runs end before the window: only the whole-run count
         return [{"run": i, "logs with every cp = 0": f"{fallback[i].sum()} of {len(steps)}"}
                 for i in range(len(runs))]
-    episodes = curves(runs, "episodes")[:, inside].sum(-1)  # runs × windows
+    episodes = curves(runs, "episodes")[:, inside]  # runs × windows × ε
+    per_window = episodes.sum(-1)
+    total = np.maximum(per_window.sum(1), 1)
     after_fallback = np.concatenate([np.zeros_like(fallback[:, :1]), fallback[:, :-1]], 1)[:, inside]
-    share_002 = curves(runs, "episodes")[:, inside, 0].sum(1) / np.maximum(episodes.sum(1), 1)
-    drawn = (episodes * after_fallback).sum(1) / np.maximum(episodes.sum(1), 1)
+    share_002 = episodes[..., 0].sum(1) / total
+    drawn = (per_window * after_fallback).sum(1) / total
     window = f"{start // 1000}K–{end // 1000}K"
     return [{"run": i, "logs with every cp = 0": f"{fallback[i].sum()} of {len(steps)}",
              f"of the {inside.sum()} logs in {window}": int(fallback[i, inside].sum()),

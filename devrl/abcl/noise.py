@@ -43,14 +43,6 @@ def window_competence(competence, n_cp: int) -> np.ndarray:
     return out
 
 
-def excess_cp(runs) -> np.ndarray:
-    """Runs × logs × ε: cp minus what the tests' noise alone gives it (NaN before 2N tests)."""
-    config = runs[0].record["config"]
-    p = window_competence(curves(runs, "competence"), config["n_cp"])
-    excess = curves(runs, "cp") - noise_cp(np.nan_to_num(p), config["n_cp"], config["test_targets"])
-    return np.where(np.isnan(p), np.nan, excess)
-
-
 def noise_shares(p, beta: float, n_cp: int, targets: int, rng, draws: int = NOISE_DRAWS):
     """The probabilities eq. 3.6 gives to each ε (..., ε) when cp is the tests'
     noise around competences ``p`` (..., ε): a Monte Carlo mean over ``draws``."""
@@ -87,6 +79,11 @@ def noise_cp_curves(runs) -> np.ndarray:
     p = window_competence(curves(runs, "competence"), config["n_cp"])
     noise = noise_cp(np.nan_to_num(p), config["n_cp"], config["test_targets"])
     return np.where(np.isnan(p), np.nan, noise)
+
+
+def excess_cp(runs) -> np.ndarray:
+    """Runs × logs × ε: cp minus what the tests' noise alone gives it (NaN before 2N tests)."""
+    return curves(runs, "cp") - noise_cp_curves(runs)
 
 
 def fallback_logs(runs) -> np.ndarray:

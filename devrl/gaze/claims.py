@@ -339,12 +339,11 @@ def sensitivity(results, planners, tutors, profile) -> list[dict]:
     and its other value: the planner (Figure 2.3's claims on the planner
     comparison's trials), the tutor at the switch (Figure 2.7's on the
     sensitivity table's trials) and the crossing's share (Figure 2.7's)."""
+    continuous, rewarded = claims_2_5(results, profile)[4:], claims_2_6(results, profile)[-1:]
     analyses = [(f"analysis: “continuous” above {CONTINUOUS:g} → above {t:g}",
-                 [claims_2_5(results, profile)[4:], claims_2_5(results, profile, t)[4:]])
-                for t in CONTINUOUS_RANGE]
+                 [continuous, claims_2_5(results, profile, t)[4:]]) for t in CONTINUOUS_RANGE]
     analyses += [(f"analysis: Figure 2.6's rewarded comparison at ν = 5 → ν = {nu:g}",
-                  [claims_2_6(results, profile)[-1:], claims_2_6(results, profile, nu)[-1:]])
-                 for nu in (1, 10)]
+                  [rewarded, claims_2_6(results, profile, nu)[-1:]]) for nu in (1, 10)]
     variants = analyses + [
         ("planner: value iteration → UCT",
          [claims_2_3(planners[p], profile) for p in ("vi", "uct")]),
