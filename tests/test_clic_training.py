@@ -207,3 +207,12 @@ def test_the_codes_output_biases_start_small_and_the_default_at_zero():
     assert 0 < code.abs().max() <= 3e-4 and len(torch.unique(code)) == code.numel()
     with pytest.raises(ValueError, match="output_bias"):
         make_config("E6/CLIC/all", TINY, output_bias="keras")
+
+
+def test_the_target_network_starts_as_a_copy_unless_the_codes_start_is_asked():
+    copied = make_config("E6/CLIC/all", TINY)
+    own = make_config("E6/CLIC/all", TINY, target_start="code")
+    assert "target_start" not in copied and own["target_start"] == "code"
+    batch = ClicBatch([(copied, 0), (own, 0)])
+    same = torch.equal(batch.flat_target.data[0], batch.flat_online.data[0])
+    assert same and not torch.equal(batch.flat_target.data[1], batch.flat_online.data[1])

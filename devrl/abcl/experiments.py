@@ -6,6 +6,7 @@ from devrl.abcl.curriculum import STRATEGIES
 from devrl.abcl.environment import EPISODE_STEPS, EPSILONS
 from devrl.abcl.training import LATE_CHOICES, LATE_SETTINGS, SHARED, AbclBatch
 from devrl.animation import watched
+from devrl.batching import with_overrides
 from devrl.device import default_device
 from devrl.profiles import Profile
 from devrl.sensitivity import deviation_runs
@@ -41,10 +42,10 @@ def make_config(strategy: str, profile: Profile, **overrides) -> dict:
     unknown = set(overrides) - allowed
     if unknown:
         raise ValueError(f"unknown ABCL settings {sorted(unknown)}; allowed: {sorted(allowed)}")
-    late = {k: check_choice(k, v, LATE_CHOICES[k]) for k, v in overrides.items()
-            if k in LATE_SETTINGS}
-    settings = {**AGENT_SETTINGS, **{k: v for k, v in overrides.items() if k not in late},
-                **{k: v for k, v in late.items() if v != LATE_SETTINGS[k]}}
+    for k, v in overrides.items():
+        if k in LATE_SETTINGS:
+            check_choice(k, v, LATE_CHOICES[k])
+    settings = with_overrides(AGENT_SETTINGS, overrides, LATE_SETTINGS)
     check_choice("noise", settings["noise"], NOISES)
     check_choice("actor_grad", settings["actor_grad"], ACTOR_GRADS)
     for key in ("fixed_test_targets", "last_step_success"):

@@ -15,6 +15,7 @@ from devrl.abcl.agent import (BatchedActor, BatchedCritic, clipped_target, inver
                               soft_update)
 from devrl.abcl.curriculum import competence_progress, strategy_probabilities
 from devrl.abcl.environment import BatchedReacher, initial_states, reward_and_success
+from devrl import batching
 from devrl.batching import shared_settings
 from devrl.nets import BatchedAdam, FlatParameters, copy_where, flush_subnormals
 from devrl.replay import GroupedRing
@@ -45,7 +46,7 @@ LATE_CHOICES = dict(target_start=("copied", "code"), replay_sampling=("uniform",
 
 def late_setting(config: dict, key: str):
     """``config``'s value of a setting of :data:`LATE_SETTINGS`, its default if unnamed."""
-    return config.get(key, LATE_SETTINGS[key])
+    return batching.late_setting(config, key, LATE_SETTINGS)
 
 
 class AbclBatch(Batch):

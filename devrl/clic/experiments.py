@@ -9,6 +9,7 @@ trains in one batched program.
 from __future__ import annotations
 
 from devrl.animation import watched
+from devrl.batching import with_overrides
 from devrl.clic.layouts import get_layout
 from devrl.clic.training import LATE_CHOICES, LATE_SETTINGS, REWARDS, SHARED, ClicBatch
 from devrl.device import default_device
@@ -65,9 +66,8 @@ def make_config(name: str, profile: Profile, **overrides) -> dict:
     unknown = set(overrides) - allowed
     if unknown:
         raise ValueError(f"unknown CLIC settings {sorted(unknown)}; allowed: {sorted(allowed)}")
-    late = {k: _check_late(k, v) for k, v in overrides.items() if k in LATE_SETTINGS}
-    settings = {**AGENT_SETTINGS, **{k: v for k, v in overrides.items() if k not in late},
-                **{k: v for k, v in late.items() if v != LATE_SETTINGS[k]}}
+    overrides = {k: _check_late(k, v) if k in LATE_SETTINGS else v for k, v in overrides.items()}
+    settings = with_overrides(AGENT_SETTINGS, overrides, LATE_SETTINGS)
     check_choice("lp", settings["lp"], LP_MEASURES)
     check_choice("early_lp", settings["early_lp"], EARLY_LP)
     check_choice("reward", settings["reward"], REWARDS)

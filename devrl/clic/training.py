@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from devrl import batching
 from devrl.batching import shared_settings
 from devrl.clic.agent import (HIDDEN, agent_inputs, double_dqn_target, head_values,
                               margin_loss, object_reward, q_network)
@@ -46,14 +47,18 @@ REWARDS = {"thesis": (0.0, -1.0), "code": (100.0, 0.0)}
 #: shared by a batch (they fix the parameters' shapes); ``output_bias``: the output
 #: layer's biases start at 0, or (the code's Keras layers) U(±3e-4);
 #: ``learner_storage``: the learner's transitions enter the replay at every step, or
-#: (the code's ``playroomGM.py``) all at once when their episode ends.
-LATE_SETTINGS = dict(hidden=list(HIDDEN), output_bias="zero", learner_storage="step")
-LATE_CHOICES = dict(output_bias=("zero", "code"), learner_storage=("step", "episode"))
+#: (the code's ``playroomGM.py``) all at once when their episode ends; ``target_start``:
+#: the target network starts as a copy of the online one, or (the code's ``critic.py``,
+#: whose first copy is commented out) from its own initialisation.
+LATE_SETTINGS = dict(hidden=list(HIDDEN), output_bias="zero", learner_storage="step",
+                     target_start="copied")
+LATE_CHOICES = dict(output_bias=("zero", "code"), learner_storage=("step", "episode"),
+                    target_start=("copied", "code"))
 
 
 def late_setting(config: dict, key: str):
     """``config``'s value of a setting of :data:`LATE_SETTINGS`, its default if unnamed."""
-    return config.get(key, LATE_SETTINGS[key])
+    return batching.late_setting(config, key, LATE_SETTINGS)
 
 
 class ClicBatch(Batch):
@@ -85,8 +90,8 @@ class ClicBatch(Batch):
         self.online = q_network(self.R, self.n, torch_generators, hidden, biased).to(device)
         self.target = q_network(self.R, self.n, torch_generators, hidden, biased).to(device)
         self.flat_online, self.flat_target = FlatParameters(self.online), FlatParameters(self.target)
-        copy_where(self.flat_target, self.flat_online, torch.ones(self.R, dtype=torch.bool,
-                                                                  device=device))
+        copied = [late_setting(c, "target_start") == "copied" for c in self.configs]
+        copy_where(self.flat_target, self.flat_online, torch.tensor(copied, device=device))
         self.adam = BatchedAdam(self.flat_online, self.s["lr"])
         self.imitation_adam = BatchedAdam(self.flat_online, self.s["lr"])
         # One int8 row per transition: state, action, next state, goal (one gather per sample).
