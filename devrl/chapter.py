@@ -17,7 +17,8 @@ from pathlib import Path
 import pandas as pd
 
 from devrl import animation, plotting
-from devrl.claims import Claim, claims_table, interpretation, write_claims
+from devrl.claims import (Claim, claims_table, interpretation, multiplicity, read_claims,
+                          with_analyses, write_claims)
 from devrl.profiles import Profile, check_chapter, resolve_profile
 from devrl.provenance import REPO_ROOT, stable_hash
 from devrl.status import duration
@@ -72,6 +73,27 @@ class Chapter:
         if self.claims_path is not None:
             write_claims(self.claims_path, self.claims)
         return ClaimsView(claims)
+
+    def multiplicity(self):
+        """What an adjustment for the book's many tests changes on this page
+        (:func:`devrl.claims.multiplicity`), the other chapters' claims read from
+        the files beside this chapter's."""
+        from IPython.display import Markdown
+
+        others = []
+        if self.claims_path is not None:
+            for path in sorted(self.claims_path.parent.glob("ch*.json")):
+                if path.name != self.claims_path.name:
+                    others += read_claims(path)
+        return Markdown(multiplicity(self.claims, others))
+
+    def add_analyses(self, sensitivity: list[dict]) -> None:
+        """Record, among each claim's alternatives, the rows of the page's
+        sensitivity table that read the same runs another way
+        (:func:`devrl.claims.with_analyses`), and write the claims again."""
+        self.claims = with_analyses(self.claims, sensitivity)
+        if self.claims_path is not None:
+            write_claims(self.claims_path, self.claims)
 
 
 @functools.cache

@@ -17,7 +17,8 @@ import json
 import os
 import re
 from collections.abc import Iterable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
+from dataclasses import fields as dataclass_fields
 from pathlib import Path
 
 import numpy as np
@@ -47,11 +48,15 @@ def verdict_rng() -> np.random.Generator:
 class Estimate(tuple):
     """An ``(estimate, low, high)`` triple that can also give its interval at
     another confidence level (``at(confidence)``): what a claim's p-value and
-    the book's multiplicity adjustment are computed from."""
+    the book's multiplicity adjustment are computed from. ``kind`` and
+    ``method``: the measured kind of the values and the interval's name;
+    ``alternatives``: ``{analysis: Estimate}``, the same claim under the other
+    calibrated interval method, whose verdict the claim records beside its own."""
 
-    def __new__(cls, triple, at=None):
+    def __new__(cls, triple, at=None, kind="", method="", alternatives=None):
         estimate = super().__new__(cls, tuple(float(x) for x in triple))
-        estimate.at = at
+        estimate.at, estimate.kind, estimate.method = at, kind, method
+        estimate.alternatives = alternatives or {}
         return estimate
 
 
@@ -89,26 +94,72 @@ INTERVALS = {"t": (stats.t_interval, "t", "t"),
              "median": (stats.median_interval, "sign-test interval of the median", "median"),
              "paired_median": (stats.paired_median_interval,
                                "sign-test interval of the median paired difference", "median")}
+#: The other reasonable method for the same location (the mean or the median):
+#: a claim records its verdict under it, and when the values' measured kind
+#: rules the first out, the verdict is the other's.
+OTHER_METHOD = {"t": "median", "median": "t", "paired_t": "paired_median",
+                "paired_median": "paired_t"}
 
 
-def interval(method: str, kind: str, *samples, unit: str = "seeds",
+def _estimate(method: str, kind: str, samples, support) -> Estimate | None:
+    """``method``'s Estimate on ``samples`` when it is calibrated for ``kind`` at
+    their n, else None."""
+    function, name, key = INTERVALS[method]
+    if len(samples[0]) < 3 or not stats.calibrated(key, kind, len(samples[0])):
+        return None
+
+    def at(confidence):
+        found = function(*samples, confidence=confidence)
+        return found if support is None else stats.clipped(found, *support)
+    triple = at(0.95)
+    return None if np.isnan(triple[1]) else Estimate(triple, at, kind, name)
+
+
+def _share_of_ones(x, unit: str) -> tuple[Estimate, str]:
+    """The share of 1s among 0/1 values and its Clopper–Pearson interval."""
+    x = x[np.isfinite(x)]
+    k, n = int(x.sum()), len(x)
+    return (Estimate(stats.binomial_interval(k, n), lambda c: stats.binomial_interval(k, n, c),
+                     "binary", "Clopper–Pearson"),
+            f"Clopper–Pearson over {n} {unit} (binary values: the t interval is not verified "
+            f"for them at n = {n})")
+
+
+def interval(method: str, *samples, unit: str = "seeds",
              support: tuple[float, float] | None = None) -> tuple[tuple, str]:
     """``((estimate, low, high), note)`` of ``method`` on ``samples`` (one value
     per seed or trial each), when :func:`devrl.stats.calibrated` verifies it for
-    values of ``kind`` at their n; otherwise the interval is (nan, nan), so the
-    verdict is inconclusive, and the note says why. ``support``: the values the
-    statistic can take (a share's [0, 1]); the interval is cut to it
-    (:func:`devrl.stats.clipped`, which keeps its coverage)."""
-    function, name, key = INTERVALS[check_choice("method", method, INTERVALS)]
-    n = len(samples[0])
-    nan = float("nan")
-    estimate = function(*samples) if n >= 3 else (nan, nan, nan)
-    if stats.calibrated(key, kind, n) and not np.isnan(estimate[1]):
-        def at(confidence):
-            found = function(*samples, confidence=confidence)
-            return found if support is None else stats.clipped(found, *support)
-        return Estimate(at(0.95), at), f"{name} over {n} {unit}"
-    return (estimate[0], nan, nan), f"{name} not verified for {kind} values at n = {n}: no verdict"
+    the kind of values they hold, measured from them
+    (:func:`devrl.stats.measured_kind`), at their n. Where it is not verified and
+    the other method for the same location (:data:`OTHER_METHOD`: the sign-test
+    median for a t interval) is, the verdict is the other's, and the note says
+    so (for 0/1 values, whose mean is a share: Clopper–Pearson); with neither, the interval is (nan, nan), so the verdict is inconclusive,
+    and the note says why. The other method's estimate, where calibrated, rides
+    along as an alternative analysis. ``support``: the values the statistic can
+    take (a share's [0, 1]); the interval is cut to it (:func:`devrl.stats.clipped`,
+    which keeps its coverage)."""
+    check_choice("method", method, INTERVALS)
+    samples = tuple(np.asarray(s, dtype=float) for s in samples)
+    n, nan = len(samples[0]), float("nan")
+    if not any(np.isfinite(s).any() for s in samples):
+        return Estimate((nan, nan, nan)), f"no value over {n} {unit}: no verdict"
+    kind = stats.measured_kind(*samples)
+    other = OTHER_METHOD.get(method)
+    found = _estimate(method, kind, samples, support)
+    second = _estimate(other, kind, samples, support) if other else None
+    name = INTERVALS[method][1]
+    if found is not None:
+        if second is not None:
+            found.alternatives = {f"interval: {second.method}": second}
+        return found, f"{name} over {n} {unit} ({kind.replace('_', ' ')} values)"
+    if second is not None:
+        return second, (f"{second.method} over {n} {unit}: the {name} interval is not verified "
+                        f"for {kind.replace('_', ' ')} values at n = {n}")
+    if kind == "binary" and method == "t":  # a mean of 0/1 values is a share: exact interval
+        return _share_of_ones(samples[0], unit)
+    estimate = INTERVALS[method][0](*samples) if n >= 3 else (nan, nan, nan)
+    return (Estimate((estimate[0], nan, nan), kind=kind, method=name),
+            f"{name} not verified for {kind.replace('_', ' ')} values at n = {n} {unit}: no verdict")
 
 
 #: The fewest pairs whose order is known that can decide a time-to-event claim at
@@ -125,9 +176,12 @@ def first_event(a, b, horizon: float, unit: str = "trials") -> tuple[tuple, str]
     :data:`MIN_INFORMATIVE` informative pairs the interval cannot exclude ½ and
     the note says so."""
     estimate, informative, neither = stats.paired_first_event(a, b, horizon)
-    estimate = Estimate(estimate, lambda c: stats.paired_first_event(a, b, horizon, c)[0])
+    estimate = Estimate(estimate, lambda c: stats.paired_first_event(a, b, horizon, c)[0],
+                        "censored", "Clopper–Pearson of the paired first event")
+    censored = ("a trial without the event censored" if np.isinf(horizon) else
+                f"events censored at {horizon:,g}")
     note = (f"Clopper–Pearson over the {informative} of {len(a)} {unit} whose order is known "
-            f"(events censored at {horizon:,g}); in {neither} neither event happens")
+            f"({censored}); in {neither} neither event happens")
     if informative < MIN_INFORMATIVE:
         note += f": fewer than {MIN_INFORMATIVE} informative pairs cannot decide"
     return estimate, note
@@ -140,7 +194,8 @@ def sign(a, b, unit: str = "seeds") -> tuple[tuple, str]:
     ties are no evidence for either side, and with fewer than
     :data:`MIN_INFORMATIVE` untied pairs the note says the test cannot decide."""
     estimate, untied = stats.paired_sign_interval(a, b)
-    estimate = Estimate(estimate, lambda c: stats.paired_sign_interval(a, b, c)[0])
+    estimate = Estimate(estimate, lambda c: stats.paired_sign_interval(a, b, c)[0],
+                        stats.measured_kind(a, b), "sign test")
     note = f"sign test: Clopper–Pearson over the {untied} of {len(a)} {unit} that differ"
     if untied < MIN_INFORMATIVE:
         note += f": fewer than {MIN_INFORMATIVE} cannot decide"
@@ -203,6 +258,29 @@ class Claim:
     direction: str = ""  # of the claim (:data:`DIRECTIONS`), against threshold ± margin
     threshold: float = 0.0
     margin: float = 0.0
+    kind: str = ""  # of the values, measured (:func:`devrl.stats.measured_kind`)
+    method: str = ""  # of the interval
+    #: the claim under its other reasonable analyses: ``{"analysis", "value",
+    #: "ci_low", "ci_high", "verdict"}`` each (None: a sensitivity table's row,
+    #: which gives the verdict only; :func:`with_analyses`)
+    alternatives: tuple = ()
+
+    @property
+    def robustness(self) -> str:
+        """"robust" when every other analysis of the claim gives its verdict,
+        "fragile" when one does not, "one analysis" without another; "" for a
+        claim not testable."""
+        if self.verdict == NOT_TESTABLE:
+            return ""
+        if not self.alternatives:
+            return "one analysis"
+        return "fragile" if any(a["verdict"] != self.verdict for a in self.alternatives) else "robust"
+
+    @property
+    def flips(self) -> list[str]:
+        """The other analyses under which the verdict differs, with that verdict."""
+        return [f"“{a['verdict']}” under {a['analysis']}" for a in self.alternatives
+                if a["verdict"] != self.verdict]
 
     @property
     def id(self) -> str:
@@ -212,14 +290,18 @@ class Claim:
 
     @classmethod
     def test(cls, *, chapter, figure, thesis, statistic, value, ci, direction, profile, n,
-             threshold=0.0, margin=0.0, note="", at=None) -> Claim:
-        """Build a claim and compute its verdict from ``ci = (low, high)``, and its
-        p-value from ``at`` (the interval at any confidence) where given."""
+             threshold=0.0, margin=0.0, note="", at=None, kind="", method="",
+             alternatives=None) -> Claim:
+        """Build a claim and compute its verdict from ``ci = (low, high)``, its
+        p-value from ``at`` (the interval at any confidence) where given, and the
+        verdict under each of ``alternatives`` (``{analysis: (estimate, low, high)}``)."""
         low, high = (float(c) for c in ci)
+        others = tuple(alternative(name, triple, direction, threshold, margin)
+                       for name, triple in (alternatives or {}).items())
         return cls(chapter, figure, thesis, statistic, float(value), low, high,
                    verdict(low, high, direction, threshold, margin), profile, int(n), note,
                    decision_p(at, direction, threshold, margin), direction, float(threshold),
-                   float(margin))
+                   float(margin), kind, method, others)
 
     @classmethod
     def untestable(cls, *, chapter, figure, thesis, statistic, profile, needs: int,
@@ -233,7 +315,17 @@ class Claim:
     def from_estimate(cls, estimate, **kwargs) -> Claim:
         """:meth:`test` from an ``(estimate, low, high)`` triple (as the bootstraps return)."""
         value, low, high = estimate
-        return cls.test(value=value, ci=(low, high), at=getattr(estimate, "at", None), **kwargs)
+        return cls.test(value=value, ci=(low, high), at=getattr(estimate, "at", None),
+                        kind=getattr(estimate, "kind", ""), method=getattr(estimate, "method", ""),
+                        alternatives=getattr(estimate, "alternatives", None), **kwargs)
+
+
+def alternative(analysis: str, estimate, direction: str, threshold: float = 0.0,
+                margin: float = 0.0) -> dict:
+    """One other analysis of a claim, with its verdict."""
+    value, low, high = (float(x) for x in estimate)
+    return {"analysis": analysis, "value": value, "ci_low": low, "ci_high": high,
+            "verdict": verdict(low, high, direction, threshold, margin)}
 
 
 def _decimals(numbers) -> int:
@@ -313,6 +405,14 @@ def _moves(claim: Claim, sensitivity: list[dict]) -> tuple[list[str], list[str]]
     claim the other value leaves undecided, on the table's runs (often fewer than
     the page's), which neither confirms nor reverses it."""
     reversed_, weakened = [], []
+    for a in claim.alternatives:
+        if not a["analysis"].startswith("interval:") or a["verdict"] == claim.verdict:
+            continue
+        under = f"“{a['verdict']}” {ANALYSIS} {a['analysis']}"
+        if a["verdict"] in (HOLDS, FAILS):
+            reversed_.append(under)
+        elif claim.verdict in (HOLDS, FAILS):
+            weakened.append(f"{under} on n = {claim.n}")
     for row in sensitivity:
         if row["claim"] != claim.thesis or row["default"] != claim.verdict \
                 or row["other value"] == row["default"]:
@@ -509,6 +609,23 @@ def adjusted_verdicts(claims: list[Claim], method: str) -> list[str | None]:
     return out
 
 
+def multiplicity(claims: list[Claim], others: list[Claim]) -> str:
+    """Which of a page's decided verdicts an adjustment for the book's many tests
+    leaves undecided (Markdown): the family is ``claims`` and ``others`` (the
+    other chapters' claims), as the scorecard adjusts them."""
+    family = list(claims) + list(others)
+    tested = sum(c.p_value is not None for c in family)
+    lines = [f"Adjusted over the book's {tested} claims with a p-value (this page's and the "
+             "other chapters'), as on the scorecard:"]
+    for method, name in ADJUSTMENTS.items():
+        verdicts = adjusted_verdicts(family, method)[:len(claims)]
+        changed = [f"{_quoted(c)} ({c.verdict} → {v})" for c, v in zip(claims, verdicts)
+                   if v not in (None, c.verdict)]
+        lines.append(f"- {name}: " + (f"{len(changed)} change: {'; '.join(changed)}."
+                                       if changed else "no verdict of this page changes."))
+    return "\n".join(lines)
+
+
 def claims_table(claims: Iterable[Claim]) -> pd.DataFrame:
     """The claims as a table for display under their figure."""
     rows = []
@@ -516,14 +633,41 @@ def claims_table(claims: Iterable[Claim]) -> pd.DataFrame:
         value, low, high = _numbers(c)
         rows.append({"figure": c.figure, "thesis claim": c.thesis, "statistic": c.statistic,
                      "value": value, "95% CI": "—" if np.isnan(c.ci_low) else f"[{low}, {high}]",
-                     "n": c.n, "verdict": c.verdict, "interval": c.note})
+                     "n": c.n, "verdict": c.verdict, "robustness": robustness_text(c),
+                     "interval": c.note})
     return pd.DataFrame(rows, columns=["figure", "thesis claim", "statistic", "value",
-                                       "95% CI", "n", "verdict", "interval"])
+                                       "95% CI", "n", "verdict", "robustness", "interval"])
+
+
+def robustness_text(c: Claim) -> str:
+    """A claim's robustness as its table shows it: over how many analyses, and
+    the ones that flip it."""
+    if c.robustness in ("", "one analysis"):
+        return c.robustness
+    k = len(c.alternatives) + 1
+    if c.robustness == "robust":
+        return f"robust (the same under all {k} analyses)"
+    return f"fragile: {_join(c.flips)}"
 
 
 def claim_record(claim: Claim) -> dict:
-    """A claim as ``claims.json`` holds it: its id, then its fields."""
-    return {"id": claim.id, **asdict(claim)}
+    """A claim as ``claims.json`` holds it: its id, its fields, its robustness."""
+    return {"id": claim.id, **asdict(claim), "robustness": claim.robustness}
+
+
+def with_analyses(claims: list[Claim], sensitivity: list[dict]) -> list[Claim]:
+    """``claims`` with, among their alternatives, the analysis rows of a
+    sensitivity table (deviation labels starting "analysis:": another reading of
+    the same runs, not another agent) that concern them."""
+    out = []
+    for c in claims:
+        rows = [r for r in sensitivity if r["claim"] == c.thesis and r["default"] == c.verdict
+                and r["deviation"].startswith("analysis:")]
+        known = {a["analysis"] for a in c.alternatives}
+        extra = tuple({"analysis": r["deviation"], "value": None, "ci_low": None, "ci_high": None,
+                       "verdict": r["other value"]} for r in rows if r["deviation"] not in known)
+        out.append(replace(c, alternatives=c.alternatives + extra))
+    return out
 
 
 def write_claims(path: str | os.PathLike, claims: Iterable[Claim]) -> None:
@@ -536,5 +680,6 @@ def write_claims(path: str | os.PathLike, claims: Iterable[Claim]) -> None:
 
 def read_claims(path: str | os.PathLike) -> list[Claim]:
     """Claims written by :func:`write_claims`."""
-    return [Claim(**{k: v for k, v in record.items() if k != "id"})
-            for record in json.loads(Path(path).read_text())]
+    fields = {f.name for f in dataclass_fields(Claim)}
+    return [Claim(**{k: tuple(v) if k == "alternatives" else v for k, v in record.items()
+                     if k in fields}) for record in json.loads(Path(path).read_text())]

@@ -234,11 +234,24 @@ def clean_notebook(path: Path) -> None:
 
 
 def _collect_claims(claims_dir: Path, path: Path) -> None:
-    """Merge every chapter's claims into one file, keeping chapters not rerun."""
-    claims = []
-    for chapter_file in sorted(claims_dir.glob("ch*.json")):
-        claims.extend(claim_record(c) for c in read_claims(chapter_file))
-    path.write_text(json.dumps(claims, indent=1, ensure_ascii=False) + "\n")
+    """Merge every chapter's claims into one file, keeping chapters not rerun, each
+    with its verdicts adjusted over the book's claims and, where open, the runs
+    that would decide it."""
+    import numpy as np
+
+    from devrl.claims import ADJUSTMENTS, adjusted_verdicts, runs_to_decide
+
+    claims = [c for chapter_file in sorted(claims_dir.glob("ch*.json"))
+              for c in read_claims(chapter_file)]
+    adjusted = {method: adjusted_verdicts(claims, method) for method in ADJUSTMENTS}
+    records = []
+    for i, c in enumerate(claims):
+        needed = runs_to_decide(c)
+        records.append({**claim_record(c),
+                        "adjusted": {method: verdicts[i] for method, verdicts in adjusted.items()},
+                        "runs_to_decide": None if np.isnan(needed) else
+                        "no feasible number" if np.isinf(needed) else int(needed)})
+    path.write_text(json.dumps(records, indent=1, ensure_ascii=False) + "\n")
 
 
 def fingerprints(experiments: list[str], record: bool) -> int:

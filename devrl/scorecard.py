@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 from docutils.nodes import make_id
 
-from devrl.claims import (ADJUSTMENTS, NOT_TESTABLE, VERDICTS, Claim, adjusted_verdicts,
-                          read_claims, runs_to_decide)
+from devrl.claims import (ADJUSTMENTS, NOT_TESTABLE, VERDICTS, Claim, robustness_text,
+                          adjusted_verdicts, read_claims, runs_to_decide)
 from devrl.status import duration
 from devrl.files import atomic_write
 
@@ -66,6 +66,19 @@ def _multiplicity(claims: list[Claim], adjusted: dict[str, list[str]]) -> list[s
     return lines + [""]
 
 
+def _robust(claims: list[Claim]) -> list[str]:
+    """The paragraph on how many verdicts survive the other reasonable analyses."""
+    counts = Counter(c.robustness for c in claims if c.robustness)
+    return [f"**Other analyses.** Each claim is judged again under its other reasonable "
+            "analyses: the other interval method for the same location (the sign-test median "
+            "beside a t interval, where calibrated for the values) and the page's own other "
+            "readings (the *analysis* rows of its sensitivity table). "
+            f"{counts['robust']} verdicts are *robust* (the same under every analysis), "
+            f"{counts['fragile']} *fragile* (another analysis gives another verdict: the column "
+            f"*robustness* names it) and {counts['one analysis']} have a single analysis "
+            "(exact intervals on shares, counts or censored times).", ""]
+
+
 def _cell(text: str) -> str:
     return text.replace("|", "\\|")
 
@@ -107,15 +120,16 @@ def _table(claims: list[Claim], page: Path, other: list[Claim],
     html = f"../notebooks/{page.stem}.html"
     header, verdicts = _comparison(claims, other) if other else ([], {})
     extra = f" at {other[0].profile} |" if other else ""
-    lines = header + ["| figure | thesis claim | verdict | p | Holm | BH | to decide | profile |"
-                      + extra, "|---|---|---|---|---|---|---|---|" + "---|" * bool(other)]
+    lines = header + ["| figure | thesis claim | verdict | robustness | p | Holm | BH | to decide | "
+                      "profile |" + extra, "|---|---|---|---|---|---|---|---|---|" + "---|" * bool(other)]
     for c, holm, bh in zip(claims, adjusted["Holm"], adjusted["BH"]):
         anchor = anchors.get(c.figure[:3])
         target = f"{html}#{anchor}" if anchor else html
         p = "—" if c.p_value is None else f"{c.p_value:.2g}"
         marks = ["—" if v is None else f"**{v}**" if v != c.verdict else v for v in (holm, bh)]
         row = (f'| <a href="{target}">{c.figure}</a> | {_cell(c.thesis)} | '
-               f"{c.verdict} | {p} | {marks[0]} | {marks[1]} | {_to_decide(c, cost_per_run)} | "
+               f"{c.verdict} | {_cell(robustness_text(c))} | {p} | {marks[0]} | {marks[1]} | "
+               f"{_to_decide(c, cost_per_run)} | "
                f"{c.profile} |")
         if other:
             then = verdicts.get(_key(c), "—")
@@ -148,7 +162,7 @@ def scorecard(claims: list[Claim], notebooks: dict[int, Path],
     adjusted = {method: adjusted_verdicts(claims, method) for method in ADJUSTMENTS}
     lines += [_counts_row("**all**", claims)]
     lines += [_counts_row(f"all, {method}", claims, verdicts) for method, verdicts in adjusted.items()]
-    lines += [""] + _multiplicity(claims, adjusted) + [
+    lines += [""] + _robust(claims) + _multiplicity(claims, adjusted) + [
         "**What would decide the open claims.** For each inconclusive claim, *to decide* gives "
         "the runs (seeds or trials of each configuration it compares) its interval would need to "
         "decide it with 80% power if the effect and spread were what its data show (normal "

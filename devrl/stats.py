@@ -25,20 +25,62 @@ from devrl.validation import check_float, check_int
 
 #: The intervals a verdict may use, per kind of per-seed value, and the smallest
 #: sample size from which ``tests/test_coverage.py`` verifies their 95% within
-#: ±3 points: "continuous" values are simulated normal, "rate" values as
-#: successes out of 10 trials, "binary" ones as 0/1 outcomes, "skewed" ones
-#: lognormal. The exact intervals (:data:`CONSERVATIVE`) cover at least 95%
-#: whatever the distribution; their coverage is only bounded from below.
+#: ±3 points. The kind is measured from the values (:func:`measured_kind`):
+#: "binary" 0/1 outcomes; "tied" values half of which are one value (counts
+#: that are mostly 0, shares stuck at 1), simulated as zero-inflated gamma
+#: values and as shares with half their mass at 1; "near_bound" values in
+#: [0, 1] closer to a bound than one standard deviation, simulated as
+#: Beta(0.5, 6); "rate" other values in [0, 1], simulated as successes out of
+#: 10 trials; "continuous" the rest, simulated normal. "skewed" (lognormal)
+#: is simulated to show where the t interval fails; a skewness measured on 10
+#: values is too noisy to classify by. The exact intervals
+#: (:data:`CONSERVATIVE`) cover at least 95% whatever the distribution; their
+#: coverage is only bounded from below.
 CALIBRATED = {("t", "continuous"): 4, ("t", "rate"): 4, ("t", "binary"): 10,
               ("paired_t", "continuous"): 4, ("paired_t", "rate"): 4, ("paired_t", "binary"): 10,
+              ("paired_t", "tied"): 30, ("paired_t", "near_bound"): 4,
               ("welch", "continuous"): 4, ("welch", "rate"): 4,
               ("sd_ratio", "continuous"): 4, ("paired_sd_ratio", "continuous"): 4,
+              ("paired_sd_ratio", "rate"): 10,
               ("median", "continuous"): 10, ("median", "skewed"): 10, ("median", "rate"): 10,
-              ("binomial", "binary"): 4, ("first_event", "censored"): 4, ("sign", "count"): 4}
+              ("median", "tied"): 6, ("median", "near_bound"): 6,
+              ("binomial", "binary"): 4, ("first_event", "censored"): 4, ("sign", "tied"): 4}
 #: Exact (distribution-free) intervals: coverage ≥ the nominal level.
 CONSERVATIVE = ("median", "binomial", "first_event", "sign")
 #: The sample sizes of the book (seeds or trials) at which coverage is verified.
 SAMPLE_SIZES = (4, 10, 30)
+#: The kinds :func:`measured_kind` tells apart.
+KINDS = ("binary", "tied", "near_bound", "rate", "continuous")
+#: The share of the values one value must hold for them to be "tied".
+TIED_SHARE = 0.5
+
+
+def measured_kind(*samples) -> str:
+    """The kind of values (:data:`KINDS`) ``samples`` hold, one value per seed or
+    trial each, measured from the values, never declared: "binary" when all are
+    0 or 1; "tied" when one value holds at least :data:`TIED_SHARE` of them (of
+    the paired differences a − b for two samples, which a paired interval
+    sees); "near_bound" when all lie in [0, 1] and a sample's mean is closer to
+    0 or 1 than its standard deviation; "rate" when all lie in [0, 1];
+    "continuous" otherwise. NaN values are left out."""
+    arrays = [np.asarray(s, dtype=float).ravel() for s in samples]
+    values = np.concatenate(arrays)
+    values = values[np.isfinite(values)]
+    if not len(values):
+        raise ValueError("no finite value to measure the kind of")
+    if np.isin(values, (0.0, 1.0)).all():
+        return "binary"
+    seen = arrays[0] - arrays[1] if len(arrays) == 2 else values
+    seen = seen[np.isfinite(seen)]
+    if len(seen) and np.unique(seen, return_counts=True)[1].max() >= TIED_SHARE * len(seen):
+        return "tied"
+    if values.min() < 0 or values.max() > 1:
+        return "continuous"
+    for x in arrays:
+        x = x[np.isfinite(x)]
+        if len(x) > 1 and min(x.mean(), 1 - x.mean()) < x.std(ddof=1):
+            return "near_bound"
+    return "rate"
 
 
 def calibrated(interval: str, kind: str, n: int) -> bool:

@@ -46,6 +46,38 @@ def test_claim_roundtrip_and_table(tmp_path):
     assert table.loc[0, "95% CI"] == "[0.100, 0.300]" and table.loc[0, "verdict"] == HOLDS
 
 
+def test_a_sensitivity_tables_other_reading_makes_a_claim_fragile_and_is_stored(tmp_path):
+    import json
+
+    from devrl.claims import multiplicity, with_analyses
+    from devrl.cli import _collect_claims
+    holds = Claim.test(chapter=2, figure="2.5", thesis="the guidance is continuous",
+                       statistic="s", value=0.2, ci=(0.1, 0.3), direction="greater",
+                       profile="paper", n=30, at=lambda c: (0.2, 0.1, 0.3))
+    other = Claim.test(chapter=2, figure="2.6", thesis="far less uncertainty", statistic="s",
+                       value=0.2, ci=(0.1, 0.3), direction="greater", profile="paper", n=30)
+    rows = [{"deviation": "analysis: above 0.05 → above 0.1", "claim": holds.thesis,
+             "default": HOLDS, "other value": INCONCLUSIVE, "n": 30},
+            {"deviation": "reward = 'code'", "claim": other.thesis, "default": HOLDS,
+             "other value": FAILS, "n": 4},  # another agent, not another reading
+            {"deviation": "analysis: ν = 5 → ν = 1", "claim": other.thesis, "default": HOLDS,
+             "other value": HOLDS, "n": 30}]
+    fragile, robust = with_analyses([holds, other], rows)
+    assert fragile.robustness == "fragile"
+    assert fragile.flips == ["“inconclusive” under analysis: above 0.05 → above 0.1"]
+    assert robust.robustness == "robust" and len(robust.alternatives) == 1
+    write_claims(tmp_path / "claims" / "ch2.json", [fragile, robust])
+    assert read_claims(tmp_path / "claims" / "ch2.json") == [fragile, robust]
+    _collect_claims(tmp_path / "claims", tmp_path / "claims.json")
+    first, second = json.loads((tmp_path / "claims.json").read_text())
+    assert first["id"] == "2.5-the-guidance-is-continuous" and first["robustness"] == "fragile"
+    assert first["alternatives"][0]["verdict"] == INCONCLUSIVE
+    # one p-value in the family (the other claim has none): Holm and BH keep it decided
+    assert first["adjusted"] == {"Holm": HOLDS, "BH": HOLDS} and first["runs_to_decide"] is None
+    assert second["adjusted"] == {"Holm": None, "BH": None}
+    assert "no verdict of this page changes" in multiplicity([fragile], [robust])
+
+
 def test_nan_statistic_is_inconclusive():
     assert verdict(float("nan"), float("nan"), "greater") == INCONCLUSIVE
 
@@ -58,12 +90,62 @@ def test_float_rounding_never_decides_a_verdict():
 
 def test_an_interval_not_verified_at_its_n_gives_no_verdict():
     from devrl.claims import interval
-    (value, low, high), note = interval("t", "binary", [0.0, 1.0, 1.0, 0.0, 1.0])
-    assert value == 0.6 and np.isnan(low) and np.isnan(high)
-    assert note == "t not verified for binary values at n = 5: no verdict"
-    (value, low, high), note = interval("paired_t", "continuous", [2.0, 3.0, 5.0, 4.0],
-                                        [1.0, 1.0, 2.0, 2.0])
-    assert value == 2.0 and low < 2.0 < high and note == "paired t over 4 seeds"
+    # counts mostly 0: neither the t interval nor, at n = 4, the sign-test median covers
+    (value, low, high), note = interval("t", [0.0, 0.0, 0.0, 2.0])
+    assert value == 0.5 and np.isnan(low) and np.isnan(high)
+    assert note == "t not verified for tied values at n = 4 seeds: no verdict"
+    # 0/1 values: their mean is a share, with its exact interval (3 of 5: [0.147, 0.947])
+    (value, low, high), note = interval("t", [0.0, 1.0, 1.0, 0.0, 1.0])
+    assert (value, round(low, 3), round(high, 3)) == (0.6, 0.147, 0.947)
+    assert note.startswith("Clopper–Pearson over 5 seeds (binary values")
+    (value, low, high), note = interval("paired_t", [2.0, 3.0, 5.5, 4.5], [1.0, 1.0, 2.0, 2.0])
+    assert value == 2.25 and low < 2.0 < high and note == "paired t over 4 seeds (continuous values)"
+
+
+def test_the_kind_of_values_is_measured_from_them():
+    from devrl.stats import measured_kind
+    assert measured_kind([0.0, 1.0, 1.0, 0.0]) == "binary"
+    assert measured_kind([0.0, 0.0, 0.0, 2.0, 0.0, 5.0]) == "tied"  # 4 of 6 are one value
+    assert measured_kind([0.3, 0.5, 0.4, 0.6]) == "rate"
+    # mean 0.03, sd 0.041: closer to 0 than one sd
+    assert measured_kind([0.0, 0.01, 0.02, 0.09]) == "near_bound"
+    assert measured_kind([1.5, -0.5, 2.0, 0.1]) == "continuous"
+    # paired: the differences 1, 1, 1, 3 are tied though neither sample is
+    assert measured_kind([2.0, 3.0, 4.0, 8.0], [1.0, 2.0, 3.0, 5.0]) == "tied"
+    assert measured_kind([0.2, np.nan, 0.4, 0.3]) == "rate"  # NaN (a seed without) left out
+
+
+def test_a_t_interval_on_values_it_does_not_cover_gives_the_median_verdict():
+    from devrl.claims import interval
+    counts = np.array([0.0, 0.0, 3.0, 0.0, 0.0, 5.0, 0.0, 4.0, 0.0, 0.0])  # tied at 0
+    (value, low, high), note = interval("t", counts)
+    assert (value, low, high) == (0.0, 0.0, 4.0)  # the 2nd and 9th order statistics
+    assert note == ("sign-test interval of the median over 10 seeds: the t interval is not "
+                    "verified for tied values at n = 10")
+
+
+def test_a_claim_records_its_verdict_under_the_other_interval_method():
+    from devrl.claims import interval
+
+    def claim(x):
+        estimate, note = interval("t", x)
+        return Claim.from_estimate(estimate, chapter=3, figure="3.3", thesis="x > 0",
+                                   statistic="x", direction="greater", profile="paper", n=10,
+                                   note=note)
+    # half the values near 0, half near 1: the mean 0.492 has the t interval
+    # [0.11, 0.87]; the median 0.425 has the sign-test interval [x(2), x(9)] = [−0.05, 1.1]
+    x = np.array([-0.1, -0.05, 0.0, 0.02, 0.05, 0.8, 0.9, 1.0, 1.1, 1.2])
+    fragile = claim(x)
+    assert fragile.kind == "continuous" and fragile.method == "t"
+    (other,) = fragile.alternatives
+    assert other["analysis"] == "interval: sign-test interval of the median"
+    assert (other["value"], other["ci_low"], other["ci_high"]) == (pytest.approx(0.425), -0.05, 1.1)
+    assert fragile.verdict == HOLDS and other["verdict"] == INCONCLUSIVE
+    assert fragile.robustness == "fragile"
+    assert fragile.flips == ["“inconclusive” under interval: sign-test interval of the median"]
+    # shifted by +0.5 both intervals clear 0, by −0.3 neither does: robust either way
+    assert claim(x + 0.5).verdict == HOLDS and claim(x + 0.5).robustness == "robust"
+    assert claim(x - 0.3).verdict == INCONCLUSIVE and claim(x - 0.3).robustness == "robust"
 
 
 def test_numbers_are_shown_for_readers():
@@ -250,12 +332,13 @@ def test_a_sign_test_on_mostly_tied_counts_does_not_decide_on_four_seeds():
 
 def test_a_share_near_1_gets_an_interval_inside_its_support():
     from devrl.claims import interval
-    shares = np.array([1.0, 1.0, 1.0, 0.99, 0.98, 1.0, 0.4, 1.0, 1.0, 0.97])
-    (_, low, high), _ = interval("t", "rate", shares)
+    # mean 0.9, sd 0.077 (a rate, not within one sd of 1): t at n = 4 reaches 1.02
+    shares = np.array([0.8, 0.88, 0.95, 0.97])
+    (_, low, high), _ = interval("t", shares)
     assert high > 1.0  # the t interval leaves [0, 1] ...
-    (mean, low_cut, high_cut), note = interval("t", "rate", shares, support=(0.0, 1.0))
+    (mean, low_cut, high_cut), note = interval("t", shares, support=(0.0, 1.0))
     assert (mean, low_cut, high_cut) == (pytest.approx(shares.mean()), low, 1.0)  # ... not here
-    assert note == "t over 10 seeds"
+    assert note == "t over 4 seeds (rate values)"
 
 
 def test_float32_values_exactly_at_a_threshold_reach_it_in_any_precision():
@@ -275,7 +358,7 @@ def test_a_verdicts_p_value_is_the_test_its_interval_inverts():
 
     from devrl.claims import decision_p, interval
     x = np.array([0.3, 0.1, 0.5, 0.2, -0.1, 0.4])
-    estimate, _ = interval("t", "continuous", x)
+    estimate, _ = interval("t", x)
     # a t interval decides "mean > 0" at confidence c until it reaches 0: p is the t test's
     p = decision_p(estimate.at, "greater")
     assert p == pytest.approx(scipy_stats.ttest_1samp(x, 0.0).pvalue, rel=1e-6)

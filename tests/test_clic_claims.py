@@ -41,7 +41,7 @@ def test_the_order_claim_counts_only_the_seeds_that_master_an_object():
     runs = [_run(_staircase((0, 1))) for _ in range(4)] + [_run(np.zeros((30, 6)))] * 2
     results = {"E6/CLIC/teaching": runs, "E6/CLIC-RND/teaching": runs}
     follows = claims_4_3(results, "paper")[0]
-    assert follows.n == 4 and "over 4 seeds that master an object" in follows.note
+    assert follows.n == 4 and "4 seeds that master an object" in follows.note
 
 
 def _ramps(starts, logs=30, length=6):
@@ -55,7 +55,11 @@ def _ramps(starts, logs=30, length=6):
 @pytest.mark.parametrize("starts, expected", [((0, 6, 12, 18, 24, 30), HOLDS),
                                               ((0, 1, 2, 3, 4, 5), FAILS)])
 def test_one_object_at_a_time_or_several(starts, expected):
-    clic = [_run(_ramps(starts)) for _ in range(SEEDS)]
+    """Ten seeds: six as ``starts``, four with their ramps one log closer
+    together (a share of logs with one object in progress a little below 1 where
+    ``starts`` never overlap)."""
+    closer = tuple(max(0, s - i) for i, s in enumerate(starts))
+    clic = [_run(_ramps(starts)) for _ in range(6)] + [_run(_ramps(closer)) for _ in range(4)]
     results = {"E6/CLIC/teaching": clic, "E6/CLIC-RND/teaching": clic}
     one_at_a_time = claims_4_3(results, "paper")[2]
     assert one_at_a_time.verdict == expected
@@ -67,7 +71,10 @@ def test_one_object_at_a_time_depends_on_what_counts_as_in_progress():
     logs: 34 of the 44 logs with one in progress or more have one (0.77 < 0.8)."""
     clic = [_run(_ramps((0, 7, 14, 21, 28, 35), logs=60, length=10)) for _ in range(SEEDS)]
     results = {"E6/CLIC/teaching": clic, "E6/CLIC-RND/teaching": clic}
-    assert claims_4_3(results, "paper")[2].verdict == HOLDS
+    # every seed's share is 1: six 0/1 values, whose Clopper–Pearson interval [0.54, 1]
+    # cannot exclude 0.8
+    narrow = claims_4_3(results, "paper")[2]
+    assert narrow.value == 1.0 and narrow.ci_low == pytest.approx(0.5407, abs=1e-4)
     wide = claims_4_3(results, "paper", band=(0.05, 0.95))[2]
     assert wide.verdict == FAILS and wide.value == pytest.approx(34 / 44)
     assert "(0.05 < C_k < 0.95)" in wide.statistic

@@ -14,24 +14,42 @@ REPS = 2000  # coverage's standard error ≈ 0.005: the ±0.03 band is 6 of them
 BAND = (0.92, 0.98)
 
 
-def _draw(kind, rng, n, shift=0.0, scale=1.0):
-    """n values of ``kind`` and their true mean."""
-    if kind == "continuous":
+#: The distributions each kind of value is simulated as (:data:`devrl.stats.CALIBRATED`):
+#: an interval is allowed for a kind only where it covers on every one of them.
+DISTRIBUTIONS = {"continuous": ("normal",), "rate": ("rate",), "binary": ("binary",),
+                 "skewed": ("lognormal",), "tied": ("zero_inflated", "mass_at_1"),
+                 "near_bound": ("beta_near_0",), "censored": ("exponential",)}
+
+
+def _draw(dist, rng, n, shift=0.0, scale=1.0):
+    """n values of the distribution ``dist`` and their true mean."""
+    if dist == "normal":
         return rng.normal(shift, scale, n), shift
-    if kind == "rate":
+    if dist == "rate":
         p = 0.2 + 0.1 * shift
         return rng.binomial(10, p, n) / 10, p
-    if kind == "binary":
+    if dist == "binary":
         p = 0.3 + 0.1 * shift
         return (rng.random(n) < p).astype(float), p
-    if kind == "skewed":
+    if dist == "lognormal":
         return rng.lognormal(shift, 1.0, n), np.exp(shift + 0.5)
-    raise ValueError(kind)
+    if dist == "zero_inflated":  # 0 in 75% of seeds (an object never learnt), else gamma
+        return rng.gamma(2.0, 1.0 + shift, n) * (rng.random(n) < 0.25), 0.25 * 2.0 * (1.0 + shift)
+    if dist == "mass_at_1":  # a share that reaches 1 in 60% of runs, else Beta(5, 2)
+        top = 0.6 - 0.1 * shift
+        return np.where(rng.random(n) < top, 1.0, rng.beta(5, 2, n)), top + (1 - top) * 5 / 7
+    if dist == "beta_near_0":  # mean 0.077, sd 0.09: closer to 0 than one sd
+        a = 0.5 + 0.2 * shift
+        return rng.beta(a, 6, n), a / (a + 6)
+    raise ValueError(dist)
 
 
-def _median(kind):
-    """The true median of ``_draw(kind, ...)`` at shift 0."""
-    return {"continuous": 0.0, "rate": 0.2, "skewed": 1.0}[kind]
+def _median(dist):
+    """The true median of ``_draw(dist, ...)`` at shift 0."""
+    if dist == "beta_near_0":
+        return scipy_stats.beta.median(0.5, 6)
+    return {"normal": 0.0, "rate": 0.2, "lognormal": 1.0, "zero_inflated": 0.0,
+            "mass_at_1": 1.0}[dist]
 
 
 def _zero_inflated(rng, n, rate):
@@ -45,36 +63,45 @@ _SIGN_TRUTH = (lambda a, b: (a > b).sum() / (a != b).sum())(
     _zero_inflated(np.random.default_rng(98), 1_000_000, 0.5))
 
 
-def _coverage(interval, kind, n, seed=0):
+def _coverage(interval, dist, n, seed=0):
     rng = np.random.default_rng(seed)
     covered = 0
     for _ in range(REPS):
         if interval == "t":
-            x, truth = _draw(kind, rng, n)
+            x, truth = _draw(dist, rng, n)
             _, low, high = stats.t_interval(x)
         elif interval == "paired_t":
             common = rng.normal(0, 1, n)  # the seed's own luck, shared by both settings
-            a, ta = _draw(kind, rng, n, shift=1.0)
-            b, tb = _draw(kind, rng, n)
-            if kind == "continuous":
+            a, ta = _draw(dist, rng, n, shift=1.0)
+            b, tb = _draw(dist, rng, n)
+            if dist == "normal":
                 a, b = a + common, b + common
-            elif kind == "binary":  # the seed's luck moves both outcomes together
+            elif dist == "binary":  # the seed's luck moves both outcomes together
                 a = np.maximum(a, b * (rng.random(n) < 0.5))
                 ta = ta + (1 - ta) * tb * 0.5
             _, low, high = stats.paired_t_interval(a, b)
             truth = ta - tb
         elif interval == "median":
-            x, _ = _draw(kind, rng, n)
+            x, _ = _draw(dist, rng, n)
             _, low, high = stats.median_interval(x)
-            truth = _median(kind)
+            truth = _median(dist)
         elif interval == "binomial":
-            x, truth = _draw(kind, rng, n)
+            x, truth = _draw(dist, rng, n)
             _, low, high = stats.binomial_interval(int(x.sum()), n)
         elif interval == "welch":
-            a, ta = _draw(kind, rng, n, shift=1.0, scale=3.0)
-            b, tb = _draw(kind, rng, n)
+            a, ta = _draw(dist, rng, n, shift=1.0, scale=3.0)
+            b, tb = _draw(dist, rng, n)
             _, low, high = stats.welch_interval(a, b)
             truth = ta - tb
+        elif interval == "paired_sd_ratio" and dist == "beta_near_0":
+            a, b = rng.beta(0.5, 6, n), rng.beta(0.5, 3, n)
+            _, low, high = stats.paired_sd_ratio_interval(a, b)
+            truth = scipy_stats.beta.std(0.5, 6) / scipy_stats.beta.std(0.5, 3)
+        elif interval == "paired_sd_ratio" and dist == "rate":
+            # success rates of 10 trials at p = 0.5 and 0.1: sds √(0.025) and √(0.009)
+            a, b = rng.binomial(10, 0.5, n) / 10, rng.binomial(10, 0.1, n) / 10
+            _, low, high = stats.paired_sd_ratio_interval(a, b)
+            truth = np.sqrt(0.25 / 0.09)
         elif interval == "paired_sd_ratio":
             common = rng.normal(0, 1, n)
             a, b = 2.0 * (common + rng.normal(0, 1, n)), common + rng.normal(0, 1, n)
@@ -99,13 +126,13 @@ def _coverage(interval, kind, n, seed=0):
     return covered / REPS
 
 
-CASES = [(interval, kind, n) for (interval, kind), smallest in stats.CALIBRATED.items()
-         for n in stats.SAMPLE_SIZES if n >= smallest]
+CASES = [(interval, dist, n) for (interval, kind), smallest in stats.CALIBRATED.items()
+         for dist in DISTRIBUTIONS[kind] for n in stats.SAMPLE_SIZES if n >= smallest]
 
 
-@pytest.mark.parametrize("interval, kind, n", CASES)
-def test_allowed_intervals_cover_95_percent_at_the_books_sample_sizes(interval, kind, n):
-    coverage = _coverage(interval, kind, n)
+@pytest.mark.parametrize("interval, dist, n", CASES)
+def test_allowed_intervals_cover_95_percent_at_the_books_sample_sizes(interval, dist, n):
+    coverage = _coverage(interval, dist, n)
     assert BAND[0] <= coverage  # the exact intervals may cover more than 95%: never less
     assert interval in stats.CONSERVATIVE or coverage <= BAND[1]
 
@@ -119,10 +146,17 @@ def test_the_median_interval_refuses_below_6_values_and_is_exact_by_hand():
     assert share == 0.3 and low == pytest.approx(0.06674, abs=1e-5) and high == pytest.approx(0.65245, abs=1e-5)
 
 
-@pytest.mark.parametrize("interval, kind, n", [("t", "binary", 4), ("t", "skewed", 10),
-                                               ("t", "skewed", 30)])
-def test_the_t_interval_is_not_allowed_where_it_undercovers(interval, kind, n):
-    assert _coverage(interval, kind, n) < BAND[0]
+@pytest.mark.parametrize("interval, kind, dist, n", [
+    ("t", "binary", "binary", 4), ("t", "skewed", "lognormal", 10),
+    ("t", "skewed", "lognormal", 30), ("t", "tied", "zero_inflated", 10),
+    ("t", "tied", "zero_inflated", 30), ("t", "near_bound", "beta_near_0", 10),
+    ("t", "near_bound", "beta_near_0", 30), ("t", "tied", "mass_at_1", 4),
+    ("paired_sd_ratio", "near_bound", "beta_near_0", 10),
+    ("paired_sd_ratio", "near_bound", "beta_near_0", 30)])
+def test_normal_theory_intervals_are_not_allowed_where_they_undercover(interval, kind, dist, n):
+    """Where the t or Pitman–Morgan interval covers less than 92%: counts mostly 0,
+    shares near a bound (Pitman–Morgan: ≈ 74% at n = 10 and 30), skewed values."""
+    assert _coverage(interval, dist, n) < BAND[0]
     assert not stats.calibrated(interval, kind, n)
 
 

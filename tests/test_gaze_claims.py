@@ -60,11 +60,27 @@ def test_the_tutors_effect_is_judged_per_nu_and_can_reverse():
         faster = nu >= 5
         return 100 + 3 * t if tutor == faster else 400 + 5 * t
     claims = claims_2_3(_any_results(discovery), "paper")
-    verdicts = {c.statistic: c.verdict for c in claims}
+    verdicts = {c.thesis: c for c in claims}
     for nu, expected in ((0, FAILS), (1, FAILS), (5, HOLDS), (10, HOLDS)):
-        key = f"step of the first reward (800 if none): μ = 1 − μ = 0, ν = {nu}"
-        assert verdicts[key] == expected, key
-    assert all(c.n == TRIALS and "paired" in c.note for c in claims)
+        claim = verdicts[f"the task is discovered faster with the tutor (μ = 1) than without (ν = {nu})"]
+        assert claim.verdict == expected and claim.kind == "censored", claim
+        assert claim.value == (1.0 if expected == HOLDS else 0.0)
+    assert all(c.n == TRIALS for c in claims)
+
+
+def test_trials_that_never_find_the_task_are_censored_not_tied():
+    """With the tutor, 3 of 12 trials find the task (all early) and the rest never
+    do; without it, none does: the 9 pairs where neither finds it say nothing
+    about which is faster, and 3 informative pairs cannot decide."""
+    def discovery(name, t):
+        if "/mu1/" in name:
+            return 50 if t < 3 else None
+        return None
+    claims = claims_2_3(_any_results(discovery), "paper")
+    faster = [c for c in claims if c.thesis.startswith("the task is discovered faster")]
+    assert {c.verdict for c in faster} == {"inconclusive"}
+    assert all("over the 3 of 12 pairs of trials whose order is known" in c.note
+               and "in 9 neither event happens" in c.note for c in faster)
 
 
 @pytest.mark.parametrize("shape, expected", [

@@ -49,12 +49,12 @@ def test_a_comparison_shows_the_other_profiles_verdicts_and_counts_the_changes(t
     assert "| 4 | 2 | 0 | 1 | 0 | 3 |" in page and "| 4 at small | 1 | 1 | 0 | 1 | 3 |" in page
     assert "| **all** | 2 | 0 | 1 | 0 | 3 |" in page  # the book's claims only
     assert "2 of 3 verdicts differ, 1 of them because the claim was not testable" in page
-    assert "4.2A</a> | claim of 4.2A | holds | — | — | — |  | paper | holds |" in page
-    assert ("4.2B</a> | claim of 4.2B | holds | — | — | — |  | paper | **not testable at this "
+    assert "4.2A</a> | claim of 4.2A | holds | one analysis | — | — | — |  | paper | holds |" in page
+    assert ("4.2B</a> | claim of 4.2B | holds | one analysis | — | — | — |  | paper | **not testable at this "
             "profile** |") in page
     # a claim the other profile lacks is shown as such and not counted as a change
     page = scorecard(claims, notebooks, {4: small[:2]})
-    assert ("4.2C</a> | claim of 4.2C | inconclusive | — | inconclusive | inconclusive |  | "
+    assert ("4.2C</a> | claim of 4.2C | inconclusive | one analysis | — | inconclusive | inconclusive |  | "
             "paper | — |") in page
     assert "1 of 3 verdicts differ" in page
     assert "at small" not in scorecard(claims, notebooks)

@@ -55,23 +55,31 @@ def window_mean(values, steps, start: int, end: int) -> np.ndarray:
 
 
 def _paired(a, b):
-    """Success rates of paired runs: their paired t interval (verified for rates)."""
-    return interval("paired_t", "rate", a, b)
+    """Success rates of paired runs: their paired t interval."""
+    return interval("paired_t", a, b)
 
 
-def claims_3_3(results, profile, measure: str = "test") -> list[Claim]:
-    """Figure 3.3's claims on the success at ε = 0.02 by ``measure``."""
+#: Figure 3.3's "beats": the success averaged over the whole run (this page's
+#: claims: the curves the figure shows, all of them) or in the end only.
+BEATS = {"run": ("over 500K steps", (0, THESIS_STEPS)),
+         "end": ("in the end (450K-500K)", (END_START, THESIS_STEPS))}
+
+
+def claims_3_3(results, profile, measure: str = "test", beats: str = "run") -> list[Claim]:
+    """Figure 3.3's claims on the success at ε = 0.02 by ``measure``, "beats" read
+    over the window ``beats`` (:data:`BEATS`)."""
     rate = {s: success(r, measure) for s, r in results.items()}
     steps = steps_of(results["baseline"])
     n = len(rate["baseline"])
+    over, window = BEATS[check_choice("beats", beats, BEATS)]
     specs = [
-        ("RANDOM-ε beats the baseline at ε = 0.02", "mean success over 500K steps: RANDOM − baseline",
-         ("random", "baseline"), (0, THESIS_STEPS), "mean", "greater"),
+        ("RANDOM-ε beats the baseline at ε = 0.02", f"mean success {over}: RANDOM − baseline",
+         ("random", "baseline"), window, "mean", "greater"),
         ("RANDOM-ε varies less across runs than the baseline",
          "sd over runs of the success in the end (450K-500K): RANDOM / baseline",
          ("random", "baseline"), (END_START, THESIS_STEPS), "sd", "less"),
-        ("ACTIVE-ε beats RANDOM-ε", "mean success over 500K steps: ACTIVE − RANDOM",
-         ("active", "random"), (0, THESIS_STEPS), "mean", "greater"),
+        ("ACTIVE-ε beats RANDOM-ε", f"mean success {over}: ACTIVE − RANDOM",
+         ("active", "random"), window, "mean", "greater"),
         ("ACTIVE-ε progresses faster early on", "mean success over the first 150K: ACTIVE − RANDOM",
          ("active", "random"), (0, EARLY_END), "mean", "greater"),
         ("ACTIVE-ε reaches a higher final accuracy",
@@ -92,7 +100,7 @@ def claims_3_3(results, profile, measure: str = "test") -> list[Claim]:
             estimate, note = _paired(x, y)
             claims.append(_claim("3.3", thesis, statistic, estimate, direction, profile, n, note))
         else:
-            estimate, note = interval("paired_sd_ratio", "continuous", x, y, unit="paired seeds")
+            estimate, note = interval("paired_sd_ratio", x, y, unit="paired seeds")
             claims.append(_claim("3.3", thesis, statistic, estimate, direction, profile, n, note,
                                  threshold=1.0))
     return claims
@@ -124,7 +132,7 @@ def claims_3_4(results, profile, quantity: str = "beyond noise") -> list[Claim]:
             claims.append(untestable)
             continue
         gap = window_mean(excess[..., high] - excess[..., low], steps, start, end)
-        estimate, note = interval("t", "continuous", gap)
+        estimate, note = interval("t", gap)
         claims.append(_claim("3.4", thesis, statistic, estimate, "greater", profile, n,
                              f"{note} of the per-run gap"))
     return claims
@@ -146,13 +154,13 @@ def claims_3_5(results, profile, early: str = "beyond noise") -> list[Claim]:
     elif early == "cumulative":
         at = np.searchsorted(steps, EARLY_END)
         since = episode_shares(runs, cumulative=True)[:, at, 2:].sum(-1)
-        estimate, note = interval("t", "rate", since, support=(0.0, 1.0))
+        estimate, note = interval("t", since, support=(0.0, 1.0))
         claims.append(_claim("3.5", thesis, statistic, estimate, "greater", profile, n, note,
                              threshold=0.5))
     else:
         null = noise_window_shares(runs, verdict_rng())[..., 2:].sum(-1)
         observed = shares[..., 2:].sum(-1)
-        estimate, note = interval("t", "rate", window_mean(observed - null, steps, 0, EARLY_END),
+        estimate, note = interval("t", window_mean(observed - null, steps, 0, EARLY_END),
                                   support=(-1.0, 1.0))
         claims.append(_claim("3.5", thesis, statistic, estimate, "greater", profile, n,
                              f"{note}; the null from {NOISE_DRAWS} noise draws per log"))
@@ -161,7 +169,7 @@ def claims_3_5(results, profile, early: str = "beyond noise") -> list[Claim]:
     untestable = _testable("3.5", thesis, statistic, steps, THESIS_STEPS, profile)
     if untestable:
         return claims + [untestable]
-    estimate, note = interval("t", "rate", window_mean(shares[..., 0], steps, END_START,
+    estimate, note = interval("t", window_mean(shares[..., 0], steps, END_START,
                                                        THESIS_STEPS), support=(0.0, 1.0))
     claims.append(_claim("3.5", thesis, statistic, estimate, "greater", profile, n, note,
                          threshold=0.8))
@@ -183,6 +191,9 @@ def sensitivity(results, variants, profile) -> list[dict]:
     default, other = (claims_3_3(results, profile, m) for m in MEASURES)
     rows = table_rows(f"success measure: {MEASURES['test']} → {MEASURES['evaluation']}",
                       zip(default, other))
+    rows += table_rows(f"analysis: Figure 3.3's “beats” {BEATS['run'][0]} → {BEATS['end'][0]}",
+                       [(a, b) for a, b in zip(default, claims_3_3(results, profile, beats="end"))
+                        if "beats" in a.thesis])
     rows += table_rows(f"analysis: Figure 3.4's {CP_QUANTITIES['beyond noise']} → "
                        f"{CP_QUANTITIES['raw']}",
                        zip(claims_3_4(results, profile), claims_3_4(results, profile, "raw")))

@@ -73,13 +73,13 @@ def _claim(figure, thesis, statistic, estimate, note, direction, profile, n, **k
                                note=note, **kwargs)
 
 
-def _paired(a, b, kind="continuous"):
+def _paired(a, b, unit="seeds"):
     """mean(a − b) over seeds paired by index, its t interval and note."""
-    return interval("paired_t", kind, np.asarray(a, float), np.asarray(b, float))
+    return interval("paired_t", a, b, unit=unit)
 
 
-def _mean(x, kind="continuous"):
-    return interval("t", kind, np.asarray(x, float))
+def _mean(x, unit="seeds"):
+    return interval("t", x, unit=unit)
 
 
 def _kept_pairs(a, b):
@@ -110,29 +110,33 @@ def claims_4_2(results, profile) -> list[Claim]:
                f"{auc}: Bob on O1–O3 − no Bob",
                *_paired(area(results[e6["123"]]), area(results[e6["none"]])), "greater", profile, n),
     ]
-    estimate, note = _mean(shown[~np.isnan(shown)], "rate")
+    estimate, note = _mean(shown[~np.isnan(shown)], "seeds that master O1–O3")
     claims.append(_claim(
         "4.2A", "with Bob on O1–O3, CLIC first reaches C ≈ 0.5 by mastering the objects Bob "
         "controls", "Bob on O1–O3: mean C_k of O4–O6 when O1–O3 first reach mean competence 0.9 "
-        "(< 0.1)", estimate, f"{note} that master O1–O3", "less", profile, kept, threshold=UNLEARNT))
-    estimate, note = _mean(later[~np.isnan(later)])
+        "(< 0.1)", estimate, note, "less", profile, kept, threshold=UNLEARNT))
+    estimate, note = _mean(later[~np.isnan(later)], "seeds that master O1–O3")
     claims.append(_claim(
         "4.2A", "then CLIC explores the rest of the objects autonomously",
         "Bob on O1–O3: final mean C_k of O4–O6 (last 10% of logs) − theirs at that time",
-        estimate, f"{note} that master O1–O3", "greater", profile, kept))
+        estimate, note, "greater", profile, kept))
     claims += [
         _claim("4.2B", "in Eh, Bob on O5, O6 yields control of all objects",
                "final C(k) (last 10% of logs), Bob on O5, O6 (> 0.9)",
-               *_mean(final(global_competence(results[eh["56"]])), "rate"), "greater", profile, n,
+               *_mean(final(global_competence(results[eh["56"]]))), "greater", profile, n,
                threshold=MASTERED),
         _claim("4.2B", "Bob on O4 yields control of O1–O4",
                "final mean C_k over O1–O4, Bob on O4 (> 0.9)",
-               *_mean(final(competence_4[..., :4].mean(-1)), "rate"), "greater", profile, n,
+               *_mean(final(competence_4[..., :4].mean(-1))), "greater", profile, n,
                threshold=MASTERED),
-        _claim("4.2B", "with Bob on O4, the harder O5, O6 are not discovered",
-               "final mean C_k over O5, O6, Bob on O4 (< 0.1)",
-               *_mean(final(competence_4[..., 4:].mean(-1)), "rate"), "less", profile, n,
-               threshold=UNLEARNT),
+        # O5, O6 stay at 0 with no Bob too: "not discovered" alone could not fail; what the
+        # thesis contrasts is Bob on O4 with the Bob whose demonstrations do discover them.
+        _claim("4.2B", "with Bob on O4, the harder O5, O6 are not discovered (as they are "
+               "with Bob on O5, O6)",
+               "final mean C_k over O5, O6: Bob on O4 − Bob on O5, O6",
+               *_paired(final(competence_4[..., 4:].mean(-1)),
+                        final(per_object(results[eh["56"]], "competence")[..., 4:].mean(-1))),
+               "less", profile, n),
         _claim("4.2B", "no Bob learns least: Bob on O4 > none", f"{auc}: Bob on O4 − no Bob",
                *_paired(area(results[eh["4"]]), area(results[eh["none"]])), "greater", profile, n),
         _claim("4.2B", "no Bob learns least: Bob on O5, O6 > none",
@@ -195,10 +199,10 @@ def claims_4_3(results, profile, band=BAND, margin=MARGIN) -> list[Claim]:
     n = len(clic)
     tau = _order_agreement(clic)
     kept_tau = tau[~np.isnan(tau)]
-    estimate, note = _mean(kept_tau)
+    estimate, note = _mean(kept_tau, "seeds that master an object before another")
     claims = [_claim("4.3", "CLIC follows the order of Bob's demonstrations",
                      "CLIC: Kendall τ(mastery time, object order) (> 0.5)", estimate,
-                     f"{note} that master an object before another", "greater", profile,
+                     note, "greater", profile,
                      len(kept_tau), threshold=0.5)]
     early = _mastered_before_shown(rnd), _mastered_before_shown(clic)
     estimate, note = sign(*early)
@@ -210,7 +214,7 @@ def claims_4_3(results, profile, band=BAND, margin=MARGIN) -> list[Claim]:
                          threshold=0.5))
     share = _one_at_a_time(clic, band)
     kept = share[~np.isnan(share)]
-    estimate, note = _mean(kept, "rate")
+    estimate, note = _mean(kept)
     claims.append(_claim("4.3", "CLIC learns almost always one object at a time",
                          f"CLIC: share of the logs with an object in progress ({band[0]:g} < C_k "
                          f"< {band[1]:g}) at which only one is (> 0.8)", estimate, note,
@@ -239,7 +243,7 @@ def claims_4_4(results, profile, margin=MARGIN) -> list[Claim]:
                *_paired(gain["E1"], gain["E3"]), "greater", profile, n),
         _claim("4.4", "CLIC-RND's variance grows with the number of uncontrollable objects",
                "sd over seeds of CLIC-RND's mean C(k): E1 / E6 (> 1)",
-               *interval("paired_sd_ratio", "continuous", auc["E1/CLIC-RND/all"],
+               *interval("paired_sd_ratio", auc["E1/CLIC-RND/all"],
                          auc["E6/CLIC-RND/all"]), "greater", profile, n, threshold=1.0),
     ]
 
@@ -287,7 +291,7 @@ def claims_4_5(results, profile, after: str = "mastery") -> list[Claim]:
     shares = _share_after_mastery(imitation["clic"], per_object(clic, "competence"), 0, [0, 5],
                                   start)
     kept = shares[~np.isnan(shares)]
-    estimate, note = _mean(kept, "rate")
+    estimate, note = _mean(kept, "seeds that master O1 and imitate after")
     return claims + [
         _claim("4.5", "CLIC imitates O1 more than CLIC-RND", "Σ_k I_k(O1): CLIC − CLIC-RND",
                *_paired(imitation["clic"][..., 0].sum(1), imitation["rnd"][..., 0].sum(1)),
@@ -298,7 +302,7 @@ def claims_4_5(results, profile, after: str = "mastery") -> list[Claim]:
                "less", profile, n),
         _claim("4.5", "once O1 is mastered, CLIC imitates O1 and O6 equally again",
                f"CLIC, {AFTER_MASTERY[after]}: I(O1) / (I(O1) + I(O6)) (≈ 0.5 ± 0.1)",
-               estimate, f"{note} that master O1 and imitate after", "equivalent", profile,
+               estimate, note, "equivalent", profile,
                len(kept), threshold=0.5, margin=0.1),
     ]
 
@@ -335,10 +339,10 @@ def claims_4_7(results, profile) -> list[Claim]:
     rnd, clic = results["Eh/CLIC-RND/teaching"], results["Eh/CLIC/teaching"]
     o1 = _kept_pairs(*(_share_after_mastery(per_object(r, "imitation"),
                                             per_object(r, "competence"), 0) for r in (clic, rnd)))
-    estimate, note = _paired(*o1, "rate")
+    estimate, note = _paired(*o1, unit="seeds where both master O1 and imitate after")
     claims = [_claim("4.7", "CLIC stops imitating O1 once it masters it (unlike CLIC-RND)",
                      "share of imitation on O1 after C_k(O1) ≥ 0.9: CLIC − CLIC-RND", estimate,
-                     f"{note} where both master O1 and imitate after", "less", profile,
+                     note, "less", profile,
                      len(o1[0]))]
     thesis = "at step 400K, CLIC-RND keeps imitating mastered easy objects"
     statistic = ("share of imitation on mastered objects, 380K-420K: CLIC-RND − CLIC")
@@ -349,9 +353,8 @@ def claims_4_7(results, profile) -> list[Claim]:
     window = (LATE_STEP - LATE_MARGIN, LATE_STEP + LATE_MARGIN)
     spent = _kept_pairs(_imitation_of_mastered(rnd, steps, *window),
                         _imitation_of_mastered(clic, steps, *window))
-    estimate, note = _paired(*spent, "rate")
-    return claims + [_claim("4.7", thesis, statistic, estimate,
-                            f"{note} where both imitate in the window", "greater", profile,
+    estimate, note = _paired(*spent, unit="seeds where both imitate in the window")
+    return claims + [_claim("4.7", thesis, statistic, estimate, note, "greater", profile,
                             len(spent[0]))]
 
 

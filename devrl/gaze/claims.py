@@ -52,9 +52,9 @@ def _claim(figure, thesis, statistic, estimate, note, direction, profile, n, **k
                                note=note, **kwargs)
 
 
-def _paired(a, b, kind="binary", method="paired_t"):
+def _paired(a, b, method="paired_t"):
     """The paired interval of a − b over trials, and its note."""
-    return interval(method, kind, a, b, unit="trials paired by generator")
+    return interval(method, a, b, unit="trials paired by generator")
 
 
 def _share(hits: np.ndarray):
@@ -77,8 +77,9 @@ def _steps(results, names) -> int:
 
 
 def discovery_step(runs) -> np.ndarray:
+    """Per trial, the step of its first rewarded placement; inf if none (censored)."""
     rewarded = stacked(runs, "reward") > 0
-    return np.where(rewarded.any(1), rewarded.argmax(1) + 1, rewarded.shape[1]).astype(float)
+    return np.where(rewarded.any(1), rewarded.argmax(1) + 1, np.inf)
 
 
 def crossing_step(runs, measure: str = "window") -> np.ndarray:
@@ -111,18 +112,28 @@ def claims_2_3(results, profile) -> list[Claim]:
     for nu in sorted({parse_name(n)["nu"] for n in names}):
         tutor, alone = (f"ANY/R100/mu{mu}/nu{nu:g}" for mu in (1, 0))
         specs = [("the task is discovered faster with the tutor (μ = 1) than without",
-                  "step of the first reward (800 if none)", discovery_step, "less"),
+                  "share of the trial pairs whose order is known where μ = 1 finds the task "
+                  "first (a trial that never does is censored at step 800)", discovery_step,
+                  "first"),
                  ("the tutor's gaze leads to better policies",
                   "accumulated reward at step 800", lambda r: _final(accumulated_reward(r)),
                   "greater")]
         for thesis, statistic, measure, direction in specs:
-            thesis, statistic = f"{thesis} ({_nu(tutor)})", f"{statistic}: μ = 1 − μ = 0, {_nu(tutor)}"
+            thesis = f"{thesis} ({_nu(tutor)})"
+            statistic = (f"{statistic}, {_nu(tutor)} (> 0.5)" if direction == "first" else
+                         f"{statistic}: μ = 1 − μ = 0, {_nu(tutor)}")
             if steps < THESIS_STEPS:
                 claims.append(_untestable("2.3", thesis, statistic, profile, THESIS_STEPS, steps))
                 continue
-            estimate, note = _paired(measure(results[tutor]), measure(results[alone]))
+            a, b = measure(results[tutor]), measure(results[alone])
+            if direction == "first":
+                estimate, note = first_event(a, b, np.inf, "pairs of trials")
+                claims.append(_claim("2.3", thesis, statistic, estimate, note, "greater", profile,
+                                     len(a), threshold=0.5))
+                continue
+            estimate, note = _paired(a, b)
             claims.append(_claim("2.3", thesis, statistic, estimate, note, direction, profile,
-                                 len(results[tutor])))
+                                 len(a)))
     best = "ANY/R100/mu1/nu10"
     thesis = "performances are best for μ = 1, ν = 10"
     if steps < THESIS_STEPS:
@@ -228,7 +239,7 @@ def claims_2_5(results, profile, continuous: float = CONTINUOUS) -> list[Claim]:
     ]
     claims = []
     for (thesis, statistic), (x, direction, bounds) in zip(specs, values):
-        estimate, note = interval("t", "rate", x, unit="trials")
+        estimate, note = interval("t", x, unit="trials")
         if x is late:
             note += f" (the {found.sum()} of {len(found)} that found the task by step 600)"
         claims.append(_claim("2.5", thesis, statistic, estimate, note, direction, profile, len(x),
@@ -264,8 +275,7 @@ def claims_2_6(results, profile, nu_reward: float = 5) -> list[Claim]:
         pairs.append((unrewarded, rewarded, "paired_t"))
     claims = []
     for (thesis, statistic, direction), (a, b, method) in zip(specs, pairs):
-        kind = "continuous" if method == "paired_median" else "binary"
-        estimate, note = _paired(final[a], final[b], kind, method)
+        estimate, note = _paired(final[a], final[b], method)
         if method == "paired_median":
             note += f"; IQRs {_iqr(final[a])} and {_iqr(final[b])}"
         claims.append(_claim("2.6", thesis, statistic, estimate, note, direction, profile,
