@@ -74,6 +74,14 @@ class Chapter:
             write_claims(self.claims_path, self.claims)
         return ClaimsView(claims)
 
+    def decided(self, results: dict, *figures: str) -> dict:
+        """``results`` with the configurations of ``figures`` extended to the runs a
+        ``python -m devrl decide`` recorded for them (:func:`devrl.decide.decided_results`):
+        the figures' claims are computed on all of them."""
+        from devrl.decide import decided_results
+
+        return decided_results(results, self.number, self.profile, self.store, *figures)
+
     def multiplicity(self):
         """What an adjustment for the book's many tests changes on this page
         (:func:`devrl.claims.multiplicity`), the other chapters' claims read from

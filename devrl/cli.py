@@ -64,6 +64,16 @@ def _parser() -> argparse.ArgumentParser:
                        "as tasks of a Ray cluster; also DEVRL_EXECUTOR)")
     regen.add_argument("--address", help="the Ray cluster to use (default: RAY_ADDRESS, else "
                        "a new one on this machine)")
+    decide = commands.add_parser("decide", help="compute the runs that would decide an open "
+                                 "claim, then regenerate its chapter")
+    decide.add_argument("claim", help="the claim's id, as claims.json and the scorecard give it")
+    decide.add_argument("--runs", type=int, help="runs per configuration of the claim's figure "
+                        "(default: what its interval needs for 80%% power)")
+    decide.add_argument("--profile", help="profile of the runs (default: the claim's)")
+    decide.add_argument("--results", type=Path, help="result store (default: results/)")
+    decide.add_argument("--dry-run", action="store_true", help="print the plan and its cost")
+    decide.add_argument("--no-regenerate", action="store_true",
+                        help="compute and record the runs, leave the chapter as it is")
     finger = commands.add_parser("fingerprint", help="check or record the numerics fingerprints")
     finger.add_argument("experiment", nargs="*", help="gaze, abcl, clic (default: all)")
     finger.add_argument("--record", action="store_true", help="write the code's fingerprint "
@@ -280,11 +290,31 @@ def fingerprints(experiments: list[str], record: bool) -> int:
     return failed
 
 
+def decide(args) -> int:
+    """``python -m devrl decide``: plan (and unless ``--dry-run`` compute) the runs
+    that would decide a claim (:mod:`devrl.decide`), then regenerate its chapter."""
+    from devrl import decide as deciding
+    from devrl.store import ResultStore
+
+    store = ResultStore(args.results)
+    claim = deciding.find_claim(args.claim, REPO_ROOT / "claims.json")
+    plan = deciding.plan(claim, args.runs, args.profile, store)
+    print(plan.describe(), flush=True)
+    if args.dry_run:
+        return 0
+    deciding.execute(plan, store)
+    if args.no_regenerate:
+        return 0
+    return 1 if regenerate(plan.profile.name, [claim.chapter], None, args.results) else 0
+
+
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     try:
         if args.command == "fingerprint":
             return 1 if fingerprints(args.experiment, args.record) else 0
+        if args.command == "decide":
+            return decide(args)
         if args.profile is not None:
             get_profile(args.profile)
         elif os.environ.get(PROFILE_ENV):

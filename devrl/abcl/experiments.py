@@ -75,15 +75,20 @@ def train(specs, device, checkpoint=None):
 SCHEDULE, CHECKPOINTED, DEVICE = SHARED, True, None
 
 
-def results(profile: Profile, store: ResultStore | None = None, strategies=STRATEGIES,
-            device=None, **overrides) -> dict[str, list]:
-    """The runs of every strategy at ``profile``, computed if missing."""
+#: The strategies each figure's claims compare.
+FIGURES = {"3.3": list(STRATEGIES), "3.4": ["active"], "3.5": ["active"]}
+
+
+def results(profile: Profile, store: ResultStore | None = None, names=STRATEGIES,
+            device=None, runs: int | None = None, **overrides) -> dict[str, list]:
+    """The runs of every strategy in ``names`` at ``profile`` (``runs`` of them, the
+    profile's by default), computed if missing."""
     store = store or ResultStore()
-    configs = [make_config(s, profile, **overrides) for s in strategies]
-    loaded = store.get_or_compute_many(EXPERIMENT, profile.name, configs,
-                                       range(profile.abcl.runs), train,
+    runs = profile.abcl.runs if runs is None else check_int("runs", runs, low=1)
+    configs = [make_config(s, profile, **overrides) for s in names]
+    loaded = store.get_or_compute_many(EXPERIMENT, profile.name, configs, range(runs), train,
                                        NUMERICS, default_device(device), checkpoints=True)
-    return dict(zip(strategies, loaded))
+    return dict(zip(names, loaded))
 
 
 #: Runs per strategy behind the sensitivity table (as Chapter 4's seeds).

@@ -108,16 +108,17 @@ SCHEDULE, CHECKPOINTED, DEVICE = SHARED + ("hidden",), True, None
 
 
 def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAMES,
-            device=None, **overrides) -> dict[str, list]:
-    """The runs of every configuration in ``names`` at ``profile``, computed if missing.
+            device=None, runs: int | None = None, **overrides) -> dict[str, list]:
+    """The runs of every configuration in ``names`` at ``profile`` (``runs`` seeds,
+    the profile's by default), computed if missing.
 
     Returns ``{name: [RunResult per seed]}``.
     """
     store = store or ResultStore()
+    runs = profile.clic.seeds if runs is None else check_int("runs", runs, low=1)
     configs = [make_config(name, profile, **overrides) for name in names]
     device = default_device(device)
-    loaded = store.get_or_compute_many(EXPERIMENT, profile.name, configs,
-                                       range(profile.clic.seeds), train,
+    loaded = store.get_or_compute_many(EXPERIMENT, profile.name, configs, range(runs), train,
                                        NUMERICS, device, checkpoints=True)
     return dict(zip(names, loaded))
 

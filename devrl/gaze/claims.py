@@ -63,7 +63,8 @@ def _share(hits: np.ndarray):
     if not len(hits):
         return (float("nan"),) * 3, "no trial to count"
     k, n = int(hits.sum()), len(hits)
-    return (Estimate(binomial_interval(k, n), lambda c: binomial_interval(k, n, c)),
+    return (Estimate(binomial_interval(k, n), lambda c: binomial_interval(k, n, c), "binary",
+                     "Clopper–Pearson"),
             f"Clopper–Pearson over {n} trials")
 
 
@@ -329,7 +330,8 @@ def claims_2_7(results, profile, measure: str = "window") -> list[Claim]:
                              profile, len(crossing[a]), threshold=0.5))
     best = crossing["SWITCH/R100/mu1/nu10"]
     estimate = Estimate(median_interval_censored(best, after),
-                        lambda c: median_interval_censored(best, after, c))
+                        lambda c: median_interval_censored(best, after, c), "censored",
+                        "sign-test interval of the median, censored")
     never = int((best >= after).sum())
     claims.append(_claim("2.7", about, about_statistic, estimate,
                          f"sign-test interval of the median over {len(best)} trials; {never} "

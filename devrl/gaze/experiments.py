@@ -43,6 +43,9 @@ FIGURES = {
     "2.7": _names("SWITCH", [0, 100], [1], [1, 5, 10]),
 }
 CONFIG_NAMES = list(dict.fromkeys(name for names in FIGURES.values() for name in names))
+#: The configurations each figure's claims compare: Figure 2.6's also compare with
+#: the rewarded run at ν = 5 (of Figure 2.4).
+CLAIM_CONFIGS = {**FIGURES, "2.6": FIGURES["2.6"] + ["ANY/R100/mu1/nu5"]}
 
 
 def parse_name(name: str) -> dict:
@@ -116,16 +119,16 @@ def by_schedule(configs):
 
 
 def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAMES,
-            trials: int | None = None, batch_size: int | None = None,
+            runs: int | None = None, batch_size: int | None = None,
             **overrides) -> dict[str, list]:
-    """The trials of every configuration in ``names`` at ``profile`` (``trials``
+    """The trials of every configuration in ``names`` at ``profile`` (``runs``
     of them, the profile's by default), computed if missing, ``batch_size``
     trials at a time (a killed computation loses only its unfinished batch).
 
     Returns ``{name: [RunResult per trial]}``.
     """
     store = store or ResultStore()
-    trials = profile.gaze.trials if trials is None else check_int("trials", trials, low=1)
+    trials = profile.gaze.trials if runs is None else check_int("runs", runs, low=1)
     configs = {name: make_config(name, profile, **overrides) for name in names}
     # The trials are numpy programs: they run on the CPU whatever device is present.
     device = default_device("cpu")

@@ -1,0 +1,145 @@
+"""The extra runs that would decide an open claim, planned, computed and used.
+
+``python -m devrl decide CLAIM_ID`` reads the claim in ``claims.json``, takes the
+number of runs its interval needs (:func:`devrl.claims.runs_to_decide`, or
+``--runs``), computes the missing seeds of every configuration of its figure
+through the store (new run indices: no stored run is touched, each run's seed
+is its index), records in the store's ``decided.json`` that the figure's claims
+use that many runs, and regenerates the chapter. A chapter reads the record
+through :func:`decided_results`: a figure's claims are then computed on all its
+runs, the other figures' on the profile's.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from devrl.claims import Claim, read_claims, runs_to_decide
+from devrl.files import atomic_write
+from devrl.profiles import Profile, get_profile
+from devrl.status import CHAPTER_EXPERIMENTS, duration
+from devrl.store import ResultStore, RunResult
+from devrl.validation import ParameterError, check_int
+
+#: The file, in the result store's directory, of the runs each decided figure uses.
+DECIDED = "decided.json"
+#: The number of runs each chapter's profile gives a configuration.
+_PROFILE_RUNS = {2: lambda p: p.gaze.trials, 3: lambda p: p.abcl.runs, 4: lambda p: p.clic.seeds}
+
+
+def _experiments(chapter: int):
+    return importlib.import_module(CHAPTER_EXPERIMENTS[chapter])
+
+
+def claim_configs(chapter: int, figure: str) -> list[str]:
+    """The configurations ``figure``'s claims compare: the experiment's
+    ``CLAIM_CONFIGS`` where it has one, else its ``FIGURES``."""
+    module = _experiments(chapter)
+    figures = getattr(module, "CLAIM_CONFIGS", module.FIGURES)
+    if figure not in figures:
+        raise ParameterError(f"figure {figure} has no configurations in chapter {chapter} "
+                             f"({', '.join(figures)})")
+    return list(figures[figure])
+
+
+@dataclass
+class Plan:
+    """The runs that would decide one claim."""
+
+    claim: Claim
+    profile: Profile
+    runs: int  # per configuration, after the new ones
+    names: list[str]
+    missing: int  # (configuration, run) pairs not stored yet
+    cost_s: float | None  # their estimated wall time here
+
+    def describe(self) -> str:
+        cost = ("unknown (no stored run to estimate from)" if self.cost_s is None
+                else f"≈ {duration(self.cost_s)} of one core")
+        return (f"{self.claim.id}: {self.claim.verdict} on n = {self.claim.n}; {self.runs} runs "
+                f"of each of {len(self.names)} configurations of Figure {self.claim.figure} at "
+                f"{self.profile.name} ({', '.join(self.names)}): {self.missing} to compute, "
+                f"{cost}")
+
+
+def find_claim(claim_id: str, claims_path: Path) -> Claim:
+    """The claim called ``claim_id`` in ``claims_path``, or an error naming the
+    nearest ids."""
+    claims = read_claims(claims_path)
+    for claim in claims:
+        if claim.id == claim_id:
+            return claim
+    near = [c.id for c in claims if c.id.startswith(claim_id.split("-")[0] + "-")]
+    raise ParameterError(f"claim={claim_id!r} is not in {claims_path}"
+                         + (f"; that figure's: {', '.join(near)}" if near else ""))
+
+
+def plan(claim: Claim, runs: int | None, profile: str | None, store: ResultStore) -> Plan:
+    """What deciding ``claim`` takes: ``runs`` per configuration of its figure
+    (default: what its interval needs), at ``profile`` (default: the claim's)."""
+    at = get_profile(profile or claim.profile)
+    if runs is None:
+        needed = runs_to_decide(claim)
+        if np.isnan(needed):
+            raise ParameterError(f"claim {claim.id} is {claim.verdict}: no number of runs to "
+                                 "decide it; give --runs")
+        if np.isinf(needed):
+            raise ParameterError(f"claim {claim.id}: no feasible number of runs decides it at "
+                                 "its observed effect; give --runs to add some anyway")
+        runs = int(needed)
+    runs = check_int("runs", runs, low=_PROFILE_RUNS[claim.chapter](at) + 1)
+    module = _experiments(claim.chapter)
+    names = claim_configs(claim.chapter, claim.figure)
+    configs = [module.make_config(name, at) for name in names]
+    found = [store.read(module.EXPERIMENT, at.name, c, module.NUMERICS, r)
+             for c in configs for r in range(runs)]
+    stored = [f for f in found if isinstance(f, RunResult)]
+    missing = len(found) - len(stored)
+    walls = [r.record["wall_time_s"] for r in stored]
+    cost = float(np.mean(walls)) * missing if walls else None
+    return Plan(claim, at, runs, names, missing, cost)
+
+
+def execute(plan: Plan, store: ResultStore) -> None:
+    """Compute the plan's missing runs (resumable: each batch is stored as it ends)
+    and record that its figure's claims use them."""
+    module = _experiments(plan.claim.chapter)
+    module.results(plan.profile, store, names=plan.names, runs=plan.runs)
+    record(store.root, plan.claim.chapter, plan.profile.name, plan.claim.figure, plan.runs)
+
+
+def _read(root: Path) -> dict:
+    path = Path(root) / DECIDED
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
+def record(root: Path, chapter: int, profile: str, figure: str, runs: int) -> None:
+    """Record that ``figure``'s claims use ``runs`` runs per configuration."""
+    decided = _read(root)
+    figures = decided.setdefault(str(chapter), {}).setdefault(profile, {})
+    figures[figure] = max(runs, figures.get(figure, 0))
+    text = (json.dumps(decided, indent=1, sort_keys=True) + "\n").encode()
+    atomic_write(Path(root) / DECIDED, lambda handle: handle.write(text))
+
+
+def decided_runs(root: Path, chapter: int, profile: str, figures) -> int | None:
+    """The runs a decide recorded for any of ``figures`` (the most), or None."""
+    recorded = _read(root).get(str(chapter), {}).get(profile, {})
+    found = [recorded[f] for f in figures if f in recorded]
+    return max(found) if found else None
+
+
+def decided_results(results: dict, chapter: int, profile: Profile, store: ResultStore,
+                    *figures: str) -> dict:
+    """``results`` with the configurations of ``figures`` extended to the runs a
+    decide recorded for them (:func:`record`); ``results`` itself when none did."""
+    runs = decided_runs(store.root, chapter, profile.name, figures)
+    if runs is None:
+        return results
+    names = list(dict.fromkeys(n for f in figures for n in claim_configs(chapter, f)))
+    return {**results, **_experiments(chapter).results(profile, store, names=names, runs=runs)}
