@@ -140,3 +140,39 @@ def test_once_o1_is_mastered_is_read_from_mastery_or_over_the_last_100k_steps():
     late = claims_4_5(results, "paper", after="last 100K")[-1]
     assert mastery.verdict == FAILS and mastery.value == pytest.approx((132 + 50) / (176 + 100), abs=0.01)
     assert late.verdict == HOLDS and late.value == pytest.approx(0.5, abs=0.01)
+
+
+@pytest.mark.parametrize("o1_weight, expected", [(1.0, HOLDS), (2.0, FAILS)])
+def test_clic_rnd_imitates_o1_as_often_as_o6_or_not(o1_weight, expected):
+    """CLIC-RND imitating every object alike gives I(O1) / (I(O1) + I(O6)) = 0.5
+    (within 0.5 ± 0.1); twice as often on O1 gives 2/3 (outside)."""
+    results = _e1(24, logs=75)
+    imitation = np.ones((75, 6))
+    imitation[:, 0] = o1_weight
+    results["E1/CLIC-RND/all"] = [_run(np.zeros((75, 6)), "E1", imitation=imitation)
+                                  for _ in range(SEEDS)]
+    same = [c for c in claims_4_5(results, "paper") if c.thesis.startswith("CLIC-RND imitates")]
+    assert same[0].verdict == expected
+    assert same[0].value == pytest.approx(o1_weight / (o1_weight + 1))
+
+
+def _eh(start, logs=250):
+    """Eh runs whose competence rises from ``start + seed`` over 5 logs on every object."""
+    return [_run(_ramps([start + s] * 6, logs=logs, length=5), "Eh") for s in range(SEEDS)]
+
+
+@pytest.mark.parametrize("rnd_start, early_expected", [(60, HOLDS), (5, FAILS)])
+def test_the_early_benefit_is_judged_over_the_first_100k_steps(rnd_start, early_expected):
+    """CLIC masters everything by log 15 (30K steps); CLIC-RND from log 60 (120K
+    steps, after the early window: CLIC is ahead early) or as CLIC but one log
+    earlier (behind early)."""
+    clic = _eh(10) if rnd_start == 60 else _eh(rnd_start + 1)
+    results = {"Eh/CLIC/all": clic, "Eh/CLIC-RND/all": _eh(rnd_start),
+               "Eh/CLIC/teaching": clic, "Eh/CLIC-RND/teaching": clic}
+    from devrl.clic.claims import claims_4_6
+    early = claims_4_6(results, "paper")[0]
+    assert early.thesis.endswith("at least early in learning") and early.verdict == early_expected
+    assert "first 100,000 steps" in early.statistic
+    # a run shorter than the window: not testable
+    short = {k: [_run(r.curves["competence"][:40], "Eh") for r in v] for k, v in results.items()}
+    assert claims_4_6(short, "paper")[0].verdict == NOT_TESTABLE

@@ -142,3 +142,19 @@ def test_every_nu_of_the_chapter_has_its_own_colour():
     from devrl.gaze.figures import NU_COLORS
     nus = {parse_name(n)["nu"] for n in CONFIG_NAMES}
     assert nus <= set(NU_COLORS) and len(set(NU_COLORS.values())) == len(NU_COLORS)
+
+
+@pytest.mark.parametrize("bimodal, expected", [("R100", HOLDS), ("R0", FAILS)])
+def test_less_uncertainty_without_reward_compares_each_trials_distance_to_its_median(
+        bimodal, expected):
+    """The configuration whose trials either find the task early or never have
+    every trial far from its median (≈ 1,900); the one whose trials all find it
+    at 100 + t, within a placement of it: the sign test over the 12 pairs."""
+    def discovery(name, t):
+        if f"/{bimodal}/" in name:
+            return 50 if t % 2 else None
+        return 100 + t
+    claims = claims_2_6(_any_results(discovery), "paper")
+    spread = [c for c in claims if c.thesis.startswith("far less uncertainty")]
+    assert [c.thesis.rsplit("(", 1)[1] for c in spread] == ["ν = 1)", "ν = 5)", "ν = 10)"]
+    assert {c.verdict for c in spread} == {expected} and all(c.n == TRIALS for c in spread)

@@ -164,6 +164,15 @@ def claims_3_5(results, profile, early: str = "beyond noise") -> list[Claim]:
                                   support=(-1.0, 1.0))
         claims.append(_claim("3.5", thesis, statistic, estimate, "greater", profile, n,
                              f"{note}; the null from {NOISE_DRAWS} noise draws per log"))
+    thesis = "ε = 0.02, sampled in the end, is still making progress"
+    statistic = "cp beyond the tests' noise of ε = 0.02 in the end (450K-500K) (> 0)"
+    untestable = _testable("3.5", thesis, statistic, steps, THESIS_STEPS, profile)
+    if untestable:
+        claims.append(untestable)
+    else:
+        estimate, note = interval("t", window_mean(excess_cp(runs)[..., 0], steps, END_START,
+                                                   THESIS_STEPS))
+        claims.append(_claim("3.5", thesis, statistic, estimate, "greater", profile, n, note))
     thesis = "in the end ε = 0.02 is sampled almost exclusively"
     statistic = "share of episodes with ε = 0.02 in the end (450K-500K) (> 0.8)"
     untestable = _testable("3.5", thesis, statistic, steps, THESIS_STEPS, profile)

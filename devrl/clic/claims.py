@@ -26,7 +26,7 @@ from devrl.clic.analysis import (area, final, first_reach, global_competence, pe
 from devrl.clic.experiments import SENSITIVITY, SENSITIVITY_LABELS
 from devrl.clic.layouts import LAYOUTS, shortest_path_length
 from devrl.sensitivity import deviation_label, table_rows
-from devrl.stats import above, at_least, below
+from devrl.stats import above, area_under_curve, at_least, below
 from devrl.validation import check_choice
 
 
@@ -241,6 +241,10 @@ def claims_4_4(results, profile, margin=MARGIN) -> list[Claim]:
                "greater", profile, n),
         _claim("4.4", "the gap is wider in E1 than in E3", f"({diff}) in E1 − in E3",
                *_paired(gain["E1"], gain["E3"]), "greater", profile, n),
+        _claim("4.4", "having fewer objects to master boosts CLIC-RND only slightly (less than "
+               "CLIC)", "mean C(k) over the run, E1 − E6: CLIC-RND − CLIC",
+               *_paired(auc["E1/CLIC-RND/all"] - auc["E6/CLIC-RND/all"],
+                        auc["E1/CLIC/all"] - auc["E6/CLIC/all"]), "less", profile, n),
         _claim("4.4", "CLIC-RND's variance grows with the number of uncontrollable objects",
                "sd over seeds of CLIC-RND's mean C(k): E1 / E6 (> 1)",
                *interval("paired_sd_ratio", auc["E1/CLIC-RND/all"],
@@ -268,6 +272,12 @@ def _share_after_mastery(imitation, competence, a: int, among=slice(None),
         total = after[:, among].sum()
         shares.append(after[:, a].sum() / total if total > 0 else np.nan)
     return np.array(shares)
+
+
+def _share_of(imitation, a: int, b: int) -> np.ndarray:
+    """Per seed, the imitation of O_a over that of O_a and O_b, over the whole run."""
+    total = imitation[..., a].sum(1) + imitation[..., b].sum(1)
+    return np.where(total > 0, imitation[..., a].sum(1) / np.maximum(total, 1), np.nan)
 
 
 def claims_4_5(results, profile, after: str = "mastery") -> list[Claim]:
@@ -300,6 +310,10 @@ def claims_4_5(results, profile, after: str = "mastery") -> list[Claim]:
                "Σ_k I_k(O6): CLIC − CLIC-RND",
                *_paired(imitation["clic"][..., 5].sum(1), imitation["rnd"][..., 5].sum(1)),
                "less", profile, n),
+        _claim("4.5", "CLIC-RND imitates O1 as often as the uncontrollable O6 (its curves at "
+               "the same level)", "CLIC-RND: Σ_k I_k(O1) / (Σ_k I_k(O1) + Σ_k I_k(O6)) "
+               "(≈ 0.5 ± 0.1)", *_mean(_share_of(imitation["rnd"], 0, 5)), "equivalent",
+               profile, n, threshold=0.5, margin=0.1),
         _claim("4.5", "once O1 is mastered, CLIC imitates O1 and O6 equally again",
                f"CLIC, {AFTER_MASTERY[after]}: I(O1) / (I(O1) + I(O6)) (≈ 0.5 ± 0.1)",
                estimate, note, "equivalent", profile,
@@ -307,13 +321,36 @@ def claims_4_5(results, profile, after: str = "mastery") -> list[Claim]:
     ]
 
 
-def claims_4_6(results, profile) -> list[Claim]:
-    """Figure 4.6: CLIC against CLIC-RND in Eh, Bob random or teaching."""
+#: Figure 4.6's "at least early in learning": the first 100K of the 500K steps, and
+#: the reasonable readings either side (a tenth and 30% of the run).
+EARLY, EARLY_WINDOWS = 100_000, (50_000, 150_000)
+
+
+def early_area(runs, end: int) -> np.ndarray:
+    """Per seed, mean C(k) over the logs up to step ``end``."""
+    steps = steps_of(runs)
+    inside = steps <= end
+    return area_under_curve(global_competence(runs)[:, inside], steps[inside])
+
+
+def claims_4_6(results, profile, early: int = EARLY) -> list[Claim]:
+    """Figure 4.6: CLIC against CLIC-RND in Eh, Bob random or teaching; "early in
+    learning" the first ``early`` steps."""
     gain = {b: area(results[f"Eh/CLIC/{b}"]) - area(results[f"Eh/CLIC-RND/{b}"])
             for b in ("all", "teaching")}
     n = len(gain["all"])
     diff = "mean C(k) over the run: CLIC − CLIC-RND"
-    return [
+    thesis = "the same effect holds when Bob acts on random objects, at least early in learning"
+    statistic = f"mean C(k) over the first {early:,} steps: CLIC − CLIC-RND, Bob random"
+    steps = steps_of(results["Eh/CLIC/all"])
+    if steps[-1] < early:
+        first = _untestable("4.6", thesis, statistic, profile, early, int(steps[-1]))
+    else:
+        first = _claim("4.6", thesis, statistic,
+                       *_paired(early_area(results["Eh/CLIC/all"], early),
+                                early_area(results["Eh/CLIC-RND/all"], early)),
+                       "greater", profile, n)
+    return [first,
         _claim("4.6", "in Eh, CLIC beats CLIC-RND when Bob acts on random objects",
                f"{diff}, Bob random", *_mean(gain["all"]), "greater", profile, n),
         _claim("4.6", "in Eh, CLIC beats CLIC-RND when Bob teaches", f"{diff}, Bob teaching",
@@ -374,8 +411,9 @@ def all_claims(results, profile) -> list[Claim]:
 
 def analysis_rows(results, profile) -> list[dict]:
     """The verdicts under readings as reasonable as this page's, on all its runs:
-    the "in progress" band of "one object at a time" and the margin of "≈ 0",
-    each at the ends of its range (:data:`BANDS`, :data:`MARGINS`)."""
+    the "in progress" band of "one object at a time", the window of "once O1 is
+    mastered", that of "early in learning" and the margin of "≈ 0", each at the
+    ends of its range (:data:`BANDS`, :data:`EARLY_WINDOWS`, :data:`MARGINS`)."""
     rows = []
     default_43, default_44 = claims_4_3(results, profile), claims_4_4(results, profile)
     for band in BANDS:
@@ -386,6 +424,11 @@ def analysis_rows(results, profile) -> list[dict]:
                        f"{AFTER_MASTERY['last 100K']}",
                        [(claims_4_5(results, profile)[-1],
                          claims_4_5(results, profile, "last 100K")[-1])])
+    for early in EARLY_WINDOWS:
+        rows += table_rows(f"analysis: Figure 4.6's “early in learning” first {EARLY:,} → "
+                           f"first {early:,} steps",
+                           [(claims_4_6(results, profile)[0],
+                             claims_4_6(results, profile, early)[0])])
     for margin in MARGINS:
         other_43, other_44 = claims_4_3(results, profile, margin=margin), claims_4_4(
             results, profile, margin=margin)

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from devrl.claims import Claim, Estimate, first_event, interval
+from devrl.claims import Claim, Estimate, first_event, interval, sign
 from devrl.gaze.experiments import FIGURES, parse_name
 from devrl.gaze.figures import (BIN_WIDTH, SHARE_WINDOW, accumulated_placements,
                                 accumulated_reward, correct_share_after_switch, running_share,
@@ -265,11 +265,17 @@ def claims_2_6(results, profile, nu_reward: float = 5) -> list[Claim]:
         specs.append(("learning without external reward remains less efficient than with it",
                       f"blocks put in boxes ×100 by step 800, ν = {nu_reward:g}, μ = 1: "
                       "R = 0 − R = 100", "less"))
+    twins = [(n, n.replace("/R0/", "/R100/")) for n in _pick(names, mu=1.0)
+             if n.replace("/R0/", "/R100/") in results]
+    spread = [(f"far less uncertainty in the end-results without external reward ({_nu(n)})",
+               "share of the trial pairs whose deviations from their configuration's median "
+               f"differ in which R = 100's is larger, blocks in boxes ×100 at step 800, {_nu(n)}, "
+               "μ = 1 (> 0.5)") for n, _ in twins]
     if steps < THESIS_STEPS:
         return [_untestable("2.6", thesis, statistic, profile, THESIS_STEPS, steps)
-                for thesis, statistic, _ in specs]
+                for thesis, statistic, *_ in specs + spread]
     final = {n: _final(accumulated_placements(results[n])) for n in list(results)
-             if n in names or n == rewarded}
+             if n in names or n == rewarded or n in dict(twins).values()}
     pairs = [(n, n.replace("mu1", "mu0"), "paired_t") for n in _pick(names, mu=1.0)]
     pairs += [(five, other, "paired_median") for other in ("ANY/R0/mu1/nu1", "ANY/R0/mu1/nu10")]
     if rewarded in results:
@@ -281,7 +287,19 @@ def claims_2_6(results, profile, nu_reward: float = 5) -> list[Claim]:
             note += f"; IQRs {_iqr(final[a])} and {_iqr(final[b])}"
         claims.append(_claim("2.6", thesis, statistic, estimate, note, direction, profile,
                              len(final[a])))
+    for (thesis, statistic), (calm, rewarded_twin) in zip(spread, twins):
+        estimate, note = sign(_deviation(final[rewarded_twin]), _deviation(final[calm]),
+                              "trials paired by generator")
+        note += f"; IQRs {_iqr(final[calm])} (R = 0) and {_iqr(final[rewarded_twin])} (R = 100)"
+        claims.append(_claim("2.6", thesis, statistic, estimate, note, "greater", profile,
+                             len(final[calm]), threshold=0.5))
     return claims
+
+
+def _deviation(values) -> np.ndarray:
+    """Each trial's distance to its configuration's median: a spread that a
+    two-valued outcome (the task found or not) does not make normal."""
+    return np.abs(values - np.median(values))
 
 
 def _iqr(values) -> str:

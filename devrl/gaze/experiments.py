@@ -44,8 +44,8 @@ FIGURES = {
 }
 CONFIG_NAMES = list(dict.fromkeys(name for names in FIGURES.values() for name in names))
 #: The configurations each figure's claims compare: Figure 2.6's also compare with
-#: the rewarded run at ν = 5 (of Figure 2.4).
-CLAIM_CONFIGS = {**FIGURES, "2.6": FIGURES["2.6"] + ["ANY/R100/mu1/nu5"]}
+#: the rewarded runs of the same ν (of Figure 2.3).
+CLAIM_CONFIGS = {**FIGURES, "2.6": FIGURES["2.6"] + _names("ANY", [100], [1], [1, 5, 10])}
 
 
 def parse_name(name: str) -> dict:
