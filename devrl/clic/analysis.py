@@ -54,17 +54,17 @@ def first_reach(values: np.ndarray, threshold: float) -> np.ndarray:
 START_STEPS = (25_000, 50_000, 75_000, 100_000, 200_000)
 
 
-def start_evidence(starts: dict[str, list], steps=START_STEPS) -> list[dict]:
-    """Which Q-value start reproduces Figure 4.5's timing: for each start
-    (``{label: E1/CLIC/all runs}``, the same seeds), the median over seeds of
-    C_k(O1) at each of ``steps``."""
+def o1_timing(settings: dict[str, list], column: str, steps=START_STEPS) -> list[dict]:
+    """Which setting reproduces Figure 4.5's timing: for each setting (``{label:
+    E1/CLIC/all runs}``, the same seeds), the median over seeds of C_k(O1) at
+    each of ``steps``; ``column`` names the setting."""
     rows = []
-    for label, runs in starts.items():
+    for label, runs in settings.items():
         competence = per_object(runs, "competence")[..., 0]
         logged = steps_of(runs)
         steps = [s for s in steps if s <= logged[-1]]
         at = np.searchsorted(logged, steps)
-        rows.append({"Q-values start at": label, "seeds": len(runs),
+        rows.append({column: label, "seeds": len(runs),
                      **{f"C(O1) at {s // 1000}K": f"{np.median(competence[:, i]):.2f}"
                         for s, i in zip(steps, at)}})
     return rows
