@@ -8,20 +8,24 @@ from devrl.device import default_device
 from devrl.store import ResultStore
 
 
-def deviation_runs(experiment: str, numerics: int, train, profile, configs, runs: int,
+def deviation_runs(experiment: str, numerics: int, train, profile, configs, runs,
                    label: str, store: ResultStore | None = None,
                    device=None) -> dict[str, dict[str, list]]:
     """``{deviation: {config[label]: runs}}`` for the (deviation, config) pairs
-    ``configs``: runs 0 to ``runs`` − 1 of each, so run r shares its seed with the
-    book's run r, computed if missing (in one batch where they can share one)."""
+    ``configs``: runs 0 to ``runs`` − 1 of each (``runs``: a number, or a function
+    of the deviation giving its own), so run r shares its seed with the book's run
+    r, computed if missing (in one batch per number of runs, where they can share one)."""
     store = store or ResultStore()
-    loaded = store.get_or_compute_many(experiment, profile.name, [c for _, c in configs],
-                                       range(runs), train, numerics, default_device(device),
-                                       checkpoints=True)
+    count = runs if callable(runs) else (lambda deviation: runs)
     out: dict[str, dict[str, list]] = {}
-    for (deviation, config), found in zip(configs, loaded):
-        out.setdefault(deviation, {})[config[label]] = found
-    return out
+    for n in sorted({count(d) for d, _ in configs}):
+        group = [(d, c) for d, c in configs if count(d) == n]
+        loaded = store.get_or_compute_many(experiment, profile.name, [c for _, c in group],
+                                           range(n), train, numerics, default_device(device),
+                                           checkpoints=True)
+        for (deviation, config), found in zip(group, loaded):
+            out.setdefault(deviation, {})[config[label]] = found
+    return {d: out[d] for d in dict.fromkeys(d for d, _ in configs)}
 
 
 def deviation_label(override: dict) -> str:

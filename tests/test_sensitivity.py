@@ -22,3 +22,16 @@ def test_each_deviations_runs_come_back_by_label_with_the_book_runs_seeds(tmp_pa
     again = deviation_runs("toy", 1, lambda *a, **k: 1 / 0, get_profile("smoke"), configs, 2,
                            "name", store, "cpu")  # stored: nothing is computed
     assert again["lp"]["x"][0].curves["curve"].tolist() == [10.0] * 3
+
+
+def test_a_deviation_can_have_fewer_runs_than_the_others(tmp_path):
+    configs = [("lp", {"name": "x", "root_seed": 1}), ("hidden", {"name": "x", "root_seed": 4})]
+    store = ResultStore(tmp_path)
+    out = deviation_runs("toy", 1, _toy, get_profile("smoke"), configs,
+                         lambda deviation: 1 if deviation == "hidden" else 3, "name", store, "cpu")
+    assert list(out) == ["lp", "hidden"]  # in the order of configs
+    assert [r.curves["curve"][0] for r in out["lp"]["x"]] == [10.0, 11.0, 12.0]
+    assert [r.curves["curve"][0] for r in out["hidden"]["x"]] == [40.0]
+    from devrl.clic.experiments import sensitivity_seeds
+    paper = get_profile("paper")
+    assert sensitivity_seeds(paper) == 5 and sensitivity_seeds(paper, "hidden") == 3

@@ -20,7 +20,7 @@ from itertools import combinations
 import numpy as np
 from scipy.stats import kendalltau
 
-from devrl.claims import Claim, interval, sign
+from devrl.claims import Claim, interval, readable, sign
 from devrl.clic.analysis import (area, final, first_reach, global_competence, per_object,
                                  steps_of)
 from devrl.clic.experiments import SENSITIVITY, SENSITIVITY_LABELS
@@ -434,6 +434,25 @@ def analysis_rows(results, profile) -> list[dict]:
             results, profile, margin=margin)
         rows += table_rows(f"analysis: margin of “≈ 0” ±{MARGIN:g} → ±{margin:g}",
                            [(default_43[3], other_43[3]), (default_44[0], other_44[0])])
+    return rows
+
+
+def width_values(results, wide: dict[str, list], profile) -> list[dict]:
+    """The statistics of Figure 4.5's claims and of Figure 4.4's in E1 (the same runs)
+    on the seeds run at the code's width (``wide``: ``{name: runs}`` at 400 × 300)
+    and on the same seeds of this page's 32 × 32 runs, side by side: too few seeds for an interval, they show whether the
+    width moves the numbers the claims are about."""
+    seeds = len(next(iter(wide.values())))
+    narrow = {n: r[:seeds] for n, r in results.items()}
+    rows = []
+    e1 = "in E1, CLIC learns faster than CLIC-RND"  # Figure 4.4's claim on the same runs
+    pairs = [(a, b) for a, b in zip(claims_4_4(narrow, profile),
+                                    claims_4_4({**narrow, **wide}, profile)) if a.thesis == e1]
+    pairs += zip(claims_4_5(narrow, profile), claims_4_5({**narrow, **wide}, profile))
+    for a, b in pairs:
+        rows.append({"figure": a.figure, "claim": a.thesis, "statistic": a.statistic,
+                     "32 × 32 (this page)": readable(a.value, b.value),
+                     "400 × 300 (the code's)": readable(b.value, a.value), "seeds": seeds})
     return rows
 
 

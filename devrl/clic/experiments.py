@@ -137,7 +137,11 @@ SENSITIVITY = {
                                FIGURES["4.3"] + FIGURES["4.5"]),
     "lp": ({"lp": "code"}, _CLIC_OF("4.4", "4.6")),
     "early_lp": ({"early_lp": "zero"}, _CLIC_OF("4.4", "4.6")),
+    "hidden": ({"hidden": [400, 300]}, FIGURES["4.5"]),
 }
+#: Deviations run on fewer seeds: a run at the code's width 400 × 300 costs ≈ 0.4
+#: core-hours here, ≈ 25 times one at 32 × 32.
+DEVIATION_SEEDS = {"hidden": 3}
 
 
 #: How the sensitivity table names a deviation whose setting's name does not say it:
@@ -151,8 +155,9 @@ def sensitivity_configs(profile: Profile) -> list[tuple[str, dict]]:
             for deviation, (override, names) in SENSITIVITY.items() for name in names]
 
 
-def sensitivity_seeds(profile: Profile) -> int:
-    return min(SENSITIVITY_SEEDS, profile.clic.seeds)
+def sensitivity_seeds(profile: Profile, deviation: str | None = None) -> int:
+    """Seeds per configuration behind ``deviation``'s rows (any deviation's by default)."""
+    return min(DEVIATION_SEEDS.get(deviation, SENSITIVITY_SEEDS), profile.clic.seeds)
 
 
 def sensitivity_results(profile: Profile, store: ResultStore | None = None,
@@ -160,7 +165,8 @@ def sensitivity_results(profile: Profile, store: ResultStore | None = None,
     """``{deviation: {name: runs}}`` for the sensitivity table, each deviation's
     configurations with its other value (computed if missing, in one batch)."""
     return deviation_runs(EXPERIMENT, NUMERICS, train, profile, sensitivity_configs(profile),
-                          sensitivity_seeds(profile), "name", store, device)
+                          lambda deviation: sensitivity_seeds(profile, deviation), "name",
+                          store, device)
 
 
 #: The run the chapter's animation shows (:mod:`devrl.clic.watch`): CLIC taught in Eh.
@@ -177,7 +183,8 @@ def book_configs(profile: Profile) -> list[tuple[dict, int]]:
     """Every configuration the chapter shows at ``profile``, with its number of
     seeds, those behind its sensitivity table, and the animation's run."""
     return ([(make_config(name, profile), profile.clic.seeds) for name in CONFIG_NAMES]
-            + [(config, sensitivity_seeds(profile)) for _, config in sensitivity_configs(profile)]
+            + [(config, sensitivity_seeds(profile, deviation))
+               for deviation, config in sensitivity_configs(profile)]
             + [(watch_config(profile), WATCHED_SEED + 1)])
 
 
