@@ -61,7 +61,7 @@ def test_one_object_at_a_time_or_several(starts, expected):
     closer = tuple(max(0, s - i) for i, s in enumerate(starts))
     clic = [_run(_ramps(starts)) for _ in range(6)] + [_run(_ramps(closer)) for _ in range(4)]
     results = {"E6/CLIC/teaching": clic, "E6/CLIC-RND/teaching": clic}
-    one_at_a_time = claims_4_3(results, "paper")[2]
+    one_at_a_time = claims_4_3(results, "paper")[3]
     assert one_at_a_time.verdict == expected
 
 
@@ -73,9 +73,9 @@ def test_one_object_at_a_time_depends_on_what_counts_as_in_progress():
     results = {"E6/CLIC/teaching": clic, "E6/CLIC-RND/teaching": clic}
     # every seed's share is 1: six 0/1 values, whose Clopper–Pearson interval [0.54, 1]
     # cannot exclude 0.8
-    narrow = claims_4_3(results, "paper")[2]
+    narrow = claims_4_3(results, "paper")[3]
     assert narrow.value == 1.0 and narrow.ci_low == pytest.approx(0.5407, abs=1e-4)
-    wide = claims_4_3(results, "paper", band=(0.05, 0.95))[2]
+    wide = claims_4_3(results, "paper", band=(0.05, 0.95))[3]
     assert wide.verdict == FAILS and wide.value == pytest.approx(34 / 44)
     assert "(0.05 < C_k < 0.95)" in wide.statistic
 
@@ -176,3 +176,15 @@ def test_the_early_benefit_is_judged_over_the_first_100k_steps(rnd_start, early_
     # a run shorter than the window: not testable
     short = {k: [_run(r.curves["competence"][:40], "Eh") for r in v] for k, v in results.items()}
     assert claims_4_6(short, "paper")[0].verdict == NOT_TESTABLE
+
+
+@pytest.mark.parametrize("rnd_order, expected", [((5, 3, 1, 0, 2, 4), HOLDS), ((0, 1, 2, 3, 4, 5), FAILS)])
+def test_clic_follows_the_order_more_strictly_than_clic_rnd_or_not(rnd_order, expected):
+    """CLIC masters the objects nearly in Bob's order (one pair swapped in half the
+    seeds); CLIC-RND in a scrambled order (CLIC ahead) or exactly in it (behind)."""
+    clic = [_run(_staircase((0, 1, 2, 3, 5, 4) if s % 2 else (0, 1, 2, 3, 4, 5), logs=40,
+                            every=5)) for s in range(SEEDS)]
+    rnd = [_run(_staircase(rnd_order, logs=40, every=5)) for _ in range(SEEDS)]
+    results = {"E6/CLIC/teaching": clic, "E6/CLIC-RND/teaching": rnd}
+    strictly = claims_4_3(results, "paper")[1]
+    assert strictly.thesis.startswith("by contrast with CLIC-RND") and strictly.verdict == expected

@@ -158,3 +158,33 @@ def test_less_uncertainty_without_reward_compares_each_trials_distance_to_its_me
     spread = [c for c in claims if c.thesis.startswith("far less uncertainty")]
     assert [c.thesis.rsplit("(", 1)[1] for c in spread] == ["ν = 1)", "ν = 5)", "ν = 10)"]
     assert {c.verdict for c in spread} == {expected} and all(c.n == TRIALS for c in spread)
+
+
+@pytest.mark.parametrize("growing, expected", [(10, HOLDS), (0, "inconclusive")])
+def test_a_growing_interest_is_the_sign_test_over_the_trials_whose_share_moves(growing,
+                                                                               expected):
+    """ν = 0.1: the reward term's share rises from steps 0-200 to 600-800 in
+    ``growing`` of the 12 trials and stays put in the others (tied pairs, no
+    evidence): 10 of 10 untied rise (holds); none moves (no untied pair)."""
+    def trial(t):
+        run = _trial(first=50, q=(0.05, 0.05, 0.9))
+        if t < growing:
+            run.curves["q_terms"][600:] = (0.2, 0.05, 0.75)
+        return run
+    results = {n: [trial(t) for t in range(TRIALS)] for n in FIGURES["2.5"]}
+    grows = next(c for c in claims_2_5(results, "paper") if c.thesis.endswith("grows"))
+    assert grows.verdict == expected and grows.n == TRIALS
+    weak = next(c for c in claims_2_5(results, "paper") if c.thesis.endswith("stays weak"))
+    assert weak.verdict == HOLDS  # the reward term stays below the gaze term's share
+
+
+@pytest.mark.parametrize("tutor_first, expected", [(True, HOLDS), (False, FAILS)])
+def test_the_tutor_makes_the_unrewarded_agent_place_a_block_earlier_or_not(tutor_first,
+                                                                           expected):
+    def discovery(name, t):
+        early = ("/mu1/" in name) == tutor_first
+        return 50 + t if early else 300 + t
+    claims = claims_2_6(_any_results(discovery), "paper")
+    earlier = [c for c in claims if c.thesis.startswith("with a tutor, the task is discovered")]
+    assert len(earlier) == 3 and {c.verdict for c in earlier} == {expected}
+    assert all(c.kind == "censored" and c.n == TRIALS for c in earlier)

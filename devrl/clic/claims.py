@@ -193,6 +193,14 @@ def _mastered_before_shown(runs, objects=slice(3, 6)) -> np.ndarray:
     return ((mastered < shown) & (mastered < logs)).sum(-1).astype(float)
 
 
+ONE_AT_A_TIME = "CLIC learns almost always one object at a time"
+NO_SPEED_UP = "following Bob's order gives no global speed-up in E6"
+
+
+def _index(claims: list[Claim], thesis: str) -> int:
+    return next(i for i, c in enumerate(claims) if c.thesis == thesis)
+
+
 def claims_4_3(results, profile, band=BAND, margin=MARGIN) -> list[Claim]:
     """Figure 4.3: following a teaching Bob in E6."""
     rnd, clic = results["E6/CLIC-RND/teaching"], results["E6/CLIC/teaching"]
@@ -204,6 +212,11 @@ def claims_4_3(results, profile, band=BAND, margin=MARGIN) -> list[Claim]:
                      "CLIC: Kendall τ(mastery time, object order) (> 0.5)", estimate,
                      note, "greater", profile,
                      len(kept_tau), threshold=0.5)]
+    both = _kept_pairs(tau, _order_agreement(rnd))
+    estimate, note = _paired(*both, unit="seeds where both master an object before another")
+    claims.append(_claim("4.3", "by contrast with CLIC-RND, CLIC strictly follows the "
+                         "curriculum taught by Bob", "Kendall τ(mastery time, object order): "
+                         "CLIC − CLIC-RND", estimate, note, "greater", profile, len(both[0])))
     early = _mastered_before_shown(rnd), _mastered_before_shown(clic)
     estimate, note = sign(*early)
     mean_gap = float(np.mean(early[0] - early[1]))
@@ -215,11 +228,11 @@ def claims_4_3(results, profile, band=BAND, margin=MARGIN) -> list[Claim]:
     share = _one_at_a_time(clic, band)
     kept = share[~np.isnan(share)]
     estimate, note = _mean(kept)
-    claims.append(_claim("4.3", "CLIC learns almost always one object at a time",
+    claims.append(_claim("4.3", ONE_AT_A_TIME,
                          f"CLIC: share of the logs with an object in progress ({band[0]:g} < C_k "
                          f"< {band[1]:g}) at which only one is (> 0.8)", estimate, note,
                          "greater", profile, len(kept), threshold=0.8))
-    claims.append(_claim("4.3", "following Bob's order gives no global speed-up in E6",
+    claims.append(_claim("4.3", NO_SPEED_UP,
                          f"mean C(k) over the run: CLIC − CLIC-RND (≈ 0 ± {margin:g})",
                          *_paired(area(clic), area(rnd)), "equivalent", profile, n, margin=margin))
     return claims
@@ -416,10 +429,11 @@ def analysis_rows(results, profile) -> list[dict]:
     ends of its range (:data:`BANDS`, :data:`EARLY_WINDOWS`, :data:`MARGINS`)."""
     rows = []
     default_43, default_44 = claims_4_3(results, profile), claims_4_4(results, profile)
+    one, speed = (_index(default_43, t) for t in (ONE_AT_A_TIME, NO_SPEED_UP))
     for band in BANDS:
         other = claims_4_3(results, profile, band=band)
         rows += table_rows(f"analysis: “in progress” {BAND[0]:g}–{BAND[1]:g} → {band[0]:g}–{band[1]:g}",
-                           [(default_43[2], other[2])])
+                           [(default_43[one], other[one])])
     rows += table_rows(f"analysis: “once O1 is mastered” {AFTER_MASTERY['mastery']} → "
                        f"{AFTER_MASTERY['last 100K']}",
                        [(claims_4_5(results, profile)[-1],
@@ -433,7 +447,7 @@ def analysis_rows(results, profile) -> list[dict]:
         other_43, other_44 = claims_4_3(results, profile, margin=margin), claims_4_4(
             results, profile, margin=margin)
         rows += table_rows(f"analysis: margin of “≈ 0” ±{MARGIN:g} → ±{margin:g}",
-                           [(default_43[3], other_43[3]), (default_44[0], other_44[0])])
+                           [(default_43[speed], other_43[speed]), (default_44[0], other_44[0])])
     return rows
 
 

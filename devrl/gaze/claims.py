@@ -83,6 +83,13 @@ def discovery_step(runs) -> np.ndarray:
     return np.where(rewarded.any(1), rewarded.argmax(1) + 1, np.inf)
 
 
+def first_placement(runs) -> np.ndarray:
+    """Per trial, the step of its first block put in a box (the task, in the
+    unrewarded trials of Figure 2.6); inf if none (censored)."""
+    placed = stacked(runs, "placement") != 0
+    return np.where(placed.any(1), placed.argmax(1) + 1, np.inf)
+
+
 def crossing_step(runs, measure: str = "window") -> np.ndarray:
     """Per trial, steps after the switch until it does OPPOSITE more often than
     MATCHING (:data:`CROSSING_MEASURES`); the OPPOSITE phase's length if never.
@@ -212,6 +219,11 @@ def claims_2_5(results, profile, continuous: float = CONTINUOUS) -> list[Claim]:
         ("with ν = 0.1 the gaze term dominates throughout",
          "ν = 0.1, per trial: the smallest share of the gaze term over the eight 100-step "
          "windows (> 0.5)"),
+        ("with ν = 0.1 the interest for the task grows",
+         "ν = 0.1: share of the trials whose reward term's share differs between steps 0-200 "
+         "and 600-800 in which it is larger at 600-800 (> 0.5)"),
+        ("with ν = 0.1 the interest for the task stays weak",
+         "ν = 0.1: share of the reward term − share of the gaze term, steps 600-800"),
         ("with ν = 10 novelty plays the main role at the very beginning",
          "ν = 10: share of novelty over the first 80 steps (> 0.5)"),
         ("with ν = 10 novelty then gives way to the environment reward when it is discovered",
@@ -232,6 +244,11 @@ def claims_2_5(results, profile, continuous: float = CONTINUOUS) -> list[Claim]:
             - _term_share(results[high], "novelty", LATE_START, THESIS_STEPS))[found]
     values = [
         (_window_shares(results[low], "gaze").min(1), "greater", dict(threshold=0.5)),
+        ((_term_share(results[low], "reward", LATE_START, THESIS_STEPS),
+          _term_share(results[low], "reward", 0, THESIS_STEPS - LATE_START)), "greater",
+         dict(threshold=0.5)),
+        (_term_share(results[low], "reward", LATE_START, THESIS_STEPS)
+         - _term_share(results[low], "gaze", LATE_START, THESIS_STEPS), "less", {}),
         (_term_share(results[high], "novelty", 0, EARLY_END), "greater", dict(threshold=0.5)),
         (late, "greater", {}),
         (_term_share(results[high], "gaze", 0, THESIS_STEPS), "equivalent",
@@ -240,7 +257,11 @@ def claims_2_5(results, profile, continuous: float = CONTINUOUS) -> list[Claim]:
     ]
     claims = []
     for (thesis, statistic), (x, direction, bounds) in zip(specs, values):
-        estimate, note = interval("t", x, unit="trials")
+        if isinstance(x, tuple):  # paired values mostly equal: the sign test
+            estimate, note = sign(*x, "trials")
+            x = x[0]
+        else:
+            estimate, note = interval("t", x, unit="trials")
         if x is late:
             note += f" (the {found.sum()} of {len(found)} that found the task by step 600)"
         claims.append(_claim("2.5", thesis, statistic, estimate, note, direction, profile, len(x),
@@ -265,6 +286,10 @@ def claims_2_6(results, profile, nu_reward: float = 5) -> list[Claim]:
         specs.append(("learning without external reward remains less efficient than with it",
                       f"blocks put in boxes ×100 by step 800, ν = {nu_reward:g}, μ = 1: "
                       "R = 0 − R = 100", "less"))
+    earlier = [(f"with a tutor, the task is discovered earlier without reward ({_nu(n)})",
+                "share of the trial pairs whose order is known where μ = 1 puts a block in a box "
+                f"first (a trial that never does is censored at step 800), {_nu(n)} (> 0.5)")
+               for n in _pick(names, mu=1.0)]
     twins = [(n, n.replace("/R0/", "/R100/")) for n in _pick(names, mu=1.0)
              if n.replace("/R0/", "/R100/") in results]
     spread = [(f"far less uncertainty in the end-results without external reward ({_nu(n)})",
@@ -273,7 +298,7 @@ def claims_2_6(results, profile, nu_reward: float = 5) -> list[Claim]:
                "μ = 1 (> 0.5)") for n, _ in twins]
     if steps < THESIS_STEPS:
         return [_untestable("2.6", thesis, statistic, profile, THESIS_STEPS, steps)
-                for thesis, statistic, *_ in specs + spread]
+                for thesis, statistic, *_ in specs + earlier + spread]
     final = {n: _final(accumulated_placements(results[n])) for n in list(results)
              if n in names or n == rewarded or n in dict(twins).values()}
     pairs = [(n, n.replace("mu1", "mu0"), "paired_t") for n in _pick(names, mu=1.0)]
@@ -287,6 +312,11 @@ def claims_2_6(results, profile, nu_reward: float = 5) -> list[Claim]:
             note += f"; IQRs {_iqr(final[a])} and {_iqr(final[b])}"
         claims.append(_claim("2.6", thesis, statistic, estimate, note, direction, profile,
                              len(final[a])))
+    for (thesis, statistic), tutor in zip(earlier, _pick(names, mu=1.0)):
+        first = [first_placement(results[n]) for n in (tutor, tutor.replace("mu1", "mu0"))]
+        estimate, note = first_event(*first, np.inf, "pairs of trials")
+        claims.append(_claim("2.6", thesis, statistic, estimate, note, "greater", profile,
+                             len(first[0]), threshold=0.5))
     for (thesis, statistic), (calm, rewarded_twin) in zip(spread, twins):
         estimate, note = sign(_deviation(final[rewarded_twin]), _deviation(final[calm]),
                               "trials paired by generator")
