@@ -142,6 +142,9 @@ SENSITIVITY = {
 #: Deviations run on fewer seeds: a run at the code's width 400 × 300 costs ≈ 0.4
 #: core-hours here, ≈ 25 times one at 32 × 32.
 DEVIATION_SEEDS = {"hidden": 3}
+#: Deviations run at some profiles only: the width at the thesis protocol (and at
+#: smoke, which runs every path of the page), not at the laptop-sized `small`.
+DEVIATION_PROFILES = {"hidden": ("smoke", "paper")}
 
 
 #: How the sensitivity table names a deviation whose setting's name does not say it:
@@ -152,7 +155,9 @@ SENSITIVITY_LABELS = {"reward": "Q-values start at −100 (the code's initq; rew
 def sensitivity_configs(profile: Profile) -> list[tuple[str, dict]]:
     """(deviation, config) of every run behind the sensitivity table."""
     return [(deviation, make_config(name, profile, **override))
-            for deviation, (override, names) in SENSITIVITY.items() for name in names]
+            for deviation, (override, names) in SENSITIVITY.items()
+            if profile.name in DEVIATION_PROFILES.get(deviation, (profile.name,))
+            for name in names]
 
 
 def sensitivity_seeds(profile: Profile, deviation: str | None = None) -> int:
