@@ -424,3 +424,22 @@ def test_the_books_committed_claims_have_distinct_ids():
     from pathlib import Path
     claims = read_claims(Path(__file__).resolve().parent.parent / "claims.json")
     assert len({c.id for c in claims}) == len(claims)
+
+
+def test_no_committed_claim_has_an_interval_outside_its_statistics_support():
+    """The book's claims.json: every interval of a share (Clopper–Pearson: of trials,
+    of pairs, of untied pairs) lies in [0, 1], and so does every interval of a mean
+    of values in [0, 1]; every claim names its measured kind and method."""
+    import json
+
+    from devrl.provenance import REPO_ROOT
+    claims = json.loads((REPO_ROOT / "claims.json").read_text())
+    judged = [c for c in claims if c["verdict"] != "not testable at this profile"]
+    assert judged and all(c["kind"] and c["method"] for c in judged)
+    for c in judged:
+        one_sample_rate = c["method"] in ("t", "sign-test interval of the median") and c[
+            "kind"] in ("rate", "near_bound", "binary")
+        if "Clopper" in c["method"] or c["method"] == "sign test" or one_sample_rate:
+            assert 0.0 <= c["ci_low"] <= c["ci_high"] <= 1.0, c["id"]
+        assert c["robustness"] in ("robust", "fragile", "one analysis"), c["id"]
+        assert set(c["adjusted"]) == {"Holm", "BH"}, c["id"]
