@@ -11,13 +11,14 @@ numerics version never finds a stale result; a refactor that changes no number
 keeps every result.
 
 Both files are written to a temporary name and renamed into place, curves
-first, record last: a run counts as finished exactly when its record exists, so
-a process killed at any instant leaves either a finished run or nothing (a
-stray temporary file at most, which is ignored and swept on the next compute).
-Loading verifies the checksum: a truncated, emptied or altered curves file, an
-unreadable record or a record without its curves is reported with its path and
-recomputed, or, in strict mode (``DEVRL_STRICT=1``), an error naming every bad
-file before anything is computed.
+first, record last: a run counts as stored exactly when its record exists, so a
+process killed at any instant leaves either a stored run or an interrupted write
+(a stray temporary file, or curves without their record), which reads as absent,
+never as corrupt, and is swept on the next compute. Loading verifies the
+checksum: a truncated, emptied or altered curves file, an unreadable record or a
+record without its curves is reported with its path and recomputed, or, in
+strict mode (``DEVRL_STRICT=1``), an error naming every bad file before anything
+is computed.
 
 A batch that takes long can keep a checkpoint while it computes, in
 ``<root>/<experiment>/<profile>/.checkpoints/<batch hash>-n<numerics>.pt``,
@@ -130,9 +131,8 @@ class ResultStore:
         """Run ``run`` as stored: its result, why it cannot be served, or None if absent."""
         directory = self.config_dir(experiment, profile, config, numerics)
         record_path, curves_path = directory / f"run_{run}.json", directory / f"run_{run}.npz"
-        if not record_path.exists():
-            return Corrupt(record_path, "record missing beside its curves file") \
-                if curves_path.exists() else None
+        if not record_path.exists():  # never stored, or a write interrupted before its record
+            return None
         try:
             record = json.loads(record_path.read_text())
             expected = record["curves_sha256"]
@@ -208,6 +208,10 @@ class ResultStore:
             self._check_committed_code(profile)
         for i in sorted({i for i, _ in missing}):
             sweep_temporary(self.config_dir(experiment, profile, configs[i], numerics))
+        for i, r in missing:  # curves whose record was never written: an interrupted store
+            directory = self.config_dir(experiment, profile, configs[i], numerics)
+            if not (directory / f"run_{r}.json").exists():
+                (directory / f"run_{r}.npz").unlink(missing_ok=True)
         size = check_int("batch_size", batch_size or max(len(missing), 1), low=1)
         checkpoint_for = (functools.partial(self.checkpoint_path, experiment, profile,
                                             numerics=numerics) if checkpoints else None)

@@ -50,17 +50,17 @@ def _flip_a_byte(d):
     return d / "run_1.npz"
 
 
-def _delete_the_record(d):
-    (d / "run_1.json").unlink()
-    return d / "run_1.json"
-
-
 def _garble_the_record(d):
     (d / "run_1.json").write_text('{"config": ')
     return d / "run_1.json"
 
 
-CORRUPTIONS = [_truncate, _empty, _flip_a_byte, _delete_the_record, _garble_the_record]
+def _delete_the_curves(d):
+    (d / "run_1.npz").unlink()
+    return d / "run_1.npz"
+
+
+CORRUPTIONS = [_truncate, _empty, _flip_a_byte, _garble_the_record, _delete_the_curves]
 
 
 @pytest.mark.parametrize("corrupt", CORRUPTIONS)
@@ -87,6 +87,41 @@ def test_strict_mode_names_every_bad_file_before_any_compute(tmp_path, corrupt, 
         ResultStore(tmp_path).get_or_compute("toy", "smoke", CONFIG, range(3), compute, numerics=1)
     assert compute.calls == []
     assert all(str(path) in str(error.value) for path in bad)
+
+
+@pytest.mark.parametrize("killed_at", ["curves written", "curves half-renamed"])
+def test_a_store_killed_between_its_two_files_leaves_no_corrupt_run(tmp_path, monkeypatch,
+                                                                    capsys, killed_at):
+    """A process killed after the curves file is in place but before its record
+    is (or while the curves' temporary file is still there): the run reads as
+    absent, not corrupt, strict mode does not refuse, the rerun computes it once,
+    sweeps the leftovers, and stores what an uninterrupted run stores."""
+    reference, directory = _stored(tmp_path / "reference")
+    expected = {p.name: p.read_bytes() for p in directory.glob("run_*.npz")}
+    store, writes = ResultStore(tmp_path / "killed"), []
+
+    def dying(path, write):
+        writes.append(path.name)
+        if path.suffix == ".json" and path.name == "run_1.json":
+            if killed_at == "curves half-renamed":
+                (path.parent / ".tmp-run_1.npz").write_bytes(b"partial")
+            raise KeyboardInterrupt  # the process dies here
+        return real(path, write)
+    real = store_module.atomic_write
+    monkeypatch.setattr(store_module, "atomic_write", dying)
+    with pytest.raises(KeyboardInterrupt):
+        store.get_or_compute("toy", "smoke", CONFIG, range(3), Counting(), numerics=1)
+    monkeypatch.setattr(store_module, "atomic_write", real)
+    killed = store.config_dir("toy", "smoke", CONFIG, 1)
+    assert (killed / "run_1.npz").exists() and not (killed / "run_1.json").exists()
+    assert store.read("toy", "smoke", CONFIG, 1, 1) is None  # absent, not corrupt
+    monkeypatch.setenv("DEVRL_STRICT", "1")  # strict refuses corruption, not interruption
+    compute = Counting()
+    ResultStore(tmp_path / "killed").get_or_compute("toy", "smoke", CONFIG, range(3), compute,
+                                                    numerics=1)
+    assert compute.calls == [[1, 2]] and "corrupt" not in capsys.readouterr().err
+    assert {p.name: p.read_bytes() for p in killed.glob("run_*.npz")} == expected
+    assert not list(killed.glob(".tmp*"))
 
 
 def test_the_record_holds_the_checksum_of_its_curves_file(tmp_path):
