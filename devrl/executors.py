@@ -125,6 +125,33 @@ def _ray():
     return ray
 
 
+#: Seconds a cluster's address has to answer before it is refused.
+ADDRESS_TIMEOUT = 3.0
+
+
+def check_address(address: str) -> str:
+    """``address`` (``host:port`` or ``ray://host:port``; ``auto`` and ``local``
+    name no host) if its host resolves and its port accepts a connection within
+    :data:`ADDRESS_TIMEOUT` seconds; otherwise a :class:`ParameterError` naming
+    it, before Ray is asked to connect (which retries a dead address for minutes)."""
+    import socket
+
+    if address in ("auto", "local"):
+        return address
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    if not host or not port.isdigit():
+        raise ParameterError(f"address={address!r} is not host:port (e.g. 10.0.0.5:6379)")
+    try:
+        socket.create_connection((host, int(port)), timeout=ADDRESS_TIMEOUT).close()
+    except socket.gaierror:
+        raise ParameterError(f"address={address!r}: host {host!r} does not resolve") from None
+    except OSError as error:
+        raise ParameterError(f"address={address!r}: nothing answers at port {port} within "
+                             f"{ADDRESS_TIMEOUT:g} s ({error.strerror or error}): is the "
+                             "cluster's head running?") from None
+    return address
+
+
 class RayExecutor:
     """Every batch as a Ray task on one CPU (and one GPU when its device
     is CUDA), batches split while workers would stay idle; a task whose worker
@@ -135,6 +162,9 @@ class RayExecutor:
     name = "ray"
 
     def __init__(self, address: str | None = None, retries: int = 3):
+        address = address or os.environ.get(ADDRESS_ENV)
+        if address:
+            check_address(address)
         self.ray = _ray()
         self.retries = check_int("retries", retries, low=0)
         if self.ray.is_initialized():
@@ -198,5 +228,8 @@ def get_executor(name: str | None = None, address: str | None = None):
     """The executor ``name`` (else ``$DEVRL_EXECUTOR``, else local)."""
     name = check_choice("executor", name or os.environ.get(EXECUTOR_ENV) or "local", EXECUTORS)
     if name == "local":
+        if address:
+            raise ParameterError(f"address={address!r} is for the ray executor; the local one "
+                                 "computes in this process (add --executor ray)")
         return LocalExecutor()
     return RayExecutor(address or os.environ.get(ADDRESS_ENV))

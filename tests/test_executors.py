@@ -235,3 +235,23 @@ def test_a_batch_that_always_fails_ends_with_an_error_naming_it(ray_cluster, tmp
         store.get_or_compute_many("toy", "smoke", CONFIGS[:1], range(1), ray_tasks.always_fails,
                                   1, executor=RayExecutor(retries=1))
     assert not list(tmp_path.rglob("run_*.json"))
+
+
+@pytest.mark.parametrize("address, says", [
+    ("127.0.0.1:1", "nothing answers at port 1"), ("nohost.invalid:6379", "does not resolve"),
+    ("not-a-host", "is not host:port")])
+def test_a_bad_or_dead_cluster_address_is_one_error_line_in_seconds(address, says, capsys):
+    import time
+
+    from devrl.cli import main
+    started = time.monotonic()
+    assert main(["regenerate", "--executor", "ray", "--address", address, "--dry-run"]) == 2
+    assert time.monotonic() - started < 30  # Ray itself retries a dead address for minutes
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: address=") and says in err[0]
+
+
+def test_an_address_with_the_local_executor_is_an_error_not_ignored(capsys):
+    from devrl.cli import main
+    assert main(["regenerate", "--address", "127.0.0.1:6379", "--dry-run"]) == 2
+    assert "is for the ray executor" in capsys.readouterr().err
