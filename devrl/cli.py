@@ -308,8 +308,48 @@ def decide(args) -> int:
     return 1 if regenerate(plan.profile.name, [claim.chapter], None, args.results) else 0
 
 
+def _stopped(error: BaseException, args) -> int:
+    """A run that stopped on a fault: one line for what failed, one for what is kept
+    and how to continue; the traceback in a log file whose path is printed."""
+    import tempfile
+    import traceback
+
+    from devrl.status import survey
+    from devrl.store import ResultStore
+
+    log = Path(tempfile.mkstemp(prefix="devrl-", suffix=".log")[1])
+    log.write_text("".join(traceback.format_exception(error)))
+    what = "stopped (Ctrl-C)" if isinstance(error, KeyboardInterrupt) else (
+        f"{type(error).__name__}: {str(error).splitlines()[0] if str(error) else ''}")
+    kept = []
+    try:
+        for chapter in _chapters(getattr(args, "chapter", None)):
+            status = survey(chapter, resolve_profile(getattr(args, "profile", None), chapter),
+                            ResultStore(getattr(args, "results", None)))
+            kept.append(f"chapter {chapter}: {status.stored} runs stored, "
+                        f"{status.to_compute} to compute")
+    except Exception:  # noqa: BLE001 — the store itself may be what failed: say nothing of it
+        kept = []
+    again = "python -m devrl " + " ".join(args.argv if args.argv is not None else sys.argv[1:])
+    print(f"error: {what}", file=sys.stderr)
+    print(("; ".join(kept) + "; " if kept else "") + f"every stored run is kept: `{again}` "
+          f"continues. Traceback: {log}", file=sys.stderr)
+    return 130 if isinstance(error, KeyboardInterrupt) else 1
+
+
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
+    args.argv = argv
+    try:
+        return _main(args)
+    except ParameterError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    except (KeyboardInterrupt, Exception) as error:  # noqa: BLE001 — every fault ends in two lines
+        return _stopped(error, args)
+
+
+def _main(args) -> int:
     try:
         if args.command == "fingerprint":
             return 1 if fingerprints(args.experiment, args.record) else 0

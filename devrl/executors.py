@@ -208,8 +208,13 @@ class RayExecutor:
                     try:
                         curves, context = ray.get(done)
                     except Exception as error:  # on every try: a task error or a lost worker
-                        raise BatchFailed(f"{task.describe()} failed on {self.retries + 1} "
-                                          f"tries:\n{_traceback(error)}") from None
+                        # a task's own error is retried; a lost worker or cluster may not be
+                        how = (f"failed on {self.retries + 1} tries"
+                               if isinstance(error, ray.exceptions.RayTaskError) else
+                               f"was lost ({type(error).__name__}: the worker or the cluster "
+                               "went away)")
+                        raise BatchFailed(f"{task.describe()} {how}:\n{_traceback(error)}"
+                                          ) from None
                     bar.update(len(task.pairs))
                     yield Finished(task, curves, context)
         finally:  # stopped (Ctrl-C, an error): what came back is stored, the rest cancelled

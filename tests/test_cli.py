@@ -85,3 +85,23 @@ def test_thesis_figures_are_quoted_with_their_section_and_the_books_own_are_not(
                               "task-oriented exploration)\n")
     assert "Performances are best for $\\mu = 1$ and $\\nu = 10$." in caption
     assert thesis_caption("2.3_planners") is None
+
+
+def test_a_fault_during_a_run_ends_in_two_lines_and_a_log(tmp_path, monkeypatch, capsys):
+    """A failure the command cannot recover from (here the store's disk failing
+    while the status is read) ends in one line saying what failed and one saying
+    what is kept and how to continue, with the traceback in a log file: exit 1."""
+    from devrl import cli
+
+    def full_disk(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+    monkeypatch.setattr(cli, "print_status", full_disk)
+    code = cli.main(["regenerate", "--profile", "smoke", "--chapter", "2", "--results",
+                     str(tmp_path), "--dry-run"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 1 and len(err) == 2
+    assert err[0] == "error: OSError: [Errno 28] No space left on device"
+    assert "chapter 2: 0 runs stored" in err[1] and "every stored run is kept" in err[1]
+    assert "`python -m devrl regenerate --profile smoke --chapter 2" in err[1]
+    log = err[1].rsplit("Traceback: ", 1)[1]
+    assert "No space left on device" in open(log).read()
