@@ -31,11 +31,13 @@ def machine_label(machine: dict) -> str:
 
 
 def compute_label(records: list[dict]) -> str:
-    """The records' summed wall time; a run resumed from a checkpoint recorded the
-    wall time of its last process only, so the sum is a lower bound and says so."""
-    total = duration(sum(r["wall_time_s"] for r in records))
-    resumed = sum(bool(r["resumed"]) for r in records)
-    return f"≥ {total} ({resumed} resumed: their last process only)" if resumed else total
+    """The records' summed compute time: every process's for a run resumed from a
+    checkpoint whose record has it (``compute_time_s``); one stored before records
+    kept it holds its last process's only, so the sum is then a lower bound and
+    says so."""
+    total = duration(sum(r.get("compute_time_s", r["wall_time_s"]) for r in records))
+    partial = sum(bool(r["resumed"]) and "compute_time_s" not in r for r in records)
+    return f"≥ {total} ({partial} resumed: their last process only)" if partial else total
 
 
 def appendix(chapters: dict[int, str], store: ResultStore) -> str:

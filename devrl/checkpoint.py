@@ -10,6 +10,7 @@ for bit.
 
 from __future__ import annotations
 
+import json
 import time
 from pathlib import Path
 
@@ -32,7 +33,8 @@ class Checkpointer:
 
     def __init__(self, path: Path | None, every: float = SAVE_EVERY):
         self.path, self.every = path, every
-        self.last = time.monotonic()
+        self.last = self.began = time.monotonic()
+        self.before = elapsed_before(path)
 
     def resume(self, batch) -> None:
         if self.path is not None and self.path.exists():
@@ -49,6 +51,21 @@ class Checkpointer:
             saved = {"device": _device_type(batch), "state": batch.state_dict()}
             atomic_write(self.path, lambda handle: torch.save(saved, handle))
             self.last = time.monotonic()
+            spent = json.dumps({"elapsed_s": self.before + self.last - self.began}).encode()
+            atomic_write(elapsed_path(self.path), lambda handle: handle.write(spent))
+
+
+def elapsed_path(path: Path) -> Path:
+    """Where a checkpoint keeps the compute time its batch had spent when it was
+    saved (beside it, small, so that it is read without loading the checkpoint)."""
+    return Path(path).with_suffix(".elapsed.json")
+
+
+def elapsed_before(path: Path | None) -> float:
+    """Seconds a batch had computed up to its checkpoint at ``path`` (0 without one)."""
+    if path is None or not Path(path).exists() or not elapsed_path(path).exists():
+        return 0.0
+    return float(json.loads(elapsed_path(path).read_text())["elapsed_s"])
 
 
 def _device_type(batch) -> str:

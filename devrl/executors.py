@@ -77,7 +77,7 @@ class Finished:
 
     task: BatchTask
     curves: list
-    context: dict  # wall (s), resumed, device, machine
+    context: dict  # wall (s, this process), compute (s, every process), resumed, device, machine
 
 
 def execute(compute, pairs, device, checkpoint):
@@ -85,16 +85,20 @@ def execute(compute, pairs, device, checkpoint):
     from devrl import provenance
     from devrl.device import describe_device, one_thread
 
+    from devrl.checkpoint import elapsed_before
+
     began = time.perf_counter()
     extra = {} if checkpoint is None else {"checkpoint": Path(checkpoint)}
     resumed = checkpoint is not None and Path(checkpoint).exists()
+    before = elapsed_before(None if checkpoint is None else Path(checkpoint))
     with one_thread():
         curves = compute(list(pairs), device, **extra)
         described = (describe_device(device) if device is not None else
                      {"type": "cpu", "backend": "numpy"})
     if len(curves) != len(pairs):
         raise RuntimeError(f"compute returned {len(curves)} runs for {len(pairs)} requested")
-    return curves, {"wall": time.perf_counter() - began, "resumed": resumed,
+    wall = time.perf_counter() - began
+    return curves, {"wall": wall, "compute": before + wall, "resumed": resumed,
                     "device": described, "machine": provenance.machine()}
 
 

@@ -231,7 +231,10 @@ class ResultStore:
                for key, (config, run), curves in zip(done.task.keys, done.task.pairs,
                                                       done.curves)}
         if done.task.checkpoint is not None:
+            from devrl.checkpoint import elapsed_path  # torch: only where checkpoints are kept
+
             done.task.checkpoint.unlink(missing_ok=True)
+            elapsed_path(done.task.checkpoint).unlink(missing_ok=True)
         return out
 
     def checkpoint_path(self, experiment: str, profile: str, pairs, numerics: int) -> Path:
@@ -295,7 +298,9 @@ class ResultStore:
             "device": context["device"],
             "wall_time_s": context["wall"] / context["batch"],
             "batch_wall_time_s": context["wall"],
-            # resumed from a checkpoint: the wall times count this last process only
+            # resumed from a checkpoint: the wall times count this last process only,
+            # the compute time every process up to the checkpoint it resumed from too
+            "compute_time_s": context.get("compute", context["wall"]) / context["batch"],
             "resumed": context["resumed"],
             "runs_in_batch": context["batch"],
             "finished_at": datetime.now(timezone.utc).isoformat(timespec="seconds"),

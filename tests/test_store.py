@@ -179,3 +179,43 @@ def test_the_record_names_the_cpu_and_torchs_kernels(tmp_path):
     machine = result.record["machine"]
     assert machine["torch_cpu_capability"] == torch.backends.cpu.get_cpu_capability()
     assert machine["cpu"] == provenance.cpu_model()
+
+
+def test_a_resumed_batchs_record_carries_the_compute_time_of_every_process(tmp_path):
+    """A batch killed after computing 100 s (its checkpoint says so) and resumed:
+    its record's compute time counts those 100 s and this process's; its wall
+    time this process's only; the checkpoint and its time file go once stored."""
+    from devrl.checkpoint import elapsed_path
+    store = ResultStore(tmp_path)
+    path = store.checkpoint_path("toy", "smoke", [(CONFIG, 0), (CONFIG, 1)], 1)
+    path.parent.mkdir(parents=True)
+    path.write_text("progress")
+    elapsed_path(path).write_text('{"elapsed_s": 100.0}')
+
+    def compute(pairs, device, checkpoint):
+        return [{"curve": np.zeros(2)} for _ in pairs]
+    store.get_or_compute_many("toy", "smoke", [CONFIG], [0, 1], compute, 1, checkpoints=True)
+    record = store.load("toy", "smoke", CONFIG, 1, 0).record
+    assert record["resumed"] is True and record["wall_time_s"] < 5.0
+    assert 50.0 <= record["compute_time_s"] < 55.0  # (100 s + this process's) over 2 runs
+    assert not path.exists() and not elapsed_path(path).exists()
+
+
+def test_a_checkpointer_saves_the_time_spent_and_adds_it_on_resume(tmp_path, monkeypatch):
+    """Saved after 30 s of a first process and 20 s of a second resuming it: the
+    time file says 30, then 50."""
+    import torch
+
+    import devrl.checkpoint as checkpoint
+    from devrl.runner import Batch
+
+    class Toy(Batch):
+        def __init__(self):
+            self.device = torch.device("cpu")
+    clock = iter([0.0, 30.0, 30.0, 100.0, 120.0, 120.0])  # start, due?, saved; twice
+    monkeypatch.setattr(checkpoint.time, "monotonic", lambda: next(clock))
+    path = tmp_path / "c.pt"
+    checkpoint.Checkpointer(path, every=0.0).save_if_due(Toy())  # started at 0, saved at 30
+    assert checkpoint.elapsed_before(path) == 30.0
+    checkpoint.Checkpointer(path, every=0.0).save_if_due(Toy())  # resumed at 100, saved at 120
+    assert checkpoint.elapsed_before(path) == 50.0
