@@ -95,28 +95,44 @@ def survey(chapter: int, profile: Profile, store: ResultStore) -> ChapterStatus:
     return status
 
 
+def _rate(record: dict) -> tuple[int, float] | None:
+    """(runs in its batch, seconds per agent-step) of a stored record; None for a
+    resumed run whose record kept its last process only (its time is partial)."""
+    if record.get("resumed") and "compute_time_s" not in record:
+        return None
+    batch = record.get("runs_in_batch", 1)
+    seconds = record.get("compute_time_s", record["wall_time_s"]) * batch
+    return batch, seconds / (record["config"]["steps"] * batch)
+
+
 def estimate(store: ResultStore, experiment: str, profile: str, configs: list[dict]):
-    """Seconds to compute one run of each of ``configs``, per device type, from the
-    experiment's stored records (any profile, any numerics version): a run of the
-    same configuration if there is one, else the mean time per step of the
-    profile's runs, else of all runs, times the configuration's steps."""
-    records = defaultdict(list)  # device type -> (config hash, profile, seconds per step)
+    """Seconds to compute one run of each of ``configs`` (as one batch), per device
+    type, from the experiment's stored records (any profile, any numerics version):
+    the seconds per agent-step of the stored batches nearest in size to this one
+    (a one-run batch pays its start-up alone), of the same configuration if there
+    is one, else of the profile's runs, else of all, times the steps to compute."""
+    records = defaultdict(list)  # device type -> (config hash, profile, batch, s per agent-step)
     for path in (store.root / experiment).glob("*/*/run_*.json"):
         try:
             r = json.loads(path.read_text())
-            records[r["device"]["type"]].append(
-                (r["config_hash"], r["profile"], r["wall_time_s"] / r["config"]["steps"]))
+            rate = _rate(r)
+            if rate is not None:
+                records[r["device"]["type"]].append((r["config_hash"], r["profile"], *rate))
         except (OSError, ValueError, KeyError, TypeError, ZeroDivisionError):
             continue  # a corrupt record tells no time
+    size = len(configs)
     totals = {}
     for device, rows in sorted(records.items()):
         total = 0.0
         for config in configs:
             key = stable_hash(config)
-            rates = ([rate for h, _, rate in rows if h == key]
-                     or [rate for _, p, rate in rows if p == profile]
-                     or [rate for _, _, rate in rows])
-            total += float(np.mean(rates)) * config["steps"]
+            found = ([(b, rate) for h, _, b, rate in rows if h == key]
+                     or [(b, rate) for _, p, b, rate in rows if p == profile]
+                     or [(b, rate) for _, _, b, rate in rows])
+            nearest = min(abs(np.log(b / size)) for b, _ in found)
+            total += float(np.mean([rate for b, rate in found
+                                    if abs(np.log(b / size)) == nearest])) * config["steps"]
         totals[device] = total
     count = sum(map(len, records.values()))
-    return totals, f"from the wall times of {count} stored {experiment} runs"
+    return totals, (f"from the agent-step rates of {count} stored {experiment} runs, in "
+                    f"batches nearest to {size} runs")

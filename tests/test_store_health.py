@@ -175,7 +175,7 @@ def test_status_counts_stored_stale_corrupt_and_missing_runs_and_estimates_their
     store.get_or_compute_many("abcl", "smoke", [random], [0], fake, abcl.NUMERICS - 1)
     for path in tmp_path.rglob("run_*.json"):
         record = json.loads(path.read_text())
-        path.write_text(json.dumps(dict(record, wall_time_s=60.0)))
+        path.write_text(json.dumps(dict(record, wall_time_s=60.0, compute_time_s=60.0)))
     bad = _flip_a_byte(store.config_dir("abcl", "smoke", baseline, abcl.NUMERICS))
 
     status = survey(3, profile, store)
@@ -183,3 +183,31 @@ def test_status_counts_stored_stale_corrupt_and_missing_runs_and_estimates_their
     assert status.to_compute == 12 and status.corrupt[0].path == bad
     assert status.estimate == {"cpu": pytest.approx(12 * 60.0)}
     assert "12 to compute, ≈ 12 min on cpu" in status.summary() and str(bad) in status.summary()
+
+
+def test_the_estimate_uses_the_rate_of_batches_of_the_size_to_compute(tmp_path):
+    """Stored: one run alone at 1 s a step (its start-up is all its own), four in
+    a batch at 0.1 s an agent-step. Four runs to compute are estimated at the
+    four-run batch's rate; one run at the lone run's; a resumed record that kept
+    its last process only tells no rate."""
+    from devrl.status import estimate
+    store = ResultStore(tmp_path)
+
+    def fake(specs, device):
+        return [{"curve": np.zeros(2)} for _ in specs]
+    alone, batched, resumed = ({"root_seed": s, "steps": 100} for s in (1, 2, 3))
+    store.get_or_compute_many("toy", "smoke", [alone], [0], fake, 1)
+    store.get_or_compute_many("toy", "smoke", [batched], [0, 1, 2, 3], fake, 1)
+    store.get_or_compute_many("toy", "smoke", [resumed], [0, 1, 2, 3], fake, 1)
+    for path in tmp_path.rglob("run_*.json"):
+        r = json.loads(path.read_text())
+        seed = r["config"]["root_seed"]
+        per_run = {1: 100.0, 2: 10.0, 3: 0.001}[seed]
+        r.update(wall_time_s=per_run, compute_time_s=per_run)
+        if seed == 3:
+            del r["compute_time_s"]
+            r["resumed"] = True
+        path.write_text(json.dumps(r))
+    four = [{"root_seed": 9, "steps": 100}] * 4
+    assert estimate(store, "toy", "smoke", four)[0] == {"cpu": pytest.approx(4 * 10.0)}
+    assert estimate(store, "toy", "smoke", four[:1])[0] == {"cpu": pytest.approx(100.0)}
