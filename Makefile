@@ -39,6 +39,7 @@ browser:
 	  { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver; }
 
 test: $(VENV)/.installed $(VENV)/.cluster browser
+	$(PY) -m ruff check devrl tests scripts benchmarks
 	$(PY) -m pytest
 
 clean:

@@ -19,13 +19,14 @@ from __future__ import annotations
 import argparse
 import time
 
+import sb3_reference
 import torch
 
-import sb3_reference
 from devrl.abcl.curriculum import STRATEGIES
 from devrl.abcl.experiments import make_config as abcl_config
 from devrl.abcl.training import AbclBatch
-from devrl.clic.experiments import CONFIG_NAMES, make_config as clic_config
+from devrl.clic.experiments import CONFIG_NAMES
+from devrl.clic.experiments import make_config as clic_config
 from devrl.clic.training import ClicBatch
 from devrl.profiles import PROFILES
 

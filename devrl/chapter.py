@@ -17,8 +17,15 @@ from pathlib import Path
 import pandas as pd
 
 from devrl import animation, plotting
-from devrl.claims import (Claim, claims_table, interpretation, multiplicity, read_claims,
-                          with_analyses, write_claims)
+from devrl.claims import (
+    Claim,
+    claims_table,
+    interpretation,
+    multiplicity,
+    read_claims,
+    with_analyses,
+    write_claims,
+)
 from devrl.profiles import Profile, check_chapter, resolve_profile
 from devrl.provenance import REPO_ROOT, stable_hash
 from devrl.status import duration

@@ -133,9 +133,10 @@ def interval(method: str, *samples, unit: str = "seeds",
     (:func:`devrl.stats.measured_kind`), at their n. Where it is not verified and
     the other method for the same location (:data:`OTHER_METHOD`: the sign-test
     median for a t interval) is, the verdict is the other's, and the note says
-    so (for 0/1 values, whose mean is a share: Clopper–Pearson); with neither, the interval is (nan, nan), so the verdict is inconclusive,
-    and the note says why. The other method's estimate, where calibrated, rides
-    along as an alternative analysis. ``support``: the values the statistic can
+    so (for 0/1 values, whose mean is a share: Clopper–Pearson); with neither,
+    the interval is (nan, nan), so the verdict is inconclusive, and the note says
+    why. The other method's estimate, where calibrated, rides along as an
+    alternative analysis. ``support``: the values the statistic can
     take (a share's [0, 1]); the interval is cut to it (:func:`devrl.stats.clipped`,
     which keeps its coverage)."""
     check_choice("method", method, INTERVALS)
@@ -544,8 +545,8 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
          "undecided have intervals that more runs would narrow"),
         (len(by[NOT_TESTABLE]), "need runs longer than this profile's"),
         (len(fragile), "that hold depend on a deviation's default"),
-        (len(unconfirmed), "decided are undecided under a deviation's other value, on the sensitivity table's "
-         "runs"),
+        (len(unconfirmed), "decided are undecided under a deviation's other value, on the "
+         "sensitivity table's runs"),
         (sum(bool(one_run[id(c)]) for c in by[HOLDS] + by[FAILS]),
          "decided turn on a single run"),
         (sum(bool(one_run[id(c)]) for c in by[INCONCLUSIVE]),

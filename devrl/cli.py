@@ -25,7 +25,14 @@ import sys
 from pathlib import Path
 
 from devrl.claims import claim_record, read_claims
-from devrl.profiles import DEFAULT_PROFILES, PROFILE_ENV, PROFILES, check_chapter, get_profile, resolve_profile
+from devrl.profiles import (
+    DEFAULT_PROFILES,
+    PROFILE_ENV,
+    PROFILES,
+    check_chapter,
+    get_profile,
+    resolve_profile,
+)
 from devrl.provenance import REPO_ROOT
 from devrl.validation import ParameterError
 

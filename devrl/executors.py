@@ -83,9 +83,8 @@ class Finished:
 def execute(compute, pairs, device, checkpoint):
     """Train one batch where this runs, on one torch thread; returns (curves, context)."""
     from devrl import provenance
-    from devrl.device import describe_device, one_thread
-
     from devrl.checkpoint import elapsed_before
+    from devrl.device import describe_device, one_thread
 
     began = time.perf_counter()
     extra = {} if checkpoint is None else {"checkpoint": Path(checkpoint)}

@@ -21,10 +21,18 @@ from pathlib import Path
 import numpy as np
 from docutils.nodes import make_id
 
-from devrl.claims import (ADJUSTMENTS, NOT_TESTABLE, VERDICTS, Claim, robustness_text,
-                          adjusted_verdicts, read_claims, runs_to_decide)
-from devrl.status import duration
+from devrl.claims import (
+    ADJUSTMENTS,
+    NOT_TESTABLE,
+    VERDICTS,
+    Claim,
+    adjusted_verdicts,
+    read_claims,
+    robustness_text,
+    runs_to_decide,
+)
 from devrl.files import atomic_write
+from devrl.status import duration
 
 TITLES = {2: "Novelty search and gaze following", 3: "Accuracy-based curriculum (DDPG)",
           4: "CLIC: imitation and a learning-progress curriculum"}

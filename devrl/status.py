@@ -55,7 +55,8 @@ class ChapterStatus:
         if not self.estimate:
             when = "time unknown (no stored run of this experiment to estimate from)"
         else:
-            when = ", ".join(f"≈ {duration(s, minute_digits=0)} on {device}" for device, s in self.estimate.items())
+            when = ", ".join(f"≈ {duration(s, minute_digits=0)} on {device}"
+                             for device, s in self.estimate.items())
             when += f" ({self.basis})"
         lines = [f"{counts}: {self.to_compute} to compute, {when}"]
         lines += [f"  corrupt: {c}" for c in self.corrupt]

@@ -35,7 +35,7 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
@@ -303,7 +303,7 @@ class ResultStore:
             "compute_time_s": context.get("compute", context["wall"]) / context["batch"],
             "resumed": context["resumed"],
             "runs_in_batch": context["batch"],
-            "finished_at": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            "finished_at": datetime.now(UTC).isoformat(timespec="seconds"),
         }
 
 

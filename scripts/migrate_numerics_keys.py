@@ -64,7 +64,7 @@ def migrate(root: Path) -> None:
             record["migrated"] = {"from": directory.name, "code_version": record.pop("code_version")}
             record.update(numerics_version=numerics, curves_sha256=sha256(data))
             text = json.dumps(record, indent=1, sort_keys=True, default=str).encode()
-            atomic_write(record_path, lambda f: f.write(text))
+            atomic_write(record_path, lambda f, text=text: f.write(text))
         directory.rename(target)
         print(f"{directory} -> {target.name}")
 

@@ -13,8 +13,8 @@ import sys
 import time
 
 from devrl import store
-from devrl.store import ResultStore
 from devrl.seeding import run_generators
+from devrl.store import ResultStore
 
 CONFIG = {"root_seed": 3, "lr": 0.1}
 RUNS = list(range(6))

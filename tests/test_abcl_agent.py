@@ -1,8 +1,7 @@
 import numpy as np
 import torch
 
-from devrl.abcl.agent import (BatchedActor, BatchedCritic, clipped_target, invert_gradients,
-                              soft_update)
+from devrl.abcl.agent import BatchedActor, BatchedCritic, clipped_target, invert_gradients, soft_update
 from devrl.nets import FlatParameters
 
 

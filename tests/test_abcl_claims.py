@@ -4,9 +4,8 @@ testable before them, and both verdicts reachable."""
 import numpy as np
 import pytest
 
+from devrl.abcl.claims import claims_3_3, claims_3_4, claims_3_5, sensitivity
 from devrl.abcl.noise import noise_cp, noise_share
-from devrl.abcl.claims import (claims_3_3, claims_3_4, claims_3_5,
-                               sensitivity)
 from devrl.claims import FAILS, HOLDS, NOT_TESTABLE
 from devrl.store import RunResult
 

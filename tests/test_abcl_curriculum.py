@@ -1,7 +1,11 @@
 import numpy as np
 
-from devrl.abcl.curriculum import (CP_BEFORE_HISTORY, active_probabilities,
-                                   competence_progress, strategy_probabilities)
+from devrl.abcl.curriculum import (
+    CP_BEFORE_HISTORY,
+    active_probabilities,
+    competence_progress,
+    strategy_probabilities,
+)
 
 
 def test_cp_before_two_n_tests_is_uniform():

@@ -3,8 +3,13 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from devrl.abcl.environment import (BatchedReacher, ReacherAccuracyEnv, initial_states,
-                                    reward_and_success, sample_initial_state)
+from devrl.abcl.environment import (
+    BatchedReacher,
+    ReacherAccuracyEnv,
+    initial_states,
+    reward_and_success,
+    sample_initial_state,
+)
 
 
 def test_targets_stay_on_the_disk_and_cover_it():

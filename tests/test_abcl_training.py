@@ -3,13 +3,13 @@ import dataclasses
 import numpy as np
 import pytest
 import torch
+from resuming import resumes_bit_for_bit
 
 from devrl.abcl.experiments import make_config
 from devrl.abcl.training import AbclBatch
 from devrl.device import one_thread as torch_on_one_thread
 from devrl.profiles import PROFILES
 from devrl.validation import ParameterError
-from resuming import resumes_bit_for_bit
 
 TINY = dataclasses.replace(PROFILES["smoke"], abcl=dataclasses.replace(
     PROFILES["smoke"].abcl, steps=400, log_every=100, warmup=64))

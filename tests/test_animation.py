@@ -85,8 +85,8 @@ CLIC_TINY = dataclasses.replace(PROFILES["smoke"], clic=dataclasses.replace(
 def test_clic_is_watched_greedily_from_the_start_on_each_object_in_turn():
     from devrl.clic import watch
     from devrl.clic.experiments import WATCHED, make_config
-    from devrl.clic.training import ClicBatch
     from devrl.clic.layouts import START
+    from devrl.clic.training import ClicBatch
     [run] = ClicBatch([(dict(make_config(WATCHED, CLIC_TINY), watch=True), 0)]).run()
     pursuits = watch.rollouts(run["online"])
     assert [goal for goal, _, _ in pursuits] == list(range(6))

@@ -1,8 +1,7 @@
 import numpy as np
 import pytest
 
-from devrl.claims import (FAILS, HOLDS, INCONCLUSIVE, Claim, claims_table, read_claims,
-                          verdict, write_claims)
+from devrl.claims import FAILS, HOLDS, INCONCLUSIVE, Claim, claims_table, read_claims, verdict, write_claims
 
 
 @pytest.mark.parametrize("low, high, expected", [
@@ -388,8 +387,9 @@ def test_a_refutation_that_another_reading_reverses_is_called_fragile_not_a_devi
 
 
 def test_the_runs_an_undecided_claim_needs_grow_as_its_effect_shrinks():
-    from devrl.claims import runs_to_decide
     from scipy.stats import norm
+
+    from devrl.claims import runs_to_decide
 
     def claim(value, low, high, n=10, **kwargs):
         return Claim.test(chapter=3, figure="3.3", thesis="a > b", statistic="a − b",

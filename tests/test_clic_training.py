@@ -4,12 +4,12 @@ import json
 import numpy as np
 import pytest
 import torch
+from resuming import resumes_bit_for_bit
 
 from devrl.clic.experiments import make_config
 from devrl.clic.training import ClicBatch
 from devrl.profiles import PROFILES
 from devrl.validation import ParameterError
-from resuming import resumes_bit_for_bit
 
 TINY = dataclasses.replace(PROFILES["smoke"], clic=dataclasses.replace(
     PROFILES["smoke"].clic, steps=1500, log_every=250, warmup=200, demo_every=500))

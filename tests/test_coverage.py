@@ -143,7 +143,8 @@ def test_the_median_interval_refuses_below_6_values_and_is_exact_by_hand():
     assert stats.median_interval(np.arange(10.0)[::-1]) == (4.5, 1.0, 8.0)
     # Clopper–Pearson for 3 of 10: the Beta(3, 8) 2.5% and Beta(4, 7) 97.5% quantiles
     share, low, high = stats.binomial_interval(3, 10)
-    assert share == 0.3 and low == pytest.approx(0.06674, abs=1e-5) and high == pytest.approx(0.65245, abs=1e-5)
+    assert share == 0.3 and low == pytest.approx(0.06674, abs=1e-5)
+    assert high == pytest.approx(0.65245, abs=1e-5)
 
 
 @pytest.mark.parametrize("interval, kind, dist, n", [

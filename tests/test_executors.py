@@ -10,12 +10,12 @@ import time
 
 import numpy as np
 import pytest
+import ray_tasks
 import torch
 
 from devrl.executors import BatchFailed, BatchTask, LocalExecutor, RayExecutor
 from devrl.precompute import compute_missing
 from devrl.store import ResultStore
-import ray_tasks
 
 CONFIGS = [{"name": "a", "root_seed": 1}, {"name": "b", "root_seed": 2}]
 
@@ -49,6 +49,7 @@ def _assert_same(a, b):
 def _chapter_pairs(chapter: str):
     """Four (config, run) pairs of a torch chapter at (nearly) smoke sizes."""
     import dataclasses
+
     from devrl.profiles import PROFILES
     smoke = PROFILES["smoke"]
     if chapter == "abcl":
@@ -183,7 +184,8 @@ def test_a_chapter_through_ray_stores_what_the_local_executor_stores(ray_cluster
     n = compute_missing([3], "smoke", local, LocalExecutor())
     executor = RayExecutor()
     assert executor.workers() == 2
-    assert compute_missing([3], "smoke", remote, executor) == n == 13  # the sensitivity runs and the watched run too
+    # the sensitivity runs and the watched run too
+    assert compute_missing([3], "smoke", remote, executor) == n == 13
     _assert_same(_stored(local, "abcl"), _stored(remote, "abcl"))
     assert compute_missing([3], "smoke", remote, executor) == 0  # nothing left to compute
 

@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
+from reference import Visited
 
 from devrl.gaze.agent import PLACEMENT_CORRECT, GazeTrials, novelty_update
 from devrl.gaze.environment import HIGH, LOW, N_ACTIONS, GazeEnv, initial_state, step
 from devrl.gaze.model import StateSpace
-from reference import Visited
 
 BASE = dict(steps=25, planner="vi", rollouts=3, depth=10, gamma=0.9, lam=0.1, tolerance=1e-3,
             sweeps=20, trees=5, share=0.55, skip=0.2, task="ANY", second_task=None,

@@ -2,10 +2,26 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from devrl.gaze.environment import (BLUE_BOX, EAST, LOOK_BLUE_BOX, LOOK_BLUE_SOURCE,
-                                    LOOK_RED_BOX, LOOK_RED_SOURCE, NORTH, PICK, PUT, RED_BOX,
-                                    RED_SOURCE, SOUTH, WEST, GazeEnv, Placement, Tutor,
-                                    initial_state, step)
+from devrl.gaze.environment import (
+    BLUE_BOX,
+    EAST,
+    LOOK_BLUE_BOX,
+    LOOK_BLUE_SOURCE,
+    LOOK_RED_BOX,
+    LOOK_RED_SOURCE,
+    NORTH,
+    PICK,
+    PUT,
+    RED_BOX,
+    RED_SOURCE,
+    SOUTH,
+    WEST,
+    GazeEnv,
+    Placement,
+    Tutor,
+    initial_state,
+    step,
+)
 
 
 def _state(agent=(2, 2), gaze=None, red=0, blue=0):

@@ -1,8 +1,7 @@
 import numpy as np
 import pytest
 
-from devrl.gaze.environment import (LOOK_RED_BOX, NORTH, PUT, RED_BOX, SIZE, initial_state,
-                                    step)
+from devrl.gaze.environment import LOOK_RED_BOX, NORTH, PUT, RED_BOX, SIZE, initial_state, step
 from devrl.gaze.model import VARIABLE, FactoredModel, Forest, StateSpace, model_input
 
 

@@ -1,6 +1,5 @@
 import numpy as np
 import pytest
-
 from reference import value_iteration
 
 
@@ -28,8 +27,7 @@ def test_value_iteration_with_a_stochastic_transition():
 
 from devrl.gaze.environment import LOOK_RED_BOX, N_ACTIONS, RED_BOX, initial_state, step  # noqa: E402
 from devrl.gaze.model import VARIABLE, StateSpace  # noqa: E402
-from devrl.gaze.planning import (UCT, TERMS, Transitions, ValueIteration,  # noqa: E402
-                                 first_occurrences, transition_entries)
+from devrl.gaze.planning import TERMS, UCT, Transitions, ValueIteration, first_occurrences, transition_entries  # noqa: E402
 
 
 def test_transition_entries_are_the_product_of_the_feature_distributions():
@@ -89,7 +87,8 @@ def test_value_iteration_planner_solves_the_true_model(true_world):
     # True dynamics: 25 cells × 4 objects looked at × 3 hands, plus the start (nothing moves
     # while the agent looks at its own cell, and no action brings the gaze back there).
     assert len(reach) == 25 * 4 * 3 + 1
-    # Looking at the red box earns 1 from the next state on, for ever: Q = 0.9 / (1 - 0.9) + NORTH's 0.1 first.
+    # Looking at the red box earns 1 from the next state on, for ever:
+    # Q = 0.9 / (1 - 0.9) + NORTH's 0.1 first.
     assert q[LOOK_RED_BOX].sum() == pytest.approx(0.9 * (1 + 0.1) / (1 - 0.9), rel=1e-6)
     assert q.sum(-1).argmax() == LOOK_RED_BOX
 

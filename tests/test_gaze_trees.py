@@ -2,9 +2,9 @@ import itertools
 
 import numpy as np
 import pytest
+from reference import gain_ratio
 
 from devrl.gaze.trees import EQ, LE, Tree, best_split, entropy, split_ratios
-from reference import gain_ratio
 
 
 def test_gain_ratio_on_a_toy_table_by_hand():

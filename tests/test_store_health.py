@@ -8,7 +8,8 @@ import json
 import numpy as np
 import pytest
 
-from devrl import provenance, store as store_module
+from devrl import provenance
+from devrl import store as store_module
 from devrl.abcl import experiments as abcl
 from devrl.profiles import get_profile
 from devrl.status import survey

@@ -11,11 +11,10 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from devrl.abcl.agent import (BatchedActor, BatchedCritic, clipped_target, invert_gradients,
-                              soft_update)
+from devrl import batching
+from devrl.abcl.agent import BatchedActor, BatchedCritic, clipped_target, invert_gradients, soft_update
 from devrl.abcl.curriculum import competence_progress, strategy_probabilities
 from devrl.abcl.environment import BatchedReacher, initial_states, reward_and_success
-from devrl import batching
 from devrl.batching import shared_settings
 from devrl.nets import BatchedAdam, FlatParameters, copy_where, flush_subnormals
 from devrl.replay import GroupedRing

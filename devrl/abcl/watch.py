@@ -106,7 +106,7 @@ def frames(curves: dict[str, np.ndarray]) -> list[np.ndarray]:
 
     font = ImageFont.truetype(font_manager.findfont("DejaVu Sans"), 11)
     out = []
-    for epsilon, shown, success, steps in episodes(curves["actor"]):
+    for epsilon, shown, success, _steps in episodes(curves["actor"]):
         for k, frame in enumerate(shown):
             image = Image.fromarray(frame)
             draw = ImageDraw.Draw(image)

@@ -21,8 +21,7 @@ import numpy as np
 from scipy.stats import kendalltau
 
 from devrl.claims import Claim, interval, readable, sign
-from devrl.clic.analysis import (area, final, first_reach, global_competence, per_object,
-                                 steps_of)
+from devrl.clic.analysis import area, final, first_reach, global_competence, per_object, steps_of
 from devrl.clic.experiments import SENSITIVITY, SENSITIVITY_LABELS
 from devrl.clic.layouts import LAYOUTS, shortest_path_length
 from devrl.sensitivity import deviation_label, table_rows
@@ -454,8 +453,8 @@ def analysis_rows(results, profile) -> list[dict]:
 def width_values(results, wide: dict[str, list], profile) -> list[dict]:
     """The statistics of Figure 4.5's claims and of Figure 4.4's in E1 (the same runs)
     on the seeds run at the code's width (``wide``: ``{name: runs}`` at 400 × 300)
-    and on the same seeds of this page's 32 × 32 runs, side by side: too few seeds for an interval, they show whether the
-    width moves the numbers the claims are about."""
+    and on the same seeds of this page's 32 × 32 runs, side by side: too few seeds
+    for an interval, they show whether the width moves the numbers the claims are about."""
     seeds = len(next(iter(wide.values())))
     narrow = {n: r[:seeds] for n, r in results.items()}
     rows = []

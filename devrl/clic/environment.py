@@ -112,9 +112,9 @@ class BatchedGrid:
                 cells[b, i, :len(object_cells)] = torch.tensor(object_cells)
         self.device = torch.device(device)
         self.cells = cells.to(self.device)  # (B, n, max_len + 1, 2), -1 past the end
-        self.lengths = torch.tensor([l.lengths for l in layouts], device=self.device)
+        self.lengths = torch.tensor([layout.lengths for layout in layouts], device=self.device)
         self.can_advance = (torch.ones_like(self.lengths, dtype=torch.bool) if actor == "bob"
-                            else torch.tensor([l.controllable for l in layouts],
+                            else torch.tensor([layout.controllable for layout in layouts],
                                               device=self.device))
         self.moves = torch.tensor(MOVES, device=self.device)
         self.batch, self.n_objects = len(layouts), n

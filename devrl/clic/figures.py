@@ -47,7 +47,7 @@ def figure_layouts(layouts) -> plt.Figure:
     """One panel per environment, with a shared legend of the objects."""
     fig, axes = plt.subplots(1, len(layouts), figsize=(4.2 * len(layouts), 4.6))
     axes = [axes] if len(layouts) == 1 else list(axes)
-    colors = sns.color_palette("colorblind", max(len(l.objects) for l in layouts))
+    colors = sns.color_palette("colorblind", max(len(layout.objects) for layout in layouts))
     for ax, layout in zip(axes, layouts):
         draw_layout(ax, layout, colors)
     handles = [plt.Line2D([], [], marker="o", linestyle="", color=c, label=f"O{i + 1}")

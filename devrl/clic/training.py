@@ -14,8 +14,15 @@ import torch
 
 from devrl import batching
 from devrl.batching import shared_settings
-from devrl.clic.agent import (HIDDEN, agent_inputs, double_dqn_target, head_values,
-                              margin_loss, object_reward, q_network)
+from devrl.clic.agent import (
+    HIDDEN,
+    agent_inputs,
+    double_dqn_target,
+    head_values,
+    margin_loss,
+    object_reward,
+    q_network,
+)
 from devrl.clic.bob import choose_objects, demonstrate
 from devrl.clic.curriculum import Outcomes, code_progress, object_probabilities
 from devrl.clic.environment import BatchedGrid

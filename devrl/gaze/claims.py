@@ -30,9 +30,16 @@ import numpy as np
 
 from devrl.claims import Claim, Estimate, first_event, interval, sign
 from devrl.gaze.experiments import FIGURES, parse_name
-from devrl.gaze.figures import (BIN_WIDTH, SHARE_WINDOW, accumulated_placements,
-                                accumulated_reward, correct_share_after_switch, running_share,
-                                stacked, term_shares)
+from devrl.gaze.figures import (
+    BIN_WIDTH,
+    SHARE_WINDOW,
+    accumulated_placements,
+    accumulated_reward,
+    correct_share_after_switch,
+    running_share,
+    stacked,
+    term_shares,
+)
 from devrl.gaze.planning import TERMS
 from devrl.stats import binomial_interval, median_interval_censored
 

@@ -123,7 +123,8 @@ class FactoredModel:
         inputs = space.pair_inputs
         self.forests = [Forest(rng, 2 * int(HIGH[f] - LOW[f]) + 1, int(HIGH[f] - LOW[f]), inputs,
                                trees, share, skip) for f in VARIABLE]
-        self.reward_forest = Forest(rng, len(REWARDS), 0, inputs, trees, share, skip) if learn_reward else None
+        self.reward_forest = (Forest(rng, len(REWARDS), 0, inputs, trees, share, skip)
+                              if learn_reward else None)
         self.marginals = [self._marginal(i) for i in range(len(VARIABLE))]
         self.reward = np.zeros(len(inputs))
         self.changed = np.ones(len(inputs), dtype=bool)

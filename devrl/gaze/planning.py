@@ -161,7 +161,7 @@ class ValueIteration:
             reach, pairs, matrix = self.transitions[t].reachable(state)
             q, total, reward = self.q[t, pairs], self.total[t, pairs], rewards.of(t, pairs)
             first_pair = np.arange(len(reach)) * N_ACTIONS
-            for sweep in range(1, self.budget + 1):
+            for sweep in range(1, self.budget + 1):  # noqa: B007 — the count is kept after
                 policy = total.reshape(len(reach), N_ACTIONS).argmax(1)
                 q = reward + self.gamma * (matrix @ q[first_pair + policy])
                 updated = q @ ones

@@ -15,8 +15,7 @@ from devrl import animation
 from devrl.animation import figure_frame
 from devrl.gaze import experiments
 from devrl.gaze.agent import PLACEMENT_CORRECT, GazeTrials
-from devrl.gaze.environment import (BLUE_BOX, BLUE_SOURCE, PICK, PUT, RED_BOX, RED_SOURCE,
-                                    SIZE)
+from devrl.gaze.environment import BLUE_BOX, BLUE_SOURCE, PICK, PUT, RED_BOX, RED_SOURCE, SIZE
 from devrl.gaze.model import StateSpace
 from devrl.profiles import Profile
 from devrl.store import ResultStore
