@@ -4,22 +4,29 @@ first few seeds of the book's runs."""
 
 from __future__ import annotations
 
+import json
+
 from devrl.device import default_device
 from devrl.store import ResultStore
 
 
 def deviation_runs(experiment: str, numerics: int, train, profile, configs, runs,
                    label: str, store: ResultStore | None = None,
-                   device=None) -> dict[str, dict[str, list]]:
+                   device=None, schedule: tuple = ()) -> dict[str, dict[str, list]]:
     """``{deviation: {config[label]: runs}}`` for the (deviation, config) pairs
     ``configs``: runs 0 to ``runs`` − 1 of each (``runs``: a number, or a function
     of the deviation giving its own), so run r shares its seed with the book's run
-    r, computed if missing (in one batch per number of runs, where they can share one)."""
+    r, computed if missing: in one batch per number of runs and per value of the
+    settings a batch must share (``schedule``, the experiment's ``SCHEDULE``)."""
     store = store or ResultStore()
     count = runs if callable(runs) else (lambda deviation: runs)
+
+    def group_of(deviation, config):
+        return count(deviation), json.dumps([config.get(k) for k in schedule], default=str)
     out: dict[str, dict[str, list]] = {}
-    for n in sorted({count(d) for d, _ in configs}):
-        group = [(d, c) for d, c in configs if count(d) == n]
+    for key in dict.fromkeys(group_of(d, c) for d, c in configs):
+        n = key[0]
+        group = [(d, c) for d, c in configs if group_of(d, c) == key]
         loaded = store.get_or_compute_many(experiment, profile.name, [c for _, c in group],
                                            range(n), train, numerics, default_device(device),
                                            checkpoints=True)

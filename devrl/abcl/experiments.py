@@ -115,7 +115,7 @@ def sensitivity_results(profile: Profile, store: ResultStore | None = None,
                         device=None) -> dict[str, dict[str, list]]:
     """``{deviation: {strategy: runs}}`` for the sensitivity table (computed if missing)."""
     return deviation_runs(EXPERIMENT, NUMERICS, train, profile, sensitivity_configs(profile),
-                          sensitivity_runs(profile), "strategy", store, device)
+                          sensitivity_runs(profile), "strategy", store, device, SCHEDULE)
 
 
 #: The run the chapter's animation shows (:mod:`devrl.abcl.watch`): ACTIVE-ε, run 0.

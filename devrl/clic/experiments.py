@@ -171,7 +171,7 @@ def sensitivity_results(profile: Profile, store: ResultStore | None = None,
     configurations with its other value (computed if missing, in one batch)."""
     return deviation_runs(EXPERIMENT, NUMERICS, train, profile, sensitivity_configs(profile),
                           lambda deviation: sensitivity_seeds(profile, deviation), "name",
-                          store, device)
+                          store, device, SCHEDULE)
 
 
 #: The run the chapter's animation shows (:mod:`devrl.clic.watch`): CLIC taught in Eh.
