@@ -116,13 +116,13 @@ def _estimate(method: str, kind: str, samples, support) -> Estimate | None:
 
 
 def _share_of_ones(x, unit: str) -> tuple[Estimate, str]:
-    """The share of 1s among 0/1 values and its Clopper–Pearson interval."""
+    """The share of 1s among 0/1 values and its Clopper–Pearson interval (exact;
+    a t interval on 0/1 values that are all 1 would be [1, 1])."""
     x = x[np.isfinite(x)]
     k, n = int(x.sum()), len(x)
     return (Estimate(stats.binomial_interval(k, n), lambda c: stats.binomial_interval(k, n, c),
                      "binary", "Clopper–Pearson"),
-            f"Clopper–Pearson over {n} {unit} (binary values: the t interval is not verified "
-            f"for them at n = {n})")
+            f"Clopper–Pearson over {n} {unit} (binary values: their mean is a share)")
 
 
 def interval(method: str, *samples, unit: str = "seeds",
@@ -133,7 +133,7 @@ def interval(method: str, *samples, unit: str = "seeds",
     (:func:`devrl.stats.measured_kind`), at their n. Where it is not verified and
     the other method for the same location (:data:`OTHER_METHOD`: the sign-test
     median for a t interval) is, the verdict is the other's, and the note says
-    so (for 0/1 values, whose mean is a share: Clopper–Pearson); with neither,
+    so (a t interval on 0/1 values is always Clopper–Pearson's on their share); with neither,
     the interval is (nan, nan), so the verdict is inconclusive, and the note says
     why. The other method's estimate, where calibrated, rides along as an
     alternative analysis. ``support``: the values the statistic can
@@ -145,6 +145,8 @@ def interval(method: str, *samples, unit: str = "seeds",
     if not any(np.isfinite(s).any() for s in samples):
         return Estimate((nan, nan, nan)), f"no value over {n} {unit}: no verdict"
     kind = stats.measured_kind(*samples)
+    if kind == "binary" and method == "t":  # a mean of 0/1 values is a share: exact interval,
+        return _share_of_ones(samples[0], unit)  # which a t interval is not near 0 or 1
     other = OTHER_METHOD.get(method)
     found = _estimate(method, kind, samples, support)
     second = _estimate(other, kind, samples, support) if other else None
@@ -156,8 +158,6 @@ def interval(method: str, *samples, unit: str = "seeds",
     if second is not None:
         return second, (f"{second.method} over {n} {unit}: the {name} interval is not verified "
                         f"for {kind.replace('_', ' ')} values at n = {n}")
-    if kind == "binary" and method == "t":  # a mean of 0/1 values is a share: exact interval
-        return _share_of_ones(samples[0], unit)
     estimate = INTERVALS[method][0](*samples) if n >= 3 else (nan, nan, nan)
     return (Estimate((estimate[0], nan, nan), kind=kind, method=name),
             f"{name} not verified for {kind.replace('_', ' ')} values at n = {n} {unit}: no verdict")

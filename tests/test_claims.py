@@ -97,6 +97,9 @@ def test_an_interval_not_verified_at_its_n_gives_no_verdict():
     (value, low, high), note = interval("t", [0.0, 1.0, 1.0, 0.0, 1.0])
     assert (value, round(low, 3), round(high, 3)) == (0.6, 0.147, 0.947)
     assert note.startswith("Clopper–Pearson over 5 seeds (binary values")
+    # 30 of 30 at 1: not the t interval's [1, 1] but [0.884, 1]
+    (value, low, high), _ = interval("t", np.ones(30))
+    assert (value, round(low, 3), high) == (1.0, 0.884, 1.0)
     (value, low, high), note = interval("paired_t", [2.0, 3.0, 5.5, 4.5], [1.0, 1.0, 2.0, 2.0])
     assert value == 2.25 and low < 2.0 < high and note == "paired t over 4 seeds (continuous values)"
 

@@ -44,6 +44,10 @@ def test_the_order_claim_counts_only_the_seeds_that_master_an_object():
     assert follows.n == 4 and "4 seeds that master an object" in follows.note
 
 
+def _one_at_a_time(claims):
+    return next(c for c in claims if c.thesis == "CLIC learns almost always one object at a time")
+
+
 def _ramps(starts, logs=30, length=6):
     """Competence rising linearly from 0 to 1 over ``length`` logs from each start."""
     competence = np.zeros((logs, 6))
@@ -55,13 +59,13 @@ def _ramps(starts, logs=30, length=6):
 @pytest.mark.parametrize("starts, expected", [((0, 6, 12, 18, 24, 30), HOLDS),
                                               ((0, 1, 2, 3, 4, 5), FAILS)])
 def test_one_object_at_a_time_or_several(starts, expected):
-    """Ten seeds: six as ``starts``, four with their ramps one log closer
-    together (a share of logs with one object in progress a little below 1 where
-    ``starts`` never overlap)."""
-    closer = tuple(max(0, s - i) for i, s in enumerate(starts))
-    clic = [_run(_ramps(starts)) for _ in range(6)] + [_run(_ramps(closer)) for _ in range(4)]
+    """Ten seeds: nine as ``starts``, one with its ramps two logs closer together
+    (each ramp then meets the next on one log: a share of 0.8 of the logs with
+    one object in progress, where ``starts`` never overlap)."""
+    closer = tuple(max(0, s - 2 * i) for i, s in enumerate(starts))
+    clic = [_run(_ramps(starts)) for _ in range(9)] + [_run(_ramps(closer))]
     results = {"E6/CLIC/teaching": clic, "E6/CLIC-RND/teaching": clic}
-    one_at_a_time = claims_4_3(results, "paper")[3]
+    one_at_a_time = _one_at_a_time(claims_4_3(results, "paper"))
     assert one_at_a_time.verdict == expected
 
 
@@ -73,9 +77,9 @@ def test_one_object_at_a_time_depends_on_what_counts_as_in_progress():
     results = {"E6/CLIC/teaching": clic, "E6/CLIC-RND/teaching": clic}
     # every seed's share is 1: six 0/1 values, whose Clopper–Pearson interval [0.54, 1]
     # cannot exclude 0.8
-    narrow = claims_4_3(results, "paper")[3]
+    narrow = _one_at_a_time(claims_4_3(results, "paper"))
     assert narrow.value == 1.0 and narrow.ci_low == pytest.approx(0.5407, abs=1e-4)
-    wide = claims_4_3(results, "paper", band=(0.05, 0.95))[3]
+    wide = _one_at_a_time(claims_4_3(results, "paper", band=(0.05, 0.95)))
     assert wide.verdict == FAILS and wide.value == pytest.approx(34 / 44)
     assert "(0.05 < C_k < 0.95)" in wide.statistic
 
@@ -188,3 +192,14 @@ def test_clic_follows_the_order_more_strictly_than_clic_rnd_or_not(rnd_order, ex
     results = {"E6/CLIC/teaching": clic, "E6/CLIC-RND/teaching": rnd}
     strictly = claims_4_3(results, "paper")[1]
     assert strictly.thesis.startswith("by contrast with CLIC-RND") and strictly.verdict == expected
+
+
+@pytest.mark.parametrize("order, expected", [((0, 1, 2, 5, 4, 3), HOLDS),
+                                              ((2, 1, 0, 3, 4, 5), FAILS)])
+def test_clic_rnd_starts_to_follow_the_order_but_not_to_the_end_or_not(order, expected):
+    """CLIC-RND masters O1–O3 in Bob's order and O4–O6 reversed (it starts following
+    and stops: holds), or the reverse (it follows only at the end: does not hold)."""
+    rnd = [_run(_staircase(order, logs=40, every=5)) for _ in range(SEEDS)]
+    results = {"E6/CLIC/teaching": rnd, "E6/CLIC-RND/teaching": rnd}
+    starts = next(c for c in claims_4_3(results, "paper") if c.thesis.startswith("CLIC-RND starts"))
+    assert starts.verdict == expected

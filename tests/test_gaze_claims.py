@@ -133,7 +133,11 @@ def test_about_a_thousand_steps_holds_or_fails_with_the_data(r100_from, expected
     claims = claims_2_7(results, "paper")
     faster = [c for c in claims if c.thesis.startswith("R = 0 reacts faster")]
     assert {c.verdict for c in faster} == {HOLDS}
-    assert claims[-1].verdict == expected
+    about = next(c for c in claims if c.thesis.startswith("only about a thousand"))
+    assert about.verdict == expected
+    # every trial does MATCHING before the switch: 12 of 12 (Clopper–Pearson [0.735, 1])
+    training = [c for c in claims if c.thesis.startswith("in the MATCHING training phase")]
+    assert [c.verdict for c in training] == [HOLDS, HOLDS] and training[0].value == 1.0
 
 
 def test_every_nu_of_the_chapter_has_its_own_colour():

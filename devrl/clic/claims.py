@@ -156,10 +156,11 @@ def _plateau(runs) -> tuple[np.ndarray, np.ndarray]:
     return at, final(rest) - at
 
 
-def _order_agreement(runs) -> np.ndarray:
-    """Per seed, Kendall's τ between the objects' order and their mastery times
-    (the run's length for those never mastered); NaN unless two differ."""
-    when = first_reach(per_object(runs, "competence"), MASTERED)
+def _order_agreement(runs, objects=slice(None)) -> np.ndarray:
+    """Per seed, Kendall's τ between the order of ``objects`` (all by default) and
+    their mastery times (the run's length for those never mastered); NaN unless
+    two differ."""
+    when = first_reach(per_object(runs, "competence")[..., objects], MASTERED)
     order = np.arange(when.shape[1])
     return np.array([kendalltau(order, w).statistic if len(set(w)) > 1 else np.nan
                      for w in when])
@@ -216,6 +217,11 @@ def claims_4_3(results, profile, band=BAND, margin=MARGIN) -> list[Claim]:
     claims.append(_claim("4.3", "by contrast with CLIC-RND, CLIC strictly follows the "
                          "curriculum taught by Bob", "Kendall τ(mastery time, object order): "
                          "CLIC − CLIC-RND", estimate, note, "greater", profile, len(both[0])))
+    starts = _kept_pairs(_order_agreement(rnd, slice(0, 3)), _order_agreement(rnd, slice(3, 6)))
+    estimate, note = _paired(*starts, unit="seeds where both halves have an order")
+    claims.append(_claim("4.3", "CLIC-RND starts to follow Bob's order but does not do so up to "
+                         "the end", "CLIC-RND: Kendall τ(mastery time, object order) over O1–O3 − "
+                         "over O4–O6", estimate, note, "greater", profile, len(starts[0])))
     early = _mastered_before_shown(rnd), _mastered_before_shown(clic)
     estimate, note = sign(*early)
     mean_gap = float(np.mean(early[0] - early[1]))

@@ -369,12 +369,17 @@ def claims_2_7(results, profile, measure: str = "window") -> list[Claim]:
     about = ("only about a thousand iterations are necessary for [R = 100, ν = 10, μ = 1] to "
              "do OPPOSITE more often than MATCHING")
     about_statistic = f"median {to_cross}, R = 100, ν = 10 (1000 ± 500)"
+    training = [(f"in the MATCHING training phase the agent learns to match the colours "
+                 f"(R = {r})", f"R = {r}, per trial, mean over ν = {', '.join(f'{nu:g}' for nu in nus)} "
+                 f"of the share of MATCHING placements over the {SHARE_WINDOW} steps before the "
+                 "switch (> 0.5)", r) for r in (0, 100)]
     config = results[names[0]][0].record["config"]
     after = config["steps"] - config["switch_step"]
     if config["switch_step"] < THESIS_STEPS or after < OPPOSITE_STEPS:
         reached = min(config["switch_step"], THESIS_STEPS) + min(after, OPPOSITE_STEPS)
         return [_untestable("2.7", thesis, statistic, profile, THESIS_STEPS + OPPOSITE_STEPS,
-                            reached) for thesis, statistic, *_ in specs + [(about, about_statistic)]]
+                            reached)
+                for thesis, statistic, *_ in specs + [(about, about_statistic)] + training]
     crossing = {n: crossing_step(results[n], measure) for n in names}
     claims = []
     for thesis, statistic, a, b in specs:
@@ -392,6 +397,15 @@ def claims_2_7(results, profile, measure: str = "window") -> list[Claim]:
                          f"sign-test interval of the median over {len(best)} trials; {never} "
                          f"never cross (censored at {after:,}: an upper end on one is unbounded)",
                          "equivalent", profile, len(best), threshold=1000, margin=500))
+    switch = config["switch_step"]
+    for thesis, statistic, r in training:
+        with np.errstate(invalid="ignore"):  # a trial without a placement in any window
+            share = np.nanmean([running_share(results[f"SWITCH/R{r}/mu1/nu{nu:g}"])[:, switch - 1]
+                                for nu in nus], axis=0)
+        kept = share[~np.isnan(share)]
+        estimate, note = interval("t", kept, unit="trials with a placement in the window")
+        claims.append(_claim("2.7", thesis, statistic, estimate, note, "greater", profile,
+                             len(kept), threshold=0.5))
     return claims
 
 
