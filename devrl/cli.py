@@ -150,6 +150,7 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
     _collect_claims(claims_dir, root / "claims.json")
     notebooks = {c: nb_dir / n if (nb_dir / n).exists() else NOTEBOOKS_DIR / n
                  for c, n in CHAPTER_NOTEBOOKS.items()}
+    write_multiplicity({c: p for c, p in notebooks.items() if p.parent == nb_dir}, claims_dir)
     from devrl.appendix import write_appendix
     from devrl.scorecard import write_scorecard
     from devrl.store import ResultStore
@@ -160,6 +161,32 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
                     cost_per_run(profiles, ResultStore(results)))
     write_appendix(profiles, ResultStore(results), root / "book" / "provenance.md")
     return len(failed)
+
+
+def write_multiplicity(notebooks: dict[int, Path], claims_dir: Path) -> None:
+    """Rewrite each page's "many claims at once" output (the cell ``multiplicity``)
+    from every chapter's claims as they now are: a page executed before the
+    other chapters could only see their previous claims, and a second
+    regeneration must rewrite nothing."""
+    import nbformat
+
+    from devrl.claims import multiplicity
+
+    claims = {int(p.stem[2:]): read_claims(p) for p in sorted(claims_dir.glob("ch*.json"))}
+    for chapter, path in notebooks.items():
+        if chapter not in claims:
+            continue
+        notebook = nbformat.read(path, as_version=4)
+        cells = [c for c in notebook.cells if c.get("id") == "multiplicity"]
+        if not cells:
+            continue
+        others = [c for ch, found in claims.items() if ch != chapter for c in found]
+        text = multiplicity(claims[chapter], others)
+        cells[0].outputs = [nbformat.v4.new_output(
+            "execute_result", data={"text/markdown": text,
+                                    "text/plain": "<IPython.core.display.Markdown object>"},
+            execution_count=cells[0].execution_count)]
+        nbformat.write(notebook, path)
 
 
 def cost_per_run(profiles: dict[int, str], store) -> dict[int, float]:
