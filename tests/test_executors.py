@@ -184,8 +184,9 @@ def test_a_chapter_through_ray_stores_what_the_local_executor_stores(ray_cluster
     n = compute_missing([3], "smoke", local, LocalExecutor())
     executor = RayExecutor()
     assert executor.workers() == 2
-    # the sensitivity runs and the watched run too
-    assert compute_missing([3], "smoke", remote, executor) == n == 13
+    # the sensitivity runs (the code's noise for all three, its window N for ACTIVE-ε) and
+    # the watched run too
+    assert compute_missing([3], "smoke", remote, executor) == n == 15
     _assert_same(_stored(local, "abcl"), _stored(remote, "abcl"))
     assert compute_missing([3], "smoke", remote, executor) == 0  # nothing left to compute
 

@@ -160,11 +160,12 @@ def test_uncommitted_code_may_compute_smoke_elsewhere_or_when_allowed(committed_
 
 
 def test_status_counts_stored_stale_corrupt_and_missing_runs_and_estimates_their_time(tmp_path):
-    """Chapter 3 at smoke: 3 strategies × 2 runs, as many with the code's noise
-    (the sensitivity table) and the animation's run. Stored for the current
-    version: baseline's two runs (one of them then corrupted); random's run 0 only
-    under an older version (stale); the rest never computed. Every record says 60 s
-    for 600 steps, so each of the 12 runs to compute is estimated at 60 s."""
+    """Chapter 3 at smoke: 3 strategies × 2 runs, as many with the code's noise and
+    ACTIVE-ε's 2 with the code's window N (the sensitivity table) and the
+    animation's run. Stored for the current version: baseline's two runs (one of
+    them then corrupted); random's run 0 only under an older version (stale); the
+    rest never computed. Every record says 60 s for 600 steps, so each of the 14
+    runs to compute is estimated at 60 s."""
     profile = get_profile("smoke")
     (baseline, _), (random, _), *_ = abcl.book_configs(profile)
     store = ResultStore(tmp_path)
@@ -180,10 +181,10 @@ def test_status_counts_stored_stale_corrupt_and_missing_runs_and_estimates_their
     bad = _flip_a_byte(store.config_dir("abcl", "smoke", baseline, abcl.NUMERICS))
 
     status = survey(3, profile, store)
-    assert (status.runs, status.stored, status.stale, len(status.corrupt)) == (13, 1, 1, 1)
-    assert status.to_compute == 12 and status.corrupt[0].path == bad
-    assert status.estimate == {"cpu": pytest.approx(12 * 60.0)}
-    assert "12 to compute, ≈ 12 min on cpu" in status.summary() and str(bad) in status.summary()
+    assert (status.runs, status.stored, status.stale, len(status.corrupt)) == (15, 1, 1, 1)
+    assert status.to_compute == 14 and status.corrupt[0].path == bad
+    assert status.estimate == {"cpu": pytest.approx(14 * 60.0)}
+    assert "14 to compute, ≈ 14 min on cpu" in status.summary() and str(bad) in status.summary()
 
 
 def test_the_estimate_uses_the_rate_of_batches_of_the_size_to_compute(tmp_path):

@@ -213,6 +213,6 @@ def sensitivity(results, variants, profile) -> list[dict]:
     for deviation, runs in variants.items():
         seeds = len(next(iter(runs.values())))
         default = {s: r[:seeds] for s, r in results.items()}
-        rows += table_rows(deviation_label(SENSITIVITY[deviation]),
+        rows += table_rows(deviation_label(SENSITIVITY[deviation][0]),
                            zip(all_claims(default, profile), all_claims(runs, profile)))
     return rows

@@ -94,17 +94,25 @@ def results(profile: Profile, store: ResultStore | None = None, names=STRATEGIES
 #: Runs per strategy behind the sensitivity table (as Chapter 4's seeds).
 SENSITIVITY_RUNS = 5
 #: The departures from the original code that could move a verdict, each with the
-#: code's value: every strategy's runs are recomputed with it. (The others are not
-#: expected to: the weight of the target networks' initial values fades as
-#: (1 − τ)^k, below 1% after 5,000 of the 150,000 steps of the first window; the
-#: replay's two excluded transitions are 2 of 10⁵–10⁶.)
-SENSITIVITY = {"noise": {"noise": "ou"}}
+#: code's value and the strategies whose runs it changes: those are recomputed with
+#: it, the others' book runs stand for themselves (the window N of eq. 3.5 drives
+#: ACTIVE-ε's choice of ε only; RANDOM-ε and the baseline merely log a cp with it).
+#: (Others are not expected to move a verdict: the weight of the target networks'
+#: initial values fades as (1 − τ)^k, below 1% after 5,000 of the 150,000 steps of
+#: the first window; the replay's two excluded transitions are 2 of 10⁵–10⁶.)
+SENSITIVITY = {"noise": ({"noise": "ou"}, STRATEGIES), "n_cp": ({"n_cp": 10}, ("active",))}
+#: Deviations run at some profiles only: the window N at the thesis protocol (and at
+#: smoke, which runs every path of the page); `small`'s runs end before the thesis'
+#: time points, where no claim is testable.
+DEVIATION_PROFILES = {"n_cp": ("smoke", "paper")}
 
 
 def sensitivity_configs(profile: Profile) -> list[tuple[str, dict]]:
     """(deviation, config) of every run behind the sensitivity table."""
     return [(deviation, make_config(s, profile, **override))
-            for deviation, override in SENSITIVITY.items() for s in STRATEGIES]
+            for deviation, (override, strategies) in SENSITIVITY.items()
+            if profile.name in DEVIATION_PROFILES.get(deviation, (profile.name,))
+            for s in strategies]
 
 
 def sensitivity_runs(profile: Profile) -> int:
@@ -113,9 +121,12 @@ def sensitivity_runs(profile: Profile) -> int:
 
 def sensitivity_results(profile: Profile, store: ResultStore | None = None,
                         device=None) -> dict[str, dict[str, list]]:
-    """``{deviation: {strategy: runs}}`` for the sensitivity table (computed if missing)."""
-    return deviation_runs(EXPERIMENT, NUMERICS, train, profile, sensitivity_configs(profile),
-                          sensitivity_runs(profile), "strategy", store, device, SCHEDULE)
+    """``{deviation: {strategy: runs}}`` for the sensitivity table (computed if missing),
+    the book's runs of the same seeds for the strategies a deviation leaves unchanged."""
+    changed = deviation_runs(EXPERIMENT, NUMERICS, train, profile, sensitivity_configs(profile),
+                             sensitivity_runs(profile), "strategy", store, device, SCHEDULE)
+    book = results(profile, store, runs=sensitivity_runs(profile))
+    return {d: {s: found.get(s, book[s]) for s in STRATEGIES} for d, found in changed.items()}
 
 
 #: The run the chapter's animation shows (:mod:`devrl.abcl.watch`): ACTIVE-ε, run 0.
