@@ -201,8 +201,10 @@ def run_summary(results: dict[str, list]):
 
 
 def table(rows: list[dict]):
-    """A list of rows (dicts) as a page's :class:`Table`."""
-    return Table(pd.DataFrame(rows))
+    """A list of rows (dicts) as a page's :class:`Table`, without their hidden
+    columns (names starting with "_")."""
+    return Table(pd.DataFrame([{k: v for k, v in row.items() if not k.startswith("_")}
+                               for row in rows]))
 
 
 class Table:

@@ -51,12 +51,16 @@ class Estimate(tuple):
     the book's multiplicity adjustment are computed from. ``kind`` and
     ``method``: the measured kind of the values and the interval's name;
     ``alternatives``: ``{analysis: Estimate}``, the same claim under the other
-    calibrated interval method, whose verdict the claim records beside its own."""
+    calibrated interval method, whose verdict the claim records beside its own.
+    ``threshold``: the boundary of the claim on this estimate's scale where it
+    is not the claim's own (an alternative that measures the claim another way,
+    e.g. a difference of times where the claim is a share of pairs); None: the
+    claim's."""
 
-    def __new__(cls, triple, at=None, kind="", method="", alternatives=None):
+    def __new__(cls, triple, at=None, kind="", method="", alternatives=None, threshold=None):
         estimate = super().__new__(cls, tuple(float(x) for x in triple))
         estimate.at, estimate.kind, estimate.method = at, kind, method
-        estimate.alternatives = alternatives or {}
+        estimate.alternatives, estimate.threshold = alternatives or {}, threshold
         return estimate
 
 
@@ -185,7 +189,30 @@ def first_event(a, b, horizon: float, unit: str = "trials") -> tuple[tuple, str]
             f"({censored}); in {neither} neither event happens")
     if informative < MIN_INFORMATIVE:
         note += f": fewer than {MIN_INFORMATIVE} informative pairs cannot decide"
+    estimate.alternatives = restricted_mean(a, b, horizon)
     return estimate, note
+
+
+def restricted_mean(a, b, horizon: float) -> dict[str, Estimate]:
+    """The comparison of :func:`first_event` read as a difference of times: how
+    much earlier a's event comes than b's on average, each time capped at the
+    horizon (a restricted mean time: a censored run counts as the horizon, a lower
+    bound of its time), over the pairs, > 0 when a is faster. With an infinite
+    ``horizon`` (an event that never happens is inf) the cap is the latest event
+    seen in either sample. ``{analysis: Estimate}``: the paired t interval where
+    the differences' measured kind admits it (:func:`interval`), else nothing.
+    Never the median difference: where most pairs are censored ties it is 0 on
+    [0, 0], the refutation by ties that :func:`first_event` exists to avoid."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    seen = np.concatenate([a[np.isfinite(a)], b[np.isfinite(b)]])
+    cap = horizon if np.isfinite(horizon) else (seen.max() if seen.size else np.nan)
+    if not np.isfinite(cap):
+        return {}
+    found, _ = interval("paired_t", np.minimum(b, cap), np.minimum(a, cap))
+    if found.method != INTERVALS["paired_t"][1] or not np.isfinite(found[1]):
+        return {}
+    found.threshold, found.alternatives = 0.0, {}
+    return {f"restricted mean time to {cap:,g} steps, interval: {found.method}": found}
 
 
 def sign(a, b, unit: str = "seeds") -> tuple[tuple, str]:
@@ -297,8 +324,8 @@ class Claim:
         p-value from ``at`` (the interval at any confidence) where given, and the
         verdict under each of ``alternatives`` (``{analysis: (estimate, low, high)}``)."""
         low, high = (float(c) for c in ci)
-        others = tuple(alternative(name, triple, direction, threshold, margin)
-                       for name, triple in (alternatives or {}).items())
+        others = tuple(alternative(name, triple, direction, _threshold_of(triple, threshold),
+                                   margin) for name, triple in (alternatives or {}).items())
         return cls(chapter, figure, thesis, statistic, float(value), low, high,
                    verdict(low, high, direction, threshold, margin), profile, int(n), note,
                    decision_p(at, direction, threshold, margin), direction, float(threshold),
@@ -319,6 +346,11 @@ class Claim:
         return cls.test(value=value, ci=(low, high), at=getattr(estimate, "at", None),
                         kind=getattr(estimate, "kind", ""), method=getattr(estimate, "method", ""),
                         alternatives=getattr(estimate, "alternatives", None), **kwargs)
+
+
+def _threshold_of(estimate, threshold: float) -> float:
+    own = getattr(estimate, "threshold", None)
+    return threshold if own is None else own
 
 
 def alternative(analysis: str, estimate, direction: str, threshold: float = 0.0,
@@ -407,7 +439,8 @@ def _moves(claim: Claim, sensitivity: list[dict]) -> tuple[list[str], list[str]]
     the page's), which neither confirms nor reverses it."""
     reversed_, weakened = [], []
     for a in claim.alternatives:
-        if not a["analysis"].startswith("interval:") or a["verdict"] == claim.verdict:
+        # the readings of the sensitivity table come through its rows below
+        if "interval:" not in a["analysis"] or a["verdict"] == claim.verdict:
             continue
         under = f"“{a['verdict']}” {ANALYSIS} {a['analysis']}"
         if a["verdict"] in (HOLDS, FAILS):
@@ -659,15 +692,30 @@ def claim_record(claim: Claim) -> dict:
 def with_analyses(claims: list[Claim], sensitivity: list[dict]) -> list[Claim]:
     """``claims`` with, among their alternatives, the analysis rows of a
     sensitivity table (deviation labels starting "analysis:": another reading of
-    the same runs, not another agent) that concern them."""
+    the same runs, not another agent) that concern them, crossed with the
+    interval methods of each: a row whose other reading's claim rides along
+    (``_other``, as :func:`devrl.sensitivity.table_rows` keeps it) enters with its
+    numbers, and each of that claim's own interval alternatives enters as the
+    combination "reading, interval: method", so that every combination of a
+    reading and an interval method is judged."""
     out = []
     for c in claims:
         rows = [r for r in sensitivity if r["claim"] == c.thesis and r["default"] == c.verdict
                 and r["deviation"].startswith("analysis:")]
         known = {a["analysis"] for a in c.alternatives}
-        extra = tuple({"analysis": r["deviation"], "value": None, "ci_low": None, "ci_high": None,
-                       "verdict": r["other value"]} for r in rows if r["deviation"] not in known)
-        out.append(replace(c, alternatives=c.alternatives + extra))
+        extra = []
+        for r in rows:
+            other = r.get("_other")
+            found = [] if other is None else [
+                {"analysis": r["deviation"], "value": other.value, "ci_low": other.ci_low,
+                 "ci_high": other.ci_high, "verdict": other.verdict},
+                *({**a, "analysis": f"{r['deviation']}, {a['analysis']}"}
+                  for a in other.alternatives if a["analysis"].startswith("interval:"))]
+            found = found or [{"analysis": r["deviation"], "value": None, "ci_low": None,
+                               "ci_high": None, "verdict": r["other value"]}]
+            extra += [a for a in found if a["analysis"] not in known]
+            known |= {a["analysis"] for a in found}
+        out.append(replace(c, alternatives=c.alternatives + tuple(extra)))
     return out
 
 

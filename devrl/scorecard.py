@@ -79,12 +79,16 @@ def _robust(claims: list[Claim]) -> list[str]:
     counts = Counter(c.robustness for c in claims if c.robustness)
     return [f"**Other analyses.** Each claim is judged again under its other reasonable "
             "analyses: the other interval method for the same location (the sign-test median "
-            "beside a t interval, where calibrated for the values) and the page's own other "
-            "readings (the *analysis* rows of its sensitivity table). "
+            "beside a t interval, where calibrated for the values), a time-to-event claim's "
+            "restricted mean time (how much earlier on average, censored runs counted at the "
+            "horizon) beside the order of the paired events, and the page's own other "
+            "readings (the *analysis* rows of its sensitivity table), each crossed with its "
+            "interval methods. "
             f"{counts['robust']} verdicts are *robust* (the same under every analysis), "
             f"{counts['fragile']} *fragile* (another analysis gives another verdict: the column "
             f"*robustness* names it) and {counts['one analysis']} have a single analysis "
-            "(exact intervals on shares, counts or censored times).", ""]
+            "(exact intervals on shares and counts, for which no other calibrated method "
+            "or reading is declared).", ""]
 
 
 def _cell(text: str) -> str:

@@ -42,6 +42,10 @@ def deviation_label(override: dict) -> str:
 
 def table_rows(label: str, pairs) -> list[dict]:
     """The table's rows of one deviation: each (default, other value) pair of
-    claims' verdicts, with the number of runs behind the default's statistic."""
+    claims' verdicts, with the number of runs behind the default's statistic.
+    Each row keeps the other value's claim itself under the hidden column
+    ``_other`` (a page's table does not show it), so that another reading of the
+    same runs enters the claim's alternatives with its numbers and is crossed with
+    that reading's own interval methods (:func:`devrl.claims.with_analyses`)."""
     return [{"deviation": label, "claim": a.thesis, "default": a.verdict,
-             "other value": b.verdict, "n": a.n} for a, b in pairs]
+             "other value": b.verdict, "n": a.n, "_other": b} for a, b in pairs]

@@ -77,6 +77,53 @@ def test_a_sensitivity_tables_other_reading_makes_a_claim_fragile_and_is_stored(
     assert "no verdict of this page changes" in multiplicity([fragile], [robust])
 
 
+def test_another_reading_is_crossed_with_its_interval_methods():
+    from devrl.chapter import table
+    from devrl.claims import with_analyses
+    from devrl.sensitivity import table_rows
+    kwargs = dict(chapter=3, figure="3.4", statistic="s", direction="greater", profile="paper",
+                  n=10)
+    holds = Claim.test(thesis="ε = 0.02 keeps progressing", value=0.2, ci=(0.1, 0.3),
+                       alternatives={"interval: median": (0.2, 0.05, 0.35)}, **kwargs)
+    # the other reading holds under its t interval, not under its median's
+    other = Claim.test(thesis=holds.thesis, value=0.1, ci=(0.02, 0.2),
+                       alternatives={"interval: median": (0.1, -0.01, 0.2)}, **kwargs)
+    rows = table_rows("analysis: raw cp", [(holds, other)])
+    assert list(table(rows).frame.columns) == ["deviation", "claim", "default", "other value", "n"]
+    (combined,) = with_analyses([holds], rows)
+    assert [a["analysis"] for a in combined.alternatives] == [
+        "interval: median", "analysis: raw cp", "analysis: raw cp, interval: median"]
+    assert combined.alternatives[1]["ci_low"] == 0.02  # the reading enters with its numbers
+    assert combined.flips == ["“inconclusive” under analysis: raw cp, interval: median"]
+    # without its claim (a table written by hand), the row's verdict alone enters
+    bare = [{k: v for k, v in rows[0].items() if k != "_other"}]
+    (alone,) = with_analyses([holds], bare)
+    assert alone.robustness == "robust" and alone.alternatives[1]["value"] is None
+
+
+def test_a_time_to_event_claim_is_also_read_as_a_restricted_mean_time():
+    from devrl.claims import first_event
+    kwargs = dict(chapter=2, figure="2.7", thesis="a reacts faster", statistic="s",
+                  direction="greater", profile="paper", n=12, threshold=0.5)
+    # a is 60, 70, ..., 150 steps faster in 10 pairs, slower by 10 and 20 in 2: 10 of
+    # 12 first, restricted mean (1050 − 30) / 12 = 85 steps earlier, paired t above 0
+    b = np.array([300.0, 400, 500, 600, 700, 800, 900, 1000, 1100, 1200, 500, 600])
+    a = b - np.array([60.0, 70, 80, 90, 100, 110, 120, 130, 140, 150, -10, -20])
+    estimate, _ = first_event(a, b, 2000.0)
+    claim = Claim.from_estimate(estimate, **kwargs)
+    (mean,) = claim.alternatives
+    assert mean["analysis"] == "restricted mean time to 2,000 steps, interval: paired t"
+    assert mean["value"] == 85 and mean["verdict"] == HOLDS  # judged against 0, not ½
+    assert claim.verdict == HOLDS  # 10 of 12 first: Clopper–Pearson [0.516, 0.979]
+    # a pair where neither sees the event within the horizon adds a 0 difference, and
+    # an event after the horizon counts as the horizon (2000 − 1900 in the sixth pair):
+    # (100 + 120 + 130 + 140 + 150 − 10 − 20) / 12
+    a[:5] = b[:5] = 2000.0
+    a[5], b[5] = 1900.0, 2500.0
+    estimate, _ = first_event(a, b, 2000.0)
+    assert Claim.from_estimate(estimate, **kwargs).alternatives[0]["value"] == 610 / 12
+
+
 def test_nan_statistic_is_inconclusive():
     assert verdict(float("nan"), float("nan"), "greater") == INCONCLUSIVE
 

@@ -99,6 +99,10 @@ def test_the_lp_bump_is_judged_at_50k_steps(peak_log, expected):
     # logs every 2000 steps: log 24 is step 50,000 (log 44: step 90,000)
     bump = claims_4_5(_e1(peak_log, logs=75), "paper")[0]
     assert bump.verdict == expected and bump.n == SEEDS
+    # read as LP over 40K-60K above both flanks: the spike at 50K (or 52K) lifts the
+    # window's mean by 1/11 (11 logs), that at 90K the later flank's by 1/11
+    window = claims_4_5(_e1(peak_log, logs=75), "paper", bump="window")[0]
+    assert window.verdict == expected and abs(window.value) == pytest.approx(1 / 11)
 
 
 def test_time_points_beyond_the_runs_are_not_testable():

@@ -273,6 +273,12 @@ def claims_4_4(results, profile, margin=MARGIN) -> list[Claim]:
 #: Figure 4.5's "once O1 is mastered": the logs after C_k(O1) first reaches 0.9
 #: (this page), or the run's last 100,000 steps, when every seed has long mastered it.
 AFTER_MASTERY = {"mastery": "after C_k(O1) first reaches 0.9", "last 100K": "over the last 100K steps"}
+#: Figure 4.5's "a bump at 50k steps", read per seed: where its LP_k(O1) peaks in
+#: the first 100K steps (the page's reading: the bump is the curve's maximum), or
+#: whether its LP around 50K (40K-60K) stands above both flanks of that span (the
+#: first 20K and 80K-100K: a bump, wherever exactly its top falls).
+BUMPS = {"peak": "the step of the largest LP", "window": "LP at 40K-60K above both flanks"}
+BUMP_WINDOW, BUMP_FLANK = (40_000, 60_000), 20_000
 
 
 def _share_after_mastery(imitation, competence, a: int, among=slice(None),
@@ -298,22 +304,40 @@ def _share_of(imitation, a: int, b: int) -> np.ndarray:
     return np.where(total > 0, imitation[..., a].sum(1) / np.maximum(total, 1), np.nan)
 
 
-def claims_4_5(results, profile, after: str = "mastery") -> list[Claim]:
+def _bump(clic, steps, bump: str, profile) -> Claim:
+    """Figure 4.5's LP bump of O1 at 50K, read as ``bump`` (:data:`BUMPS`)."""
+    thesis, n = "CLIC's CP on O1 has a bump at 50k steps", len(clic)
+    if check_choice("bump", bump, BUMPS) == "peak":
+        statistic = (f"step of CLIC's largest LP_k(O1) in the first {BUMP_SEARCH:,} steps "
+                     f"({BUMP_STEP:,} ± {BUMP_MARGIN:,})")
+    else:
+        statistic = (f"CLIC's mean LP_k(O1) over {BUMP_WINDOW[0]:,}–{BUMP_WINDOW[1]:,} steps "
+                     f"minus the larger of its means over the first {BUMP_FLANK:,} and the "
+                     f"{BUMP_FLANK:,} up to {BUMP_SEARCH:,} (> 0)")
+    if steps[-1] < BUMP_SEARCH:
+        return _untestable("4.5", thesis, statistic, profile, BUMP_SEARCH, int(steps[-1]))
+    progress = per_object(clic, "progress")[..., 0]
+    if bump == "peak":
+        early = steps <= BUMP_SEARCH
+        peak = steps[early][progress[:, early].argmax(1)]
+        return _claim("4.5", thesis, statistic, *_mean(peak), "equivalent", profile, n,
+                      threshold=BUMP_STEP, margin=BUMP_MARGIN)
+
+    def mean_over(start, end):
+        return progress[:, (steps >= start) & (steps <= end)].mean(1)
+    flanks = np.maximum(mean_over(0, BUMP_FLANK), mean_over(BUMP_SEARCH - BUMP_FLANK, BUMP_SEARCH))
+    return _claim("4.5", thesis, statistic, *_mean(mean_over(*BUMP_WINDOW) - flanks), "greater",
+                  profile, n)
+
+
+def claims_4_5(results, profile, after: str = "mastery", bump: str = "peak") -> list[Claim]:
     """Figure 4.5: the E1 runs of Figure 4.4, object by object; "once O1 is
-    mastered" read as ``after`` (:data:`AFTER_MASTERY`)."""
+    mastered" read as ``after`` (:data:`AFTER_MASTERY`), the bump as ``bump``
+    (:data:`BUMPS`)."""
     rnd, clic = results["E1/CLIC-RND/all"], results["E1/CLIC/all"]
     imitation = {a: per_object(r, "imitation") for a, r in (("rnd", rnd), ("clic", clic))}
     steps, n = steps_of(clic), len(clic)
-    thesis = "CLIC's CP on O1 has a bump at 50k steps"
-    statistic = (f"step of CLIC's largest LP_k(O1) in the first {BUMP_SEARCH:,} steps "
-                 f"({BUMP_STEP:,} ± {BUMP_MARGIN:,})")
-    if steps[-1] < BUMP_SEARCH:
-        claims = [_untestable("4.5", thesis, statistic, profile, BUMP_SEARCH, int(steps[-1]))]
-    else:
-        early = steps <= BUMP_SEARCH
-        peak = steps[early][per_object(clic, "progress")[:, early, 0].argmax(1)]
-        claims = [_claim("4.5", thesis, statistic, *_mean(peak), "equivalent", profile, n,
-                         threshold=BUMP_STEP, margin=BUMP_MARGIN)]
+    claims = [_bump(clic, steps, bump, profile)]
     start = (None if check_choice("after", after, AFTER_MASTERY) == "mastery" else
              int(np.searchsorted(steps, steps[-1] - 100_000, side="right")) - 1)
     shares = _share_after_mastery(imitation["clic"], per_object(clic, "competence"), 0, [0, 5],
@@ -429,9 +453,10 @@ def all_claims(results, profile) -> list[Claim]:
 
 def analysis_rows(results, profile) -> list[dict]:
     """The verdicts under readings as reasonable as this page's, on all its runs:
-    the "in progress" band of "one object at a time", the window of "once O1 is
-    mastered", that of "early in learning" and the margin of "≈ 0", each at the
-    ends of its range (:data:`BANDS`, :data:`EARLY_WINDOWS`, :data:`MARGINS`)."""
+    the "in progress" band of "one object at a time", the reading of the LP bump
+    (:data:`BUMPS`), the window of "once O1 is mastered", that of "early in
+    learning" and the margin of "≈ 0", each at the ends of its range
+    (:data:`BANDS`, :data:`EARLY_WINDOWS`, :data:`MARGINS`)."""
     rows = []
     default_43, default_44 = claims_4_3(results, profile), claims_4_4(results, profile)
     one, speed = (_index(default_43, t) for t in (ONE_AT_A_TIME, NO_SPEED_UP))
@@ -439,6 +464,9 @@ def analysis_rows(results, profile) -> list[dict]:
         other = claims_4_3(results, profile, band=band)
         rows += table_rows(f"analysis: “in progress” {BAND[0]:g}–{BAND[1]:g} → {band[0]:g}–{band[1]:g}",
                            [(default_43[one], other[one])])
+    rows += table_rows(f"analysis: Figure 4.5's bump at 50K, {BUMPS['peak']} → "
+                       f"{BUMPS['window']}", [(claims_4_5(results, profile)[0],
+                                               claims_4_5(results, profile, bump="window")[0])])
     rows += table_rows(f"analysis: “once O1 is mastered” {AFTER_MASTERY['mastery']} → "
                        f"{AFTER_MASTERY['last 100K']}",
                        [(claims_4_5(results, profile)[-1],

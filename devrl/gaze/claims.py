@@ -41,6 +41,7 @@ from devrl.gaze.figures import (
     term_shares,
 )
 from devrl.gaze.planning import TERMS
+from devrl.sensitivity import table_rows
 from devrl.stats import binomial_interval, median_interval_censored
 
 #: The thesis' time points (§2.4): steps of an ANY trial, its "very beginning",
@@ -433,7 +434,5 @@ def sensitivity(results, planners, tutors, profile) -> list[dict]:
         (f"Figure 2.7's share: last {SHARE_WINDOW} steps → since the switch",
          [claims_2_7(results, profile, m) for m in CROSSING_MEASURES]),
     ]
-    return [{"deviation": deviation, "claim": default.thesis, "default": default.verdict,
-             "other value": other.verdict, "n": default.n}
-            for deviation, (defaults, others) in variants
-            for default, other in zip(defaults, others)]
+    return [row for deviation, (defaults, others) in variants
+            for row in table_rows(deviation, zip(defaults, others))]
