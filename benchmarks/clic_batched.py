@@ -21,7 +21,7 @@ def specs(steps: int):
     paper = PROFILES["paper"]
     # Paper sizes, but a short warm-up so that every measured step includes an update.
     configs = [dict(make_config(name, paper), steps=steps, warmup=256) for name in CONFIG_NAMES]
-    return [(config, run) for config in configs for run in range(paper.clic.seeds)]
+    return [(config, run) for config in configs for run in range(paper.clic.runs)]
 
 
 def rate(batch_specs) -> float:

@@ -42,7 +42,7 @@ def abcl_batch(warm: int, timed: int) -> AbclBatch:
 def clic_batch(warm: int, timed: int) -> ClicBatch:
     # Paper sizes, but a warm-up short enough that every timed step updates.
     specs = [(dict(clic_config(name, PAPER), steps=warm + timed, warmup=warm // 2), seed)
-             for name in CONFIG_NAMES for seed in range(PAPER.clic.seeds)]
+             for name in CONFIG_NAMES for seed in range(PAPER.clic.runs)]
     return ClicBatch(specs)
 
 

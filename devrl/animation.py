@@ -19,7 +19,6 @@ import numpy as np
 
 from devrl.device import default_device
 from devrl.files import atomic_write
-from devrl.precompute import compute_of
 
 #: The largest animation the book accepts (bytes).
 MAX_BYTES = 2_000_000
@@ -50,7 +49,7 @@ def watched_run(experiments, profile, store, book_run, index: int) -> dict:
     agent behind the figures."""
     config = experiments.watch_config(profile)
     [[run]] = store.get_or_compute_many(
-        experiments.EXPERIMENT, profile.name, [config], [index], compute_of(experiments, config),
+        experiments.EXPERIMENT, profile.name, [config], [index], experiments.train,
         experiments.NUMERICS, default_device(experiments.DEVICE),
         checkpoints=experiments.CHECKPOINTED)
     for name in book_run.curves:

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from devrl import animation, plotting
+from devrl import animation, chapters, plotting
 from devrl.claims import (
     Claim,
     claims_table,
@@ -147,11 +147,9 @@ class ClaimsView:
 
 def profile_label(profile: Profile, chapter: int) -> str:
     """``profile small: 4 runs × 100,000 steps`` for a chapter's figures."""
-    sizes = {2: (profile.gaze.trials, "trials", profile.gaze.steps),
-             3: (profile.abcl.runs, "runs", profile.abcl.steps),
-             4: (profile.clic.seeds, "seeds", profile.clic.steps)}
-    count, unit, steps = sizes[check_chapter(chapter)]
-    return f"profile {profile.name}: {count} {unit} × {steps:,} steps"
+    spec = chapters.chapter(chapter)
+    return (f"profile {profile.name}: {spec.runs(profile)} {spec.run_word} × "
+            f"{spec.sizes(profile).steps:,} steps")
 
 
 def _optional_path(name: str, value) -> Path | None:

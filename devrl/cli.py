@@ -24,9 +24,9 @@ import os
 import sys
 from pathlib import Path
 
+from devrl.chapters import CHAPTERS
 from devrl.claims import claim_record, read_claims
 from devrl.profiles import (
-    DEFAULT_PROFILES,
     PROFILE_ENV,
     PROFILES,
     check_chapter,
@@ -37,7 +37,6 @@ from devrl.provenance import REPO_ROOT
 from devrl.validation import ParameterError
 
 NOTEBOOKS_DIR = REPO_ROOT / "notebooks"
-CHAPTER_NOTEBOOKS = {2: "ch2_gaze.ipynb", 3: "ch3_abcl.ipynb", 4: "ch4_clic.ipynb"}
 #: Notebook metadata that changes at every execution (papermill's clock and paths).
 VOLATILE_METADATA = ("start_time", "end_time", "duration", "input_path", "output_path")
 #: The profile whose verdicts the scorecard shows beside each profile's (``claims/<it>/``).
@@ -46,7 +45,7 @@ COMPARED_PROFILES = {"paper": "small"}
 
 def available_chapters() -> list[int]:
     """Chapters whose notebook exists."""
-    return [c for c, name in CHAPTER_NOTEBOOKS.items() if (NOTEBOOKS_DIR / name).exists()]
+    return [n for n, c in CHAPTERS.items() if (NOTEBOOKS_DIR / c.notebook).exists()]
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -58,7 +57,7 @@ def _parser() -> argparse.ArgumentParser:
     for sub in (regen, status):
         sub.add_argument("--profile", help=f"one of {', '.join(PROFILES)} (default: "
                          f"${PROFILE_ENV}, else each chapter's committed profile "
-                         f"{DEFAULT_PROFILES})")
+                         f"{ {n: c.profile for n, c in CHAPTERS.items()} })")
         sub.add_argument("--chapter", action="append", help="chapter (repeatable; default: "
                          "every chapter with a notebook)")
         sub.add_argument("--results", type=Path, help="result store (default: results/)")
@@ -148,8 +147,8 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
                                        f"ch{chapter}.json", results) is False:
             failed.append(chapter)  # its comparison's notebook failed: never silently
     _collect_claims(claims_dir, root / "claims.json")
-    notebooks = {c: nb_dir / n if (nb_dir / n).exists() else NOTEBOOKS_DIR / n
-                 for c, n in CHAPTER_NOTEBOOKS.items()}
+    notebooks = {n: nb_dir / c.notebook if (nb_dir / c.notebook).exists()
+                 else NOTEBOOKS_DIR / c.notebook for n, c in CHAPTERS.items()}
     write_multiplicity({c: p for c, p in notebooks.items() if p.parent == nb_dir}, claims_dir)
     from devrl.appendix import write_appendix
     from devrl.scorecard import write_scorecard
@@ -208,7 +207,7 @@ def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
     its claims to ``claims_path``; False (and no claims file) if it failed."""
     import papermill
 
-    name = CHAPTER_NOTEBOOKS[chapter]
+    name = CHAPTERS[chapter].notebook
     claims_path.parent.mkdir(parents=True, exist_ok=True)
     claims_path.unlink(missing_ok=True)
     parameters = {"profile": profile, "figures_dir": _path_for(figures),

@@ -12,35 +12,31 @@ runs, the other figures' on the profile's.
 
 from __future__ import annotations
 
-import importlib
 import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from devrl import chapters
 from devrl.claims import Claim, read_claims, runs_to_decide
 from devrl.files import atomic_write
 from devrl.profiles import Profile, get_profile
-from devrl.status import CHAPTER_EXPERIMENTS, duration
+from devrl.status import duration
 from devrl.store import ResultStore, RunResult
 from devrl.validation import ParameterError, check_int
 
 #: The file, in the result store's directory, of the runs each decided figure uses.
 DECIDED = "decided.json"
-#: The number of runs each chapter's profile gives a configuration.
-_PROFILE_RUNS = {2: lambda p: p.gaze.trials, 3: lambda p: p.abcl.runs, 4: lambda p: p.clic.seeds}
 
 
 def _experiments(chapter: int):
-    return importlib.import_module(CHAPTER_EXPERIMENTS[chapter])
+    return chapters.chapter(chapter).experiment
 
 
 def claim_configs(chapter: int, figure: str) -> list[str]:
-    """The configurations ``figure``'s claims compare: the experiment's
-    ``CLAIM_CONFIGS`` where it has one, else its ``FIGURES``."""
-    module = _experiments(chapter)
-    figures = getattr(module, "CLAIM_CONFIGS", module.FIGURES)
+    """The configurations ``figure``'s claims compare (the experiment's ``CLAIM_CONFIGS``)."""
+    figures = _experiments(chapter).CLAIM_CONFIGS
     if figure not in figures:
         raise ParameterError(f"figure {figure} has no configurations in chapter {chapter} "
                              f"({', '.join(figures)})")
@@ -92,7 +88,7 @@ def plan(claim: Claim, runs: int | None, profile: str | None, store: ResultStore
             raise ParameterError(f"claim {claim.id}: no feasible number of runs decides it at "
                                  "its observed effect; give --runs to add some anyway")
         runs = int(needed)
-    runs = check_int("runs", runs, low=_PROFILE_RUNS[claim.chapter](at) + 1)
+    runs = check_int("runs", runs, low=chapters.chapter(claim.chapter).runs(at) + 1)
     module = _experiments(claim.chapter)
     names = claim_configs(claim.chapter, claim.figure)
     configs = [module.make_config(name, at) for name in names]

@@ -39,9 +39,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from devrl.chapters import experiments
 from devrl.provenance import REPO_ROOT, package_versions, torch_cpu_capability
 
-EXPERIMENTS = ("gaze", "abcl", "clic")
+EXPERIMENTS = experiments()
 BLOCKS = ("early", "full")
 #: Tolerances of the ``early`` block on a platform other than the recording one.
 RTOL, ATOL = 1e-4, 1e-6

@@ -10,27 +10,17 @@ grouping: every run draws from its own generators.
 
 from __future__ import annotations
 
-import importlib
 import json
 
 from devrl.device import default_device
 from devrl.executors import BatchTask
 from devrl.profiles import resolve_profile
-from devrl.status import CHAPTER_EXPERIMENTS
 from devrl.store import ResultStore
 
 
-def compute_of(module, config: dict):
-    """The compute an experiments ``module`` trains ``config`` with: its
-    ``compute_for(config)`` where it has one (Chapter 2's watched trials), else ``train``."""
-    return getattr(module, "compute_for", lambda _: module.train)(config)
-
-
 def _group_key(module, config: dict, runs: int):
-    compute = compute_of(module, config)
     # A late setting (one a config names only when it departs from its default) may be absent.
-    shared = json.dumps([config.get(k) for k in module.SCHEDULE], sort_keys=True, default=str)
-    return compute, runs, shared
+    return runs, json.dumps([config.get(k) for k in module.SCHEDULE], sort_keys=True, default=str)
 
 
 def book_tasks(chapters, profile: str | None, store: ResultStore) -> list[BatchTask]:
@@ -38,14 +28,14 @@ def book_tasks(chapters, profile: str | None, store: ResultStore) -> list[BatchT
     ``profile`` (each chapter's committed profile if None)."""
     tasks = []
     for chapter in chapters:
-        module = importlib.import_module(CHAPTER_EXPERIMENTS[chapter])
+        module = chapters.chapter(chapter).experiment
         resolved = resolve_profile(profile, chapter)
         groups: dict = {}
         for config, runs in module.book_configs(resolved):
             groups.setdefault(_group_key(module, config, runs), []).append(config)
         device = default_device(module.DEVICE)
-        for (compute, runs, _), configs in groups.items():
-            tasks += store.plan(module.EXPERIMENT, resolved.name, configs, range(runs), compute,
+        for (runs, _), configs in groups.items():
+            tasks += store.plan(module.EXPERIMENT, resolved.name, configs, range(runs), module.train,
                                 module.NUMERICS, device, checkpoints=module.CHECKPOINTED)[1]
     return tasks
 

@@ -13,6 +13,7 @@ import dataclasses
 import os
 from dataclasses import dataclass
 
+from devrl import chapters
 from devrl.validation import ParameterError, check_choice, check_int
 
 #: Environment variable overriding the default profile of every chapter.
@@ -23,10 +24,10 @@ PROFILE_ENV = "DEVRL_PROFILE"
 class GazeSizes:
     """Chapter 2 (§2.4.1): trials per configuration and real steps per trial."""
 
-    trials: int
+    runs: int  # trials per configuration (the thesis' word in §2.4)
     steps: int
     switch_steps: int  # steps after the MATCHING -> OPPOSITE switch (Figure 2.7)
-    planner_trials: int  # trials of the UCT vs value-iteration comparison
+    planner_runs: int  # trials of the UCT vs value-iteration comparison
 
 
 @dataclass(frozen=True)
@@ -43,7 +44,7 @@ class AbclSizes:
 class ClicSizes:
     """Chapter 4 (§4.5): seeds per configuration and learner steps."""
 
-    seeds: int
+    runs: int  # seeds per configuration (the thesis' word in §4.5)
     steps: int
     log_every: int  # 2000 in the code
     warmup: int  # transitions stored before the first update (10,000 in the code)
@@ -73,27 +74,24 @@ class Profile:
 PROFILES: dict[str, Profile] = {
     "smoke": Profile(
         "smoke",
-        GazeSizes(trials=2, steps=40, switch_steps=40, planner_trials=2),
+        GazeSizes(runs=2, steps=40, switch_steps=40, planner_runs=2),
         AbclSizes(runs=2, steps=600, log_every=200, warmup=64),
-        ClicSizes(seeds=2, steps=2_000, log_every=500, warmup=256, demo_every=1_000),
+        ClicSizes(runs=2, steps=2_000, log_every=500, warmup=256, demo_every=1_000),
     ),
     "small": Profile(
         "small",
-        GazeSizes(trials=5, steps=800, switch_steps=2_000, planner_trials=3),
+        GazeSizes(runs=5, steps=800, switch_steps=2_000, planner_runs=3),
         AbclSizes(runs=4, steps=100_000, log_every=1_000, warmup=192),
-        ClicSizes(seeds=10, steps=150_000, log_every=2_000, warmup=10_000, demo_every=5_000),
+        ClicSizes(runs=10, steps=150_000, log_every=2_000, warmup=10_000, demo_every=5_000),
     ),
     "paper": Profile(
         "paper",
-        GazeSizes(trials=30, steps=800, switch_steps=2_000, planner_trials=10),
+        GazeSizes(runs=30, steps=800, switch_steps=2_000, planner_runs=10),
         AbclSizes(runs=10, steps=500_000, log_every=1_000, warmup=192),
-        ClicSizes(seeds=10, steps=500_000, log_every=2_000, warmup=10_000, demo_every=5_000),
+        ClicSizes(runs=10, steps=500_000, log_every=2_000, warmup=10_000, demo_every=5_000),
     ),
 }
 
-#: The profile each chapter's committed results are computed at; the book is
-#: built from these unless ``DEVRL_PROFILE`` or ``--profile`` says otherwise.
-DEFAULT_PROFILES: dict[int, str] = {2: "paper", 3: "paper", 4: "paper"}
 
 
 def get_profile(name) -> Profile:
@@ -104,16 +102,18 @@ def get_profile(name) -> Profile:
 def resolve_profile(name, chapter: int) -> Profile:
     """The profile a chapter runs at: ``name`` if given, else ``$DEVRL_PROFILE``,
     else the chapter's default."""
-    chapter = check_chapter(chapter)
     if name is None:
-        name = os.environ.get(PROFILE_ENV) or DEFAULT_PROFILES[chapter]
+        # the committed profile (the registry's) unless DEVRL_PROFILE says otherwise
+        name = os.environ.get(PROFILE_ENV) or chapters.chapter(chapter).profile
+    else:
+        chapters.chapter(chapter)
     return get_profile(name)
 
 
 def check_chapter(chapter) -> int:
     """Return ``chapter`` if the book has it."""
-    return check_choice("chapter", chapter, DEFAULT_PROFILES)
+    return chapters.chapter(chapter).number
 
 
-__all__ = ["ParameterError", "Profile", "PROFILES", "DEFAULT_PROFILES", "get_profile",
-           "resolve_profile", "check_chapter", "GazeSizes", "AbclSizes", "ClicSizes"]
+__all__ = ["ParameterError", "Profile", "PROFILES", "get_profile", "resolve_profile",
+           "check_chapter", "GazeSizes", "AbclSizes", "ClicSizes"]

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 from docutils.nodes import make_id
 
+from devrl.chapters import CHAPTERS
 from devrl.claims import (
     ADJUSTMENTS,
     NOT_TESTABLE,
@@ -34,8 +35,6 @@ from devrl.claims import (
 from devrl.files import atomic_write
 from devrl.status import duration
 
-TITLES = {2: "Novelty search and gaze following", 3: "Accuracy-based curriculum (DDPG)",
-          4: "CLIC: imitation and a learning-progress curriculum"}
 _FIGURE_HEADING = re.compile(r"^#{2,3} (.+\(Figures? (\d\.\d)[^)]*\))\s*$", re.MULTILINE)
 
 
@@ -183,7 +182,7 @@ def scorecard(claims: list[Claim], notebooks: dict[int, Path],
         "(a lower bound where runs were resumed); an estimate on its boundary, or one that would "
         "need more than 20 times the runs, has no feasible number.", ""]
     for chapter in chapters:
-        lines += [f"## Chapter {chapter}: {TITLES.get(chapter, '')}", ""]
+        lines += [f"## Chapter {chapter}: {CHAPTERS[chapter].title if chapter in CHAPTERS else ''}", ""]
         mine = [i for i, c in enumerate(claims) if c.chapter == chapter]
         lines += _table([claims[i] for i in mine], notebooks[chapter], compared.get(chapter, []),
                         {m: [v[i] for i in mine] for m, v in adjusted.items()},

@@ -9,20 +9,16 @@ not stored would take, from the wall times of the experiment's stored records.
 
 from __future__ import annotations
 
-import importlib
 import json
 from collections import defaultdict
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from devrl import chapters
 from devrl.profiles import Profile
 from devrl.provenance import stable_hash
 from devrl.store import Corrupt, ResultStore, RunResult
-
-#: The experiment behind each chapter.
-CHAPTER_EXPERIMENTS = {2: "devrl.gaze.experiments", 3: "devrl.abcl.experiments",
-                       4: "devrl.clic.experiments"}
 
 
 @dataclass
@@ -74,7 +70,7 @@ def duration(seconds: float, minute_digits: int = 1) -> str:
 
 def survey(chapter: int, profile: Profile, store: ResultStore) -> ChapterStatus:
     """The chapter's runs at ``profile`` in ``store``; reads files, computes nothing."""
-    module = importlib.import_module(CHAPTER_EXPERIMENTS[chapter])
+    module = chapters.chapter(chapter).experiment
     status = ChapterStatus(chapter, module.EXPERIMENT, profile.name)
     to_compute = []
     for config, runs in module.book_configs(profile):

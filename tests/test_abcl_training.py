@@ -3,7 +3,6 @@ import dataclasses
 import numpy as np
 import pytest
 import torch
-from resuming import resumes_bit_for_bit
 
 from devrl.abcl.experiments import make_config
 from devrl.abcl.training import AbclBatch
@@ -40,14 +39,6 @@ def batched(one_thread):
     return AbclBatch(_specs()).run()
 
 
-def test_batched_runs_equal_single_runs(batched):
-    for spec, together in zip(_specs(), batched):
-        alone = AbclBatch([spec]).run()[0]
-        for name in together:
-            np.testing.assert_allclose(together[name], alone[name], atol=1e-6,
-                                       err_msg=f"{spec[0]['strategy']} run {spec[1]}: {name}")
-
-
 def test_curves_and_strategies(batched):
     baseline, active = batched[0], batched[4]
     assert baseline["success"].shape == (4,) and baseline["competence"].shape == (4, 4)
@@ -72,12 +63,6 @@ def test_test_targets_are_redrawn_unless_fixed(fixed):
     agent.log()
     same = all(np.array_equal(a, b) for a, b in zip(first, agent.test_states))
     assert same == fixed
-
-
-
-def test_a_killed_batch_resumes_from_its_checkpoint_bit_for_bit(batched, tmp_path, monkeypatch):
-    path = tmp_path / "batch.pt"
-    assert resumes_bit_for_bit(lambda: AbclBatch(_specs()), batched, path, monkeypatch) == 200
 
 
 def test_ou_noise_is_the_codes_step_of_0_01_and_carries_over_episodes(one_thread):

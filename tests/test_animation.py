@@ -10,8 +10,8 @@ from PIL import Image
 from devrl import animation
 from devrl.gaze.agent import GazeTrials
 from devrl.gaze.environment import initial_state, step
-from devrl.gaze.experiments import NUMERICS, WATCHED, WATCHED_TRIAL, make_config, watch_config
-from devrl.gaze.watch import WatchedTrials, frames, watched_run
+from devrl.gaze.experiments import NUMERICS, WATCHED, WATCHED_RUN, make_config, watch_config
+from devrl.gaze.watch import frames, watched_run
 from devrl.profiles import PROFILES
 from devrl.store import ResultStore, RunResult
 
@@ -55,8 +55,8 @@ SMOKE = dataclasses.replace(PROFILES["smoke"], gaze=dataclasses.replace(PROFILES
 
 def test_the_replay_takes_the_stored_trials_actions_and_records_the_states_it_visits():
     config = make_config(WATCHED, SMOKE)
-    [plain] = GazeTrials([(config, WATCHED_TRIAL)]).run()
-    [watched] = WatchedTrials([(config, WATCHED_TRIAL)]).run()
+    [plain] = GazeTrials([(config, WATCHED_RUN)]).run()
+    [watched] = GazeTrials([(watched_config := {**config, "watch": True}, WATCHED_RUN)]).run()
     for name, values in plain.items():
         np.testing.assert_array_equal(watched[name], values)
     state = initial_state()
@@ -70,9 +70,9 @@ def test_the_replay_takes_the_stored_trials_actions_and_records_the_states_it_vi
 def test_a_replay_that_differs_from_the_stored_trial_is_refused(tmp_path):
     store = ResultStore(tmp_path)
     config = make_config(WATCHED, SMOKE)
-    [book] = GazeTrials([(config, WATCHED_TRIAL)]).run()
+    [book] = GazeTrials([(config, WATCHED_RUN)]).run()
     assert watched_run(SMOKE, store, RunResult(book, {}))["state"].shape == (30, 14)
-    assert store.load("gaze", "smoke", watch_config(SMOKE), NUMERICS, WATCHED_TRIAL) is not None
+    assert store.load("gaze", "smoke", watch_config(SMOKE), NUMERICS, WATCHED_RUN) is not None
     book["action"] = (book["action"] + 1) % 10
     with pytest.raises(RuntimeError, match="differs from its stored run in .action."):
         watched_run(SMOKE, store, RunResult(book, {}))

@@ -19,15 +19,16 @@ import nbformat
 import pytest
 from selenium.webdriver.support.ui import WebDriverWait
 
+from devrl.chapters import CHAPTERS
 from devrl.claims import VERDICTS
-from devrl.cli import CHAPTER_NOTEBOOKS, available_chapters
+from devrl.cli import available_chapters
 
 REPO = Path(__file__).resolve().parent.parent
 BIN = Path(sys.executable).parent
-#: Figures each chapter's notebook must save (grows with the chapter issues).
-EXPECTED_FIGURES = {2: [3, 4, 5, 6, 7], 3: [3, 4, 5], 4: [1, 2, 3, 4, 5, 6, 7]}
+#: Figures each chapter's notebook must save: the thesis' its registry entry names.
+EXPECTED_FIGURES = {n: list(c.figures) for n, c in CHAPTERS.items()}
 #: Figures of the book's own beyond the thesis' (no claims attached).
-EXTRA_FIGURES = {2: ["3_planners"], 3: ["3_evaluation"]}
+EXTRA_FIGURES = {n: list(c.extra_figures) for n, c in CHAPTERS.items()}
 #: Figures whose statements are facts of the implementation, shown but not claims.
 FACTS_ONLY = {"4.1"}
 
@@ -88,7 +89,7 @@ def built_book(regenerated, tmp_path_factory):
         shutil.copy(regenerated / "book" / page, book / "book")
     (book / "notebooks").mkdir()
     for chapter in available_chapters():
-        shutil.copy(regenerated / CHAPTER_NOTEBOOKS[chapter], book / "notebooks")
+        shutil.copy(regenerated / CHAPTERS[chapter].notebook, book / "notebooks")
     result = subprocess.run([str(BIN / "jupyter-book"), "build", str(book), "-W", "-n",
                              "--keep-going"], capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, (result.stdout + result.stderr)[-5000:]
@@ -98,14 +99,14 @@ def built_book(regenerated, tmp_path_factory):
 def test_every_chapter_has_a_notebook_with_a_parameters_cell():
     assert available_chapters(), "no chapter notebook"
     for chapter in available_chapters():
-        notebook = nbformat.read(REPO / "notebooks" / CHAPTER_NOTEBOOKS[chapter], as_version=4)
+        notebook = nbformat.read(REPO / "notebooks" / CHAPTERS[chapter].notebook, as_version=4)
         tagged = [c for c in notebook.cells if "parameters" in c.metadata.get("tags", [])]
         assert len(tagged) == 1 and "profile = None" in tagged[0].source
 
 
 def test_notebooks_execute_at_smoke(regenerated):
     for chapter in available_chapters():
-        notebook = nbformat.read(regenerated / CHAPTER_NOTEBOOKS[chapter], as_version=4)
+        notebook = nbformat.read(regenerated / CHAPTERS[chapter].notebook, as_version=4)
         assert notebook.metadata.papermill["parameters"]["profile"] == "smoke"
         assert not notebook.metadata.papermill["exception"]
 
@@ -165,9 +166,9 @@ HOSTILE = {"MPLBACKEND": "Agg", "LC_ALL": "C", "LANG": "C", "TZ": "America/Los_A
 def _chapter_outputs(out, chapter):
     """A chapter's regenerated files, its output folder's path masked in the notebook."""
     files = {name: data for name, data in _snapshot(out).items()
-             if name.name.startswith((CHAPTER_NOTEBOOKS[chapter], f"fig{chapter}_",
+             if name.name.startswith((CHAPTERS[chapter].notebook, f"fig{chapter}_",
                                       f"anim{chapter}.", f"ch{chapter}.json"))}
-    notebook = Path(CHAPTER_NOTEBOOKS[chapter])
+    notebook = Path(CHAPTERS[chapter].notebook)
     files[notebook] = files[notebook].replace(str(out).encode(), b"OUT")
     return files
 
@@ -182,14 +183,14 @@ def test_the_environment_changes_no_page_figure_or_claim(regenerated, smoke_root
     assert result.stdout.splitlines()[0].endswith("nothing to compute")
     hostile, clean = _chapter_outputs(out, 4), _chapter_outputs(regenerated, 4)
     assert sorted(hostile) == sorted(clean)
-    assert hostile[Path(CHAPTER_NOTEBOOKS[4])].count(b'"image/png"') == len(EXPECTED_FIGURES[4])
+    assert hostile[Path(CHAPTERS[4].notebook)].count(b'"image/png"') == len(EXPECTED_FIGURES[4])
     changed = [str(name) for name in clean if hostile[name] != clean[name]]
     assert not changed, changed
 
 
 def test_executed_notebooks_carry_no_clock_and_no_machine_path(regenerated):
     for chapter in available_chapters():
-        notebook = nbformat.read(regenerated / CHAPTER_NOTEBOOKS[chapter], as_version=4)
+        notebook = nbformat.read(regenerated / CHAPTERS[chapter].notebook, as_version=4)
         assert not {"start_time", "end_time", "duration", "input_path"} & set(
             notebook.metadata.papermill)
         for cell in notebook.cells:
@@ -250,7 +251,7 @@ def test_the_provenance_page_counts_every_run_the_chapters_show(regenerated, smo
 
 def test_book_builds_with_warnings_as_errors(built_book):
     for chapter in available_chapters():
-        assert (built_book / "notebooks" / f"{Path(CHAPTER_NOTEBOOKS[chapter]).stem}.html").exists()
+        assert (built_book / "notebooks" / f"{Path(CHAPTERS[chapter].notebook).stem}.html").exists()
 
 
 class _QuietHandler(http.server.SimpleHTTPRequestHandler):
@@ -298,7 +299,7 @@ def test_pages_figures_and_math_load_in_chromium_without_network(served_book, br
     """Every page loads with its figures; the chapters' formulas are typeset by
     the book's own MathJax (the browser resolves no host but the local server)."""
     pages = ["index.html", "book/intro.html", "book/scorecard.html", "book/provenance.html"] + [
-        f"notebooks/{Path(CHAPTER_NOTEBOOKS[c]).stem}.html" for c in available_chapters()]
+        f"notebooks/{Path(CHAPTERS[c].notebook).stem}.html" for c in available_chapters()]
     for page in pages:
         browser.get(f"{served_book}/{page}")
         WebDriverWait(browser, 30).until(lambda d: d.execute_script(

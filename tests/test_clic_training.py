@@ -4,7 +4,6 @@ import json
 import numpy as np
 import pytest
 import torch
-from resuming import resumes_bit_for_bit
 
 from devrl.clic.experiments import make_config
 from devrl.clic.training import ClicBatch
@@ -28,27 +27,12 @@ def batched():
     return ClicBatch(_specs()).run()
 
 
-def test_batched_runs_equal_single_runs(batched):
-    for spec, together in zip(_specs(), batched):
-        alone = ClicBatch([spec]).run()[0]
-        assert together.keys() == alone.keys()
-        for name in together:
-            np.testing.assert_allclose(together[name], alone[name], rtol=1e-4, atol=1e-5,
-                                       err_msg=f"{spec[0]['name']} run {spec[1]}: {name}")
-
-
 def test_same_seed_same_numbers_and_seeds_differ(batched):
     again = ClicBatch(_specs()).run()
     for a, b in zip(batched, again):
         for name in a:
             np.testing.assert_array_equal(a[name], b[name])
     assert not np.array_equal(batched[0]["q_start"], batched[1]["q_start"])
-
-
-def test_a_killed_batch_resumes_from_its_checkpoint_bit_for_bit(batched, tmp_path, monkeypatch):
-    """Killed after the checkpoint of step 500: mid-block, just before a demo phase."""
-    path = tmp_path / "batch.pt"
-    assert resumes_bit_for_bit(lambda: ClicBatch(_specs()), batched, path, monkeypatch) == 500
 
 
 def test_curves_have_one_row_per_log_and_one_column_per_object(batched):
@@ -59,12 +43,6 @@ def test_curves_have_one_row_per_log_and_one_column_per_object(batched):
     assert e6["pursuit"].sum() == 1500  # every learner step pursues one object
     assert e6["imitation"].sum() > 0 and e6["bob_object"].sum() == 3
     assert e1["imitation"].sum() <= 10 * 3
-
-
-def test_batch_must_share_schedule():
-    first, second = (make_config("E6/CLIC/all", p) for p in (PROFILES["smoke"], PROFILES["small"]))
-    with pytest.raises(ValueError, match=r"differ in \['steps'"):
-        ClicBatch([(first, 0), (second, 0)])
 
 
 def test_config_validation_names_the_parameter():

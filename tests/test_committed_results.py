@@ -9,16 +9,14 @@ import json
 import pytest
 
 from devrl import provenance
-from devrl.abcl import experiments as abcl
-from devrl.clic import experiments as clic
-from devrl.gaze import experiments as gaze
-from devrl.profiles import DEFAULT_PROFILES, get_profile
+from devrl.chapters import CHAPTERS as REGISTRY
+from devrl.profiles import get_profile
 from devrl.provenance import REPO_ROOT
 from devrl.store import COMMITTED_PROFILES, ResultStore, RunResult, version_suffix
 
 PROVENANCE = {"experiment", "profile", "run", "seed", "config", "config_hash", "numerics_version",
               "curves_sha256", "git", "packages", "machine", "device", "wall_time_s", "finished_at"}
-CHAPTERS = {2: gaze, 3: abcl, 4: clic}
+CHAPTERS = {n: c.experiment for n, c in REGISTRY.items()}
 EXPERIMENTS = {module.EXPERIMENT: module for module in CHAPTERS.values()}
 # Only the committed profiles: smoke's runs are gitignored, local and may be dirty.
 RECORDS = sorted(path for profile in COMMITTED_PROFILES
@@ -32,7 +30,7 @@ def _label(config: dict) -> str:
 
 def _book_runs():
     for chapter, module in CHAPTERS.items():
-        profile = get_profile(DEFAULT_PROFILES[chapter])
+        profile = get_profile(REGISTRY[chapter].profile)
         for config, runs in module.book_configs(profile):
             label = f"{chapter}:{_label(config)}:{config.get('planner', '')}"
             yield pytest.param(module, profile, config, runs, id=label)
@@ -46,7 +44,7 @@ def test_every_run_the_book_shows_is_committed_for_the_current_numerics(module, 
         assert result is not None, f"{_label(config)} run {run} missing at profile {profile.name}"
         assert PROVENANCE <= set(result.record) and result.record["config"] == config
         assert next(iter(result.curves.values())).shape[0] == (
-            config["steps"] if module is gaze else config["steps"] // config["log_every"])
+            config["steps"] if module.EXPERIMENT == "gaze" else config["steps"] // config["log_every"])
 
 
 def test_every_committed_record_is_keyed_by_a_numerics_version_and_loads():

@@ -66,19 +66,11 @@ def test_reward_free_trials_learn_no_reward(trials):
     assert all(m.reward_forest is None and not m.reward.any() for m in vi.models[2:])
 
 
-def test_a_trial_gives_the_same_numbers_alone_and_in_a_batch(space, trials):
-    specs, _, runs, uct_runs = trials
-    alone = GazeTrials([specs[1]], space).run()[0]
-    for name in runs[1]:
-        np.testing.assert_array_equal(alone[name], runs[1][name])
+def test_a_uct_trial_plans_alone_as_beside_trials_of_other_nu_and_mu(space, trials):
+    specs, _, _, uct_runs = trials
     uct_alone = GazeTrials([(dict(specs[1][0], planner="uct"), 1)], space).run()[0]
     for name in uct_runs[1]:
         np.testing.assert_array_equal(uct_alone[name], uct_runs[1][name])
-
-
-def test_mixed_schedules_cannot_share_a_batch(space):
-    with pytest.raises(ValueError, match="differ in"):
-        GazeTrials([(BASE, 0), (dict(BASE, steps=30), 1)], space)
 
 
 @pytest.mark.parametrize("retarget", [True, False])

@@ -32,6 +32,6 @@ def test_a_deviation_can_have_fewer_runs_than_the_others(tmp_path):
     assert list(out) == ["lp", "hidden"]  # in the order of configs
     assert [r.curves["curve"][0] for r in out["lp"]["x"]] == [10.0, 11.0, 12.0]
     assert [r.curves["curve"][0] for r in out["hidden"]["x"]] == [40.0]
-    from devrl.clic.experiments import sensitivity_seeds
+    from devrl.clic.experiments import sensitivity_runs
     paper = get_profile("paper")
-    assert sensitivity_seeds(paper) == 5 and sensitivity_seeds(paper, "hidden") == 3
+    assert sensitivity_runs(paper) == 5 and sensitivity_runs(paper, "hidden") == 3

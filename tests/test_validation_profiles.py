@@ -2,7 +2,8 @@ import dataclasses
 
 import pytest
 
-from devrl.profiles import DEFAULT_PROFILES, PROFILES, Profile, get_profile, resolve_profile
+from devrl.chapters import CHAPTERS
+from devrl.profiles import PROFILES, Profile, get_profile, resolve_profile
 from devrl.validation import ParameterError, check_choice, check_float, check_int
 
 
@@ -43,21 +44,21 @@ def test_three_profiles_grow_in_size():
 
 def test_paper_profile_is_the_thesis_protocol():
     paper = PROFILES["paper"]
-    assert (paper.gaze.trials, paper.gaze.steps, paper.gaze.switch_steps) == (30, 800, 2000)
+    assert (paper.gaze.runs, paper.gaze.steps, paper.gaze.switch_steps) == (30, 800, 2000)
     assert (paper.abcl.runs, paper.abcl.steps, paper.abcl.log_every, paper.abcl.warmup) == \
         (10, 500_000, 1000, 192)
-    assert (paper.clic.seeds, paper.clic.steps, paper.clic.log_every, paper.clic.warmup,
+    assert (paper.clic.runs, paper.clic.steps, paper.clic.log_every, paper.clic.warmup,
             paper.clic.demo_every) == (10, 500_000, 2000, 10_000, 5000)
 
 
 def test_profile_rejects_non_positive_sizes():
     good = PROFILES["smoke"]
-    with pytest.raises(ParameterError, match=r"bad\.ClicSizes\.seeds=0 is out of range"):
-        Profile("bad", good.gaze, good.abcl, dataclasses.replace(good.clic, seeds=0))
+    with pytest.raises(ParameterError, match=r"bad\.ClicSizes\.runs=0 is out of range"):
+        Profile("bad", good.gaze, good.abcl, dataclasses.replace(good.clic, runs=0))
 
 
 def test_resolve_profile_order(monkeypatch):
-    assert resolve_profile(None, 4).name == DEFAULT_PROFILES[4]
+    assert resolve_profile(None, 4).name == CHAPTERS[4].profile
     monkeypatch.setenv("DEVRL_PROFILE", "smoke")
     assert resolve_profile(None, 4).name == "smoke"
     assert resolve_profile("paper", 4).name == "paper"

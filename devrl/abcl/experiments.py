@@ -77,6 +77,8 @@ SCHEDULE, CHECKPOINTED, DEVICE = SHARED, True, None
 
 #: The strategies each figure's claims compare.
 FIGURES = {"3.3": list(STRATEGIES), "3.4": ["active"], "3.5": ["active"]}
+#: The strategies each figure's claims compare (:mod:`devrl.decide`): its own.
+CLAIM_CONFIGS = FIGURES
 
 
 def results(profile: Profile, store: ResultStore | None = None, names=STRATEGIES,

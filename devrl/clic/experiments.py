@@ -53,6 +53,8 @@ FIGURES = {
     "4.7": ["Eh/CLIC-RND/teaching", "Eh/CLIC/teaching"],
 }
 CONFIG_NAMES = list(dict.fromkeys(name for names in FIGURES.values() for name in names))
+#: The configurations each figure's claims compare (:mod:`devrl.decide`): its own.
+CLAIM_CONFIGS = FIGURES
 
 
 def make_config(name: str, profile: Profile, **overrides) -> dict:
@@ -115,7 +117,7 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
     Returns ``{name: [RunResult per seed]}``.
     """
     store = store or ResultStore()
-    runs = profile.clic.seeds if runs is None else check_int("runs", runs, low=1)
+    runs = profile.clic.runs if runs is None else check_int("runs", runs, low=1)
     configs = [make_config(name, profile, **overrides) for name in names]
     device = default_device(device)
     loaded = store.get_or_compute_many(EXPERIMENT, profile.name, configs, range(runs), train,
@@ -124,7 +126,7 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
 
 
 #: Seeds per configuration behind the sensitivity table.
-SENSITIVITY_SEEDS = 5
+SENSITIVITY_RUNS = 5
 _CLIC_OF = lambda *figures: [n for f in figures for n in FIGURES[f] if "/CLIC/" in n]  # noqa: E731
 #: The deviations that could move a verdict: the other value of each, and the
 #: configurations behind the claims it could move. CLIC-RND draws objects
@@ -141,7 +143,7 @@ SENSITIVITY = {
 }
 #: Deviations run on fewer seeds: a run at the code's width 400 × 300 costs ≈ 0.4
 #: core-hours here, ≈ 25 times one at 32 × 32.
-DEVIATION_SEEDS = {"hidden": 3}
+DEVIATION_RUNS = {"hidden": 3}
 #: Deviations run at some profiles only: the width at the thesis protocol (and at
 #: smoke, which runs every path of the page), not at the laptop-sized `small`.
 DEVIATION_PROFILES = {"hidden": ("smoke", "paper")}
@@ -160,9 +162,9 @@ def sensitivity_configs(profile: Profile) -> list[tuple[str, dict]]:
             for name in names]
 
 
-def sensitivity_seeds(profile: Profile, deviation: str | None = None) -> int:
+def sensitivity_runs(profile: Profile, deviation: str | None = None) -> int:
     """Seeds per configuration behind ``deviation``'s rows (any deviation's by default)."""
-    return min(DEVIATION_SEEDS.get(deviation, SENSITIVITY_SEEDS), profile.clic.seeds)
+    return min(DEVIATION_RUNS.get(deviation, SENSITIVITY_RUNS), profile.clic.runs)
 
 
 def sensitivity_results(profile: Profile, store: ResultStore | None = None,
@@ -170,12 +172,12 @@ def sensitivity_results(profile: Profile, store: ResultStore | None = None,
     """``{deviation: {name: runs}}`` for the sensitivity table, each deviation's
     configurations with its other value (computed if missing, in one batch)."""
     return deviation_runs(EXPERIMENT, NUMERICS, train, profile, sensitivity_configs(profile),
-                          lambda deviation: sensitivity_seeds(profile, deviation), "name",
+                          lambda deviation: sensitivity_runs(profile, deviation), "name",
                           store, device, SCHEDULE)
 
 
 #: The run the chapter's animation shows (:mod:`devrl.clic.watch`): CLIC taught in Eh.
-WATCHED, WATCHED_SEED = "Eh/CLIC/teaching", 0
+WATCHED, WATCHED_RUN = "Eh/CLIC/teaching", 0
 
 
 def watch_config(profile: Profile) -> dict:
@@ -187,12 +189,12 @@ def watch_config(profile: Profile) -> dict:
 def book_configs(profile: Profile) -> list[tuple[dict, int]]:
     """Every configuration the chapter shows at ``profile``, with its number of
     seeds, those behind its sensitivity table, and the animation's run."""
-    return ([(make_config(name, profile), profile.clic.seeds) for name in CONFIG_NAMES]
-            + [(config, sensitivity_seeds(profile, deviation))
+    return ([(make_config(name, profile), profile.clic.runs) for name in CONFIG_NAMES]
+            + [(config, sensitivity_runs(profile, deviation))
                for deviation, config in sensitivity_configs(profile)]
-            + [(watch_config(profile), WATCHED_SEED + 1)])
+            + [(watch_config(profile), WATCHED_RUN + 1)])
 
 
-__all__ = ["AGENTS", "BOBS", "CONFIG_NAMES", "FIGURES", "SENSITIVITY", "WATCHED", "WATCHED_SEED",
+__all__ = ["AGENTS", "BOBS", "CONFIG_NAMES", "FIGURES", "SENSITIVITY", "WATCHED", "WATCHED_RUN",
            "watch_config", "book_configs", "make_config",
            "results", "sensitivity_results"]

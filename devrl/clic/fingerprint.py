@@ -26,7 +26,7 @@ CONFIGS = [("E6/CLIC/all", {}), ("E3/CLIC-RND/none", {}), ("Eh/CLIC/teaching", {
 
 
 def _trained(steps: int, log_every: int) -> dict[str, np.ndarray]:
-    sizes = ClicSizes(seeds=SEEDS, steps=steps, log_every=log_every, warmup=WARMUP,
+    sizes = ClicSizes(runs=SEEDS, steps=steps, log_every=log_every, warmup=WARMUP,
                       demo_every=DEMO_EVERY)
     profile = dataclasses.replace(PROFILES["smoke"], name="fingerprint", clic=sizes)
     specs = [(make_config(name, profile, **settings), seed)

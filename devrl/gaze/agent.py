@@ -100,15 +100,23 @@ class GazeTrials:
 
     def run(self) -> list[dict[str, np.ndarray]]:
         """Every trial to its last step; each trial's per-step curves (tqdm's
-        ``TQDM_DISABLE`` turns the progress bar off)."""
+        ``TQDM_DISABLE`` turns the progress bar off). A watched trial's (config
+        ``watch``, the animation's) also hold, per step, the state and the tutor's
+        gaze it acts on: recording draws nothing, so its other curves are those
+        of the same trial unwatched."""
         steps = self.s["steps"]
         logs = {"action": np.zeros((self.R, steps), np.int8),
                 "reward": np.zeros((self.R, steps), np.float32),
                 "placement": np.zeros((self.R, steps), np.int8),
                 "q_terms": np.zeros((self.R, steps, len(TERMS)), np.float32)}
+        watched = [r for r, c in enumerate(self.configs) if c.get("watch")]
+        seen = {"state": np.zeros((self.R, steps, len(self.states[0])), np.int8),
+                "tutor_gaze": np.zeros((self.R, steps, 2), np.int8)} if watched else {}
         for k in tqdm(range(steps), desc=f"TEXPLORE-VANIR ×{self.R}", unit="step", mininterval=5):
             indices = [self.space.index(s) for s in self.states]
             q = self.planner.plan(self.models, self.rewards(), indices)
+            for r in watched:
+                seen["state"][r, k], seen["tutor_gaze"][r, k] = self.states[r], self.gaze_obs[r]
             for r in range(self.R):
                 action = greedy(q[r].sum(-1), self.rngs[r])
                 logs["action"][r, k] = action
@@ -116,7 +124,8 @@ class GazeTrials:
                 reward, placement = self._real_step(r, k, action)
                 logs["reward"][r, k] = reward
                 logs["placement"][r, k] = placement
-        return [{name: values[r] for name, values in logs.items()} for r in range(self.R)]
+        return [{name: values[r] for name, values in
+                 (logs | seen if r in watched else logs).items()} for r in range(self.R)]
 
     def _real_step(self, r: int, k: int, action: int) -> tuple[float, int]:
         state, task = self.states[r], self._task(r, k)

@@ -102,14 +102,6 @@ def train(specs, device):
 SCHEDULE, CHECKPOINTED, DEVICE = SHARED, False, "cpu"
 
 
-def compute_for(config: dict):
-    """The compute of ``config``'s runs: the animation's replay for the watched trial."""
-    if config.get("watch"):
-        from devrl.gaze.watch import train as watch_train
-        return watch_train
-    return train
-
-
 def by_schedule(configs):
     """Configurations grouped so that each group can train as one batch."""
     groups: dict[tuple, list] = {}
@@ -128,7 +120,7 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
     Returns ``{name: [RunResult per trial]}``.
     """
     store = store or ResultStore()
-    trials = profile.gaze.trials if runs is None else check_int("runs", runs, low=1)
+    trials = profile.gaze.runs if runs is None else check_int("runs", runs, low=1)
     configs = {name: make_config(name, profile, **overrides) for name in names}
     # The trials are numpy programs: they run on the CPU whatever device is present.
     device = default_device("cpu")
@@ -141,11 +133,11 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
 
 
 #: Trials per configuration behind the sensitivity table's tutor row (Figure 2.7's).
-SENSITIVITY_TRIALS = 10
+SENSITIVITY_RUNS = 10
 
 
 #: The trial the chapter's animation replays (:mod:`devrl.gaze.watch`).
-WATCHED, WATCHED_TRIAL = "ANY/R100/mu1/nu10", 0
+WATCHED, WATCHED_RUN = "ANY/R100/mu1/nu10", 0
 
 
 def watch_config(profile: Profile) -> dict:
@@ -160,30 +152,30 @@ def book_configs(profile: Profile) -> list[tuple[dict, int]]:
     comparison (its value-iteration half is the first trials of the 25),
     Figure 2.7's with the tutor that keeps the old task's box for the
     sensitivity table, and the animation's replayed trial."""
-    return ([(make_config(name, profile), profile.gaze.trials) for name in CONFIG_NAMES]
-            + [(watch_config(profile), WATCHED_TRIAL + 1)]
-            + [(make_config(name, profile, planner="uct"), profile.gaze.planner_trials)
+    return ([(make_config(name, profile), profile.gaze.runs) for name in CONFIG_NAMES]
+            + [(watch_config(profile), WATCHED_RUN + 1)]
+            + [(make_config(name, profile, planner="uct"), profile.gaze.planner_runs)
                for name in FIGURES["2.3"]]
-            + [(make_config(name, profile, tutor_retarget=False), _sensitivity_trials(profile))
+            + [(make_config(name, profile, tutor_retarget=False), _sensitivity_runs(profile))
                for name in FIGURES["2.7"]])
 
 
-def _sensitivity_trials(profile: Profile) -> int:
-    return min(SENSITIVITY_TRIALS, profile.gaze.trials)
+def _sensitivity_runs(profile: Profile) -> int:
+    return min(SENSITIVITY_RUNS, profile.gaze.runs)
 
 
 def tutor_comparison(profile: Profile, store: ResultStore | None = None) -> dict[bool, dict]:
     """Figure 2.7's configurations with each tutor (re-targeting at the switch or
     not), the sensitivity table's trials each: ``{retarget: {name: runs}}``."""
-    trials = _sensitivity_trials(profile)
+    trials = _sensitivity_runs(profile)
     return {retarget: results(profile, store, FIGURES["2.7"], trials, tutor_retarget=retarget)
             for retarget in (True, False)}
 
 
 def planner_comparison(profile: Profile, store: ResultStore | None = None) -> dict[str, dict]:
-    """Figure 2.3's configurations with each planner, ``planner_trials`` trials each:
+    """Figure 2.3's configurations with each planner, ``planner_runs`` trials each:
     ``{planner: {name: runs}}``."""
-    trials = profile.gaze.planner_trials
+    trials = profile.gaze.planner_runs
     return {planner: results(profile, store, FIGURES["2.3"], trials, planner=planner)
             for planner in PLANNERS}
 

@@ -27,7 +27,7 @@ RUNS = [("ANY/R100/mu1/nu10", "vi", (24, 3), 60, 1), ("ANY/R0/mu0/nu1", "vi", (0
 
 
 def _config(name, planner, steps, switch_steps):
-    sizes = GazeSizes(trials=2, steps=steps, switch_steps=switch_steps, planner_trials=2)
+    sizes = GazeSizes(runs=2, steps=steps, switch_steps=switch_steps, planner_runs=2)
     return make_config(name, dataclasses.replace(PROFILES["smoke"], name="fingerprint", gaze=sizes),
                        planner=planner)
 

@@ -14,9 +14,8 @@ import numpy as np
 from devrl import animation
 from devrl.animation import figure_frame
 from devrl.gaze import experiments
-from devrl.gaze.agent import PLACEMENT_CORRECT, GazeTrials
+from devrl.gaze.agent import PLACEMENT_CORRECT
 from devrl.gaze.environment import BLUE_BOX, BLUE_SOURCE, PICK, PUT, RED_BOX, RED_SOURCE, SIZE
-from devrl.gaze.model import StateSpace
 from devrl.profiles import Profile
 from devrl.store import ResultStore
 
@@ -26,34 +25,10 @@ SHOWN = (150, 330)
 FPS = 8
 
 
-class WatchedTrials(GazeTrials):
-    """Trials that also record, at each step, the state and the tutor's gaze the
-    agent acts on (the same numbers: recording draws nothing)."""
-
-    def run(self) -> list[dict[str, np.ndarray]]:
-        steps = self.s["steps"]
-        self.seen = {"state": np.zeros((self.R, steps, 14), np.int8),
-                     "tutor_gaze": np.zeros((self.R, steps, 2), np.int8)}
-        curves = super().run()
-        return [{**c, **{name: values[r] for name, values in self.seen.items()}}
-                for r, c in enumerate(curves)]
-
-    def _real_step(self, r: int, k: int, action: int):
-        self.seen["state"][r, k] = self.states[r]
-        self.seen["tutor_gaze"][r, k] = self.gaze_obs[r]
-        return super()._real_step(r, k, action)
-
-
-def train(specs, device):
-    """Store-compatible compute of watched trials (their configs without the mark)."""
-    plain = [({k: v for k, v in c.items() if k != "watch"}, t) for c, t in specs]
-    return WatchedTrials(plain, StateSpace()).run()
-
-
 def watched_run(profile: Profile, store: ResultStore, book_run) -> dict[str, np.ndarray]:
     """The watched trial's curves (computed if missing); refused if they differ
     from ``book_run``'s, the stored trial it replays."""
-    return animation.watched_run(experiments, profile, store, book_run, experiments.WATCHED_TRIAL)
+    return animation.watched_run(experiments, profile, store, book_run, experiments.WATCHED_RUN)
 
 
 def frames(curves: dict[str, np.ndarray], shown=SHOWN) -> list[np.ndarray]:
