@@ -1,6 +1,6 @@
 """Chapter 3: do the learning curves survive ``precision="bf16"``? The three
 strategies' runs at a profile in bf16 against the committed fp32 runs of the same
-seeds (issue 13: the option is offered only if the curves are indistinguishable).
+seeds (the option is offered only if the curves are indistinguishable).
 
     .venv/bin/python benchmarks/abcl_bf16_curves.py [--profile small]
 

@@ -11,7 +11,7 @@ Chapter 3: the paper's 30 DDPG runs (3 strategies × 10) batched, competence
 tests and evaluations every 1000 steps included, against SB3's DDPG on Reacher-v5
 (which tests nothing). Chapter 4: the paper's 170 CLIC runs (17 configurations ×
 10 seeds) batched, Bob's demonstrations and imitation included, against SB3's
-DQN on CartPole-v1. Goals (issue 13): ≥ 5× and ≥ 25×.
+DQN on CartPole-v1. Goals: ≥ 5× and ≥ 25×.
 """
 
 from __future__ import annotations

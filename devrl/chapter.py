@@ -17,17 +17,10 @@ from pathlib import Path
 import pandas as pd
 
 from devrl import animation, chapters, plotting
-from devrl.claims import (
-    Claim,
-    claims_table,
-    interpretation,
-    multiplicity,
-    read_claims,
-    with_analyses,
-    write_claims,
-)
+from devrl.claims import Claim, read_claims, with_analyses, write_claims
 from devrl.profiles import Profile, check_chapter, resolve_profile
 from devrl.provenance import REPO_ROOT, stable_hash
+from devrl.reporting import claims_table, interpretation, multiplicity
 from devrl.status import duration
 from devrl.store import ResultStore
 from devrl.validation import check_str
@@ -91,7 +84,7 @@ class Chapter:
 
     def multiplicity(self):
         """What an adjustment for the book's many tests changes on this page
-        (:func:`devrl.claims.multiplicity`), the other chapters' claims read from
+        (:func:`devrl.reporting.multiplicity`), the other chapters' claims read from
         the files beside this chapter's."""
         from IPython.display import Markdown
 

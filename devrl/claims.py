@@ -22,7 +22,6 @@ from dataclasses import fields as dataclass_fields
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 from scipy.stats import norm
 
 from devrl import stats
@@ -36,12 +35,13 @@ VERDICTS = (HOLDS, FAILS, INCONCLUSIVE, NOT_TESTABLE)
 #: equivalent: |statistic - threshold| < margin.
 DIRECTIONS = ("greater", "less", "equivalent")
 ROUNDING = 1e-9
-#: Seed of every bootstrap behind a verdict, so the same data give the same verdict.
+#: Seed of every random draw behind a verdict (Chapter 3's simulated test noise), so the
+#: same data give the same verdict.
 VERDICT_SEED = 2019
 
 
 def verdict_rng() -> np.random.Generator:
-    """A fresh generator for a verdict's bootstrap."""
+    """A fresh generator for a verdict's random draws."""
     return np.random.default_rng(VERDICT_SEED)
 
 
@@ -240,7 +240,7 @@ def verdict(low: float, high: float, direction: str, threshold: float = 0.0,
     if low > high:
         raise ValueError(f"confidence interval [{low}, {high}] has low > high")
     # Bounds within ROUNDING of the boundary count as on it: float rounding
-    # (a bootstrap quantile of 1e-16 for an exact 0) never decides a verdict.
+    # (an interval bound of 1e-16 for an exact 0) never decides a verdict.
     # An unbounded end (a censored upper bound) stays unbounded.
     low, high = (round(x / ROUNDING) * ROUNDING if np.isfinite(x) else x for x in (low, high))
     if direction == "greater":
@@ -341,7 +341,7 @@ class Claim:
 
     @classmethod
     def from_estimate(cls, estimate, **kwargs) -> Claim:
-        """:meth:`test` from an ``(estimate, low, high)`` triple (as the bootstraps return)."""
+        """:meth:`test` from an ``(estimate, low, high)`` triple (as the interval functions return)."""
         value, low, high = estimate
         return cls.test(value=value, ci=(low, high), at=getattr(estimate, "at", None),
                         kind=getattr(estimate, "kind", ""), method=getattr(estimate, "method", ""),
@@ -359,104 +359,6 @@ def alternative(analysis: str, estimate, direction: str, threshold: float = 0.0,
     value, low, high = (float(x) for x in estimate)
     return {"analysis": analysis, "value": value, "ci_low": low, "ci_high": high,
             "verdict": verdict(low, high, direction, threshold, margin)}
-
-
-def _decimals(numbers) -> int:
-    """Decimals for numbers shown together: none for whole numbers or from 100 on,
-    else three significant digits of the largest."""
-    finite = [abs(x) for x in numbers if np.isfinite(x)]
-    if not finite or all(float(x).is_integer() for x in finite) or max(finite) >= 100:
-        return 0
-    return 1 if max(finite) >= 10 else 2 if max(finite) >= 1 else 3
-
-
-def readable(x: float, *shown_with: float) -> str:
-    """A number as a reader wants it, with the decimals of the numbers it is shown
-    with (a statistic and its interval get the same): thousands separators,
-    three significant digits of the largest, none for whole numbers, "—" when
-    undefined."""
-    if np.isnan(x):
-        return "—"
-    return f"{x:,.{_decimals([x, *shown_with])}f}"
-
-
-def _numbers(c: Claim) -> tuple[str, str, str]:
-    """A claim's value and interval bounds, formatted together."""
-    both = (c.value, c.ci_low, c.ci_high)
-    return tuple(readable(x, *both) for x in both)
-
-
-def _join(parts: list[str]) -> str:
-    return parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
-
-
-#: Each verdict as a verb, plural and singular.
-_VERB = {HOLDS: ("hold", "holds"), FAILS: ("do not hold", "does not hold"),
-         INCONCLUSIVE: ("are inconclusive", "is inconclusive"),
-         NOT_TESTABLE: ("are not testable at this profile", "is not testable at this profile")}
-
-
-def interpretation(claims: list[Claim]) -> tuple[str, list[str]]:
-    """What the data say about a figure's claims, in words: a summary sentence
-    and one line per claim that does not hold as stated (its statistic, value and
-    interval, or why it could not be judged). Written from the claims, so it
-    changes with them."""
-    claims = list(claims)
-    if not claims:
-        return "The thesis makes no claim about this figure that the book tests.", []
-    counts = {v: sum(c.verdict == v for c in claims) for v in VERDICTS}
-    parts = [f"{counts[v]} {_VERB[v][counts[v] == 1]}" for v in VERDICTS if counts[v]]
-    figures = sorted({c.figure for c in claims})
-    summary = (f"Of the thesis' {len(claims)} statements about Figure {_join(figures)} tested "
-               f"at profile {claims[0].profile}, {_join(parts)}.")
-    details = []
-    for c in claims:
-        if c.verdict == HOLDS:
-            continue
-        if c.verdict == NOT_TESTABLE:
-            details.append(f"“{c.thesis}”: not testable ({c.note}).")
-            continue
-        value, low, high = _numbers(c)
-        interval = "" if np.isnan(c.ci_low) else f", 95% CI [{low}, {high}]"
-        details.append(f"“{c.thesis}”: {c.verdict}; {c.statistic} = {value}"
-                       f"{interval} (n = {c.n}{'; ' + c.note if c.note else ''}).")
-    return summary, details
-
-
-#: How a sensitivity row that varies the analysis (not the agent) starts its label.
-ANALYSIS = "under analysis:"
-
-
-def _quoted(c: Claim) -> str:
-    return f"Figure {c.figure}, “{c.thesis}”"
-
-
-def _moves(claim: Claim, sensitivity: list[dict]) -> tuple[list[str], list[str]]:
-    """The deviations of the sensitivity table under which ``claim``'s verdict
-    changes: (reversed, weakened). Reversed: the other value decides it otherwise
-    (holds ↔ does not hold, or an undecided claim decided); weakened: a decided
-    claim the other value leaves undecided, on the table's runs (often fewer than
-    the page's), which neither confirms nor reverses it."""
-    reversed_, weakened = [], []
-    for a in claim.alternatives:
-        # the readings of the sensitivity table come through its rows below
-        if "interval:" not in a["analysis"] or a["verdict"] == claim.verdict:
-            continue
-        under = f"“{a['verdict']}” {ANALYSIS} {a['analysis']}"
-        if a["verdict"] in (HOLDS, FAILS):
-            reversed_.append(under)
-        elif claim.verdict in (HOLDS, FAILS):
-            weakened.append(f"{under} on n = {claim.n}")
-    for row in sensitivity:
-        if row["claim"] != claim.thesis or row["default"] != claim.verdict \
-                or row["other value"] == row["default"]:
-            continue
-        under = f"“{row['other value']}” under {row['deviation']}"
-        if row["other value"] in (HOLDS, FAILS):
-            reversed_.append(under)
-        elif claim.verdict in (HOLDS, FAILS):
-            weakened.append(f"{under} on n = {row['n']}")
-    return reversed_, weakened
 
 
 def single_run_influence(evaluate, results: dict[str, list], unit: str = "run") -> list[dict]:
@@ -483,111 +385,6 @@ def single_run_influence(evaluate, results: dict[str, list], unit: str = "run") 
                 rows.append({"figure": a.figure, "claim": a.thesis, "verdict": a.verdict,
                              "unit": unit, "run": i, "without": b.verdict})
     return rows
-
-
-def _rests_on(claim: Claim, influence: list[dict]) -> str:
-    """Which single runs overturn ``claim``'s verdict, and into what, in words
-    (a count beyond three runs: the verdict is then at its boundary, not on one
-    outlier)."""
-    rows = [r for r in influence if (r["figure"], r["claim"]) == (claim.figure, claim.thesis)
-            and r["verdict"] == claim.verdict]
-    parts = []
-    for without in dict.fromkeys(r["without"] for r in rows):
-        runs = [r for r in rows if r["without"] == without]
-        unit = runs[0]["unit"]
-        which = (_join([f"{unit} {r['run']}" for r in runs]) if len(runs) <= 3 else
-                 f"any one of {len(runs)} of its {claim.n} {unit}s")
-        parts.append(f"without {which} it is “{without}”")
-    return _join(parts) if parts else ""
-
-
-def _why_undecided(c: Claim) -> str:
-    if np.isnan(c.ci_low):
-        return f"no calibrated interval at n = {c.n}"
-    value, low, high = _numbers(c)
-    return (f"{c.statistic} = {value}, 95% CI [{low}, {high}] on n = {c.n} crosses the "
-            "claim's boundary")
-
-
-def reproduction(claims: list[Claim], sensitivity: list[dict],
-                 influence: list[dict] = ()) -> str:
-    """What reproduces on a chapter page, in words (Markdown): the verdict counts,
-    then every claim that is not reproduced, with the most likely reason the
-    data give: a deviation whose other value decides it otherwise (a row of the
-    ``sensitivity`` table: ``claim``, ``deviation``, ``default``, ``other value``,
-    ``n``; one that only leaves a decided claim undecided on the table's runs is
-    reported as such, not taken as the reason),
-    a single run without which its verdict changes (``influence``, rows of
-    :func:`single_run_influence`), an interval on both sides (seeds, noise),
-    runs too short (not testable); and the claims that hold only under this
-    page's choices or so narrowly that one run turns them. Written from the
-    claims and the tables, so it changes with them."""
-    claims = list(claims)
-    if not claims:
-        return "No claim of the thesis is tested on this page."
-    summary, _ = interpretation(claims)
-    lines = [summary.replace("Of the thesis'", "Over the whole page, of the thesis'", 1), ""]
-    by = {v: [c for c in claims if c.verdict == v] for v in VERDICTS}
-    reversed_, weakened = {}, {}
-    for c in claims:
-        reversed_[id(c)], weakened[id(c)] = _moves(c, sensitivity)
-    influence = list(influence)
-    one_run = {id(c): _rests_on(c, influence) for c in claims}
-    for c in by[FAILS]:
-        if reversed_[id(c)] and all(ANALYSIS in r for r in reversed_[id(c)]):
-            reason = (f"it is fragile: its verdict is {_join(reversed_[id(c)])} (sensitivity "
-                      "table), a reading as reasonable as the page's")
-        elif reversed_[id(c)]:
-            reason = (f"its verdict is {_join(reversed_[id(c)])} (sensitivity table): a "
-                      "deviation is the likely reason")
-        elif weakened[id(c)]:
-            reason = (f"it is {_join(weakened[id(c)])} (sensitivity table), which neither "
-                      "confirms nor reverses it")
-        else:
-            reason = "no deviation of the sensitivity table changes this verdict"
-        if one_run[id(c)]:
-            reason += f"; one run turns it: {one_run[id(c)]}"
-        lines.append(f"- Not reproduced: {_quoted(c)}: {c.statistic} = {_numbers(c)[0]}; "
-                     f"{reason}.")
-    for c in by[INCONCLUSIVE]:
-        extra = f"; its verdict is {_join(reversed_[id(c)])}" if reversed_[id(c)] else ""
-        if one_run[id(c)]:
-            extra += f"; one run keeps it undecided: {one_run[id(c)]}"
-        lines.append(f"- Undecided: {_quoted(c)}: {_why_undecided(c)}{extra}.")
-    for c in by[NOT_TESTABLE]:
-        lines.append(f"- Not testable: {_quoted(c)}: {c.note}.")
-    fragile = [c for c in by[HOLDS] if reversed_[id(c)]]
-    for c in fragile:
-        lines.append(f"- Holds only under this page's choices: {_quoted(c)}: its verdict is "
-                     f"{_join(reversed_[id(c)])}.")
-    unconfirmed = [c for c in by[HOLDS] + by[FAILS] if weakened[id(c)] and not reversed_[id(c)]]
-    for c in unconfirmed:
-        if c.verdict == HOLDS:
-            lines.append(f"- Holds, not confirmed under every deviation: {_quoted(c)}: it is "
-                         f"{_join(weakened[id(c)])}.")
-    for c in by[HOLDS]:
-        if one_run[id(c)]:
-            lines.append(f"- Holds narrowly: {_quoted(c)}: {one_run[id(c)]}.")
-    if len(lines) == 2:
-        lines.append("- Every claim tested here holds.")
-    reasons = [
-        (sum(bool(reversed_[id(c)]) for c in by[FAILS] + by[INCONCLUSIVE]),
-         "not reproduced or undecided change verdict under a deviation or another reading (see "
-         "the sensitivity table)"),
-        (sum(not np.isnan(c.ci_low) for c in by[INCONCLUSIVE]),
-         "undecided have intervals that more runs would narrow"),
-        (len(by[NOT_TESTABLE]), "need runs longer than this profile's"),
-        (len(fragile), "that hold depend on a deviation's default"),
-        (len(unconfirmed), "decided are undecided under a deviation's other value, on the "
-         "sensitivity table's runs"),
-        (sum(bool(one_run[id(c)]) for c in by[HOLDS] + by[FAILS]),
-         "decided turn on a single run"),
-        (sum(bool(one_run[id(c)]) for c in by[INCONCLUSIVE]),
-         "undecided are decided without a single run")]
-    said = [f"{count} {text}" for count, text in reasons if count]
-    if said:
-        lines += ["", f"Likely reasons, from the data: of these claims, {'; '.join(said)}."]
-    return "\n".join(lines)
 
 
 #: The power at which :func:`runs_to_decide` sizes a claim's runs, and the most
@@ -641,47 +438,6 @@ def adjusted_verdicts(claims: list[Claim], method: str) -> list[str | None]:
         else:
             out.append(c.verdict)
     return out
-
-
-def multiplicity(claims: list[Claim], others: list[Claim]) -> str:
-    """Which of a page's decided verdicts an adjustment for the book's many tests
-    leaves undecided (Markdown): the family is ``claims`` and ``others`` (the
-    other chapters' claims), as the scorecard adjusts them."""
-    family = list(claims) + list(others)
-    tested = sum(c.p_value is not None for c in family)
-    lines = [f"Adjusted over the book's {tested} claims with a p-value (this page's and the "
-             "other chapters'), as on the scorecard:"]
-    for method, name in ADJUSTMENTS.items():
-        verdicts = adjusted_verdicts(family, method)[:len(claims)]
-        changed = [f"{_quoted(c)} ({c.verdict} → {v})" for c, v in zip(claims, verdicts)
-                   if v not in (None, c.verdict)]
-        lines.append(f"- {name}: " + (f"{len(changed)} change: {'; '.join(changed)}."
-                                       if changed else "no verdict of this page changes."))
-    return "\n".join(lines)
-
-
-def claims_table(claims: Iterable[Claim]) -> pd.DataFrame:
-    """The claims as a table for display under their figure."""
-    rows = []
-    for c in claims:
-        value, low, high = _numbers(c)
-        rows.append({"figure": c.figure, "thesis claim": c.thesis, "statistic": c.statistic,
-                     "value": value, "95% CI": "—" if np.isnan(c.ci_low) else f"[{low}, {high}]",
-                     "n": c.n, "verdict": c.verdict, "robustness": robustness_text(c),
-                     "interval": c.note})
-    return pd.DataFrame(rows, columns=["figure", "thesis claim", "statistic", "value",
-                                       "95% CI", "n", "verdict", "robustness", "interval"])
-
-
-def robustness_text(c: Claim) -> str:
-    """A claim's robustness as its table shows it: over how many analyses, and
-    the ones that flip it."""
-    if c.robustness in ("", "one analysis"):
-        return c.robustness
-    k = len(c.alternatives) + 1
-    if c.robustness == "robust":
-        return f"robust (the same under all {k} analyses)"
-    return f"fragile: {_join(c.flips)}"
 
 
 def claim_record(claim: Claim) -> dict:

@@ -19,13 +19,12 @@ fingerprints that guard each experiment's numerics version.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from pathlib import Path
 
 from devrl.chapters import CHAPTERS
-from devrl.claims import claim_record, read_claims
+from devrl.pipeline import available_chapters, print_status, regenerate
 from devrl.profiles import (
     PROFILE_ENV,
     PROFILES,
@@ -35,17 +34,6 @@ from devrl.profiles import (
 )
 from devrl.provenance import REPO_ROOT
 from devrl.validation import ParameterError
-
-NOTEBOOKS_DIR = REPO_ROOT / "notebooks"
-#: Notebook metadata that changes at every execution (papermill's clock and paths).
-VOLATILE_METADATA = ("start_time", "end_time", "duration", "input_path", "output_path")
-#: The profile whose verdicts the scorecard shows beside each profile's (``claims/<it>/``).
-COMPARED_PROFILES = {"paper": "small"}
-
-
-def available_chapters() -> list[int]:
-    """Chapters whose notebook exists."""
-    return [n for n, c in CHAPTERS.items() if (NOTEBOOKS_DIR / c.notebook).exists()]
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -110,191 +98,6 @@ def _chapters(values) -> list[int]:
                                  f"{', '.join(map(str, available_chapters()))}")
         chapters.append(chapter)
     return sorted(set(chapters))
-
-
-def print_status(profile: str | None, chapters: list[int], results: Path | None) -> list:
-    """Print each chapter's :func:`devrl.status.survey`; return the corrupt runs."""
-    from devrl.status import survey
-    from devrl.store import ResultStore
-
-    store, corrupt = ResultStore(results), []
-    for chapter in chapters:
-        status = survey(chapter, resolve_profile(profile, chapter), store)
-        print(status.summary(), flush=True)
-        corrupt += status.corrupt
-    return corrupt
-
-
-def regenerate(profile: str | None, chapters: list[int], out: Path | None,
-               results: Path | None) -> int:
-    """Execute the chapters' notebooks; return the number that failed. A chapter at
-    ``paper`` is also executed at ``small`` when the store holds all its small runs
-    (:func:`compare_claims`), for the scorecard's comparison."""
-    from tqdm import tqdm
-
-    nb_dir = (out or NOTEBOOKS_DIR).resolve()
-    root = (out or REPO_ROOT).resolve()
-    claims_dir = root / "claims"
-    claims_dir.mkdir(parents=True, exist_ok=True)
-    failed = []
-    for chapter in tqdm(chapters, desc="regenerate", unit="chapter"):
-        claims_path = claims_dir / f"ch{chapter}.json"
-        if not _execute(chapter, profile, nb_dir, root / "figures", claims_path, results):
-            failed.append(chapter)
-            continue
-        compared = COMPARED_PROFILES.get(resolve_profile(profile, chapter).name)
-        if compared and compare_claims(chapter, compared, claims_dir / compared /
-                                       f"ch{chapter}.json", results) is False:
-            failed.append(chapter)  # its comparison's notebook failed: never silently
-    _collect_claims(claims_dir, root / "claims.json")
-    notebooks = {n: nb_dir / c.notebook if (nb_dir / c.notebook).exists()
-                 else NOTEBOOKS_DIR / c.notebook for n, c in CHAPTERS.items()}
-    write_multiplicity({c: p for c, p in notebooks.items() if p.parent == nb_dir}, claims_dir)
-    from devrl.appendix import write_appendix
-    from devrl.scorecard import write_scorecard
-    from devrl.store import ResultStore
-
-    profiles = {c: resolve_profile(profile, c).name for c in available_chapters()}
-    write_scorecard(root / "claims.json", notebooks, root / "book" / "scorecard.md",
-                    {p: claims_dir / p for p in set(COMPARED_PROFILES.values())},
-                    cost_per_run(profiles, ResultStore(results)))
-    write_appendix(profiles, ResultStore(results), root / "book" / "provenance.md")
-    return len(failed)
-
-
-def write_multiplicity(notebooks: dict[int, Path], claims_dir: Path) -> None:
-    """Rewrite each page's "many claims at once" output (the cell ``multiplicity``)
-    from every chapter's claims as they now are: a page executed before the
-    other chapters could only see their previous claims, and a second
-    regeneration must rewrite nothing."""
-    import nbformat
-
-    from devrl.claims import multiplicity
-
-    claims = {int(p.stem[2:]): read_claims(p) for p in sorted(claims_dir.glob("ch*.json"))}
-    for chapter, path in notebooks.items():
-        if chapter not in claims:
-            continue
-        notebook = nbformat.read(path, as_version=4)
-        cells = [c for c in notebook.cells if c.get("id") == "multiplicity"]
-        if not cells:
-            continue
-        others = [c for ch, found in claims.items() if ch != chapter for c in found]
-        text = multiplicity(claims[chapter], others)
-        cells[0].outputs = [nbformat.v4.new_output(
-            "execute_result", data={"text/markdown": text,
-                                    "text/plain": "<IPython.core.display.Markdown object>"},
-            execution_count=cells[0].execution_count)]
-        nbformat.write(notebook, path)
-
-
-def cost_per_run(profiles: dict[int, str], store) -> dict[int, float]:
-    """Each chapter's mean wall time per stored run at its profile (seconds), for
-    the scorecard's cost of the runs an open claim needs."""
-    from devrl.status import survey
-
-    costs = {}
-    for chapter, profile in profiles.items():
-        records = survey(chapter, get_profile(profile), store).records
-        if records:
-            costs[chapter] = sum(r["wall_time_s"] for r in records) / len(records)
-    return costs
-
-
-def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
-             claims_path: Path, results: Path | None) -> bool:
-    """Execute one chapter's notebook into ``nb_dir``, its figures to ``figures`` and
-    its claims to ``claims_path``; False (and no claims file) if it failed."""
-    import papermill
-
-    name = CHAPTERS[chapter].notebook
-    claims_path.parent.mkdir(parents=True, exist_ok=True)
-    claims_path.unlink(missing_ok=True)
-    parameters = {"profile": profile, "figures_dir": _path_for(figures),
-                  "claims_path": _path_for(claims_path),
-                  "results_dir": None if results is None else str(results.resolve())}
-    try:
-        papermill.execute_notebook(NOTEBOOKS_DIR / name, nb_dir / name, parameters=parameters,
-                                   cwd=str(NOTEBOOKS_DIR), progress_bar=False)
-        ok = True
-    except Exception as error:  # papermill raises many types; report and go on
-        claims_path.unlink(missing_ok=True)  # a failed chapter's claims are not its verdicts
-        print(f"chapter {chapter} ({name}) failed: {type(error).__name__}: {error}",
-              file=sys.stderr)
-        ok = False
-    if (nb_dir / name).exists():
-        clean_notebook(nb_dir / name)
-    return ok
-
-
-def compare_claims(chapter: int, profile: str, claims_path: Path,
-                   results: Path | None) -> bool | None:
-    """The chapter's claims on its stored runs at ``profile`` (the scorecard shows them
-    beside the book's verdicts, so that a reader sees which ones the longer runs
-    changed), written to ``claims_path``; only from stored runs: if the store lacks
-    any, nothing is computed, ``claims_path`` is removed, so no stale set remains,
-    and the result is None. Otherwise whether the notebook ran."""
-    import tempfile
-
-    from devrl.status import survey
-    from devrl.store import ResultStore
-
-    claims_path.unlink(missing_ok=True)
-    status = survey(chapter, get_profile(profile), ResultStore(results))
-    if not status.runs or status.to_compute:
-        print(f"chapter {chapter}: not compared with {profile}: {status.to_compute} of "
-              f"{status.runs} runs not stored")
-        return None
-    with tempfile.TemporaryDirectory() as scratch:  # its notebook and figures are not the book's
-        return _execute(chapter, profile, Path(scratch), Path(scratch) / "figures",
-                        claims_path, results)
-
-
-def _path_for(path: Path) -> str:
-    """``path`` as the notebook (run in ``notebooks/``) reaches it: relative inside
-    the repository, so that the committed notebooks name no machine's paths."""
-    return os.path.relpath(path, NOTEBOOKS_DIR) if path.is_relative_to(REPO_ROOT) else str(path)
-
-
-def clean_notebook(path: Path) -> None:
-    """Make an executed notebook depend on its inputs only: papermill's injected
-    cell hidden (the page states its profile itself) with a fixed id, and no
-    execution times, durations or absolute paths in any metadata."""
-    import nbformat
-
-    notebook = nbformat.read(path, as_version=4)
-    for key in VOLATILE_METADATA:
-        notebook.metadata.get("papermill", {}).pop(key, None)
-    for cell in notebook.cells:
-        for key in ("execution", "papermill"):
-            cell.metadata.pop(key, None)
-        tags = cell.metadata.get("tags", [])
-        if "injected-parameters" in tags:
-            cell.id = "injected-parameters"
-            if "remove-cell" not in tags:
-                cell.metadata["tags"] = [*tags, "remove-cell"]
-    nbformat.write(notebook, path)
-
-
-def _collect_claims(claims_dir: Path, path: Path) -> None:
-    """Merge every chapter's claims into one file, keeping chapters not rerun, each
-    with its verdicts adjusted over the book's claims and, where open, the runs
-    that would decide it."""
-    import numpy as np
-
-    from devrl.claims import ADJUSTMENTS, adjusted_verdicts, runs_to_decide
-
-    claims = [c for chapter_file in sorted(claims_dir.glob("ch*.json"))
-              for c in read_claims(chapter_file)]
-    adjusted = {method: adjusted_verdicts(claims, method) for method in ADJUSTMENTS}
-    records = []
-    for i, c in enumerate(claims):
-        needed = runs_to_decide(c)
-        records.append({**claim_record(c),
-                        "adjusted": {method: verdicts[i] for method, verdicts in adjusted.items()},
-                        "runs_to_decide": None if np.isnan(needed) else
-                        "no feasible number" if np.isinf(needed) else int(needed)})
-    path.write_text(json.dumps(records, indent=1, ensure_ascii=False) + "\n")
 
 
 def fingerprints(experiments: list[str], record: bool) -> int:

@@ -4,9 +4,9 @@ A run's record names the commit that computed it and whether the code then
 differed from that commit (``dirty``): the code is the library ``devrl/`` and
 the files that pin what it runs on (``requirements.txt``, ``pyproject.toml``).
 Changes elsewhere (notebooks, the book, results, tests) compute no number.
-The code a process runs is the tree as it was when the process loaded the
-store (:func:`code_at_start`): an edit made while a long batch runs changes
-neither its numbers nor its records.
+The code a process runs is the tree as it was when the process first planned
+a computation (:func:`code_at_start`, moments after it imported the code): an
+edit made while a long batch runs changes neither its numbers nor its records.
 """
 
 from __future__ import annotations
@@ -99,7 +99,8 @@ def machine() -> dict:
 @functools.cache
 def code_at_start() -> dict:
     """:func:`git_state` when this process first asked (``devrl.store`` asks
-    when it is imported), with the uncommitted code files then (``changed``)."""
+    when it first plans a computation), with the uncommitted code files then
+    (``changed``)."""
     state = git_state()
     try:
         changed = uncommitted_code()

@@ -7,7 +7,7 @@ the section of the chapter page that holds the claim's figure, with each claim's
 p-value and its verdict after a Holm or Benjamini–Hochberg adjustment over all
 the book's claims. Where the same
 claims were also computed on a chapter's runs at another profile (``claims/small/``,
-see :func:`devrl.cli.compare_claims`), its table shows those verdicts beside the
+see :func:`devrl.pipeline.compare_claims`), its table shows those verdicts beside the
 book's and says how many differ: what the longer runs changed.
 """
 
@@ -29,10 +29,10 @@ from devrl.claims import (
     Claim,
     adjusted_verdicts,
     read_claims,
-    robustness_text,
     runs_to_decide,
 )
 from devrl.files import atomic_write
+from devrl.reporting import robustness_text
 from devrl.status import duration
 
 _FIGURE_HEADING = re.compile(r"^#{2,3} (.+\(Figures? (\d\.\d)[^)]*\))\s*$", re.MULTILINE)

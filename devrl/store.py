@@ -56,7 +56,6 @@ DEFAULT_ROOT = provenance.REPO_ROOT / "results"
 CHECKPOINTS = ".checkpoints"
 #: Profiles whose results are committed with the book (``smoke``'s are gitignored).
 COMMITTED_PROFILES = ("small", "paper")
-provenance.code_at_start()  # this process runs the code of the tree as it is now
 
 #: ``compute(config, runs, device) -> one dict of curves per run``.
 ComputeFn = Callable[[dict, list[int], object], list[dict[str, np.ndarray]]]
@@ -156,17 +155,6 @@ class ResultStore:
             return None
         return found
 
-    def get_or_compute(self, experiment: str, profile: str, config: dict, runs: Sequence[int],
-                       compute: ComputeFn, numerics: int, device=None,
-                       batch_size: int | None = None) -> list[RunResult]:
-        """Every run in ``runs`` of one config: loaded if finished, otherwise
-        computed by ``compute(config, runs, device)`` and stored."""
-        def compute_specs(specs, device):
-            return compute(config, [run for _, run in specs], device)
-
-        return self.get_or_compute_many(experiment, profile, [config], runs, compute_specs,
-                                        numerics, device, batch_size)[0]
-
     def get_or_compute_many(self, experiment: str, profile: str, configs: Sequence[dict],
                             runs: Sequence[int], compute: ManyComputeFn, numerics: int,
                             device=None, batch_size: int | None = None,
@@ -205,6 +193,9 @@ class ResultStore:
             self._report(corrupt)
         missing = [(i, r) for (i, r), f in found.items() if not isinstance(f, RunResult)]
         if missing:
+            # the code this process computes with: the tree as it is when its first
+            # computation is planned (a later edit must not pass for it)
+            provenance.code_at_start()
             self._check_committed_code(profile)
         for i in sorted({i for i, _ in missing}):
             sweep_temporary(self.config_dir(experiment, profile, configs[i], numerics))

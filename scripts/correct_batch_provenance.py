@@ -1,4 +1,4 @@
-"""One-off (issue 12): the Chapter 2 paper records whose git state was read at
+"""One-off: the Chapter 2 paper records whose git state was read at
 the wrong moment.
 
 Until the provenance fix that follows commit aac0de4, a batch's record took

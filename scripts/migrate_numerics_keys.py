@@ -1,4 +1,4 @@
-"""One-off (issue 11): move the committed results from code-hash keys to numerics keys.
+"""One-off: move the committed results from code-hash keys to numerics keys.
 
 Until commit 560ba42 a run's directory was ``<config hash>-<code hash>``, the code
 hash being an AST hash of a hand-kept list of modules. Since then it is

@@ -12,6 +12,8 @@ import signal
 import sys
 import time
 
+from toy import get_or_compute
+
 from devrl import store
 from devrl.seeding import run_generators
 from devrl.store import ResultStore
@@ -44,5 +46,5 @@ if __name__ == "__main__":
     ROOT, LOG, MODE = sys.argv[1:4]
     if MODE == "die-mid-write":
         store.atomic_write = dying_atomic_write
-    ResultStore(ROOT).get_or_compute("toy", "smoke", CONFIG, RUNS, compute, numerics=1,
+    get_or_compute(ResultStore(ROOT), "toy", "smoke", CONFIG, RUNS, compute, numerics=1,
                                      batch_size=1)

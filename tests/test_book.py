@@ -21,7 +21,7 @@ from selenium.webdriver.support.ui import WebDriverWait
 
 from devrl.chapters import CHAPTERS
 from devrl.claims import VERDICTS
-from devrl.cli import available_chapters
+from devrl.pipeline import available_chapters
 
 REPO = Path(__file__).resolve().parent.parent
 BIN = Path(sys.executable).parent
@@ -42,7 +42,7 @@ def _renders_offscreen() -> bool:
                           timeout=120).returncode == 0
 
 
-#: Chapters whose page shows an animation of its agent (issue 14).
+#: Chapters whose page shows an animation of its agent (Chapter 3 only where MuJoCo renders offscreen).
 ANIMATED = [2, 3, 4] if _renders_offscreen() else [2, 4]
 CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 
@@ -222,7 +222,7 @@ def test_the_scorecard_counts_the_regenerated_claims(regenerated):
 
 
 def test_compared_claims_come_from_the_stored_runs_alone(regenerated, smoke_root, tmp_path):
-    from devrl.cli import compare_claims
+    from devrl.pipeline import compare_claims
 
     results = smoke_root / "results"
     before = _snapshot(results)

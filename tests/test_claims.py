@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from devrl.claims import FAILS, HOLDS, INCONCLUSIVE, Claim, claims_table, read_claims, verdict, write_claims
+from devrl.claims import FAILS, HOLDS, INCONCLUSIVE, Claim, read_claims, verdict, write_claims
+from devrl.reporting import claims_table
 
 
 @pytest.mark.parametrize("low, high, expected", [
@@ -48,8 +49,9 @@ def test_claim_roundtrip_and_table(tmp_path):
 def test_a_sensitivity_tables_other_reading_makes_a_claim_fragile_and_is_stored(tmp_path):
     import json
 
-    from devrl.claims import multiplicity, with_analyses
-    from devrl.cli import _collect_claims
+    from devrl.claims import with_analyses
+    from devrl.pipeline import _collect_claims
+    from devrl.reporting import multiplicity
     holds = Claim.test(chapter=2, figure="2.5", thesis="the guidance is continuous",
                        statistic="s", value=0.2, ci=(0.1, 0.3), direction="greater",
                        profile="paper", n=30, at=lambda c: (0.2, 0.1, 0.3))
@@ -198,7 +200,7 @@ def test_a_claim_records_its_verdict_under_the_other_interval_method():
 
 
 def test_numbers_are_shown_for_readers():
-    from devrl.claims import readable
+    from devrl.reporting import readable
     assert [readable(x) for x in (48213.3, -0.0769, 12.345, 999.9, 2.0, float("nan"))] == \
         ["48,213", "-0.077", "12.3", "1,000", "2", "—"]
     # a statistic and its interval share their decimals, chosen by the largest
@@ -210,7 +212,7 @@ def test_numbers_are_shown_for_readers():
 
 
 def test_the_interpretation_follows_the_claims():
-    from devrl.claims import interpretation
+    from devrl.reporting import interpretation
     nan = float("nan")
     holds = Claim(2, "2.3", "the tutor helps", "Δ", 1.5, 0.5, 2.5, HOLDS, "paper", 30)
     fails = Claim(2, "2.3", "ν = 10 is best", "Δ reward", -1234.5, -2000.0, -500.0, FAILS,
@@ -228,7 +230,7 @@ def test_the_interpretation_follows_the_claims():
 
 
 def test_the_reproduction_paragraph_gives_each_unreproduced_claim_its_reason_from_the_data():
-    from devrl.claims import reproduction
+    from devrl.reporting import reproduction
     nan = float("nan")
     holds = Claim(4, "4.4", "CLIC beats CLIC-RND", "Δ AUC", 0.2, 0.1, 0.3, HOLDS, "paper", 10)
     fails = Claim(4, "4.5", "O1 and O6 equally", "share", 0.85, 0.8, 0.9, FAILS, "paper", 10)
@@ -300,7 +302,7 @@ def test_single_run_influence_finds_the_one_run_that_turns_a_verdict():
 
 
 def test_the_reproduction_paragraph_says_which_verdicts_one_run_turns():
-    from devrl.claims import reproduction
+    from devrl.reporting import reproduction
     fails = Claim(3, "3.3", "a beats b", "a − b", -0.5, -1.0, 0.0, FAILS, "paper", 4)
     holds = Claim(4, "4.3", "CLIC-RND first", "Δ", 0.7, 0.02, 1.38, HOLDS, "paper", 10)
     influence = [{"figure": "3.3", "claim": "a beats b", "verdict": FAILS, "unit": "run",
@@ -320,7 +322,8 @@ def test_the_reproduction_paragraph_says_which_verdicts_one_run_turns():
 
 
 def test_single_run_influence_also_finds_the_run_that_keeps_a_verdict_undecided():
-    from devrl.claims import reproduction, single_run_influence
+    from devrl.claims import single_run_influence
+    from devrl.reporting import reproduction
     # gaps 2, 2, 2, 0: mean 1.5, [1, 2], inconclusive above 1; without run 3 the mean
     # is 2, [1.5, 2.5]: holds; without any other run it stays inconclusive
     runs = {"a": [2, 2, 2, 0], "b": [0, 0, 0, 0]}
@@ -423,7 +426,7 @@ def test_a_verdicts_p_value_is_the_test_its_interval_inverts():
 
 
 def test_a_refutation_that_another_reading_reverses_is_called_fragile_not_a_deviation():
-    from devrl.claims import reproduction
+    from devrl.reporting import reproduction
     fails = Claim(2, "2.5", "guidance is continuous", "min share", 0.03, 0.026, 0.033, FAILS,
                   "paper", 30)
     row = {"claim": fails.thesis, "default": FAILS, "other value": HOLDS, "n": 30,

@@ -31,7 +31,7 @@ def test_bad_profile_from_environment_exits_non_zero(tmp_path, monkeypatch):
 def test_failing_notebook_exits_non_zero_and_leaves_no_claims(tmp_path, monkeypatch):
     import nbformat
 
-    from devrl import cli
+    from devrl import cli, pipeline
 
     notebooks = tmp_path / "notebooks"
     notebooks.mkdir()
@@ -44,7 +44,8 @@ def test_failing_notebook_exits_non_zero_and_leaves_no_claims(tmp_path, monkeypa
     notebook.cells = [parameters, nbformat.v4.new_code_cell(
         "open(claims_path, 'w').write('[]')\nraise RuntimeError('broken chapter')")]
     nbformat.write(notebook, notebooks / "ch4_clic.ipynb")
-    monkeypatch.setattr(cli, "NOTEBOOKS_DIR", notebooks)
+    monkeypatch.setattr(pipeline, "NOTEBOOKS_DIR", notebooks)
+    pipeline.write_text_form(4)
     out = tmp_path / "out"
     assert cli.main(["regenerate", "--profile", "smoke", "--chapter", "4", "--out", str(out)]) == 1
     assert not (out / "claims" / "ch4.json").exists()
@@ -55,12 +56,12 @@ def test_a_failed_comparison_at_another_profile_fails_the_regeneration(tmp_path,
     """The scorecard's small column is the chapter executed again at small: when that
     execution fails, regenerate says so in its exit status instead of dropping the
     column silently; a comparison skipped for lack of stored runs is no failure."""
-    from devrl import cli
+    from devrl import pipeline
 
-    monkeypatch.setattr(cli, "_execute", lambda *args: True)  # the book's own execution
+    monkeypatch.setattr(pipeline, "_execute", lambda *args: True)  # the book's own execution
     for outcome, failed in ((False, 1), (None, 0), (True, 0)):
-        monkeypatch.setattr(cli, "compare_claims", lambda *args, o=outcome: o)
-        assert cli.regenerate("paper", [4], tmp_path, None) == failed
+        monkeypatch.setattr(pipeline, "compare_claims", lambda *args, o=outcome: o)
+        assert pipeline.regenerate("paper", [4], tmp_path, None) == failed
 
 
 def test_a_figure_says_its_profile_unless_it_is_the_thesis_one(tmp_path):

@@ -63,8 +63,9 @@ def test_every_committed_record_is_keyed_by_a_numerics_version_and_loads():
 
 def test_every_committed_record_names_a_commit_of_the_history_and_clean_code():
     """Runs computed under numerics keys come from a clean commit; the runs migrated
-    from the code-hash keys (issue 11) say so, and their first logs were recomputed
-    identically (scripts/migrate_numerics_keys.py --verify)."""
+    from the code-hash keys the store used before numerics versions say so, and
+    their first logs were recomputed identically (scripts/migrate_numerics_keys.py
+    --verify)."""
     commits = {}
     for path in RECORDS:
         record = json.loads(path.read_text())

@@ -1,4 +1,4 @@
-"""The executor seam (issue 15): batches computed here or on a local Ray
+"""The executor seam: batches computed here or on a local Ray
 cluster give the same stored runs, however they are split; a killed worker is
 retried, a failing batch named; without Ray the local path works."""
 

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from toy import get_or_compute
 
 from devrl.store import ResultStore, stack
 from devrl.validation import ParameterError
@@ -29,8 +30,8 @@ class Counting:
 
 def test_compute_then_skip(tmp_path):
     store, compute = ResultStore(tmp_path), Counting()
-    first = store.get_or_compute("toy", "smoke", CONFIG, [0, 1, 2], compute, numerics=1)
-    again = store.get_or_compute("toy", "smoke", CONFIG, [0, 1, 2], compute, numerics=1)
+    first = get_or_compute(store, "toy", "smoke", CONFIG, [0, 1, 2], compute, numerics=1)
+    again = get_or_compute(store, "toy", "smoke", CONFIG, [0, 1, 2], compute, numerics=1)
     assert compute.calls == [[0, 1, 2]]
     np.testing.assert_array_equal(stack(first, "curve"), stack(again, "curve"))
     np.testing.assert_array_equal(stack(again, "curve")[:, 0], [0.1, 10.1, 20.1])
@@ -38,8 +39,8 @@ def test_compute_then_skip(tmp_path):
 
 def test_only_missing_runs_are_computed(tmp_path):
     store, compute = ResultStore(tmp_path), Counting()
-    store.get_or_compute("toy", "smoke", CONFIG, [0, 1], compute, numerics=1)
-    store.get_or_compute("toy", "smoke", CONFIG, [0, 1, 2, 3], compute, numerics=1, batch_size=1)
+    get_or_compute(store, "toy", "smoke", CONFIG, [0, 1], compute, numerics=1)
+    get_or_compute(store, "toy", "smoke", CONFIG, [0, 1, 2, 3], compute, numerics=1, batch_size=1)
     assert compute.calls == [[0, 1], [2], [3]]
 
 
@@ -47,16 +48,16 @@ def test_only_missing_runs_are_computed(tmp_path):
     {"config": {"root_seed": 3, "lr": 0.2}}, {"numerics": 2}, {"profile": "small"}])
 def test_changed_config_code_or_profile_is_never_served_a_stale_result(tmp_path, change):
     store, compute = ResultStore(tmp_path), Counting()
-    store.get_or_compute("toy", "smoke", CONFIG, [0], compute, numerics=1)
+    get_or_compute(store, "toy", "smoke", CONFIG, [0], compute, numerics=1)
     args = {"experiment": "toy", "profile": "smoke", "config": CONFIG, "numerics": 1, **change}
-    result = store.get_or_compute(args["experiment"], args["profile"], args["config"], [0],
+    result = get_or_compute(store, args["experiment"], args["profile"], args["config"], [0],
                                   compute, numerics=args["numerics"])
     assert compute.calls == [[0], [0]]
     assert result[0].curves["curve"][0] == args["config"]["lr"]
 
 
 def test_provenance_record(tmp_path):
-    [result] = ResultStore(tmp_path).get_or_compute("toy", "smoke", CONFIG, [1], Counting(),
+    [result] = get_or_compute(ResultStore(tmp_path), "toy", "smoke", CONFIG, [1], Counting(),
                                                     numerics=1)
     record = result.record
     assert record["config"] == CONFIG and record["profile"] == "smoke" and record["run"] == 1
@@ -69,7 +70,7 @@ def test_provenance_record(tmp_path):
 
 def test_writes_are_atomic_and_leave_no_temporary_file(tmp_path):
     store = ResultStore(tmp_path)
-    store.get_or_compute("toy", "smoke", CONFIG, [0], Counting(), numerics=1)
+    get_or_compute(store, "toy", "smoke", CONFIG, [0], Counting(), numerics=1)
     directory = store.config_dir("toy", "smoke", CONFIG, 1)
     assert sorted(p.name for p in directory.iterdir()) == ["run_0.json", "run_0.npz"]
     json.loads((directory / "run_0.json").read_text())
@@ -77,14 +78,14 @@ def test_writes_are_atomic_and_leave_no_temporary_file(tmp_path):
 
 def test_wrong_number_of_runs_from_compute_is_an_error(tmp_path):
     with pytest.raises(RuntimeError, match="returned 0 runs for 2 requested"):
-        ResultStore(tmp_path).get_or_compute("toy", "smoke", CONFIG, [0, 1],
+        get_or_compute(ResultStore(tmp_path), "toy", "smoke", CONFIG, [0, 1],
                                              lambda c, r, d: [], numerics=1)
 
 
 def test_unknown_profile_rejected_before_compute(tmp_path):
     compute = Counting()
     with pytest.raises(ParameterError, match="profile='tiny'"):
-        ResultStore(tmp_path).get_or_compute("toy", "tiny", CONFIG, [0], compute, numerics=1)
+        get_or_compute(ResultStore(tmp_path), "toy", "tiny", CONFIG, [0], compute, numerics=1)
     assert compute.calls == []
 
 
@@ -130,8 +131,8 @@ def _check_store_matches_fresh_run(root, tmp_path):
     fresh = tmp_path / "fresh"
     assert _worker(fresh, tmp_path / "fresh.log", "normal").wait() == 0
     config = {"root_seed": 3, "lr": 0.1}
-    resumed = ResultStore(root).get_or_compute("toy", "smoke", config, range(6), None, numerics=1)
-    clean = ResultStore(fresh).get_or_compute("toy", "smoke", config, range(6), None, numerics=1)
+    resumed = get_or_compute(ResultStore(root), "toy", "smoke", config, range(6), None, numerics=1)
+    clean = get_or_compute(ResultStore(fresh), "toy", "smoke", config, range(6), None, numerics=1)
     np.testing.assert_array_equal(stack(resumed, "curve"), stack(clean, "curve"))
 
 
@@ -174,7 +175,7 @@ def test_the_record_names_the_cpu_and_torchs_kernels(tmp_path):
 
     from devrl import provenance
 
-    [result] = ResultStore(tmp_path).get_or_compute("toy", "smoke", CONFIG, [0], Counting(),
+    [result] = get_or_compute(ResultStore(tmp_path), "toy", "smoke", CONFIG, [0], Counting(),
                                                     numerics=1)
     machine = result.record["machine"]
     assert machine["torch_cpu_capability"] == torch.backends.cpu.get_cpu_capability()

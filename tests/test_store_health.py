@@ -22,14 +22,14 @@ class Counting:
     def __init__(self):
         self.calls = []
 
-    def __call__(self, config, runs, device):
-        self.calls.append(list(runs))
-        return [{"curve": np.full(4, 10.0 * r + config["lr"])} for r in runs]
+    def __call__(self, specs, device):
+        self.calls.append([run for _, run in specs])
+        return [{"curve": np.full(4, 10.0 * run + config["lr"])} for config, run in specs]
 
 
 def _stored(tmp_path, runs=3):
     store, compute = ResultStore(tmp_path), Counting()
-    store.get_or_compute("toy", "smoke", CONFIG, range(runs), compute, numerics=1)
+    store.get_or_compute_many("toy", "smoke", [CONFIG], range(runs), compute, numerics=1)[0]
     return store, store.config_dir("toy", "smoke", CONFIG, 1)
 
 
@@ -69,7 +69,7 @@ def test_a_corrupt_run_is_named_and_recomputed(tmp_path, capsys, corrupt):
     store, directory = _stored(tmp_path)
     bad = corrupt(directory)
     compute = Counting()
-    results = store.get_or_compute("toy", "smoke", CONFIG, range(3), compute, numerics=1)
+    results = store.get_or_compute_many("toy", "smoke", [CONFIG], range(3), compute, numerics=1)[0]
     assert compute.calls == [[1]]
     assert str(bad) in capsys.readouterr().err
     np.testing.assert_array_equal(results[1].curves["curve"], np.full(4, 10.1))
@@ -85,7 +85,7 @@ def test_strict_mode_names_every_bad_file_before_any_compute(tmp_path, corrupt, 
     monkeypatch.setenv("DEVRL_STRICT", "1")
     compute = Counting()
     with pytest.raises(CorruptResults) as error:
-        ResultStore(tmp_path).get_or_compute("toy", "smoke", CONFIG, range(3), compute, numerics=1)
+        ResultStore(tmp_path).get_or_compute_many("toy", "smoke", [CONFIG], range(3), compute, numerics=1)[0]
     assert compute.calls == []
     assert all(str(path) in str(error.value) for path in bad)
 
@@ -111,15 +111,15 @@ def test_a_store_killed_between_its_two_files_leaves_no_corrupt_run(tmp_path, mo
     real = store_module.atomic_write
     monkeypatch.setattr(store_module, "atomic_write", dying)
     with pytest.raises(KeyboardInterrupt):
-        store.get_or_compute("toy", "smoke", CONFIG, range(3), Counting(), numerics=1)
+        store.get_or_compute_many("toy", "smoke", [CONFIG], range(3), Counting(), numerics=1)[0]
     monkeypatch.setattr(store_module, "atomic_write", real)
     killed = store.config_dir("toy", "smoke", CONFIG, 1)
     assert (killed / "run_1.npz").exists() and not (killed / "run_1.json").exists()
     assert store.read("toy", "smoke", CONFIG, 1, 1) is None  # absent, not corrupt
     monkeypatch.setenv("DEVRL_STRICT", "1")  # strict refuses corruption, not interruption
     compute = Counting()
-    ResultStore(tmp_path / "killed").get_or_compute("toy", "smoke", CONFIG, range(3), compute,
-                                                    numerics=1)
+    ResultStore(tmp_path / "killed").get_or_compute_many("toy", "smoke", [CONFIG], range(3), compute,
+                                                    numerics=1)[0]
     assert compute.calls == [[1, 2]] and "corrupt" not in capsys.readouterr().err
     assert {p.name: p.read_bytes() for p in killed.glob("run_*.npz")} == expected
     assert not list(killed.glob(".tmp*"))
@@ -144,18 +144,18 @@ def committed_store(tmp_path, monkeypatch):
 def test_committed_profiles_refuse_uncommitted_code_before_any_compute(committed_store):
     compute = Counting()
     with pytest.raises(UncommittedCode, match="devrl/abcl/agent.py.*DEVRL_ALLOW_DIRTY"):
-        committed_store.get_or_compute("toy", "small", CONFIG, [0], compute, numerics=1)
+        committed_store.get_or_compute_many("toy", "small", [CONFIG], [0], compute, numerics=1)[0]
     assert compute.calls == []
 
 
 def test_uncommitted_code_may_compute_smoke_elsewhere_or_when_allowed(committed_store, tmp_path,
                                                                       monkeypatch):
     compute = Counting()
-    committed_store.get_or_compute("toy", "smoke", CONFIG, [0], compute, numerics=1)
-    ResultStore(tmp_path / "elsewhere").get_or_compute("toy", "paper", CONFIG, [0], compute,
-                                                       numerics=1)
+    committed_store.get_or_compute_many("toy", "smoke", [CONFIG], [0], compute, numerics=1)[0]
+    ResultStore(tmp_path / "elsewhere").get_or_compute_many("toy", "paper", [CONFIG], [0], compute,
+                                                       numerics=1)[0]
     monkeypatch.setenv("DEVRL_ALLOW_DIRTY", "1")
-    committed_store.get_or_compute("toy", "paper", CONFIG, [0], compute, numerics=1)
+    committed_store.get_or_compute_many("toy", "paper", [CONFIG], [0], compute, numerics=1)[0]
     assert compute.calls == [[0], [0], [0]]
 
 

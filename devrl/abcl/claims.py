@@ -23,9 +23,10 @@ import numpy as np
 
 from devrl.abcl.experiments import SENSITIVITY
 from devrl.abcl.figures import MEASURES, episode_shares, steps_of, success
-from devrl.abcl.noise import NOISE_DRAWS, curves, excess_cp, noise_window_shares
+from devrl.abcl.noise import NOISE_DRAWS, excess_cp, noise_window_shares
 from devrl.claims import Claim, interval, verdict_rng
 from devrl.sensitivity import deviation_label, table_rows
+from devrl.store import stack
 from devrl.validation import check_choice
 
 #: The thesis' time points (§3.3.3), in training steps.
@@ -125,7 +126,7 @@ def claims_3_4(results, profile, quantity: str = "beyond noise") -> list[Claim]:
               f"{what}, first 150K: ε = 0.05 − ε = 0.02", (0, EARLY_END), -1, 0),
              ("after about 150K steps ε = 0.02 keeps progressing while low precisions plateau",
               f"{what}, 150K-500K: ε = 0.02 − ε = 0.05", (EARLY_END, THESIS_STEPS), 0, -1)]
-    excess = excess_cp(runs) if quantity == "beyond noise" else curves(runs, "cp")
+    excess = excess_cp(runs) if quantity == "beyond noise" else stack(runs, "cp")
     for thesis, statistic, (start, end), high, low in specs:
         untestable = _testable("3.4", thesis, statistic, steps, end, profile)
         if untestable:

@@ -6,9 +6,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 import seaborn as sns
 
-from devrl.abcl.noise import curves, fallback_logs, noise_cp_curves, noise_window_shares
+from devrl.abcl.noise import fallback_logs, noise_cp_curves, noise_window_shares
 from devrl.claims import verdict_rng
 from devrl.plotting import band_plot, log_steps
+from devrl.store import stack
 from devrl.validation import check_choice
 
 STRATEGY_LABELS = {"baseline": "baseline (ε = 0.02)", "random": "RANDOM-ε", "active": "ACTIVE-ε"}
@@ -29,16 +30,16 @@ def success(runs, measure: str = "test") -> np.ndarray:
     """Runs × logs: the success rate at ε = 0.02 by ``measure`` (:data:`MEASURES`)."""
     check_choice("measure", measure, MEASURES)
     if measure == "evaluation":
-        return curves(runs, "success")
+        return stack(runs, "success")
     config = runs[0].record["config"]
-    return curves(runs, "competence")[..., config["epsilons"].index(config["eval_epsilon"])]
+    return stack(runs, "competence")[..., config["epsilons"].index(config["eval_epsilon"])]
 
 
 def episode_shares(runs, cumulative: bool = False) -> np.ndarray:
     """Runs × logs × ε: share of the episodes started with each ε, in each log
     window, or (``cumulative``) since the start of training, as the original
     code counted them and the thesis' caption reads ("proportions of all ε sampled")."""
-    episodes = curves(runs, "episodes")
+    episodes = stack(runs, "episodes")
     if cumulative:
         episodes = episodes.cumsum(1)
     return episodes / np.maximum(episodes.sum(-1, keepdims=True), 1)
@@ -76,7 +77,7 @@ def figure_3_4(results) -> plt.Figure:
     beside the cp the tests' noise alone gives around the competences measured (B)."""
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
     runs = results["active"]
-    _per_epsilon(axes[0], runs, curves(runs, "cp"), "competence progress $cp_i$",
+    _per_epsilon(axes[0], runs, stack(runs, "cp"), "competence progress $cp_i$",
                  "A: measured (eq. 3.5)")
     _per_epsilon(axes[1], runs, noise_cp_curves(runs), "competence progress $cp_i$",
                  "B: the tests' noise alone")
@@ -116,7 +117,7 @@ def fallback_table(runs, start: int, end: int) -> list[dict]:
     if steps[-1] < end:  # the runs end before the window: only the whole-run count
         return [{"run": i, "logs with every cp = 0": f"{fallback[i].sum()} of {len(steps)}"}
                 for i in range(len(runs))]
-    episodes = curves(runs, "episodes")[:, inside]  # runs × windows × ε
+    episodes = stack(runs, "episodes")[:, inside]  # runs × windows × ε
     per_window = episodes.sum(-1)
     total = np.maximum(per_window.sum(1), 1)
     after_fallback = np.concatenate([np.zeros_like(fallback[:, :1]), fallback[:, :-1]], 1)[:, inside]

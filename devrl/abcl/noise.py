@@ -13,14 +13,10 @@ import numpy as np
 from scipy import stats as scipy_stats
 
 from devrl.abcl.curriculum import active_probabilities
+from devrl.store import stack
 
 #: Noise draws per log for the shares eq. 3.6 gives to noise alone.
 NOISE_DRAWS = 200
-
-
-def curves(runs, name: str) -> np.ndarray:
-    """A logged curve of every run, stacked: runs × logs (× ε)."""
-    return np.stack([r.curves[name] for r in runs])
 
 
 def noise_cp(p, n_cp: int, targets: int) -> np.ndarray:
@@ -65,7 +61,7 @@ def noise_window_shares(runs, rng) -> np.ndarray:
     episodes of window k are drawn with the cp of log k − 1; uniform before 2N
     tests exist, as the code's 0.001 for every ε gives)."""
     config = runs[0].record["config"]
-    p = window_competence(curves(runs, "competence"), config["n_cp"])
+    p = window_competence(stack(runs, "competence"), config["n_cp"])
     previous = np.concatenate([np.full_like(p[:, :1], np.nan), p[:, :-1]], 1)
     shares = noise_shares(np.nan_to_num(previous), config["beta"], config["n_cp"],
                           config["test_targets"], rng)
@@ -76,18 +72,18 @@ def noise_cp_curves(runs) -> np.ndarray:
     """Runs × logs × ε: the cp eq. 3.5 gets from the tests' noise alone around the
     competences the runs measured (NaN before 2N tests)."""
     config = runs[0].record["config"]
-    p = window_competence(curves(runs, "competence"), config["n_cp"])
+    p = window_competence(stack(runs, "competence"), config["n_cp"])
     noise = noise_cp(np.nan_to_num(p), config["n_cp"], config["test_targets"])
     return np.where(np.isnan(p), np.nan, noise)
 
 
 def excess_cp(runs) -> np.ndarray:
     """Runs × logs × ε: cp minus what the tests' noise alone gives it (NaN before 2N tests)."""
-    return curves(runs, "cp") - noise_cp_curves(runs)
+    return stack(runs, "cp") - noise_cp_curves(runs)
 
 
 def fallback_logs(runs) -> np.ndarray:
     """Runs × logs, True where every logged cp is 0: eq. 3.6 is then undefined and
     the sampler falls back to ε = 0.02 (the original code's choice) for the next
     window's episodes: every ε succeeded (or failed) alike in the last 2N tests."""
-    return (curves(runs, "cp") == 0).all(-1)
+    return (stack(runs, "cp") == 0).all(-1)

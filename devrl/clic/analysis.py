@@ -7,17 +7,13 @@ import numpy as np
 from devrl.clic.layouts import get_layout
 from devrl.plotting import log_steps
 from devrl.stats import area_under_curve, at_least
+from devrl.store import stack
 
 
 def global_competence(runs) -> np.ndarray:
     """C(k) per seed (seeds × logs): mean competence over the learner's controllable objects."""
     mask = controllable(runs)
     return np.stack([r.curves["competence"][:, mask].mean(1) for r in runs])
-
-
-def per_object(runs, curve: str) -> np.ndarray:
-    """A per-object curve of every seed: seeds × logs × objects."""
-    return np.stack([r.curves[curve] for r in runs])
 
 
 def steps_of(runs) -> np.ndarray:
@@ -60,7 +56,7 @@ def o1_timing(settings: dict[str, list], column: str, steps=START_STEPS) -> list
     each of ``steps``; ``column`` names the setting."""
     rows = []
     for label, runs in settings.items():
-        competence = per_object(runs, "competence")[..., 0]
+        competence = stack(runs, "competence")[..., 0]
         logged = steps_of(runs)
         steps = [s for s in steps if s <= logged[-1]]
         at = np.searchsorted(logged, steps)

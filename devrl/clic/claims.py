@@ -20,12 +20,14 @@ from itertools import combinations
 import numpy as np
 from scipy.stats import kendalltau
 
-from devrl.claims import Claim, interval, readable, sign
-from devrl.clic.analysis import area, final, first_reach, global_competence, per_object, steps_of
+from devrl.claims import Claim, interval, sign
+from devrl.clic.analysis import area, final, first_reach, global_competence, steps_of
 from devrl.clic.experiments import SENSITIVITY, SENSITIVITY_LABELS
 from devrl.clic.layouts import LAYOUTS, shortest_path_length
+from devrl.reporting import readable
 from devrl.sensitivity import deviation_label, table_rows
 from devrl.stats import above, area_under_curve, at_least, below
+from devrl.store import stack
 from devrl.validation import check_choice
 
 
@@ -97,7 +99,7 @@ def claims_4_2(results, profile) -> list[Claim]:
     e6 = {bob: f"E6/CLIC/{bob}" for bob in ("none", "123", "all")}
     eh = {bob: f"Eh/CLIC/{bob}" for bob in ("none", "4", "56")}
     n = len(results[e6["all"]])
-    competence_4 = per_object(results[eh["4"]], "competence")
+    competence_4 = stack(results[eh["4"]], "competence")
     shown, later = _plateau(results[e6["123"]])
     kept = int((~np.isnan(shown)).sum())
     auc = "mean C(k) over the run"
@@ -134,7 +136,7 @@ def claims_4_2(results, profile) -> list[Claim]:
                "with Bob on O5, O6)",
                "final mean C_k over O5, O6: Bob on O4 − Bob on O5, O6",
                *_paired(final(competence_4[..., 4:].mean(-1)),
-                        final(per_object(results[eh["56"]], "competence")[..., 4:].mean(-1))),
+                        final(stack(results[eh["56"]], "competence")[..., 4:].mean(-1))),
                "less", profile, n),
         _claim("4.2B", "no Bob learns least: Bob on O4 > none", f"{auc}: Bob on O4 − no Bob",
                *_paired(area(results[eh["4"]]), area(results[eh["none"]])), "greater", profile, n),
@@ -149,7 +151,7 @@ def _plateau(runs) -> tuple[np.ndarray, np.ndarray]:
     """Per seed, the mean C_k of O4–O6 when O1–O3 first reach mean competence 0.9,
     and its rise from then to the end (last 10% of logs); NaN for a seed that
     never masters O1–O3."""
-    competence = per_object(runs, "competence")
+    competence = stack(runs, "competence")
     when = first_reach(competence[..., :3].mean(-1), MASTERED)
     rest = competence[..., 3:].mean(-1)
     at = np.array([rest[s, t] if t < rest.shape[1] else np.nan for s, t in enumerate(when)])
@@ -160,7 +162,7 @@ def _order_agreement(runs, objects=slice(None)) -> np.ndarray:
     """Per seed, Kendall's τ between the order of ``objects`` (all by default) and
     their mastery times (the run's length for those never mastered); NaN unless
     two differ."""
-    when = first_reach(per_object(runs, "competence")[..., objects], MASTERED)
+    when = first_reach(stack(runs, "competence")[..., objects], MASTERED)
     order = np.arange(when.shape[1])
     return np.array([kendalltau(order, w).statistic if len(set(w)) > 1 else np.nan
                      for w in when])
@@ -177,7 +179,7 @@ MARGIN, MARGINS = 0.05, (0.025, 0.1)
 def _one_at_a_time(runs, band=BAND) -> np.ndarray:
     """Per seed, the share of the logs with an object in progress (C_k inside
     ``band``) at which only one is (NaN if none ever is)."""
-    c = per_object(runs, "competence")
+    c = stack(runs, "competence")
     in_progress = (above(c, band[0]) & below(c, band[1])).sum(-1)
     learning = in_progress > 0
     return np.array([(p[m] == 1).mean() if m.any() else np.nan
@@ -187,8 +189,8 @@ def _one_at_a_time(runs, band=BAND) -> np.ndarray:
 def _mastered_before_shown(runs, objects=slice(3, 6)) -> np.ndarray:
     """Per seed, how many of ``objects`` reach competence 0.9 before Bob first
     demonstrates them."""
-    mastered = first_reach(per_object(runs, "competence")[..., objects], MASTERED)
-    shown = first_reach(per_object(runs, "bob_object")[..., objects], 0.5)
+    mastered = first_reach(stack(runs, "competence")[..., objects], MASTERED)
+    shown = first_reach(stack(runs, "bob_object")[..., objects], 0.5)
     logs = runs[0].curves["competence"].shape[0]
     return ((mastered < shown) & (mastered < logs)).sum(-1).astype(float)
 
@@ -316,7 +318,7 @@ def _bump(clic, steps, bump: str, profile) -> Claim:
                      f"{BUMP_FLANK:,} up to {BUMP_SEARCH:,} (> 0)")
     if steps[-1] < BUMP_SEARCH:
         return _untestable("4.5", thesis, statistic, profile, BUMP_SEARCH, int(steps[-1]))
-    progress = per_object(clic, "progress")[..., 0]
+    progress = stack(clic, "progress")[..., 0]
     if bump == "peak":
         early = steps <= BUMP_SEARCH
         peak = steps[early][progress[:, early].argmax(1)]
@@ -335,12 +337,12 @@ def claims_4_5(results, profile, after: str = "mastery", bump: str = "peak") -> 
     mastered" read as ``after`` (:data:`AFTER_MASTERY`), the bump as ``bump``
     (:data:`BUMPS`)."""
     rnd, clic = results["E1/CLIC-RND/all"], results["E1/CLIC/all"]
-    imitation = {a: per_object(r, "imitation") for a, r in (("rnd", rnd), ("clic", clic))}
+    imitation = {a: stack(r, "imitation") for a, r in (("rnd", rnd), ("clic", clic))}
     steps, n = steps_of(clic), len(clic)
     claims = [_bump(clic, steps, bump, profile)]
     start = (None if check_choice("after", after, AFTER_MASTERY) == "mastery" else
              int(np.searchsorted(steps, steps[-1] - 100_000, side="right")) - 1)
-    shares = _share_after_mastery(imitation["clic"], per_object(clic, "competence"), 0, [0, 5],
+    shares = _share_after_mastery(imitation["clic"], stack(clic, "competence"), 0, [0, 5],
                                   start)
     kept = shares[~np.isnan(shares)]
     estimate, note = _mean(kept, "seeds that master O1 and imitate after")
@@ -405,7 +407,7 @@ def claims_4_6(results, profile, early: int = EARLY) -> list[Claim]:
 def _imitation_of_mastered(runs, steps, start: int, end: int) -> np.ndarray:
     """Per seed, the share of imitation minibatches spent on objects already
     mastered (C_k ≥ 0.9 at the previous log) over the logs in (start, end]."""
-    competence, imitation = per_object(runs, "competence"), per_object(runs, "imitation")
+    competence, imitation = stack(runs, "competence"), stack(runs, "imitation")
     mastered = at_least(competence[:, :-1], MASTERED)
     inside = ((steps > start) & (steps <= end))[1:]
     spent = (imitation[:, 1:] * mastered)[:, inside].sum((1, 2))
@@ -416,8 +418,8 @@ def _imitation_of_mastered(runs, steps, start: int, end: int) -> np.ndarray:
 def claims_4_7(results, profile) -> list[Claim]:
     """Figure 4.7: imitation of mastered objects in Eh with a teaching Bob."""
     rnd, clic = results["Eh/CLIC-RND/teaching"], results["Eh/CLIC/teaching"]
-    o1 = _kept_pairs(*(_share_after_mastery(per_object(r, "imitation"),
-                                            per_object(r, "competence"), 0) for r in (clic, rnd)))
+    o1 = _kept_pairs(*(_share_after_mastery(stack(r, "imitation"),
+                                            stack(r, "competence"), 0) for r in (clic, rnd)))
     estimate, note = _paired(*o1, unit="seeds where both master O1 and imitate after")
     claims = [_claim("4.7", "CLIC stops imitating O1 once it masters it (unlike CLIC-RND)",
                      "share of imitation on O1 after C_k(O1) ≥ 0.9: CLIC − CLIC-RND", estimate,

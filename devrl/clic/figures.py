@@ -7,9 +7,10 @@ import numpy as np
 import seaborn as sns
 from matplotlib.patches import Rectangle
 
-from devrl.clic.analysis import global_competence, per_object, steps_of
+from devrl.clic.analysis import global_competence, steps_of
 from devrl.clic.layouts import GRID_SIZE, START, Layout
 from devrl.plotting import band_plot
+from devrl.store import stack
 
 # Where, inside a cell, the marker of object i goes (a 3×2 arrangement, so the
 # six objects of Eh that share a cell stay readable).
@@ -106,7 +107,7 @@ def imitation_per_period(values: np.ndarray, logs: int = IMITATION_LOGS) -> np.n
 
 
 def _per_object_panel(ax, runs, curve, title, ylabel, objects=None):
-    values = per_object(runs, curve)
+    values = stack(runs, curve)
     if curve == "imitation":
         values = imitation_per_period(values)
     colors = sns.color_palette("colorblind", values.shape[-1])
@@ -143,7 +144,7 @@ def figure_4_5(results) -> plt.Figure:
     for ax, (panel, curve, obj, label) in zip(axes.flat, panels):
         for agent in ("CLIC-RND", "CLIC"):
             runs = results[f"E1/{agent}/all"]
-            values = per_object(runs, curve)[..., obj]
+            values = stack(runs, curve)[..., obj]
             if curve == "imitation":
                 values = imitation_per_period(values)
             _band(ax, runs, values, agent, **AGENT_STYLE[agent])

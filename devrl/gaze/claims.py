@@ -37,12 +37,12 @@ from devrl.gaze.figures import (
     accumulated_reward,
     correct_share_after_switch,
     running_share,
-    stacked,
     term_shares,
 )
 from devrl.gaze.planning import TERMS
 from devrl.sensitivity import table_rows
 from devrl.stats import binomial_interval, median_interval_censored
+from devrl.store import stack
 
 #: The thesis' time points (§2.4): steps of an ANY trial, its "very beginning",
 #: the start of its last 200 steps, the windows of "throughout", and the
@@ -87,14 +87,14 @@ def _steps(results, names) -> int:
 
 def discovery_step(runs) -> np.ndarray:
     """Per trial, the step of its first rewarded placement; inf if none (censored)."""
-    rewarded = stacked(runs, "reward") > 0
+    rewarded = stack(runs, "reward") > 0
     return np.where(rewarded.any(1), rewarded.argmax(1) + 1, np.inf)
 
 
 def first_placement(runs) -> np.ndarray:
     """Per trial, the step of its first block put in a box (the task, in the
     unrewarded trials of Figure 2.6); inf if none (censored)."""
-    placed = stacked(runs, "placement") != 0
+    placed = stack(runs, "placement") != 0
     return np.where(placed.any(1), placed.argmax(1) + 1, np.inf)
 
 

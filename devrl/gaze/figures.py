@@ -10,6 +10,7 @@ from devrl.gaze.agent import PLACEMENT_CORRECT, PLACEMENT_WRONG
 from devrl.gaze.experiments import FIGURES, parse_name
 from devrl.gaze.planning import TERMS
 from devrl.plotting import band_plot
+from devrl.store import stack
 
 #: Final-reward bins of Figure 2.4: [0, 1000), [1000, 2000), ..., the thesis' six up
 #: to 6000; a final reward above 6000 falls in the last, [5000, 6000] (none has yet).
@@ -21,25 +22,20 @@ TERM_LABELS = {"reward": "environment reward $r_{pred}$", "novelty": "novelty $\
                "gaze": "gaze following $\\mu J$"}
 
 
-def stacked(runs, name: str) -> np.ndarray:
-    """A logged curve of every trial: trials × steps (× terms)."""
-    return np.stack([r.curves[name] for r in runs])
-
-
 def accumulated_reward(runs) -> np.ndarray:
     """Trials × steps: environment reward accumulated since step 0."""
-    return stacked(runs, "reward").cumsum(1)
+    return stack(runs, "reward").cumsum(1)
 
 
 def accumulated_placements(runs) -> np.ndarray:
     """Trials × steps: blocks put in boxes × 100, accumulated (Figure 2.6)."""
-    return 100 * (stacked(runs, "placement") != 0).cumsum(1)
+    return 100 * (stack(runs, "placement") != 0).cumsum(1)
 
 
 def term_shares(runs) -> np.ndarray:
     """Trials × steps × terms: each term's share |Q_k| / Σ_k |Q_k| of the chosen
     action's Q (Figure 2.5); steps where Q = 0 count as no share."""
-    q = np.abs(stacked(runs, "q_terms"))
+    q = np.abs(stack(runs, "q_terms"))
     return q / np.maximum(q.sum(-1, keepdims=True), 1e-12)
 
 
@@ -47,7 +43,7 @@ def correct_share_after_switch(runs) -> np.ndarray:
     """Trials × steps after the switch: the share of correct (OPPOSITE) placements
     among the placements made since the switch (NaN before the first)."""
     switch = runs[0].record["config"]["switch_step"]
-    placement = stacked(runs, "placement")[:, switch:]
+    placement = stack(runs, "placement")[:, switch:]
     correct = (placement == PLACEMENT_CORRECT).cumsum(1)
     made = correct + (placement == PLACEMENT_WRONG).cumsum(1)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -58,7 +54,7 @@ def running_share(runs, window: int = SHARE_WINDOW) -> np.ndarray:
     """Trials × steps: the share of correct placements (for the task of their
     step: MATCHING, then OPPOSITE) among those of the last ``window`` steps,
     over the whole run (NaN where the window holds none)."""
-    placement = stacked(runs, "placement")
+    placement = stack(runs, "placement")
     trailing = lambda x: np.convolve(x, np.ones(window))[:len(x)]  # noqa: E731
     correct = np.apply_along_axis(trailing, 1, (placement == PLACEMENT_CORRECT).astype(float))
     made = correct + np.apply_along_axis(trailing, 1, (placement == PLACEMENT_WRONG).astype(float))
@@ -125,7 +121,7 @@ def figure_2_4(results) -> plt.Figure:
 
 def discovered(runs) -> np.ndarray:
     """Per trial, whether it was ever rewarded (it found the task)."""
-    return (stacked(runs, "reward") > 0).any(1)
+    return (stack(runs, "reward") > 0).any(1)
 
 
 def figure_2_5(results) -> plt.Figure:
