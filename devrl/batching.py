@@ -13,16 +13,3 @@ def shared_settings(configs, keys, defaults=None) -> dict:
         if different:
             raise ValueError(f"configs cannot train in one batch: they differ in {different}")
     return values[0]
-
-
-def with_overrides(settings: dict, overrides: dict, late: dict) -> dict:
-    """``settings`` with ``overrides`` applied. ``late``: the settings added after
-    runs were stored, with their defaults; an override of one is kept only where it
-    departs from its default, so a config at the default keeps the key of the runs
-    stored before the setting existed."""
-    return {**settings, **{k: v for k, v in overrides.items() if k not in late or v != late[k]}}
-
-
-def late_setting(config: dict, key: str, late: dict):
-    """``config``'s value of the late setting ``key``, its default in ``late`` if unnamed."""
-    return config.get(key, late[key])

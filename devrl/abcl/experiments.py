@@ -3,15 +3,15 @@
 from __future__ import annotations
 
 from devrl.abcl.curriculum import STRATEGIES
-from devrl.abcl.environment import EPISODE_STEPS, EPSILONS
-from devrl.abcl.training import LATE_CHOICES, LATE_SETTINGS, SHARED, AbclBatch
+from devrl.abcl.settings import AbclSettings
+from devrl.abcl.training import SHARED, AbclBatch
 from devrl.animation import watched
-from devrl.batching import with_overrides
 from devrl.device import default_device
 from devrl.profiles import Profile
 from devrl.sensitivity import deviation_runs
+from devrl.settings import resolve
 from devrl.store import ResultStore
-from devrl.validation import check_choice, check_float, check_int
+from devrl.validation import check_choice, check_int
 
 EXPERIMENT = "abcl"
 #: The numerics version: part of every stored run's key. Bump it when a change
@@ -19,45 +19,12 @@ EXPERIMENT = "abcl"
 #: fingerprint (``python -m devrl fingerprint --record abcl``).
 NUMERICS = 2
 ROOT_SEED = 20180423
-NOISES = ("none", "ou")
-#: The arm's start in a competence test: redrawn for each episode (the code) or
-#: the same for the four ε.
-TEST_ARMS = ("fresh", "shared")
-#: The actor's gradient over a minibatch: summed (the code) or averaged.
-ACTOR_GRADS = ("sum", "mean")
-
-#: DDPG and curriculum settings (§3.3.2, and the original code where the thesis is silent).
-AGENT_SETTINGS = dict(
-    gamma=0.99, actor_lr=1e-4, critic_lr=1e-3, actor_eps=1e-8, critic_eps=1e-7, actor_grad="sum",
-    batch=64, replay=1_000_000, tau=1e-3,
-    epsilons=list(EPSILONS), beta=4.0, mixing=0.0, n_cp=3, test_targets=10,
-    fixed_test_targets=False, test_arms="fresh", last_step_success=False, eval_episodes=10,
-    eval_epsilon=0.02, noise="none", episode_steps=EPISODE_STEPS)
 
 
 def make_config(strategy: str, profile: Profile, **overrides) -> dict:
     """The full settings of one strategy at ``profile``, checked before any compute."""
     check_choice("strategy", strategy, STRATEGIES)
-    allowed = set(AGENT_SETTINGS) | set(LATE_SETTINGS)
-    unknown = set(overrides) - allowed
-    if unknown:
-        raise ValueError(f"unknown ABCL settings {sorted(unknown)}; allowed: {sorted(allowed)}")
-    for k, v in overrides.items():
-        if k in LATE_SETTINGS:
-            check_choice(k, v, LATE_CHOICES[k])
-    settings = with_overrides(AGENT_SETTINGS, overrides, LATE_SETTINGS)
-    check_choice("noise", settings["noise"], NOISES)
-    check_choice("actor_grad", settings["actor_grad"], ACTOR_GRADS)
-    for key in ("fixed_test_targets", "last_step_success"):
-        check_choice(key, settings[key], (False, True))
-    check_choice("test_arms", settings["test_arms"], TEST_ARMS)
-    check_float("beta", settings["beta"], low=0.0)
-    check_float("mixing", settings["mixing"], low=0.0, high=1.0)
-    check_float("gamma", settings["gamma"], low=0.0, high=0.999)
-    for key in ("actor_eps", "critic_eps"):
-        check_float(key, settings[key], low=0.0)
-    for key in ("batch", "replay", "n_cp", "test_targets", "eval_episodes", "episode_steps"):
-        check_int(key, settings[key], low=1)
+    settings = resolve(AbclSettings, overrides, "ABCL")
     sizes = profile.abcl
     return {"strategy": strategy, "steps": sizes.steps, "log_every": sizes.log_every,
             "warmup": sizes.warmup, "root_seed": ROOT_SEED, **settings}

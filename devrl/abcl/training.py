@@ -11,15 +11,17 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from devrl import batching
 from devrl.abcl.agent import BatchedActor, BatchedCritic, clipped_target, invert_gradients, soft_update
 from devrl.abcl.curriculum import competence_progress, strategy_probabilities
 from devrl.abcl.environment import BatchedReacher, initial_states, reward_and_success
+from devrl.abcl.settings import AbclSettings
 from devrl.batching import shared_settings
 from devrl.nets import BatchedAdam, FlatParameters, copy_where, flush_subnormals
 from devrl.replay import GroupedRing
 from devrl.runner import Batch
 from devrl.seeding import run_generators, torch_seed
+from devrl.settings import defaults
+from devrl.settings import late_setting as late_value
 
 SHARED = ("steps", "log_every", "warmup", "batch", "replay", "episode_steps", "epsilons",
           "test_targets", "fixed_test_targets", "eval_episodes", "eval_epsilon", "actor_lr",
@@ -30,22 +32,14 @@ BLOCK = 1000
 #: never reset between episodes.
 OU_THETA, OU_SIGMA, OU_DT = 0.15, 0.3, 0.01
 OBS, ACTIONS = 11, 2
-#: Settings added after the committed runs, with their defaults (the behaviour those
-#: runs were computed with): a config names one only when it departs from it, so
-#: the committed runs keep their keys. ``target_start``: the target networks start
-#: as copies of the online ones, or (the code) from their own initialisation;
-#: ``replay_sampling``: uniform over every stored transition, or (the code's
-#: ``random_integers(n − 2)``) never the oldest nor the newest; ``precision``: the
-#: update's products in fp32, or in bf16 under autocast (this CPU's AMX units; the
-#: parameters, Adam, the soft updates, acting and the tests stay fp32), shared by a batch.
-LATE_SETTINGS = dict(target_start="copied", replay_sampling="uniform", precision="fp32")
-LATE_CHOICES = dict(target_start=("copied", "code"), replay_sampling=("uniform", "code"),
-                    precision=("fp32", "bf16"))
+#: The settings added after the committed runs (late), with their defaults
+#: (:class:`devrl.abcl.settings.AbclSettings`).
+LATE_SETTINGS = defaults(AbclSettings, late=True)
 
 
 def late_setting(config: dict, key: str):
     """``config``'s value of a setting of :data:`LATE_SETTINGS`, its default if unnamed."""
-    return batching.late_setting(config, key, LATE_SETTINGS)
+    return late_value(config, AbclSettings, key)
 
 
 class AbclBatch(Batch):

@@ -9,14 +9,15 @@ trains in one batched program.
 from __future__ import annotations
 
 from devrl.animation import watched
-from devrl.batching import with_overrides
 from devrl.clic.layouts import get_layout
-from devrl.clic.training import LATE_CHOICES, LATE_SETTINGS, REWARDS, SHARED, ClicBatch
+from devrl.clic.settings import ClicSettings
+from devrl.clic.training import SHARED, ClicBatch
 from devrl.device import default_device
 from devrl.profiles import Profile
 from devrl.sensitivity import deviation_runs
+from devrl.settings import resolve
 from devrl.store import ResultStore
-from devrl.validation import check_choice, check_float, check_int
+from devrl.validation import check_choice, check_int
 
 EXPERIMENT = "clic"
 #: The numerics version: part of every stored run's key. Bump it when a change
@@ -26,17 +27,6 @@ NUMERICS = 2
 ROOT_SEED = 20190606
 #: ε' of the curriculum (§4.4.4): proportional to LP for CLIC, uniform for CLIC-RND.
 AGENTS = {"CLIC": 0.2, "CLIC-RND": 1.0}
-LP_MEASURES = ("thesis", "code")
-#: The thesis' LP before an object has 2l outcomes: C_{k−l} = 0 ("competence", LP = C_k)
-#: or no progress yet ("zero"); the thesis is silent.
-EARLY_LP = ("competence", "zero")
-
-#: The agent's settings (§4.4.5, and the original code where the thesis is silent).
-AGENT_SETTINGS = dict(
-    gamma=0.99, lr=1e-3, batch=64, replay=100_000, target_every=1000, timeout=200,
-    window=100, demos=25, n_imit=100, demo_capacity=1000, margin=1.0, min_demos=64,
-    temperature=1.0, bob_horizon=200, lp="thesis", early_lp="competence", reward="thesis",
-    target_after_imitation=True, empty_demos=False)
 
 #: Bob's behaviour per condition: (mode, objects acted on; empty = all).
 BOBS = {"none": ("none", ()), "all": ("random", ()), "123": ("random", (0, 1, 2)),
@@ -64,38 +54,12 @@ def make_config(name: str, profile: Profile, **overrides) -> dict:
     get_layout(environment)
     check_choice("agent", agent, AGENTS)
     mode, objects = BOBS[check_choice("bob", bob, BOBS)]
-    allowed = set(AGENT_SETTINGS) | set(LATE_SETTINGS)
-    unknown = set(overrides) - allowed
-    if unknown:
-        raise ValueError(f"unknown CLIC settings {sorted(unknown)}; allowed: {sorted(allowed)}")
-    overrides = {k: _check_late(k, v) if k in LATE_SETTINGS else v for k, v in overrides.items()}
-    settings = with_overrides(AGENT_SETTINGS, overrides, LATE_SETTINGS)
-    check_choice("lp", settings["lp"], LP_MEASURES)
-    check_choice("early_lp", settings["early_lp"], EARLY_LP)
-    check_choice("reward", settings["reward"], REWARDS)
-    for key in ("target_after_imitation", "empty_demos"):
-        check_choice(key, settings[key], (False, True))
-    check_float("gamma", settings["gamma"], low=0.0, high=0.999)
-    for key in ("batch", "replay", "target_every", "timeout", "window", "demos", "n_imit",
-                "demo_capacity", "min_demos", "bob_horizon"):
-        check_int(key, settings[key], low=1)
+    settings = resolve(ClicSettings, overrides, "CLIC")
     sizes = profile.clic
     return {"name": name, "environment": environment, "agent": agent,
             "epsilon": AGENTS[agent], "bob": mode, "bob_objects": list(objects),
             "steps": sizes.steps, "log_every": sizes.log_every, "warmup": sizes.warmup,
             "demo_every": sizes.demo_every, "root_seed": ROOT_SEED, **settings}
-
-
-def _check_late(key: str, value):
-    """A setting of :data:`LATE_SETTINGS`, checked: ``hidden`` is a non-empty
-    list of positive layer widths, the others one of :data:`LATE_CHOICES`."""
-    if key in LATE_CHOICES:
-        return check_choice(key, value, LATE_CHOICES[key])
-    value = list(value) if isinstance(value, (list, tuple)) else value
-    if not isinstance(value, list) or not value or not all(
-            isinstance(w, int) and not isinstance(w, bool) and w >= 1 for w in value):
-        raise ValueError(f"{key} must be a non-empty list of positive layer widths, got {value!r}")
-    return value
 
 
 def train(specs, device, checkpoint=None):

@@ -12,10 +12,8 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from devrl import batching
 from devrl.batching import shared_settings
 from devrl.clic.agent import (
-    HIDDEN,
     agent_inputs,
     double_dqn_target,
     head_values,
@@ -27,11 +25,14 @@ from devrl.clic.bob import choose_objects, demonstrate
 from devrl.clic.curriculum import Outcomes, code_progress, object_probabilities
 from devrl.clic.environment import BatchedGrid
 from devrl.clic.layouts import START, get_layout
+from devrl.clic.settings import ClicSettings
 from devrl.nets import BatchedAdam, FlatParameters, copy_where, flush_subnormals
 from devrl.replay import GroupedRing
 from devrl.runner import Batch
 from devrl.sampling import categorical
 from devrl.seeding import run_generators, torch_seed
+from devrl.settings import defaults
+from devrl.settings import late_setting as late_value
 
 #: Settings that every run of one batch must share (they fix shapes or the schedule).
 SHARED = ("steps", "log_every", "warmup", "demo_every", "lr", "batch", "replay", "target_every",
@@ -48,24 +49,14 @@ CODE_SNAPSHOTS = 10
 #: since every loss and the softmax see only differences of Q-values, "code" is
 #: the thesis' reward with every Q-value started at −100 instead of ≈ 0.
 REWARDS = {"thesis": (0.0, -1.0), "code": (100.0, 0.0)}
-#: Settings added after the committed runs, with their defaults (the behaviour those
-#: runs were computed with): a config names one only when it departs from it, so
-#: the committed runs keep their keys. ``hidden``: the Q-network's hidden layers,
-#: shared by a batch (they fix the parameters' shapes); ``output_bias``: the output
-#: layer's biases start at 0, or (the code's Keras layers) U(±3e-4);
-#: ``learner_storage``: the learner's transitions enter the replay at every step, or
-#: (the code's ``playroomGM.py``) all at once when their episode ends; ``target_start``:
-#: the target network starts as a copy of the online one, or (the code's ``critic.py``,
-#: whose first copy is commented out) from its own initialisation.
-LATE_SETTINGS = dict(hidden=list(HIDDEN), output_bias="zero", learner_storage="step",
-                     target_start="copied")
-LATE_CHOICES = dict(output_bias=("zero", "code"), learner_storage=("step", "episode"),
-                    target_start=("copied", "code"))
+#: The settings added after the committed runs (late), with their defaults
+#: (:class:`devrl.clic.settings.ClicSettings`).
+LATE_SETTINGS = defaults(ClicSettings, late=True)
 
 
 def late_setting(config: dict, key: str):
     """``config``'s value of a setting of :data:`LATE_SETTINGS`, its default if unnamed."""
-    return batching.late_setting(config, key, LATE_SETTINGS)
+    return late_value(config, ClicSettings, key)
 
 
 class ClicBatch(Batch):

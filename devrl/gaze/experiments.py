@@ -13,7 +13,9 @@ from devrl.animation import watched
 from devrl.device import default_device
 from devrl.gaze.agent import SHARED, GazeTrials
 from devrl.gaze.model import StateSpace
+from devrl.gaze.settings import GazeSettings
 from devrl.profiles import Profile
+from devrl.settings import choices, resolve
 from devrl.store import ResultStore
 from devrl.validation import ParameterError, check_choice, check_float, check_int
 
@@ -23,13 +25,8 @@ EXPERIMENT = "gaze"
 #: fingerprint (``python -m devrl fingerprint --record gaze``).
 NUMERICS = 2
 ROOT_SEED = 20170901
-PLANNERS = ("vi", "uct")
+PLANNERS = choices(GazeSettings, "planner")
 TASKS = {"ANY": ("ANY", None), "SWITCH": ("MATCHING", "OPPOSITE")}
-
-#: TEXPLORE-VANIR's settings (§2.1.2, §2.2, and the original code where the thesis is silent).
-AGENT_SETTINGS = dict(planner="vi", gamma=0.9, lam=0.1, depth=100, rollouts=20, sweeps=20,
-                      tolerance=1e-3, trees=5, share=0.55, skip=0.2, tutor_retarget=True)
-
 
 def _names(task, rewards, mus, nus):
     return [f"{task}/R{r}/mu{mu:g}/nu{nu:g}" for r in rewards for mu in mus for nu in nus]
@@ -68,20 +65,7 @@ def make_config(name: str, profile: Profile, **overrides) -> dict:
     """The full settings of configuration ``name`` at ``profile``; ``overrides``
     set any agent setting (e.g. ``planner="uct"``), checked before any compute."""
     parsed = parse_name(name)
-    unknown = set(overrides) - set(AGENT_SETTINGS)
-    if unknown:
-        raise ValueError(f"unknown gaze settings {sorted(unknown)}; allowed: {sorted(AGENT_SETTINGS)}")
-    settings = {**AGENT_SETTINGS, **overrides}
-    check_choice("planner", settings["planner"], PLANNERS)
-    check_float("gamma", settings["gamma"], low=0.0, high=0.999)
-    check_float("lam", settings["lam"], low=0.0, high=1.0)
-    check_float("share", settings["share"], low=0.0, high=1.0)
-    check_float("skip", settings["skip"], low=0.0, high=1.0)
-    check_float("tolerance", settings["tolerance"], low=0.0)
-    if not isinstance(settings["tutor_retarget"], bool):
-        raise ParameterError(f"tutor_retarget must be True or False, got {settings['tutor_retarget']!r}")
-    for key in ("depth", "rollouts", "sweeps", "trees"):
-        check_int(key, settings[key], low=1)
+    settings = resolve(GazeSettings, overrides, "gaze")
     sizes = profile.gaze
     first, second = TASKS[parsed["task"]]
     switched = second is not None
