@@ -73,13 +73,15 @@ def test_a_uct_trial_plans_alone_as_beside_trials_of_other_nu_and_mu(space, tria
         np.testing.assert_array_equal(uct_alone[name], uct_runs[1][name])
 
 
-@pytest.mark.parametrize("retarget", [True, False])
-def test_switch_trials_run_at_smoke_with_either_tutor(retarget):
-    from devrl.gaze.experiments import make_config, train
+def test_each_trial_gets_the_tutor_its_config_asks_for(space):
+    """What each tutor does at the switch is tested on a scripted episode
+    (``test_gaze_environment.py``); here, that a batch gives each trial its own."""
+    from devrl.gaze.experiments import make_config
     from devrl.profiles import PROFILES
-    config = make_config("SWITCH/R0/mu1/nu5", PROFILES["smoke"], tutor_retarget=retarget)
-    (run,) = train([(config, 0)], None)
-    assert run["action"].shape == (config["steps"],) and config["tutor_retarget"] is retarget
+    configs = [make_config("SWITCH/R0/mu1/nu5", PROFILES["smoke"], tutor_retarget=r)
+               for r in (True, False)]
+    trials = GazeTrials([(configs[0], 0), (configs[1], 0)], space)
+    assert [tutor.retarget for tutor in trials.tutors] == [True, False]
 
 
 def test_tutor_retarget_must_be_a_bool():

@@ -7,7 +7,7 @@ from reference import gain_ratio
 from devrl.gaze.trees import EQ, LE, Tree, best_split, entropy, split_ratios
 
 
-def test_gain_ratio_on_a_toy_table_by_hand():
+def test_reference_gain_ratio_on_a_toy_table_by_hand():
     labels = np.array(["a", "a", "b", "b"])
     # A perfect split: gain 1 bit, split info 1 bit.
     assert gain_ratio(labels, [True, True, False, False]) == pytest.approx(1.0)
@@ -19,7 +19,7 @@ def test_gain_ratio_on_a_toy_table_by_hand():
     assert entropy(["x", "y", "y", "y"]) == pytest.approx(h(0.25, 0.75))
 
 
-def test_all_candidate_ratios_match_the_one_at_a_time_formula():
+def test_all_candidate_ratios_match_the_reference_gain_ratio():
     rng = np.random.default_rng(3)
     inputs = rng.integers(0, 4, size=(40, 3))
     labels = (inputs[:, 0] == 2).astype(int) + (inputs[:, 1] <= 1)
