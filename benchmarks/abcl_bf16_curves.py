@@ -18,8 +18,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from devrl.abcl import experiments as ex
+from devrl.abcl.analysis import episode_shares, steps_of, success
 from devrl.abcl.claims import all_claims, window_mean
-from devrl.abcl.figures import STRATEGY_LABELS, episode_shares, steps_of, success
+from devrl.abcl.figures import STRATEGY_LABELS
 from devrl.plotting import band_plot, use_style
 from devrl.profiles import get_profile
 from devrl.stats import area_under_curve, paired_t_interval

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from devrl.abcl.figures import episode_shares, success
+from devrl.abcl.analysis import episode_shares, success
 from devrl.store import RunResult
 from devrl.validation import ParameterError
 

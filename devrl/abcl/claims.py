@@ -21,8 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from devrl.abcl.analysis import MEASURES, episode_shares, steps_of, success
 from devrl.abcl.experiments import SENSITIVITY
-from devrl.abcl.figures import MEASURES, episode_shares, steps_of, success
 from devrl.abcl.noise import NOISE_DRAWS, excess_cp, noise_window_shares
 from devrl.claims import Claim, interval, verdict_rng
 from devrl.sensitivity import deviation_label, table_rows

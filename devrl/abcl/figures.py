@@ -6,43 +6,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 import seaborn as sns
 
+from devrl.abcl.analysis import MEASURES, episode_shares, steps_of, success
 from devrl.abcl.noise import fallback_logs, noise_cp_curves, noise_window_shares
 from devrl.claims import verdict_rng
-from devrl.plotting import band_plot, log_steps
+from devrl.plotting import band_plot
 from devrl.store import stack
-from devrl.validation import check_choice
 
 STRATEGY_LABELS = {"baseline": "baseline (ε = 0.02)", "random": "RANDOM-ε", "active": "ACTIVE-ε"}
-
-
-def steps_of(runs) -> np.ndarray:
-    """The training step of each log of a strategy's runs."""
-    return log_steps(runs[0].record["config"])
-
-
-#: Figure 3.3's success at ε = 0.02: the competence test's score (the target actor
-#: on the test's 10 fresh targets: the original code's measure) or the separate
-#: evaluation of the online actor on 10 other targets.
-MEASURES = {"test": "competence test (target actor)", "evaluation": "evaluation (online actor)"}
-
-
-def success(runs, measure: str = "test") -> np.ndarray:
-    """Runs × logs: the success rate at ε = 0.02 by ``measure`` (:data:`MEASURES`)."""
-    check_choice("measure", measure, MEASURES)
-    if measure == "evaluation":
-        return stack(runs, "success")
-    config = runs[0].record["config"]
-    return stack(runs, "competence")[..., config["epsilons"].index(config["eval_epsilon"])]
-
-
-def episode_shares(runs, cumulative: bool = False) -> np.ndarray:
-    """Runs × logs × ε: share of the episodes started with each ε, in each log
-    window, or (``cumulative``) since the start of training, as the original
-    code counted them and the thesis' caption reads ("proportions of all ε sampled")."""
-    episodes = stack(runs, "episodes")
-    if cumulative:
-        episodes = episodes.cumsum(1)
-    return episodes / np.maximum(episodes.sum(-1, keepdims=True), 1)
 
 
 def figure_3_3(results, measure: str = "test") -> plt.Figure:

@@ -29,8 +29,7 @@ from __future__ import annotations
 import numpy as np
 
 from devrl.claims import Claim, Estimate, first_event, interval, sign
-from devrl.gaze.experiments import FIGURES, parse_name
-from devrl.gaze.figures import (
+from devrl.gaze.analysis import (
     BIN_WIDTH,
     SHARE_WINDOW,
     accumulated_placements,
@@ -39,6 +38,7 @@ from devrl.gaze.figures import (
     running_share,
     term_shares,
 )
+from devrl.gaze.experiments import FIGURES, parse_name
 from devrl.gaze.planning import TERMS
 from devrl.sensitivity import table_rows
 from devrl.stats import binomial_interval, median_interval_censored
