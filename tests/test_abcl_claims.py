@@ -108,8 +108,8 @@ def test_the_sensitivity_rows_give_each_measure_its_own_verdict():
     [beats, *_] = sensitivity(results, {}, "paper")
     assert beats["claim"] == claims_3_3(results, "paper")[0].thesis
     assert (beats["default"], beats["other value"], beats["n"]) == (HOLDS, FAILS, 4)
-    assert beats["deviation"] == ("success measure: competence test (target actor) → "
-                                  "evaluation (online actor)")
+    assert beats["deviation"] == ("analysis: Figure 3.3's success by the competence test "
+                                  "(target actor) → evaluation (online actor)")
 
 
 def test_a_deviation_that_reverses_a_gap_flips_its_verdict_on_the_variants_seeds():

@@ -195,15 +195,20 @@ def all_claims(results, profile, measure: str = "test") -> list[Claim]:
 def sensitivity(results, variants, profile) -> list[dict]:
     """The verdicts the deviations could move, under this page's default and
     under the other value: Figure 3.3's claims under each measure of the success
-    (both recorded in every run, so on all the runs), then every claim under each
+    (both recorded in every run, so on all the runs: another reading), its "beats"
+    in the end, and the two together; then every claim under each
     of ``variants`` (:func:`devrl.abcl.experiments.sensitivity_results`), on its
     runs' seeds, the book's runs of the same seeds standing for the default."""
     default, other = (claims_3_3(results, profile, m) for m in MEASURES)
-    rows = table_rows(f"success measure: {MEASURES['test']} → {MEASURES['evaluation']}",
-                      zip(default, other))
+    rows = table_rows(f"analysis: Figure 3.3's success by the {MEASURES['test']} → "
+                      f"{MEASURES['evaluation']}", zip(default, other))
     rows += table_rows(f"analysis: Figure 3.3's “beats” {BEATS['run'][0]} → {BEATS['end'][0]}",
                        [(a, b) for a, b in zip(default, claims_3_3(results, profile, beats="end"))
                         if "beats" in a.thesis])
+    both = claims_3_3(results, profile, "evaluation", beats="end")
+    rows += table_rows(f"analysis: Figure 3.3's success by the {MEASURES['evaluation']} and "
+                       f"“beats” {BEATS['end'][0]}",
+                       [(a, b) for a, b in zip(default, both) if "beats" in a.thesis])
     rows += table_rows(f"analysis: Figure 3.4's {CP_QUANTITIES['beyond noise']} → "
                        f"{CP_QUANTITIES['raw']}",
                        zip(claims_3_4(results, profile), claims_3_4(results, profile, "raw")))
