@@ -144,19 +144,11 @@ def decide(args) -> int:
     return 1 if regenerate(plan.profile.name, [claim.chapter], None, args.results) else 0
 
 
-def _stopped(error: BaseException, args) -> int:
-    """A run that stopped on a fault: one line for what failed, one for what is kept
-    and how to continue; the traceback in a log file whose path is printed."""
-    import tempfile
-    import traceback
-
+def _kept(args) -> str:
+    """What a stopped or failed command keeps and how to continue, in one line."""
     from devrl.status import survey
     from devrl.store import ResultStore
 
-    log = Path(tempfile.mkstemp(prefix="devrl-", suffix=".log")[1])
-    log.write_text("".join(traceback.format_exception(error)))
-    what = "stopped (Ctrl-C)" if isinstance(error, KeyboardInterrupt) else (
-        f"{type(error).__name__}: {str(error).splitlines()[0] if str(error) else ''}")
     kept = []
     try:
         for chapter in _chapters(getattr(args, "chapter", None)):
@@ -167,9 +159,21 @@ def _stopped(error: BaseException, args) -> int:
     except Exception:  # noqa: BLE001 — the store itself may be what failed: say nothing of it
         kept = []
     again = "python -m devrl " + " ".join(args.argv if args.argv is not None else sys.argv[1:])
+    return ("; ".join(kept) + "; " if kept else "") + f"every stored run is kept: `{again}` continues."
+
+
+def _stopped(error: BaseException, args) -> int:
+    """A run that stopped on a fault: one line for what failed, one for what is kept
+    and how to continue; the traceback in a log file whose path is printed."""
+    import tempfile
+    import traceback
+
+    log = Path(tempfile.mkstemp(prefix="devrl-", suffix=".log")[1])
+    log.write_text("".join(traceback.format_exception(error)))
+    what = "stopped (Ctrl-C)" if isinstance(error, KeyboardInterrupt) else (
+        f"{type(error).__name__}: {str(error).splitlines()[0] if str(error) else ''}")
     print(f"error: {what}", file=sys.stderr)
-    print(("; ".join(kept) + "; " if kept else "") + f"every stored run is kept: `{again}` "
-          f"continues. Traceback: {log}", file=sys.stderr)
+    print(f"{_kept(args)} Traceback: {log}", file=sys.stderr)
     return 130 if isinstance(error, KeyboardInterrupt) else 1
 
 
@@ -227,5 +231,5 @@ def _main(args) -> int:
         print(f"computed {computed} runs with the {executor.name} executor")
     failures = regenerate(args.profile, chapters, args.out, args.results)
     if failures:
-        print(f"{failures} notebook(s) failed", file=sys.stderr)
+        print(f"error: {failures} notebook(s) failed (above); {_kept(args)}", file=sys.stderr)
     return 1 if failures else 0

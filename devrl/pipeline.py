@@ -164,10 +164,27 @@ def write_text_form(chapter: int) -> Path:
     return path
 
 
+def _logged_kernel(log):
+    """A kernel manager whose kernels write their own messages (the transport
+    warning at start, the tracebacks of a shutdown after Ctrl-C) to ``log``, an
+    open file, instead of the terminal; the cells' outputs are the notebook's."""
+    from jupyter_client.manager import AsyncKernelManager
+
+    class LoggedKernelManager(AsyncKernelManager):
+        async def start_kernel(self, **kw):
+            kw.setdefault("stderr", log)
+            return await super().start_kernel(**kw)
+
+    return LoggedKernelManager
+
+
 def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
              claims_path: Path, results: Path | None) -> bool:
     """Execute one chapter's notebook into ``nb_dir``, its figures to ``figures`` and
-    its claims to ``claims_path``; False (and no claims file) if it failed."""
+    its claims to ``claims_path``; False (and no claims file) if it failed, with one
+    line that says why (:func:`failure_line`)."""
+    import tempfile
+
     import papermill
 
     name = CHAPTERS[chapter].notebook
@@ -176,19 +193,42 @@ def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
     parameters = {"profile": profile, "figures_dir": _path_for(figures),
                   "claims_path": _path_for(claims_path),
                   "results_dir": None if results is None else str(results.resolve())}
+    log = Path(tempfile.mkstemp(prefix=f"devrl-ch{chapter}-", suffix=".log")[1])
+    ok = False
     try:
-        papermill.execute_notebook(source_notebook(chapter), nb_dir / name,
-                                   parameters=parameters, cwd=str(NOTEBOOKS_DIR),
-                                   progress_bar=False)
+        with log.open("w") as kernel_messages:
+            papermill.execute_notebook(source_notebook(chapter), nb_dir / name,
+                                       parameters=parameters, cwd=str(NOTEBOOKS_DIR),
+                                       progress_bar=False,
+                                       kernel_manager_class=_logged_kernel(kernel_messages))
         ok = True
     except Exception as error:  # papermill raises many types; report and go on
         claims_path.unlink(missing_ok=True)  # a failed chapter's claims are not its verdicts
-        print(f"chapter {chapter} ({name}) failed: {type(error).__name__}: {error}",
-              file=sys.stderr)
-        ok = False
+        print(failure_line(chapter, error, log), file=sys.stderr)
+    finally:
+        if ok:
+            log.unlink(missing_ok=True)
     if (nb_dir / name).exists():
         clean_notebook(nb_dir / name)
     return ok
+
+
+def failure_line(chapter: int, error: BaseException, log: Path) -> str:
+    """One line for a chapter whose notebook failed: the error raised in its cell
+    (papermill's, whose text is the cell's whole traceback), with the traceback
+    added to ``log`` (which holds the kernel's own messages), whose path the line gives."""
+    import traceback
+
+    with log.open("a") as handle:
+        handle.write("".join(traceback.format_exception(error)))
+    if hasattr(error, "ename"):  # papermill's PapermillExecutionError
+        what = f"{error.ename}: {str(error.evalue).splitlines()[0] if error.evalue else ''}"
+        where = f" in cell [{error.exec_count}]"
+    else:
+        what = f"{type(error).__name__}: {str(error).splitlines()[0] if str(error) else ''}"
+        where = ""
+    return (f"chapter {chapter} ({CHAPTERS[chapter].notebook}) failed{where}: {what}; "
+            f"traceback: {log}")
 
 
 def compare_claims(chapter: int, profile: str, claims_path: Path,

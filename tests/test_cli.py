@@ -1,3 +1,4 @@
+import re
 import subprocess
 import sys
 
@@ -28,7 +29,8 @@ def test_bad_profile_from_environment_exits_non_zero(tmp_path, monkeypatch):
     assert result.returncode == 2 and "profile='huge'" in result.stderr
 
 
-def test_failing_notebook_exits_non_zero_and_leaves_no_claims(tmp_path, monkeypatch):
+def test_failing_notebook_exits_non_zero_in_two_lines_and_leaves_no_claims(tmp_path, monkeypatch,
+                                                                          capsys):
     import nbformat
 
     from devrl import cli, pipeline
@@ -47,7 +49,15 @@ def test_failing_notebook_exits_non_zero_and_leaves_no_claims(tmp_path, monkeypa
     monkeypatch.setattr(pipeline, "NOTEBOOKS_DIR", notebooks)
     pipeline.write_text_form(4)
     out = tmp_path / "out"
+    capsys.readouterr()
     assert cli.main(["regenerate", "--profile", "smoke", "--chapter", "4", "--out", str(out)]) == 1
+    # one line for the chapter (the cell's error, its traceback in a log), one for the run
+    err = capsys.readouterr().err
+    failed = re.search(r"chapter 4 \(ch4_clic\.ipynb\) failed in cell \[\d+\]: RuntimeError: "
+                       r"broken chapter; traceback: (\S+)\n", err)
+    assert failed and "broken chapter" in open(failed.group(1)).read()
+    assert re.search(r"error: 1 notebook\(s\) failed \(above\); chapter 4: 0 runs stored, \d+ to "
+                     r"compute; every stored run is kept: `python -m devrl regenerate", err)
     assert not (out / "claims" / "ch4.json").exists()
     assert (out / "claims.json").read_text().strip() == "[]"
 
@@ -106,3 +116,36 @@ def test_a_fault_during_a_run_ends_in_two_lines_and_a_log(tmp_path, monkeypatch,
     assert "`python -m devrl regenerate --profile smoke --chapter 2" in err[1]
     log = err[1].rsplit("Traceback: ", 1)[1]
     assert "No space left on device" in open(log).read()
+
+
+def test_ctrl_c_during_a_notebook_ends_in_two_lines_and_exit_130(tmp_path):
+    """Ctrl-C while a chapter's notebook runs: the command's two lines (what
+    stopped, what is kept), no kernel traceback on the terminal, exit 130."""
+    import signal
+    import time
+
+    root = str(tmp_path)
+    script = "\n".join([
+        "import nbformat", "from pathlib import Path", "from devrl import cli, pipeline",
+        f"root = Path({root!r})", "(root / 'notebooks').mkdir()",
+        "notebook = nbformat.v4.new_notebook()",
+        "notebook.metadata['kernelspec'] = {'name': 'python3', 'display_name': 'Python 3',"
+        " 'language': 'python'}",
+        "parameters = nbformat.v4.new_code_cell('profile = None\\nclaims_path = None\\n"
+        "figures_dir = None\\nresults_dir = None')",
+        "parameters.metadata['tags'] = ['parameters']",
+        "notebook.cells = [parameters, nbformat.v4.new_code_cell('import time; time.sleep(120)')]",
+        "nbformat.write(notebook, root / 'notebooks' / 'ch4_clic.ipynb')",
+        "pipeline.NOTEBOOKS_DIR = root / 'notebooks'", "pipeline.write_text_form(4)",
+        "raise SystemExit(cli.main(['regenerate', '--profile', 'smoke', '--chapter', '4', "
+        "'--results', str(root / 'results'), '--out', str(root / 'out')]))"])
+    process = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True,
+                               env={**__import__("os").environ, "TQDM_DISABLE": "1"})
+    time.sleep(10)  # the kernel started and the cell sleeps
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    lines = err.strip().splitlines()
+    assert process.returncode == 130, err
+    assert lines[0] == "error: stopped (Ctrl-C)" and len(lines) == 2, err
+    assert "every stored run is kept" in lines[1]
