@@ -1,4 +1,4 @@
-"""Command line: ``python -m devrl regenerate | status | fingerprint``.
+"""Command line: ``python -m devrl regenerate | status | fingerprint | decide | verify``.
 
 ``regenerate`` prints what the store holds for each chapter (``status``), then
 executes the chapter notebooks with papermill at a profile. With ``--out DIR``
@@ -13,7 +13,10 @@ executed at ``paper`` is executed again at ``small`` from its stored small runs
 ``status`` prints, per chapter, how many runs are stored, stale, corrupt or
 missing and how long computing the missing ones would take; it computes
 nothing. ``fingerprint`` checks (or, with ``--record``, records) the
-fingerprints that guard each experiment's numerics version.
+fingerprints that guard each experiment's numerics version. ``decide`` computes
+the runs that would decide an open claim (:mod:`devrl.decide`); ``verify`` checks
+a checkout's stored runs, claims and fingerprints against each other
+(:mod:`devrl.verify`).
 """
 
 from __future__ import annotations
@@ -72,6 +75,12 @@ def _parser() -> argparse.ArgumentParser:
     finger.add_argument("experiment", nargs="*", help="gaze, abcl, clic (default: all)")
     finger.add_argument("--record", action="store_true", help="write the code's fingerprint "
                         "(refused if the numbers moved under the same numerics version)")
+    check = commands.add_parser("verify", help="check a checkout's stored runs, claims and "
+                                "fingerprints against each other; computes no run")
+    check.add_argument("checkout", nargs="?", type=Path, default=REPO_ROOT,
+                       help="the checkout's top directory (default: this one)")
+    check.add_argument("--only", action="append", choices=("store", "claims", "fingerprints"),
+                       help="run only these checks (repeatable; default: all three)")
     return parser
 
 
@@ -144,6 +153,20 @@ def decide(args) -> int:
     return 1 if regenerate(plan.profile.name, [claim.chapter], None, args.results) else 0
 
 
+def verify(args) -> int:
+    """``python -m devrl verify``: one line per chapter (:mod:`devrl.verify`); 1 if
+    anything did not hold."""
+    from devrl import verify as verifying
+
+    root = args.checkout.resolve()
+    if not (root / "claims.json").exists() or not (root / "results").is_dir():
+        raise ParameterError(f"checkout={str(args.checkout)!r}: no claims.json and results/ "
+                             "there (the top directory of a devrl checkout)")
+    findings = verifying.verify(root, tuple(args.only or ("store", "claims", "fingerprints")))
+    print("\n".join(verifying.report(findings)))
+    return 0 if findings.ok else 1
+
+
 def _kept(args) -> str:
     """What a stopped or failed command keeps and how to continue, in one line."""
     from devrl.status import survey
@@ -195,6 +218,8 @@ def _main(args) -> int:
             return 1 if fingerprints(args.experiment, args.record) else 0
         if args.command == "decide":
             return decide(args)
+        if args.command == "verify":
+            return verify(args)
         if args.profile is not None:
             get_profile(args.profile)
         elif os.environ.get(PROFILE_ENV):

@@ -1,0 +1,160 @@
+"""``python -m devrl verify [CHECKOUT]``: check that a copy of the book is what it
+says it is, from its own files, computing no run.
+
+1. **The store.** Every committed run (``results/<experiment>/<small|paper>/``):
+   its curves file matches the checksum in its record, and its record's
+   configuration hashes to the key it is stored under (``<hash>-n<numerics>``,
+   with the record's numerics version), so an edited curve or record is named.
+2. **The claims.** Every chapter is executed again into a scratch directory at
+   its committed profile, from the stored runs only (a missing run is an
+   error, never computed), and its claims are compared with the committed
+   ``claims.json``: the same value, interval and verdict for every claim.
+3. **The fingerprints** (:mod:`devrl.fingerprint`): the code still computes the
+   numbers its numerics versions stand for.
+
+One line per chapter says what held; the exit status is 0 when everything did.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from devrl import provenance
+from devrl.chapters import CHAPTERS
+from devrl.files import sha256
+from devrl.store import COMMITTED_PROFILES
+
+#: The claim fields a recomputation must give again.
+COMPARED = ("value", "ci_low", "ci_high", "verdict")
+
+
+@dataclass
+class Findings:
+    """What a verification found, per chapter: the problems, and what was checked."""
+
+    problems: dict[int, list[str]] = field(default_factory=dict)
+    checked: dict[int, list[str]] = field(default_factory=dict)
+
+    def add(self, chapter: int, problem: str) -> None:
+        self.problems.setdefault(chapter, []).append(problem)
+
+    def note(self, chapter: int, checked: str) -> None:
+        self.checked.setdefault(chapter, []).append(checked)
+
+    @property
+    def ok(self) -> bool:
+        return not any(self.problems.values())
+
+
+def check_store(root: Path, findings: Findings) -> None:
+    """Step 1: every committed run's checksum and key."""
+    for number, spec in CHAPTERS.items():
+        runs = 0
+        for profile in COMMITTED_PROFILES:
+            for record_path in sorted((root / "results" / spec.package / profile).glob("*/run_*.json")):
+                runs += 1
+                directory, name = record_path.parent, record_path.name
+                try:
+                    record = json.loads(record_path.read_text())
+                except (OSError, ValueError) as error:
+                    findings.add(number, f"{record_path}: unreadable record ({error})")
+                    continue
+                curves = directory / name.replace(".json", ".npz")
+                if not curves.exists() or sha256(curves.read_bytes()) != record.get("curves_sha256"):
+                    findings.add(number, f"{curves}: its checksum is not its record's "
+                                         "(altered, truncated or missing)")
+                key = f"{provenance.stable_hash(record.get('config'))}-n{record.get('numerics_version')}"
+                if directory.name != key:
+                    findings.add(number, f"{record_path}: its configuration hashes to {key}, not "
+                                         f"to the key it is stored under ({directory.name})")
+        findings.note(number, f"{runs} runs' checksums and keys")
+
+
+def _compare(number: int, committed: list[dict], again: list[dict], findings: Findings) -> None:
+    old = {c["id"]: c for c in committed if c["chapter"] == number}
+    new = {c["id"]: c for c in again if c["chapter"] == number}
+    for claim_id in sorted(set(old) | set(new)):
+        if claim_id not in new or claim_id not in old:
+            findings.add(number, f"claim {claim_id}: {'not recomputed' if claim_id in old else 'new'}")
+            continue
+        moved = [k for k in COMPARED if not _same(old[claim_id][k], new[claim_id][k])]
+        if moved:
+            findings.add(number, f"claim {claim_id}: {', '.join(moved)} differ "
+                                 f"({', '.join(f'{old[claim_id][k]} → {new[claim_id][k]}' for k in moved)})")
+    findings.note(number, f"{len(old)} claims recomputed from the stored runs")
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, float) and isinstance(b, float):
+        return a == b or (a != a and b != b)  # NaN (no interval) equals NaN
+    return a == b
+
+
+def check_claims(root: Path, findings: Findings) -> None:
+    """Step 2: every chapter executed again from the stored runs, its claims compared."""
+    committed = json.loads((root / "claims.json").read_text())
+    with tempfile.TemporaryDirectory() as scratch:
+        env = dict(os.environ, DEVRL_STRICT="1", TQDM_DISABLE="1", PYTHONPATH=str(root))
+        env.pop("DEVRL_PROFILE", None)
+        status = subprocess.run([sys.executable, "-m", "devrl", "regenerate", "--dry-run"],
+                                cwd=root, env=env, capture_output=True, text=True)
+        missing = [line for line in status.stdout.splitlines() if re.search(r": \d+ to compute", line)]
+        if status.returncode or missing:
+            for number in CHAPTERS:
+                findings.add(number, "the store lacks runs (nothing recomputed): "
+                             + ("; ".join(missing) or status.stderr.strip()))
+            return
+        run = subprocess.run([sys.executable, "-m", "devrl", "regenerate", "--out", scratch],
+                             cwd=root, env=env, capture_output=True, text=True)
+        again_path = Path(scratch) / "claims.json"
+        if run.returncode or not again_path.exists():
+            for number in CHAPTERS:
+                findings.add(number, f"its regeneration failed: {run.stderr.strip()[-300:]}")
+            return
+        again = json.loads(again_path.read_text())
+    for number in CHAPTERS:
+        _compare(number, committed, again, findings)
+
+
+def check_fingerprints(root: Path, findings: Findings) -> None:
+    """Step 3: the fingerprints, as ``python -m devrl fingerprint`` checks them."""
+    env = dict(os.environ, TQDM_DISABLE="1", PYTHONPATH=str(root))
+    for number, spec in CHAPTERS.items():
+        run = subprocess.run([sys.executable, "-m", "devrl", "fingerprint", spec.package],
+                             cwd=root, env=env, capture_output=True, text=True)
+        if run.returncode:
+            findings.add(number, f"fingerprint of {spec.package}: {run.stdout.strip()} "
+                                 f"{run.stderr.strip()[:300]}")
+        else:
+            findings.note(number, "the fingerprint")
+
+
+def verify(root: Path, steps=("store", "claims", "fingerprints")) -> Findings:
+    """Run the checks ``steps`` on the checkout at ``root``."""
+    findings = Findings()
+    if "store" in steps:
+        check_store(root, findings)
+    if "claims" in steps:
+        check_claims(root, findings)
+    if "fingerprints" in steps:
+        check_fingerprints(root, findings)
+    return findings
+
+
+def report(findings: Findings) -> list[str]:
+    """One line per chapter, then one per problem."""
+    lines = []
+    for number, spec in CHAPTERS.items():
+        problems = findings.problems.get(number, [])
+        checked = ", ".join(findings.checked.get(number, [])) or "nothing checked"
+        verdict = "verified" if not problems else f"{len(problems)} problem(s)"
+        lines.append(f"chapter {number} ({spec.package}): {verdict}: {checked}")
+        lines += [f"  {p}" for p in problems]
+    return lines

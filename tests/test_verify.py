@@ -1,0 +1,54 @@
+"""``python -m devrl verify``: a tampered curves file or an edited record is named,
+and a recomputed claim that differs from the committed one is named with what moved."""
+
+import json
+import shutil
+
+from devrl.provenance import REPO_ROOT
+from devrl.verify import Findings, _compare, check_store
+
+
+def _one_committed_run(tmp_path):
+    """A checkout whose store holds one committed Chapter 3 run, copied."""
+    record = sorted((REPO_ROOT / "results" / "abcl" / "paper").glob("*/run_0.json"))[0]
+    target = tmp_path / "results" / "abcl" / "paper" / record.parent.name
+    target.mkdir(parents=True)
+    for suffix in (".json", ".npz"):
+        shutil.copy(record.with_suffix(suffix), target / f"run_0{suffix}")
+    return target
+
+
+def test_the_committed_store_is_verified_and_a_tampered_run_named(tmp_path):
+    run = _one_committed_run(tmp_path)
+    findings = Findings()
+    check_store(tmp_path, findings)
+    assert findings.ok and findings.checked[3] == ["1 runs' checksums and keys"]
+
+    curves = (run / "run_0.npz").read_bytes()
+    (run / "run_0.npz").write_bytes(curves[:-1] + bytes([curves[-1] ^ 1]))
+    findings = Findings()
+    check_store(tmp_path, findings)
+    assert findings.problems[3] == [f"{run / 'run_0.npz'}: its checksum is not its record's "
+                                    "(altered, truncated or missing)"]
+
+    (run / "run_0.npz").write_bytes(curves)
+    record = json.loads((run / "run_0.json").read_text())
+    record["config"]["beta"] = 8.0  # an edited setting: the record no longer matches its key
+    (run / "run_0.json").write_text(json.dumps(record))
+    findings = Findings()
+    check_store(tmp_path, findings)
+    (problem,) = findings.problems[3]
+    assert problem.endswith(f"not to the key it is stored under ({run.name})")
+
+
+def test_a_recomputed_claim_that_moved_is_named_with_what_moved():
+    claim = {"id": "3.3-x", "chapter": 3, "value": 0.5, "ci_low": float("nan"),
+             "ci_high": float("nan"), "verdict": "inconclusive"}
+    findings = Findings()
+    _compare(3, [claim], [dict(claim)], findings)  # NaN intervals equal NaN
+    assert findings.ok
+    _compare(3, [claim], [dict(claim, value=0.6, verdict="holds")], findings)
+    assert findings.problems[3] == ["claim 3.3-x: value, verdict differ (0.5 → 0.6, "
+                                    "inconclusive → holds)"]
+    _compare(3, [claim], [], findings)
+    assert findings.problems[3][-1] == "claim 3.3-x: not recomputed"
