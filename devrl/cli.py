@@ -147,6 +147,7 @@ def decide(args) -> int:
     print(plan.describe(), flush=True)
     if args.dry_run:
         return 0
+    store.check_writable()
     deciding.execute(plan, store)
     if args.no_regenerate:
         return 0
@@ -246,6 +247,13 @@ def _main(args) -> int:
         return 2
     if args.dry_run:
         return 0
+    from devrl.store import ResultStore
+
+    try:
+        ResultStore(args.results).check_writable()
+    except ParameterError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
     if executor is not None:

@@ -44,7 +44,7 @@ from devrl import provenance
 from devrl.executors import BatchTask, Finished, get_executor
 from devrl.files import atomic_write, sha256, sweep_temporary
 from devrl.profiles import get_profile
-from devrl.validation import check_int, check_str
+from devrl.validation import ParameterError, check_int, check_str
 
 #: Environment variable overriding where results are stored.
 RESULTS_ENV = "DEVRL_RESULTS"
@@ -107,6 +107,21 @@ class ResultStore:
     def __init__(self, root: str | os.PathLike | None = None, strict: bool | None = None):
         self.root = Path(root or os.environ.get(RESULTS_ENV) or DEFAULT_ROOT)
         self.strict = flag_set(STRICT_ENV) if strict is None else strict
+
+    def check_writable(self) -> Path:
+        """The store's directory, created if missing, if a file can be written in it;
+        else a :class:`ParameterError` naming it, before anything is computed for it."""
+        import tempfile
+
+        try:
+            self.root.mkdir(parents=True, exist_ok=True)
+            with tempfile.NamedTemporaryFile(dir=self.root, prefix=".tmp-check-"):
+                pass
+        except OSError as error:
+            raise ParameterError(f"results={str(self.root)!r}: the result store cannot be "
+                                 f"written there ({error.strerror or error}); nothing was "
+                                 "computed") from None
+        return self.root
 
     def profile_dir(self, experiment: str, profile: str) -> Path:
         check_str("experiment", experiment)

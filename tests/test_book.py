@@ -85,6 +85,7 @@ def built_book(regenerated, tmp_path_factory):
     for name in ("_config.yml", "_toc.yml"):
         shutil.copy(REPO / name, book / name)
     shutil.copytree(REPO / "book", book / "book")
+    shutil.copytree(REPO / "_static", book / "_static")  # the book's stylesheet
     for page in ("scorecard.md", "provenance.md"):
         shutil.copy(regenerated / "book" / page, book / "book")
     (book / "notebooks").mkdir()
@@ -337,3 +338,26 @@ def _assert_no_raw_math(driver, page):
         "return body.innerText;")
     raw = [text[max(0, m.start() - 60):m.end() + 60] for m in RAW_MATH.finditer(text)]
     assert not raw, (page, raw[:5])
+
+
+@pytest.mark.parametrize("width", [1400, 400])
+def test_no_table_is_wider_than_its_text_column(served_book, browser, width):
+    """At a desktop's width and a phone's, every table fits its column: a wide
+    one scrolls inside its own box (``_static/devrl.css``), so no column is cut off."""
+    pages = ["book/scorecard.html", "book/provenance.html"] + [
+        f"notebooks/{Path(CHAPTERS[c].notebook).stem}.html" for c in available_chapters()]
+    browser.set_window_size(width, 900)
+    try:
+        for page in pages:
+            browser.get(f"{served_book}/{page}")
+            WebDriverWait(browser, 30).until(
+                lambda d: d.execute_script("return document.readyState === 'complete'"))
+            overflowing = browser.execute_script(
+                "const article = document.querySelector('.bd-article');"
+                "const right = article.getBoundingClientRect().right;"
+                "return Array.from(article.querySelectorAll('table'))"
+                ".filter(t => t.getBoundingClientRect().right > right + 1)"
+                ".map(t => t.innerText.slice(0, 60));")
+            assert not overflowing, (page, width, overflowing[:3])
+    finally:
+        browser.set_window_size(1400, 900)

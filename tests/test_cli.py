@@ -149,3 +149,16 @@ def test_ctrl_c_during_a_notebook_ends_in_two_lines_and_exit_130(tmp_path):
     assert process.returncode == 130, err
     assert lines[0] == "error: stopped (Ctrl-C)" and len(lines) == 2, err
     assert "every stored run is kept" in lines[1]
+
+
+def test_a_result_store_that_cannot_be_written_is_refused_before_any_compute(tmp_path):
+    """A results path that is not a writable directory (here under a file; as root a
+    read-only directory is writable) ends in one line naming it, exit 2, nothing run."""
+    blocked = tmp_path / "a-file"
+    blocked.write_text("")
+    result = _regenerate("--profile", "smoke", "--chapter", "2", "--results",
+                         str(blocked / "results"), "--out", str(tmp_path / "out"))
+    assert result.returncode == 2
+    assert result.stderr.strip().splitlines()[-1].startswith(
+        f"error: results='{blocked / 'results'}': the result store cannot be written there")
+    assert not (tmp_path / "out").exists()
