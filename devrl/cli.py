@@ -56,9 +56,12 @@ def _parser() -> argparse.ArgumentParser:
     regen.add_argument("--strict", action="store_true", help="a corrupt stored run is an "
                        "error naming every bad file, before any compute (also DEVRL_STRICT=1)")
     regen.add_argument("--dry-run", action="store_true", help="print the status and stop")
-    regen.add_argument("--executor", help="where missing runs are computed: local (this "
-                       "process, the default) or ray (every missing run of the chapters first, "
-                       "as tasks of a Ray cluster; also DEVRL_EXECUTOR)")
+    regen.add_argument("--executor", help="where missing runs are computed, every missing run "
+                       "of the chapters first: processes (the default: --jobs worker processes "
+                       "of this machine), local (this process, one batch after another) or ray "
+                       "(the tasks of a Ray cluster); also DEVRL_EXECUTOR")
+    regen.add_argument("--jobs", type=int, help="worker processes of the processes executor "
+                       "(default: DEVRL_JOBS, else the machine's cores)")
     regen.add_argument("--address", help="the Ray cluster to use (default: RAY_ADDRESS, else "
                        "a new one on this machine)")
     decide = commands.add_parser("decide", help="compute the runs that would decide an open "
@@ -68,6 +71,8 @@ def _parser() -> argparse.ArgumentParser:
                         "(default: what its interval needs for 80%% power)")
     decide.add_argument("--profile", help="profile of the runs (default: the claim's)")
     decide.add_argument("--results", type=Path, help="result store (default: results/)")
+    decide.add_argument("--jobs", type=int, help="worker processes that compute the runs "
+                        "(default: DEVRL_JOBS, else the machine's cores)")
     decide.add_argument("--dry-run", action="store_true", help="print the plan and its cost")
     decide.add_argument("--no-regenerate", action="store_true",
                         help="compute and record the runs, leave the chapter as it is")
@@ -85,11 +90,15 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _executor(args):
-    """The Ray executor when asked for (None: the notebooks compute what is missing
-    in their own processes); checked, Ray imported and connected, before any compute."""
+    """The executor that computes the chapters' missing runs before their notebooks
+    run (None for ``local``: the notebooks compute what is missing in their own
+    processes); checked (Ray imported and connected) before any compute."""
     from devrl.executors import EXECUTOR_ENV, get_executor
 
-    executor = get_executor(args.executor, args.address)
+    name = args.executor or os.environ.get(EXECUTOR_ENV) or "processes"
+    executor = get_executor(name, args.address, args.jobs if name == "processes" else None)
+    if args.jobs is not None and name != "processes":
+        raise ParameterError(f"jobs={args.jobs!r} is for the processes executor, not {name}")
     # the notebooks' kernels inherit this: they find every run stored, and compute
     # in their own process whatever the plan could not foresee
     os.environ[EXECUTOR_ENV] = "local"
@@ -148,6 +157,11 @@ def decide(args) -> int:
     if args.dry_run:
         return 0
     store.check_writable()
+    from devrl.executors import EXECUTOR_ENV, JOBS_ENV, ProcessExecutor
+
+    jobs = ProcessExecutor(args.jobs).jobs  # checked before any compute
+    os.environ.setdefault(EXECUTOR_ENV, "processes")  # the chapter's results() compute there
+    os.environ[JOBS_ENV] = str(jobs)
     deciding.execute(plan, store)
     if args.no_regenerate:
         return 0
@@ -240,7 +254,8 @@ def _main(args) -> int:
         from devrl.store import STRICT_ENV
 
         os.environ[STRICT_ENV] = "1"  # the notebooks' kernels inherit it
-    corrupt = print_status(args.profile, chapters, args.results)
+    corrupt = print_status(args.profile, chapters, args.results,
+                           getattr(executor, "jobs", 1))
     if corrupt and args.strict:
         print("error: corrupt stored runs (strict mode), nothing computed:\n"
               + "\n".join(f"  {c}" for c in corrupt), file=sys.stderr)

@@ -1,5 +1,7 @@
 """Where the store's missing batches are computed: in this process, one after
-another (``local``, the default), or as the tasks of a Ray cluster (``ray``).
+another (``local``, the library's default), on worker processes of this machine
+(``processes``, the command line's default: one per core, one thread each), or
+as the tasks of a Ray cluster (``ray``).
 
 The store hands an executor :class:`BatchTask` objects and writes each
 :class:`Finished` one as soon as it comes back, so the workers need no access
@@ -22,9 +24,10 @@ from tqdm import tqdm
 
 from devrl.validation import ParameterError, check_choice, check_int
 
-#: Environment variables choosing the executor and, for Ray, the cluster.
-EXECUTOR_ENV, ADDRESS_ENV = "DEVRL_EXECUTOR", "RAY_ADDRESS"
-EXECUTORS = ("local", "ray")
+#: Environment variables choosing the executor, the worker processes of
+#: ``processes`` and, for Ray, the cluster.
+EXECUTOR_ENV, JOBS_ENV, ADDRESS_ENV = "DEVRL_EXECUTOR", "DEVRL_JOBS", "RAY_ADDRESS"
+EXECUTORS = ("local", "processes", "ray")
 INSTALL_RAY = ".venv/bin/pip install -r requirements-cluster.txt"
 
 
@@ -119,6 +122,78 @@ class LocalExecutor:
                 yield Finished(task, curves, context)
 
 
+def default_jobs() -> int:
+    """Worker processes of ``processes``: ``$DEVRL_JOBS``, else the machine's cores."""
+    jobs = os.environ.get(JOBS_ENV)
+    if jobs is None:
+        return os.cpu_count() or 1
+    if not jobs.isdigit():
+        raise ParameterError(f"{JOBS_ENV}={jobs!r} is not a number of worker processes")
+    return check_int(JOBS_ENV, int(jobs), low=1)
+
+
+def split_for(tasks: list[BatchTask], workers: int) -> list[BatchTask]:
+    """Split the largest batch in two while there are fewer batches than workers,
+    so that each worker gets a batch as large as possible (a run gives the same
+    numbers however its batch is split)."""
+    tasks = list(tasks)
+    while len(tasks) < workers and max((len(t.pairs) for t in tasks), default=1) > 1:
+        largest = max(range(len(tasks)), key=lambda i: len(tasks[i].pairs))
+        tasks[largest:largest + 1] = tasks[largest].split(2)
+    return tasks
+
+
+def _quiet_worker() -> None:
+    # the workers' own step bars would overwrite each other on one terminal line:
+    # the caller's bar counts the runs of every worker instead
+    os.environ["TQDM_DISABLE"] = "1"
+
+
+class ProcessExecutor:
+    """Every batch on one of ``jobs`` worker processes of this machine (the
+    standard library's process pool, spawned), each on one thread, batches
+    split while workers would stay idle (:func:`split_for`); each batch keeps its
+    own checkpoint, so a killed run resumes. A batch that fails stops the run
+    with :class:`BatchFailed`; Ctrl-C reaches the workers too, and what came back
+    is stored."""
+
+    name = "processes"
+
+    def __init__(self, jobs: int | None = None):
+        self.jobs = default_jobs() if jobs is None else check_int("jobs", jobs, low=1)
+
+    def run(self, tasks: Iterable[BatchTask]) -> Iterator[Finished]:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+        from concurrent.futures.process import BrokenProcessPool
+
+        tasks = split_for(list(tasks), self.jobs)
+        if not tasks:
+            return
+        pool = ProcessPoolExecutor(max_workers=min(self.jobs, len(tasks)),
+                                   mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=_quiet_worker)
+        futures = {pool.submit(execute, task.compute, task.pairs, task.device,
+                               None if task.checkpoint is None else str(task.checkpoint)): task
+                   for task in tasks}
+        try:
+            with _progress(tasks, f"{self.name} ×{min(self.jobs, len(tasks))}") as bar:
+                for future in as_completed(futures):
+                    task = futures[future]
+                    try:
+                        curves, context = future.result()
+                    except BrokenProcessPool:
+                        raise BatchFailed(f"{task.describe()} was lost (its worker process "
+                                          "died)") from None
+                    except Exception as error:  # the batch's own error, in its worker
+                        raise BatchFailed(f"{task.describe()} failed:\n"
+                                          + "".join(traceback.format_exception(error))) from None
+                    bar.update(len(task.pairs))
+                    yield Finished(task, curves, context)
+        finally:  # stopped (Ctrl-C, an error): what came back is stored, the rest cancelled
+            pool.shutdown(wait=False, cancel_futures=True)
+
+
 def _ray():
     try:
         import ray
@@ -185,12 +260,8 @@ class RayExecutor:
         return max(1, int(self.ray.cluster_resources().get("CPU", 1)))
 
     def plan(self, tasks: list[BatchTask]) -> list[BatchTask]:
-        """Split the largest batch in two while there are fewer batches than workers."""
-        tasks, workers = list(tasks), self.workers()
-        while len(tasks) < workers and max((len(t.pairs) for t in tasks), default=1) > 1:
-            largest = max(range(len(tasks)), key=lambda i: len(tasks[i].pairs))
-            tasks[largest:largest + 1] = tasks[largest].split(2)
-        return tasks
+        """The batches split for the cluster's workers (:func:`split_for`)."""
+        return split_for(tasks, self.workers())
 
     def run(self, tasks: Iterable[BatchTask]) -> Iterator[Finished]:
         ray = self.ray
@@ -232,12 +303,17 @@ def _traceback(error: BaseException) -> str:
     return str(error)
 
 
-def get_executor(name: str | None = None, address: str | None = None):
-    """The executor ``name`` (else ``$DEVRL_EXECUTOR``, else local)."""
+def get_executor(name: str | None = None, address: str | None = None, jobs: int | None = None):
+    """The executor ``name`` (else ``$DEVRL_EXECUTOR``, else local); ``jobs``: the
+    worker processes of ``processes`` (default :func:`default_jobs`)."""
     name = check_choice("executor", name or os.environ.get(EXECUTOR_ENV) or "local", EXECUTORS)
+    if name != "ray" and address:
+        raise ParameterError(f"address={address!r} is for the ray executor; the {name} one "
+                             "computes on this machine (add --executor ray)")
+    if name != "processes" and jobs is not None:
+        raise ParameterError(f"jobs={jobs!r} is for the processes executor, not {name}")
     if name == "local":
-        if address:
-            raise ParameterError(f"address={address!r} is for the ray executor; the local one "
-                                 "computes in this process (add --executor ray)")
         return LocalExecutor()
+    if name == "processes":
+        return ProcessExecutor(jobs)
     return RayExecutor(address or os.environ.get(ADDRESS_ENV))

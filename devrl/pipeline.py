@@ -28,15 +28,17 @@ def available_chapters() -> list[int]:
     """Chapters whose notebook exists."""
     return [n for n, c in CHAPTERS.items() if (NOTEBOOKS_DIR / c.notebook).exists()]
 
-def print_status(profile: str | None, chapters: list[int], results: Path | None) -> list:
-    """Print each chapter's :func:`devrl.status.survey`; return the corrupt runs."""
+def print_status(profile: str | None, chapters: list[int], results: Path | None,
+                 jobs: int = 1) -> list:
+    """Print each chapter's :func:`devrl.status.survey` (its estimate shared among
+    ``jobs`` worker processes); return the corrupt runs."""
     from devrl.status import survey
     from devrl.store import ResultStore
 
     store, corrupt = ResultStore(results), []
     for chapter in chapters:
         status = survey(chapter, resolve_profile(profile, chapter), store)
-        print(status.summary(), flush=True)
+        print(status.summary(jobs), flush=True)
         corrupt += status.corrupt
     return corrupt
 

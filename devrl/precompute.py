@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 
+from devrl.chapters import chapter as chapter_spec
 from devrl.device import default_device
 from devrl.executors import BatchTask
 from devrl.profiles import resolve_profile
@@ -28,7 +29,7 @@ def book_tasks(chapters, profile: str | None, store: ResultStore) -> list[BatchT
     ``profile`` (each chapter's committed profile if None)."""
     tasks = []
     for chapter in chapters:
-        module = chapters.chapter(chapter).experiment
+        module = chapter_spec(chapter).experiment
         resolved = resolve_profile(profile, chapter)
         groups: dict = {}
         for config, runs in module.book_configs(resolved):

@@ -1,6 +1,7 @@
-"""The executor seam: batches computed here or on a local Ray
-cluster give the same stored runs, however they are split; a killed worker is
-retried, a failing batch named; without Ray the local path works."""
+"""The executor seam: batches computed here, on worker processes of this machine
+or on a local Ray cluster give the same stored runs, however they are split; a
+killed worker is retried, a failing batch named; without Ray the local and
+process paths work."""
 
 import os
 import signal
@@ -13,7 +14,7 @@ import pytest
 import ray_tasks
 import torch
 
-from devrl.executors import BatchFailed, BatchTask, LocalExecutor, RayExecutor
+from devrl.executors import BatchFailed, BatchTask, LocalExecutor, ProcessExecutor, RayExecutor
 from devrl.precompute import compute_missing
 from devrl.store import ResultStore
 
@@ -88,6 +89,78 @@ def test_a_run_alone_has_the_numbers_it_has_in_a_batch_whatever_the_callers_thre
         for name in a:
             np.testing.assert_array_equal(a[name], b[name], err_msg=name)
     assert {p.context["device"]["threads"] for p in [done, *parts]} == {1}  # as recorded
+
+
+@pytest.mark.parametrize("chapter", ["abcl", "clic"])
+def test_worker_processes_give_a_batch_the_numbers_it_has_in_this_process(chapter):
+    compute, pairs = _chapter_pairs(chapter)
+    whole = BatchTask(chapter, "smoke", 2, compute, pairs, tuple(range(4)), torch.device("cpu"))
+    [done] = LocalExecutor().run([whole])
+    parts = list(ProcessExecutor(2).run([whole]))  # split in two, one batch per worker
+    assert sorted(len(p.task.pairs) for p in parts) == [2, 2]
+    split = {k: c for p in parts for k, c in zip(p.task.keys, p.curves)}
+    for key, a in zip(whole.keys, done.curves, strict=True):
+        for name in a:
+            np.testing.assert_array_equal(a[name], split[key][name], err_msg=name)
+    assert {p.context["device"]["threads"] for p in parts} == {1}
+
+
+def test_worker_processes_store_what_this_process_stores_and_name_a_failing_batch(tmp_path):
+    here, there = ResultStore(tmp_path / "here"), ResultStore(tmp_path / "there")
+    here.get_or_compute_many("toy", "smoke", CONFIGS, range(3), ray_tasks.toy, 1,
+                             executor=LocalExecutor())
+    there.get_or_compute_many("toy", "smoke", CONFIGS, range(3), ray_tasks.toy, 1,
+                              executor=ProcessExecutor(2))
+    _assert_same(_stored(here, "toy"), _stored(there, "toy"))
+    with pytest.raises(BatchFailed, match=r"(?s)toy batch of 1 run \(configurations a; "
+                                          r"runs \[0\]\) failed:.*ValueError: no numbers"):
+        ResultStore(tmp_path / "failing").get_or_compute_many(
+            "toy", "smoke", CONFIGS[:1], range(1), ray_tasks.always_fails, 1,
+            executor=ProcessExecutor(2))
+
+
+def test_a_killed_worker_process_loses_its_batch_and_the_rerun_resumes_from_its_checkpoint(
+        tmp_path):
+    """The worker dies (SIGKILL) mid-batch: the run stops naming the lost batch; the
+    rerun resumes from the batch's checkpoint and stores what an uninterrupted run does."""
+    import threading
+
+    marker = tmp_path / "pid"
+    configs = [dict(CONFIGS[0], marker=str(marker))]
+    reference = ResultStore(tmp_path / "reference")
+    reference.get_or_compute_many("toy", "smoke", configs, range(1), ray_tasks.toy, 1,
+                                  executor=LocalExecutor())
+    store = ResultStore(tmp_path / "killed")
+
+    def kill_when_started():
+        deadline = time.time() + 120
+        while not marker.exists() and time.time() < deadline:
+            time.sleep(0.1)
+        time.sleep(0.3)
+        os.kill(int(marker.read_text()), signal.SIGKILL)
+
+    killer = threading.Thread(target=kill_when_started)
+    killer.start()
+    with pytest.raises(BatchFailed, match=r"was lost \(its worker process died\)"):
+        store.get_or_compute_many("toy", "smoke", configs, range(1), ray_tasks.dies_once, 1,
+                                  executor=ProcessExecutor(1), checkpoints=True)
+    killer.join()
+    [[run]] = store.get_or_compute_many("toy", "smoke", configs, range(1), ray_tasks.dies_once,
+                                        1, executor=ProcessExecutor(1), checkpoints=True)
+    assert run.record["resumed"]
+    _assert_same(_stored(reference, "toy"), _stored(store, "toy"))
+
+
+def test_the_jobs_come_from_the_environment_or_the_cores_and_a_bad_count_is_named(monkeypatch):
+    from devrl.executors import default_jobs
+    from devrl.validation import ParameterError
+    monkeypatch.delenv("DEVRL_JOBS", raising=False)
+    assert default_jobs() == os.cpu_count()
+    monkeypatch.setenv("DEVRL_JOBS", "3")
+    assert ProcessExecutor().jobs == 3
+    monkeypatch.setenv("DEVRL_JOBS", "many")
+    with pytest.raises(ParameterError, match="DEVRL_JOBS='many'"):
+        ProcessExecutor()
 
 
 def test_without_ray_the_ray_executor_says_how_to_install_it_and_local_works(tmp_path):
