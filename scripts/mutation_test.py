@@ -47,8 +47,6 @@ class Mutant:
 MUTANTS = [
     Mutant("gaze", "gaze/agent.py", "distance / len(span))", "distance / (len(span) + 1))",
            "novelty's normalisation by the 14 features"),
-    Mutant("gaze", "gaze/trees.py", "MIN_GAIN_RATIO = 1e-4", "MIN_GAIN_RATIO = 1e-3",
-           "C4.5 smallest gain ratio of a split"),
     Mutant("gaze", "gaze/planning.py", "step = 10.0 / (self.n_pair[trials, pair] + 10.0)",
            "step = 12.0 / (self.n_pair[trials, pair] + 12.0)", "UCT's learning-rate schedule"),
     Mutant("gaze", "gaze/model.py", "self.reward = self.reward_forest.table @ np.array(REWARDS)",
@@ -76,10 +74,10 @@ MUTANTS = [
            "betas=(0.9, 0.999), eps: float = 1e-6", "Adam's ε"),
 ]
 
-#: Found equivalent (they move neither the fingerprint nor 300-step runs of two of the
-#: book's configurations, so they are not listed): the C4.5 trees' rebuild threshold
-#: (0.75 → 0.7) and the factored model's module defaults of its trees and share (every
-#: configuration names its own).
+#: Found equivalent (they move neither the fingerprint nor 300- or 400-step runs of two
+#: of the book's configurations, so they are not listed): the C4.5 trees' rebuild
+#: threshold (0.75 → 0.7) and smallest gain ratio (1e-4 → 1e-3), and the factored model's
+#: module defaults of its trees and share (every configuration names its own).
 #: Longer runs of book configurations, to tell a mutant that moves the book's
 #: numbers from one that is equivalent at their sizes: (names, sizes, settings).
 BOOK_CHECK = {
