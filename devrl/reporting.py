@@ -89,7 +89,20 @@ def interpretation(claims: list[Claim]) -> tuple[str, list[str]]:
 ANALYSIS = "under analysis:"
 
 
-def _quoted(c: Claim) -> str:
+def interval_text(c: Claim) -> str:
+    """A claim's value and 95% interval, written unambiguously ("0.12 [0.05, 0.19]";
+    the interval's bounds separated by "; " when a bound has a thousands separator)."""
+    value, low, high = _numbers(c)
+    if np.isnan(c.value):
+        return "—"
+    if np.isnan(c.ci_low):
+        return value
+    sep = "; " if "," in low + high else ", "
+    return f"{value} [{low}{sep}{high}]"
+
+
+def quoted(c: Claim) -> str:
+    """A claim named by its figure and sentence."""
     return f"Figure {c.figure}, “{c.thesis}”"
 
 
@@ -183,27 +196,27 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
             reason = "no deviation of the sensitivity table changes this verdict"
         if one_run[id(c)]:
             reason += f"; one run turns it: {one_run[id(c)]}"
-        lines.append(f"- Not reproduced: {_quoted(c)}: {c.statistic} = {_numbers(c)[0]}; "
+        lines.append(f"- Not reproduced: {quoted(c)}: {c.statistic} = {_numbers(c)[0]}; "
                      f"{reason}.")
     for c in by[INCONCLUSIVE]:
         extra = f"; its verdict is {_join(reversed_[id(c)])}" if reversed_[id(c)] else ""
         if one_run[id(c)]:
             extra += f"; one run keeps it undecided: {one_run[id(c)]}"
-        lines.append(f"- Undecided: {_quoted(c)}: {_why_undecided(c)}{extra}.")
+        lines.append(f"- Undecided: {quoted(c)}: {_why_undecided(c)}{extra}.")
     for c in by[NOT_TESTABLE]:
-        lines.append(f"- Not testable: {_quoted(c)}: {c.note}.")
+        lines.append(f"- Not testable: {quoted(c)}: {c.note}.")
     fragile = [c for c in by[HOLDS] if reversed_[id(c)]]
     for c in fragile:
-        lines.append(f"- Holds only under this page's choices: {_quoted(c)}: its verdict is "
+        lines.append(f"- Holds only under this page's choices: {quoted(c)}: its verdict is "
                      f"{_join(reversed_[id(c)])}.")
     unconfirmed = [c for c in by[HOLDS] + by[FAILS] if weakened[id(c)] and not reversed_[id(c)]]
     for c in unconfirmed:
         if c.verdict == HOLDS:
-            lines.append(f"- Holds, not confirmed under every deviation: {_quoted(c)}: it is "
+            lines.append(f"- Holds, not confirmed under every deviation: {quoted(c)}: it is "
                          f"{_join(weakened[id(c)])}.")
     for c in by[HOLDS]:
         if one_run[id(c)]:
-            lines.append(f"- Holds narrowly: {_quoted(c)}: {one_run[id(c)]}.")
+            lines.append(f"- Holds narrowly: {quoted(c)}: {one_run[id(c)]}.")
     if len(lines) == 2:
         lines.append("- Every claim tested here holds.")
     reasons = [
@@ -241,7 +254,7 @@ def multiplicity(claims: list[Claim], others: list[Claim]) -> str:
              "other chapters'):"]
     for method, name in ADJUSTMENTS.items():
         verdicts = adjusted_verdicts(family, method)[:len(claims)]
-        changed = [f"{_quoted(c)} ({c.verdict} → {v})" for c, v in zip(claims, verdicts)
+        changed = [f"{quoted(c)} ({c.verdict} → {v})" for c, v in zip(claims, verdicts)
                    if v not in (None, c.verdict)]
         lines.append(f"- {name}: " + (f"{len(changed)} change: {'; '.join(changed)}."
                                        if changed else "no verdict of this page changes."))

@@ -32,7 +32,7 @@ from devrl.claims import (
     runs_to_decide,
 )
 from devrl.files import atomic_write
-from devrl.reporting import robustness_text
+from devrl.reporting import interval_text, quoted, robustness_text
 from devrl.status import duration
 
 _FIGURE_HEADING = re.compile(r"^#{2,3} (.+\(Figures? (\d\.\d)[^)]*\))\s*$", re.MULTILINE)
@@ -125,23 +125,61 @@ def _to_decide(c: Claim, cost_per_run: float | None) -> str:
     return f"≈ {int(needed):,} runs (now {c.n}){cost}"
 
 
+#: Each verdict's badge class (``_static/devrl.css``: colour beside the word, never instead).
+BADGES = {"holds": "holds", "does not hold": "fails", "inconclusive": "inconclusive",
+          "not testable at this profile": "untestable"}
+
+
+def badge(verdict: str) -> str:
+    """A verdict as the scorecard shows it: its word in a labelled badge."""
+    return f'<span class="verdict verdict-{BADGES[verdict]}">{verdict}</span>'
+
+
+def headline(claims: list[Claim]) -> str:
+    """One chapter's answer in a few sentences: how many claims hold, which are
+    refuted, how many stay open and whether more runs could decide them, and how
+    many decided verdicts another reasonable analysis overturns."""
+    counts = Counter(c.verdict for c in claims)
+    chapter, profile = claims[0].chapter, claims[0].profile
+    title = CHAPTERS[chapter].title if chapter in CHAPTERS else ""
+    parts = [f"**Chapter {chapter}** ({title}, at `{profile}`): {counts[VERDICTS[0]]} of "
+             f"{len(claims)} claims hold"]
+    refuted = [c for c in claims if c.verdict == VERDICTS[1]]
+    parts.append("none is refuted" if not refuted else
+                 f"{len(refuted)} {'does' if len(refuted) == 1 else 'do'} not "
+                 f"({'; '.join(quoted(c) for c in refuted)})")
+    open_ = [c for c in claims if c.verdict == VERDICTS[2]]
+    if open_:
+        decidable = sum(np.isfinite(runs_to_decide(c)) for c in open_)
+        parts.append(f"{len(open_)} {'is' if len(open_) == 1 else 'are'} inconclusive ("
+                     f"{decidable} of them decidable with more runs at the observed effect)")
+    if counts[VERDICTS[3]]:
+        parts.append(f"{counts[VERDICTS[3]]} not testable at this profile")
+    fragile = sum(c.robustness == "fragile" and c.verdict in VERDICTS[:2] for c in claims)
+    text = ", ".join(parts[:-1]) + " and " + parts[-1] + "."
+    if fragile:
+        text += (f" {fragile} decided verdict{'s' if fragile != 1 else ''} "
+                 f"{'change' if fragile != 1 else 'changes'} under another reasonable analysis "
+                 "(column *robustness*).")
+    return text
+
+
 def _table(claims: list[Claim], page: Path, other: list[Claim],
            adjusted: dict[str, list[str]], cost_per_run: float | None = None) -> list[str]:
     anchors = figure_anchors(page)
     html = f"../notebooks/{page.stem}.html"
     header, verdicts = _comparison(claims, other) if other else ([], {})
     extra = f" at {other[0].profile} |" if other else ""
-    lines = header + ["| figure | thesis claim | verdict | robustness | p | Holm | BH | to decide | "
-                      "profile |" + extra, "|---|---|---|---|---|---|---|---|---|" + "---|" * bool(other)]
+    lines = header + ["| figure | thesis claim | verdict | value [95% CI] | robustness | p | Holm | BH "
+                      "| to decide |" + extra, "|---|---|---|---|---|---|---|---|---|" + "---|" * bool(other)]
     for c, holm, bh in zip(claims, adjusted["Holm"], adjusted["BH"]):
         anchor = anchors.get(c.figure[:3])
         target = f"{html}#{anchor}" if anchor else html
         p = "—" if c.p_value is None else f"{c.p_value:.2g}"
         marks = ["—" if v is None else f"**{v}**" if v != c.verdict else v for v in (holm, bh)]
         row = (f'| <a href="{target}">{c.figure}</a> | {_cell(c.thesis)} | '
-               f"{c.verdict} | {_cell(robustness_text(c))} | {p} | {marks[0]} | {marks[1]} | "
-               f"{_to_decide(c, cost_per_run)} | "
-               f"{c.profile} |")
+               f"{badge(c.verdict)} | {_cell(interval_text(c))} | {_cell(robustness_text(c))} | "
+               f"{p} | {marks[0]} | {marks[1]} | {_to_decide(c, cost_per_run)} |")
         if other:
             then = verdicts.get(_key(c), "—")
             row += f" **{then}** |" if then not in ("—", c.verdict) else f" {then} |"
@@ -163,7 +201,14 @@ def scorecard(claims: list[Claim], notebooks: dict[int, Path],
              "Every claim the chapters test, with the verdict computed from the regenerated "
              "data at the profile shown (the chapter pages give the statistic, its interval "
              "and the data behind each). Generated from `claims.json` by "
-             "`python -m devrl regenerate`.", "",
+             "`python -m devrl regenerate`.", "", "## In one minute", ""]
+    lines += [f"- {headline([c for c in claims if c.chapter == ch])}" for ch in chapters]
+    lines += ["", "The verdicts: *holds*, the claim's whole 95% interval lies on the side the "
+              "thesis claims; *does not hold*, on the other side; *inconclusive*, it straddles "
+              "the boundary; *not testable at this profile*, the runs end before the thesis' "
+              "time point. *Robust*: the same verdict under every other reasonable analysis "
+              "of the claim; *fragile*: another analysis gives another verdict; *one analysis*: "
+              "none other is declared.", "", "## Counts", "",
              "| chapter | " + " | ".join(VERDICTS) + " | claims |",
              "|---|" + "---|" * (len(VERDICTS) + 1)]
     for ch in chapters:
@@ -182,7 +227,9 @@ def scorecard(claims: list[Claim], notebooks: dict[int, Path],
         "(a lower bound where runs were resumed); an estimate on its boundary, or one that would "
         "need more than 20 times the runs, has no feasible number.", ""]
     for chapter in chapters:
-        lines += [f"## Chapter {chapter}: {CHAPTERS[chapter].title if chapter in CHAPTERS else ''}", ""]
+        title = CHAPTERS[chapter].title if chapter in CHAPTERS else ""
+        profile = next(c.profile for c in claims if c.chapter == chapter)
+        lines += [f"## Chapter {chapter}: {title}", "", f"At profile `{profile}`.", ""]
         mine = [i for i, c in enumerate(claims) if c.chapter == chapter]
         lines += _table([claims[i] for i in mine], notebooks[chapter], compared.get(chapter, []),
                         {m: [v[i] for i in mine] for m, v in adjusted.items()},

@@ -49,13 +49,14 @@ def test_a_comparison_shows_the_other_profiles_verdicts_and_counts_the_changes(t
     assert "| 4 | 2 | 0 | 1 | 0 | 3 |" in page and "| 4 at small | 1 | 1 | 0 | 1 | 3 |" in page
     assert "| **all** | 2 | 0 | 1 | 0 | 3 |" in page  # the book's claims only
     assert "2 of 3 verdicts differ, 1 of them because the claim was not testable" in page
-    assert "4.2A</a> | claim of 4.2A | holds | one analysis | — | — | — |  | paper | holds |" in page
-    assert ("4.2B</a> | claim of 4.2B | holds | one analysis | — | — | — |  | paper | **not testable at this "
-            "profile** |") in page
+    holds = '<span class="verdict verdict-holds">holds</span>'
+    assert f"4.2A</a> | claim of 4.2A | {holds} | — | one analysis | — | — | — |  | holds |" in page
+    assert (f"4.2B</a> | claim of 4.2B | {holds} | — | one analysis | — | — | — |  | **not testable "
+            "at this profile** |") in page
     # a claim the other profile lacks is shown as such and not counted as a change
     page = scorecard(claims, notebooks, {4: small[:2]})
-    assert ("4.2C</a> | claim of 4.2C | inconclusive | one analysis | — | inconclusive | inconclusive |  | "
-            "paper | — |") in page
+    assert ('4.2C</a> | claim of 4.2C | <span class="verdict verdict-inconclusive">inconclusive</span> '
+            "| — | one analysis | — | inconclusive | inconclusive |  | — |") in page
     assert "1 of 3 verdicts differ" in page
     assert "at small" not in scorecard(claims, notebooks)
 
@@ -94,3 +95,25 @@ def test_an_open_claim_says_the_runs_that_would_decide_it_and_their_cost(tmp_pat
     page = scorecard([open_claim, hopeless], notebooks, cost_per_run={3: 3600.0})
     assert "| ≈ 82 runs (now 10), ≈ 72.0 h per configuration |" in page  # 72 more of an hour
     assert "| no feasible number at the observed effect |" in page
+
+
+def test_the_headline_says_what_holds_what_does_not_and_what_more_runs_could_decide(tmp_path):
+    notebooks = {3: _notebook(tmp_path, "ch3", ["Success (Figure 3.3)"])}
+    kwargs = dict(chapter=3, figure="3.3", statistic="a − b", direction="greater",
+                  profile="paper", n=10)
+    claims = [Claim.test(thesis="a > b", value=0.2, ci=(0.1, 0.3), **kwargs),
+              Claim.test(thesis="c > d", value=-0.2, ci=(-0.3, -0.1), **kwargs),
+              Claim.test(thesis="e > f", value=0.05, ci=(-0.05, 0.15), **kwargs),  # ≈ 82 runs
+              Claim.test(thesis="g > h", value=0.0, ci=(-0.1, 0.1), **kwargs)]  # none feasible
+    page = scorecard(claims, notebooks)
+    assert ("- **Chapter 3** (Accuracy-based curriculum learning (ABCL), at `paper`): 1 of 4 "
+            "claims hold, 1 does not (Figure 3.3, “c > d”) and 2 are inconclusive (1 of them "
+            "decidable with more runs at the observed effect).") in page
+    assert "| 0.200 [0.100, 0.300] |" in page  # the value and its interval
+
+
+def test_an_interval_with_thousands_is_written_unambiguously():
+    from devrl.reporting import interval_text
+    claim = Claim.test(chapter=2, figure="2.7", thesis="x", statistic="s", value=-470.0,
+                       ci=(-1549.0, 609.0), direction="greater", profile="paper", n=30)
+    assert interval_text(claim) == "-470 [-1,549; 609]"
