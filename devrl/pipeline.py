@@ -107,15 +107,19 @@ def write_multiplicity(notebooks: dict[int, Path], claims_dir: Path) -> None:
 
 
 def cost_per_run(profiles: dict[int, str], store) -> dict[int, float]:
-    """Each chapter's mean wall time per stored run at its profile (seconds), for
-    the scorecard's cost of the runs an open claim needs."""
+    """Each chapter's median wall time per stored run at its profile (seconds), for
+    the scorecard's cost of the runs an open claim needs: the median, because a few
+    costly sensitivity runs (the code's 400 × 300 network costs ≈ 25 times the
+    thesis' width) would otherwise set the price of the book's own runs."""
+    import statistics
+
     from devrl.status import survey
 
     costs = {}
     for chapter, profile in profiles.items():
         records = survey(chapter, get_profile(profile), store).records
         if records:
-            costs[chapter] = sum(r["wall_time_s"] for r in records) / len(records)
+            costs[chapter] = statistics.median(r["wall_time_s"] for r in records)
     return costs
 
 

@@ -193,7 +193,7 @@ def scorecard(claims: list[Claim], notebooks: dict[int, Path],
     """The scorecard page (MyST markdown) for ``claims``; ``notebooks`` maps each
     chapter to its notebook, whose page the figure links point at; ``compared``
     maps a chapter to the same claims computed at another profile;
-    ``cost_per_run``, a chapter's mean wall time per stored run (seconds)."""
+    ``cost_per_run``, a chapter's median wall time per stored run (seconds)."""
     compared = compared or {}
     cost_per_run = cost_per_run or {}
     chapters = sorted({c.chapter for c in claims})
@@ -223,7 +223,7 @@ def scorecard(claims: list[Claim], notebooks: dict[int, Path],
         "the runs (seeds or trials of each configuration it compares) its interval would need to "
         "decide it with 80% power if the effect and spread were what its data show (normal "
         "theory, from its interval's half-width: a guide, not a guarantee), and what the extra "
-        "runs of one configuration would cost at the mean wall time of the chapter's stored runs "
+        "runs of one configuration would cost at the median wall time of the chapter's stored runs "
         "(a lower bound where runs were resumed); an estimate on its boundary, or one that would "
         "need more than 20 times the runs, has no feasible number.", ""]
     for chapter in chapters:
