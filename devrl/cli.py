@@ -215,7 +215,21 @@ def _stopped(error: BaseException, args) -> int:
     return 130 if isinstance(error, KeyboardInterrupt) else 1
 
 
+#: Libraries whose own log lines (a kernel's death after Ctrl-C, the asyncio tasks it
+#: leaves) would repeat on the terminal what the command's own lines say.
+QUIET_LOGGERS = ("papermill", "nbclient", "traitlets", "asyncio")
+
+
 def main(argv=None) -> int:
+    import logging
+
+    for name in QUIET_LOGGERS:
+        logging.getLogger(name).addHandler(logging.NullHandler())
+        logging.getLogger(name).propagate = False
+    # workers stopped by Ctrl-C leave their queues' semaphores to multiprocessing's
+    # tracker, whose warning at exit says nothing the command's own lines do not; the
+    # tracker is a process of its own, started with this interpreter's -W options
+    sys.warnoptions.append("ignore::UserWarning:multiprocessing.resource_tracker")
     args = _parser().parse_args(argv)
     args.argv = argv
     try:

@@ -176,6 +176,7 @@ class ProcessExecutor:
         futures = {pool.submit(execute, task.compute, task.pairs, task.device,
                                None if task.checkpoint is None else str(task.checkpoint)): task
                    for task in tasks}
+        finished = False
         try:
             with _progress(tasks, f"{self.name} ×{min(self.jobs, len(tasks))}") as bar:
                 for future in as_completed(futures):
@@ -190,8 +191,12 @@ class ProcessExecutor:
                                           + "".join(traceback.format_exception(error))) from None
                     bar.update(len(task.pairs))
                     yield Finished(task, curves, context)
+            finished = True
         finally:  # stopped (Ctrl-C, an error): what came back is stored, the rest cancelled
-            pool.shutdown(wait=False, cancel_futures=True)
+            if not finished:  # a worker still training would keep this process waiting
+                for process in list(getattr(pool, "_processes", {}).values()):
+                    process.terminate()
+            pool.shutdown(wait=True, cancel_futures=True)  # the dead workers joined at once
 
 
 def _ray():

@@ -50,7 +50,8 @@ def test_failing_notebook_exits_non_zero_in_two_lines_and_leaves_no_claims(tmp_p
     pipeline.write_text_form(4)
     out = tmp_path / "out"
     capsys.readouterr()
-    assert cli.main(["regenerate", "--profile", "smoke", "--chapter", "4", "--out", str(out)]) == 1
+    assert cli.main(["regenerate", "--profile", "smoke", "--chapter", "4", "--executor", "local",
+                     "--results", str(tmp_path / "results"), "--out", str(out)]) == 1
     # one line for the chapter (the cell's error, its traceback in a log), one for the run
     err = capsys.readouterr().err
     failed = re.search(r"chapter 4 \(ch4_clic\.ipynb\) failed in cell \[\d+\]: RuntimeError: "
@@ -138,7 +139,7 @@ def test_ctrl_c_during_a_notebook_ends_in_two_lines_and_exit_130(tmp_path):
         "nbformat.write(notebook, root / 'notebooks' / 'ch4_clic.ipynb')",
         "pipeline.NOTEBOOKS_DIR = root / 'notebooks'", "pipeline.write_text_form(4)",
         "raise SystemExit(cli.main(['regenerate', '--profile', 'smoke', '--chapter', '4', "
-        "'--results', str(root / 'results'), '--out', str(root / 'out')]))"])
+        "'--executor', 'local', '--results', str(root / 'results'), '--out', str(root / 'out')]))"])
     process = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True,
                                env={**__import__("os").environ, "TQDM_DISABLE": "1"})
@@ -162,3 +163,26 @@ def test_a_result_store_that_cannot_be_written_is_refused_before_any_compute(tmp
     assert result.stderr.strip().splitlines()[-1].startswith(
         f"error: results='{blocked / 'results'}': the result store cannot be written there")
     assert not (tmp_path / "out").exists()
+
+
+def test_ctrl_c_while_workers_compute_stops_them_and_ends_in_two_lines(tmp_path):
+    """Ctrl-C (here sent to the command alone, as `kill -INT` would) while worker
+    processes compute a chapter's missing runs: the workers are stopped rather than
+    waited for, the command says what is kept, exit 130."""
+    import os
+    import signal
+    import time
+
+    process = subprocess.Popen(
+        [sys.executable, "-m", "devrl", "regenerate", "--profile", "smoke", "--chapter", "2",
+         "--jobs", "2", "--results", str(tmp_path / "results"), "--out", str(tmp_path / "out")],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env={**os.environ, "TQDM_DISABLE": "1"})
+    time.sleep(12)  # the workers are training Chapter 2's batches (≈ 1 min at smoke)
+    process.send_signal(signal.SIGINT)
+    started = time.monotonic()
+    _, err = process.communicate(timeout=120)
+    assert time.monotonic() - started < 30, "the command waited for its workers' batches"
+    lines = err.strip().splitlines()
+    assert process.returncode == 130, err
+    assert lines[-2] == "error: stopped (Ctrl-C)" and "every stored run is kept" in lines[-1]
