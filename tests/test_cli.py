@@ -122,10 +122,12 @@ def test_a_fault_during_a_run_ends_in_two_lines_and_a_log(tmp_path, monkeypatch,
 def test_ctrl_c_during_a_notebook_ends_in_two_lines_and_exit_130(tmp_path):
     """Ctrl-C while a chapter's notebook runs: the command's two lines (what
     stopped, what is kept), no kernel traceback on the terminal, exit 130."""
+    import os
     import signal
     import time
 
     root = str(tmp_path)
+    cell = f"import time; open({str(tmp_path / 'running')!r}, 'w').close(); time.sleep(120)"
     script = "\n".join([
         "import nbformat", "from pathlib import Path", "from devrl import cli, pipeline",
         f"root = Path({root!r})", "(root / 'notebooks').mkdir()",
@@ -135,16 +137,18 @@ def test_ctrl_c_during_a_notebook_ends_in_two_lines_and_exit_130(tmp_path):
         "parameters = nbformat.v4.new_code_cell('profile = None\\nclaims_path = None\\n"
         "figures_dir = None\\nresults_dir = None')",
         "parameters.metadata['tags'] = ['parameters']",
-        "notebook.cells = [parameters, nbformat.v4.new_code_cell('import time; time.sleep(120)')]",
+        f"notebook.cells = [parameters, nbformat.v4.new_code_cell({cell!r})]",
         "nbformat.write(notebook, root / 'notebooks' / 'ch4_clic.ipynb')",
         "pipeline.NOTEBOOKS_DIR = root / 'notebooks'", "pipeline.write_text_form(4)",
         "raise SystemExit(cli.main(['regenerate', '--profile', 'smoke', '--chapter', '4', "
         "'--executor', 'local', '--results', str(root / 'results'), '--out', str(root / 'out')]))"])
+    env = {k: v for k, v in os.environ.items() if k != "DEVRL_EXECUTOR"}
     process = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True,
-                               env={**__import__("os").environ, "TQDM_DISABLE": "1"})
-    time.sleep(10)  # the kernel started and the cell sleeps
-    process.send_signal(signal.SIGINT)
+                               stderr=subprocess.PIPE, text=True, env={**env, "TQDM_DISABLE": "1"})
+    deadline = time.monotonic() + 120  # a fresh environment's first kernel starts slowly
+    while not (tmp_path / "running").exists() and time.monotonic() < deadline:
+        time.sleep(0.2)
+    process.send_signal(signal.SIGINT)  # while the notebook's cell runs
     _, err = process.communicate(timeout=60)
     lines = err.strip().splitlines()
     assert process.returncode == 130, err
@@ -173,11 +177,14 @@ def test_ctrl_c_while_workers_compute_stops_them_and_ends_in_two_lines(tmp_path)
     import signal
     import time
 
+    # in-process commands of other tests leave DEVRL_EXECUTOR=local for their kernels
+    env = {k: v for k, v in os.environ.items() if k != "DEVRL_EXECUTOR"}
     process = subprocess.Popen(
         [sys.executable, "-m", "devrl", "regenerate", "--profile", "smoke", "--chapter", "2",
-         "--jobs", "2", "--results", str(tmp_path / "results"), "--out", str(tmp_path / "out")],
+         "--executor", "processes", "--jobs", "2", "--results", str(tmp_path / "results"),
+         "--out", str(tmp_path / "out")],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        env={**os.environ, "TQDM_DISABLE": "1"})
+        env={**env, "TQDM_DISABLE": "1"})
     time.sleep(12)  # the workers are training Chapter 2's batches (≈ 1 min at smoke)
     process.send_signal(signal.SIGINT)
     started = time.monotonic()
