@@ -119,6 +119,14 @@ def test_a_fault_during_a_run_ends_in_two_lines_and_a_log(tmp_path, monkeypatch,
     assert "No space left on device" in open(log).read()
 
 
+def _default_sigint():
+    """A child's Ctrl-C as a shell gives it: an ignored SIGINT is inherited across exec,
+    and Python then turns it into no KeyboardInterrupt (the test process may ignore it,
+    as a library of an earlier test may have set)."""
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_during_a_notebook_ends_in_two_lines_and_exit_130(tmp_path):
     """Ctrl-C while a chapter's notebook runs: the command's two lines (what
     stopped, what is kept), no kernel traceback on the terminal, exit 130."""
@@ -144,7 +152,8 @@ def test_ctrl_c_during_a_notebook_ends_in_two_lines_and_exit_130(tmp_path):
         "'--executor', 'local', '--results', str(root / 'results'), '--out', str(root / 'out')]))"])
     env = {k: v for k, v in os.environ.items() if k != "DEVRL_EXECUTOR"}
     process = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True, env={**env, "TQDM_DISABLE": "1"})
+                               stderr=subprocess.PIPE, text=True, env={**env, "TQDM_DISABLE": "1"},
+                               preexec_fn=_default_sigint)
     deadline = time.monotonic() + 120  # a fresh environment's first kernel starts slowly
     while not (tmp_path / "running").exists() and time.monotonic() < deadline:
         time.sleep(0.2)
@@ -184,7 +193,7 @@ def test_ctrl_c_while_workers_compute_stops_them_and_ends_in_two_lines(tmp_path)
          "--executor", "processes", "--jobs", "2", "--results", str(tmp_path / "results"),
          "--out", str(tmp_path / "out")],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        env={**env, "TQDM_DISABLE": "1"})
+        env={**env, "TQDM_DISABLE": "1"}, preexec_fn=_default_sigint)
     time.sleep(12)  # the workers are training Chapter 2's batches (≈ 1 min at smoke)
     process.send_signal(signal.SIGINT)
     started = time.monotonic()
