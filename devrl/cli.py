@@ -95,10 +95,8 @@ def _executor(args):
     processes); checked (Ray imported and connected) before any compute."""
     from devrl.executors import EXECUTOR_ENV, get_executor
 
-    name = args.executor or os.environ.get(EXECUTOR_ENV) or "processes"
-    executor = get_executor(name, args.address, args.jobs if name == "processes" else None)
-    if args.jobs is not None and name != "processes":
-        raise ParameterError(f"jobs={args.jobs!r} is for the processes executor, not {name}")
+    executor = get_executor(args.executor or os.environ.get(EXECUTOR_ENV) or "processes",
+                            args.address, args.jobs)
     # the notebooks' kernels inherit this: they find every run stored, and compute
     # in their own process whatever the plan could not foresee
     os.environ[EXECUTOR_ENV] = "local"

@@ -112,25 +112,19 @@ def _moves(claim: Claim, sensitivity: list[dict]) -> tuple[list[str], list[str]]
     (holds ↔ does not hold, or an undecided claim decided); weakened: a decided
     claim the other value leaves undecided, on the table's runs (often fewer than
     the page's), which neither confirms nor reverses it."""
+    # the readings of the sensitivity table come through its rows, not the alternatives
+    others = [(a["verdict"], f"{ANALYSIS} {a['analysis']}", claim.n) for a in claim.alternatives
+              if "interval:" in a["analysis"]]
+    others += [(row["other value"], f"under {row['deviation']}", row["n"]) for row in sensitivity
+               if row["claim"] == claim.thesis and row["default"] == claim.verdict]
     reversed_, weakened = [], []
-    for a in claim.alternatives:
-        # the readings of the sensitivity table come through its rows below
-        if "interval:" not in a["analysis"] or a["verdict"] == claim.verdict:
+    for other, how, n in others:
+        if other == claim.verdict:
             continue
-        under = f"“{a['verdict']}” {ANALYSIS} {a['analysis']}"
-        if a["verdict"] in (HOLDS, FAILS):
-            reversed_.append(under)
+        if other in (HOLDS, FAILS):
+            reversed_.append(f"“{other}” {how}")
         elif claim.verdict in (HOLDS, FAILS):
-            weakened.append(f"{under} on n = {claim.n}")
-    for row in sensitivity:
-        if row["claim"] != claim.thesis or row["default"] != claim.verdict \
-                or row["other value"] == row["default"]:
-            continue
-        under = f"“{row['other value']}” under {row['deviation']}"
-        if row["other value"] in (HOLDS, FAILS):
-            reversed_.append(under)
-        elif claim.verdict in (HOLDS, FAILS):
-            weakened.append(f"{under} on n = {row['n']}")
+            weakened.append(f"“{other}” {how} on n = {n}")
     return reversed_, weakened
 
 

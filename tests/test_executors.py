@@ -119,12 +119,27 @@ def test_worker_processes_store_what_this_process_stores_and_name_a_failing_batc
             executor=ProcessExecutor(2))
 
 
+def _kill_when_started(marker, wait: float):
+    """A started thread that SIGKILLs the process whose id ``dies_once`` writes to
+    ``marker``, once it appears (within ``wait`` seconds)."""
+    import threading
+
+    def kill():
+        deadline = time.time() + wait
+        while not marker.exists() and time.time() < deadline:
+            time.sleep(0.1)
+        time.sleep(0.3)
+        os.kill(int(marker.read_text()), signal.SIGKILL)
+
+    killer = threading.Thread(target=kill)
+    killer.start()
+    return killer
+
+
 def test_a_killed_worker_process_loses_its_batch_and_the_rerun_resumes_from_its_checkpoint(
         tmp_path):
     """The worker dies (SIGKILL) mid-batch: the run stops naming the lost batch; the
     rerun resumes from the batch's checkpoint and stores what an uninterrupted run does."""
-    import threading
-
     marker = tmp_path / "pid"
     configs = [dict(CONFIGS[0], marker=str(marker))]
     reference = ResultStore(tmp_path / "reference")
@@ -132,15 +147,7 @@ def test_a_killed_worker_process_loses_its_batch_and_the_rerun_resumes_from_its_
                                   executor=LocalExecutor())
     store = ResultStore(tmp_path / "killed")
 
-    def kill_when_started():
-        deadline = time.time() + 120
-        while not marker.exists() and time.time() < deadline:
-            time.sleep(0.1)
-        time.sleep(0.3)
-        os.kill(int(marker.read_text()), signal.SIGKILL)
-
-    killer = threading.Thread(target=kill_when_started)
-    killer.start()
+    killer = _kill_when_started(marker, wait=120)
     with pytest.raises(BatchFailed, match=r"was lost \(its worker process died\)"):
         store.get_or_compute_many("toy", "smoke", configs, range(1), ray_tasks.dies_once, 1,
                                   executor=ProcessExecutor(1), checkpoints=True)
@@ -285,16 +292,7 @@ def test_a_killed_worker_is_retried_from_its_checkpoint_and_the_store_equals_an_
                                   executor=LocalExecutor())
     store = ResultStore(tmp_path / "killed")
 
-    def kill_when_started():
-        deadline = time.time() + 60
-        while not marker.exists() and time.time() < deadline:
-            time.sleep(0.1)
-        time.sleep(0.3)
-        os.kill(int(marker.read_text()), signal.SIGKILL)
-
-    import threading
-    killer = threading.Thread(target=kill_when_started)
-    killer.start()
+    killer = _kill_when_started(marker, wait=60)
     [[run]] = store.get_or_compute_many("toy", "smoke", configs, range(1), ray_tasks.dies_once,
                                         1, executor=RayExecutor(retries=2), checkpoints=True)
     killer.join()
