@@ -4,6 +4,11 @@ thesis' and the code's progress, reward, early LP, demonstration set and target
 copy after imitation), two seeds each, 3,000
 steps in one batch: three demonstration phases with their imitation, the
 warm-up, 2,744 updates and two target copies.
+
+So short a run never brings a competence near the teaching threshold (0.9,
+§4.5.2) that the paper runs cross once an object is mastered, so both blocks
+also hold a teacher probe: the object a teaching Bob chooses for each row of a
+fixed grid of competences (exact on any platform: comparisons only).
 """
 
 from __future__ import annotations
@@ -11,7 +16,9 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+import torch
 
+from devrl.clic.bob import choose_objects
 from devrl.clic.experiments import make_config
 from devrl.clic.training import ClicBatch
 from devrl.fingerprint import batch_numbers
@@ -34,5 +41,22 @@ def _trained(steps: int, log_every: int) -> dict[str, np.ndarray]:
     return batch_numbers(ClicBatch(specs, "cpu"))
 
 
+#: The probe's competences: 101 rows over six objects, every hundredth in [0, 1]
+#: in a different order per object, so that each row's first object at or below
+#: a threshold depends on where the threshold lies.
+PROBE_COMPETENCE = ((np.arange(101)[:, None] * 7 + np.arange(6)[None, :] * 13) % 101) / 100
+
+
+def teacher_probe() -> np.ndarray:
+    """The object a teaching Bob chooses at each row of :data:`PROBE_COMPETENCE`."""
+    rows = len(PROBE_COMPETENCE)
+    competence = torch.tensor(PROBE_COMPETENCE, dtype=torch.float32)
+    chosen = choose_objects(torch.ones(rows, dtype=torch.long), torch.ones(rows, 6, dtype=torch.bool),
+                            competence, (torch.arange(rows) + 0.5) / rows)
+    return chosen.numpy()
+
+
 def compute() -> dict[str, dict[str, np.ndarray]]:
-    return {"early": _trained(EARLY_STEPS, EARLY_STEPS), "full": _trained(STEPS, LOG_EVERY)}
+    probe = {"teacher/choice": teacher_probe()}
+    return {"early": {**_trained(EARLY_STEPS, EARLY_STEPS), **probe},
+            "full": {**_trained(STEPS, LOG_EVERY), **probe}}
