@@ -1,4 +1,4 @@
-"""Command line: ``python -m devrl regenerate | status | fingerprint | decide | verify``.
+"""Command line: ``python -m devrl regenerate | status | fingerprint | decide | verify | diff``.
 
 ``regenerate`` prints what the store holds for each chapter (``status``), then
 executes the chapter notebooks with papermill at a profile. With ``--out DIR``
@@ -16,7 +16,8 @@ nothing. ``fingerprint`` checks (or, with ``--record``, records) the
 fingerprints that guard each experiment's numerics version. ``decide`` computes
 the runs that would decide an open claim (:mod:`devrl.decide`); ``verify`` checks
 a checkout's stored runs, claims and fingerprints against each other
-(:mod:`devrl.verify`).
+(:mod:`devrl.verify`); ``diff`` lists the claims that changed between two
+commits and why (:mod:`devrl.diff`).
 """
 
 from __future__ import annotations
@@ -86,6 +87,10 @@ def _parser() -> argparse.ArgumentParser:
                        help="the checkout's top directory (default: this one)")
     check.add_argument("--only", action="append", choices=("store", "claims", "fingerprints"),
                        help="run only these checks (repeatable; default: all three)")
+    between = commands.add_parser("diff", help="the claims whose value, interval or verdict "
+                                  "changed between two commits, and why")
+    between.add_argument("rev_a", help="the earlier commit (any git revision)")
+    between.add_argument("rev_b", nargs="?", default="HEAD", help="the later one (default: HEAD)")
     return parser
 
 
@@ -247,6 +252,10 @@ def _main(args) -> int:
             return decide(args)
         if args.command == "verify":
             return verify(args)
+        if args.command == "diff":
+            from devrl import diff
+
+            return diff.main(args.rev_a, args.rev_b)
         if args.profile is not None:
             get_profile(args.profile)
         elif os.environ.get(PROFILE_ENV):
