@@ -31,6 +31,10 @@ COLOURS = 32
 REDRAWN_PIXELS = 1e-3
 
 
+class RenderingUnavailable(RuntimeError):
+    """The machine cannot draw the animation's frames (e.g. no offscreen GL for MuJoCo)."""
+
+
 class AnimationTooLarge(RuntimeError):
     """An animation would exceed :data:`MAX_BYTES`."""
 

@@ -41,29 +41,47 @@ class Chapter:
     claims: list[Claim] = field(default_factory=list)
 
     def save_figure(self, fig, number) -> list[Path]:
-        """Save a figure of this chapter as ``fig<chapter>_<number>``; one not at
-        the thesis' profile says which it is in its corner, so that a copy of it
-        cannot pass for a thesis figure."""
+        """Save a figure of this chapter as ``fig<chapter>_<number>`` (PNG, SVG and
+        the CSV of what it plots) and show it on the page as those files, under
+        its thesis caption, with alt text drawn from its data and links to its
+        vector form, its data and its runs' folder. One not at the thesis'
+        profile says which it is in its corner, so that a copy of it cannot pass
+        for a thesis figure."""
+        import matplotlib.pyplot as plt
+        from IPython.display import Markdown, display
+
         if self.profile.name != "paper":
             fig.text(0.995, 0.005, profile_label(self.profile, self.number), ha="right",
                      va="bottom", fontsize=7, color="0.4")
-        caption = thesis_caption(f"{self.number}.{number}")
-        if caption is not None:
-            from IPython.display import Markdown, display
-            display(Markdown(caption))
-        return plotting.save_figure(fig, self.figures_dir, self.number, number)
+        paths = plotting.save_figure(fig, self.figures_dir, self.number, number)
+        label = f"Figure {self.number}.{number}".replace("_", " ")
+        alt = plotting.alt_text(fig, label)
+        plt.close(fig)
+        display(Markdown(figure_markdown(thesis_caption(f"{self.number}.{number}"), paths, alt,
+                                         self.runs_folder())))
+        return paths
 
-    def save_animation(self, frames, fps: float, alt: str) -> list[Path]:
-        """Save the chapter's animation (``anim<chapter>.gif`` and its poster PNG)
-        and show it on the page, embedded (the page then needs no file beside it)."""
-        import base64
+    def runs_folder(self) -> str:
+        """Where this chapter's runs are stored, as the repository names it."""
+        folder = self.store.root / chapters.chapter(self.number).package / self.profile.name
+        if folder.resolve().is_relative_to(REPO_ROOT):
+            return f"{folder.resolve().relative_to(REPO_ROOT)}/"
+        return f"{self.store.root.name}/{folder.relative_to(self.store.root)}/"
 
-        from IPython.display import HTML, display
+    def save_animation(self, draw, curves, fps: float, alt: str) -> list[Path]:
+        """Draw the watched run's frames (``draw(curves)``), save the chapter's
+        animation (``anim<chapter>.gif`` and its poster PNG) and show it on the
+        page as that file; on a machine that cannot draw them, say so on the page
+        instead (nothing saved)."""
+        from IPython.display import Markdown, display
 
+        try:
+            frames = draw(curves)
+        except animation.RenderingUnavailable as error:
+            display(Markdown(f"*The animation cannot be drawn on this machine: {error}*"))
+            return []
         paths = animation.save_animation(frames, self.figures_dir, self.number, fps)
-        data = base64.b64encode(paths[0].read_bytes()).decode()
-        display(HTML(f'<img class="devrl-animation" alt="{html.escape(alt)}" '
-                     f'src="data:image/gif;base64,{data}">'))
+        display(Markdown(image_directive(paths[0], alt, "devrl-animation")))
         return list(paths)
 
     def add_claims(self, claims: list[Claim]):
@@ -138,6 +156,22 @@ class ClaimsView:
         return "\n".join([summary, *(f"- {d}" for d in details), "", repr(self.table)])
 
 
+def image_directive(path: Path, alt: str, css_class: str) -> str:
+    """A MyST image of the file at ``path`` (as the notebook reaches it)."""
+    return (f"```{{image}} {path}\n---\nalt: {json.dumps(alt, ensure_ascii=False)}\n"
+            f"class: {css_class}\n---\n```")
+
+
+def figure_markdown(caption: str | None, paths: list[Path], alt: str, runs: str) -> str:
+    """A figure as the page shows it: the thesis' caption, the bitmap with its
+    alt text, and the downloads (``paths``: PNG, SVG, CSV, as saved)."""
+    png, svg, csv = paths
+    image = image_directive(png, alt, "devrl-figure")
+    links = (f"{{download}}`Vector figure (SVG) <{svg}>` · "
+             f"{{download}}`Plotted data (CSV) <{csv}>` · runs: `{runs}`")
+    return "\n\n".join(part for part in (caption, image, links) if part)
+
+
 def profile_label(profile: Profile, chapter: int) -> str:
     """``profile small: 4 runs × 100,000 steps`` for a chapter's figures."""
     spec = chapters.chapter(chapter)
@@ -151,17 +185,6 @@ def _optional_path(name: str, value) -> Path | None:
     return Path(check_str(name, value))
 
 
-def show_figures_inline() -> None:
-    """In a notebook's kernel, draw figures into the notebook whatever the
-    environment's ``MPLBACKEND`` says: ipykernel takes the backend it names
-    (``Agg`` on many headless servers), and that one puts no figure in the page."""
-    from IPython import get_ipython
-
-    shell = get_ipython()
-    if shell is not None and getattr(shell, "kernel", None) is not None:
-        shell.run_line_magic("matplotlib", "inline")
-
-
 def open_chapter(number: int, profile=None, results_dir=None, figures_dir=None,
                  claims_path=None) -> Chapter:
     """Validate a notebook's parameters and set up its chapter."""
@@ -169,7 +192,6 @@ def open_chapter(number: int, profile=None, results_dir=None, figures_dir=None,
     resolved = resolve_profile(profile, number)
     results = _optional_path("results_dir", results_dir)
     figures = _optional_path("figures_dir", figures_dir) or DEFAULT_FIGURES
-    show_figures_inline()
     plotting.use_style()
     return Chapter(number, resolved, ResultStore(results), figures,
                    _optional_path("claims_path", claims_path))

@@ -137,7 +137,8 @@ def text_form(chapter: int) -> Path:
 def source_notebook(chapter: int):
     """The notebook a regeneration executes: the cells of the chapter's text form,
     each keeping the id and metadata of the committed notebook's same cell (so
-    that an unchanged page regenerates to the same file)."""
+    that an unchanged page regenerates to the same file) but the text form's
+    tags (what the page hides is the text's to say)."""
     import jupytext
     import nbformat
     from jupytext.combine import combine_inputs_with_outputs
@@ -150,8 +151,12 @@ def source_notebook(chapter: int):
     notebook = jupytext.read(path, fmt=TEXT_FORMAT)
     committed = NOTEBOOKS_DIR / CHAPTERS[chapter].notebook
     if committed.exists():
+        tags = [cell.metadata.get("tags", []) for cell in notebook.cells]
         notebook = combine_inputs_with_outputs(notebook, nbformat.read(committed, as_version=4),
                                                fmt=TEXT_FORMAT)
+        for cell, cell_tags in zip(notebook.cells, tags):
+            if cell_tags or "tags" in cell.metadata:
+                cell.metadata["tags"] = cell_tags
     return notebook
 
 
@@ -196,15 +201,16 @@ def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
     name = CHAPTERS[chapter].notebook
     claims_path.parent.mkdir(parents=True, exist_ok=True)
     claims_path.unlink(missing_ok=True)
-    parameters = {"profile": profile, "figures_dir": _path_for(figures),
-                  "claims_path": _path_for(claims_path),
+    nb_dir = nb_dir.resolve()
+    parameters = {"profile": profile, "figures_dir": _path_for(figures, nb_dir),
+                  "claims_path": _path_for(claims_path, nb_dir),
                   "results_dir": None if results is None else str(results.resolve())}
     log = Path(tempfile.mkstemp(prefix=f"devrl-ch{chapter}-", suffix=".log")[1])
     ok = False
     try:
         with log.open("w") as kernel_messages:
             papermill.execute_notebook(source_notebook(chapter), nb_dir / name,
-                                       parameters=parameters, cwd=str(NOTEBOOKS_DIR),
+                                       parameters=parameters, cwd=str(nb_dir),
                                        progress_bar=False,
                                        kernel_manager_class=_logged_kernel(kernel_messages))
         ok = True
@@ -260,10 +266,14 @@ def compare_claims(chapter: int, profile: str, claims_path: Path,
                         claims_path, results)
 
 
-def _path_for(path: Path) -> str:
-    """``path`` as the notebook (run in ``notebooks/``) reaches it: relative inside
-    the repository, so that the committed notebooks name no machine's paths."""
-    return os.path.relpath(path, NOTEBOOKS_DIR) if path.is_relative_to(REPO_ROOT) else str(path)
+def _path_for(path: Path, nb_dir: Path) -> str:
+    """``path`` as the notebook, run in the folder it is written to (``nb_dir``),
+    reaches it: relative when both lie in the repository or ``path`` lies beside
+    the notebook, so that the committed notebooks name no machine's paths and a
+    page's figures are found next to it wherever it is built; else absolute."""
+    path = path.resolve()
+    inside = path.is_relative_to(REPO_ROOT) and nb_dir.is_relative_to(REPO_ROOT)
+    return os.path.relpath(path, nb_dir) if inside or path.is_relative_to(nb_dir) else str(path)
 
 
 def clean_notebook(path: Path) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import seaborn as sns
 
 from devrl.stats import mean_std, median_iqr
@@ -36,17 +37,83 @@ def band_plot(ax, steps, runs, label: str, center: str = "median", color=None,
         raise ValueError(f"center={center!r}; choose 'median' or 'mean'")
     (line,) = ax.plot(steps, mid, label=label, color=color, linestyle=linestyle)
     ax.fill_between(steps, low, high, color=line.get_color(), alpha=0.25, linewidth=0)
+    line.band = (np.asarray(low), np.asarray(high))  # for figure_data
     return line
 
 
 def save_figure(fig, directory: str | Path, chapter: int, number) -> list[Path]:
-    """Save ``fig`` as ``fig<chapter>_<number>.{png,svg}`` in ``directory``."""
+    """Save ``fig`` as ``fig<chapter>_<number>.{png,svg}`` in ``directory``, and
+    what it plots (:func:`figure_data`) as ``fig<chapter>_<number>.csv``."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     paths = [directory / f"fig{chapter}_{number}.{fmt}" for fmt in FORMATS]
     for path in paths:
         fig.savefig(path, metadata={"Date": None} if path.suffix == ".svg" else None)
-    return paths
+    data = directory / f"fig{chapter}_{number}.csv"
+    figure_data(fig).to_csv(data, index=False, float_format="%.6g", lineterminator="\n")
+    return paths + [data]
+
+
+def _panels(fig):
+    """The figure's data axes (colour bars left out) with a name for each."""
+    axes = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
+    return [(ax, ax.get_title() or f"panel {i + 1}") for i, ax in enumerate(axes)]
+
+
+def figure_data(fig) -> pd.DataFrame:
+    """Every value a figure plots, one row per point: its panel, series, x and y;
+    a curve drawn by :func:`band_plot` also has its band; a scatter point its
+    marker size. Reference lines (drawn in axes coordinates) are left out."""
+    rows = []
+    for ax, panel in _panels(fig):
+        common = {"panel": panel, "x_label": ax.get_xlabel(), "y_label": ax.get_ylabel()}
+        lines = [line for line in ax.get_lines() if line.get_transform() == ax.transData]
+        for k, line in enumerate(lines):
+            x, y = np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float)
+            low, high = getattr(line, "band", (np.full_like(y, np.nan),) * 2)
+            label = line.get_label()
+            series = label if not label.startswith("_") else f"line {k + 1}"
+            rows += [{**common, "series": series, "x": a, "y": b, "band_low": lo,
+                      "band_high": hi} for a, b, lo, hi in zip(x, y, low, high)]
+        for k, points in enumerate(c for c in ax.collections if hasattr(c, "get_offsets")
+                                   and hasattr(c, "get_sizes") and len(c.get_sizes())):
+            sizes = np.broadcast_to(points.get_sizes(), (len(points.get_offsets()),))
+            label = points.get_label()
+            series = label if not label.startswith("_") else f"points {k + 1}"
+            rows += [{**common, "series": series, "x": a, "y": b, "marker_size": size}
+                     for (a, b), size in zip(np.asarray(points.get_offsets(), float), sizes)]
+    columns = ["panel", "x_label", "y_label", "series", "x", "y", "band_low", "band_high",
+               "marker_size"]
+    return pd.DataFrame(rows, columns=columns)
+
+
+def _number(value: float) -> str:
+    return f"{value:.3g}" if abs(value) < 100 else f"{value:,.0f}"
+
+
+def _plain(label: str) -> str:
+    """A label without matplotlib's math markup (``$C_k(O_i)$`` → ``C_k(O_i)``)."""
+    return label.replace("$", "").replace("\\", "")
+
+
+def alt_text(fig, what: str) -> str:
+    """A figure described from its data for a reader who cannot see it: per panel,
+    what is plotted against what, and where each series ends (a curve) or lies
+    (points)."""
+    data = figure_data(fig)
+    parts = [what]
+    for panel, rows in data.groupby("panel", sort=False):
+        first = rows.iloc[0]
+        axes = (f"{_plain(first.y_label)} against {_plain(first.x_label)}; "
+                if first.y_label and first.x_label else "")
+        points = rows[rows.marker_size.notna()]
+        ends = [f"{series} ends at {_number(curve.y.iloc[-1])} (x = {_number(curve.x.iloc[-1])})"
+                for series, curve in rows[rows.marker_size.isna()].groupby("series", sort=False)]
+        if len(points):
+            ends.append(f"{len(points)} points, y from {_number(points.y.min())} to "
+                        f"{_number(points.y.max())}")
+        parts.append(f"{_plain(panel)}: {axes}" + "; ".join(ends))
+    return ". ".join(parts) + "."
 
 
 def log_steps(config: dict) -> np.ndarray:

@@ -143,7 +143,7 @@ def test_the_reacher_is_watched_on_each_epsilon_and_rendered_offscreen(abcl_watc
     assert all(1 <= steps <= 50 and (success or steps == 50) for _, _, success, steps in shown)
     try:
         pictures = watch.frames(watched)
-    except watch.RenderingUnavailable as error:
+    except animation.RenderingUnavailable as error:
         pytest.skip(str(error))
     assert pictures[0].shape == (watch.SIZE, watch.SIZE, 3) and pictures[0].std() > 5
 

@@ -89,6 +89,8 @@ def built_book(regenerated, tmp_path_factory):
     for page in ("scorecard.md", "provenance.md"):
         shutil.copy(regenerated / "book" / page, book / "book")
     (book / "notebooks").mkdir()
+    # the pages show their figures as the files beside them
+    shutil.copytree(regenerated / "figures", book / "notebooks" / "figures")
     for chapter in available_chapters():
         shutil.copy(regenerated / CHAPTERS[chapter].notebook, book / "notebooks")
     result = subprocess.run([str(BIN / "jupyter-book"), "build", str(book), "-W", "-n",
@@ -184,7 +186,8 @@ def test_the_environment_changes_no_page_figure_or_claim(regenerated, smoke_root
     assert result.stdout.splitlines()[0].endswith("nothing to compute")
     hostile, clean = _chapter_outputs(out, 4), _chapter_outputs(regenerated, 4)
     assert sorted(hostile) == sorted(clean)
-    assert hostile[Path(CHAPTERS[4].notebook)].count(b'"image/png"') == len(EXPECTED_FIGURES[4])
+    assert hostile[Path(CHAPTERS[4].notebook)].count(b"class: devrl-figure") == len(
+        EXPECTED_FIGURES[4])
     changed = [str(name) for name in clean if hostile[name] != clean[name]]
     assert not changed, changed
 

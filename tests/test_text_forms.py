@@ -48,3 +48,17 @@ def test_a_missing_text_form_is_named(tmp_path, monkeypatch):
     monkeypatch.setattr(pipeline, "NOTEBOOKS_DIR", tmp_path)
     with pytest.raises(FileNotFoundError, match=r"text/ch3_abcl\.md: chapter 3's text form"):
         pipeline.source_notebook(3)
+
+
+#: What a reader of a page need not see: its code, one toggle away.
+HIDDEN = {"hide-input", "remove-input", "hide-cell", "remove-cell"}
+
+
+@CHAPTER
+def test_every_code_cell_is_folded_and_every_run_table_collapsed(chapter):
+    text = jupytext.read(pipeline.text_form(chapter), fmt=pipeline.TEXT_FORMAT)
+    for cell in (c for c in text.cells if c.cell_type == "code"):
+        tags = set(cell.metadata.get("tags", []))
+        assert tags & HIDDEN, cell.source
+        if "run_summary(" in cell.source:
+            assert "hide-output" in tags, cell.source

@@ -30,10 +30,6 @@ CAMERA = {"trackbodyid": 0, "distance": 0.75, "elevation": -90.0, "azimuth": 90.
           "lookat": np.array([0.0, 0.0, 0.0])}
 
 
-class RenderingUnavailable(RuntimeError):
-    """MuJoCo cannot render offscreen on this machine."""
-
-
 def watched_run(profile: Profile, store: ResultStore, book_run) -> dict[str, np.ndarray]:
     """The watched run's curves (computed if missing), refused if they differ
     from ``book_run``'s, the stored run it repeats."""
@@ -95,7 +91,7 @@ def _render(env) -> np.ndarray:
     try:
         return env.render()
     except Exception as error:  # MuJoCo's GL backends raise many kinds
-        raise RenderingUnavailable(f"MuJoCo cannot render offscreen here "
+        raise animation.RenderingUnavailable(f"MuJoCo cannot render offscreen here "
                                    f"(MUJOCO_GL={os.environ.get('MUJOCO_GL')}): {error}") from None
 
 

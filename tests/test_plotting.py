@@ -1,0 +1,54 @@
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from devrl.chapter import figure_markdown  # noqa: E402
+from devrl.plotting import alt_text, band_plot, figure_data, save_figure  # noqa: E402
+
+
+def _figure():
+    fig, (left, right) = plt.subplots(1, 2)
+    # Three seeds: medians 2, 4 and quartiles by hand (numpy's linear rule).
+    band_plot(left, np.array([10, 20]), np.array([[1.0, 3.0], [2.0, 4.0], [4.0, 8.0]]), "A")
+    left.axhline(0.5)  # a reference line: not data
+    left.set(xlabel="steps", ylabel="success", title="with tutor")
+    right.scatter([1.0, 2.0], [0.25, 0.75], s=[30, 60])
+    return fig
+
+
+def test_figure_data_lists_each_plotted_point_with_its_band():
+    data = figure_data(_figure())
+    curve = data[data.series == "A"]
+    assert curve.panel.tolist() == ["with tutor"] * 2 and curve.x.tolist() == [10, 20]
+    assert curve.y.tolist() == [2.0, 4.0]
+    assert curve.band_low.tolist() == [1.5, 3.5] and curve.band_high.tolist() == [3.0, 6.0]
+    points = data[data.panel == "panel 2"]
+    assert points[["x", "y", "marker_size"]].values.tolist() == [[1, 0.25, 30], [2, 0.75, 60]]
+    assert len(data) == 4  # the reference line is left out
+
+
+def test_alt_text_says_what_is_plotted_and_where_it_ends():
+    assert alt_text(_figure(), "Figure 9.9") == (
+        "Figure 9.9. with tutor: success against steps; A ends at 4 (x = 20). "
+        "panel 2: 2 points, y from 0.25 to 0.75.")
+
+
+def test_saved_csv_reads_back_as_the_plotted_data(tmp_path):
+    paths = save_figure(_figure(), tmp_path, 9, 9)
+    assert [p.name for p in paths] == ["fig9_9.png", "fig9_9.svg", "fig9_9.csv"]
+    saved = pd.read_csv(paths[2])
+    assert saved.y.tolist() == [2.0, 4.0, 0.25, 0.75]
+    assert saved.band_high.tolist()[:2] == [3.0, 6.0]
+
+
+def test_figure_markdown_shows_the_bitmap_with_its_alt_text_and_its_downloads():
+    text = figure_markdown("Thesis caption.", [f"../figures/f.{x}" for x in ("png", "svg", "csv")],
+                           'A "quoted" text', "results/gaze/paper/")
+    assert text.startswith("Thesis caption.\n\n```{image} ../figures/f.png\n")
+    assert 'alt: "A \\"quoted\\" text"' in text and "class: devrl-figure" in text
+    assert "{download}`Vector figure (SVG) <../figures/f.svg>`" in text
+    assert "{download}`Plotted data (CSV) <../figures/f.csv>`" in text
