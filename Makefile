@@ -7,7 +7,7 @@ export TQDM_DISABLE ?= 1
 # checkout names that one's font files, and once they are gone the figures' fonts fall back.
 export MPLCONFIGDIR ?= $(abspath $(VENV))/matplotlib
 
-.PHONY: book test browser cluster benchmarks clean
+.PHONY: book pdf archive test browser cluster benchmarks clean
 
 $(VENV)/.installed: requirements.txt pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -32,6 +32,18 @@ benchmarks: $(VENV)/.benchmarks
 book: $(VENV)/.installed
 	$(PY) -m devrl regenerate
 	$(VENV)/bin/jupyter-book build . -W -n --keep-going
+
+# The whole book as one PDF (_build/pdf/devrl.pdf), printed offline by the headless
+# Chromium the tests use, from the executed notebooks (nothing is computed).
+pdf: $(VENV)/.installed browser
+	$(PY) -m devrl.pdf
+
+# A self-contained, verifiable copy of the book (_build/archive/devrl-<commit>.tar.gz:
+# committed files, built HTML and PDF, a SHA-256 manifest), from a clean commit;
+# `python -m devrl verify ARCHIVE` checks it.
+archive: pdf
+	$(VENV)/bin/jupyter-book build . -W -n --keep-going
+	$(PY) -m devrl.archive
 
 # Headless Chromium for the test that loads the built pages.
 browser:

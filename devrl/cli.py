@@ -84,7 +84,8 @@ def _parser() -> argparse.ArgumentParser:
     check = commands.add_parser("verify", help="check a checkout's stored runs, claims and "
                                 "fingerprints against each other; computes no run")
     check.add_argument("checkout", nargs="?", type=Path, default=REPO_ROOT,
-                       help="the checkout's top directory (default: this one)")
+                       help="the checkout's top directory (default: this one), or an archive "
+                       "written by `make archive`")
     check.add_argument("--only", action="append", choices=("store", "claims", "fingerprints"),
                        help="run only these checks (repeatable; default: all three)")
     between = commands.add_parser("diff", help="the claims whose value, interval or verdict "
@@ -173,14 +174,20 @@ def decide(args) -> int:
 
 def verify(args) -> int:
     """``python -m devrl verify``: one line per chapter (:mod:`devrl.verify`); 1 if
-    anything did not hold."""
-    from devrl import verify as verifying
+    anything did not hold. An archive (a file) is unpacked into a scratch folder first."""
+    import tempfile
 
-    root = args.checkout.resolve()
-    if not (root / "claims.json").exists() or not (root / "results").is_dir():
-        raise ParameterError(f"checkout={str(args.checkout)!r}: no claims.json and results/ "
-                             "there (the top directory of a devrl checkout)")
-    findings = verifying.verify(root, tuple(args.only or ("store", "claims", "fingerprints")))
+    from devrl import verify as verifying
+    from devrl.archive import unpack
+
+    with tempfile.TemporaryDirectory() as scratch:
+        root = args.checkout.resolve()
+        if root.is_file():
+            root = unpack(root, Path(scratch))
+        if not (root / "claims.json").exists() or not (root / "results").is_dir():
+            raise ParameterError(f"checkout={str(args.checkout)!r}: no claims.json and results/ "
+                                 "there (a devrl checkout's top directory, or its archive)")
+        findings = verifying.verify(root, tuple(args.only or ("store", "claims", "fingerprints")))
     print("\n".join(verifying.report(findings)))
     return 0 if findings.ok else 1
 

@@ -48,6 +48,12 @@ def _numbers(c: Claim) -> tuple[str, str, str]:
     return tuple(readable(x, *both) for x in both)
 
 
+def bracket(low: str, high: str) -> str:
+    """An interval's formatted bounds, written unambiguously: ``[0.05, 0.19]``, but
+    ``[-1,549; 609]`` when a bound has a thousands separator."""
+    return f"[{low}{'; ' if ',' in low + high else ', '}{high}]"
+
+
 def _join(parts: list[str]) -> str:
     return parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
 
@@ -79,7 +85,7 @@ def interpretation(claims: list[Claim]) -> tuple[str, list[str]]:
             details.append(f"“{c.thesis}”: not testable ({c.note}).")
             continue
         value, low, high = _numbers(c)
-        interval = "" if np.isnan(c.ci_low) else f", 95% CI [{low}, {high}]"
+        interval = "" if np.isnan(c.ci_low) else f", 95% CI {bracket(low, high)}"
         details.append(f"“{c.thesis}”: {c.verdict}; {c.statistic} = {value}"
                        f"{interval} (n = {c.n}{'; ' + c.note if c.note else ''}).")
     return summary, details
@@ -90,15 +96,14 @@ ANALYSIS = "under analysis:"
 
 
 def interval_text(c: Claim) -> str:
-    """A claim's value and 95% interval, written unambiguously ("0.12 [0.05, 0.19]";
-    the interval's bounds separated by "; " when a bound has a thousands separator)."""
+    """A claim's value and 95% interval, written unambiguously ("0.12 [0.05, 0.19]",
+    :func:`bracket`)."""
     value, low, high = _numbers(c)
     if np.isnan(c.value):
         return "—"
     if np.isnan(c.ci_low):
         return value
-    sep = "; " if "," in low + high else ", "
-    return f"{value} [{low}{sep}{high}]"
+    return f"{value} {bracket(low, high)}"
 
 
 def quoted(c: Claim) -> str:
@@ -148,7 +153,7 @@ def _why_undecided(c: Claim) -> str:
     if np.isnan(c.ci_low):
         return f"no calibrated interval at n = {c.n}"
     value, low, high = _numbers(c)
-    return (f"{c.statistic} = {value}, 95% CI [{low}, {high}] on n = {c.n} crosses the "
+    return (f"{c.statistic} = {value}, 95% CI {bracket(low, high)} on n = {c.n} crosses the "
             "claim's boundary")
 
 
@@ -261,7 +266,7 @@ def claims_table(claims: Iterable[Claim]) -> pd.DataFrame:
     for c in claims:
         value, low, high = _numbers(c)
         rows.append({"figure": c.figure, "thesis claim": c.thesis, "statistic": c.statistic,
-                     "value": value, "95% CI": "—" if np.isnan(c.ci_low) else f"[{low}, {high}]",
+                     "value": value, "95% CI": "—" if np.isnan(c.ci_low) else bracket(low, high),
                      "n": c.n, "verdict": c.verdict, "robustness": robustness_text(c),
                      "interval": c.note})
     return pd.DataFrame(rows, columns=["figure", "thesis claim", "statistic", "value",

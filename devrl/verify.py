@@ -1,6 +1,8 @@
-"""``python -m devrl verify [CHECKOUT]``: check that a copy of the book is what it
-says it is, from its own files, computing no run.
+"""``python -m devrl verify [CHECKOUT | ARCHIVE]``: check that a copy of the book is
+what it says it is, from its own files, computing no run.
 
+0. **The manifest**, for an archive (``make archive``, :mod:`devrl.archive`):
+   every file's SHA-256 is the manifest's, none is missing, none added.
 1. **The store.** Every committed run (``results/<experiment>/<small|paper>/``):
    its curves file matches the checksum in its record, and its record's
    configuration hashes to the key it is stored under (``<hash>-n<numerics>``,
@@ -136,9 +138,26 @@ def check_fingerprints(root: Path, findings: Findings) -> None:
             findings.note(number, "the fingerprint")
 
 
+def check_archive(root: Path, findings: Findings) -> None:
+    """Step 0: the archive's files against its manifest (reported under every chapter)."""
+    from devrl.archive import MANIFEST, check_manifest
+
+    problems = check_manifest(root)
+    for number in CHAPTERS:
+        for problem in problems:
+            findings.add(number, problem)
+        if not problems:
+            findings.note(number, f"the archive's {MANIFEST}")
+
+
 def verify(root: Path, steps=("store", "claims", "fingerprints")) -> Findings:
-    """Run the checks ``steps`` on the checkout at ``root``."""
+    """Run the checks ``steps`` on the checkout (or unpacked archive) at ``root``;
+    an archive's manifest is checked first, before anything writes beside its files."""
+    from devrl.archive import MANIFEST
+
     findings = Findings()
+    if (root / MANIFEST).exists():
+        check_archive(root, findings)
     if "store" in steps:
         check_store(root, findings)
     if "claims" in steps:

@@ -364,3 +364,39 @@ def test_no_table_is_wider_than_its_text_column(served_book, browser, width):
             assert not overflowing, (page, width, overflowing[:3])
     finally:
         browser.set_window_size(1400, 900)
+
+
+def test_every_figure_has_data_alt_text_and_its_svg_and_csv(served_book, browser):
+    """A figure on a page is described from its data (what is plotted, where each
+    series ends) and offers its vector form and the data it plots."""
+    for chapter in available_chapters():
+        browser.get(f"{served_book}/notebooks/{Path(CHAPTERS[chapter].notebook).stem}.html")
+        figures = browser.execute_script(
+            "return Array.from(document.querySelectorAll('img.devrl-figure'))"
+            ".map(i => [i.src.split('/').pop(), i.alt]);")
+        links = browser.execute_script(
+            "return Array.from(document.querySelectorAll('a.download')).map(a => a.href);")
+        shown = {name.rsplit(".", 1)[0] for name, _ in figures}
+        assert shown == {f"fig{chapter}_{n}" for n in EXPECTED_FIGURES[chapter]
+                         + EXTRA_FIGURES.get(chapter, [])}, chapter
+        for name, alt in figures:
+            stem = name.rsplit(".", 1)[0]
+            assert alt.startswith("Figure ") and re.search(r"ends at|points", alt), (name, alt)
+            for suffix in (".svg", ".csv"):
+                assert any(link.endswith(f"/{stem}{suffix}") for link in links), (stem, suffix)
+
+
+def test_the_pdf_holds_every_chapter_with_its_formulas_typeset(built_book, tmp_path):
+    """``make pdf``: the book printed as one PDF, every chapter and page in it, its
+    formulas typeset by MathJax (no TeX left in its text)."""
+    import pypdf
+
+    from devrl.pdf import print_page, single_page
+
+    book = built_book.parent.parent  # the folder the built book came from
+    formulas = print_page(single_page(book), tmp_path / "book.pdf")
+    text = "".join(page.extract_text() for page in pypdf.PdfReader(tmp_path / "book.pdf").pages)
+    for chapter in available_chapters():
+        assert CHAPTERS[chapter].title in " ".join(text.split()), chapter
+    assert "Which of the thesis" in text and "Provenance" in text
+    assert formulas > 20 and not RAW_MATH.search(text)

@@ -159,3 +159,27 @@ def test_a_killed_batch_resumes_from_its_checkpoint_bit_for_bit(package, batched
                 train(specs, None, path)
         assert path.exists()
         _assert_equal(train(specs, None, path), batched[package], specs)
+
+
+@pytest.fixture(scope="module")  # module scope: it skips before ``batched`` trains
+def cuda():
+    import torch
+
+    if not torch.cuda.is_available():
+        pytest.skip(f"no CUDA device here (torch {torch.__version__}, "
+                    f"torch.cuda.is_available() is False): the GPU path runs where one is")
+
+
+@pytest.mark.parametrize("package", [c.package for c in CHAPTERS.values()
+                                     if c.experiment.DEVICE is None])
+def test_a_batch_runs_unchanged_on_cuda(package, cuda, batched):
+    """The batched programs on a GPU (``DEVRL_DEVICE=cuda``) give every curve of the
+    CPU's batch, of the same shape and type, none infinite. (Not the same numbers:
+    the GPU's kernels round otherwise, and learning amplifies it.)"""
+    specs = _specs(package)
+    on_gpu = CHAPTERS[chapter_of(package)].experiment.train(specs, "cuda")
+    for (_, run), gpu, cpu in zip(specs, on_gpu, batched[package], strict=True):
+        assert gpu.keys() == cpu.keys()
+        for name in cpu:
+            assert gpu[name].shape == cpu[name].shape and gpu[name].dtype == cpu[name].dtype
+            assert not np.isinf(np.asarray(gpu[name], dtype=float)).any(), (run, name)

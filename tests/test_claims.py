@@ -220,7 +220,8 @@ def test_the_interpretation_follows_the_claims():
     summary, details = interpretation([holds, fails])
     assert summary == ("Of the thesis' 2 statements about Figure 2.3 tested at profile paper, "
                        "1 holds and 1 does not hold.")
-    assert details == ["“ν = 10 is best”: does not hold; Δ reward = -1,234, 95% CI [-2,000, "
+    # bounds with thousands separators are split by "; ", never a comma
+    assert details == ["“ν = 10 is best”: does not hold; Δ reward = -1,234, 95% CI [-2,000; "
                        "-500] (n = 30; paired t over 30 trials)."]
     untestable = Claim(2, "2.3", "ν = 10 is best", "Δ", nan, nan, nan, "not testable at this profile",
                        "smoke", 0, "needs runs of 800 steps")
