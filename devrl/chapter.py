@@ -20,7 +20,7 @@ from devrl import animation, chapters, plotting
 from devrl.claims import Claim, read_claims, with_analyses, write_claims
 from devrl.profiles import Profile, check_chapter, resolve_profile
 from devrl.provenance import REPO_ROOT, stable_hash
-from devrl.reporting import claims_table, interpretation, multiplicity
+from devrl.reporting import claims_table, interpretation, multiplicity, page_headline
 from devrl.status import duration
 from devrl.store import ResultStore
 from devrl.validation import check_str
@@ -112,6 +112,15 @@ class Chapter:
                 if path.name != self.claims_path.name:
                     others += read_claims(path)
         return Markdown(multiplicity(self.claims, others))
+
+    def headline(self):
+        """The page's answer before its figures (:func:`devrl.reporting.page_headline`),
+        from this chapter's claims as its last regeneration wrote them: the
+        regeneration rewrites it from the claims it has just computed."""
+        from IPython.display import Markdown
+
+        path = self.claims_path
+        return Markdown(page_headline(read_claims(path) if path and path.exists() else []))
 
     def add_analyses(self, sensitivity: list[dict]) -> None:
         """Record, among each claim's alternatives, the rows of the page's

@@ -80,29 +80,40 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
     return len(failed)
 
 
-def write_multiplicity(notebooks: dict[int, Path], claims_dir: Path) -> None:
-    """Rewrite each page's "many claims at once" output (the cell ``multiplicity``)
-    from every chapter's claims as they now are: a page executed before the
-    other chapters could only see their previous claims, and a second
-    regeneration must rewrite nothing."""
+#: The cells whose outputs a regeneration rewrites from every chapter's final claims.
+HEADLINE_SOURCE = "chapter.headline()"
+
+
+def _set_markdown(cell, text: str) -> None:
     import nbformat
 
-    from devrl.reporting import multiplicity
+    cell.outputs = [nbformat.v4.new_output(
+        "execute_result", data={"text/markdown": text,
+                                "text/plain": "<IPython.core.display.Markdown object>"},
+        execution_count=cell.execution_count)]
+
+
+def write_multiplicity(notebooks: dict[int, Path], claims_dir: Path) -> None:
+    """Rewrite each page's headline (the cell ``chapter.headline()``) and its "many
+    claims at once" output (the cell ``multiplicity``) from every chapter's
+    claims as they now are: a page executed before the other chapters (or before
+    its own claims were final) could only see their previous claims, and a
+    second regeneration must rewrite nothing."""
+    import nbformat
+
+    from devrl.reporting import multiplicity, page_headline
 
     claims = {int(p.stem[2:]): read_claims(p) for p in sorted(claims_dir.glob("ch*.json"))}
     for chapter, path in notebooks.items():
         if chapter not in claims:
             continue
         notebook = nbformat.read(path, as_version=4)
-        cells = [c for c in notebook.cells if c.get("id") == "multiplicity"]
-        if not cells:
-            continue
         others = [c for ch, found in claims.items() if ch != chapter for c in found]
-        text = multiplicity(claims[chapter], others)
-        cells[0].outputs = [nbformat.v4.new_output(
-            "execute_result", data={"text/markdown": text,
-                                    "text/plain": "<IPython.core.display.Markdown object>"},
-            execution_count=cells[0].execution_count)]
+        for cell in notebook.cells:
+            if cell.get("id") == "multiplicity":
+                _set_markdown(cell, multiplicity(claims[chapter], others))
+            elif cell.cell_type == "code" and cell.source.strip() == HEADLINE_SOURCE:
+                _set_markdown(cell, page_headline(claims[chapter]))
         nbformat.write(notebook, path)
 
 

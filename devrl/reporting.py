@@ -6,11 +6,13 @@ and which verdicts testing the book's many claims at once leaves undecided
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Iterable
 
 import numpy as np
 import pandas as pd
 
+from devrl.chapters import CHAPTERS
 from devrl.claims import (
     ADJUSTMENTS,
     FAILS,
@@ -20,6 +22,7 @@ from devrl.claims import (
     VERDICTS,
     Claim,
     adjusted_verdicts,
+    runs_to_decide,
 )
 
 
@@ -282,3 +285,46 @@ def robustness_text(c: Claim) -> str:
     if c.robustness == "robust":
         return f"robust (the same under all {k} analyses)"
     return f"fragile: {_join(c.flips)}"
+
+
+def headline(claims: list[Claim]) -> str:
+    """One chapter's answer in a few sentences: how many claims hold, which are
+    refuted, how many stay open and whether more runs could decide them, and how
+    many decided verdicts another reasonable analysis overturns."""
+    counts = Counter(c.verdict for c in claims)
+    chapter, profile = claims[0].chapter, claims[0].profile
+    title = CHAPTERS[chapter].title if chapter in CHAPTERS else ""
+    parts = [f"**Chapter {chapter}** ({title}, at `{profile}`): {counts[VERDICTS[0]]} of "
+             f"{len(claims)} claims hold"]
+    refuted = [c for c in claims if c.verdict == VERDICTS[1]]
+    parts.append("none is refuted" if not refuted else
+                 f"{len(refuted)} {'does' if len(refuted) == 1 else 'do'} not "
+                 f"({'; '.join(quoted(c) for c in refuted)})")
+    open_ = [c for c in claims if c.verdict == VERDICTS[2]]
+    if open_:
+        decidable = sum(np.isfinite(runs_to_decide(c)) for c in open_)
+        parts.append(f"{len(open_)} {'is' if len(open_) == 1 else 'are'} inconclusive ("
+                     f"{decidable} of them decidable with more runs at the observed effect)")
+    if counts[VERDICTS[3]]:
+        parts.append(f"{counts[VERDICTS[3]]} not testable at this profile")
+    fragile = sum(c.robustness == "fragile" and c.verdict in VERDICTS[:2] for c in claims)
+    text = ", ".join(parts[:-1]) + " and " + parts[-1] + "."
+    if fragile:
+        text += (f" {fragile} decided verdict{'s' if fragile != 1 else ''} "
+                 f"{'change' if fragile != 1 else 'changes'} under another reasonable analysis "
+                 "(column *robustness*).")
+    return text
+
+
+def page_headline(claims: list[Claim]) -> str:
+    """A chapter page's answer before its figures: the chapter's :func:`headline`,
+    then each claim that does not hold and each decided verdict another analysis
+    overturns, with its value and what overturns it."""
+    if not claims:
+        return "*The headline is written once this chapter's claims are (a regeneration).*"
+    lines = [f"**In one minute.** {headline(claims)}", ""]
+    for c in claims:
+        if c.verdict == FAILS or (c.robustness == "fragile" and c.verdict == HOLDS):
+            flips = f"; {'; '.join(c.flips)}" if c.flips else ""
+            lines.append(f"- {quoted(c)}: {c.verdict}, {c.statistic} = {interval_text(c)}{flips}.")
+    return "\n".join(lines).rstrip() + "\n"

@@ -32,7 +32,7 @@ from devrl.claims import (
     runs_to_decide,
 )
 from devrl.files import atomic_write
-from devrl.reporting import interval_text, quoted, robustness_text
+from devrl.reporting import headline, interval_text, robustness_text
 from devrl.status import duration
 
 _FIGURE_HEADING = re.compile(r"^#{2,3} (.+\(Figures? (\d\.\d)[^)]*\))\s*$", re.MULTILINE)
@@ -133,35 +133,6 @@ BADGES = {"holds": "holds", "does not hold": "fails", "inconclusive": "inconclus
 def badge(verdict: str) -> str:
     """A verdict as the scorecard shows it: its word in a labelled badge."""
     return f'<span class="verdict verdict-{BADGES[verdict]}">{verdict}</span>'
-
-
-def headline(claims: list[Claim]) -> str:
-    """One chapter's answer in a few sentences: how many claims hold, which are
-    refuted, how many stay open and whether more runs could decide them, and how
-    many decided verdicts another reasonable analysis overturns."""
-    counts = Counter(c.verdict for c in claims)
-    chapter, profile = claims[0].chapter, claims[0].profile
-    title = CHAPTERS[chapter].title if chapter in CHAPTERS else ""
-    parts = [f"**Chapter {chapter}** ({title}, at `{profile}`): {counts[VERDICTS[0]]} of "
-             f"{len(claims)} claims hold"]
-    refuted = [c for c in claims if c.verdict == VERDICTS[1]]
-    parts.append("none is refuted" if not refuted else
-                 f"{len(refuted)} {'does' if len(refuted) == 1 else 'do'} not "
-                 f"({'; '.join(quoted(c) for c in refuted)})")
-    open_ = [c for c in claims if c.verdict == VERDICTS[2]]
-    if open_:
-        decidable = sum(np.isfinite(runs_to_decide(c)) for c in open_)
-        parts.append(f"{len(open_)} {'is' if len(open_) == 1 else 'are'} inconclusive ("
-                     f"{decidable} of them decidable with more runs at the observed effect)")
-    if counts[VERDICTS[3]]:
-        parts.append(f"{counts[VERDICTS[3]]} not testable at this profile")
-    fragile = sum(c.robustness == "fragile" and c.verdict in VERDICTS[:2] for c in claims)
-    text = ", ".join(parts[:-1]) + " and " + parts[-1] + "."
-    if fragile:
-        text += (f" {fragile} decided verdict{'s' if fragile != 1 else ''} "
-                 f"{'change' if fragile != 1 else 'changes'} under another reasonable analysis "
-                 "(column *robustness*).")
-    return text
 
 
 def _table(claims: list[Claim], page: Path, other: list[Claim],

@@ -400,3 +400,17 @@ def test_the_pdf_holds_every_chapter_with_its_formulas_typeset(built_book, tmp_p
         assert CHAPTERS[chapter].title in " ".join(text.split()), chapter
     assert "Which of the thesis" in text and "Provenance" in text
     assert formulas > 20 and not RAW_MATH.search(text)
+
+
+def test_each_page_opens_with_the_headline_of_its_final_claims(regenerated):
+    from devrl.claims import read_claims
+    from devrl.reporting import page_headline
+
+    for chapter in available_chapters():
+        notebook = nbformat.read(regenerated / CHAPTERS[chapter].notebook, as_version=4)
+        code = [c for c in notebook.cells if c.cell_type == "code"]
+        cell = next(c for c in code if c.source.strip() == "chapter.headline()")
+        assert code.index(cell) <= 3, "the headline comes before the figures"
+        claims = read_claims(regenerated / "claims" / f"ch{chapter}.json")
+        assert cell.outputs[0]["data"]["text/markdown"] == page_headline(claims)
+        assert page_headline(claims).startswith("**In one minute.**")

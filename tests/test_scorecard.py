@@ -117,3 +117,25 @@ def test_an_interval_with_thousands_is_written_unambiguously():
     claim = Claim.test(chapter=2, figure="2.7", thesis="x", statistic="s", value=-470.0,
                        ci=(-1549.0, 609.0), direction="greater", profile="paper", n=30)
     assert interval_text(claim) == "-470 [-1,549; 609]"
+
+
+def test_a_page_opens_with_its_headline_and_the_verdicts_that_do_not_stand():
+    from dataclasses import replace
+
+    from devrl.reporting import page_headline
+
+    kwargs = dict(chapter=3, figure="3.3", statistic="a − b", direction="greater",
+                  profile="paper", n=10)
+    holds = Claim.test(thesis="a > b", value=0.2, ci=(0.1, 0.3), **kwargs)
+    fragile = replace(holds, thesis="e > f", alternatives=(
+        {"analysis": "interval: sign test", "value": 0.2, "ci_low": -0.1, "ci_high": 0.4,
+         "verdict": "inconclusive"},))
+    refuted = Claim.test(thesis="c > d", value=-0.2, ci=(-0.3, -0.1), **kwargs)
+    text = page_headline([holds, fragile, refuted])
+    assert text.startswith("**In one minute.** **Chapter 3** (Accuracy-based curriculum "
+                           "learning (ABCL), at `paper`): 2 of 3 claims hold")
+    assert text.splitlines()[2:] == [
+        "- Figure 3.3, “e > f”: holds, a − b = 0.200 [0.100, 0.300]; “inconclusive” under "
+        "interval: sign test.",
+        "- Figure 3.3, “c > d”: does not hold, a − b = -0.200 [-0.300, -0.100]."]
+    assert "The headline is written once" in page_headline([])
