@@ -20,3 +20,14 @@ def test_compute_time_is_a_lower_bound_once_a_run_was_resumed():
     assert compute_label([fresh, fresh]) == "2.0 h"
     assert compute_label([fresh, resumed, resumed]) == (
         "≥ 2.0 h (2 resumed: their last process only)")
+
+
+def test_a_chapter_stored_at_another_profile_is_listed_there_too(tmp_path):
+    from devrl.appendix import _listed_profiles
+    from devrl.provenance import REPO_ROOT
+    from devrl.store import ResultStore
+
+    # the committed store holds Chapter 3's small runs (the scorecard's comparison)
+    assert _listed_profiles({3: "paper", 2: "paper"}, ResultStore(REPO_ROOT / "results")) == [
+        (2, "paper"), (3, "paper"), (3, "small")]
+    assert _listed_profiles({3: "paper"}, ResultStore(tmp_path)) == [(3, "paper")]
