@@ -414,3 +414,26 @@ def test_each_page_opens_with_the_headline_of_its_final_claims(regenerated):
         claims = read_claims(regenerated / "claims" / f"ch{chapter}.json")
         assert cell.outputs[0]["data"]["text/markdown"] == page_headline(claims)
         assert page_headline(claims).startswith("**In one minute.**")
+
+
+def test_the_scorecards_claims_sort_by_a_column_and_filter_by_text(served_book, browser):
+    browser.get(f"{served_book}/book/scorecard.html")
+    WebDriverWait(browser, 30).until(lambda d: d.execute_script(
+        "return document.querySelectorAll('input.devrl-filter').length > 0"))
+    table = ("const input = document.querySelector('input.devrl-filter');"
+             "const table = input.nextElementSibling.matches('table') ? input.nextElementSibling"
+             " : input.nextElementSibling.querySelector('table');")
+    column = table + ("const col = Array.from(table.tHead.rows[table.tHead.rows.length - 1]"
+                      ".cells).findIndex(th => th.textContent.trim() === 'verdict');")
+    visible = "Array.from(table.tBodies[0].rows).filter(r => !r.hidden)"
+    verdicts = browser.execute_script(
+        column + "table.tHead.rows[table.tHead.rows.length - 1].cells[col].click();"
+        f"return {visible}.map(r => r.cells[col].textContent.trim());")
+    assert verdicts == sorted(verdicts) and len(set(verdicts)) > 1
+    claims = browser.execute_script(table + f"return {visible}.map(r => r.cells[1].textContent);")
+    phrase = claims[-1].strip()
+    shown = browser.execute_script(
+        table + "input.value = arguments[0]; input.dispatchEvent(new Event('input'));"
+        f"return {visible}.map(r => r.textContent);", phrase)
+    assert shown and all(all(w in row.lower() for w in phrase.lower().split()) for row in shown)
+    assert len(shown) < len(claims)
