@@ -6,3 +6,4 @@ chapters:
   - file: notebooks/ch3_abcl
   - file: notebooks/ch4_clic
   - file: book/provenance
+  - file: book/glossary

@@ -20,7 +20,13 @@ from devrl import animation, chapters, plotting
 from devrl.claims import Claim, read_claims, with_analyses, write_claims
 from devrl.profiles import Profile, check_chapter, resolve_profile
 from devrl.provenance import REPO_ROOT, stable_hash
-from devrl.reporting import claims_table, interpretation, multiplicity, page_headline
+from devrl.reporting import (
+    claims_table,
+    glossary_link,
+    interpretation,
+    multiplicity,
+    page_headline,
+)
 from devrl.status import duration
 from devrl.store import ResultStore
 from devrl.validation import check_str
@@ -152,7 +158,10 @@ class ClaimsView:
     their table."""
 
     def __init__(self, claims: list[Claim]):
-        self.claims, self.table = claims, Table(claims_table(claims))
+        # a page lies in notebooks/, the glossary in book/
+        verdict = functools.partial(glossary_link, href_to_book="../book/")
+        self.claims = claims
+        self.table = Table(claims_table(claims), formatters={"verdict": verdict})
 
     def _repr_html_(self) -> str:
         summary, details = interpretation(self.claims)
@@ -234,13 +243,17 @@ class Table:
     same at every execution (pandas' Styler gives each table a random id and its
     plain form is its memory address)."""
 
-    def __init__(self, frame: pd.DataFrame, precision: int | None = None):
-        self.frame, self.precision = frame, precision
+    def __init__(self, frame: pd.DataFrame, precision: int | None = None,
+                 formatters: dict | None = None):
+        """``formatters``: a column's cells as HTML (e.g. a link), in the book only."""
+        self.frame, self.precision, self.formatters = frame, precision, formatters or {}
 
     def _repr_html_(self) -> str:
         styler = self.frame.style.hide(axis="index").set_uuid(stable_hash(self.frame.to_json()))
         if self.precision is not None:
             styler = styler.format(precision=self.precision)
+        if self.formatters:
+            styler = styler.format(self.formatters, subset=list(self.formatters))
         return styler.to_html()
 
     def __repr__(self) -> str:

@@ -41,6 +41,15 @@ def band_plot(ax, steps, runs, label: str, center: str = "median", color=None,
     return line
 
 
+def stack_plot(ax, x, layers, labels, **style):
+    """``ax.stackplot`` of ``layers`` (layers × steps), each layer keeping its own
+    values (not the stacked sums) for :func:`figure_data`."""
+    polygons = ax.stackplot(x, layers, labels=labels, **style)
+    for polygon, y in zip(polygons, layers):
+        polygon.layer = (np.asarray(x), np.asarray(y))
+    return polygons
+
+
 def save_figure(fig, directory: str | Path, chapter: int, number) -> list[Path]:
     """Save ``fig`` as ``fig<chapter>_<number>.{png,svg}`` in ``directory``, and
     what it plots (:func:`figure_data`) as ``fig<chapter>_<number>.csv``."""
@@ -62,8 +71,9 @@ def _panels(fig):
 
 def figure_data(fig) -> pd.DataFrame:
     """Every value a figure plots, one row per point: its panel, series, x and y;
-    a curve drawn by :func:`band_plot` also has its band; a scatter point its
-    marker size. Reference lines (drawn in axes coordinates) are left out."""
+    a curve drawn by :func:`band_plot` also has its band; a layer of
+    :func:`stack_plot` its own value; a scatter point its marker size. Reference
+    lines (drawn in axes coordinates) are left out."""
     rows = []
     for ax, panel in _panels(fig):
         common = {"panel": panel, "x_label": ax.get_xlabel(), "y_label": ax.get_ylabel()}
@@ -75,8 +85,11 @@ def figure_data(fig) -> pd.DataFrame:
             series = label if not label.startswith("_") else f"line {k + 1}"
             rows += [{**common, "series": series, "x": a, "y": b, "band_low": lo,
                       "band_high": hi} for a, b, lo, hi in zip(x, y, low, high)]
+        for layer in (c for c in ax.collections if hasattr(c, "layer")):
+            rows += [{**common, "series": layer.get_label(), "x": a, "y": b}
+                     for a, b in zip(*(np.asarray(v, float) for v in layer.layer))]
         for k, points in enumerate(c for c in ax.collections if hasattr(c, "get_offsets")
-                                   and hasattr(c, "get_sizes") and len(c.get_sizes())):
+                                   and not hasattr(c, "layer") and len(c.get_sizes())):
             sizes = np.broadcast_to(points.get_sizes(), (len(points.get_offsets()),))
             label = points.get_label()
             series = label if not label.startswith("_") else f"points {k + 1}"

@@ -6,6 +6,7 @@ and which verdicts testing the book's many claims at once leaves undecided
 
 from __future__ import annotations
 
+import re
 from collections import Counter
 from collections.abc import Iterable
 
@@ -55,6 +56,28 @@ def bracket(low: str, high: str) -> str:
     """An interval's formatted bounds, written unambiguously: ``[0.05, 0.19]``, but
     ``[-1,549; 609]`` when a bound has a thousands separator."""
     return f"[{low}{'; ' if ',' in low + high else ', '}{high}]"
+
+
+def glossary_anchor(term: str) -> str:
+    """The id Sphinx gives ``term`` on the glossary page (``book/glossary.md``)."""
+    return "term-" + re.sub(r"[^A-Za-z0-9]+", "-", term).strip("-")
+
+
+def glossary_link(word: str, href_to_book: str) -> str:
+    """``word`` as an HTML link to its glossary entry; ``href_to_book``: the path from
+    the page to the book's ``book/`` folder (``""`` from a page in it)."""
+    return (f'<a class="devrl-term" href="{href_to_book}glossary.html#'
+            f'{glossary_anchor(word)}">{word}</a>')
+
+
+def _term(label: str) -> str:
+    """A label of the "what reproduces" list as a MyST link to its glossary entry."""
+    return f"{{term}}`{label} <{label.lower()}>`"
+
+
+#: The labels of the "what reproduces" list, each linked to its glossary entry.
+_NOT_REPRODUCED, _UNDECIDED, _ONLY_HERE, _NARROWLY = (_term(label) for label in (
+    "Not reproduced", "Undecided", "Holds only under this page's choices", "Holds narrowly"))
 
 
 def _join(parts: list[str]) -> str:
@@ -198,18 +221,18 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
             reason = "no deviation of the sensitivity table changes this verdict"
         if one_run[id(c)]:
             reason += f"; one run turns it: {one_run[id(c)]}"
-        lines.append(f"- Not reproduced: {quoted(c)}: {c.statistic} = {_numbers(c)[0]}; "
+        lines.append(f"- {_NOT_REPRODUCED}: {quoted(c)}: {c.statistic} = {_numbers(c)[0]}; "
                      f"{reason}.")
     for c in by[INCONCLUSIVE]:
         extra = f"; its verdict is {_join(reversed_[id(c)])}" if reversed_[id(c)] else ""
         if one_run[id(c)]:
             extra += f"; one run keeps it undecided: {one_run[id(c)]}"
-        lines.append(f"- Undecided: {quoted(c)}: {_why_undecided(c)}{extra}.")
+        lines.append(f"- {_UNDECIDED}: {quoted(c)}: {_why_undecided(c)}{extra}.")
     for c in by[NOT_TESTABLE]:
         lines.append(f"- Not testable: {quoted(c)}: {c.note}.")
     fragile = [c for c in by[HOLDS] if reversed_[id(c)]]
     for c in fragile:
-        lines.append(f"- Holds only under this page's choices: {quoted(c)}: its verdict is "
+        lines.append(f"- {_ONLY_HERE}: {quoted(c)}: its verdict is "
                      f"{_join(reversed_[id(c)])}.")
     unconfirmed = [c for c in by[HOLDS] + by[FAILS] if weakened[id(c)] and not reversed_[id(c)]]
     for c in unconfirmed:
@@ -218,7 +241,7 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
                          f"{_join(weakened[id(c)])}.")
     for c in by[HOLDS]:
         if one_run[id(c)]:
-            lines.append(f"- Holds narrowly: {quoted(c)}: {one_run[id(c)]}.")
+            lines.append(f"- {_NARROWLY}: {quoted(c)}: {one_run[id(c)]}.")
     if len(lines) == 2:
         lines.append("- Every claim tested here holds.")
     reasons = [

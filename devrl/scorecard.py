@@ -32,7 +32,7 @@ from devrl.claims import (
     runs_to_decide,
 )
 from devrl.files import atomic_write
-from devrl.reporting import headline, interval_text, robustness_text
+from devrl.reporting import glossary_anchor, headline, interval_text, robustness_text
 from devrl.status import duration
 
 _FIGURE_HEADING = re.compile(r"^#{2,3} (.+\(Figures? (\d\.\d)[^)]*\))\s*$", re.MULTILINE)
@@ -131,8 +131,10 @@ BADGES = {"holds": "holds", "does not hold": "fails", "inconclusive": "inconclus
 
 
 def badge(verdict: str) -> str:
-    """A verdict as the scorecard shows it: its word in a labelled badge."""
-    return f'<span class="verdict verdict-{BADGES[verdict]}">{verdict}</span>'
+    """A verdict as the scorecard shows it: its word in a labelled badge, linked to
+    its glossary entry."""
+    return (f'<a class="devrl-term" href="glossary.html#{glossary_anchor(verdict)}">'
+            f'<span class="verdict verdict-{BADGES[verdict]}">{verdict}</span></a>')
 
 
 def _table(claims: list[Claim], page: Path, other: list[Claim],
@@ -174,12 +176,15 @@ def scorecard(claims: list[Claim], notebooks: dict[int, Path],
              "and the data behind each). Generated from `claims.json` by "
              "`python -m devrl regenerate`.", "", "## In one minute", ""]
     lines += [f"- {headline([c for c in claims if c.chapter == ch])}" for ch in chapters]
-    lines += ["", "The verdicts: *holds*, the claim's whole 95% interval lies on the side the "
-              "thesis claims; *does not hold*, on the other side; *inconclusive*, it straddles "
-              "the boundary; *not testable at this profile*, the runs end before the thesis' "
-              "time point. *Robust*: the same verdict under every other reasonable analysis "
-              "of the claim; *fragile*: another analysis gives another verdict; *one analysis*: "
-              "none other is declared.", "", "## Counts", "",
+    lines += ["", "The verdicts: {term}`holds`, the claim's whole 95% interval lies on the side "
+              "the thesis claims; {term}`does not hold`, on the other side; {term}`inconclusive`, "
+              "it straddles the boundary; {term}`not testable at this profile`, the runs end "
+              "before the thesis' time point. {term}`Robust <robust>`: the same verdict under "
+              "every other reasonable analysis of the claim; {term}`fragile`: another analysis "
+              "gives another verdict; {term}`one analysis`: none other is declared; "
+              "{term}`Holm` and {term}`BH`: the verdicts adjusted for the book's many tests; "
+              "{term}`to decide`: the runs that would decide an open claim (all in the "
+              "{doc}`glossary`).", "", "## Counts", "",
              "| chapter | " + " | ".join(VERDICTS) + " | claims |",
              "|---|" + "---|" * (len(VERDICTS) + 1)]
     for ch in chapters:

@@ -437,3 +437,27 @@ def test_the_scorecards_claims_sort_by_a_column_and_filter_by_text(served_book, 
         f"return {visible}.map(r => r.textContent);", phrase)
     assert shown and all(all(w in row.lower() for w in phrase.lower().split()) for row in shown)
     assert len(shown) < len(claims)
+
+
+def test_every_verdict_word_links_to_its_glossary_entry(served_book, browser):
+    """The scorecard's badges and the chapters' verdict cells link to the glossary,
+    and the glossary defines every term they link to."""
+    links = set()
+    pages = ["book/scorecard.html"] + [f"notebooks/{Path(CHAPTERS[c].notebook).stem}.html"
+                                       for c in available_chapters()]
+    for page in pages:
+        browser.get(f"{served_book}/{page}")
+        unlinked = browser.execute_script(
+            "return Array.from(document.querySelectorAll('span.verdict'))"
+            ".filter(s => !s.closest('a.devrl-term')).length")
+        assert unlinked == 0, page
+        hrefs = browser.execute_script(
+            "return Array.from(document.querySelectorAll('a.devrl-term, a.reference[href*=\"glossary\"]'))"
+            ".map(a => a.href);")
+        assert hrefs, page
+        links |= {href.split("#", 1)[1] for href in hrefs if "#" in href}
+    browser.get(f"{served_book}/book/glossary.html")
+    defined = set(browser.execute_script(
+        "return Array.from(document.querySelectorAll('dt[id]')).map(d => d.id);"))
+    assert {f"term-{v.replace(' ', '-')}" for v in VERDICTS} <= links
+    assert links <= defined, links - defined

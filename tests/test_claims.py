@@ -4,6 +4,10 @@ import pytest
 from devrl.claims import FAILS, HOLDS, INCONCLUSIVE, Claim, read_claims, verdict, write_claims
 from devrl.reporting import claims_table
 
+#: The "what reproduces" labels, each a MyST link to its glossary entry.
+NOT_REPRODUCED, UNDECIDED, ONLY_HERE, NARROWLY = (f"{{term}}`{label} <{label.lower()}>`" for label in (
+    "Not reproduced", "Undecided", "Holds only under this page's choices", "Holds narrowly"))
+
 
 @pytest.mark.parametrize("low, high, expected", [
     (0.1, 0.5, HOLDS), (-0.1, 0.5, INCONCLUSIVE), (-0.5, -0.1, FAILS), (-0.5, 0.0, FAILS)])
@@ -248,26 +252,26 @@ def test_the_reproduction_paragraph_gives_each_unreproduced_claim_its_reason_fro
     lines = text.splitlines()
     assert lines[0].endswith("1 holds, 1 does not hold, 2 are inconclusive and 1 is not "
                              "testable at this profile.")
-    assert ("- Not reproduced: Figure 4.5, “O1 and O6 equally”: share = 0.850; no deviation of "
+    assert (f"- {NOT_REPRODUCED}: Figure 4.5, “O1 and O6 equally”: share = 0.850; no deviation of "
             "the sensitivity table changes this verdict.") in lines
-    assert ("- Undecided: Figure 4.2A, “all > O1–O3”: Δ C = 0.001, 95% CI [-0.012, 0.015] on "
+    assert (f"- {UNDECIDED}: Figure 4.2A, “all > O1–O3”: Δ C = 0.001, 95% CI [-0.012, 0.015] on "
             "n = 10 crosses the claim's boundary.") in lines
-    assert "- Undecided: Figure 4.2A, “then explores”: no calibrated interval at n = 1." in lines
+    assert f"- {UNDECIDED}: Figure 4.2A, “then explores”: no calibrated interval at n = 1." in lines
     assert "- Not testable: Figure 4.7, “at 400K”: needs runs of 420,000 steps." in lines
-    assert ("- Holds only under this page's choices: Figure 4.4, “CLIC beats CLIC-RND”: its "
+    assert (f"- {ONLY_HERE}: Figure 4.4, “CLIC beats CLIC-RND”: its "
             "verdict is “does not hold” under early_lp = 'zero'.") in lines
     assert lines[-1] == ("Likely reasons, from the data: of these claims, 1 undecided have "
                          "intervals that more runs would narrow; 1 need runs longer than this "
                          "profile's; 1 that hold depend on a deviation's default.")
     # the same failure, moved by a deviation, is explained by it
     moved = [dict(flips[1], **{"other value": HOLDS})]
-    assert ("- Not reproduced: Figure 4.5, “O1 and O6 equally”: share = 0.850; its verdict is "
+    assert (f"- {NOT_REPRODUCED}: Figure 4.5, “O1 and O6 equally”: share = 0.850; its verdict is "
             "“holds” under reward = 'code' (sensitivity table): a deviation is the likely "
             "reason.") in reproduction([fails], moved).splitlines()
     # left undecided on the sensitivity runs: reported, not taken as the reason
     weakened = [dict(flips[1], **{"other value": INCONCLUSIVE})]
     lines = reproduction([fails], weakened).splitlines()
-    assert ("- Not reproduced: Figure 4.5, “O1 and O6 equally”: share = 0.850; it is "
+    assert (f"- {NOT_REPRODUCED}: Figure 4.5, “O1 and O6 equally”: share = 0.850; it is "
             "“inconclusive” under reward = 'code' on n = 5 (sensitivity table), which neither "
             "confirms nor reverses it.") in lines
     assert lines[-1] == ("Likely reasons, from the data: of these claims, 1 decided are "
@@ -311,10 +315,10 @@ def test_the_reproduction_paragraph_says_which_verdicts_one_run_turns():
     influence += [{"figure": "4.3", "claim": "CLIC-RND first", "verdict": HOLDS, "unit": "seed",
                    "run": i, "without": INCONCLUSIVE} for i in (0, 1, 4, 9)]
     lines = reproduction([fails, holds], [], influence).splitlines()
-    assert ("- Not reproduced: Figure 3.3, “a beats b”: a − b = -0.50; no deviation of the "
+    assert (f"- {NOT_REPRODUCED}: Figure 3.3, “a beats b”: a − b = -0.50; no deviation of the "
             "sensitivity table changes this verdict; one run turns it: without run 3 it is "
             "“inconclusive”.") in lines
-    assert ("- Holds narrowly: Figure 4.3, “CLIC-RND first”: without any one of 4 of its 10 "
+    assert (f"- {NARROWLY}: Figure 4.3, “CLIC-RND first”: without any one of 4 of its 10 "
             "seeds it is “inconclusive”.") in lines
     assert lines[-1] == ("Likely reasons, from the data: of these claims, 2 decided turn on a "
                          "single run.")
@@ -334,7 +338,7 @@ def test_single_run_influence_also_finds_the_run_that_keeps_a_verdict_undecided(
     assert influence == [{"figure": "3.3", "claim": "a beats b", "verdict": INCONCLUSIVE,
                           "unit": "run", "run": 3, "without": HOLDS}]
     lines = reproduction([claim], [], influence).splitlines()
-    assert any(line.startswith("- Undecided: Figure 3.3, “a beats b”") and
+    assert any(line.startswith(f"- {UNDECIDED}: Figure 3.3, “a beats b”") and
                line.endswith("; one run keeps it undecided: without run 3 it is “holds”.")
                for line in lines), lines
     assert "1 undecided are decided without a single run" in lines[-1]

@@ -7,7 +7,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from devrl.chapter import figure_markdown  # noqa: E402
-from devrl.plotting import alt_text, band_plot, figure_data, save_figure  # noqa: E402
+from devrl.plotting import alt_text, band_plot, figure_data, save_figure, stack_plot  # noqa: E402
 
 
 def _figure():
@@ -29,6 +29,14 @@ def test_figure_data_lists_each_plotted_point_with_its_band():
     points = data[data.panel == "panel 2"]
     assert points[["x", "y", "marker_size"]].values.tolist() == [[1, 0.25, 30], [2, 0.75, 60]]
     assert len(data) == 4  # the reference line is left out
+
+
+def test_a_stacked_layer_is_listed_with_its_own_values_not_the_stacked_sums():
+    fig, ax = plt.subplots()
+    stack_plot(ax, [1, 2], np.array([[0.25, 0.5], [0.75, 0.5]]), ["A", "B"])
+    data = figure_data(fig)
+    assert data[data.series == "B"].y.tolist() == [0.75, 0.5]
+    assert alt_text(fig, "Figure 9.8").endswith("A ends at 0.5 (x = 2); B ends at 0.5 (x = 2).")
 
 
 def test_alt_text_says_what_is_plotted_and_where_it_ends():

@@ -49,13 +49,15 @@ def test_a_comparison_shows_the_other_profiles_verdicts_and_counts_the_changes(t
     assert "| 4 | 2 | 0 | 1 | 0 | 3 |" in page and "| 4 at small | 1 | 1 | 0 | 1 | 3 |" in page
     assert "| **all** | 2 | 0 | 1 | 0 | 3 |" in page  # the book's claims only
     assert "2 of 3 verdicts differ, 1 of them because the claim was not testable" in page
-    holds = '<span class="verdict verdict-holds">holds</span>'
+    holds = ('<a class="devrl-term" href="glossary.html#term-holds">'  # the glossary's entry
+             '<span class="verdict verdict-holds">holds</span></a>')
     assert f"4.2A</a> | claim of 4.2A | {holds} | — | one analysis | — | — | — |  | holds |" in page
     assert (f"4.2B</a> | claim of 4.2B | {holds} | — | one analysis | — | — | — |  | **not testable "
             "at this profile** |") in page
     # a claim the other profile lacks is shown as such and not counted as a change
     page = scorecard(claims, notebooks, {4: small[:2]})
-    assert ('4.2C</a> | claim of 4.2C | <span class="verdict verdict-inconclusive">inconclusive</span> '
+    assert ('4.2C</a> | claim of 4.2C | <a class="devrl-term" href="glossary.html#term-inconclusive">'
+            '<span class="verdict verdict-inconclusive">inconclusive</span></a> '
             "| — | one analysis | — | inconclusive | inconclusive |  | — |") in page
     assert "1 of 3 verdicts differ" in page
     assert "at small" not in scorecard(claims, notebooks)

@@ -20,7 +20,7 @@ from devrl.gaze.analysis import (
 )
 from devrl.gaze.experiments import FIGURES, parse_name
 from devrl.gaze.planning import TERMS
-from devrl.plotting import band_plot
+from devrl.plotting import band_plot, stack_plot
 
 TERM_LABELS = {"reward": "environment reward $r_{pred}$", "novelty": "novelty $\\nu N$",
                "gaze": "gaze following $\\mu J$"}
@@ -85,8 +85,8 @@ def figure_2_5(results) -> plt.Figure:
     for ax, name in zip(axes, names):
         runs = results[name]
         shares = term_shares(runs).mean(0)
-        ax.stackplot(np.arange(1, len(shares) + 1), shares.T, labels=[TERM_LABELS[t] for t in TERMS],
-                     alpha=0.8)
+        stack_plot(ax, np.arange(1, len(shares) + 1), shares.T,
+                   [TERM_LABELS[t] for t in TERMS], alpha=0.8)
         title = f"{_label(name, 'mu', 'nu')}: {discovered(runs).sum()} of {len(runs)} found the task"
         ax.set(title=title, xlabel="step", ylim=(0, 1))
     axes[0].set_ylabel("share of the chosen action's Q")
