@@ -420,9 +420,14 @@ def test_the_scorecards_claims_sort_by_a_column_and_filter_by_text(served_book, 
     browser.get(f"{served_book}/book/scorecard.html")
     WebDriverWait(browser, 30).until(lambda d: d.execute_script(
         "return document.querySelectorAll('input.devrl-filter').length > 0"))
-    table = ("const input = document.querySelector('input.devrl-filter');"
-             "const table = input.nextElementSibling.matches('table') ? input.nextElementSibling"
-             " : input.nextElementSibling.querySelector('table');")
+    # the claim table with the most distinct verdicts (at smoke a chapter's may have one)
+    table = ("const pairs = Array.from(document.querySelectorAll('input.devrl-filter')).map(i =>"
+             " [i, i.nextElementSibling.matches('table') ? i.nextElementSibling"
+             " : i.nextElementSibling.querySelector('table')]);"
+             "const distinct = ([, t]) => { const h = Array.from(t.tHead.rows[t.tHead.rows.length - 1]"
+             ".cells).findIndex(th => th.textContent.trim() === 'verdict');"
+             " return new Set(Array.from(t.tBodies[0].rows).map(r => r.cells[h].textContent.trim())).size; };"
+             "const [input, table] = pairs.reduce((a, b) => distinct(b) > distinct(a) ? b : a);")
     column = table + ("const col = Array.from(table.tHead.rows[table.tHead.rows.length - 1]"
                       ".cells).findIndex(th => th.textContent.trim() === 'verdict');")
     visible = "Array.from(table.tBodies[0].rows).filter(r => !r.hidden)"
