@@ -122,76 +122,6 @@ def _chapters(values) -> list[int]:
     return sorted(set(chapters))
 
 
-def fingerprints(experiments: list[str], record: bool) -> int:
-    """Check or record the fingerprints; return 0 when all agree (or were recorded)."""
-    from devrl import fingerprint
-
-    failed = 0
-    for experiment in experiments or fingerprint.EXPERIMENTS:
-        if experiment not in fingerprint.EXPERIMENTS:
-            raise ParameterError(f"experiment={experiment!r} is not allowed; allowed: "
-                                 f"{', '.join(fingerprint.EXPERIMENTS)}")
-    for experiment in experiments or fingerprint.EXPERIMENTS:
-        if record:
-            try:
-                print(fingerprint.record(experiment))
-            except fingerprint.FingerprintMoved as error:
-                print(f"not recorded: {error}", file=sys.stderr)
-                failed += 1
-            continue
-        result = fingerprint.check(experiment)
-        compared = "both blocks" if result.same_platform else "the early block (another platform)"
-        print(f"{experiment}: {'agrees' if result.ok else 'MOVED'} ({compared})")
-        if not result.ok:
-            print(result.message(), file=sys.stderr)
-            failed += 1
-    return failed
-
-
-def decide(args) -> int:
-    """``python -m devrl decide``: plan (and unless ``--dry-run`` compute) the runs
-    that would decide a claim (:mod:`devrl.decide`), then regenerate its chapter."""
-    from devrl import decide as deciding
-    from devrl.store import ResultStore
-
-    store = ResultStore(args.results)
-    claim = deciding.find_claim(args.claim, REPO_ROOT / "claims.json")
-    plan = deciding.plan(claim, args.runs, args.profile, store)
-    print(plan.describe(), flush=True)
-    if args.dry_run:
-        return 0
-    store.check_writable()
-    from devrl.executors import EXECUTOR_ENV, JOBS_ENV, ProcessExecutor
-
-    jobs = ProcessExecutor(args.jobs).jobs  # checked before any compute
-    os.environ.setdefault(EXECUTOR_ENV, "processes")  # the chapter's results() compute there
-    os.environ[JOBS_ENV] = str(jobs)
-    deciding.execute(plan, store)
-    if args.no_regenerate:
-        return 0
-    return 1 if regenerate(plan.profile.name, [claim.chapter], None, args.results) else 0
-
-
-def verify(args) -> int:
-    """``python -m devrl verify``: one line per chapter (:mod:`devrl.verify`); 1 if
-    anything did not hold. An archive (a file) is unpacked into a scratch folder first."""
-    import tempfile
-
-    from devrl import verify as verifying
-    from devrl.archive import unpack
-
-    with tempfile.TemporaryDirectory() as scratch:
-        root = args.checkout.resolve()
-        if root.is_file():
-            root = unpack(root, Path(scratch))
-        if not (root / "claims.json").exists() or not (root / "results").is_dir():
-            raise ParameterError(f"checkout={str(args.checkout)!r}: no claims.json and results/ "
-                                 "there (a devrl checkout's top directory, or its archive)")
-        findings = verifying.verify(root, tuple(args.only or ("store", "claims", "fingerprints")))
-    print("\n".join(verifying.report(findings)))
-    return 0 if findings.ok else 1
-
-
 def _kept(args) -> str:
     """What a stopped or failed command keeps and how to continue, in one line."""
     from devrl.status import survey
@@ -254,11 +184,18 @@ def main(argv=None) -> int:
 def _main(args) -> int:
     try:
         if args.command == "fingerprint":
-            return 1 if fingerprints(args.experiment, args.record) else 0
+            from devrl import fingerprint
+
+            return 1 if fingerprint.main(args.experiment, args.record) else 0
         if args.command == "decide":
-            return decide(args)
+            from devrl import decide
+
+            return decide.main(args.claim, args.runs, args.profile, args.results, args.jobs,
+                               args.dry_run, args.no_regenerate)
         if args.command == "verify":
-            return verify(args)
+            from devrl import verify
+
+            return verify.main(args.checkout, args.only)
         if args.command == "diff":
             from devrl import diff
 

@@ -139,3 +139,30 @@ def decided_results(results: dict, chapter: int, profile: Profile, store: Result
         return results
     names = list(dict.fromkeys(n for f in figures for n in claim_configs(chapter, f)))
     return {**results, **_experiments(chapter).results(profile, store, names=names, runs=runs)}
+
+
+def main(claim_id: str, runs: int | None, profile: str | None, results, jobs: int | None,
+         dry_run: bool, no_regenerate: bool) -> int:
+    """``python -m devrl decide``: plan (and unless ``dry_run`` compute) the runs that
+    would decide a claim, then regenerate its chapter."""
+    import os
+
+    from devrl.executors import EXECUTOR_ENV, JOBS_ENV, ProcessExecutor
+    from devrl.pipeline import regenerate
+    from devrl.provenance import REPO_ROOT
+    from devrl.store import ResultStore
+
+    store = ResultStore(results)
+    claim = find_claim(claim_id, REPO_ROOT / "claims.json")
+    planned = plan(claim, runs, profile, store)
+    print(planned.describe(), flush=True)
+    if dry_run:
+        return 0
+    store.check_writable()
+    workers = ProcessExecutor(jobs).jobs  # checked before any compute
+    os.environ.setdefault(EXECUTOR_ENV, "processes")  # the chapter's results() compute there
+    os.environ[JOBS_ENV] = str(workers)
+    execute(planned, store)
+    if no_regenerate:
+        return 0
+    return 1 if regenerate(planned.profile.name, [claim.chapter], None, results) else 0

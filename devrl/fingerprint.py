@@ -220,3 +220,32 @@ def record(experiment: str) -> str:
                   lambda m: "[" + ", ".join(x.strip() for x in m.group(1).split(",")) + "]", text)
     path(experiment).write_text(text + "\n")
     return f"{experiment}: recorded for numerics version {numerics}"
+
+
+def main(experiments: list[str], recording: bool) -> int:
+    """``python -m devrl fingerprint``: check or record the fingerprints; return the
+    number that did not agree (or could not be recorded)."""
+    import sys
+
+    from devrl.validation import ParameterError
+
+    failed = 0
+    for experiment in experiments or EXPERIMENTS:
+        if experiment not in EXPERIMENTS:
+            raise ParameterError(f"experiment={experiment!r} is not allowed; allowed: "
+                                 f"{', '.join(EXPERIMENTS)}")
+    for experiment in experiments or EXPERIMENTS:
+        if recording:
+            try:
+                print(record(experiment))
+            except FingerprintMoved as error:
+                print(f"not recorded: {error}", file=sys.stderr)
+                failed += 1
+            continue
+        result = check(experiment)
+        compared = "both blocks" if result.same_platform else "the early block (another platform)"
+        print(f"{experiment}: {'agrees' if result.ok else 'MOVED'} ({compared})")
+        if not result.ok:
+            print(result.message(), file=sys.stderr)
+            failed += 1
+    return failed

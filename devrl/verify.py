@@ -177,3 +177,21 @@ def report(findings: Findings) -> list[str]:
         lines.append(f"chapter {number} ({spec.package}): {verdict}: {checked}")
         lines += [f"  {p}" for p in problems]
     return lines
+
+
+def main(checkout: Path, only) -> int:
+    """``python -m devrl verify``: one line per chapter; 1 if anything did not hold.
+    An archive (a file) is unpacked into a scratch folder first."""
+    from devrl.archive import unpack
+    from devrl.validation import ParameterError
+
+    with tempfile.TemporaryDirectory() as scratch:
+        root = checkout.resolve()
+        if root.is_file():
+            root = unpack(root, Path(scratch))
+        if not (root / "claims.json").exists() or not (root / "results").is_dir():
+            raise ParameterError(f"checkout={str(checkout)!r}: no claims.json and results/ "
+                                 "there (a devrl checkout's top directory, or its archive)")
+        findings = verify(root, tuple(only or ("store", "claims", "fingerprints")))
+    print("\n".join(report(findings)))
+    return 0 if findings.ok else 1
