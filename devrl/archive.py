@@ -13,13 +13,12 @@ the claims and the fingerprints from the archive's own code and files.
 from __future__ import annotations
 
 import argparse
-import subprocess
 import sys
 import tarfile
 from pathlib import Path
 
 from devrl.files import sha256
-from devrl.provenance import REPO_ROOT
+from devrl.provenance import REPO_ROOT, git
 from devrl.validation import ParameterError
 
 MANIFEST = "MANIFEST.sha256"
@@ -27,17 +26,12 @@ MANIFEST = "MANIFEST.sha256"
 BUILT = ("_build/html", "_build/pdf/devrl.pdf")
 
 
-def _git(root: Path, *args: str) -> str:
-    return subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True,
-                          check=True).stdout
-
-
 def files(root: Path) -> list[str]:
     """The archive's files, relative to ``root``: every committed file, then the built book."""
-    if _git(root, "status", "--porcelain", "--untracked-files=no").strip():
+    if git(root, "status", "--porcelain", "--untracked-files=no").strip():
         raise ParameterError(f"{root}: the checkout has uncommitted changes; an archive is "
                              "made from a clean commit (commit or stash them)")
-    listed = _git(root, "ls-files", "-z").split("\0")
+    listed = git(root, "ls-files", "-z").split("\0")
     paths = [p for p in listed if p and (root / p).is_file()]
     for built in BUILT:
         path = root / built
@@ -56,7 +50,7 @@ def manifest(root: Path, paths: list[str]) -> str:
 def write_archive(root: Path, out: Path) -> Path:
     """Write ``out/devrl-<commit>.tar.gz`` from the checkout at ``root``."""
     paths = files(root)
-    name = f"devrl-{_git(root, 'rev-parse', '--short=12', 'HEAD').strip()}"
+    name = f"devrl-{git(root, 'rev-parse', '--short=12', 'HEAD').strip()}"
     out.mkdir(parents=True, exist_ok=True)
     target = out / f"{name}.tar.gz"
     listing = out / f".{name}.manifest"

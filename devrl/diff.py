@@ -21,20 +21,19 @@ from pathlib import Path
 from devrl.chapters import CHAPTERS
 from devrl.claims import slug
 from devrl.profiles import PROFILES
-from devrl.provenance import REPO_ROOT
+from devrl.provenance import REPO_ROOT, git
 from devrl.validation import ParameterError
+from devrl.verify import COMPARED
 
-#: What a claim's verdict rests on; a change of any is listed.
-COMPARED = ("value", "ci_low", "ci_high", "verdict")
 #: How the claim is computed; a change of any is a change of its analysis.
 ANALYSIS = ("statistic", "method", "note", "thesis")
 
 
 def _git(root: Path, *args: str) -> str:
-    result = subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True)
-    if result.returncode != 0:
-        raise ParameterError(f"git {' '.join(args)}: {result.stderr.strip()}")
-    return result.stdout
+    try:
+        return git(root, *args)
+    except subprocess.CalledProcessError as error:
+        raise ParameterError(f"git {' '.join(args)}: {error.stderr.strip()}") from None
 
 
 def commit(root: Path, rev: str) -> str:

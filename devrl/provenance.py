@@ -31,9 +31,14 @@ def stable_hash(obj) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
+def git(root: Path, *args: str) -> str:
+    """``git args`` run in the checkout at ``root``: its output (CalledProcessError if it fails)."""
+    return subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True,
+                          check=True).stdout
+
+
 def _git(*args) -> str:
-    return subprocess.run(["git", *args], cwd=REPO_ROOT, capture_output=True, text=True,
-                          check=True).stdout.strip()
+    return git(REPO_ROOT, *args).strip()
 
 
 def uncommitted_code() -> list[str]:

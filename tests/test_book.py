@@ -21,6 +21,7 @@ from selenium.webdriver.support.ui import WebDriverWait
 
 from devrl.chapters import CHAPTERS
 from devrl.claims import VERDICTS
+from devrl.pdf import CHROMEDRIVER, CHROMIUM
 from devrl.pipeline import available_chapters
 
 REPO = Path(__file__).resolve().parent.parent
@@ -44,7 +45,6 @@ def _renders_offscreen() -> bool:
 
 #: Chapters whose page shows an animation of its agent (Chapter 3 only where MuJoCo renders offscreen).
 ANIMATED = [2, 3, 4] if _renders_offscreen() else [2, 4]
-CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 
 
 def _regenerate(results, out, *args, env=None, cwd=None):
