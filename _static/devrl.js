@@ -1,9 +1,62 @@
 // Tables a reader can sort (click a column's heading; again to reverse) and, where
-// they list claims (a "verdict" column), filter by any text of their rows.
+// they list claims (a "verdict" column), filter by any text of their rows; figures
+// never shrunk below a legible size.
 (() => {
+  // A figure is never shown so small that its smallest text (its height in the
+  // bitmap rides on the image as a class, devrl-smallest-<tenths of a pixel>) is
+  // under LEGIBLE_PX on the screen; a figure wider than its column then scrolls
+  // inside its own box.
+  const LEGIBLE_PX = 8;
+  const minScale = (img) => {
+    const match = img.className.match(/devrl-smallest-(\d+)/);
+    return match ? LEGIBLE_PX / (parseInt(match[1], 10) / 10) : 0;
+  };
+
+  const legible = (img) => {
+    const box = document.createElement("div");
+    box.className = "devrl-figure-box";
+    img.replaceWith(box);
+    box.appendChild(img);
+    const fit = () => {
+      const width = Math.max(box.clientWidth, Math.ceil(img.naturalWidth * minScale(img)));
+      img.style.width = `${Math.min(width, img.naturalWidth)}px`;
+    };
+    if (img.complete) fit(); else img.addEventListener("load", fit);
+    window.addEventListener("resize", fit);
+  };
+
   const number = (text) => {
     const match = text.replace(/,/g, "").replace("−", "-").match(/^\s*(-?\d+(\.\d+)?)/);
     return match ? parseFloat(match[1]) : null;
+  };
+
+  // An animation (a GIF) gets a pause/play button: pausing freezes the frame shown
+  // (drawn on a canvas over it); a reader who prefers reduced motion starts paused.
+  const controls = (img) => {
+    const box = document.createElement("div");
+    box.className = "devrl-animation-box";
+    img.replaceWith(box);
+    box.appendChild(img);
+    const canvas = document.createElement("canvas");
+    const button = document.createElement("button");
+    button.type = "button";
+    button.className = "devrl-play";
+    box.append(canvas, button);
+    let paused = window.matchMedia("(prefers-reduced-motion: reduce)").matches;
+    const show = () => {
+      if (paused) {
+        canvas.width = img.naturalWidth;
+        canvas.height = img.naturalHeight;
+        canvas.getContext("2d").drawImage(img, 0, 0);
+      }
+      canvas.hidden = !paused;
+      img.style.visibility = paused ? "hidden" : "visible";
+      button.textContent = paused ? "▶ play" : "❚❚ pause";
+      button.setAttribute("aria-pressed", String(paused));
+      button.setAttribute("aria-label", paused ? "play the animation" : "pause the animation");
+    };
+    button.addEventListener("click", () => { paused = !paused; show(); });
+    if (img.complete) show(); else img.addEventListener("load", show);
   };
 
   const sortBy = (table, column, heading) => {
@@ -40,6 +93,8 @@
   };
 
   document.addEventListener("DOMContentLoaded", () => {
+    document.querySelectorAll("article img.devrl-figure").forEach(legible);
+    document.querySelectorAll("article img.devrl-animation").forEach(controls);
     document.querySelectorAll("article table").forEach((table) => {
       if (!table.tHead || !table.tBodies.length || table.tBodies[0].rows.length < 2) return;
       const headings = Array.from(table.tHead.rows[table.tHead.rows.length - 1].cells);

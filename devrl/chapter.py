@@ -9,7 +9,6 @@ before anything is computed and returns a :class:`Chapter`.
 from __future__ import annotations
 
 import functools
-import html
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,11 +20,16 @@ from devrl.claims import Claim, read_claims, with_analyses, write_claims
 from devrl.profiles import Profile, check_chapter, resolve_profile
 from devrl.provenance import REPO_ROOT, stable_hash
 from devrl.reporting import (
+    anchored,
+    claim_anchors,
+    claim_values,
     claims_table,
     glossary_link,
     interpretation,
+    math_html,
     multiplicity,
     page_headline,
+    values_name,
 )
 from devrl.status import duration
 from devrl.store import ResultStore
@@ -61,10 +65,10 @@ class Chapter:
                      va="bottom", fontsize=7, color="0.4")
         paths = plotting.save_figure(fig, self.figures_dir, self.number, number)
         label = f"Figure {self.number}.{number}".replace("_", " ")
-        alt = plotting.alt_text(fig, label)
+        alt, smallest = plotting.alt_text(fig, label), plotting.smallest_text_px(fig)
         plt.close(fig)
         display(Markdown(figure_markdown(thesis_caption(f"{self.number}.{number}"), paths, alt,
-                                         self.runs_folder())))
+                                         self.runs_folder(), smallest)))
         return paths
 
     def runs_folder(self) -> str:
@@ -91,12 +95,30 @@ class Chapter:
         return list(paths)
 
     def add_claims(self, claims: list[Claim]):
-        """Record a figure's claims, write every claim so far, return what the
-        page shows under the figure: their interpretation and their table."""
+        """Record a figure's claims, write every claim so far and these claims'
+        per-run values (``claims<chapter>_<figure>.csv`` beside the figure's files,
+        :func:`devrl.reporting.claim_values`), return what the page shows under
+        the figure: their interpretation, their table, whose rows carry the ids
+        the scorecard links to (:func:`devrl.reporting.claim_anchors` over the
+        page's claims so far, so that they are unique on it), and the download of
+        their values."""
+        first = len(self.claims)
         self.claims.extend(claims)
         if self.claims_path is not None:
             write_claims(self.claims_path, self.claims)
-        return ClaimsView(claims)
+        return ClaimsView(claims, claim_anchors(self.claims)[first:], self._write_values(claims))
+
+    def _write_values(self, claims: list[Claim]) -> Path | None:
+        """Write the per-run values of ``claims`` into the figures' folder; their
+        path (None for no claim: no figure to name the file after)."""
+        if not claims:
+            return None
+        path = self.figures_dir / values_name(self.number, claims)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        # as plotting.save_figure writes a figure's CSV: a rerun on the same results
+        # rewrites it byte for byte
+        claim_values(claims).to_csv(path, index=False, float_format="%.6g", lineterminator="\n")
+        return path
 
     def decided(self, results: dict, *figures: str) -> dict:
         """``results`` with the configurations of ``figures`` extended to the runs a
@@ -155,23 +177,54 @@ def thesis_caption(figure: str) -> str | None:
 
 class ClaimsView:
     """A figure's claims as the page shows them: what they say in words, then
-    their table."""
+    their table, each row the anchor ``anchors`` gives it (its figure cell), then
+    the download of their per-run values (``values``: the CSV's path as the
+    notebook reaches it, as :func:`figure_markdown` writes a figure's; None: no
+    file)."""
 
-    def __init__(self, claims: list[Claim]):
+    def __init__(self, claims: list[Claim], anchors: list[str] | None = None,
+                 values: Path | None = None):
         # a page lies in notebooks/, the glossary in book/
         verdict = functools.partial(glossary_link, href_to_book="../book/")
-        self.claims = claims
-        self.table = Table(claims_table(claims), formatters={"verdict": verdict})
+        self.claims, self.values = claims, values
+        self.anchors = claim_anchors(claims) if anchors is None else anchors
+        self.frame = claims_table(claims)
+        cells = [anchored(f, a) for f, a in zip(self.frame["figure"], self.anchors, strict=True)]
+        # the claims' notation typeset (their text stays plain in the claims file)
+        self.table = Table(self.frame.assign(figure=cells), formatters={
+            "verdict": verdict, "thesis claim": math_html, "statistic": math_html})
+
+    @property
+    def markdown(self) -> str:
+        """The download of the claims' per-run values, as MyST ("" without them)."""
+        if self.values is None:
+            return ""
+        return f"{{download}}`Per-run values of these claims (CSV) <{self.values}>`"
 
     def _repr_html_(self) -> str:
         summary, details = interpretation(self.claims)
-        items = "".join(f"<li>{html.escape(d)}</li>" for d in details)
-        return (f"<p>{html.escape(summary)}</p>" + (f"<ul>{items}</ul>" if items else "")
+        items = "".join(f"<li>{math_html(d)}</li>" for d in details)
+        return (f"<p>{math_html(summary)}</p>" + (f"<ul>{items}</ul>" if items else "")
                 + self.table._repr_html_())
+
+    def _ipython_display_(self) -> None:
+        """Show the view as two outputs in order, the table then the download: one
+        output shows one of its types only (Jupyter and myst-nb take text/html
+        over text/markdown), and the download must be text/markdown, which the
+        book parses as MyST (``nb_render_markdown_format``) so that its
+        ``{download}`` role copies the CSV into the built book, as a figure's.
+        As a cell's last expression (the notebooks' ``chapter.add_claims(...)``)
+        this takes the place of the view's own output."""
+        from IPython.display import Markdown, display
+
+        display({"text/html": self._repr_html_(), "text/plain": repr(self)}, raw=True)
+        if self.markdown:
+            display(Markdown(self.markdown))
 
     def __repr__(self) -> str:
         summary, details = interpretation(self.claims)
-        return "\n".join([summary, *(f"- {d}" for d in details), "", repr(self.table)])
+        return "\n".join([summary, *(f"- {d}" for d in details), "",
+                          self.frame.to_string(index=False)])
 
 
 def image_directive(path: Path, alt: str, css_class: str) -> str:
@@ -180,11 +233,17 @@ def image_directive(path: Path, alt: str, css_class: str) -> str:
             f"class: {css_class}\n---\n```")
 
 
-def figure_markdown(caption: str | None, paths: list[Path], alt: str, runs: str) -> str:
+def figure_markdown(caption: str | None, paths: list[Path], alt: str, runs: str,
+                    smallest_px: float | None = None) -> str:
     """A figure as the page shows it: the thesis' caption, the bitmap with its
-    alt text, and the downloads (``paths``: PNG, SVG, CSV, as saved)."""
+    alt text, and the downloads (``paths``: PNG, SVG, CSV, as saved).
+    ``smallest_px``: the height of its smallest text in the bitmap's pixels, which
+    the page's script keeps legible (``_static/devrl.js``); it reaches the page as
+    a class, ``devrl-smallest-<tenths of a pixel>``, the one attribute an image
+    directive lets through."""
     png, svg, csv = paths
-    image = image_directive(png, alt, "devrl-figure")
+    smallest = "" if smallest_px is None else f" devrl-smallest-{round(smallest_px * 10)}"
+    image = image_directive(png, alt, "devrl-figure" + smallest)
     links = (f"{{download}}`Vector figure (SVG) <{svg}>` · "
              f"{{download}}`Plotted data (CSV) <{csv}>` · runs: `{runs}`")
     return "\n\n".join(part for part in (caption, image, links) if part)

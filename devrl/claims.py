@@ -17,7 +17,7 @@ import json
 import os
 import re
 from collections.abc import Iterable
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from dataclasses import fields as dataclass_fields
 from pathlib import Path
 
@@ -55,13 +55,35 @@ class Estimate(tuple):
     ``threshold``: the boundary of the claim on this estimate's scale where it
     is not the claim's own (an alternative that measures the claim another way,
     e.g. a difference of times where the claim is a share of pairs); None: the
-    claim's."""
+    claim's. ``samples``: the per-run values it was computed from
+    (:func:`named_samples`), which a claim built from it keeps for the page's
+    download; () where none are at hand."""
 
-    def __new__(cls, triple, at=None, kind="", method="", alternatives=None, threshold=None):
+    def __new__(cls, triple, at=None, kind="", method="", alternatives=None, threshold=None,
+                samples=()):
         estimate = super().__new__(cls, tuple(float(x) for x in triple))
         estimate.at, estimate.kind, estimate.method = at, kind, method
         estimate.alternatives, estimate.threshold = alternatives or {}, threshold
+        estimate.samples = samples
         return estimate
+
+
+#: The names of a claim's samples, as the interval functions of :mod:`devrl.stats`
+#: call their arguments: x for one sample, a and b for a pair (the statistic's a − b).
+SAMPLE_NAMES = {1: ("x",), 2: ("a", "b")}
+
+
+def named_samples(*samples) -> tuple[tuple[str, np.ndarray], ...]:
+    """``((name, values), ...)``: each sample's values per seed or trial, in the
+    order they entered the statistic (the pairing order for a pair), named by
+    :data:`SAMPLE_NAMES`; read-only copies, so that what the caller later does
+    to its arrays cannot change what a claim says it was computed from."""
+    named = []
+    for name, values in zip(SAMPLE_NAMES[len(samples)], samples, strict=True):
+        values = np.array(values, dtype=float)
+        values.flags.writeable = False
+        named.append((name, values))
+    return tuple(named)
 
 
 def decision_p(at, direction: str, threshold: float = 0.0, margin: float = 0.0) -> float | None:
@@ -130,7 +152,7 @@ def _share_of_ones(x, unit: str) -> tuple[Estimate, str]:
 
 
 def interval(method: str, *samples, unit: str = "seeds",
-             support: tuple[float, float] | None = None) -> tuple[tuple, str]:
+             support: tuple[float, float] | None = None) -> tuple[Estimate, str]:
     """``((estimate, low, high), note)`` of ``method`` on ``samples`` (one value
     per seed or trial each), when :func:`devrl.stats.calibrated` verifies it for
     the kind of values they hold, measured from them
@@ -142,9 +164,18 @@ def interval(method: str, *samples, unit: str = "seeds",
     why. The other method's estimate, where calibrated, rides along as an
     alternative analysis. ``support``: the values the statistic can
     take (a share's [0, 1]); the interval is cut to it (:func:`devrl.stats.clipped`,
-    which keeps its coverage)."""
+    which keeps its coverage). Whichever interval it is, the estimate carries
+    ``samples`` (:func:`named_samples`): the single gate every chapter's claims
+    go through is where their per-run values are all at hand."""
     check_choice("method", method, INTERVALS)
     samples = tuple(np.asarray(s, dtype=float) for s in samples)
+    estimate, note = _interval(method, samples, unit, support)
+    estimate.samples = named_samples(*samples)
+    return estimate, note
+
+
+def _interval(method: str, samples: tuple, unit: str, support) -> tuple[Estimate, str]:
+    """:func:`interval` on validated float ``samples``, without their values."""
     n, nan = len(samples[0]), float("nan")
     if not any(np.isfinite(s).any() for s in samples):
         return Estimate((nan, nan, nan)), f"no value over {n} {unit}: no verdict"
@@ -182,7 +213,8 @@ def first_event(a, b, horizon: float, unit: str = "trials") -> tuple[tuple, str]
     the note says so."""
     estimate, informative, neither = stats.paired_first_event(a, b, horizon)
     estimate = Estimate(estimate, lambda c: stats.paired_first_event(a, b, horizon, c)[0],
-                        "censored", "Clopper–Pearson of the paired first event")
+                        "censored", "Clopper–Pearson of the paired first event",
+                        samples=named_samples(a, b))
     censored = ("a trial without the event censored" if np.isinf(horizon) else
                 f"events censored at {horizon:,g}")
     note = (f"Clopper–Pearson over the {informative} of {len(a)} {unit} whose order is known "
@@ -223,7 +255,7 @@ def sign(a, b, unit: str = "seeds") -> tuple[tuple, str]:
     :data:`MIN_INFORMATIVE` untied pairs the note says the test cannot decide."""
     estimate, untied = stats.paired_sign_interval(a, b)
     estimate = Estimate(estimate, lambda c: stats.paired_sign_interval(a, b, c)[0],
-                        stats.measured_kind(a, b), "sign test")
+                        stats.measured_kind(a, b), "sign test", samples=named_samples(a, b))
     note = f"sign test: Clopper–Pearson over the {untied} of {len(a)} {unit} that differ"
     if untied < MIN_INFORMATIVE:
         note += f": fewer than {MIN_INFORMATIVE} cannot decide"
@@ -292,6 +324,10 @@ class Claim:
     #: "ci_low", "ci_high", "verdict"}`` each (None: a sensitivity table's row,
     #: which gives the verdict only; :func:`with_analyses`)
     alternatives: tuple = ()
+    #: the per-run values it was computed from, ``((name, values), ...)``
+    #: (:func:`named_samples`): the page's download of them, never claims.json
+    #: (:func:`claim_record`), so a claim read back has none and equals the one written
+    values: tuple = field(default=(), compare=False, repr=False)
 
     @property
     def robustness(self) -> str:
@@ -319,17 +355,18 @@ class Claim:
     @classmethod
     def test(cls, *, chapter, figure, thesis, statistic, value, ci, direction, profile, n,
              threshold=0.0, margin=0.0, note="", at=None, kind="", method="",
-             alternatives=None) -> Claim:
+             alternatives=None, values=()) -> Claim:
         """Build a claim and compute its verdict from ``ci = (low, high)``, its
         p-value from ``at`` (the interval at any confidence) where given, and the
-        verdict under each of ``alternatives`` (``{analysis: (estimate, low, high)}``)."""
+        verdict under each of ``alternatives`` (``{analysis: (estimate, low, high)}``);
+        ``values``: the per-run values behind it (:func:`named_samples`)."""
         low, high = (float(c) for c in ci)
         others = tuple(alternative(name, triple, direction, _threshold_of(triple, threshold),
                                    margin) for name, triple in (alternatives or {}).items())
         return cls(chapter, figure, thesis, statistic, float(value), low, high,
                    verdict(low, high, direction, threshold, margin), profile, int(n), note,
                    decision_p(at, direction, threshold, margin), direction, float(threshold),
-                   float(margin), kind, method, others)
+                   float(margin), kind, method, others, tuple(values))
 
     @classmethod
     def untestable(cls, *, chapter, figure, thesis, statistic, profile, needs: int,
@@ -341,11 +378,13 @@ class Claim:
 
     @classmethod
     def from_estimate(cls, estimate, **kwargs) -> Claim:
-        """:meth:`test` from an ``(estimate, low, high)`` triple (as the interval functions return)."""
+        """:meth:`test` from an ``(estimate, low, high)`` triple (as the interval
+        functions return), keeping the per-run values an :class:`Estimate` carries."""
         value, low, high = estimate
         return cls.test(value=value, ci=(low, high), at=getattr(estimate, "at", None),
                         kind=getattr(estimate, "kind", ""), method=getattr(estimate, "method", ""),
-                        alternatives=getattr(estimate, "alternatives", None), **kwargs)
+                        alternatives=getattr(estimate, "alternatives", None),
+                        values=getattr(estimate, "samples", ()), **kwargs)
 
 
 def _threshold_of(estimate, threshold: float) -> float:
@@ -441,8 +480,12 @@ def adjusted_verdicts(claims: list[Claim], method: str) -> list[str | None]:
 
 
 def claim_record(claim: Claim) -> dict:
-    """A claim as ``claims.json`` holds it: its id, its fields, its robustness."""
-    return {"id": claim.id, **asdict(claim), "robustness": claim.robustness}
+    """A claim as ``claims.json`` holds it: its id, its fields, its robustness;
+    not its per-run values (the figure's CSV holds them: claims.json stays the
+    size and the bytes it was)."""
+    record = asdict(replace(claim, values=()))
+    del record["values"]
+    return {"id": claim.id, **record, "robustness": claim.robustness}
 
 
 def with_analyses(claims: list[Claim], sensitivity: list[dict]) -> list[Claim]:

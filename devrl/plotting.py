@@ -4,14 +4,24 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import matplotlib.text
 import numpy as np
 import pandas as pd
 import seaborn as sns
+from matplotlib.transforms import offset_copy
 
 from devrl.stats import mean_std, median_iqr
 
 #: Formats every figure is saved in: a bitmap for the book, a vector for print.
 FORMATS = ("png", "svg")
+#: Paul Tol's "bright" scheme: colours that stay apart under the common colour-vision
+#: deficiencies, for series told apart by colour alone (objects, ε values); seaborn's
+#: colour-blind palette has three near oranges among its first six.
+DISTINCT = ("#4477AA", "#EE6677", "#228833", "#CCBB44", "#66CCEE", "#AA3377", "#BBBBBB")
+#: The key, in a saved PNG's text chunks, of the height of the figure's smallest
+#: text in that bitmap's pixels: what a page's test scales by the size the figure
+#: is shown at (legible on a phone).
+SMALLEST_TEXT_KEY = "devrl:smallest-text-px"
 
 
 def use_style() -> None:
@@ -41,6 +51,37 @@ def band_plot(ax, steps, runs, label: str, center: str = "median", color=None,
     return line
 
 
+def legend_below(fig, ncol: int = 4) -> None:
+    """One legend for the whole figure, under its panels, so that it never hides
+    data: each label once, in the order the panels first draw it (the panels'
+    own legends removed)."""
+    entries = {}
+    for ax in fig.axes:
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            entries.setdefault(label, handle)
+        if ax.get_legend() is not None:
+            ax.get_legend().remove()
+    fig.legend(list(entries.values()), list(entries), loc="upper center",
+               bbox_to_anchor=(0.5, -0.01), ncol=min(ncol, len(entries)), frameon=False)
+
+
+def legend_under(ax, ncol: int = 2) -> None:
+    """A panel's own legend under its x label, for panels whose series differ."""
+    under_label = offset_copy(ax.transAxes, fig=ax.figure, y=-34, units="points")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, 0), bbox_transform=under_label,
+              ncol=ncol, frameon=False)
+
+
+def smallest_text_px(fig) -> float | None:
+    """The height of the figure's smallest visible text (its font size) in the
+    pixels of its saved bitmap (at ``savefig.dpi``, which may be "figure"); None
+    for a figure without text."""
+    sizes = [t.get_fontsize() for t in fig.findobj(matplotlib.text.Text)
+             if t.get_visible() and t.get_text().strip()]
+    dpi = matplotlib.rcParams["savefig.dpi"]
+    return min(sizes) * (fig.dpi if dpi == "figure" else dpi) / 72 if sizes else None
+
+
 def stack_plot(ax, x, layers, labels, **style):
     """``ax.stackplot`` of ``layers`` (layers × steps), each layer keeping its own
     values (not the stacked sums) for :func:`figure_data`."""
@@ -56,8 +97,10 @@ def save_figure(fig, directory: str | Path, chapter: int, number) -> list[Path]:
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     paths = [directory / f"fig{chapter}_{number}.{fmt}" for fmt in FORMATS]
+    smallest = smallest_text_px(fig)
     for path in paths:
-        fig.savefig(path, metadata={"Date": None} if path.suffix == ".svg" else None)
+        fig.savefig(path, metadata={"Date": None} if path.suffix == ".svg" else
+                    {SMALLEST_TEXT_KEY: f"{smallest:.1f}"} if smallest is not None else None)
     data = directory / f"fig{chapter}_{number}.csv"
     figure_data(fig).to_csv(data, index=False, float_format="%.6g", lineterminator="\n")
     return paths + [data]

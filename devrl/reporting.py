@@ -6,6 +6,7 @@ and which verdicts testing the book's many claims at once leaves undecided
 
 from __future__ import annotations
 
+import html
 import re
 from collections import Counter
 from collections.abc import Iterable
@@ -113,8 +114,27 @@ def interpretation(claims: list[Claim]) -> tuple[str, list[str]]:
         value, low, high = _numbers(c)
         interval = "" if np.isnan(c.ci_low) else f", 95% CI {bracket(low, high)}"
         details.append(f"“{c.thesis}”: {c.verdict}; {c.statistic} = {value}"
-                       f"{interval} (n = {c.n}{'; ' + c.note if c.note else ''}).")
+                       f"{interval} (n = {c.n}{'; ' + c.note if c.note else ''})."
+                       + (AGAINST if c.verdict == INCONCLUSIVE and points_against(c) else ""))
     return summary, details
+
+
+#: What an undecided claim whose estimate lies on the wrong side says to a reader.
+AGAINST = (" The estimate points against the thesis: the data give its sentence no support,"
+           " though the interval does not rule it out.")
+
+
+def points_against(c: Claim) -> bool:
+    """Whether a claim's estimate lies on the side its sentence denies (below the
+    threshold of a "greater" claim, above that of a "less" one, outside the
+    margin of an "equivalent" one)."""
+    if np.isnan(c.value):
+        return False
+    if c.direction == "greater":
+        return c.value < c.threshold
+    if c.direction == "less":
+        return c.value > c.threshold
+    return c.margin > 0 and abs(c.value - c.threshold) >= c.margin
 
 
 #: How a sensitivity row that varies the analysis (not the agent) starts its label.
@@ -297,6 +317,80 @@ def claims_table(claims: Iterable[Claim]) -> pd.DataFrame:
                      "interval": c.note})
     return pd.DataFrame(rows, columns=["figure", "thesis claim", "statistic", "value",
                                        "95% CI", "n", "verdict", "robustness", "interval"])
+
+
+def claim_anchors(claims: Iterable[Claim]) -> list[str]:
+    """The HTML id of each claim's row on its page, which the scorecard links to:
+    ``claim-`` and the claim's id lower-cased, every run of characters but a-z,
+    0-9 made one hyphen (as docutils makes Sphinx's ids: no dot or capital a CSS
+    selector or a URL fragment must escape). ``claims``: all the page's, in its
+    order (that of the chapter's claims file, which the scorecard reads): an id
+    already given on the page gets ``-2``, ``-3``… so that each row's is unique
+    there, a sanitised id coinciding with another's included."""
+    anchors: list[str] = []
+    for c in claims:
+        base = "claim-" + re.sub(r"[^a-z0-9]+", "-", c.id.lower()).strip("-")
+        anchor, k = base, 1
+        while anchor in anchors:
+            k += 1
+            anchor = f"{base}-{k}"
+        anchors.append(anchor)
+    return anchors
+
+
+def anchored(text: str, anchor: str) -> str:
+    """``text`` as an HTML cell's content that is the anchor ``anchor`` and links to
+    itself (a link a reader can copy, as a heading's)."""
+    return f'<a id="{anchor}" href="#{anchor}">{html.escape(text)}</a>'
+
+
+#: The notation claims write in plain characters (their text is also the plain
+#: page's and the claims file's): a symbol with a subscript, optionally of an
+#: object (``C_k``, ``LP_k(O1)``, ``Σ_k I_k(O6)``), an imitation count ``I(O1)``
+#: and an intersection of lists ``L_i ∩ L_j``.
+NOTATION = re.compile(r"\bL_i ∩ L_j\b|(?:Σ_k )?(?:\b[A-Z]{1,2}_[a-z](?:\(O\d\))?|\bI\(O\d\))")
+
+
+def _tex(plain: str) -> str:
+    return re.sub(r"\(O(\d)\)", r"(O_\1)", plain.replace("Σ_k ", "\\sum_k ")
+                  .replace("∩", "\\cap"))
+
+
+def math_html(text: str) -> str:
+    """``text`` as HTML with its notation (:data:`NOTATION`) typeset: each formula
+    in the inline-math span Sphinx writes, which the book's MathJax processes."""
+    parts, last = [], 0
+    for match in NOTATION.finditer(text):
+        parts += [html.escape(text[last:match.start()]),
+                  f'<span class="math notranslate nohighlight">\\({_tex(match.group())}\\)</span>']
+        last = match.end()
+    return "".join(parts) + html.escape(text[last:])
+
+
+#: The columns of a figure's per-run values (:func:`claim_values`).
+VALUE_COLUMNS = ["claim", "statistic", "sample", "run", "value"]
+
+
+def claim_values(claims: Iterable[Claim]) -> pd.DataFrame:
+    """The per-run values behind ``claims``, one row per value: the claim's id, its
+    statistic, the sample (:data:`devrl.claims.SAMPLE_NAMES`), the run (its
+    0-based position in the sample as it entered the statistic: the pairing index
+    of a pair, among the runs kept where some are left out) and the value. A claim
+    without values (not testable at the profile) has no row."""
+    rows = [{"claim": c.id, "statistic": c.statistic, "sample": name, "run": run,
+             "value": value}
+            for c in claims for name, values in c.values for run, value in enumerate(values)]
+    return pd.DataFrame(rows, columns=VALUE_COLUMNS)
+
+
+def values_name(chapter: int, claims: Iterable[Claim]) -> str:
+    """The file of the per-run values of ``claims``: ``claims<chapter>_<figure>.csv``
+    (``claims4_2.csv`` for Figures 4.2A and 4.2B), beside ``fig4_2.*``: the
+    figure's number without its panel letter, numbers joined by "-" where the
+    claims are of several figures."""
+    numbers = dict.fromkeys(re.sub(r"[A-Za-z]+$", "", c.figure.split(".", 1)[-1])
+                            for c in claims)
+    return f"claims{chapter}_{'-'.join(numbers)}.csv"
 
 
 def robustness_text(c: Claim) -> str:

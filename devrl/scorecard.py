@@ -3,7 +3,8 @@
 Written by ``python -m devrl regenerate`` from ``claims.json`` (the claims the
 chapters' notebooks computed), so it cannot disagree with them: counts per
 chapter and overall, then one static table per chapter whose rows link to
-the section of the chapter page that holds the claim's figure, with each claim's
+the section of the chapter page that holds the claim's figure (the figure) and
+to the claim's row in the table under it (the claim), with each claim's
 p-value and its verdict after a Holm or Benjamini–Hochberg adjustment over all
 the book's claims. Where the same
 claims were also computed on a chapter's runs at another profile (``claims/small/``,
@@ -32,7 +33,13 @@ from devrl.claims import (
     runs_to_decide,
 )
 from devrl.files import atomic_write
-from devrl.reporting import glossary_anchor, headline, interval_text, robustness_text
+from devrl.reporting import (
+    claim_anchors,
+    glossary_anchor,
+    headline,
+    interval_text,
+    robustness_text,
+)
 from devrl.status import duration
 
 _FIGURE_HEADING = re.compile(r"^#{2,3} (.+\(Figures? (\d\.\d)[^)]*\))\s*$", re.MULTILINE)
@@ -139,18 +146,22 @@ def badge(verdict: str) -> str:
 
 def _table(claims: list[Claim], page: Path, other: list[Claim],
            adjusted: dict[str, list[str]], cost_per_run: float | None = None) -> list[str]:
+    """A chapter's table; ``claims``: all the chapter's, in its page's order, so
+    that :func:`devrl.reporting.claim_anchors` gives each the id of its row there."""
     anchors = figure_anchors(page)
     html = f"../notebooks/{page.stem}.html"
     header, verdicts = _comparison(claims, other) if other else ([], {})
     extra = f" at {other[0].profile} |" if other else ""
     lines = header + ["| figure | thesis claim | verdict | value [95% CI] | robustness | p | Holm | BH "
                       "| to decide |" + extra, "|---|---|---|---|---|---|---|---|---|" + "---|" * bool(other)]
-    for c, holm, bh in zip(claims, adjusted["Holm"], adjusted["BH"]):
+    for c, row_id, holm, bh in zip(claims, claim_anchors(claims), adjusted["Holm"],
+                                   adjusted["BH"]):
         anchor = anchors.get(c.figure[:3])
         target = f"{html}#{anchor}" if anchor else html
         p = "—" if c.p_value is None else f"{c.p_value:.2g}"
         marks = ["—" if v is None else f"**{v}**" if v != c.verdict else v for v in (holm, bh)]
-        row = (f'| <a href="{target}">{c.figure}</a> | {_cell(c.thesis)} | '
+        row = (f'| <a href="{target}">{c.figure}</a> | '
+               f'<a href="{html}#{row_id}">{_cell(c.thesis)}</a> | '
                f"{badge(c.verdict)} | {_cell(interval_text(c))} | {_cell(robustness_text(c))} | "
                f"{p} | {marks[0]} | {marks[1]} | {_to_decide(c, cost_per_run)} |")
         if other:

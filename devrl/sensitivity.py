@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 
+from devrl.claims import FAILS, HOLDS, INCONCLUSIVE
 from devrl.device import default_device
 from devrl.store import ResultStore
 
@@ -49,3 +50,39 @@ def table_rows(label: str, pairs) -> list[dict]:
     that reading's own interval methods (:func:`devrl.claims.with_analyses`)."""
     return [{"deviation": label, "claim": a.thesis, "default": a.verdict,
              "other value": b.verdict, "n": a.n, "_other": b} for a, b in pairs]
+
+
+def _conclusion(row: dict, page: str) -> str:
+    """What a reader should conclude from one row whose verdict moves, ``page``
+    being the claim's verdict on all of the page's runs."""
+    default, other, n = row["default"], row["other value"], row["n"]
+    if row["deviation"].startswith("analysis:"):
+        return "fragile: the verdict depends on this reading of the thesis' sentence"
+    if {default, other} == {HOLDS, FAILS}:
+        return "the deviation reverses the verdict: it matters"
+    if default != page:
+        return (f"on these {n} runs the page's own setting already reads “{default}”: too few "
+                f"runs to judge the deviation")
+    if other == INCONCLUSIVE:
+        return f"the deviation undecides it on these {n} runs: it may matter; more runs would say"
+    return f"the deviation decides it (“{other}”) on these {n} runs: it may matter"
+
+
+def condensed(rows: list[dict], claims) -> list[dict]:
+    """A sensitivity table a reader can take in: one row per claim and deviation
+    (or reading) that moves its verdict, grouped by claim in the page's order, with
+    the claim's verdict on the page, the verdicts on the deviation's runs under
+    the page's setting ("default") and under the other value, and what to
+    conclude. Rows that move nothing are left out (the full table follows it)."""
+    order = {c.thesis: (i, c) for i, c in enumerate(claims)}
+    moved = sorted((r for r in rows if r["default"] != r["other value"]),
+                   key=lambda r: order.get(r["claim"], (len(order), None))[0])
+    out = []
+    for r in moved:
+        claim = order.get(r["claim"], (None, None))[1]
+        page = claim.verdict if claim is not None else r["default"]
+        out.append({"figure": claim.figure if claim is not None else "", "claim": r["claim"],
+                    "on the page": page, "deviation or reading": r["deviation"],
+                    "default": r["default"], "other value": r["other value"], "n": r["n"],
+                    "conclude": _conclusion(r, page)})
+    return out

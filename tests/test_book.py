@@ -466,3 +466,88 @@ def test_every_verdict_word_links_to_its_glossary_entry(served_book, browser):
         "return Array.from(document.querySelectorAll('dt[id]')).map(d => d.id);"))
     assert {f"term-{v.replace(' ', '-')}" for v in VERDICTS} <= links
     assert links <= defined, links - defined
+
+
+#: The smallest text a figure may show, in screen pixels, at any width.
+LEGIBLE_PX = 8
+
+
+@pytest.mark.parametrize("width", [1400, 400])
+def test_every_figures_smallest_text_is_legible_and_its_box_fits_the_column(
+        served_book, built_book, browser, width):
+    """The smallest text of every figure (recorded in its PNG by
+    :func:`devrl.plotting.save_figure`) is at least ``LEGIBLE_PX`` high as the page
+    shows it, at a desktop's width and a phone's; a figure wider than its column
+    scrolls inside its own box, which fits the column."""
+    from PIL import Image
+
+    from devrl.plotting import SMALLEST_TEXT_KEY
+
+    browser.set_window_size(width, 900)
+    try:
+        for chapter in available_chapters():
+            page = f"notebooks/{Path(CHAPTERS[chapter].notebook).stem}.html"
+            browser.get(f"{served_book}/{page}")
+            WebDriverWait(browser, 30).until(lambda d: d.execute_script(
+                "return document.readyState === 'complete' && "
+                "Array.from(document.images).every(i => i.complete)"))
+            shown = browser.execute_script(
+                "const right = document.querySelector('.bd-article').getBoundingClientRect().right;"
+                "return Array.from(document.querySelectorAll('img.devrl-figure')).map(i => ["
+                "i.src.split('/_images/').pop(), i.getBoundingClientRect().width, i.naturalWidth,"
+                "i.parentElement.getBoundingClientRect().right <= right + 1]);")
+            assert shown, page
+            for name, rendered, natural, fits in shown:
+                smallest = float(Image.open(built_book / "_images" / name).text[SMALLEST_TEXT_KEY])
+                assert smallest * rendered / natural >= LEGIBLE_PX, (page, width, name, rendered)
+                assert fits, (page, width, name)
+    finally:
+        browser.set_window_size(1400, 900)
+
+
+def test_dark_mode_darkens_the_pages_output_boxes_and_tables(served_book, browser):
+    """In the theme's dark mode the outputs (run tables, claim tables, text) are not
+    left on light boxes: every output and table cell is drawn on a dark
+    background (its own or the page's) in a light text colour."""
+    page = f"notebooks/{Path(CHAPTERS[available_chapters()[0]].notebook).stem}.html"
+    browser.get(f"{served_book}/{page}")
+    browser.execute_script("document.documentElement.dataset.theme = 'dark';"
+                           "document.documentElement.dataset.mode = 'dark';")
+    light = browser.execute_script("""
+        const rgb = (c) => (c.match(/[\\d.]+/g) || []).map(Number);
+        const luminance = ([r, g, b]) => (0.2126 * r + 0.7152 * g + 0.0722 * b) / 255;
+        const background = (e) => {  // the first background that is not transparent
+          for (; e; e = e.parentElement) {
+            const c = rgb(getComputedStyle(e).backgroundColor);
+            if (c.length && (c.length < 4 || c[3] > 0.5)) return c;
+          }
+          return [255, 255, 255];
+        };
+        return Array.from(document.querySelectorAll(
+            '.cell_output .output, .cell_output pre, .bd-article table td'))
+          .filter(e => e.getClientRects().length)
+          .filter(e => luminance(background(e)) > 0.5 || luminance(rgb(getComputedStyle(e).color)) < 0.5)
+          .map(e => e.className + ': ' + e.textContent.slice(0, 40));""")
+    assert not light, light[:5]
+
+
+def test_every_animation_pauses_and_plays_from_its_button(served_book, browser):
+    """Each chapter's animation has a pause/play button: pausing shows the frozen
+    frame (a canvas over the GIF), playing shows the GIF again."""
+    for chapter in ANIMATED:
+        browser.get(f"{served_book}/notebooks/{Path(CHAPTERS[chapter].notebook).stem}.html")
+        WebDriverWait(browser, 30).until(lambda d: d.execute_script(
+            "return document.readyState === 'complete' && "
+            "Array.from(document.images).every(i => i.complete)"))
+        state = ("const box = document.querySelector('.devrl-animation-box');"
+                 "const b = box.querySelector('button.devrl-play');"
+                 "return [b.getAttribute('aria-pressed'), box.querySelector('canvas').hidden,"
+                 "box.querySelector('img').style.visibility, "
+                 "box.querySelector('img').getBoundingClientRect().width];")
+        pressed, hidden, visibility, width = browser.execute_script(state)
+        assert (pressed, hidden, visibility) == ("false", True, "visible"), chapter
+        assert width >= 300, (chapter, width)  # the agent visible on the page
+        browser.execute_script("document.querySelector('button.devrl-play').click();")
+        assert browser.execute_script(state)[:3] == ["true", False, "hidden"], chapter
+        browser.execute_script("document.querySelector('button.devrl-play').click();")
+        assert browser.execute_script(state)[:3] == ["false", True, "visible"], chapter

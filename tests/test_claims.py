@@ -234,6 +234,22 @@ def test_the_interpretation_follows_the_claims():
     assert details == ["“ν = 10 is best”: not testable (needs runs of 800 steps)."]
 
 
+
+def test_an_undecided_claim_whose_estimate_points_against_the_thesis_is_said_so():
+    from devrl.reporting import AGAINST, interpretation
+    against = Claim.test(chapter=2, figure="2.3", thesis="the tutor helps", statistic="Δ",
+                         value=-470.0, ci=(-1548.5, 608.5), direction="greater",
+                         profile="paper", n=30)
+    along = Claim.test(chapter=2, figure="2.3", thesis="the tutor helps more", statistic="Δ",
+                       value=470.0, ci=(-608.5, 1548.5), direction="greater", profile="paper",
+                       n=30)
+    less = Claim.test(chapter=2, figure="2.3", thesis="it varies less", statistic="ratio",
+                      value=1.2, ci=(0.8, 1.6), direction="less", threshold=1.0,
+                      profile="paper", n=30)
+    _, details = interpretation([against, along, less])
+    assert [d.endswith(AGAINST) for d in details] == [True, False, True]
+
+
 def test_the_reproduction_paragraph_gives_each_unreproduced_claim_its_reason_from_the_data():
     from devrl.reporting import reproduction
     nan = float("nan")
@@ -501,3 +517,14 @@ def test_no_committed_claim_has_an_interval_outside_its_statistics_support():
             assert 0.0 <= c["ci_low"] <= c["ci_high"] <= 1.0, c["id"]
         assert c["robustness"] in ("robust", "fragile", "one analysis"), c["id"]
         assert set(c["adjusted"]) == {"Holm", "BH"}, c["id"]
+
+
+def test_a_claims_notation_is_typeset_and_the_rest_escaped():
+    from devrl.reporting import math_html
+    span = '<span class="math notranslate nohighlight">\\({}\\)</span>'
+    assert math_html("Σ_k I_k(O1): CLIC < CLIC-RND") == span.format("\\sum_k I_k(O_1)") + \
+        ": CLIC &lt; CLIC-RND"
+    both = span.format("L_i \\cap L_j")
+    assert math_html("after C_k(O1) ≥ 0.9: I(O1) / L_i ∩ L_j") == (
+        f"after {span.format('C_k(O_1)')} ≥ 0.9: {span.format('I(O_1)')} / {both}")
+    assert math_html("I think O1 is easy") == "I think O1 is easy"

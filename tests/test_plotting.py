@@ -7,7 +7,17 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from devrl.chapter import figure_markdown  # noqa: E402
-from devrl.plotting import alt_text, band_plot, figure_data, save_figure, stack_plot  # noqa: E402
+from devrl.plotting import (  # noqa: E402
+    SMALLEST_TEXT_KEY,
+    alt_text,
+    band_plot,
+    figure_data,
+    legend_below,
+    legend_under,
+    save_figure,
+    smallest_text_px,
+    stack_plot,
+)
 
 
 def _figure():
@@ -60,3 +70,44 @@ def test_figure_markdown_shows_the_bitmap_with_its_alt_text_and_its_downloads():
     assert 'alt: "A \\"quoted\\" text"' in text and "class: devrl-figure" in text
     assert "{download}`Vector figure (SVG) <../figures/f.svg>`" in text
     assert "{download}`Plotted data (CSV) <../figures/f.csv>`" in text
+
+
+def test_the_smallest_text_is_measured_in_the_saved_bitmaps_pixels_and_recorded_in_it(tmp_path):
+    from PIL import Image
+
+    fig = _figure()
+    with matplotlib.rc_context({"savefig.dpi": 150}):
+        fig.text(0.5, 0.5, "tiny", fontsize=6)
+        fig.text(0.5, 0.2, "", fontsize=2)  # no text: not shown, not counted
+        assert smallest_text_px(fig) == 6 * 150 / 72  # 12.5 px
+        png = save_figure(fig, tmp_path, 9, 9)[0]
+    assert Image.open(png).text[SMALLEST_TEXT_KEY] == "12.5"
+    markdown = figure_markdown(None, ["f.png", "f.svg", "f.csv"], "alt", "runs/", 12.5)
+    assert "class: devrl-figure devrl-smallest-125\n" in markdown
+
+
+def test_a_figures_legend_lies_under_its_panels_each_label_once():
+    fig, (left, right) = plt.subplots(1, 2)
+    for ax in (left, right):
+        ax.plot([0, 1], [0, 1], label="A")
+        ax.plot([0, 1], [1, 0], label="B" if ax is left else "C")
+        ax.legend()
+    legend_below(fig)
+    assert left.get_legend() is None and right.get_legend() is None
+    (legend,) = fig.legends
+    assert [t.get_text() for t in legend.get_texts()] == ["A", "B", "C"]
+    fig.canvas.draw()  # a legend is placed when drawn
+    renderer = fig.canvas.get_renderer()
+    lowest = min(ax.get_tightbbox(renderer).y0 for ax in (left, right))  # x labels included
+    assert legend.get_window_extent(renderer).y1 <= lowest
+
+
+def test_a_panels_own_legend_lies_under_its_x_label():
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [0, 1], label="A")
+    ax.set_xlabel("steps")
+    legend_under(ax)
+    fig.canvas.draw()  # a legend is placed when drawn
+    renderer = fig.canvas.get_renderer()
+    label = ax.xaxis.label.get_window_extent(renderer)
+    assert ax.get_legend().get_window_extent(renderer).y1 <= label.y0

@@ -1,5 +1,5 @@
 """The scorecard page: its counts are claims.json's and its rows link to the
-section of the chapter page that holds each claim's figure."""
+section of the chapter page that holds each claim's figure and to the claim's row."""
 
 import json
 
@@ -12,6 +12,12 @@ from devrl.scorecard import figure_anchors, scorecard
 def _claim(chapter, figure, verdict, profile="small"):
     nan = float("nan")
     return Claim(chapter, figure, f"claim of {figure}", "s", nan, nan, nan, verdict, profile, 4)
+
+
+def _thesis(claim: Claim, page: str) -> str:
+    """A claim's cell: its sentence, linked to its row on its chapter's page."""
+    anchor = "claim-" + claim.id.lower().replace(".", "-")  # 4.2A-claim-of-4.2A: claim-4-2a-…
+    return f'<a href="../notebooks/{page}.html#{anchor}">{claim.thesis}</a>'
 
 
 def _notebook(tmp_path, name, headings):
@@ -30,6 +36,10 @@ def test_counts_and_links_follow_the_claims(tmp_path):
     assert "| 2 | 1 | 0 | 1 | 0 | 2 |" in page and "| **all** | 2 | 0 | 1 | 1 | 4 |" in page
     assert '<a href="../notebooks/ch4.html#imitating-bob-figure-4-2">4.2B</a>' in page
     assert page.count("../notebooks/ch2.html#outcomes-per-trial-figure-2-4") == 2
+    # each row's claim links to its own row there, a repeated id made unique
+    assert f"4.2B</a> | {_thesis(claims[3], 'ch4')} |" in page
+    assert page.count("ch2.html#claim-2-4-claim-of-2-4") == 2
+    assert "ch2.html#claim-2-4-claim-of-2-4-2" in page
     flipped = scorecard([_claim(2, "2.4", "does not hold")] + claims[1:], notebooks)
     assert "| 2 | 0 | 1 | 1 | 0 | 2 |" in flipped
 
@@ -51,12 +61,14 @@ def test_a_comparison_shows_the_other_profiles_verdicts_and_counts_the_changes(t
     assert "2 of 3 verdicts differ, 1 of them because the claim was not testable" in page
     holds = ('<a class="devrl-term" href="glossary.html#term-holds">'  # the glossary's entry
              '<span class="verdict verdict-holds">holds</span></a>')
-    assert f"4.2A</a> | claim of 4.2A | {holds} | — | one analysis | — | — | — |  | holds |" in page
-    assert (f"4.2B</a> | claim of 4.2B | {holds} | — | one analysis | — | — | — |  | **not testable "
-            "at this profile** |") in page
+    assert (f"4.2A</a> | {_thesis(claims[0], 'ch4')} | {holds} | — | one analysis | — | — | — |  "
+            "| holds |") in page
+    assert (f"4.2B</a> | {_thesis(claims[1], 'ch4')} | {holds} | — | one analysis | — | — | — |  "
+            "| **not testable at this profile** |") in page
     # a claim the other profile lacks is shown as such and not counted as a change
     page = scorecard(claims, notebooks, {4: small[:2]})
-    assert ('4.2C</a> | claim of 4.2C | <a class="devrl-term" href="glossary.html#term-inconclusive">'
+    assert (f'4.2C</a> | {_thesis(claims[2], "ch4")} | '
+            '<a class="devrl-term" href="glossary.html#term-inconclusive">'
             '<span class="verdict verdict-inconclusive">inconclusive</span></a> '
             "| — | one analysis | — | inconclusive | inconclusive |  | — |") in page
     assert "1 of 3 verdicts differ" in page

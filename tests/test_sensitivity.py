@@ -35,3 +35,37 @@ def test_a_deviation_can_have_fewer_runs_than_the_others(tmp_path):
     from devrl.clic.experiments import sensitivity_runs
     paper = get_profile("paper")
     assert sensitivity_runs(paper) == 5 and sensitivity_runs(paper, "hidden") == 3
+
+
+def test_the_condensed_table_keeps_the_rows_that_move_a_verdict_with_what_to_conclude():
+    from devrl.claims import Claim
+    from devrl.sensitivity import condensed
+
+    def claim(thesis, verdict):
+        return Claim(4, "4.2A", thesis, "Δ", 1.0, 0.5, 1.5, verdict, "paper", 10)
+
+    claims = [claim("first", "holds"), claim("second", "holds"), claim("third", "inconclusive")]
+    rows = [  # in the table's order, not the page's
+        {"deviation": "reward = 'code'", "claim": "third", "default": "inconclusive",
+         "other value": "holds", "n": 5},
+        {"deviation": "reward = 'code'", "claim": "first", "default": "holds",
+         "other value": "does not hold", "n": 5},
+        {"deviation": "reward = 'code'", "claim": "second", "default": "holds",
+         "other value": "holds", "n": 5},  # moves nothing: left out
+        {"deviation": "analysis: margin ±0.05 → ±0.1", "claim": "second", "default": "holds",
+         "other value": "inconclusive", "n": 10},
+        {"deviation": "empty_demos = True", "claim": "second", "default": "inconclusive",
+         "other value": "holds", "n": 5},
+        {"deviation": "empty_demos = True", "claim": "first", "default": "holds",
+         "other value": "inconclusive", "n": 5},
+    ]
+    table = condensed(rows, claims)
+    assert [(r["claim"], r["deviation or reading"]) for r in table] == [
+        ("first", "reward = 'code'"), ("first", "empty_demos = True"),
+        ("second", "analysis: margin ±0.05 → ±0.1"), ("second", "empty_demos = True"),
+        ("third", "reward = 'code'")]
+    assert [r["conclude"].split(":")[0] for r in table] == [
+        "the deviation reverses the verdict", "the deviation undecides it on these 5 runs",
+        "fragile", "on these 5 runs the page's own setting already reads “inconclusive”",
+        "the deviation decides it (“holds”) on these 5 runs"]
+    assert table[0]["on the page"] == "holds" and table[0]["figure"] == "4.2A"

@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
-import seaborn as sns
 
 from devrl.abcl.analysis import MEASURES, episode_shares, steps_of, success
 from devrl.abcl.noise import fallback_logs, noise_cp_curves, noise_window_shares
 from devrl.claims import verdict_rng
-from devrl.plotting import band_plot
+from devrl.plotting import DISTINCT, band_plot, legend_below
 from devrl.store import stack
 
 STRATEGY_LABELS = {"baseline": "baseline (ε = 0.02)", "random": "RANDOM-ε", "active": "ACTIVE-ε"}
@@ -24,7 +23,7 @@ def figure_3_3(results, measure: str = "test") -> plt.Figure:
                   center="mean")
     ax.set(xlabel="steps (×1000)", ylabel="success rate at ε = 0.02", ylim=(-0.02, 1.02),
            title=MEASURES[measure])
-    ax.legend(loc="upper left")
+    legend_below(fig, ncol=3)
     return fig
 
 
@@ -32,14 +31,12 @@ def _per_epsilon(ax, runs, values, ylabel, title):
     """One line per ε, the mean over runs of ``values`` (runs × logs × ε; a log
     where no run has a value is left blank)."""
     epsilons = runs[0].record["config"]["epsilons"]
-    colors = sns.color_palette("viridis", len(epsilons))
     defined = ~np.isnan(values)
     mean = np.where(defined.any(0), np.where(defined, values, 0).sum(0)
                     / np.maximum(defined.sum(0), 1), np.nan)
     for i, eps in enumerate(epsilons):
-        ax.plot(steps_of(runs) / 1000, mean[..., i], color=colors[i], label=f"ε = {eps}")
+        ax.plot(steps_of(runs) / 1000, mean[..., i], color=DISTINCT[i], label=f"ε = {eps}")
     ax.set(xlabel="steps (×1000)", ylabel=ylabel, title=title)
-    ax.legend(loc="best", fontsize="small")
 
 
 def figure_3_4(results) -> plt.Figure:
@@ -51,6 +48,7 @@ def figure_3_4(results) -> plt.Figure:
                  "A: measured (eq. 3.5)")
     _per_epsilon(axes[1], runs, noise_cp_curves(runs), "competence progress $cp_i$",
                  "B: the tests' noise alone")
+    legend_below(fig)
     return fig
 
 
@@ -70,9 +68,9 @@ def figure_3_5(results) -> plt.Figure:
                  "C: eq. 3.6 on the tests' noise alone")
     axes[2].plot(steps_of(runs) / 1000, fallback_logs(runs).mean(0), color="0.3", linestyle=":",
                  linewidth=1.2, label="runs with every cp = 0 (→ ε = 0.02)")
-    axes[2].legend(loc="best", fontsize="small")
     for ax in axes:
         ax.set(ylim=(-0.02, 1.02))
+    legend_below(fig, ncol=5)
     return fig
 
 

@@ -22,7 +22,7 @@ from devrl.store import ResultStore
 
 EPSILONS = (0.05, 0.02)
 TARGETS = 3  # episodes per ε
-SIZE = 160  # pixels
+SIZE = 320  # pixels: the arm and the target visible on the page
 FPS = 12
 ENV_SEED = 0
 #: Seen from above, the arena filling the frame.

@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
-import seaborn as sns
 from matplotlib.patches import Rectangle
 
 from devrl.clic.analysis import global_competence, steps_of
 from devrl.clic.layouts import GRID_SIZE, START, Layout
-from devrl.plotting import band_plot
+from devrl.plotting import DISTINCT, band_plot, legend_below, legend_under
 from devrl.store import stack
 
 # Where, inside a cell, the marker of object i goes (a 3×2 arrangement, so the
@@ -22,7 +21,7 @@ def draw_layout(ax, layout: Layout, colors=None) -> None:
     object's cells in its colour numbered in the order they must be acted on,
     the start cell, and uncontrollable objects (learner cannot advance them)
     drawn hollow."""
-    colors = colors or sns.color_palette("colorblind", len(layout.objects))
+    colors = colors or DISTINCT
     ax.set_xlim(0, GRID_SIZE)
     ax.set_ylim(0, GRID_SIZE)
     ax.set_aspect("equal")
@@ -48,7 +47,7 @@ def figure_layouts(layouts) -> plt.Figure:
     """One panel per environment, with a shared legend of the objects."""
     fig, axes = plt.subplots(1, len(layouts), figsize=(4.2 * len(layouts), 4.6))
     axes = [axes] if len(layouts) == 1 else list(axes)
-    colors = sns.color_palette("colorblind", max(len(layout.objects) for layout in layouts))
+    colors = DISTINCT[:max(len(layout.objects) for layout in layouts)]
     for ax, layout in zip(axes, layouts):
         draw_layout(ax, layout, colors)
     handles = [plt.Line2D([], [], marker="o", linestyle="", color=c, label=f"O{i + 1}")
@@ -76,7 +75,6 @@ def _competence_panel(ax, results, names, title, label_of):
         _band(ax, results[name], global_competence(results[name]),
               agent if label_of == "agent" else BOB_LABELS[bob], **style)
     ax.set(title=title, xlabel="steps (×1000)", ylabel="C(k)", ylim=(-0.02, 1.02))
-    ax.legend(loc="upper left", fontsize="small")
 
 
 def _panels(n, width=4.2, height=3.4):
@@ -90,6 +88,8 @@ def figure_4_2(results) -> plt.Figure:
     fig, (a, b) = _panels(2)
     _competence_panel(a, results, ["E6/CLIC/none", "E6/CLIC/123", "E6/CLIC/all"], "A. E6", "bob")
     _competence_panel(b, results, ["Eh/CLIC/none", "Eh/CLIC/4", "Eh/CLIC/56"], "B. Eh", "bob")
+    for ax in (a, b):  # the two panels' Bobs differ: a legend each
+        legend_under(ax)
     return fig
 
 
@@ -110,11 +110,9 @@ def _per_object_panel(ax, runs, curve, title, ylabel, objects=None):
     values = stack(runs, curve)
     if curve == "imitation":
         values = imitation_per_period(values)
-    colors = sns.color_palette("colorblind", values.shape[-1])
     for i in objects if objects is not None else range(values.shape[-1]):
-        band_plot(ax, steps_of(runs) / 1000, values[..., i], f"O{i + 1}", color=colors[i])
+        band_plot(ax, steps_of(runs) / 1000, values[..., i], f"O{i + 1}", color=DISTINCT[i])
     ax.set(title=title, xlabel="steps (×1000)", ylabel=ylabel)
-    ax.legend(loc="upper left", fontsize="x-small", ncol=2)
 
 
 def figure_4_3(results) -> plt.Figure:
@@ -124,6 +122,7 @@ def figure_4_3(results) -> plt.Figure:
         _per_object_panel(ax, results[f"E6/{agent}/teaching"], "competence",
                           f"{panel}. {agent}", "$C_k(O_i)$")
         ax.set_ylim(-0.02, 1.02)
+    legend_below(fig, ncol=6)
     return fig
 
 
@@ -133,12 +132,15 @@ def figure_4_4(results) -> plt.Figure:
     for ax, (panel, env) in zip(axes, (("A", "E6"), ("B", "E3"), ("C", "E1"))):
         _competence_panel(ax, results, [f"{env}/CLIC-RND/all", f"{env}/CLIC/all"],
                           f"{panel}. {env}", "agent")
+    legend_below(fig)
     return fig
 
 
 def figure_4_5(results) -> plt.Figure:
-    """E1 runs of Figure 4.4: A LP_k(O1), B I_k(O1), C C_k(O1), D I_k(O6)."""
+    """E1 runs of Figure 4.4: A LP_k(O1), B I_k(O1), C C_k(O1), D I_k(O6); B and D
+    on one scale, so that their levels compare."""
     fig, axes = plt.subplots(2, 2, figsize=(8.4, 6.4))
+    axes[0, 1].sharey(axes[1, 1])
     panels = (("A", "progress", 0, "$LP_k(O_1)$"), ("B", "imitation", 0, PERIOD_LABEL % 1),
               ("C", "competence", 0, "$C_k(O_1)$"), ("D", "imitation", 5, PERIOD_LABEL % 6))
     for ax, (panel, curve, obj, label) in zip(axes.flat, panels):
@@ -149,8 +151,8 @@ def figure_4_5(results) -> plt.Figure:
                 values = imitation_per_period(values)
             _band(ax, runs, values, agent, **AGENT_STYLE[agent])
         ax.set(title=f"{panel}. {label}", xlabel="steps (×1000)")
-        ax.legend(loc="best", fontsize="small")
     fig.tight_layout()
+    legend_below(fig)
     return fig
 
 
@@ -160,6 +162,7 @@ def figure_4_6(results) -> plt.Figure:
     for ax, (panel, bob) in zip(axes, (("A", "all"), ("B", "teaching"))):
         _competence_panel(ax, results, [f"Eh/CLIC-RND/{bob}", f"Eh/CLIC/{bob}"],
                           f"{panel}. Eh, {BOB_LABELS[bob]}", "agent")
+    legend_below(fig)
     return fig
 
 
@@ -175,4 +178,5 @@ def figure_4_7(results) -> plt.Figure:
         _per_object_panel(axes[row, 1], runs, "imitation", f"{'BD'[row]}. {agent}: imitation",
                           "minibatches per 10K steps")
     fig.tight_layout()
+    legend_below(fig, ncol=6)
     return fig

@@ -84,7 +84,7 @@ def frames(curves: dict[str, np.ndarray], layout_name: str = "Eh") -> list[np.nd
     from devrl.clic.figures import draw_layout
 
     layout = get_layout(layout_name)
-    fig, ax = plt.subplots(figsize=(3.4, 3.9), dpi=80)
+    fig, ax = plt.subplots(figsize=(3.4, 3.9), dpi=120)  # the cells' numbers legible
     draw_layout(ax, layout)  # drawn once: only the learner and the texts change
     learner = ax.scatter([0.5], [0.5], s=160, c="black", marker="D", zorder=5)
     title = ax.set_title("", fontsize=9)

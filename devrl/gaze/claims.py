@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from devrl.claims import Claim, Estimate, first_event, interval, sign
+from devrl.claims import Claim, Estimate, first_event, interval, named_samples, sign
 from devrl.gaze.analysis import (
     BIN_WIDTH,
     SHARE_WINDOW,
@@ -66,13 +66,14 @@ def _paired(a, b, method="paired_t"):
 
 
 def _share(hits: np.ndarray):
-    """The share of True in ``hits`` and its Clopper–Pearson interval."""
+    """The share of True in ``hits`` and its Clopper–Pearson interval, carrying the
+    hits as 0/1 per trial."""
     hits = np.asarray(hits, dtype=bool)
     if not len(hits):
         return (float("nan"),) * 3, "no trial to count"
     k, n = int(hits.sum()), len(hits)
     return (Estimate(binomial_interval(k, n), lambda c: binomial_interval(k, n, c), "binary",
-                     "Clopper–Pearson"),
+                     "Clopper–Pearson", samples=named_samples(hits)),
             f"Clopper–Pearson over {n} trials")
 
 
@@ -392,7 +393,8 @@ def claims_2_7(results, profile, measure: str = "window") -> list[Claim]:
     best = crossing["SWITCH/R100/mu1/nu10"]
     estimate = Estimate(median_interval_censored(best, after),
                         lambda c: median_interval_censored(best, after, c), "censored",
-                        "sign-test interval of the median, censored")
+                        "sign-test interval of the median, censored",
+                        samples=named_samples(best))
     never = int((best >= after).sum())
     claims.append(_claim("2.7", about, about_statistic, estimate,
                          f"sign-test interval of the median over {len(best)} trials; {never} "

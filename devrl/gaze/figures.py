@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
-import seaborn as sns
+from matplotlib.lines import Line2D
 
 from devrl.gaze.analysis import (
     BIN_WIDTH,
@@ -20,7 +20,7 @@ from devrl.gaze.analysis import (
 )
 from devrl.gaze.experiments import FIGURES, parse_name
 from devrl.gaze.planning import TERMS
-from devrl.plotting import band_plot, stack_plot
+from devrl.plotting import DISTINCT, band_plot, legend_below, legend_under, stack_plot
 
 TERM_LABELS = {"reward": "environment reward $r_{pred}$", "novelty": "novelty $\\nu N$",
                "gaze": "gaze following $\\mu J$"}
@@ -36,9 +36,13 @@ def _steps(values) -> np.ndarray:
     return np.arange(1, values.shape[1] + 1)
 
 
-#: One colour per ν, the same on every figure of the chapter; the ν of Figures
-#: 2.3, 2.6 and 2.7 take the most distinct colours.
-NU_COLORS = dict(zip([1, 5, 10, 0, 0.1, 0.5, 2, 15, 20], sns.color_palette("colorblind", 10)))
+#: One colour per ν, the same on every figure of the chapter; the ν drawn as
+#: curves (Figures 2.3, 2.6, 2.7) take the most distinct (two of Tol's "muted"
+#: colours complete the set).
+NU_COLORS = dict(zip([1, 5, 10, 0, 0.1, 0.5, 2, 15, 20],
+                     [DISTINCT[i] for i in (0, 1, 2, 5, 3, 4, 6)] + ["#332288", "#882255"]))
+#: Shares of a ν's trials that Figure 2.4's size key shows.
+SIZE_KEY = (0.1, 0.25, 0.5, 1.0)
 
 
 def _reward_curves(ax, results) -> None:
@@ -55,7 +59,7 @@ def figure_2_3(results) -> plt.Figure:
     fig, ax = plt.subplots(figsize=(6.5, 4))
     _reward_curves(ax, results)
     ax.set_ylabel("accumulated reward")
-    ax.legend(fontsize="small", ncol=2)
+    legend_below(fig)
     return fig
 
 
@@ -70,9 +74,15 @@ def figure_2_4(results) -> plt.Figure:
         for b in np.unique(which):
             inside = final[which == b]
             ax.scatter(x, inside.mean(), s=600 * len(inside) / len(final), alpha=0.6,
-                       color=sns.color_palette("colorblind")[0], edgecolor="black")
+                       color=DISTINCT[0], edgecolor="black")
     ax.set_xticks(range(len(names)), [f"{parse_name(n)['nu']:g}" for n in names])
     ax.set(xlabel="ν (μ = 1)", ylabel="accumulated reward at the last step")
+    key = [Line2D([], [], marker="o", linestyle="", markersize=np.sqrt(600 * share),
+                  markerfacecolor=DISTINCT[0], alpha=0.6, markeredgecolor="black",
+                  label=f"{share:.0%}") for share in SIZE_KEY]
+    fig.legend(handles=key, loc="upper center", bbox_to_anchor=(0.5, -0.01), ncol=len(key),
+               frameon=False, title="a circle's area: the share of that ν's trials in its bin",
+               columnspacing=2.5)
     return fig
 
 
@@ -90,7 +100,7 @@ def figure_2_5(results) -> plt.Figure:
         title = f"{_label(name, 'mu', 'nu')}: {discovered(runs).sum()} of {len(runs)} found the task"
         ax.set(title=title, xlabel="step", ylim=(0, 1))
     axes[0].set_ylabel("share of the chosen action's Q")
-    axes[-1].legend(loc="lower right", fontsize="small")
+    legend_below(fig, ncol=3)
     return fig
 
 
@@ -102,8 +112,8 @@ def figure_2_6(results) -> plt.Figure:
         parsed, values = parse_name(name), accumulated_placements(results[name])
         band_plot(ax, _steps(values), values, _label(name, "mu", "nu"),
                   color=NU_COLORS[parsed["nu"]], linestyle="-" if parsed["mu"] else "--")
-    ax.set(xlabel="step", ylabel="blocks put in boxes × 100")
-    ax.legend(fontsize="small", ncol=2)
+    ax.set(xlabel="step", ylabel="reward for blocks in boxes\n(100 a block), accumulated")
+    legend_below(fig, ncol=3)
     return fig
 
 
@@ -137,7 +147,7 @@ def figure_2_7(results, window: int = SHARE_WINDOW) -> plt.Figure:
     right.set(xlabel="steps after the switch", title="since the switch")
     for ax in (left, right):
         ax.axhline(0.5, color="grey", linewidth=0.8)
-    right.legend(fontsize="small", ncol=2)
+        legend_under(ax)  # the counts of trials with a placement differ by panel
     return fig
 
 
@@ -148,5 +158,5 @@ def figure_planners(comparison) -> plt.Figure:
         _reward_curves(ax, runs)
         ax.set_title({"vi": "value iteration", "uct": "UCT"}[planner])
     axes[0].set_ylabel("accumulated reward")
-    axes[-1].legend(fontsize="small", ncol=2)
+    legend_below(fig)
     return fig

@@ -38,7 +38,7 @@ def frames(curves: dict[str, np.ndarray], shown=SHOWN) -> list[np.ndarray]:
 
     steps = len(curves["action"])
     first, last = shown if shown[1] <= steps else (0, steps)
-    fig, ax = plt.subplots(figsize=(3.2, 3.6), dpi=80)
+    fig, ax = plt.subplots(figsize=(3.2, 3.6), dpi=120)  # its texts legible
     out = []
     for k in range(first, last):
         ax.clear()
