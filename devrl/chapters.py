@@ -68,6 +68,9 @@ class ChapterSpec:
     #: page's own (the planner comparison, the evaluation measure).
     figures: tuple[str, ...]
     extra_figures: tuple[str, ...] = ()
+    #: A setting of the chapter's Deviations table at its other value: the example
+    #: each figure's rerun command gives (``python -m devrl figure``).
+    example_setting: tuple = ()
 
     @property
     def notebook(self) -> str:
@@ -90,11 +93,11 @@ class ChapterSpec:
 
 CHAPTERS: dict[int, ChapterSpec] = {
     2: ChapterSpec(2, "gaze", "Novelty search and gaze following", "trials", "paper",
-                   ("3", "4", "5", "6", "7"), ("3_planners",)),
+                   ("3", "4", "5", "6", "7"), ("3_planners",), (("sweeps", 5),)),
     3: ChapterSpec(3, "abcl", "Accuracy-based curriculum learning (ABCL)", "runs", "paper",
-                   ("3", "4", "5"), ("3_evaluation",)),
+                   ("3", "4", "5"), ("3_evaluation",), (("n_cp", 10),)),
     4: ChapterSpec(4, "clic", "CLIC: Curriculum Learning and Imitation for Control", "seeds",
-                   "paper", ("1", "2", "3", "4", "5", "6", "7")),
+                   "paper", ("1", "2", "3", "4", "5", "6", "7"), (), (("hidden", [400, 300]),)),
 }
 
 

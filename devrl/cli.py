@@ -1,4 +1,4 @@
-"""Command line: ``python -m devrl regenerate | status | fingerprint | decide | verify | diff``.
+"""Command line: ``python -m devrl regenerate | status | fingerprint | decide | figure | verify | diff``.
 
 ``regenerate`` prints what the store holds for each chapter (``status``), then
 executes the chapter notebooks with papermill at a profile. With ``--out DIR``
@@ -17,7 +17,8 @@ fingerprints that guard each experiment's numerics version. ``decide`` computes
 the runs that would decide an open claim (:mod:`devrl.decide`); ``verify`` checks
 a checkout's stored runs, claims and fingerprints against each other
 (:mod:`devrl.verify`); ``diff`` lists the claims that changed between two
-commits and why (:mod:`devrl.diff`).
+commits and why (:mod:`devrl.diff`); ``figure`` draws one figure again with other
+settings and judges its claims on those runs (:mod:`devrl.rerun`).
 """
 
 from __future__ import annotations
@@ -88,6 +89,17 @@ def _parser() -> argparse.ArgumentParser:
                        "written by `make archive`")
     check.add_argument("--only", action="append", choices=("store", "claims", "fingerprints"),
                        help="run only these checks (repeatable; default: all three)")
+    again = commands.add_parser("figure", help="one figure again with other settings, and "
+                                "its claims on those runs")
+    again.add_argument("figure", help="the thesis figure, e.g. 4.3 (4.2: both its panels)")
+    again.add_argument("--set", dest="overrides", default="{}", help="a JSON object of the "
+                       "chapter's settings, e.g. '{\"hidden\": [400, 300]}' (default: the book's)")
+    again.add_argument("--runs", type=int, help="runs per configuration (default: the profile's)")
+    again.add_argument("--profile", help="profile of the runs (default: the chapter's committed one)")
+    again.add_argument("--out", type=Path, default=Path("figure-rerun"),
+                       help="where the figure's PNG, SVG and CSV go (default: ./figure-rerun)")
+    again.add_argument("--results", type=Path, help="result store (default: results/)")
+    again.add_argument("--dry-run", action="store_true", help="print the cost and stop")
     between = commands.add_parser("diff", help="the claims whose value, interval or verdict "
                                   "changed between two commits, and why")
     between.add_argument("rev_a", help="the earlier commit (any git revision)")
@@ -196,6 +208,11 @@ def _main(args) -> int:
             from devrl import verify
 
             return verify.main(args.checkout, args.only)
+        if args.command == "figure":
+            from devrl import rerun
+
+            return rerun.main(args.figure, args.profile, args.overrides, args.runs, args.out,
+                              args.results, args.dry_run)
         if args.command == "diff":
             from devrl import diff
 

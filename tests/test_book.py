@@ -222,7 +222,8 @@ def test_the_scorecard_counts_the_regenerated_claims(regenerated):
     page = (regenerated / "book" / "scorecard.md").read_text()
     counts = Counter(c["verdict"] for c in claims)
     total = "| **all** | " + " | ".join(str(counts[v]) for v in VERDICTS) + f" | {len(claims)} |"
-    assert total in page and page.count('<a href="../notebooks/') == len(claims)
+    # one row per claim, each linking to its own row on its chapter's page
+    assert total in page and page.count('.html#claim-') == len(claims)
 
 
 def test_compared_claims_come_from_the_stored_runs_alone(regenerated, smoke_root, tmp_path):

@@ -1,0 +1,64 @@
+"""``python -m devrl figure``: one figure again with other settings, computed into
+a store of its own, drawn, and its claims judged; bad settings refused before any
+compute."""
+
+import json
+
+import pytest
+
+from devrl.chapters import chapter
+from devrl.cli import main
+from devrl.gaze.experiments import FIGURES
+from devrl.rerun import command, figure_names
+
+
+def test_a_figures_configurations_are_those_its_claims_compare():
+    assert figure_names(chapter(4), "4.2") == FIGURES_4_2
+    gaze = figure_names(chapter(2), "2.6")
+    assert gaze[:len(FIGURES["2.6"])] == FIGURES["2.6"] and "ANY/R100/mu1/nu5" in gaze
+
+
+FIGURES_4_2 = ["E6/CLIC/none", "E6/CLIC/123", "E6/CLIC/all", "Eh/CLIC/none", "Eh/CLIC/4",
+               "Eh/CLIC/56"]
+
+
+def test_a_figure_reruns_with_another_setting_into_its_own_files(tmp_path, capsys):
+    store, out = tmp_path / "store", tmp_path / "out"
+    args = ["figure", "2.3", "--profile", "smoke", "--set", json.dumps({"sweeps": 5}),
+            "--results", str(store), "--out", str(out)]
+    assert main(args + ["--dry-run"]) == 0
+    assert "16 of 8 × 2 runs to compute" in capsys.readouterr().out
+    assert not store.exists() or not any(store.rglob("run_*.json"))  # a dry run computes nothing
+    assert main(args) == 0
+    printed = capsys.readouterr().out
+    assert sorted(p.name for p in out.iterdir()) == ["fig2_3.csv", "fig2_3.png", "fig2_3.svg"]
+    assert "2.3 “the tutor's gaze leads to better policies (ν = 10)”:" in printed
+    assert len(list(store.rglob("run_*.json"))) == 16
+    assert main(args + ["--dry-run"]) == 0  # now stored
+    assert "all 8 × 2 runs stored: nothing to compute" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("args, message", [
+    (["figure", "2.9"], "figure='2.9' is not allowed"),
+    (["figure", "2.3", "--set", "[1]"], "--set must be a JSON object of settings"),
+    (["figure", "2.3", "--set", '{"sweps": 5}'], "unknown"),
+])
+def test_a_bad_figure_or_setting_is_refused_before_any_compute(tmp_path, capsys, args, message):
+    assert main(args + ["--results", str(tmp_path), "--dry-run"]) == 2
+    assert message in capsys.readouterr().err
+    assert not any(tmp_path.rglob("run_*.json"))
+
+
+def test_the_rerun_command_is_written_as_a_reader_types_it():
+    assert command("4.3", {"hidden": [400, 300]}, 3) == \
+        "python -m devrl figure 4.3 --set '{\"hidden\": [400, 300]}' --runs 3"
+    assert command("2.3") == "python -m devrl figure 2.3"
+
+
+def test_a_figures_section_gives_its_rerun_command_and_cost(tmp_path):
+    from devrl.rerun import rerun_line
+    from devrl.store import ResultStore
+    line = rerun_line("4.5", "smoke", ResultStore(tmp_path))
+    assert line.startswith("Rerun with another setting: `python -m devrl figure 4.5 --set "
+                           "'{\"hidden\": [400, 300]}'` (any setting of the chapter; its 2 "
+                           "configurations × 2 seeds at profile smoke: time unknown;")
