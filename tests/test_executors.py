@@ -119,6 +119,16 @@ def test_worker_processes_store_what_this_process_stores_and_name_a_failing_batc
             executor=ProcessExecutor(2))
 
 
+def test_a_chapter_regenerated_with_two_jobs_stores_the_bytes_one_job_stores(tmp_path):
+    """What ``regenerate --jobs 2`` computes before the notebooks (every missing run of
+    Chapter 3 at smoke, split over two worker processes) is stored byte for byte as
+    with ``--jobs 1``: the same records and curves' checksums."""
+    one, two = ResultStore(tmp_path / "one"), ResultStore(tmp_path / "two")
+    assert compute_missing([3], "smoke", one, ProcessExecutor(1)) == 15
+    assert compute_missing([3], "smoke", two, ProcessExecutor(2)) == 15
+    _assert_same(_stored(one, "abcl"), _stored(two, "abcl"))
+
+
 def _kill_when_started(marker, wait: float):
     """A started thread that SIGKILLs the process whose id ``dies_once`` writes to
     ``marker``, once it appears (within ``wait`` seconds)."""
