@@ -22,6 +22,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from devrl import progress
 from devrl.validation import ParameterError, check_choice, check_int
 
 #: Environment variables choosing the executor, the worker processes of
@@ -143,10 +144,15 @@ def split_for(tasks: list[BatchTask], workers: int) -> list[BatchTask]:
     return tasks
 
 
-def _quiet_worker() -> None:
-    # the workers' own step bars would overwrite each other on one terminal line:
-    # the caller's bar counts the runs of every worker instead
-    os.environ["TQDM_DISABLE"] = "1"
+def _agent_steps(tasks: list[BatchTask]) -> int | None:
+    """The agent-steps of ``tasks`` (None, an open-ended bar, where a configuration
+    names no steps)."""
+    steps = [config.get("steps") for task in tasks for config, _ in task.pairs]
+    return None if None in steps else sum(steps)
+
+
+#: Seconds between two reads of the workers' shared count by the executor's bar.
+BAR_EVERY = 1.0
 
 
 class ProcessExecutor:
@@ -155,48 +161,57 @@ class ProcessExecutor:
     split while workers would stay idle (:func:`split_for`); each batch keeps its
     own checkpoint, so a killed run resumes. A batch that fails stops the run
     with :class:`BatchFailed`; Ctrl-C reaches the workers too, and what came back
-    is stored."""
+    is stored. One bar shows the agent-steps every worker has trained, live
+    (:mod:`devrl.progress`); ``trained`` holds their count after a run."""
 
     name = "processes"
 
     def __init__(self, jobs: int | None = None):
         self.jobs = default_jobs() if jobs is None else check_int("jobs", jobs, low=1)
+        self.trained = 0
 
     def run(self, tasks: Iterable[BatchTask]) -> Iterator[Finished]:
         import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor, as_completed
-        from concurrent.futures.process import BrokenProcessPool
+        from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
         tasks = split_for(list(tasks), self.jobs)
         if not tasks:
             return
-        pool = ProcessPoolExecutor(max_workers=min(self.jobs, len(tasks)),
-                                   mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=_quiet_worker)
+        context = multiprocessing.get_context("spawn")
+        trained = context.Value("q", 0)
+        pool = ProcessPoolExecutor(max_workers=min(self.jobs, len(tasks)), mp_context=context,
+                                   initializer=progress.share, initargs=(trained,))
         futures = {pool.submit(execute, task.compute, task.pairs, task.device,
                                None if task.checkpoint is None else str(task.checkpoint)): task
                    for task in tasks}
-        finished = False
+        pending, finished = set(futures), False
         try:
-            with _progress(tasks, f"{self.name} ×{min(self.jobs, len(tasks))}") as bar:
-                for future in as_completed(futures):
-                    task = futures[future]
-                    try:
-                        curves, context = future.result()
-                    except BrokenProcessPool:
-                        raise BatchFailed(f"{task.describe()} was lost (its worker process "
-                                          "died)") from None
-                    except Exception as error:  # the batch's own error, in its worker
-                        raise BatchFailed(f"{task.describe()} failed:\n"
-                                          + "".join(traceback.format_exception(error))) from None
-                    bar.update(len(task.pairs))
-                    yield Finished(task, curves, context)
+            with tqdm(total=_agent_steps(tasks), unit="agent-step", unit_scale=True,
+                      desc=f"{self.name} ×{min(self.jobs, len(tasks))}") as bar:
+                while pending:
+                    done, pending = wait(pending, timeout=BAR_EVERY, return_when=FIRST_COMPLETED)
+                    bar.update(trained.value - bar.n)
+                    for future in done:
+                        yield Finished(futures[future], *self._result(future, futures[future]))
             finished = True
         finally:  # stopped (Ctrl-C, an error): what came back is stored, the rest cancelled
             if not finished:  # a worker still training would keep this process waiting
                 for process in list(getattr(pool, "_processes", {}).values()):
                     process.terminate()
             pool.shutdown(wait=True, cancel_futures=True)  # the dead workers joined at once
+            self.trained = trained.value
+
+    @staticmethod
+    def _result(future, task):
+        from concurrent.futures.process import BrokenProcessPool
+
+        try:
+            return future.result()
+        except BrokenProcessPool:
+            raise BatchFailed(f"{task.describe()} was lost (its worker process died)") from None
+        except Exception as error:  # the batch's own error, in its worker
+            raise BatchFailed(f"{task.describe()} failed:\n"
+                              + "".join(traceback.format_exception(error))) from None
 
 
 def _ray():

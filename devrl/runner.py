@@ -10,8 +10,7 @@ same for every trainer, so a checkpoint always falls just after a log.
 
 from __future__ import annotations
 
-from tqdm import tqdm
-
+from devrl import progress
 from devrl.checkpoint import SAVE_EVERY, Checkpointer
 from devrl.validation import ParameterError
 
@@ -47,15 +46,14 @@ class Batch:
     def run(self, checkpoint=None, save_every: float = SAVE_EVERY) -> list[dict]:
         """Train to the last step and return :meth:`curves`; with a ``checkpoint``
         path, resume from it and save there after a log every ``save_every`` s.
-        The progress bar follows tqdm's own ``TQDM_DISABLE``."""
+        Its progress is shown and reported by :func:`devrl.progress.steps`."""
         steps = self.s["steps"]
         if steps < self.s["log_every"]:  # no log: nothing to return, found before training
             raise ParameterError(f"{self.NAME}: steps={steps} is below log_every="
                                  f"{self.s['log_every']}: a run would log nothing")
         checkpointer = Checkpointer(checkpoint, save_every)
         checkpointer.resume(self)
-        for k in tqdm(range(self.done_steps, steps), initial=self.done_steps, total=steps,
-                      desc=f"{self.NAME} ×{self.R}", unit="step", mininterval=5):
+        for k in progress.steps(self.done_steps, steps, self.R, f"{self.NAME} ×{self.R}"):
             self.step(k)
             self.done_steps = k + 1
             if self.done_steps % self.s["log_every"] == 0:

@@ -47,3 +47,12 @@ def slow_when_asked(pairs, device):
 
 #: Two runs, one batch each: the second waits to be interrupted.
 CONFIGS = [{"root_seed": 1}, {"root_seed": 2, "slow": True}]
+
+
+def counts_steps(pairs, device):
+    """:func:`toy` trained over 40 steps through the book's progress loop."""
+    from devrl import progress
+
+    for _ in progress.steps(0, 40, len(pairs), "toy"):
+        pass
+    return toy(pairs, device)

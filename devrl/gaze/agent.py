@@ -12,8 +12,8 @@ state space and the planner; models, tutors and generators are per trial.
 from __future__ import annotations
 
 import numpy as np
-from tqdm import tqdm
 
+from devrl import progress
 from devrl.batching import shared_settings
 from devrl.gaze.environment import HIGH, LOW, N_ACTIONS, REWARD, Tutor, initial_state, step
 from devrl.gaze.model import VARIABLE, FactoredModel, StateSpace
@@ -99,8 +99,8 @@ class GazeTrials:
                        self.gaze_obs, self.pair_gaze)
 
     def run(self) -> list[dict[str, np.ndarray]]:
-        """Every trial to its last step; each trial's per-step curves (tqdm's
-        ``TQDM_DISABLE`` turns the progress bar off). A watched trial's (config
+        """Every trial to its last step; each trial's per-step curves (its progress
+        shown and reported by :func:`devrl.progress.steps`). A watched trial's (config
         ``watch``, the animation's) also hold, per step, the state and the tutor's
         gaze it acts on: recording draws nothing, so its other curves are those
         of the same trial unwatched."""
@@ -112,7 +112,7 @@ class GazeTrials:
         watched = [r for r, c in enumerate(self.configs) if c.get("watch")]
         seen = {"state": np.zeros((self.R, steps, len(self.states[0])), np.int8),
                 "tutor_gaze": np.zeros((self.R, steps, 2), np.int8)} if watched else {}
-        for k in tqdm(range(steps), desc=f"TEXPLORE-VANIR ×{self.R}", unit="step", mininterval=5):
+        for k in progress.steps(0, steps, self.R, f"TEXPLORE-VANIR ×{self.R}"):
             indices = [self.space.index(s) for s in self.states]
             q = self.planner.plan(self.models, self.rewards(), indices)
             for r in watched:
