@@ -506,11 +506,15 @@ def test_every_figures_smallest_text_is_legible_and_its_box_fits_the_column(
         browser.set_window_size(1400, 900)
 
 
-def test_dark_mode_darkens_the_pages_output_boxes_and_tables(served_book, browser):
+@pytest.mark.parametrize("page", ["book/intro.html", "book/scorecard.html",
+                                  "book/provenance.html", "book/glossary.html"]
+                         + [f"notebooks/{Path(c.notebook).stem}.html" for c in CHAPTERS.values()])
+def test_dark_mode_darkens_the_pages_output_boxes_and_tables(served_book, browser, page):
     """In the theme's dark mode the outputs (run tables, claim tables, text) are not
     left on light boxes: every output and table cell is drawn on a dark
     background (its own or the page's) in a light text colour."""
-    page = f"notebooks/{Path(CHAPTERS[available_chapters()[0]].notebook).stem}.html"
+    if page.startswith("notebooks/") and int(page.split("/ch")[1][0]) not in available_chapters():
+        pytest.skip(f"{page}: its chapter has no notebook here")
     browser.get(f"{served_book}/{page}")
     browser.execute_script("document.documentElement.dataset.theme = 'dark';"
                            "document.documentElement.dataset.mode = 'dark';")
@@ -529,7 +533,7 @@ def test_dark_mode_darkens_the_pages_output_boxes_and_tables(served_book, browse
           .filter(e => e.getClientRects().length)
           .filter(e => luminance(background(e)) > 0.5 || luminance(rgb(getComputedStyle(e).color)) < 0.5)
           .map(e => e.className + ': ' + e.textContent.slice(0, 40));""")
-    assert not light, light[:5]
+    assert not light, (page, light[:5])
 
 
 def test_every_animation_pauses_and_plays_from_its_button(served_book, browser):
