@@ -487,7 +487,7 @@ def analysis_rows(results, profile) -> list[dict]:
 
 
 def width_values(results, wide: dict[str, list], profile) -> list[dict]:
-    """The statistics of Figure 4.3's and Figure 4.5's claims and of Figure 4.4's in E1
+    """The statistics of Figure 4.2A's, 4.3's and 4.5's claims and of Figure 4.4's in E1
     (Figure 4.5's runs) on the seeds run at the code's width (``wide``: ``{name: runs}`` at 400 × 300)
     and on the same seeds of this page's 32 × 32 runs, side by side: too few seeds
     for an interval, they show whether the width moves the numbers the claims are about."""
@@ -495,7 +495,9 @@ def width_values(results, wide: dict[str, list], profile) -> list[dict]:
     narrow = {n: r[:seeds] for n, r in results.items()}
     rows = []
     e1 = "in E1, CLIC learns faster than CLIC-RND"  # Figure 4.4's claim on the same runs
-    pairs = list(zip(claims_4_3(narrow, profile), claims_4_3({**narrow, **wide}, profile)))
+    pairs = [(a, b) for a, b in zip(claims_4_2(narrow, profile),
+                                    claims_4_2({**narrow, **wide}, profile)) if a.figure == "4.2A"]
+    pairs += zip(claims_4_3(narrow, profile), claims_4_3({**narrow, **wide}, profile))
     pairs += [(a, b) for a, b in zip(claims_4_4(narrow, profile),
                                      claims_4_4({**narrow, **wide}, profile)) if a.thesis == e1]
     pairs += zip(claims_4_5(narrow, profile), claims_4_5({**narrow, **wide}, profile))

@@ -103,7 +103,7 @@ SENSITIVITY = {
                                FIGURES["4.3"] + FIGURES["4.5"]),
     "lp": ({"lp": "code"}, _CLIC_OF("4.4", "4.6")),
     "early_lp": ({"early_lp": "zero"}, _CLIC_OF("4.4", "4.6")),
-    "hidden": ({"hidden": [400, 300]}, FIGURES["4.3"] + FIGURES["4.5"]),
+    "hidden": ({"hidden": [400, 300]}, FIGURES["4.2A"] + FIGURES["4.3"] + FIGURES["4.5"]),
 }
 #: Deviations run on fewer seeds: a run at the code's width 400 × 300 costs ≈ 0.4
 #: core-hours here, ≈ 25 times one at 32 × 32.
