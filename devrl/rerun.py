@@ -21,7 +21,7 @@ from devrl import chapters, plotting
 from devrl.profiles import get_profile
 from devrl.reporting import interval_text
 from devrl.status import duration, estimate
-from devrl.store import ResultStore
+from devrl.store import ResultStore, RunResult
 from devrl.validation import ParameterError, check_choice
 
 
@@ -61,9 +61,12 @@ def command(figure: str, overrides: dict | None = None, runs: int | None = None)
 
 
 def _missing(store: ResultStore, spec, profile, config: dict, runs: int) -> int:
-    directory = store.config_dir(spec.experiment.EXPERIMENT, profile.name, config,
-                                 spec.experiment.NUMERICS)
-    return sum(not (directory / f"run_{r}.json").exists() for r in range(runs))
+    """The runs of ``config`` the store cannot serve (absent or corrupt), read as
+    :func:`devrl.status.survey` reads them: without the side effects of planning."""
+    experiment = spec.experiment
+    return sum(not isinstance(store.read(experiment.EXPERIMENT, profile.name, config,
+                                         experiment.NUMERICS, r), RunResult)
+               for r in range(runs))
 
 
 def cost(figure: str, profile_name: str, store: ResultStore | None = None,

@@ -36,6 +36,9 @@ def test_a_figure_reruns_with_another_setting_into_its_own_files(tmp_path, capsy
     assert len(list(store.rglob("run_*.json"))) == 16
     assert main(args + ["--dry-run"]) == 0  # now stored
     assert "all 8 × 2 runs stored: nothing to compute" in capsys.readouterr().out
+    next(store.rglob("run_0.npz")).write_bytes(b"truncated")  # a corrupt run is not served
+    assert main(args + ["--dry-run"]) == 0
+    assert "1 of 8 × 2 runs to compute" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("args, message", [
