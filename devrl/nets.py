@@ -52,12 +52,38 @@ class BatchedMLP(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         """(R, N, input) -> (R, N, output)."""
+        return self.activations(x)[-1]
+
+    def activations(self, x: torch.Tensor) -> list[torch.Tensor]:
+        """The input, each hidden layer's ReLU output and the output, each (R, N, ·)."""
+        layers = [x]
         last = len(self.weights) - 1
         for i, (weight, bias) in enumerate(zip(self.weights, self.biases)):
             x = torch.baddbmm(bias, x, weight)
             if i < last:
                 x = torch.relu(x)
-        return x
+            layers.append(x)
+        return layers
+
+    @torch.no_grad()
+    def backward(self, layers: list[torch.Tensor], grad: torch.Tensor) -> None:
+        """Write into every parameter's ``.grad`` the gradient of Σ grad · output,
+        from :meth:`activations`' ``layers`` and ``grad`` (R, M, output), the
+        output's gradient on the first M of its N rows (the others carry no loss).
+
+        With M = N these are the products and reductions of autograd's backward
+        of :meth:`forward`, in its order and shapes, so its numbers bit for bit,
+        without building a graph. With M < N the same gradient up to rounding
+        (the products' sums run over M rows instead of N).
+        """
+        rows = grad.shape[1]
+        for i in range(len(self.weights) - 1, -1, -1):
+            weight, below = self.weights[i], layers[i][:, :rows]
+            weight.grad.copy_(torch.bmm(below.transpose(1, 2), grad))
+            self.biases[i].grad.copy_(grad.sum(1, keepdim=True))
+            if i > 0:
+                grad = torch.ops.aten.threshold_backward(
+                    torch.bmm(grad, weight.transpose(1, 2)), below, 0)
 
 
 class FlatParameters:
@@ -125,20 +151,59 @@ class BatchedAdam:
 
     def __init__(self, flat: FlatParameters, lr: float, betas=(0.9, 0.999), eps: float = 1e-7):
         self.rows, self.grads = list(flat.data.detach()), list(flat.grad)
-        fused = flat.data.device.type in ("cpu", "cuda")
-        self.adam = torch.optim.Adam(self.rows, lr=lr, betas=betas, eps=eps, fused=fused)
+        self.fused = flat.data.device.type in ("cpu", "cuda")
+        self.adam = torch.optim.Adam(self.rows, lr=lr, betas=betas, eps=eps, fused=self.fused)
+        self._lists, self.counts = {}, None
 
     @torch.no_grad()
     def step(self, active: torch.Tensor) -> None:
-        for row, grad, on in zip(self.rows, self.grads, active.tolist()):
-            row.grad = grad if on else None
+        on = tuple(active.tolist())
+        if self.fused and all(self.adam.state.get(row) for row, o in zip(self.rows, on) if o):
+            self._fused_step(on)
+            return
+        for row, grad, o in zip(self.rows, self.grads, on):
+            row.grad = grad if o else None
         self.adam.step()
+        self._lists.clear()
+
+    def _fused_step(self, on: tuple) -> None:
+        """torch's fused Adam kernel on the active rows, called as ``Adam.step``
+        calls it, without its Python over every row and with the rows' step
+        counts as views of one tensor, incremented at once (a few hundred rows
+        made those most of Adam's time): the same kernel, the same numbers."""
+        if on not in self._lists:
+            self._link_step_counts()
+            states = [self.adam.state[row] for row, o in zip(self.rows, on) if o]
+            self._lists[on] = ([row for row, o in zip(self.rows, on) if o],
+                               [grad for grad, o in zip(self.grads, on) if o],
+                               [s["exp_avg"] for s in states], [s["exp_avg_sq"] for s in states],
+                               [s["step"] for s in states],
+                               torch.tensor(on, dtype=self.counts.dtype, device=self.counts.device))
+        rows, grads, exp_avgs, exp_avg_sqs, steps, increment = self._lists[on]
+        self.counts += increment
+        group = self.adam.param_groups[0]
+        torch._fused_adam_(rows, grads, exp_avgs, exp_avg_sqs, [], steps, amsgrad=False,
+                           lr=group["lr"], beta1=group["betas"][0], beta2=group["betas"][1],
+                           weight_decay=0.0, eps=group["eps"], maximize=False,
+                           grad_scale=None, found_inf=None)
+
+    def _link_step_counts(self) -> None:
+        """Make every started row's step count a view of :attr:`counts` (R,)."""
+        like = next(s["step"] for s in self.adam.state.values() if s)
+        if self.counts is None:
+            self.counts = torch.zeros(len(self.rows), dtype=like.dtype, device=like.device)
+        for r, row in enumerate(self.rows):
+            state = self.adam.state.get(row)
+            if state and state["step"].data_ptr() != self.counts[r].data_ptr():
+                self.counts[r] = state["step"]
+                state["step"] = self.counts[r]
 
     def state_dict(self) -> dict:
         return self.adam.state_dict()
 
     def load_state_dict(self, state: dict) -> None:
         self.adam.load_state_dict(state)
+        self._lists.clear()  # the loaded states are new tensors
 
 
 def flush_subnormals() -> None:

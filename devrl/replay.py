@@ -66,4 +66,8 @@ class GroupedRing:
             inner = torch.minimum(1 + uniform_index((size - 2).clamp(min=1), u), size - 1)
             inner = (self.next[group][:, None] - size + inner) % self.capacity
             index = torch.where(ends_excluded[:, None], inner, index)
-        return {name: data[group[:, None], index] for name, data in self.data.items()}
+        # one row copy per sample from the flattened buffer (advanced indexing
+        # on two axes copies element by element)
+        flat = (group[:, None] * self.capacity + index).reshape(-1)
+        return {name: data.view(-1, *data.shape[2:]).index_select(0, flat).view(*index.shape, *data.shape[2:])
+                for name, data in self.data.items()}

@@ -90,3 +90,43 @@ def test_a_ring_sampled_as_the_code_never_draws_its_oldest_nor_its_newest_entry(
     drawn = ring.sample(torch.arange(2), u, torch.tensor([True, False]))["x"]
     assert drawn[0].tolist() == [3, 4, 4, 5, 5]
     assert drawn[1].tolist() == [5, 6, 2, 3, 4]  # uniform over the stored order
+
+
+def test_hand_written_backward_is_autograds_gradient_bit_for_bit():
+    """Loss on the first 3 of 6 rows: ``backward`` from the output's gradient on
+    those rows writes the gradients autograd accumulates, bit for bit."""
+    net = BatchedMLP(2, (3, 5, 4, 2), [torch.Generator().manual_seed(r) for r in range(2)])
+    flat = FlatParameters(net)
+    g = torch.Generator().manual_seed(3)
+    x, weights = torch.randn(2, 6, 3, generator=g), torch.randn(2, 6, 2, generator=g)
+    weights[:, 3:] = 0  # rows 3-5 carry no loss, as a minibatch's next states
+    flat.zero_grad()
+    (net(x) * weights).sum().backward()
+    expected = flat.grad.clone()
+    assert expected.abs().sum() > 0
+    flat.grad.fill_(float("nan"))  # backward must overwrite every gradient
+    net.backward(net.activations(x), weights)
+    assert torch.equal(flat.grad, expected)
+    flat.grad.fill_(float("nan"))
+    net.backward(net.activations(x), weights[:, :3])
+    torch.testing.assert_close(flat.grad, expected, rtol=1e-6, atol=1e-7)
+
+
+def test_adams_fast_path_gives_torch_adams_numbers_and_survives_a_reload():
+    """The fused kernel called on the active rows (step counts in one tensor)
+    against torch's Adam.step on every row, through idle runs and a state reload."""
+    x = torch.randn(3, 4, 3, generator=torch.Generator().manual_seed(2))
+    nets = [_net(3), _net(3)]
+    flats = [FlatParameters(n) for n in nets]
+    adams = [BatchedAdam(f, 1e-2) for f in flats]
+    adams[1].fused = False  # the reference: torch's own Adam.step every time
+    pattern = [[True, False, True], [True, True, True], [False, True, True], [True, True, False]]
+    for i, on in enumerate(pattern * 2):
+        if i == 4:  # a checkpoint's round trip
+            adams[0].load_state_dict(adams[0].state_dict())
+        for flat, net, adam in zip(flats, nets, adams):
+            _grad_step(flat, net, adam, x, torch.tensor(on))
+    assert torch.equal(flats[0].data, flats[1].data)
+    assert adams[0].counts.tolist() == [6, 6, 6]
+    steps = [adams[1].adam.state[row]["step"].item() for row in adams[1].rows]
+    assert steps == [6, 6, 6]

@@ -23,7 +23,7 @@ from devrl.clic.agent import (
 )
 from devrl.clic.bob import choose_objects, demonstrate
 from devrl.clic.curriculum import Outcomes, code_progress, object_probabilities
-from devrl.clic.environment import BatchedGrid
+from devrl.clic.environment import N_ACTIONS, BatchedGrid
 from devrl.clic.layouts import START, get_layout
 from devrl.clic.settings import ClicSettings
 from devrl.nets import BatchedAdam, FlatParameters, copy_where, flush_subnormals
@@ -215,32 +215,55 @@ class ClicBatch(Batch):
         return (packed[..., :width], packed[..., width], packed[..., width + 1:2 * width + 1],
                 packed[..., -1])
 
+    def _inputs(self, packed):
+        """A minibatch's actions and goals, its states' and next states' inputs
+        (R, 2K, ·), the next states and K."""
+        state, action, next_state, goal = self._unpack(packed)
+        inputs = torch.cat([self.features(state), self.features(next_state)], 1)
+        return inputs, action, next_state, goal, goal.shape[1]
+
+    @torch.no_grad()
+    def _target(self, q_both, inputs, next_state, goal, k):
+        """Eq. 4.2's double-DQN target y (R, K), from the online Q-values of the
+        states and next states ``q_both`` (R, 2K, n·5)."""
+        q_next_online = head_values(q_both[:, k:], goal)
+        q_next_target = head_values(self.target(inputs[:, k:]), goal)
+        reward, terminal = object_reward(next_state[..., 2:], self.lengths,
+                                         goal, self.r_success, self.r_failure)
+        return double_dqn_target(reward, terminal, q_next_online, q_next_target, self.gamma,
+                                 self.q_low, self.q_high)
+
     def _td(self, packed):
         """Per-run double-DQN loss on a minibatch (R, K), with the Q-values of
         its heads and its actions."""
-        state, action, next_state, goal = self._unpack(packed)
-        k = goal.shape[1]
-        inputs = torch.cat([self.features(state), self.features(next_state)], 1)
+        inputs, action, next_state, goal, k = self._inputs(packed)
         q_both = self.online(inputs)
         q = head_values(q_both[:, :k], goal)
-        with torch.no_grad():
-            q_next_online = head_values(q_both[:, k:], goal)
-            q_next_target = head_values(self.target(inputs[:, k:]), goal)
-            reward, terminal = object_reward(next_state[..., 2:], self.lengths,
-                                             goal, self.r_success, self.r_failure)
-            y = double_dqn_target(reward, terminal, q_next_online, q_next_target, self.gamma,
-                                  self.q_low, self.q_high)
+        y = self._target(q_both.detach(), inputs, next_state, goal, k)
         taken = q.gather(-1, action[..., None]).squeeze(-1)
         return ((taken - y) ** 2).mean(-1), q, action
 
+    @torch.no_grad()
     def update(self, u: torch.Tensor) -> None:
-        """One double-DQN minibatch per run once ``warmup`` transitions are stored."""
+        """One double-DQN minibatch per run once ``warmup`` transitions are stored.
+
+        The gradient of Σ_r ready_r · mean_k (Q(s_k, a_k) − y_k)² is written by
+        hand, nonzero only at each sample's pursued head and action and rounded
+        as autograd rounds it ((Q − y) · 2/K), and carried back by the network's
+        own backward over all 2K rows: autograd's numbers without its graph."""
         ready = self.replay.size >= self.s["warmup"]
         if not ready.any():
             return
-        loss, _, _ = self._td(self.replay.sample(self.rows, u)["transition"])
-        self.flat_online.zero_grad()
-        (loss * ready).sum().backward()
+        inputs, action, next_state, goal, k = self._inputs(
+            self.replay.sample(self.rows, u)["transition"])
+        layers = self.online.activations(inputs)
+        self.flat_online.link_gradients()
+        y = self._target(layers[-1], inputs, next_state, goal, k)
+        chosen = (goal * N_ACTIONS + action)[..., None]
+        taken = layers[-1][:, :k].gather(-1, chosen).squeeze(-1)
+        grad = torch.zeros_like(layers[-1])
+        grad[:, :k].scatter_(-1, chosen, ((taken - y) * (ready[:, None] * (2.0 / k)))[..., None])
+        self.online.backward(layers, grad)
         self.adam.step(ready)
         self.train_steps += ready
         copy_where(self.flat_target, self.flat_online,
