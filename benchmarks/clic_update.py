@@ -1,0 +1,126 @@
+"""Chapter 4: where the limit of a CLIC training step is, at the paper's sizes
+(17 configurations × 10 seeds, batch 64, 32 × 32 hidden).
+
+    .venv/bin/python benchmarks/clic_update.py [--threads 1] [--rounds 3]
+
+Measured in this run, best of interleaved rounds, per step of all 170 runs:
+
+- the training step as the book computes it (learner step and update);
+- the update with its backward over the K states only (the next states carry
+  no loss): half the backward's products, but sums over K rows instead of 2K,
+  so its numbers equal autograd's only where the products' kernels add the
+  zero rows without changing their order; printed as checked on this machine;
+- the floor: the products alone (online forward of 2K rows, target forward of
+  K rows, the backward's five products over K rows), without anything else.
+
+The ratio step / floor is what fusing everything but the products could gain.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import torch
+
+from devrl.clic.environment import N_ACTIONS
+from devrl.clic.experiments import CONFIG_NAMES, make_config
+from devrl.clic.training import ClicBatch
+from devrl.nets import copy_where
+from devrl.profiles import PROFILES
+
+WARM, TIMED = 600, 200
+
+
+class KRowUpdate(ClicBatch):
+    """The book's runs with the update's backward over the K states only."""
+
+    @torch.no_grad()
+    def update(self, u):
+        ready = self.replay.size >= self.s["warmup"]
+        if not ready.any():
+            return
+        inputs, action, next_state, goal, k = self._inputs(
+            self.replay.sample(self.rows, u)["transition"])
+        layers = self.online.activations(inputs)
+        self.flat_online.link_gradients()
+        y = self._target(layers[-1], inputs, next_state, goal, k)
+        chosen = (goal * N_ACTIONS + action)[..., None]
+        taken = layers[-1][:, :k].gather(-1, chosen).squeeze(-1)
+        grad = torch.zeros_like(layers[-1][:, :k]).scatter_(
+            -1, chosen, ((taken - y) * (ready[:, None] * (2.0 / k)))[..., None])
+        self.online.backward(layers, grad)
+        self.adam.step(ready)
+        self.train_steps += ready
+        copy_where(self.flat_target, self.flat_online,
+                   ready & (self.train_steps % self.s["target_every"] == 0))
+
+
+def specs():
+    paper = PROFILES["paper"]
+    # the paper's sizes with a short warm-up, so that every timed step updates
+    configs = [dict(make_config(name, paper), steps=WARM + 10 * TIMED, warmup=WARM // 2)
+               for name in CONFIG_NAMES]
+    return [(config, run) for config in configs for run in range(paper.clic.runs)]
+
+
+def products(batch: ClicBatch):
+    """A closure computing the step's products alone, on the batch's shapes."""
+    online, target = batch.online, batch.target
+    k, runs = batch.s["batch"], batch.R
+    g = torch.Generator().manual_seed(0)
+    x = torch.randn(runs, 2 * k, online.weights[0].shape[1], generator=g)
+    hidden = [torch.randn(runs, k, w.shape[2], generator=g) for w in online.weights]
+
+    def compute():
+        with torch.no_grad():
+            online(x), target(x[:, k:])
+            for i, w in enumerate(online.weights):
+                below = x[:, :k] if i == 0 else hidden[i - 1]
+                torch.bmm(below.transpose(1, 2), hidden[i])
+                if i > 0:
+                    torch.bmm(hidden[i], w.transpose(1, 2))
+    return compute
+
+
+def seconds(work, count: int) -> float:
+    began = time.perf_counter()
+    for _ in range(count):
+        work()
+    return (time.perf_counter() - began) / count
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--rounds", type=int, default=3)
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    batches = {"book": ClicBatch(specs()), "k_rows": KRowUpdate(specs())}
+    for batch in batches.values():
+        for k in range(WARM):
+            batch.step(k)
+    floor = products(batches["book"])
+    best = {"book": 1.0, "k_rows": 1.0, "floor": 1.0}
+    position = WARM
+    for _ in range(args.rounds):
+        for name, batch in batches.items():
+            steps = iter(range(position, position + TIMED))
+            best[name] = min(best[name], seconds(lambda b=batch, s=steps: b.step(next(s)), TIMED))
+        best["floor"] = min(best["floor"], seconds(floor, TIMED))
+        position += TIMED
+    same = torch.equal(batches["book"].flat_online.data, batches["k_rows"].flat_online.data)
+    runs = batches["book"].R
+    print(f"torch {torch.__version__}, {torch.get_num_threads()} threads, {runs} runs; "
+          f"best of {args.rounds} interleaved rounds of {TIMED} steps")
+    for name, label in (("book", "training step (the book's)"),
+                        ("k_rows", "step, backward over K rows"),
+                        ("floor", "products alone (floor)")):
+        print(f"{label:28s} {best[name] * 1e3:6.2f} ms  {runs / best[name]:8.0f} agent-steps/s")
+    print(f"backward over K rows gives the book's numbers on this machine: {same}")
+    print(f"step / floor: {best['book'] / best['floor']:.2f} (K rows: "
+          f"{best['k_rows'] / best['floor']:.2f})")
+
+
+if __name__ == "__main__":
+    main()
