@@ -57,15 +57,10 @@ class BatchTask:
     def checkpoint(self) -> Path | None:
         return None if self.checkpoint_for is None else self.checkpoint_for(list(self.pairs))
 
-    def split(self, parts: int) -> list[BatchTask]:
-        """The batch as ``parts`` consecutive batches of near-equal size."""
-        size, extra = divmod(len(self.pairs), parts)
-        out, start = [], 0
-        for part in range(parts):
-            end = start + size + (part < extra)
-            out.append(replace(self, pairs=self.pairs[start:end], keys=self.keys[start:end]))
-            start = end
-        return out
+    def cut(self, size: int) -> list[BatchTask]:
+        """The batch as its first ``size`` pairs and the rest."""
+        return [replace(self, pairs=self.pairs[:size], keys=self.keys[:size]),
+                replace(self, pairs=self.pairs[size:], keys=self.keys[size:])]
 
     def describe(self) -> str:
         names = sorted({str(c.get("name", c.get("strategy", "?"))) for c, _ in self.pairs})
@@ -134,14 +129,26 @@ def default_jobs() -> int:
 
 
 def split_for(tasks: list[BatchTask], workers: int) -> list[BatchTask]:
-    """Split the largest batch in two while there are fewer batches than workers,
-    so that each worker gets a batch as large as possible (a run gives the same
-    numbers however its batch is split)."""
+    """The batches cut so that ``workers`` can share the work evenly, largest
+    first (the order a pool hands them out): while a batch holds more than one
+    worker's share of the agent-steps, the share is cut off it, so each worker
+    gets a batch as large as possible and none trains alone at the end while
+    the others idle (a run gives the same numbers however its batch is split)."""
     tasks = list(tasks)
-    while len(tasks) < workers and max((len(t.pairs) for t in tasks), default=1) > 1:
-        largest = max(range(len(tasks)), key=lambda i: len(tasks[i].pairs))
-        tasks[largest:largest + 1] = tasks[largest].split(2)
-    return tasks
+    share = sum(_work(t) for t in tasks) / max(workers, 1)
+    while tasks:
+        largest = max(range(len(tasks)), key=lambda i: _work(tasks[i]))
+        task = tasks[largest]
+        keep = int(share // (_work(task) / len(task.pairs)))
+        if len(task.pairs) < 2 or keep >= len(task.pairs):
+            break
+        tasks[largest:largest + 1] = task.cut(max(keep, 1))
+    return sorted(tasks, key=_work, reverse=True)
+
+
+def _work(task: BatchTask) -> int:
+    """A batch's agent-steps (its runs, where its configurations name no steps)."""
+    return sum(config.get("steps", 1) for config, _ in task.pairs)
 
 
 def _agent_steps(tasks: list[BatchTask]) -> int | None:

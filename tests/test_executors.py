@@ -14,7 +14,14 @@ import pytest
 import ray_tasks
 import torch
 
-from devrl.executors import BatchFailed, BatchTask, LocalExecutor, ProcessExecutor, RayExecutor
+from devrl.executors import (
+    BatchFailed,
+    BatchTask,
+    LocalExecutor,
+    ProcessExecutor,
+    RayExecutor,
+    split_for,
+)
 from devrl.precompute import compute_missing
 from devrl.store import ResultStore
 
@@ -347,3 +354,26 @@ def test_an_address_with_the_local_executor_is_an_error_not_ignored(capsys):
     from devrl.cli import main
     assert main(["regenerate", "--address", "127.0.0.1:6379", "--dry-run"]) == 2
     assert "is for the ray executor" in capsys.readouterr().err
+
+
+def _task(name, runs, steps=100):
+    pairs = tuple(({"name": name, "steps": steps}, r) for r in range(runs))
+    return BatchTask("toy", "smoke", 1, None, pairs, tuple(f"{name}{r}" for r in range(runs)), "cpu")
+
+
+def test_batches_are_cut_so_that_the_workers_share_the_agent_steps_evenly():
+    """Chapter 4's shape: a batch of 170 runs beside four of 33, 33, 33, 32. Two
+    workers share 301 runs' steps, 150.5 runs each: the 170 are cut into 150 and
+    20, and the largest goes first, so one worker trains the 150 while the other
+    trains the rest (151), instead of 170 against 131."""
+    tasks = [_task("main", 170)] + [_task(f"s{i}", n) for i, n in enumerate((33, 33, 33, 32))]
+    cut = split_for(tasks, 2)
+    assert [len(t.pairs) for t in cut] == [150, 33, 33, 33, 32, 20]
+    main = [t for t in cut if t.pairs[0][0]["name"] == "main"]
+    assert [k for t in main for k in t.keys] == [f"main{r}" for r in range(170)]
+    assert [len(t.pairs) for t in split_for([_task("one", 170)], 2)] == [85, 85]
+    assert [len(t.pairs) for t in split_for([_task("one", 3)], 8)] == [1, 1, 1]
+    # a dearer batch (more steps per run) weighs more: 10 runs of 300 steps against 20 of 100
+    shares = split_for([_task("long", 10, steps=300), _task("short", 20)], 2)
+    assert [(t.pairs[0][0]["name"], len(t.pairs)) for t in shares] == [
+        ("long", 8), ("short", 20), ("long", 2)]
