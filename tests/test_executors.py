@@ -88,7 +88,8 @@ def test_a_run_alone_has_the_numbers_it_has_in_a_batch_whatever_the_callers_thre
     compute, pairs = _chapter_pairs(chapter)
     whole = BatchTask(chapter, "smoke", 2, compute, pairs, tuple(range(4)), torch.device("cpu"))
     [done] = LocalExecutor().run([whole])
-    parts = list(LocalExecutor().run(whole.split(3)))
+    first, rest = whole.cut(2)
+    parts = list(LocalExecutor().run([first, *rest.cut(1)]))
     assert [len(p.task.pairs) for p in parts] == [2, 1, 1]
     assert torch.get_num_threads() == 2  # the caller's count is restored
     split = [c for p in parts for c in p.curves]
