@@ -23,10 +23,8 @@ import time
 
 import torch
 
-from devrl.clic.environment import N_ACTIONS
 from devrl.clic.experiments import CONFIG_NAMES, make_config
 from devrl.clic.training import ClicBatch
-from devrl.nets import copy_where
 from devrl.profiles import PROFILES
 
 WARM, TIMED = 600, 200
@@ -35,25 +33,9 @@ WARM, TIMED = 600, 200
 class KRowUpdate(ClicBatch):
     """The book's runs with the update's backward over the K states only."""
 
-    @torch.no_grad()
-    def update(self, u):
-        ready = self.replay.size >= self.s["warmup"]
-        if not ready.any():
-            return
-        inputs, action, next_state, goal, k = self._inputs(
-            self.replay.sample(self.rows, u)["transition"])
-        layers = self.online.activations(inputs)
-        self.flat_online.link_gradients()
-        y = self._target(layers[-1], inputs, next_state, goal, k)
-        chosen = (goal * N_ACTIONS + action)[..., None]
-        taken = layers[-1][:, :k].gather(-1, chosen).squeeze(-1)
-        grad = torch.zeros_like(layers[-1][:, :k]).scatter_(
-            -1, chosen, ((taken - y) * (ready[:, None] * (2.0 / k)))[..., None])
-        self.online.backward(layers, grad)
-        self.adam.step(ready)
-        self.train_steps += ready
-        copy_where(self.flat_target, self.flat_online,
-                   ready & (self.train_steps % self.s["target_every"] == 0))
+    @staticmethod
+    def _carried(grad, k):
+        return grad[:, :k]
 
 
 def specs():

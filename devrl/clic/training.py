@@ -257,17 +257,23 @@ class ClicBatch(Batch):
         inputs, action, next_state, goal, k = self._inputs(
             self.replay.sample(self.rows, u)["transition"])
         layers = self.online.activations(inputs)
-        self.flat_online.link_gradients()
         y = self._target(layers[-1], inputs, next_state, goal, k)
         chosen = (goal * N_ACTIONS + action)[..., None]
         taken = layers[-1][:, :k].gather(-1, chosen).squeeze(-1)
         grad = torch.zeros_like(layers[-1])
         grad[:, :k].scatter_(-1, chosen, ((taken - y) * (ready[:, None] * (2.0 / k)))[..., None])
-        self.online.backward(layers, grad)
+        self.flat_online.link_gradients()
+        self.online.backward(layers, self._carried(grad, k))
         self.adam.step(ready)
         self.train_steps += ready
         copy_where(self.flat_target, self.flat_online,
                    ready & (self.train_steps % self.s["target_every"] == 0))
+
+    @staticmethod
+    def _carried(grad: torch.Tensor, k: int) -> torch.Tensor:
+        """The rows of the output's gradient the backward runs over: all 2K, as
+        autograd does (the next states' rows are zero)."""
+        return grad
 
     def demo_phase(self) -> None:
         """Bob's d trajectories, their storage, then N_imit imitation minibatches
