@@ -152,6 +152,17 @@ def _kept(args) -> str:
     return ("; ".join(kept) + "; " if kept else "") + f"every stored run is kept: `{again}` continues."
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (``kill``, a scheduler ending the job, a container stopping): the
+    same stop as Ctrl-C, so that worker processes are stopped and what came back
+    is stored (by default the command would die at once and leave its workers
+    training with nobody to store their runs)."""
+
+
+def _terminate(signum, frame):
+    raise Terminated()
+
+
 def _stopped(error: BaseException, args) -> int:
     """A run that stopped on a fault: one line for what failed, one for what is kept
     and how to continue; the traceback in a log file whose path is printed."""
@@ -160,11 +171,15 @@ def _stopped(error: BaseException, args) -> int:
 
     log = Path(tempfile.mkstemp(prefix="devrl-", suffix=".log")[1])
     log.write_text("".join(traceback.format_exception(error)))
-    what = "stopped (Ctrl-C)" if isinstance(error, KeyboardInterrupt) else (
-        f"{type(error).__name__}: {str(error).splitlines()[0] if str(error) else ''}")
+    if isinstance(error, KeyboardInterrupt):
+        what = "stopped (SIGTERM)" if isinstance(error, Terminated) else "stopped (Ctrl-C)"
+    else:
+        what = f"{type(error).__name__}: {str(error).splitlines()[0] if str(error) else ''}"
     print(f"error: {what}", file=sys.stderr)
     print(f"{_kept(args)} Traceback: {log}", file=sys.stderr)
-    return 130 if isinstance(error, KeyboardInterrupt) else 1
+    if isinstance(error, KeyboardInterrupt):  # the shells' codes: 128 + the signal's number
+        return 143 if isinstance(error, Terminated) else 130
+    return 1
 
 
 #: Libraries whose own log lines (a kernel's death after Ctrl-C, the asyncio tasks it
@@ -174,6 +189,7 @@ QUIET_LOGGERS = ("papermill", "nbclient", "traitlets", "asyncio")
 
 def main(argv=None) -> int:
     import logging
+    import signal
 
     for name in QUIET_LOGGERS:
         logging.getLogger(name).addHandler(logging.NullHandler())
@@ -184,6 +200,7 @@ def main(argv=None) -> int:
     sys.warnoptions.append("ignore::UserWarning:multiprocessing.resource_tracker")
     args = _parser().parse_args(argv)
     args.argv = argv
+    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         return _main(args)
     except ParameterError as error:
@@ -191,6 +208,8 @@ def main(argv=None) -> int:
         return 2
     except (KeyboardInterrupt, Exception) as error:  # noqa: BLE001 — every fault ends in two lines
         return _stopped(error, args)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def _main(args) -> int:

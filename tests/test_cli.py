@@ -2,6 +2,8 @@ import re
 import subprocess
 import sys
 
+import pytest
+
 
 def _regenerate(*args):
     return subprocess.run([sys.executable, "-m", "devrl", "regenerate", *args],
@@ -178,14 +180,39 @@ def test_a_result_store_that_cannot_be_written_is_refused_before_any_compute(tmp
     assert not (tmp_path / "out").exists()
 
 
-def test_ctrl_c_while_workers_compute_stops_them_and_ends_in_two_lines(tmp_path):
-    """Ctrl-C (here sent to the command alone, as `kill -INT` would) while worker
-    processes compute a chapter's missing runs: the workers are stopped rather than
-    waited for, the command says what is kept, exit 130."""
+def _marked(marker: str) -> list[int]:
+    """The processes whose environment holds ``marker`` (a command and its workers)."""
     import os
-    import signal
+
+    found = []
+    for entry in os.scandir("/proc"):
+        try:
+            if entry.name.isdigit() and marker.encode() in open(
+                    f"/proc/{entry.name}/environ", "rb").read():
+                found.append(int(entry.name))
+        except OSError:  # ended meanwhile, or not ours to read
+            pass
+    return found
+
+
+def _outliving(marker: str, seconds: float) -> list[int]:
+    """The processes holding ``marker`` still running after up to ``seconds`` (a
+    stopped process's multiprocessing tracker ends a moment after it)."""
     import time
 
+    deadline = time.monotonic() + seconds
+    while _marked(marker) and time.monotonic() < deadline:
+        time.sleep(0.5)
+    return _marked(marker)
+
+
+def _regenerating_with_workers(tmp_path):
+    """``regenerate`` of Chapter 2 at smoke on two worker processes, started in a
+    process of its own, and the marker its environment (and its workers') holds."""
+    import os
+    import time
+
+    marker = f"DEVRL_TEST_MARK={tmp_path}"
     # in-process commands of other tests leave DEVRL_EXECUTOR=local for their kernels
     env = {k: v for k, v in os.environ.items() if k != "DEVRL_EXECUTOR"}
     process = subprocess.Popen(
@@ -193,12 +220,42 @@ def test_ctrl_c_while_workers_compute_stops_them_and_ends_in_two_lines(tmp_path)
          "--executor", "processes", "--jobs", "2", "--results", str(tmp_path / "results"),
          "--out", str(tmp_path / "out")],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        env={**env, "TQDM_DISABLE": "1"}, preexec_fn=_default_sigint)
+        env={**env, "TQDM_DISABLE": "1", "DEVRL_TEST_MARK": str(tmp_path)},
+        preexec_fn=_default_sigint)
     time.sleep(12)  # the workers are training Chapter 2's batches (≈ 1 min at smoke)
-    process.send_signal(signal.SIGINT)
+    assert len(_marked(marker)) >= 3, "the command and its two workers are not running"
+    return process, marker
+
+
+@pytest.mark.parametrize("signal_name, code, said", [("SIGINT", 130, "Ctrl-C"),
+                                                     ("SIGTERM", 143, "SIGTERM")])
+def test_ctrl_c_or_kill_while_workers_compute_stops_them_and_ends_in_two_lines(
+        tmp_path, signal_name, code, said):
+    """Ctrl-C (here sent to the command alone, as `kill -INT` would) or SIGTERM (`kill`,
+    a scheduler's stop) while worker processes compute a chapter's missing runs: the
+    workers are stopped rather than waited for or left training, the command says
+    what is kept, and exits with the shell's code for the signal."""
+    import signal
+    import time
+
+    process, marker = _regenerating_with_workers(tmp_path)
+    process.send_signal(getattr(signal, signal_name))
     started = time.monotonic()
     _, err = process.communicate(timeout=120)
     assert time.monotonic() - started < 30, "the command waited for its workers' batches"
     lines = err.strip().splitlines()
-    assert process.returncode == 130, err
-    assert lines[-2] == "error: stopped (Ctrl-C)" and "every stored run is kept" in lines[-1]
+    assert process.returncode == code, err
+    assert lines[-2] == f"error: stopped ({said})" and "every stored run is kept" in lines[-1]
+    assert _outliving(marker, 10) == [], "a worker outlived the command"
+
+
+def test_workers_whose_command_is_killed_outright_stop_instead_of_training_on(tmp_path):
+    """SIGKILL (the out-of-memory killer, `kill -9`) leaves the command no time to stop
+    its workers: each stops at its next report of progress, in well under a second at
+    smoke, rather than train for hours with nobody to store its runs."""
+    import signal
+
+    process, marker = _regenerating_with_workers(tmp_path)
+    process.send_signal(signal.SIGKILL)
+    process.communicate(timeout=60)
+    assert _outliving(marker, 20) == [], "the workers went on training without their command"

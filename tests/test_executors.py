@@ -127,12 +127,15 @@ def test_worker_processes_store_what_this_process_stores_and_name_a_failing_batc
             executor=ProcessExecutor(2))
 
 
-def test_the_workers_report_every_agent_step_they_train_to_the_executors_bar(tmp_path):
+def test_the_workers_report_every_agent_step_they_train_to_the_executors_bar_and_show_none(
+        tmp_path, monkeypatch, capfd):
+    monkeypatch.delenv("TQDM_DISABLE", raising=False)  # the workers' tqdm would show bars
     configs = [{"root_seed": 1, "steps": 40}, {"root_seed": 2, "steps": 40}]
     executor = ProcessExecutor(2)
     ResultStore(tmp_path).get_or_compute_many("toy", "smoke", configs, range(3),
                                               ray_tasks.counts_steps, 1, executor=executor)
     assert executor.trained == 2 * 3 * 40  # runs × steps, over both workers' batches
+    assert "toy" not in capfd.readouterr().err  # the workers' loops draw no bar of their own
 
 
 def test_a_chapter_regenerated_with_two_jobs_stores_the_bytes_one_job_stores(tmp_path):
