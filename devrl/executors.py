@@ -41,7 +41,9 @@ class BatchTask:
     """One batch of (config, run) pairs to train as one program.
 
     ``keys`` are the caller's names of the pairs (returned with them);
-    ``checkpoint_for(pairs)``, when given, is where such a batch keeps its progress.
+    ``checkpoint_for(pairs)``, when given, is where such a batch keeps its progress;
+    ``cost`` is the price of one of its agent-steps relative to the experiment's
+    default runs (its ``step_cost``), which :func:`split_for` weighs it by.
     """
 
     experiment: str
@@ -52,6 +54,7 @@ class BatchTask:
     keys: tuple
     device: object
     checkpoint_for: Callable | None = None
+    cost: float = 1.0
 
     @property
     def checkpoint(self) -> Path | None:
@@ -131,7 +134,8 @@ def default_jobs() -> int:
 def split_for(tasks: list[BatchTask], workers: int) -> list[BatchTask]:
     """The batches cut so that ``workers`` can share the work evenly, largest
     first (the order a pool hands them out): while a batch holds more than one
-    worker's share of the agent-steps, the share is cut off it, so each worker
+    worker's share of the work (agent-steps times their cost), the share is cut
+    off it, so each worker
     gets a batch as large as possible and none trains alone at the end while
     the others idle (a run gives the same numbers however its batch is split)."""
     tasks = list(tasks)
@@ -146,9 +150,10 @@ def split_for(tasks: list[BatchTask], workers: int) -> list[BatchTask]:
     return sorted(tasks, key=_work, reverse=True)
 
 
-def _work(task: BatchTask) -> int:
-    """A batch's agent-steps (its runs, where its configurations name no steps)."""
-    return sum(config.get("steps", 1) for config, _ in task.pairs)
+def _work(task: BatchTask) -> float:
+    """A batch's agent-steps (its runs, where its configurations name no steps)
+    times the cost of one."""
+    return task.cost * sum(config.get("steps", 1) for config, _ in task.pairs)
 
 
 def _agent_steps(tasks: list[BatchTask]) -> int | None:

@@ -83,7 +83,7 @@ def cost(figure: str, profile_name: str, store: ResultStore | None = None,
     if not any(missing):
         return f"all {len(configs)} × {runs} runs stored: nothing to compute"
     totals, basis = estimate(store, spec.experiment.EXPERIMENT, profile.name,
-                             [c for c, k in zip(configs, missing) if k])
+                             [c for c, k in zip(configs, missing) if k], spec.experiment.step_cost)
     todo = f"{sum(missing)} of {len(configs)} × {runs} runs to compute"
     if not totals:
         return f"{todo}, time unknown (no stored run to estimate from)"
@@ -98,7 +98,8 @@ def rerun_line(figure: str, profile_name: str, store: ResultStore | None = None)
     spec, profile = _chapter_of(figure), get_profile(profile_name)
     store = store or ResultStore()
     configs = [spec.experiment.make_config(n, profile) for n in figure_names(spec, figure)]
-    totals, _ = estimate(store, spec.experiment.EXPERIMENT, profile.name, configs)
+    totals, _ = estimate(store, spec.experiment.EXPERIMENT, profile.name, configs,
+                         spec.experiment.step_cost)
     runs = spec.runs(profile)
     when = (f"≈ {duration(min(totals.values()) * runs)} of one core here at the book's "
             f"settings, from the stored records" if totals else "time unknown")

@@ -93,7 +93,8 @@ def survey(chapter: int, profile: Profile, store: ResultStore) -> ChapterStatus:
             elif any((d / f"run_{run}.json").exists() for d in others):
                 status.stale += 1
     if to_compute:
-        status.estimate, status.basis = estimate(store, module.EXPERIMENT, profile.name, to_compute)
+        status.estimate, status.basis = estimate(store, module.EXPERIMENT, profile.name, to_compute,
+                                                 module.step_cost)
     return status
 
 
@@ -107,19 +108,28 @@ def _rate(record: dict) -> tuple[int, float] | None:
     return batch, seconds / (record["config"]["steps"] * batch)
 
 
-def estimate(store: ResultStore, experiment: str, profile: str, configs: list[dict]):
+def _unit_cost(config: dict) -> float:
+    return 1.0
+
+
+def estimate(store: ResultStore, experiment: str, profile: str, configs: list[dict],
+             step_cost=_unit_cost):
     """Seconds to compute one run of each of ``configs`` (as one batch), per device
     type, from the experiment's stored records (any profile, any numerics version):
     the seconds per agent-step of the stored batches nearest in size to this one
     (a one-run batch pays its start-up alone), of the same configuration if there
-    is one, else of the profile's runs, else of all, times the steps to compute."""
-    records = defaultdict(list)  # device type -> (config hash, profile, batch, s per agent-step)
+    is one, else of the profile's runs, else of all, times the steps to compute;
+    a rate measured on another configuration is scaled by the two's ``step_cost``
+    (the experiment's: a wider network's agent-step is dearer)."""
+    records = defaultdict(list)  # device type -> (config hash, profile, batch, s per unit cost)
     for path in (store.root / experiment).glob("*/*/run_*.json"):
         try:
             r = json.loads(path.read_text())
             rate = _rate(r)
             if rate is not None:
-                records[r["device"]["type"]].append((r["config_hash"], r["profile"], *rate))
+                batch, seconds = rate
+                records[r["device"]["type"]].append(
+                    (r["config_hash"], r["profile"], batch, seconds / step_cost(r["config"])))
         except (OSError, ValueError, KeyError, TypeError, ZeroDivisionError):
             continue  # a corrupt record tells no time
     size = len(configs)
@@ -132,8 +142,8 @@ def estimate(store: ResultStore, experiment: str, profile: str, configs: list[di
                      or [(b, rate) for _, p, b, rate in rows if p == profile]
                      or [(b, rate) for _, _, b, rate in rows])
             nearest = min(abs(np.log(b / size)) for b, _ in found)
-            total += float(np.mean([rate for b, rate in found
-                                    if abs(np.log(b / size)) == nearest])) * config["steps"]
+            total += float(np.mean([rate for b, rate in found if abs(np.log(b / size)) == nearest]
+                                   )) * step_cost(config) * config["steps"]
         totals[device] = total
     count = sum(map(len, records.values()))
     return totals, (f"from the agent-step rates of {count} stored {experiment} runs, in "

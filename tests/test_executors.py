@@ -360,9 +360,10 @@ def test_an_address_with_the_local_executor_is_an_error_not_ignored(capsys):
     assert "is for the ray executor" in capsys.readouterr().err
 
 
-def _task(name, runs, steps=100):
+def _task(name, runs, steps=100, cost=1.0):
     pairs = tuple(({"name": name, "steps": steps}, r) for r in range(runs))
-    return BatchTask("toy", "smoke", 1, None, pairs, tuple(f"{name}{r}" for r in range(runs)), "cpu")
+    return BatchTask("toy", "smoke", 1, None, pairs, tuple(f"{name}{r}" for r in range(runs)), "cpu",
+                     cost=cost)
 
 
 def test_batches_are_cut_so_that_the_workers_share_the_agent_steps_evenly():
@@ -381,3 +382,28 @@ def test_batches_are_cut_so_that_the_workers_share_the_agent_steps_evenly():
     shares = split_for([_task("long", 10, steps=300), _task("short", 20)], 2)
     assert [(t.pairs[0][0]["name"], len(t.pairs)) for t in shares] == [
         ("long", 8), ("short", 20), ("long", 2)]
+
+
+def test_a_batch_of_dearer_agent_steps_weighs_its_cost_in_the_split():
+    """Chapter 4's paper shape: 170 runs at 32 × 32 beside 21 at 400 × 300, whose
+    agent-step costs 20. The work is 170 + 21 × 20 = 590 run-units, 295 a worker:
+    the wide batch (420) is cut at 14 runs (280), so one worker trains those while
+    the other trains the 170 and then the last 7 wide runs (170 + 140 = 310);
+    counted in agent-steps alone the 21 wide runs would ride along with a full share."""
+    cut = split_for([_task("main", 170), _task("wide", 21, cost=20.0)], 2)
+    assert [(t.pairs[0][0]["name"], len(t.pairs)) for t in cut] == [
+        ("wide", 14), ("main", 170), ("wide", 7)]
+    assert all(t.cost == 20.0 for t in cut if t.pairs[0][0]["name"] == "wide")
+    unweighted = split_for([_task("main", 170), _task("wide", 21)], 2)
+    assert [len(t.pairs) for t in unweighted] == [95, 75, 21]
+
+
+def test_the_books_batches_carry_their_experiments_cost_of_an_agent_step(tmp_path):
+    from devrl.clic.experiments import step_cost
+    from devrl.precompute import book_tasks
+
+    tasks = book_tasks([4], "smoke", ResultStore(tmp_path))
+    wide = [t for t in tasks if t.pairs[0][0].get("hidden") == [400, 300]]
+    assert wide and all(t.cost == pytest.approx(step_cost(t.pairs[0][0])) for t in wide)
+    assert step_cost(wide[0].pairs[0][0]) > 20
+    assert all(t.cost == 1.0 for t in tasks if t not in wide)

@@ -213,3 +213,6 @@ def test_the_estimate_uses_the_rate_of_batches_of_the_size_to_compute(tmp_path):
     four = [{"root_seed": 9, "steps": 100}] * 4
     assert estimate(store, "toy", "smoke", four)[0] == {"cpu": pytest.approx(4 * 10.0)}
     assert estimate(store, "toy", "smoke", four[:1])[0] == {"cpu": pytest.approx(100.0)}
+    # a configuration whose agent-step costs 3 of the stored ones' (a wider network)
+    dearer = lambda config: 3.0 if config["root_seed"] == 9 else 1.0  # noqa: E731
+    assert estimate(store, "toy", "smoke", four, dearer)[0] == {"cpu": pytest.approx(4 * 30.0)}

@@ -42,6 +42,12 @@ def train(specs, device, checkpoint=None):
 SCHEDULE, CHECKPOINTED, DEVICE = SHARED, True, None
 
 
+def step_cost(config: dict) -> float:
+    """The cost of one agent-step of ``config`` relative to the chapter's other
+    runs, which the executors weigh batches by: 1 (every run trains the same networks)."""
+    return 1.0
+
+
 #: The strategies each figure's claims compare.
 FIGURES = {"3.3": list(STRATEGIES), "3.4": ["active"], "3.5": ["active"]}
 #: The strategies each figure's claims compare (:mod:`devrl.decide`): its own.

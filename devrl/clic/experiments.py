@@ -9,6 +9,8 @@ trains in one batched program.
 from __future__ import annotations
 
 from devrl.animation import watched
+from devrl.clic.agent import HIDDEN
+from devrl.clic.environment import N_ACTIONS
 from devrl.clic.layouts import get_layout
 from devrl.clic.settings import ClicSettings
 from devrl.clic.training import SHARED, ClicBatch
@@ -71,6 +73,27 @@ def train(specs, device, checkpoint=None):
 #: How the book's missing runs are batched (:mod:`devrl.precompute`): the
 #: settings a batch shares, whether it keeps checkpoints, its device (None: the default).
 SCHEDULE, CHECKPOINTED, DEVICE = SHARED + ("hidden",), True, None
+
+#: The share of an agent-step at the default width spent in the products, which
+#: grow with the networks' parameters (the environments, the replay and the
+#: element-wise kernels do not). Measured on one thread: 170 runs at 32 × 32
+#: trained 8,348 agent-steps/s, 16 runs at 400 × 300 (57 times the parameters)
+#: 405, 20.6 times dearer; 0.65 + 0.35 × 57 = 20.6.
+PRODUCTS_SHARE = 0.35
+
+
+def step_cost(config: dict) -> float:
+    """The cost of one agent-step of ``config`` in agent-steps at the default
+    width (32 × 32), which the executors weigh batches by: a worker given the
+    400 × 300 runs is not also given as many agent-steps as the others."""
+    n = len(get_layout(config["environment"]).objects)
+
+    def parameters(hidden):
+        sizes = (2 + n, *hidden, n * N_ACTIONS)
+        return sum((a + 1) * b for a, b in zip(sizes, sizes[1:]))
+
+    ratio = parameters(config.get("hidden", HIDDEN)) / parameters(HIDDEN)
+    return 1 - PRODUCTS_SHARE + PRODUCTS_SHARE * ratio
 
 
 def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAMES,

@@ -86,6 +86,12 @@ def train(specs, device):
 SCHEDULE, CHECKPOINTED, DEVICE = SHARED, False, "cpu"
 
 
+def step_cost(config: dict) -> float:
+    """The cost of one agent-step of ``config`` relative to the chapter's other
+    runs, which the executors weigh batches by: 1 (every trial plans over the same state space)."""
+    return 1.0
+
+
 def by_schedule(configs):
     """Configurations grouped so that each group can train as one batch."""
     groups: dict[tuple, list] = {}
