@@ -11,12 +11,10 @@ import argparse
 import time
 
 import torch
+from paper_runs import abcl_runs
 
 from devrl.abcl.agent import soft_update
-from devrl.abcl.curriculum import STRATEGIES
-from devrl.abcl.experiments import make_config
 from devrl.abcl.training import OBS, AbclBatch
-from devrl.profiles import PROFILES
 
 
 def update_flops(batch: int, hidden=(400, 300), obs=OBS, actions=2) -> float:
@@ -38,9 +36,7 @@ def update_flops(batch: int, hidden=(400, 300), obs=OBS, actions=2) -> float:
 
 
 def filled(runs: int) -> AbclBatch:
-    paper = PROFILES["paper"]
-    specs = [(make_config(s, paper), r) for s in STRATEGIES for r in range(paper.abcl.runs)]
-    agent = AbclBatch(specs[:runs])
+    agent = AbclBatch(abcl_runs()[:runs])
     transitions = 2000
     for _ in range(transitions):  # random transitions: only the update is timed
         agent.replay.add_all({"obs": torch.randn(runs, OBS), "action": torch.rand(runs, 2) * 2 - 1,
@@ -108,7 +104,7 @@ def main():
     parser.add_argument("--updates", type=int, default=50)
     parser.add_argument("--rounds", type=int, default=5)
     args = parser.parse_args()
-    runs = len(STRATEGIES) * PROFILES["paper"].abcl.runs
+    runs = len(abcl_runs())
     print(f"torch {torch.__version__}, {torch.get_num_threads()} threads; best of {args.rounds} "
           "interleaved rounds (this VM's speed drifts by up to 2× within minutes)")
     agents = {n: filled(n) for n in (1, runs)}

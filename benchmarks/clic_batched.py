@@ -11,17 +11,9 @@ import argparse
 import time
 
 import torch
+from paper_runs import clic_runs
 
-from devrl.clic.experiments import CONFIG_NAMES, make_config
 from devrl.clic.training import ClicBatch
-from devrl.profiles import PROFILES
-
-
-def specs(steps: int):
-    paper = PROFILES["paper"]
-    # Paper sizes, but a short warm-up so that every measured step includes an update.
-    configs = [dict(make_config(name, paper), steps=steps, warmup=256) for name in CONFIG_NAMES]
-    return [(config, run) for config in configs for run in range(paper.clic.runs)]
 
 
 def rate(batch_specs) -> float:
@@ -36,7 +28,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000)
     args = parser.parse_args()
-    all_specs = specs(args.steps)
+    all_specs = clic_runs(args.steps, warmup=256)  # every measured step updates
     print(f"torch {torch.__version__}, {torch.get_num_threads()} threads, "
           f"{len(all_specs)} runs × {args.steps} steps")
     single = rate(all_specs[:1])

@@ -22,10 +22,9 @@ import argparse
 import time
 
 import torch
+from paper_runs import clic_runs
 
-from devrl.clic.experiments import CONFIG_NAMES, make_config
 from devrl.clic.training import ClicBatch
-from devrl.profiles import PROFILES
 
 WARM, TIMED = 600, 200
 
@@ -39,11 +38,8 @@ class KRowUpdate(ClicBatch):
 
 
 def specs():
-    paper = PROFILES["paper"]
-    # the paper's sizes with a short warm-up, so that every timed step updates
-    configs = [dict(make_config(name, paper), steps=WARM + 10 * TIMED, warmup=WARM // 2)
-               for name in CONFIG_NAMES]
-    return [(config, run) for config in configs for run in range(paper.clic.runs)]
+    # a short warm-up, so that every timed step updates
+    return clic_runs(WARM + 10 * TIMED, warmup=WARM // 2)
 
 
 def products(batch: ClicBatch):

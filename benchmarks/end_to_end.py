@@ -21,29 +21,19 @@ import time
 
 import sb3_reference
 import torch
+from paper_runs import abcl_runs, clic_runs
 
-from devrl.abcl.curriculum import STRATEGIES
-from devrl.abcl.experiments import make_config as abcl_config
 from devrl.abcl.training import AbclBatch
-from devrl.clic.experiments import CONFIG_NAMES
-from devrl.clic.experiments import make_config as clic_config
 from devrl.clic.training import ClicBatch
-from devrl.profiles import PROFILES
-
-PAPER = PROFILES["paper"]
 
 
 def abcl_batch(warm: int, timed: int) -> AbclBatch:
-    specs = [(dict(abcl_config(s, PAPER), steps=warm + timed), run)
-             for s in STRATEGIES for run in range(PAPER.abcl.runs)]
-    return AbclBatch(specs)
+    return AbclBatch(abcl_runs(warm + timed))
 
 
 def clic_batch(warm: int, timed: int) -> ClicBatch:
-    # Paper sizes, but a warm-up short enough that every timed step updates.
-    specs = [(dict(clic_config(name, PAPER), steps=warm + timed, warmup=warm // 2), seed)
-             for name in CONFIG_NAMES for seed in range(PAPER.clic.runs)]
-    return ClicBatch(specs)
+    # a warm-up short enough that every timed step updates
+    return ClicBatch(clic_runs(warm + timed, warmup=warm // 2))
 
 
 def ours(batch, warm: int, timed: int) -> float:

@@ -23,20 +23,9 @@ STEPS = {3: (500, 300), 4: (600, 1000)}
 
 
 def _specs(chapter: int):
-    from devrl.profiles import PROFILES
-    paper = PROFILES["paper"]
+    from paper_runs import abcl_runs, clic_runs
     warm, timed = STEPS[chapter]
-    if chapter == 3:
-        from devrl.abcl.curriculum import STRATEGIES
-        from devrl.abcl.experiments import make_config
-        configs = [dict(make_config(name, paper), steps=warm + timed) for name in STRATEGIES]
-        runs = paper.abcl.runs
-    else:
-        from devrl.clic.experiments import CONFIG_NAMES, make_config
-        configs = [dict(make_config(name, paper), steps=warm + timed, warmup=warm // 2)
-                   for name in CONFIG_NAMES]
-        runs = paper.clic.runs
-    return [(config, run) for config in configs for run in range(runs)]
+    return abcl_runs(warm + timed) if chapter == 3 else clic_runs(warm + timed, warm // 2)
 
 
 def _batch(chapter: int, specs):
