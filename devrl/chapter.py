@@ -31,7 +31,7 @@ from devrl.reporting import (
     page_headline,
     values_name,
 )
-from devrl.rerun import figure_names, rerun_line
+from devrl.rerun import rerun_line, rerunnable
 from devrl.status import duration
 from devrl.store import ResultStore
 from devrl.validation import check_str
@@ -70,8 +70,7 @@ class Chapter:
         plt.close(fig)
         display(Markdown(figure_markdown(thesis_caption(f"{self.number}.{number}"), paths, alt,
                                          self.runs_folder(), smallest)))
-        if str(number).isdigit() and figure_names(chapters.chapter(self.number),
-                                                  f"{self.number}.{number}"):
+        if rerunnable(chapters.chapter(self.number), f"{self.number}.{number}"):
             display(Markdown(rerun_line(f"{self.number}.{number}", self.profile.name, self.store)))
         return paths
 

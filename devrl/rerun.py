@@ -35,11 +35,17 @@ def figure_names(spec, figure: str) -> list[str]:
         k, experiment.FIGURES.get(k, ()))))
 
 
+def rerunnable(spec, figure: str) -> bool:
+    """Whether ``figure`` ("4.3") is one the `figure` command reruns: a numbered
+    figure of ``spec``'s chapter with configurations behind it."""
+    return figure.split(".", 1)[1].isdigit() and bool(figure_names(spec, figure))
+
+
 def _chapter_of(figure: str):
     number = figure.split(".", 1)[0]
     spec = chapters.chapter(int(number) if number.isdigit() else number)
     check_choice("figure", figure, [f"{number}.{f}" for f in spec.figures
-                                    if f.isdigit() and figure_names(spec, f"{number}.{f}")])
+                                    if rerunnable(spec, f"{number}.{f}")])
     return spec
 
 

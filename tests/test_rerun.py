@@ -9,7 +9,7 @@ import pytest
 from devrl.chapters import chapter
 from devrl.cli import main
 from devrl.gaze.experiments import FIGURES
-from devrl.rerun import command, figure_names
+from devrl.rerun import command, figure_names, rerunnable
 
 
 def test_a_figures_configurations_are_those_its_claims_compare():
@@ -65,3 +65,9 @@ def test_a_figures_section_gives_its_rerun_command_and_cost(tmp_path):
     assert line.startswith("Rerun with another setting: `python -m devrl figure 4.5 --set "
                            "'{\"hidden\": [400, 300]}'` (any setting of the chapter; its 2 "
                            "configurations × 2 seeds at profile smoke: time unknown;")
+
+
+def test_a_figure_is_rerunnable_when_it_is_numbered_and_has_configurations_behind_it():
+    assert rerunnable(chapter(4), "4.3")
+    assert not rerunnable(chapter(4), "4.1")  # the environment's drawing: no runs behind it
+    assert not rerunnable(chapter(2), "2.3_planners")  # the book's own figure
