@@ -40,10 +40,9 @@ class Experiment(Protocol):
 
     def train(self, specs, device, *args): ...
 
-    def step_cost(self, config: dict) -> float:
-        """One agent-step of ``config`` relative to the chapter's default runs:
-        what the executors split batches by and the estimates scale by."""
-
+    # One agent-step of ``config`` relative to the chapter's default runs: what the
+    # executors split batches by and the estimates scale by.
+    def step_cost(self, config: dict) -> float: ...
 
     def book_configs(self, profile) -> list[tuple[dict, int]]: ...
 

@@ -25,7 +25,9 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from devrl.chapters import CHAPTERS
@@ -159,8 +161,26 @@ class Terminated(KeyboardInterrupt):
     training with nobody to store their runs)."""
 
 
+#: Whether this command was sent SIGTERM: Ray's waits turn any KeyboardInterrupt
+#: into a plain one, so the exception's type cannot say it.
+_terminated = False
+
+
 def _terminate(signum, frame):
+    global _terminated
+    _terminated = True
+    # a second SIGTERM must not cut short the stopping of the workers (SIG_IGN
+    # would be inherited by the notebook kernels a later command starts)
+    signal.signal(signal.SIGTERM, lambda *args: None)
     raise Terminated()
+
+
+def _on_sigterm_stop():
+    """SIGTERM handled as :func:`_terminate` says, where signals can be handled
+    (the main thread); returns the handler to put back."""
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    return signal.signal(signal.SIGTERM, _terminate)
 
 
 def _stopped(error: BaseException, args) -> int:
@@ -172,13 +192,13 @@ def _stopped(error: BaseException, args) -> int:
     log = Path(tempfile.mkstemp(prefix="devrl-", suffix=".log")[1])
     log.write_text("".join(traceback.format_exception(error)))
     if isinstance(error, KeyboardInterrupt):
-        what = "stopped (SIGTERM)" if isinstance(error, Terminated) else "stopped (Ctrl-C)"
+        what = "stopped (SIGTERM)" if _terminated else "stopped (Ctrl-C)"
     else:
         what = f"{type(error).__name__}: {str(error).splitlines()[0] if str(error) else ''}"
     print(f"error: {what}", file=sys.stderr)
     print(f"{_kept(args)} Traceback: {log}", file=sys.stderr)
     if isinstance(error, KeyboardInterrupt):  # the shells' codes: 128 + the signal's number
-        return 143 if isinstance(error, Terminated) else 130
+        return 143 if _terminated else 130
     return 1
 
 
@@ -189,7 +209,6 @@ QUIET_LOGGERS = ("papermill", "nbclient", "traitlets", "asyncio")
 
 def main(argv=None) -> int:
     import logging
-    import signal
 
     for name in QUIET_LOGGERS:
         logging.getLogger(name).addHandler(logging.NullHandler())
@@ -200,7 +219,8 @@ def main(argv=None) -> int:
     sys.warnoptions.append("ignore::UserWarning:multiprocessing.resource_tracker")
     args = _parser().parse_args(argv)
     args.argv = argv
-    previous = signal.signal(signal.SIGTERM, _terminate)
+    global _terminated
+    _terminated, previous = False, _on_sigterm_stop()
     try:
         return _main(args)
     except ParameterError as error:
@@ -209,7 +229,8 @@ def main(argv=None) -> int:
     except (KeyboardInterrupt, Exception) as error:  # noqa: BLE001 — every fault ends in two lines
         return _stopped(error, args)
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        if previous is not None:  # None: no handler (another thread, or one set from C)
+            signal.signal(signal.SIGTERM, previous)
 
 
 def _main(args) -> int:

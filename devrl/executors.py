@@ -135,9 +135,9 @@ def split_for(tasks: list[BatchTask], workers: int) -> list[BatchTask]:
     """The batches cut so that ``workers`` can share the work evenly, largest
     first (the order a pool hands them out): while a batch holds more than one
     worker's share of the work (agent-steps times their cost), the share is cut
-    off it, so each worker
-    gets a batch as large as possible and none trains alone at the end while
-    the others idle (a run gives the same numbers however its batch is split)."""
+    off it, so each worker gets a batch as large as possible and none trains
+    alone at the end while the others idle (a run gives the same numbers however
+    its batch is split)."""
     tasks = list(tasks)
     share = sum(_work(t) for t in tasks) / max(workers, 1)
     while tasks:
@@ -170,11 +170,13 @@ BAR_EVERY = 1.0
 class ProcessExecutor:
     """Every batch on one of ``jobs`` worker processes of this machine (the
     standard library's process pool, spawned), each on one thread, batches
-    split while workers would stay idle (:func:`split_for`); each batch keeps its
-    own checkpoint, so a killed run resumes. A batch that fails stops the run
-    with :class:`BatchFailed`; Ctrl-C reaches the workers too, and what came back
-    is stored. One bar shows the agent-steps every worker has trained, live
-    (:mod:`devrl.progress`); ``trained`` holds their count after a run."""
+    cut so that the workers share the work (:func:`split_for`); each batch keeps
+    its own checkpoint, so a killed run resumes. A batch that fails stops the run
+    with :class:`BatchFailed`; Ctrl-C (or SIGTERM, which the command line turns
+    into it) stops the workers too, and what came back is stored; a worker whose
+    executor died outright exits by itself (:func:`devrl.progress.share`). One
+    bar shows the agent-steps every worker has trained, live (:mod:`devrl.progress`);
+    ``trained`` holds their count after a run."""
 
     name = "processes"
 

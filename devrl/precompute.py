@@ -11,7 +11,6 @@ grouping: every run draws from its own generators.
 from __future__ import annotations
 
 import json
-from dataclasses import replace
 
 from devrl.chapters import chapter as chapter_spec
 from devrl.device import default_device
@@ -37,15 +36,10 @@ def book_tasks(chapters, profile: str | None, store: ResultStore) -> list[BatchT
             groups.setdefault(_group_key(module, config, runs), []).append(config)
         device = default_device(module.DEVICE)
         for (runs, _), configs in groups.items():
-            planned = store.plan(module.EXPERIMENT, resolved.name, configs, range(runs),
-                                 module.train, module.NUMERICS, device,
-                                 checkpoints=module.CHECKPOINTED)[1]
-            tasks += [replace(t, cost=_mean_cost(module, t)) for t in planned]
+            tasks += store.plan(module.EXPERIMENT, resolved.name, configs, range(runs), module.train,
+                                module.NUMERICS, device, checkpoints=module.CHECKPOINTED,
+                                step_cost=module.step_cost)[1]
     return tasks
-
-
-def _mean_cost(module, task: BatchTask) -> float:
-    return sum(module.step_cost(config) for config, _ in task.pairs) / len(task.pairs)
 
 
 def compute_missing(chapters, profile: str | None, store: ResultStore, executor) -> int:

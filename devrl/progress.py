@@ -4,38 +4,46 @@ of the process executor, a count of agent-steps (steps × runs of the batch)
 shared with the executor, whose one bar shows every worker's progress live
 (the workers' own bars would overwrite each other on one terminal line). A
 worker whose executor died without stopping it (killed with SIGKILL, by the
-out-of-memory killer) exits before its next step instead of training for hours
-with nobody to store its runs."""
+out-of-memory killer) exits within a second, whatever it is doing, instead of
+training for hours with nobody to store its runs."""
 
 from __future__ import annotations
 
 import os
+import threading
+import time
 
 from tqdm import tqdm
 
 #: Steps between two reports to the shared count (a lock each): at ≈ 100 steps/s,
 #: the executor's bar moves every few tenths of a second.
 REPORT_EVERY = 25
+#: Seconds between two looks of a worker at whether its executor still runs.
+WATCH_EVERY = 1.0
 _shared = None  # the executor's shared count, in its worker processes only
-_executor = None  # the executor's process id, in its worker processes only
 
 
 def share(counter) -> None:
     """In a worker process: report the agent-steps trained to ``counter`` (a
-    ``multiprocessing.Value``), and show no bar of its own."""
-    global _shared, _executor
-    _shared, _executor = counter, os.getppid()
+    ``multiprocessing.Value``), show no bar of its own, and exit once the
+    executor (this process's parent) is gone."""
+    global _shared
+    _shared = counter
+    threading.Thread(target=_exit_when_orphaned, args=(os.getppid(),), daemon=True).start()
+
+
+def _exit_when_orphaned(executor: int) -> None:
+    # an orphan is adopted by another process: its parent changes; a pool worker
+    # waiting for a task would not notice, it holds both ends of the task pipe
+    while os.getppid() == executor:
+        time.sleep(WATCH_EVERY)
+    os._exit(1)  # the last checkpoint is what a rerun resumes from
 
 
 def _report(agent_steps: int) -> None:
     if _shared is not None and agent_steps:
         with _shared.get_lock():
             _shared.value += agent_steps
-
-
-def _orphaned() -> bool:
-    """Whether this is a worker whose executor has died (its parent changed)."""
-    return _executor is not None and os.getppid() != _executor
 
 
 def steps(start: int, total: int, runs: int, desc: str):
@@ -46,8 +54,6 @@ def steps(start: int, total: int, runs: int, desc: str):
     hidden = {"disable": True} if _shared is not None else {}
     for k in tqdm(range(start, total), initial=start, total=total, desc=desc, unit="step",
                   mininterval=5, **hidden):
-        if _orphaned():  # the last checkpoint is what a rerun resumes from
-            os._exit(1)
         yield k
         pending += runs
         if pending >= REPORT_EVERY * runs:

@@ -108,12 +108,7 @@ def _rate(record: dict) -> tuple[int, float] | None:
     return batch, seconds / (record["config"]["steps"] * batch)
 
 
-def _unit_cost(config: dict) -> float:
-    return 1.0
-
-
-def estimate(store: ResultStore, experiment: str, profile: str, configs: list[dict],
-             step_cost=_unit_cost):
+def estimate(store: ResultStore, experiment: str, profile: str, configs: list[dict], step_cost):
     """Seconds to compute one run of each of ``configs`` (as one batch), per device
     type, from the experiment's stored records (any profile, any numerics version):
     the seconds per agent-step of the stored batches nearest in size to this one
@@ -125,13 +120,13 @@ def estimate(store: ResultStore, experiment: str, profile: str, configs: list[di
     for path in (store.root / experiment).glob("*/*/run_*.json"):
         try:
             r = json.loads(path.read_text())
-            rate = _rate(r)
-            if rate is not None:
-                batch, seconds = rate
-                records[r["device"]["type"]].append(
-                    (r["config_hash"], r["profile"], batch, seconds / step_cost(r["config"])))
+            rate, device = _rate(r), r["device"]["type"]
         except (OSError, ValueError, KeyError, TypeError, ZeroDivisionError):
             continue  # a corrupt record tells no time
+        if rate is not None:
+            batch, seconds = rate
+            records[device].append((r["config_hash"], r["profile"], batch,
+                                    seconds / step_cost(r["config"])))
     size = len(configs)
     totals = {}
     for device, rows in sorted(records.items()):

@@ -101,6 +101,15 @@ def version_suffix(numerics: int) -> str:
     return f"n{check_int('numerics', numerics, low=0)}"
 
 
+def _mean_cost(step_cost, configs, keys) -> float:
+    """The mean cost of an agent-step over a batch's (config index, run) ``keys``
+    (1 without a ``step_cost``): a batch's configurations share what its cost
+    depends on (the experiment's ``SCHEDULE``), so the mean is each one's."""
+    if step_cost is None:
+        return 1.0
+    return sum(step_cost(configs[i]) for i, _ in keys) / len(keys)
+
+
 class ResultStore:
     """Results of every experiment under one root directory."""
 
@@ -173,7 +182,8 @@ class ResultStore:
     def get_or_compute_many(self, experiment: str, profile: str, configs: Sequence[dict],
                             runs: Sequence[int], compute: ManyComputeFn, numerics: int,
                             device=None, batch_size: int | None = None,
-                            checkpoints: bool = False, executor=None) -> list[list[RunResult]]:
+                            checkpoints: bool = False, executor=None,
+                            step_cost=None) -> list[list[RunResult]]:
         """Every run in ``runs`` of every config, loaded if finished, otherwise computed.
 
         The missing (config, run) pairs are computed ``batch_size`` at a time
@@ -185,10 +195,11 @@ class ResultStore:
         only what it did since its last save. Corrupt runs are reported (every
         one, before any compute) and recomputed, or raise in strict mode. The
         batches go to ``executor`` (:func:`devrl.executors.get_executor` by
-        default: this process unless ``$DEVRL_EXECUTOR`` says ray).
+        default: this process unless ``$DEVRL_EXECUTOR`` says ray), weighed by
+        ``step_cost`` (see :meth:`plan`).
         """
         found, tasks = self.plan(experiment, profile, configs, runs, compute, numerics, device,
-                                 batch_size, checkpoints)
+                                 batch_size, checkpoints, step_cost)
         if tasks:
             for done in (executor or get_executor()).run(tasks):
                 found.update(self.store_finished(done))
@@ -196,10 +207,12 @@ class ResultStore:
 
     def plan(self, experiment: str, profile: str, configs: Sequence[dict], runs: Sequence[int],
              compute: ManyComputeFn, numerics: int, device=None, batch_size: int | None = None,
-             checkpoints: bool = False) -> tuple[dict, list[BatchTask]]:
+             checkpoints: bool = False, step_cost=None) -> tuple[dict, list[BatchTask]]:
         """What is stored of every run in ``runs`` of every config (keyed by
-        (config index, run)), and the batches that would compute the rest; corrupt
-        runs reported, and the committed store refused to uncommitted code, first."""
+        (config index, run)), and the batches that would compute the rest, each
+        with the mean ``step_cost`` of its configurations (the experiment's; 1 if
+        None), which an executor splits them by; corrupt runs reported, and the
+        committed store refused to uncommitted code, first."""
         runs = [check_int("run", r, low=0) for r in runs]
         found = {(i, r): self.read(experiment, profile, c, numerics, r)
                  for i, c in enumerate(configs) for r in runs}
@@ -223,7 +236,7 @@ class ResultStore:
                                             numerics=numerics) if checkpoints else None)
         tasks = [BatchTask(experiment, profile, numerics, compute,
                            tuple((configs[i], r) for i, r in keys),
-                           tuple(keys), device, checkpoint_for)
+                           tuple(keys), device, checkpoint_for, _mean_cost(step_cost, configs, keys))
                  for keys in (missing[s:s + size] for s in range(0, len(missing), size))]
         return {k: f for k, f in found.items() if isinstance(f, RunResult)}, tasks
 

@@ -181,13 +181,14 @@ def test_a_result_store_that_cannot_be_written_is_refused_before_any_compute(tmp
 
 
 def _marked(marker: str) -> list[int]:
-    """The processes whose environment holds ``marker`` (a command and its workers)."""
+    """The processes whose environment holds the variable ``marker`` (a command
+    and its workers, which inherit it)."""
     import os
 
     found = []
     for entry in os.scandir("/proc"):
         try:
-            if entry.name.isdigit() and marker.encode() in open(
+            if entry.name.isdigit() and f"{marker}\0".encode() in open(
                     f"/proc/{entry.name}/environ", "rb").read():
                 found.append(int(entry.name))
         except OSError:  # ended meanwhile, or not ours to read
@@ -206,12 +207,17 @@ def _outliving(marker: str, seconds: float) -> list[int]:
     return _marked(marker)
 
 
-def _regenerating_with_workers(tmp_path):
+@pytest.fixture
+def regenerating_with_workers(tmp_path):
     """``regenerate`` of Chapter 2 at smoke on two worker processes, started in a
-    process of its own, and the marker its environment (and its workers') holds."""
+    process of its own once both workers train, and the marker its environment
+    (and its workers') holds; whatever still holds it afterwards is killed."""
     import os
+    import signal
     import time
 
+    if not os.path.isdir("/proc"):
+        pytest.skip("finding a command's workers reads /proc")
     marker = f"DEVRL_TEST_MARK={tmp_path}"
     # in-process commands of other tests leave DEVRL_EXECUTOR=local for their kernels
     env = {k: v for k, v in os.environ.items() if k != "DEVRL_EXECUTOR"}
@@ -222,15 +228,22 @@ def _regenerating_with_workers(tmp_path):
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         env={**env, "TQDM_DISABLE": "1", "DEVRL_TEST_MARK": str(tmp_path)},
         preexec_fn=_default_sigint)
-    time.sleep(12)  # the workers are training Chapter 2's batches (≈ 1 min at smoke)
-    assert len(_marked(marker)) >= 3, "the command and its two workers are not running"
-    return process, marker
+    deadline = time.monotonic() + 120  # the command, its tracker and its two workers
+    while len(_marked(marker)) < 4 and time.monotonic() < deadline:
+        time.sleep(0.5)
+    assert len(_marked(marker)) >= 4, "the command's two workers did not start in 120 s"
+    time.sleep(3)  # in their batches (Chapter 2 at smoke takes ≈ 1 min)
+    yield process, marker
+    for pid in _marked(marker):  # a failed test leaves nothing training
+        os.kill(pid, signal.SIGKILL)
+    process.kill()
+    process.wait()
 
 
 @pytest.mark.parametrize("signal_name, code, said", [("SIGINT", 130, "Ctrl-C"),
                                                      ("SIGTERM", 143, "SIGTERM")])
 def test_ctrl_c_or_kill_while_workers_compute_stops_them_and_ends_in_two_lines(
-        tmp_path, signal_name, code, said):
+        regenerating_with_workers, signal_name, code, said):
     """Ctrl-C (here sent to the command alone, as `kill -INT` would) or SIGTERM (`kill`,
     a scheduler's stop) while worker processes compute a chapter's missing runs: the
     workers are stopped rather than waited for or left training, the command says
@@ -238,7 +251,7 @@ def test_ctrl_c_or_kill_while_workers_compute_stops_them_and_ends_in_two_lines(
     import signal
     import time
 
-    process, marker = _regenerating_with_workers(tmp_path)
+    process, marker = regenerating_with_workers
     process.send_signal(getattr(signal, signal_name))
     started = time.monotonic()
     _, err = process.communicate(timeout=120)
@@ -249,13 +262,14 @@ def test_ctrl_c_or_kill_while_workers_compute_stops_them_and_ends_in_two_lines(
     assert _outliving(marker, 10) == [], "a worker outlived the command"
 
 
-def test_workers_whose_command_is_killed_outright_stop_instead_of_training_on(tmp_path):
+def test_workers_whose_command_is_killed_outright_stop_instead_of_training_on(
+        regenerating_with_workers):
     """SIGKILL (the out-of-memory killer, `kill -9`) leaves the command no time to stop
-    its workers: each stops at its next report of progress, in well under a second at
-    smoke, rather than train for hours with nobody to store its runs."""
+    its workers: each exits within a second or so, rather than train for hours with
+    nobody to store its runs."""
     import signal
 
-    process, marker = _regenerating_with_workers(tmp_path)
+    process, marker = regenerating_with_workers
     process.send_signal(signal.SIGKILL)
-    process.communicate(timeout=60)
-    assert _outliving(marker, 20) == [], "the workers went on training without their command"
+    process.wait(timeout=10)
+    assert _outliving(marker, 10) == [], "the workers went on training without their command"

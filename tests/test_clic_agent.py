@@ -130,12 +130,12 @@ def test_curriculum_probabilities():
 def test_an_agent_step_at_400_by_300_costs_what_its_products_add_to_one_at_32_by_32():
     """E1's 6 objects: 8 inputs, 30 outputs. Parameters at 32 × 32: 9·32 + 33·32 +
     33·30 = 2,334; at 400 × 300: 9·400 + 401·300 + 301·30 = 132,930 (56.95 times).
-    The products (0.35 of a default agent-step) scale with them, the rest does not."""
+    The products (``PRODUCTS_SHARE`` of a default agent-step) scale with them, the
+    rest does not."""
     from devrl.clic.experiments import PRODUCTS_SHARE, make_config, step_cost
     from devrl.profiles import PROFILES
 
     paper = PROFILES["paper"]
     assert step_cost(make_config("E1/CLIC/all", paper)) == 1.0
     wide = step_cost(make_config("E1/CLIC/all", paper, hidden=[400, 300]))
-    assert wide == pytest.approx(1 - PRODUCTS_SHARE + PRODUCTS_SHARE * 132_930 / 2_334)
-    assert wide == pytest.approx(20.58, abs=0.01)
+    assert wide == pytest.approx(1 + PRODUCTS_SHARE * (132_930 / 2_334 - 1))

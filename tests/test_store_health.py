@@ -211,8 +211,17 @@ def test_the_estimate_uses_the_rate_of_batches_of_the_size_to_compute(tmp_path):
             r["resumed"] = True
         path.write_text(json.dumps(r))
     four = [{"root_seed": 9, "steps": 100}] * 4
-    assert estimate(store, "toy", "smoke", four)[0] == {"cpu": pytest.approx(4 * 10.0)}
-    assert estimate(store, "toy", "smoke", four[:1])[0] == {"cpu": pytest.approx(100.0)}
-    # a configuration whose agent-step costs 3 of the stored ones' (a wider network)
-    dearer = lambda config: 3.0 if config["root_seed"] == 9 else 1.0  # noqa: E731
-    assert estimate(store, "toy", "smoke", four, dearer)[0] == {"cpu": pytest.approx(4 * 30.0)}
+    assert estimate(store, "toy", "smoke", four, _same_cost)[0] == {"cpu": pytest.approx(4 * 10.0)}
+    assert estimate(store, "toy", "smoke", four[:1], _same_cost)[0] == {"cpu": pytest.approx(100.0)}
+    # the four-run batch's agent-steps cost 2 (its 0.1 s is 0.05 s per unit); the
+    # configuration to compute costs 3: 0.15 s an agent-step, 15 s a run
+    assert estimate(store, "toy", "smoke", four, _costs)[0] == {"cpu": pytest.approx(4 * 15.0)}
+
+
+def _same_cost(config):
+    return 1.0
+
+
+def _costs(config):
+    """A toy experiment's cost of an agent-step: its seeds 2 and 9 train wider networks."""
+    return {2: 2.0, 9: 3.0}.get(config["root_seed"], 1.0)

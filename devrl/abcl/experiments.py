@@ -44,7 +44,8 @@ SCHEDULE, CHECKPOINTED, DEVICE = SHARED, True, None
 
 def step_cost(config: dict) -> float:
     """The cost of one agent-step of ``config`` relative to the chapter's other
-    runs, which the executors weigh batches by: 1 (every run trains the same networks)."""
+    runs, which the executors weigh batches by: 1 (every run trains the same
+    networks on the same batch and update schedule)."""
     return 1.0
 
 
@@ -62,7 +63,8 @@ def results(profile: Profile, store: ResultStore | None = None, names=STRATEGIES
     runs = profile.abcl.runs if runs is None else check_int("runs", runs, low=1)
     configs = [make_config(s, profile, **overrides) for s in names]
     loaded = store.get_or_compute_many(EXPERIMENT, profile.name, configs, range(runs), train,
-                                       NUMERICS, default_device(device), checkpoints=True)
+                                       NUMERICS, default_device(device), checkpoints=True,
+                                       step_cost=step_cost)
     return dict(zip(names, loaded))
 
 
@@ -99,7 +101,8 @@ def sensitivity_results(profile: Profile, store: ResultStore | None = None,
     """``{deviation: {strategy: runs}}`` for the sensitivity table (computed if missing),
     the book's runs of the same seeds for the strategies a deviation leaves unchanged."""
     changed = deviation_runs(EXPERIMENT, NUMERICS, train, profile, sensitivity_configs(profile),
-                             sensitivity_runs(profile), "strategy", store, device, SCHEDULE)
+                             sensitivity_runs(profile), "strategy", store, device, SCHEDULE,
+                             step_cost)
     book = results(profile, store, runs=sensitivity_runs(profile))
     return {d: {s: found.get(s, book[s]) for s in STRATEGIES} for d, found in changed.items()}
 

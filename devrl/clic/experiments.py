@@ -74,11 +74,14 @@ def train(specs, device, checkpoint=None):
 #: settings a batch shares, whether it keeps checkpoints, its device (None: the default).
 SCHEDULE, CHECKPOINTED, DEVICE = SHARED + ("hidden",), True, None
 
-#: The share of an agent-step at the default width spent in the products, which
-#: grow with the networks' parameters (the environments, the replay and the
-#: element-wise kernels do not). Measured on one thread: 170 runs at 32 × 32
-#: trained 8,348 agent-steps/s, 16 runs at 400 × 300 (57 times the parameters)
-#: 405, 20.6 times dearer; 0.65 + 0.35 × 57 = 20.6.
+#: The share of an agent-step at the default width that grows with the networks'
+#: parameters (the products; the environments, the replay and the element-wise
+#: kernels do not), solved from one measurement on one thread at the batch sizes
+#: the executors give each width (so it also holds the wide batches' lesser
+#: batching): 170 runs at 32 × 32 trained 8,348 agent-steps/s, 16 at 400 × 300
+#: (57 times the parameters) 405, 20.6 times dearer = 1 + 0.35 × (57 − 1). At
+#: equal batches of 16: 10,136 against 405 (25 times); the committed paper
+#: batches: 9,200 agent-steps/s in batches of 90 against 295–590 in batches of 3.
 PRODUCTS_SHARE = 0.35
 
 
@@ -93,7 +96,7 @@ def step_cost(config: dict) -> float:
         return sum((a + 1) * b for a, b in zip(sizes, sizes[1:]))
 
     ratio = parameters(config.get("hidden", HIDDEN)) / parameters(HIDDEN)
-    return 1 - PRODUCTS_SHARE + PRODUCTS_SHARE * ratio
+    return 1 + PRODUCTS_SHARE * (ratio - 1)
 
 
 def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAMES,
@@ -108,7 +111,7 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
     configs = [make_config(name, profile, **overrides) for name in names]
     device = default_device(device)
     loaded = store.get_or_compute_many(EXPERIMENT, profile.name, configs, range(runs), train,
-                                       NUMERICS, device, checkpoints=True)
+                                       NUMERICS, device, checkpoints=True, step_cost=step_cost)
     return dict(zip(names, loaded))
 
 
@@ -160,7 +163,7 @@ def sensitivity_results(profile: Profile, store: ResultStore | None = None,
     configurations with its other value (computed if missing, in one batch)."""
     return deviation_runs(EXPERIMENT, NUMERICS, train, profile, sensitivity_configs(profile),
                           lambda deviation: sensitivity_runs(profile, deviation), "name",
-                          store, device, SCHEDULE)
+                          store, device, SCHEDULE, step_cost)
 
 
 #: The run the chapter's animation shows (:mod:`devrl.clic.watch`): CLIC taught in Eh.

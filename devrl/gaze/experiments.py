@@ -86,10 +86,17 @@ def train(specs, device):
 SCHEDULE, CHECKPOINTED, DEVICE = SHARED, False, "cpu"
 
 
+#: A real step planned by UCT against one planned by value iteration: the
+#: committed paper trials took 40 core-minutes for 64,000 UCT steps and 105 for
+#: 1,128,800 value-iteration ones (6.7 times); `benchmarks/gaze_steps.py`, 4
+#: trials × 200 steps: 14.1 against 87.7 steps/s (6.2 times).
+UCT_COST = 6.7
+
+
 def step_cost(config: dict) -> float:
-    """The cost of one agent-step of ``config`` relative to the chapter's other
-    runs, which the executors weigh batches by: 1 (every trial plans over the same state space)."""
-    return 1.0
+    """The cost of one real step of ``config`` in value-iteration steps, which the
+    executors weigh batches by (a batch shares its planner)."""
+    return UCT_COST if config["planner"] == "uct" else 1.0
 
 
 def by_schedule(configs):
@@ -117,7 +124,7 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
     loaded = {}
     for group in by_schedule(list(configs.values())):
         runs = store.get_or_compute_many(EXPERIMENT, profile.name, group, range(trials), train,
-                                         NUMERICS, device, batch_size)
+                                         NUMERICS, device, batch_size, step_cost=step_cost)
         loaded.update({config["name"]: r for config, r in zip(group, runs)})
     return {name: loaded[name] for name in names}
 
