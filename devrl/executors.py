@@ -132,22 +132,27 @@ def default_jobs() -> int:
 
 
 def split_for(tasks: list[BatchTask], workers: int) -> list[BatchTask]:
-    """The batches cut so that ``workers`` can share the work evenly, largest
-    first (the order a pool hands them out): while a batch holds more than one
-    worker's share of the work (agent-steps times their cost), the share is cut
-    off it, so each worker gets a batch as large as possible and none trains
-    alone at the end while the others idle (a run gives the same numbers however
-    its batch is split)."""
-    tasks = list(tasks)
-    share = sum(_work(t) for t in tasks) / max(workers, 1)
-    while tasks:
-        largest = max(range(len(tasks)), key=lambda i: _work(tasks[i]))
-        task = tasks[largest]
-        keep = int(share // (_work(task) / len(task.pairs)))
-        if len(task.pairs) < 2 or keep >= len(task.pairs):
-            break
-        tasks[largest:largest + 1] = task.cut(max(keep, 1))
-    return sorted(tasks, key=_work, reverse=True)
+    """The batches cut so that ``workers`` share the work (agent-steps times their
+    cost) evenly, in the order to hand them out. The pool's own schedule is
+    played ahead: the largest batch goes to the worker with the least work so
+    far, and a batch that would carry it more than one run past an even share is
+    cut there, the rest going back among the batches to hand out. So no worker
+    trains alone at the end while the others idle, and a batch is cut only where
+    a worker's share ends (a run gives the same numbers however its batch is cut)."""
+    pending = sorted(tasks, key=_work, reverse=True)
+    loads = [0.0] * max(workers, 1)
+    share = sum(map(_work, pending)) / len(loads)
+    handed = []
+    while pending:
+        task = pending.pop(0)
+        worker = loads.index(min(loads))
+        room, per_run = share - loads[worker], _work(task) / len(task.pairs)
+        if _work(task) > room + per_run and len(task.pairs) > 1:
+            task, rest = task.cut(max(int(room // per_run), 1))
+            pending = sorted(pending + [rest], key=_work, reverse=True)
+        loads[worker] += _work(task)
+        handed.append(task)
+    return handed
 
 
 def _work(task: BatchTask) -> float:

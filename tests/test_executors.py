@@ -384,6 +384,23 @@ def test_batches_are_cut_so_that_the_workers_share_the_agent_steps_evenly():
         ("long", 8), ("short", 20), ("long", 2)]
 
 
+def test_the_split_plays_the_pools_schedule_ahead_and_cuts_where_a_share_ends():
+    """Chapter 2's paper shape, scaled: value-iteration batches of 18 runs × 28 steps
+    (504), 57 × 8 (456), 6 × 28 (168), 1 × 8 (8) and UCT trials 8 × 8 at cost 6.7
+    (428.8): 1,564.8 in all, 782.4 a worker. The first worker takes the 504, the
+    second the 456 and then 6 of the UCT trials (321.6: the room left, 326.4, holds 6
+    of 53.6); the first takes the 168 and the last 2 UCT trials (107.2), the second
+    the last run: 779.2 and 785.6. Handing the batches out whole, largest first,
+    would give the second 456 + 428.8 = 884.8 while the first idled at 680."""
+    tasks = [_task("a", 18, 28), _task("b", 57, 8), _task("u", 8, 8, cost=6.7),
+             _task("c", 6, 28), _task("d", 1, 8)]
+    handed = split_for(tasks, 2)
+    assert [(t.pairs[0][0]["name"], len(t.pairs)) for t in handed] == [
+        ("a", 18), ("b", 57), ("u", 6), ("c", 6), ("u", 2), ("d", 1)]
+    assert [k for t in handed if t.pairs[0][0]["name"] == "u" for k in t.keys] == [
+        f"u{r}" for r in range(8)]
+
+
 def test_a_batch_of_dearer_agent_steps_weighs_its_cost_in_the_split():
     """Chapter 4's paper shape: 170 runs at 32 × 32 beside 21 at 400 × 300, whose
     agent-step costs 20. The work is 170 + 21 × 20 = 590 run-units, 295 a worker:
