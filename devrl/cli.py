@@ -40,7 +40,7 @@ from devrl.profiles import (
     resolve_profile,
 )
 from devrl.provenance import REPO_ROOT
-from devrl.validation import ParameterError
+from devrl.validation import ParameterError, check_int
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -66,6 +66,8 @@ def _parser() -> argparse.ArgumentParser:
                        "(the tasks of a Ray cluster); also DEVRL_EXECUTOR")
     regen.add_argument("--jobs", type=int, help="worker processes of the processes executor "
                        "(default: DEVRL_JOBS, else the machine's cores)")
+    status.add_argument("--jobs", type=int, help="worker processes to share each estimate among, "
+                        "as regenerate's (default: DEVRL_JOBS, else the machine's cores)")
     regen.add_argument("--address", help="the Ray cluster to use (default: RAY_ADDRESS, else "
                        "a new one on this machine)")
     decide = commands.add_parser("decide", help="compute the runs that would decide an open "
@@ -270,7 +272,10 @@ def _main(args) -> int:
         print("error: no chapter notebook found in notebooks/", file=sys.stderr)
         return 2
     if args.command == "status":
-        print_status(args.profile, chapters, args.results)
+        from devrl.executors import default_jobs
+
+        jobs = default_jobs() if args.jobs is None else check_int("jobs", args.jobs, low=1)
+        print_status(args.profile, chapters, args.results, jobs)
         return 0
     if args.strict:
         from devrl.store import STRICT_ENV

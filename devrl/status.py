@@ -12,13 +12,14 @@ from __future__ import annotations
 import json
 from collections import defaultdict
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from devrl import chapters
 from devrl.profiles import Profile
 from devrl.provenance import stable_hash
-from devrl.store import Corrupt, ResultStore, RunResult
+from devrl.store import DEFAULT_ROOT, Corrupt, ResultStore, RunResult
 
 
 @dataclass
@@ -108,16 +109,11 @@ def _rate(record: dict) -> tuple[int, float] | None:
     return batch, seconds / (record["config"]["steps"] * batch)
 
 
-def estimate(store: ResultStore, experiment: str, profile: str, configs: list[dict], step_cost):
-    """Seconds to compute one run of each of ``configs`` (as one batch), per device
-    type, from the experiment's stored records (any profile, any numerics version):
-    the seconds per agent-step of the stored batches nearest in size to this one
-    (a one-run batch pays its start-up alone), of the same configuration if there
-    is one, else of the profile's runs, else of all, times the steps to compute;
-    a rate measured on another configuration is scaled by the two's ``step_cost``
-    (the experiment's: a wider network's agent-step is dearer)."""
-    records = defaultdict(list)  # device type -> (config hash, profile, batch, s per unit cost)
-    for path in (store.root / experiment).glob("*/*/run_*.json"):
+def _records(folder: Path, step_cost) -> dict[str, list]:
+    """Per device type, (config hash, profile, runs in its batch, seconds per unit of
+    cost) of every readable record under ``folder`` (an experiment's store)."""
+    records = defaultdict(list)
+    for path in folder.glob("*/*/run_*.json"):
         try:
             r = json.loads(path.read_text())
             rate, device = _rate(r), r["device"]["type"]
@@ -127,6 +123,22 @@ def estimate(store: ResultStore, experiment: str, profile: str, configs: list[di
             batch, seconds = rate
             records[device].append((r["config_hash"], r["profile"], batch,
                                     seconds / step_cost(r["config"])))
+    return records
+
+
+def estimate(store: ResultStore, experiment: str, profile: str, configs: list[dict], step_cost):
+    """Seconds to compute one run of each of ``configs`` (as one batch), per device
+    type, from the experiment's stored records (any profile, any numerics version;
+    the committed store's where ``store`` holds none, e.g. a fresh one): the
+    seconds per agent-step of the stored batches nearest in size to this one (a
+    one-run batch pays its start-up alone), of the same configuration if there
+    is one, else of the profile's runs, else of all, times the steps to compute;
+    a rate measured on another configuration is scaled by the two's ``step_cost``
+    (the experiment's: a wider network's agent-step is dearer)."""
+    records, source = _records(store.root / experiment, step_cost), "stored"
+    committed = Path(DEFAULT_ROOT) / experiment
+    if not records and committed.resolve() != (store.root / experiment).resolve():
+        records, source = _records(committed, step_cost), "committed"
     size = len(configs)
     totals = {}
     for device, rows in sorted(records.items()):
@@ -141,5 +153,5 @@ def estimate(store: ResultStore, experiment: str, profile: str, configs: list[di
                                    )) * step_cost(config) * config["steps"]
         totals[device] = total
     count = sum(map(len, records.values()))
-    return totals, (f"from the agent-step rates of {count} stored {experiment} runs, in "
+    return totals, (f"from the agent-step rates of {count} {source} {experiment} runs, in "
                     f"batches nearest to {size} runs")

@@ -225,3 +225,23 @@ def _same_cost(config):
 def _costs(config):
     """A toy experiment's cost of an agent-step: its seeds 2 and 9 train wider networks."""
     return {2: 2.0, 9: 3.0}.get(config["root_seed"], 1.0)
+
+
+def test_a_fresh_store_is_estimated_from_the_committed_runs_and_shared_among_the_jobs(
+        tmp_path, capsys):
+    """A store holding no run of the experiment (a reader's new one) takes its
+    rates from the committed store's records, and says so; ``status --jobs 2``
+    shares the estimate between two workers."""
+    from devrl.cli import main
+    from devrl.gaze import experiments as gaze
+    from devrl.status import estimate
+
+    paper = get_profile("paper")
+    config = gaze.make_config("ANY/R100/mu1/nu10", paper)
+    totals, basis = estimate(ResultStore(tmp_path), gaze.EXPERIMENT, "paper", [config],
+                             gaze.step_cost)
+    assert totals["cpu"] > 0 and "committed gaze runs" in basis
+    assert main(["status", "--chapter", "2", "--profile", "paper", "--results", str(tmp_path),
+                 "--jobs", "2"]) == 0
+    line = capsys.readouterr().out.strip()
+    assert "never computed" in line and "with 2 jobs" in line and "committed gaze runs" in line
