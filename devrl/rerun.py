@@ -78,8 +78,7 @@ def _missing(store: ResultStore, spec, profile, config: dict, runs: int) -> int:
 def cost(figure: str, profile_name: str, store: ResultStore | None = None,
          overrides: dict | None = None, runs: int | None = None) -> str:
     """What computing ``figure``'s runs with ``overrides`` would take here: the runs
-    not stored yet, and their time from the stored records (at most, as if each
-    configuration missed as many runs as the one missing most)."""
+    not stored yet, and their time from the stored records, as one batch of them."""
     spec, profile = _chapter_of(figure), get_profile(profile_name)
     store = store or ResultStore()
     runs = runs or spec.runs(profile)
@@ -89,26 +88,28 @@ def cost(figure: str, profile_name: str, store: ResultStore | None = None,
     if not any(missing):
         return f"all {len(configs)} × {runs} runs stored: nothing to compute"
     totals, basis = estimate(store, spec.experiment.EXPERIMENT, profile.name,
-                             [c for c, k in zip(configs, missing) if k], spec.experiment.step_cost)
+                             [c for c, k in zip(configs, missing) for _ in range(k)],
+                             spec.experiment.step_cost)
     todo = f"{sum(missing)} of {len(configs)} × {runs} runs to compute"
     if not totals:
         return f"{todo}, time unknown (no stored run to estimate from)"
     device, seconds = min(totals.items(), key=lambda item: item[1])
-    return f"{todo}, ≈ {duration(seconds * max(missing))} of one {device} worker ({basis})"
+    return f"{todo}, ≈ {duration(seconds)} of one {device} worker ({basis})"
 
 
 def rerun_line(figure: str, profile_name: str, store: ResultStore | None = None) -> str:
     """What a figure's section says of rerunning it: the command with the chapter's
     example setting, and what its runs cost at this profile from scratch (from the
-    stored records)."""
+    stored records, or the committed ones where the store has none)."""
     spec, profile = _chapter_of(figure), get_profile(profile_name)
     store = store or ResultStore()
     configs = [spec.experiment.make_config(n, profile) for n in figure_names(spec, figure)]
-    totals, _ = estimate(store, spec.experiment.EXPERIMENT, profile.name, configs,
-                         spec.experiment.step_cost)
+    totals, basis = estimate(store, spec.experiment.EXPERIMENT, profile.name, configs,
+                             spec.experiment.step_cost)
     runs = spec.runs(profile)
+    source = "committed" if "committed" in basis else "stored"
     when = (f"≈ {duration(min(totals.values()) * runs)} of one core here at the book's "
-            f"settings, from the stored records" if totals else "time unknown")
+            f"settings, from the {source} records" if totals else "time unknown")
     plural = "s" if len(configs) != 1 else ""
     return (f"Rerun with another setting: `{command(figure, dict(spec.example_setting))}` "
             f"(any setting of the chapter; its {len(configs)} configuration{plural} × {runs} "

@@ -10,6 +10,7 @@ from devrl.chapters import chapter
 from devrl.cli import main
 from devrl.gaze.experiments import FIGURES
 from devrl.rerun import command, figure_names, rerunnable
+from devrl.store import ResultStore
 
 
 def test_a_figures_configurations_are_those_its_claims_compare():
@@ -59,15 +60,32 @@ def test_the_rerun_command_is_written_as_a_reader_types_it():
 
 
 def test_a_figures_section_gives_its_rerun_command_and_cost(tmp_path):
+    """In a fresh store (nothing of its own to estimate from) the cost comes from the
+    committed runs' records, and the line says so."""
     from devrl.rerun import rerun_line
-    from devrl.store import ResultStore
     line = rerun_line("4.5", "smoke", ResultStore(tmp_path))
     assert line.startswith("Rerun with another setting: `python -m devrl figure 4.5 --set "
                            "'{\"hidden\": [400, 300]}'` (any setting of the chapter; its 2 "
-                           "configurations × 2 seeds at profile smoke: time unknown;")
+                           "configurations × 2 seeds at profile smoke: ≈ ")
+    assert "of one core here at the book's settings, from the committed records;" in line
 
 
 def test_a_figure_is_rerunnable_when_it_is_numbered_and_has_configurations_behind_it():
     assert rerunnable(chapter(4), "4.3")
     assert not rerunnable(chapter(4), "4.1")  # the environment's drawing: no runs behind it
     assert not rerunnable(chapter(2), "2.3_planners")  # the book's own figure
+
+
+def test_a_figures_cost_is_estimated_for_the_batch_of_its_missing_runs(tmp_path, monkeypatch):
+    """Figure 2.3 at smoke with a new setting: 8 configurations × 2 trials missing
+    are estimated as one batch of 16 runs (each configuration once per missing run),
+    not as 8 runs taken twice."""
+    from devrl import rerun
+
+    asked = []
+    monkeypatch.setattr(rerun, "estimate", lambda store, experiment, profile, configs, cost:
+                        asked.append(configs) or ({"cpu": 1.0}, "basis"))
+    line = rerun.cost("2.3", "smoke", ResultStore(tmp_path), {"sweeps": 5})
+    assert line.startswith("16 of 8 × 2 runs to compute, ≈ 1 s of one cpu worker")
+    [configs] = asked
+    assert len(configs) == 16 and len({json.dumps(c, sort_keys=True) for c in configs}) == 8
