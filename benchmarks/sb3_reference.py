@@ -19,6 +19,15 @@ def _sb3():
     return stable_baselines3
 
 
+def _quiet(model):
+    """``model`` logging nowhere: SB3's default logger makes a folder in the temporary
+    directory for every model, even when it writes nothing."""
+    from stable_baselines3.common.logger import Logger
+
+    model.set_logger(Logger(folder=None, output_formats=[]))
+    return model
+
+
 def steps_per_second(model, steps: int) -> float:
     """Agent-steps per second of ``model.learn`` over ``steps`` more steps."""
     began = time.perf_counter()
@@ -33,7 +42,7 @@ def dqn(warmup: int = 1000, hidden=(32, 32), target_every: int = 1000):
                        batch_size=64, train_freq=1, gradient_steps=1, learning_starts=warmup // 2,
                        target_update_interval=target_every, buffer_size=100_000, device="cpu",
                        seed=0)
-    model.learn(total_timesteps=warmup)
+    _quiet(model).learn(total_timesteps=warmup)
     return model
 
 
@@ -43,5 +52,5 @@ def ddpg(warmup: int = 500, hidden=(400, 300)):
     model = _sb3().DDPG("MlpPolicy", "Reacher-v5", policy_kwargs=dict(net_arch=list(hidden)),
                         batch_size=64, train_freq=1, gradient_steps=1, learning_starts=192,
                         buffer_size=1_000_000, device="cpu", seed=0)
-    model.learn(total_timesteps=warmup)
+    _quiet(model).learn(total_timesteps=warmup)
     return model
