@@ -415,18 +415,17 @@ def test_a_batch_of_dearer_agent_steps_weighs_its_cost_in_the_split():
     assert [len(t.pairs) for t in unweighted] == [95, 75, 21]
 
 
-@pytest.mark.parametrize("chapter, dearer", [(2, {"planner": "uct"}),
-                                             (4, {"hidden": [400, 300]})])
-def test_the_books_batches_carry_their_experiments_cost_of_an_agent_step(tmp_path, chapter,
-                                                                          dearer):
-    """Chapter 2's UCT trials and Chapter 4's 400 × 300 runs are the dearer batches."""
+@pytest.mark.parametrize("chapter", [2, 3, 4])
+def test_the_books_batches_carry_their_experiments_cost_of_an_agent_step(tmp_path, chapter):
+    """Each batch of the book's missing runs weighs its agent-steps by its
+    experiment's cost of one (Chapter 4's 400 × 300 runs are the dearest)."""
     from devrl.chapters import chapter as chapter_spec
     from devrl.precompute import book_tasks
 
     step_cost = chapter_spec(chapter).experiment.step_cost
     tasks = book_tasks([chapter], "smoke", ResultStore(tmp_path))
-    key, value = next(iter(dearer.items()))
-    wide = [t for t in tasks if t.pairs[0][0].get(key) == value]
-    assert wide and all(t.cost == pytest.approx(step_cost(t.pairs[0][0])) for t in wide)
-    assert all(t.cost > 5 for t in wide)
-    assert all(t.cost == 1.0 for t in tasks if t not in wide)
+    assert tasks and all(t.cost == pytest.approx(step_cost(t.pairs[0][0])) for t in tasks)
+    if chapter == 4:
+        wide = [t for t in tasks if t.pairs[0][0].get("hidden") == [400, 300]]
+        assert wide and all(t.cost > 20 for t in wide)
+        assert all(t.cost == 1.0 for t in tasks if t not in wide)

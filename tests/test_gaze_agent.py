@@ -90,3 +90,16 @@ def test_tutor_retarget_must_be_a_bool():
     from devrl.validation import ParameterError
     with pytest.raises(ParameterError, match="tutor_retarget"):
         make_config("SWITCH/R0/mu1/nu5", PROFILES["smoke"], tutor_retarget="no")
+
+
+def test_a_step_costs_less_in_a_longer_trial_and_more_with_uct():
+    """Trials of 800 and 2,800 steps took 3.56 s and 7.37 s (steps^0.58): a step of
+    the longer one costs 3.5^−0.42 ≈ 0.59 of one of the shorter; UCT, 3.2 times."""
+    from devrl.gaze.experiments import make_config, step_cost
+    from devrl.profiles import PROFILES
+
+    paper = PROFILES["paper"]
+    short = make_config("ANY/R100/mu1/nu10", paper)
+    assert short["steps"] == 800 and step_cost(short) == 1.0
+    assert step_cost(dict(short, steps=2800)) == pytest.approx(0.59, abs=0.005)
+    assert step_cost(dict(short, planner="uct")) == pytest.approx(3.2)
