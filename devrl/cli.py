@@ -66,10 +66,10 @@ def _parser() -> argparse.ArgumentParser:
                        "(the tasks of a Ray cluster); also DEVRL_EXECUTOR")
     regen.add_argument("--jobs", type=int, help="worker processes of the processes executor "
                        "(default: DEVRL_JOBS, else the machine's cores)")
-    status.add_argument("--jobs", type=int, help="worker processes to share each estimate among, "
-                        "as regenerate's (default: DEVRL_JOBS, else the machine's cores)")
     regen.add_argument("--address", help="the Ray cluster to use (default: RAY_ADDRESS, else "
                        "a new one on this machine)")
+    status.add_argument("--jobs", type=int, help="worker processes to share each estimate among, "
+                        "as regenerate's (default: DEVRL_JOBS, else the machine's cores)")
     decide = commands.add_parser("decide", help="compute the runs that would decide an open "
                                  "claim, then regenerate its chapter")
     decide.add_argument("claim", help="the claim's id, as claims.json and the scorecard give it")

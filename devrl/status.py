@@ -46,7 +46,7 @@ class ChapterStatus:
     def summary(self, jobs: int = 1) -> str:
         """One line (and one per corrupt run); ``jobs``: the worker processes that
         would compute what is missing, whose wall time is the estimate shared
-        among them at best."""
+        among them at best (among no more of them than there are runs)."""
         counts = (f"chapter {self.chapter} ({self.experiment}) at {self.profile}: {self.runs} runs, "
                   f"{self.stored} stored, {self.stale} stale, {len(self.corrupt)} corrupt, "
                   f"{self.to_compute - self.stale - len(self.corrupt)} never computed")
@@ -56,8 +56,8 @@ class ChapterStatus:
             when = "time unknown (no stored run of this experiment to estimate from)"
         else:
             when = ", ".join(f"≈ {duration(s, minute_digits=0)} on {device}"
-                             + (f" (≈ {duration(s / jobs, minute_digits=0)} with {jobs} jobs)"
-                                if jobs > 1 else "")
+                             + (f" (≈ {duration(s / min(jobs, self.to_compute), minute_digits=0)}"
+                                f" with {jobs} jobs)" if jobs > 1 else "")
                              for device, s in self.estimate.items())
             when += f" ({self.basis})"
         lines = [f"{counts}: {self.to_compute} to compute, {when}"]

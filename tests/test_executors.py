@@ -385,8 +385,8 @@ def test_batches_are_cut_so_that_the_workers_share_the_agent_steps_evenly():
 
 
 def test_the_split_plays_the_pools_schedule_ahead_and_cuts_where_a_share_ends():
-    """Chapter 2's paper shape, scaled: value-iteration batches of 18 runs × 28 steps
-    (504), 57 × 8 (456), 6 × 28 (168), 1 × 8 (8) and UCT trials 8 × 8 at cost 6.7
+    """A shape like Chapter 2's paper batches, scaled: batches of 18 runs × 28 steps
+    (504), 57 × 8 (456), 6 × 28 (168), 1 × 8 (8) and a dearer one of 8 × 8 at cost 6.7
     (428.8): 1,564.8 in all, 782.4 a worker. The first worker takes the 504, the
     second the 456 and then 6 of the UCT trials (321.6: the room left, 326.4, holds 6
     of 53.6); the first takes the 168 and the last 2 UCT trials (107.2), the second
@@ -425,6 +425,10 @@ def test_the_books_batches_carry_their_experiments_cost_of_an_agent_step(tmp_pat
     step_cost = chapter_spec(chapter).experiment.step_cost
     tasks = book_tasks([chapter], "smoke", ResultStore(tmp_path))
     assert tasks and all(t.cost == pytest.approx(step_cost(t.pairs[0][0])) for t in tasks)
+    if chapter == 2:  # UCT trials cost more than value-iteration ones of their length
+        uct = {t.pairs[0][0]["steps"]: t.cost for t in tasks if t.pairs[0][0]["planner"] == "uct"}
+        vi = {t.pairs[0][0]["steps"]: t.cost for t in tasks if t.pairs[0][0]["planner"] == "vi"}
+        assert uct and all(cost > 3 * vi[steps] for steps, cost in uct.items())
     if chapter == 4:
         wide = [t for t in tasks if t.pairs[0][0].get("hidden") == [400, 300]]
         assert wide and all(t.cost > 20 for t in wide)

@@ -245,3 +245,12 @@ def test_a_fresh_store_is_estimated_from_the_committed_runs_and_shared_among_the
                  "--jobs", "2"]) == 0
     line = capsys.readouterr().out.strip()
     assert "never computed" in line and "with 2 jobs" in line and "committed gaze runs" in line
+
+
+def test_an_estimate_is_shared_among_no_more_jobs_than_there_are_runs():
+    """Two runs of 10 minutes in all: 5 minutes with 2 jobs or more, never 2.5 with 4."""
+    from devrl.status import ChapterStatus
+
+    status = ChapterStatus(2, "gaze", "paper", runs=2, estimate={"cpu": 600.0}, basis="b")
+    assert "(≈ 5 min with 2 jobs)" in status.summary(jobs=2)
+    assert "(≈ 5 min with 4 jobs)" in status.summary(jobs=4)
