@@ -40,7 +40,7 @@ from devrl.profiles import (
     resolve_profile,
 )
 from devrl.provenance import REPO_ROOT
-from devrl.validation import ParameterError, check_int
+from devrl.validation import ParameterError
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -272,10 +272,9 @@ def _main(args) -> int:
         print("error: no chapter notebook found in notebooks/", file=sys.stderr)
         return 2
     if args.command == "status":
-        from devrl.executors import default_jobs
+        from devrl.executors import resolve_jobs
 
-        jobs = default_jobs() if args.jobs is None else check_int("jobs", args.jobs, low=1)
-        print_status(args.profile, chapters, args.results, jobs)
+        print_status(args.profile, chapters, args.results, resolve_jobs(args.jobs))
         return 0
     if args.strict:
         from devrl.store import STRICT_ENV

@@ -131,6 +131,12 @@ def default_jobs() -> int:
     return check_int(JOBS_ENV, int(jobs), low=1)
 
 
+def resolve_jobs(jobs: int | None) -> int:
+    """The worker processes of ``processes``: ``jobs`` if given (checked), else
+    :func:`default_jobs`."""
+    return default_jobs() if jobs is None else check_int("jobs", jobs, low=1)
+
+
 def split_for(tasks: list[BatchTask], workers: int) -> list[BatchTask]:
     """The batches cut so that ``workers`` share the work (agent-steps times their
     cost) evenly, in the order to hand them out. The pool's own schedule is
@@ -186,7 +192,7 @@ class ProcessExecutor:
     name = "processes"
 
     def __init__(self, jobs: int | None = None):
-        self.jobs = default_jobs() if jobs is None else check_int("jobs", jobs, low=1)
+        self.jobs = resolve_jobs(jobs)
         self.trained = 0
 
     def run(self, tasks: Iterable[BatchTask]) -> Iterator[Finished]:

@@ -136,7 +136,7 @@ def estimate(store: ResultStore, experiment: str, profile: str, configs: list[di
     a rate measured on another configuration is scaled by the two's ``step_cost``
     (the experiment's: a wider network's agent-step is dearer)."""
     records, source = _records(store.root / experiment, step_cost), "stored"
-    committed = Path(DEFAULT_ROOT) / experiment
+    committed = DEFAULT_ROOT / experiment
     if not records and committed.resolve() != (store.root / experiment).resolve():
         records, source = _records(committed, step_cost), "committed"
     size = len(configs)
