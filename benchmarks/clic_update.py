@@ -5,11 +5,11 @@
 
 Measured in this run, best of interleaved rounds, per step of all 170 runs:
 
-- the training step as the book computes it (learner step and update);
-- the update with its backward over the K states only (the next states carry
-  no loss): half the backward's products, but sums over K rows instead of 2K,
-  so its numbers equal autograd's only where the products' kernels add the
-  zero rows without changing their order; printed as checked on this machine;
+- the training step as the book computes it (learner step and update), whose
+  backward runs over the K states only where that gives, on this machine,
+  the numbers of one over all 2K rows (the next states carry no loss);
+- the same step with its backward over all 2K rows, autograd's shapes (what
+  the book computes where the K-row sums would round differently);
 - the floor: the products alone (online forward of 2K rows, target forward of
   K rows, the backward's five products over K rows), without anything else.
 
@@ -29,12 +29,10 @@ from devrl.clic.training import ClicBatch
 WARM, TIMED = 600, 200
 
 
-class KRowUpdate(ClicBatch):
-    """The book's runs with the update's backward over the K states only."""
-
-    @staticmethod
-    def _carried(grad, k):
-        return grad[:, :k]
+def over_all_rows(batch: ClicBatch) -> ClicBatch:
+    """``batch`` with its backward over all 2K rows, whatever this machine allows."""
+    batch.online.backward_rows = lambda total, rows: total
+    return batch
 
 
 def specs():
@@ -74,12 +72,12 @@ def main():
     parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
-    batches = {"book": ClicBatch(specs()), "k_rows": KRowUpdate(specs())}
+    batches = {"book": ClicBatch(specs()), "all_rows": over_all_rows(ClicBatch(specs()))}
     for batch in batches.values():
         for k in range(WARM):
             batch.step(k)
     floor = products(batches["book"])
-    best = {"book": 1.0, "k_rows": 1.0, "floor": 1.0}
+    best = {"book": 1.0, "all_rows": 1.0, "floor": 1.0}
     position = WARM
     for _ in range(args.rounds):
         for name, batch in batches.items():
@@ -87,17 +85,20 @@ def main():
             best[name] = min(best[name], seconds(lambda b=batch, s=steps: b.step(next(s)), TIMED))
         best["floor"] = min(best["floor"], seconds(floor, TIMED))
         position += TIMED
-    same = torch.equal(batches["book"].flat_online.data, batches["k_rows"].flat_online.data)
-    runs = batches["book"].R
+    same = torch.equal(batches["book"].flat_online.data, batches["all_rows"].flat_online.data)
+    book = batches["book"]
+    runs, k = book.R, book.s["batch"]
+    rows = book.online.backward_rows(2 * k, k)
     print(f"torch {torch.__version__}, {torch.get_num_threads()} threads, {runs} runs; "
           f"best of {args.rounds} interleaved rounds of {TIMED} steps")
-    for name, label in (("book", "training step (the book's)"),
-                        ("k_rows", "step, backward over K rows"),
+    for name, label in (("book", f"step, backward over {rows} rows"),
+                        ("all_rows", f"step, backward over {2 * k} rows"),
                         ("floor", "products alone (floor)")):
         print(f"{label:28s} {best[name] * 1e3:6.2f} ms  {runs / best[name]:8.0f} agent-steps/s")
-    print(f"backward over K rows gives the book's numbers on this machine: {same}")
-    print(f"step / floor: {best['book'] / best['floor']:.2f} (K rows: "
-          f"{best['k_rows'] / best['floor']:.2f})")
+    print(f"the book's backward runs over {rows} of {2 * k} rows on this machine; "
+          f"same parameters after both: {same}")
+    print(f"step / floor: {best['book'] / best['floor']:.2f} (over all rows: "
+          f"{best['all_rows'] / best['floor']:.2f})")
 
 
 if __name__ == "__main__":

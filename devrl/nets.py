@@ -8,6 +8,7 @@ elementwise, so Adam over each run's slice of these tensors, minimising the
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 
@@ -84,6 +85,44 @@ class BatchedMLP(nn.Module):
             if i > 0:
                 grad = torch.ops.aten.threshold_backward(
                     torch.bmm(grad, weight.transpose(1, 2)), below, 0)
+
+    def backward_rows(self, total: int, rows: int) -> int:
+        """How many of a layer's ``total`` rows :meth:`backward` must run over when
+        only the first ``rows`` carry loss for it to write the numbers of a
+        backward over all ``total``: ``rows`` where this machine's kernels give
+        them bit for bit (their sums skip the zero rows without changing their
+        order: :func:`zero_rows_drop_exactly`), else ``total``."""
+        if rows == total:
+            return total
+        weight = self.weights[0]
+        sizes = (weight.shape[1], *(w.shape[2] for w in self.weights))
+        exact = zero_rows_drop_exactly(weight.shape[0], sizes, total, rows, weight.dtype,
+                                       str(weight.device), torch.get_num_threads())
+        return rows if exact else total
+
+
+@functools.cache
+@torch.no_grad()
+def zero_rows_drop_exactly(runs: int, sizes: tuple[int, ...], total: int, rows: int,
+                           dtype: torch.dtype, device: str, threads: int) -> bool:
+    """Whether :meth:`BatchedMLP.backward` over the first ``rows`` of ``total``
+    rows writes, here, the gradients of one over all ``total`` whose other rows
+    are zero, bit for bit: checked on random numbers of these shapes (a
+    kernel's order of summation depends on the shapes, the device and the
+    threads, not on the values), once per process and shapes."""
+    generators = [torch.Generator().manual_seed(r) for r in range(runs)]
+    net = BatchedMLP(runs, sizes, generators).to(device=device, dtype=dtype)
+    for p in net.parameters():
+        p.grad = torch.zeros_like(p)
+    g = torch.Generator().manual_seed(0)
+    x = torch.randn(runs, total, sizes[0], generator=g, dtype=dtype).to(device)
+    grad = torch.randn(runs, total, sizes[-1], generator=g, dtype=dtype).to(device)
+    grad[:, rows:] = 0
+    layers = net.activations(x)
+    net.backward(layers, grad)
+    over_all = [p.grad.clone() for p in net.parameters()]
+    net.backward(layers, grad[:, :rows])
+    return all(torch.equal(p.grad, q) for p, q in zip(net.parameters(), over_all))
 
 
 class FlatParameters:

@@ -194,3 +194,22 @@ def test_the_target_network_starts_as_a_copy_unless_the_codes_start_is_asked():
     batch = ClicBatch([(copied, 0), (own, 0)])
     same = torch.equal(batch.flat_target.data[0], batch.flat_online.data[0])
     assert same and not torch.equal(batch.flat_target.data[1], batch.flat_online.data[1])
+
+
+def test_the_backward_over_the_k_states_gives_the_numbers_of_one_over_all_rows():
+    """Where this machine's kernels let the update's backward skip the next
+    states' rows, 1500 steps of three runs give the parameters of the same runs
+    with the backward over all 2K rows, bit for bit."""
+    specs = _specs()[::2]
+    probe = ClicBatch(specs)
+    k = probe.s["batch"]
+    if probe.online.backward_rows(2 * k, k) == 2 * k:
+        pytest.skip("on this machine the K-row sums round unlike the 2K-row ones: "
+                    "the update's backward runs over all rows")
+    batches = [probe, ClicBatch(specs)]
+    batches[1].online.backward_rows = lambda total, rows: total
+    for batch in batches:
+        batch.run()
+    assert torch.equal(batches[0].flat_online.data, batches[1].flat_online.data)
+    assert torch.equal(batches[0].flat_target.data, batches[1].flat_target.data)
+    assert torch.equal(batches[0].flat_online.grad, batches[1].flat_online.grad)

@@ -1,6 +1,7 @@
 import pytest
 import torch
 
+from devrl import nets
 from devrl.nets import BatchedAdam, BatchedMLP, FlatParameters, copy_where
 
 SIZES = (3, 5, 2)
@@ -110,6 +111,36 @@ def test_hand_written_backward_is_autograds_gradient_bit_for_bit():
     flat.grad.fill_(float("nan"))
     net.backward(net.activations(x), weights[:, :3])
     torch.testing.assert_close(flat.grad, expected, rtol=1e-6, atol=1e-7)
+
+
+def test_backward_skips_the_zero_rows_only_where_the_probe_finds_them_exact(monkeypatch):
+    net = _net(2)
+    asked = []
+
+    def probe(*args):
+        asked.append(args)
+        return exact
+    monkeypatch.setattr(nets, "zero_rows_drop_exactly", probe)
+    exact = True
+    assert net.backward_rows(6, 3) == 3
+    exact = False
+    assert net.backward_rows(6, 3) == 6
+    assert net.backward_rows(3, 3) == 3 and len(asked) == 2  # nothing to skip: no probe
+    assert asked[0] == (2, SIZES, 6, 3, torch.float32, "cpu", torch.get_num_threads())
+
+
+def test_the_probe_compares_the_numbers_of_both_backwards(monkeypatch):
+    """A product whose rounding moves with the length of its sum (as a kernel
+    blocking 6 rows unlike 3 could) is found out; one exact in any order is not."""
+    real = torch.bmm
+    cases = {"exact": (lambda a, b: (a.double() @ b.double()).float(), True),
+             "by length": (lambda a, b: real(a, b) + 1e-3 * a.shape[-1], False)}
+    for name, (product, expected) in cases.items():
+        nets.zero_rows_drop_exactly.cache_clear()
+        monkeypatch.setattr(torch, "bmm", product)
+        assert nets.zero_rows_drop_exactly(2, (3, 4, 2), 6, 1, torch.float32, "cpu", 1) \
+            is expected, name
+    nets.zero_rows_drop_exactly.cache_clear()
 
 
 def test_adams_fast_path_gives_torch_adams_numbers_and_survives_a_reload():

@@ -250,7 +250,10 @@ class ClicBatch(Batch):
         The gradient of Σ_r ready_r · mean_k (Q(s_k, a_k) − y_k)² is written by
         hand, nonzero only at each sample's pursued head and action and rounded
         as autograd rounds it ((Q − y) · 2/K), and carried back by the network's
-        own backward over all 2K rows: autograd's numbers without its graph."""
+        own backward: autograd's numbers without its graph. The next states'
+        K rows carry no loss, so the backward skips them where that leaves
+        the numbers of one over all 2K rows bit for bit on this machine
+        (:meth:`BatchedMLP.backward_rows`), halving its products."""
         ready = self.replay.size >= self.s["warmup"]
         if not ready.any():
             return
@@ -263,17 +266,11 @@ class ClicBatch(Batch):
         grad = torch.zeros_like(layers[-1])
         grad[:, :k].scatter_(-1, chosen, ((taken - y) * (ready[:, None] * (2.0 / k)))[..., None])
         self.flat_online.link_gradients()
-        self.online.backward(layers, self._carried(grad, k))
+        self.online.backward(layers, grad[:, :self.online.backward_rows(2 * k, k)])
         self.adam.step(ready)
         self.train_steps += ready
         copy_where(self.flat_target, self.flat_online,
                    ready & (self.train_steps % self.s["target_every"] == 0))
-
-    @staticmethod
-    def _carried(grad: torch.Tensor, k: int) -> torch.Tensor:
-        """The rows of the output's gradient the backward runs over: all 2K, as
-        autograd does (the next states' rows are zero)."""
-        return grad
 
     def demo_phase(self) -> None:
         """Bob's d trajectories, their storage, then N_imit imitation minibatches
