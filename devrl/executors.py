@@ -43,7 +43,9 @@ class BatchTask:
     ``keys`` are the caller's names of the pairs (returned with them);
     ``checkpoint_for(pairs)``, when given, is where such a batch keeps its progress;
     ``cost`` is the price of one of its agent-steps relative to the experiment's
-    default runs (its ``step_cost``), which :func:`split_for` weighs it by.
+    default runs (its ``step_cost``), which :func:`split_for` weighs it by;
+    ``memory`` the bytes one of its runs holds while it trains (its experiment's
+    ``run_memory``), by which a batch too large for a worker's memory is cut.
     """
 
     experiment: str
@@ -55,6 +57,7 @@ class BatchTask:
     device: object
     checkpoint_for: Callable | None = None
     cost: float = 1.0
+    memory: float = 0.0
 
     @property
     def checkpoint(self) -> Path | None:
@@ -107,13 +110,64 @@ def _progress(tasks: list[BatchTask], name: str):
     return tqdm(total=sum(len(t.pairs) for t in tasks), desc=f"batches ({name})", unit="run")
 
 
+#: The share of the machine's available memory the runs of an executor may hold,
+#: and what a worker holds before its batch (interpreter, numpy, torch and a
+#: batch's fixed part: 0.25 GB imported, ≈ 0.3 GB with a batch of few runs).
+MEMORY_SHARE, WORKER_MEMORY = 0.8, 0.4e9
+
+
+def available_memory(meminfo: Path = Path("/proc/meminfo")) -> float | None:
+    """The bytes this machine can give new processes now (Linux's
+    ``MemAvailable``, else its physical memory; None where neither is known)."""
+    try:
+        for line in meminfo.read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return float(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return float(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def memory_for_runs(workers: int, available: float | None) -> float | None:
+    """The bytes ``workers`` workers' runs may hold together out of ``available``
+    (:data:`MEMORY_SHARE` of it, less each worker's own :data:`WORKER_MEMORY`)."""
+    if available is None:
+        return None
+    return max(MEMORY_SHARE * available - workers * WORKER_MEMORY, 0.0)
+
+
+def fitting(task: BatchTask, memory: float | None) -> list[BatchTask]:
+    """``task`` as it is if its runs fit in ``memory`` bytes (or nothing is known
+    of either), else cut into as few pieces of near-equal size as fit (one run
+    at least each): a batch's runs are trained side by side, so its memory grows
+    with its runs (Chapter 2's trials ≈ 25 MB each)."""
+    if memory is None or task.memory <= 0:
+        return [task]
+    most = max(int(memory // task.memory), 1)
+    pieces = -(-len(task.pairs) // most)
+    cut = []
+    for left in range(pieces, 1, -1):
+        piece, task = task.cut(-(-len(task.pairs) // left))
+        cut.append(piece)
+    return cut + [task]
+
+
 class LocalExecutor:
-    """Every batch in this process, one after another, as given."""
+    """Every batch in this process, one after another, as given; a batch whose
+    runs would hold more than the machine's available memory is first cut
+    (:func:`fitting`)."""
 
     name = "local"
 
+    def __init__(self, memory: float | None = None):
+        self.memory = memory
+
     def run(self, tasks: Iterable[BatchTask]) -> Iterator[Finished]:
-        tasks = list(tasks)
+        memory = self.memory if self.memory is not None else memory_for_runs(1, available_memory())
+        tasks = [piece for task in tasks for piece in fitting(task, memory)]
         with _progress(tasks, self.name) as bar:
             for task in tasks:
                 curves, context = execute(task.compute, task.pairs, task.device, task.checkpoint)
@@ -137,15 +191,20 @@ def resolve_jobs(jobs: int | None) -> int:
     return default_jobs() if jobs is None else check_int("jobs", jobs, low=1)
 
 
-def split_for(tasks: list[BatchTask], workers: int) -> list[BatchTask]:
+def split_for(tasks: list[BatchTask], workers: int, memory: float | None = None
+              ) -> list[BatchTask]:
     """The batches cut so that ``workers`` share the work (agent-steps times their
     cost) evenly, in the order to hand them out. The pool's own schedule is
     played ahead: the largest batch goes to the worker with the least work so
     far, and a batch that would carry it more than one run past an even share is
     cut there, the rest going back among the batches to hand out. So no worker
     trains alone at the end while the others idle, and a batch is cut only where
-    a worker's share ends (a run gives the same numbers however its batch is cut)."""
-    pending = sorted(tasks, key=_work, reverse=True)
+    a worker's share ends (a run gives the same numbers however its batch is cut).
+    With ``memory``, the bytes the workers' runs may hold together, each batch is
+    first cut to fit a worker's part of it (:func:`fitting`)."""
+    part = None if memory is None else memory / max(workers, 1)
+    pending = sorted((piece for task in tasks for piece in fitting(task, part)),
+                     key=_work, reverse=True)
     loads = [0.0] * max(workers, 1)
     share = sum(map(_work, pending)) / len(loads)
     handed = []
@@ -181,7 +240,8 @@ BAR_EVERY = 1.0
 class ProcessExecutor:
     """Every batch on one of ``jobs`` worker processes of this machine (the
     standard library's process pool, spawned), each on one thread, batches
-    cut so that the workers share the work (:func:`split_for`); each batch keeps
+    cut so that the workers share the work and each fits its part of the
+    machine's available memory (:func:`split_for`); each batch keeps
     its own checkpoint, so a killed run resumes. A batch that fails stops the run
     with :class:`BatchFailed`; Ctrl-C (or SIGTERM, which the command line turns
     into it) stops the workers too, and what came back is stored; a worker whose
@@ -191,15 +251,18 @@ class ProcessExecutor:
 
     name = "processes"
 
-    def __init__(self, jobs: int | None = None):
+    def __init__(self, jobs: int | None = None, memory: float | None = None):
         self.jobs = resolve_jobs(jobs)
+        self.memory = memory
         self.trained = 0
 
     def run(self, tasks: Iterable[BatchTask]) -> Iterator[Finished]:
         import multiprocessing
         from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-        tasks = split_for(list(tasks), self.jobs)
+        memory = (self.memory if self.memory is not None else
+                  memory_for_runs(self.jobs, available_memory()))
+        tasks = split_for(list(tasks), self.jobs, memory)
         if not tasks:
             return
         context = multiprocessing.get_context("spawn")

@@ -183,7 +183,7 @@ class ResultStore:
                             runs: Sequence[int], compute: ManyComputeFn, numerics: int,
                             device=None, batch_size: int | None = None,
                             checkpoints: bool = False, executor=None,
-                            step_cost=None) -> list[list[RunResult]]:
+                            step_cost=None, run_memory=None) -> list[list[RunResult]]:
         """Every run in ``runs`` of every config, loaded if finished, otherwise computed.
 
         The missing (config, run) pairs are computed ``batch_size`` at a time
@@ -196,10 +196,10 @@ class ResultStore:
         one, before any compute) and recomputed, or raise in strict mode. The
         batches go to ``executor`` (:func:`devrl.executors.get_executor` by
         default: this process unless ``$DEVRL_EXECUTOR`` says ray), weighed by
-        ``step_cost`` (see :meth:`plan`).
+        ``step_cost`` and cut to fit memory by ``run_memory`` (see :meth:`plan`).
         """
         found, tasks = self.plan(experiment, profile, configs, runs, compute, numerics, device,
-                                 batch_size, checkpoints, step_cost)
+                                 batch_size, checkpoints, step_cost, run_memory)
         if tasks:
             for done in (executor or get_executor()).run(tasks):
                 found.update(self.store_finished(done))
@@ -207,12 +207,15 @@ class ResultStore:
 
     def plan(self, experiment: str, profile: str, configs: Sequence[dict], runs: Sequence[int],
              compute: ManyComputeFn, numerics: int, device=None, batch_size: int | None = None,
-             checkpoints: bool = False, step_cost=None) -> tuple[dict, list[BatchTask]]:
+             checkpoints: bool = False, step_cost=None, run_memory=None
+             ) -> tuple[dict, list[BatchTask]]:
         """What is stored of every run in ``runs`` of every config (keyed by
         (config index, run)), and the batches that would compute the rest, each
         with the mean ``step_cost`` of its configurations (the experiment's; 1 if
-        None), which an executor splits them by; corrupt runs reported, and the
-        committed store refused to uncommitted code, first."""
+        None), which an executor splits them by, and the largest ``run_memory``
+        (bytes a run holds; 0, unknown, if None), which it cuts them to fit by;
+        corrupt runs reported, and the committed store refused to uncommitted
+        code, first."""
         runs = [check_int("run", r, low=0) for r in runs]
         found = {(i, r): self.read(experiment, profile, c, numerics, r)
                  for i, c in enumerate(configs) for r in runs}
@@ -236,7 +239,9 @@ class ResultStore:
                                             numerics=numerics) if checkpoints else None)
         tasks = [BatchTask(experiment, profile, numerics, compute,
                            tuple((configs[i], r) for i, r in keys),
-                           tuple(keys), device, checkpoint_for, _mean_cost(step_cost, configs, keys))
+                           tuple(keys), device, checkpoint_for, _mean_cost(step_cost, configs, keys),
+                           max((run_memory(configs[i]) for i, _ in keys), default=0.0)
+                           if run_memory else 0.0)
                  for keys in (missing[s:s + size] for s in range(0, len(missing), size))]
         return {k: f for k, f in found.items() if isinstance(f, RunResult)}, tasks
 

@@ -15,11 +15,16 @@ import ray_tasks
 import torch
 
 from devrl.executors import (
+    MEMORY_SHARE,
+    WORKER_MEMORY,
     BatchFailed,
     BatchTask,
     LocalExecutor,
     ProcessExecutor,
     RayExecutor,
+    available_memory,
+    fitting,
+    memory_for_runs,
     split_for,
 )
 from devrl.precompute import compute_missing
@@ -360,10 +365,10 @@ def test_an_address_with_the_local_executor_is_an_error_not_ignored(capsys):
     assert "is for the ray executor" in capsys.readouterr().err
 
 
-def _task(name, runs, steps=100, cost=1.0):
+def _task(name, runs, steps=100, cost=1.0, memory=0.0):
     pairs = tuple(({"name": name, "steps": steps}, r) for r in range(runs))
     return BatchTask("toy", "smoke", 1, None, pairs, tuple(f"{name}{r}" for r in range(runs)), "cpu",
-                     cost=cost)
+                     cost=cost, memory=memory)
 
 
 def test_batches_are_cut_so_that_the_workers_share_the_agent_steps_evenly():
@@ -415,16 +420,75 @@ def test_a_batch_of_dearer_agent_steps_weighs_its_cost_in_the_split():
     assert [len(t.pairs) for t in unweighted] == [95, 75, 21]
 
 
+def test_a_batch_too_large_for_a_workers_memory_is_cut_into_as_few_pieces_as_fit():
+    """Chapter 2's shape on a 16 GB laptop with 2 workers: 570 trials of 25 MB
+    (14.25 GB) and 60 of them; the runs may hold 2 × 5 GB, so no batch holds more
+    than 200 trials: the 570 become 190 + 190 + 190 (not 200 + 200 + 170), and the
+    schedule cuts the third where the first worker's share (315) ends: 190 + 125
+    against 190 + 65 + 60."""
+    tasks = [_task("vi", 570, memory=25e6), _task("long", 60, memory=25e6)]
+    cut = split_for(tasks, 2, memory=10e9)
+    assert [(t.pairs[0][0]["name"], len(t.pairs)) for t in cut] == [
+        ("vi", 190), ("vi", 190), ("vi", 125), ("vi", 65), ("long", 60)]
+    assert [k for t in cut if t.pairs[0][0]["name"] == "vi" for k in t.keys] == [
+        f"vi{r}" for r in range(570)]
+    assert [len(t.pairs) for t in split_for(tasks, 2)] == [315, 255, 60]  # unbounded
+    assert [len(t.pairs) for t in fitting(_task("vi", 5, memory=25e6), 1e6)] == [1] * 5
+    assert fitting(_task("vi", 5), 1e6)[0].pairs == _task("vi", 5).pairs  # memory unknown
+
+
+def test_the_memory_runs_may_hold_is_a_share_of_what_the_machine_has_less_the_workers(tmp_path):
+    meminfo = tmp_path / "meminfo"
+    meminfo.write_text("MemTotal:       16000000 kB\nMemFree:  1000 kB\n"
+                       "MemAvailable:   12500000 kB\n")
+    assert available_memory(meminfo) == 12_500_000 * 1024
+    assert memory_for_runs(2, 10e9) == pytest.approx(MEMORY_SHARE * 10e9 - 2 * WORKER_MEMORY)
+    assert memory_for_runs(100, 10e9) == 0.0 and memory_for_runs(2, None) is None
+    assert available_memory(tmp_path / "absent") > 0  # the physical memory instead
+
+
+def test_the_worker_processes_split_by_the_memory_the_machine_has_now(monkeypatch):
+    from devrl import executors
+
+    asked = {}
+    monkeypatch.setattr(executors, "available_memory", lambda: 10e9)
+    monkeypatch.setattr(executors, "split_for",
+                        lambda tasks, workers, memory: asked.update(memory=memory) or [])
+    assert list(ProcessExecutor(jobs=2).run([_task("a", 4)])) == []
+    assert asked["memory"] == memory_for_runs(2, 10e9)
+    list(ProcessExecutor(jobs=2, memory=3e9).run([_task("a", 4)]))
+    assert asked["memory"] == 3e9
+
+
+def test_the_local_executor_cuts_a_batch_that_would_not_fit_and_keeps_its_numbers(tmp_path):
+    """Three smoke trials of Chapter 2, their batch told each holds more than a third
+    of the memory: three batches of one, the numbers of the batch of three."""
+    from devrl.precompute import book_tasks
+
+    [task] = [t for t in book_tasks([2], "smoke", ResultStore(tmp_path))
+              if len(t.pairs) >= 3 and t.pairs[0][0]["planner"] == "vi"][:1]
+    task = task.cut(3)[0]
+    whole = list(LocalExecutor(memory=None).run([task]))
+    pieces = list(LocalExecutor(memory=1.5 * task.memory).run([task]))
+    assert [len(done.task.pairs) for done in pieces] == [1, 1, 1]
+    for a, b in zip(whole[0].curves, [c for done in pieces for c in done.curves]):
+        for name in a:
+            np.testing.assert_array_equal(a[name], b[name])
+
+
 @pytest.mark.parametrize("chapter", [2, 3, 4])
 def test_the_books_batches_carry_their_experiments_cost_of_an_agent_step(tmp_path, chapter):
     """Each batch of the book's missing runs weighs its agent-steps by its
-    experiment's cost of one (Chapter 4's 400 × 300 runs are the dearest)."""
+    experiment's cost of one (Chapter 4's 400 × 300 runs are the dearest) and
+    carries the memory a run of it holds."""
     from devrl.chapters import chapter as chapter_spec
     from devrl.precompute import book_tasks
 
-    step_cost = chapter_spec(chapter).experiment.step_cost
+    experiment = chapter_spec(chapter).experiment
     tasks = book_tasks([chapter], "smoke", ResultStore(tmp_path))
-    assert tasks and all(t.cost == pytest.approx(step_cost(t.pairs[0][0])) for t in tasks)
+    assert tasks and all(t.cost == pytest.approx(experiment.step_cost(t.pairs[0][0]))
+                         for t in tasks)
+    assert all(t.memory == experiment.run_memory(t.pairs[0][0]) > 0 for t in tasks)
     if chapter == 2:  # UCT trials cost more than value-iteration ones of their length
         uct = {t.pairs[0][0]["steps"]: t.cost for t in tasks if t.pairs[0][0]["planner"] == "uct"}
         vi = {t.pairs[0][0]["steps"]: t.cost for t in tasks if t.pairs[0][0]["planner"] == "vi"}

@@ -42,6 +42,18 @@ def train(specs, device, checkpoint=None):
 SCHEDULE, CHECKPOINTED, DEVICE = SHARED, True, None
 
 
+#: Bytes a run holds while its batch trains (its replay, networks and optimiser
+#: states), measured as the growth of a one-thread process's peak memory with the
+#: runs of a batch at the paper's settings: 58 MB a run (2 against 6 runs).
+RUN_MEMORY = 60e6
+
+
+def run_memory(config: dict) -> float:
+    """The bytes one run holds while it trains (:data:`RUN_MEMORY`), by which the
+    executors cut a batch too large for a worker's memory."""
+    return RUN_MEMORY
+
+
 def step_cost(config: dict) -> float:
     """The cost of one agent-step of ``config`` relative to the chapter's other
     runs, which the executors weigh batches by: 1 (every run trains the same
@@ -64,7 +76,7 @@ def results(profile: Profile, store: ResultStore | None = None, names=STRATEGIES
     configs = [make_config(s, profile, **overrides) for s in names]
     loaded = store.get_or_compute_many(EXPERIMENT, profile.name, configs, range(runs), train,
                                        NUMERICS, default_device(device), checkpoints=True,
-                                       step_cost=step_cost)
+                                       step_cost=step_cost, run_memory=run_memory)
     return dict(zip(names, loaded))
 
 
@@ -102,7 +114,7 @@ def sensitivity_results(profile: Profile, store: ResultStore | None = None,
     the book's runs of the same seeds for the strategies a deviation leaves unchanged."""
     changed = deviation_runs(EXPERIMENT, NUMERICS, train, profile, sensitivity_configs(profile),
                              sensitivity_runs(profile), "strategy", store, device, SCHEDULE,
-                             step_cost)
+                             step_cost, run_memory)
     book = results(profile, store, runs=sensitivity_runs(profile))
     return {d: {s: found.get(s, book[s]) for s in STRATEGIES} for d, found in changed.items()}
 

@@ -85,6 +85,20 @@ SCHEDULE, CHECKPOINTED, DEVICE = SHARED + ("hidden",), True, None
 PRODUCTS_SHARE = 0.35
 
 
+#: Bytes a run holds while its batch trains (replay, demonstrations, networks and
+#: optimiser states), measured as the growth of a one-thread process's peak
+#: memory with the runs of a batch at the paper's settings: 2.8 MB a run at
+#: 32 × 32 (16 against 48 runs), 7.3 MB at 400 × 300 (2 against 6), the bound
+#: taken for every run.
+RUN_MEMORY = 7.5e6
+
+
+def run_memory(config: dict) -> float:
+    """The bytes one run holds while it trains (:data:`RUN_MEMORY`), by which the
+    executors cut a batch too large for a worker's memory."""
+    return RUN_MEMORY
+
+
 def step_cost(config: dict) -> float:
     """The cost of one agent-step of ``config`` in agent-steps at the default
     width (32 × 32), which the executors weigh batches by: a worker given the
@@ -111,7 +125,8 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
     configs = [make_config(name, profile, **overrides) for name in names]
     device = default_device(device)
     loaded = store.get_or_compute_many(EXPERIMENT, profile.name, configs, range(runs), train,
-                                       NUMERICS, device, checkpoints=True, step_cost=step_cost)
+                                       NUMERICS, device, checkpoints=True, step_cost=step_cost,
+                                       run_memory=run_memory)
     return dict(zip(names, loaded))
 
 
@@ -163,7 +178,7 @@ def sensitivity_results(profile: Profile, store: ResultStore | None = None,
     configurations with its other value (computed if missing, in one batch)."""
     return deviation_runs(EXPERIMENT, NUMERICS, train, profile, sensitivity_configs(profile),
                           lambda deviation: sensitivity_runs(profile, deviation), "name",
-                          store, device, SCHEDULE, step_cost)
+                          store, device, SCHEDULE, step_cost, run_memory)
 
 
 #: The run the chapter's animation shows (:mod:`devrl.clic.watch`): CLIC taught in Eh.

@@ -103,6 +103,22 @@ def step_cost(config: dict) -> float:
     return settled * (UCT_COST if config["planner"] == "uct" else 1.0)
 
 
+#: Bytes a trial holds while its batch trains (its model's trees and predictions
+#: over the enumerated states, its novelty and planner's values), measured as the
+#: growth of a one-thread process's peak memory with the trials of a batch at the
+#: paper's settings: 25 MB a trial of 800 steps (8 against 24 trials) and of
+#: 2,800 (4 against 12), planned by value iteration; 3 UCT trials peaked at
+#: 348 MB (8 value-iteration ones at 510 MB).
+RUN_MEMORY = 26e6
+
+
+def run_memory(config: dict) -> float:
+    """The bytes one trial holds while it trains (:data:`RUN_MEMORY`), by which
+    the executors cut a batch too large for a worker's memory (Chapter 2's
+    570 trials of 800 steps hold ≈ 14 GB)."""
+    return RUN_MEMORY
+
+
 def by_schedule(configs):
     """Configurations grouped so that each group can train as one batch."""
     groups: dict[tuple, list] = {}
@@ -128,7 +144,8 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
     loaded = {}
     for group in by_schedule(list(configs.values())):
         runs = store.get_or_compute_many(EXPERIMENT, profile.name, group, range(trials), train,
-                                         NUMERICS, device, batch_size, step_cost=step_cost)
+                                         NUMERICS, device, batch_size, step_cost=step_cost,
+                                         run_memory=run_memory)
         loaded.update({config["name"]: r for config, r in zip(group, runs)})
     return {name: loaded[name] for name in names}
 
