@@ -87,9 +87,9 @@ def cost(figure: str, profile_name: str, store: ResultStore | None = None,
     missing = [_missing(store, spec, profile, c, runs) for c in configs]
     if not any(missing):
         return f"all {len(configs)} × {runs} runs stored: nothing to compute"
-    totals, basis = estimate(store, spec.experiment.EXPERIMENT, profile.name,
-                             [c for c, k in zip(configs, missing) for _ in range(k)],
-                             spec.experiment.step_cost)
+    totals, basis, _ = estimate(store, spec.experiment.EXPERIMENT, profile.name,
+                                [c for c, k in zip(configs, missing) for _ in range(k)],
+                                spec.experiment.step_cost)
     todo = f"{sum(missing)} of {len(configs)} × {runs} runs to compute"
     if not totals:
         return f"{todo}, time unknown (no stored run to estimate from)"
@@ -104,10 +104,9 @@ def rerun_line(figure: str, profile_name: str, store: ResultStore | None = None)
     spec, profile = _chapter_of(figure), get_profile(profile_name)
     store = store or ResultStore()
     configs = [spec.experiment.make_config(n, profile) for n in figure_names(spec, figure)]
-    totals, basis = estimate(store, spec.experiment.EXPERIMENT, profile.name, configs,
-                             spec.experiment.step_cost)
+    totals, _, source = estimate(store, spec.experiment.EXPERIMENT, profile.name, configs,
+                                 spec.experiment.step_cost)
     runs = spec.runs(profile)
-    source = "committed" if "committed" in basis else "stored"
     when = (f"≈ {duration(min(totals.values()) * runs)} of one core here at the book's "
             f"settings, from the {source} records" if totals else "time unknown")
     plural = "s" if len(configs) != 1 else ""

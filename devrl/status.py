@@ -13,6 +13,7 @@ import json
 from collections import defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -94,8 +95,8 @@ def survey(chapter: int, profile: Profile, store: ResultStore) -> ChapterStatus:
             elif any((d / f"run_{run}.json").exists() for d in others):
                 status.stale += 1
     if to_compute:
-        status.estimate, status.basis = estimate(store, module.EXPERIMENT, profile.name, to_compute,
-                                                 module.step_cost)
+        found = estimate(store, module.EXPERIMENT, profile.name, to_compute, module.step_cost)
+        status.estimate, status.basis = found.seconds, found.basis
     return status
 
 
@@ -126,7 +127,18 @@ def _records(folder: Path, step_cost) -> dict[str, list]:
     return records
 
 
-def estimate(store: ResultStore, experiment: str, profile: str, configs: list[dict], step_cost):
+class TimeEstimate(NamedTuple):
+    """What :func:`estimate` found: seconds per device type, the sentence saying
+    what they come from, and whose records those are ("stored": the store's
+    own; "committed": the committed store's, for a store holding none)."""
+
+    seconds: dict
+    basis: str
+    source: str
+
+
+def estimate(store: ResultStore, experiment: str, profile: str, configs: list[dict], step_cost
+             ) -> TimeEstimate:
     """Seconds to compute one run of each of ``configs`` (as one batch), per device
     type, from the experiment's stored records (any profile, any numerics version;
     the committed store's where ``store`` holds none, e.g. a fresh one): the
@@ -153,5 +165,5 @@ def estimate(store: ResultStore, experiment: str, profile: str, configs: list[di
                                    )) * step_cost(config) * config["steps"]
         totals[device] = total
     count = sum(map(len, records.values()))
-    return totals, (f"from the agent-step rates of {count} {source} {experiment} runs, in "
-                    f"batches nearest to {size} runs")
+    return TimeEstimate(totals, f"from the agent-step rates of {count} {source} {experiment} "
+                                f"runs, in batches nearest to {size} runs", source)

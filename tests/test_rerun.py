@@ -81,10 +81,11 @@ def test_a_figures_cost_is_estimated_for_the_batch_of_its_missing_runs(tmp_path,
     are estimated as one batch of 16 runs (each configuration once per missing run),
     not as 8 runs taken twice."""
     from devrl import rerun
+    from devrl.status import TimeEstimate
 
     asked = []
     monkeypatch.setattr(rerun, "estimate", lambda store, experiment, profile, configs, cost:
-                        asked.append(configs) or ({"cpu": 1.0}, "basis"))
+                        asked.append(configs) or TimeEstimate({"cpu": 1.0}, "basis", "stored"))
     line = rerun.cost("2.3", "smoke", ResultStore(tmp_path), {"sweeps": 5})
     assert line.startswith("16 of 8 × 2 runs to compute, ≈ 1 s of one cpu worker")
     [configs] = asked

@@ -238,9 +238,9 @@ def test_a_fresh_store_is_estimated_from_the_committed_runs_and_shared_among_the
 
     paper = get_profile("paper")
     config = gaze.make_config("ANY/R100/mu1/nu10", paper)
-    totals, basis = estimate(ResultStore(tmp_path), gaze.EXPERIMENT, "paper", [config],
-                             gaze.step_cost)
-    assert totals["cpu"] > 0 and "committed gaze runs" in basis
+    totals, basis, source = estimate(ResultStore(tmp_path), gaze.EXPERIMENT, "paper", [config],
+                                     gaze.step_cost)
+    assert totals["cpu"] > 0 and "committed gaze runs" in basis and source == "committed"
     assert main(["status", "--chapter", "2", "--profile", "paper", "--results", str(tmp_path),
                  "--jobs", "2"]) == 0
     line = capsys.readouterr().out.strip()
