@@ -13,7 +13,9 @@ every committed run do (:func:`devrl.device.one_thread`).
 
 from __future__ import annotations
 
+import math
 import os
+import sys
 import time
 import traceback
 from collections.abc import Callable, Iterable, Iterator
@@ -110,44 +112,72 @@ def _progress(tasks: list[BatchTask], name: str):
     return tqdm(total=sum(len(t.pairs) for t in tasks), desc=f"batches ({name})", unit="run")
 
 
-#: The share of the machine's available memory the runs of an executor may hold,
-#: and what a worker holds before its batch (interpreter, numpy, torch and a
-#: batch's fixed part: 0.25 GB imported, ≈ 0.3 GB with a batch of few runs).
-MEMORY_SHARE, WORKER_MEMORY = 0.8, 0.4e9
+#: The share of the machine's memory the runs of an executor may hold, and what a
+#: worker holds before its batch (interpreter, numpy, torch and a batch's fixed
+#: part: 0.25 GB imported, ≈ 0.3 GB with a batch of few runs).
+MEMORY_SHARE, WORKER_MEMORY = 0.75, 0.4e9
+#: Where Linux says the machine's memory, and a container's (cgroup v2, v1) limit.
+MEMINFO = Path("/proc/meminfo")
+CGROUP_LIMITS = (Path("/sys/fs/cgroup/memory.max"),
+                 Path("/sys/fs/cgroup/memory/memory.limit_in_bytes"))
 
 
-def available_memory(meminfo: Path = Path("/proc/meminfo")) -> float | None:
-    """The bytes this machine can give new processes now (Linux's
-    ``MemAvailable``, else its physical memory; None where neither is known)."""
+def machine_memory(meminfo: Path = MEMINFO, limits=CGROUP_LIMITS) -> float | None:
+    """The bytes of memory this machine has (Linux's ``MemTotal``, else the
+    physical pages), or its container's limit where that is smaller; None where
+    nothing is known. The total, not what is free now: a batch is then cut the
+    same way each time, so a killed computation resumes from its checkpoints."""
+    total = None
     try:
         for line in meminfo.read_text().splitlines():
-            if line.startswith("MemAvailable:"):
-                return float(line.split()[1]) * 1024
+            if line.startswith("MemTotal:"):
+                total = float(line.split()[1]) * 1024
     except (OSError, ValueError, IndexError):
         pass
-    try:
-        return float(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
-    except (ValueError, OSError, AttributeError):
-        return None
+    if total is None:
+        try:
+            total = float(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+        except (ValueError, OSError, AttributeError):
+            return None
+    for limit in limits:
+        try:
+            total = min(total, float(limit.read_text().strip()))
+        except (OSError, ValueError):  # absent, or "max": no limit
+            continue
+    return total
 
 
-def memory_for_runs(workers: int, available: float | None) -> float | None:
-    """The bytes ``workers`` workers' runs may hold together out of ``available``
-    (:data:`MEMORY_SHARE` of it, less each worker's own :data:`WORKER_MEMORY`)."""
-    if available is None:
+def memory_for_runs(workers: int, total: float | None) -> float | None:
+    """The bytes ``workers`` workers' runs may hold together out of a machine's
+    ``total`` (:data:`MEMORY_SHARE` of it, less each worker's own
+    :data:`WORKER_MEMORY`); None (no limit) where the total is unknown."""
+    if total is None:
         return None
-    return max(MEMORY_SHARE * available - workers * WORKER_MEMORY, 0.0)
+    return max(MEMORY_SHARE * total - workers * WORKER_MEMORY, 0.0)
+
+
+def workers_fitting(jobs: int, total: float | None, run_memory: float) -> int:
+    """At most ``jobs`` workers, as many as can each hold itself and one run of
+    ``run_memory`` bytes in :data:`MEMORY_SHARE` of ``total`` (one at least)."""
+    if total is None:
+        return jobs
+    return max(1, min(jobs, int(MEMORY_SHARE * total // (WORKER_MEMORY + run_memory))))
+
+
+def most_runs(task: BatchTask, memory: float | None) -> int:
+    """The most runs of ``task`` a batch may hold in ``memory`` bytes (all of them
+    where either is unknown or the limit is infinite; one at least): a batch's
+    runs train side by side, so its memory grows with them (Chapter 2's trials
+    ≈ 25 MB each)."""
+    if memory is None or math.isinf(memory) or task.memory <= 0:
+        return len(task.pairs)
+    return max(1, min(len(task.pairs), int(memory // task.memory)))
 
 
 def fitting(task: BatchTask, memory: float | None) -> list[BatchTask]:
-    """``task`` as it is if its runs fit in ``memory`` bytes (or nothing is known
-    of either), else cut into as few pieces of near-equal size as fit (one run
-    at least each): a batch's runs are trained side by side, so its memory grows
-    with its runs (Chapter 2's trials ≈ 25 MB each)."""
-    if memory is None or task.memory <= 0:
-        return [task]
-    most = max(int(memory // task.memory), 1)
-    pieces = -(-len(task.pairs) // most)
+    """``task`` as it is if its runs fit in ``memory`` bytes, else cut into as
+    few pieces of near-equal size as fit (:func:`most_runs`)."""
+    pieces = -(-len(task.pairs) // most_runs(task, memory))
     cut = []
     for left in range(pieces, 1, -1):
         piece, task = task.cut(-(-len(task.pairs) // left))
@@ -155,19 +185,30 @@ def fitting(task: BatchTask, memory: float | None) -> list[BatchTask]:
     return cut + [task]
 
 
+def _say_memory(workers: int, jobs: int, memory: float | None, tasks, handed) -> None:
+    """One line on stderr where memory changed the computation: fewer workers
+    than asked, or batches cut to fit (the reader sees why it is slower)."""
+    cut = len(handed) > len(split_for(tasks, workers))
+    if workers < jobs or cut:
+        tqdm.write(f"memory: {workers} of {jobs} workers, each batch's runs held to "
+                   f"≈ {memory / workers / 1e9:.1f} GB ({MEMORY_SHARE:.0%} of the machine's "
+                   f"memory less {WORKER_MEMORY / 1e9:.1f} GB a worker)"
+                   + ("; batches cut to fit" if cut else ""), file=sys.stderr)
+
+
 class LocalExecutor:
-    """Every batch in this process, one after another, as given; a batch whose
-    runs would hold more than the machine's available memory is first cut
-    (:func:`fitting`)."""
+    """Every batch in this process, one after another, as given, except that a
+    batch whose runs would hold more than ``memory`` bytes (by default
+    :func:`memory_for_runs` of one worker on this machine; ``math.inf``: no
+    limit) is first cut to fit (:func:`fitting`)."""
 
     name = "local"
 
     def __init__(self, memory: float | None = None):
-        self.memory = memory
+        self.memory = memory if memory is not None else memory_for_runs(1, machine_memory())
 
     def run(self, tasks: Iterable[BatchTask]) -> Iterator[Finished]:
-        memory = self.memory if self.memory is not None else memory_for_runs(1, available_memory())
-        tasks = [piece for task in tasks for piece in fitting(task, memory)]
+        tasks = [piece for task in tasks for piece in fitting(task, self.memory)]
         with _progress(tasks, self.name) as bar:
             for task in tasks:
                 curves, context = execute(task.compute, task.pairs, task.device, task.checkpoint)
@@ -200,11 +241,11 @@ def split_for(tasks: list[BatchTask], workers: int, memory: float | None = None
     cut there, the rest going back among the batches to hand out. So no worker
     trains alone at the end while the others idle, and a batch is cut only where
     a worker's share ends (a run gives the same numbers however its batch is cut).
-    With ``memory``, the bytes the workers' runs may hold together, each batch is
-    first cut to fit a worker's part of it (:func:`fitting`)."""
+    With ``memory``, the bytes the workers' runs may hold together, a batch
+    holding more than a worker's part of it is cut there too (:func:`most_runs`),
+    so batches that fit are cut as they would be without it."""
     part = None if memory is None else memory / max(workers, 1)
-    pending = sorted((piece for task in tasks for piece in fitting(task, part)),
-                     key=_work, reverse=True)
+    pending = sorted(tasks, key=_work, reverse=True)
     loads = [0.0] * max(workers, 1)
     share = sum(map(_work, pending)) / len(loads)
     handed = []
@@ -212,8 +253,10 @@ def split_for(tasks: list[BatchTask], workers: int, memory: float | None = None
         task = pending.pop(0)
         worker = loads.index(min(loads))
         room, per_run = share - loads[worker], _work(task) / len(task.pairs)
-        if _work(task) > room + per_run and len(task.pairs) > 1:
-            task, rest = task.cut(max(int(room // per_run), 1))
+        size = max(int(room // per_run), 1) if _work(task) > room + per_run else len(task.pairs)
+        size = min(size, most_runs(task, part))
+        if size < len(task.pairs):
+            task, rest = task.cut(size)
             pending = sorted(pending + [rest], key=_work, reverse=True)
         loads[worker] += _work(task)
         handed.append(task)
@@ -241,7 +284,7 @@ class ProcessExecutor:
     """Every batch on one of ``jobs`` worker processes of this machine (the
     standard library's process pool, spawned), each on one thread, batches
     cut so that the workers share the work and each fits its part of the
-    machine's available memory (:func:`split_for`); each batch keeps
+    machine's memory (:meth:`plan`); each batch keeps
     its own checkpoint, so a killed run resumes. A batch that fails stops the run
     with :class:`BatchFailed`; Ctrl-C (or SIGTERM, which the command line turns
     into it) stops the workers too, and what came back is stored; a worker whose
@@ -251,23 +294,33 @@ class ProcessExecutor:
 
     name = "processes"
 
-    def __init__(self, jobs: int | None = None, memory: float | None = None):
+    def __init__(self, jobs: int | None = None, total_memory: float | None = None):
         self.jobs = resolve_jobs(jobs)
-        self.memory = memory
+        self.total_memory = total_memory if total_memory is not None else machine_memory()
         self.trained = 0
+
+    def plan(self, tasks: list[BatchTask]) -> tuple[int, list[BatchTask]]:
+        """The workers and the batches to hand them: no more workers than the
+        machine's memory holds with one run each (:func:`workers_fitting`), and
+        the batches split for them within their runs' memory (:func:`split_for`)."""
+        largest = max((t.memory for t in tasks), default=0.0)
+        workers = workers_fitting(self.jobs, self.total_memory, largest)
+        memory = memory_for_runs(workers, self.total_memory)
+        handed = split_for(tasks, workers, memory)
+        if memory is not None:
+            _say_memory(workers, self.jobs, memory, tasks, handed)
+        return workers, handed
 
     def run(self, tasks: Iterable[BatchTask]) -> Iterator[Finished]:
         import multiprocessing
         from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-        memory = (self.memory if self.memory is not None else
-                  memory_for_runs(self.jobs, available_memory()))
-        tasks = split_for(list(tasks), self.jobs, memory)
+        workers, tasks = self.plan(list(tasks))
         if not tasks:
             return
         context = multiprocessing.get_context("spawn")
         trained = context.Value("q", 0)
-        pool = ProcessPoolExecutor(max_workers=min(self.jobs, len(tasks)), mp_context=context,
+        pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=context,
                                    initializer=progress.share, initargs=(trained,))
         futures = {pool.submit(execute, task.compute, task.pairs, task.device,
                                None if task.checkpoint is None else str(task.checkpoint)): task
@@ -275,7 +328,7 @@ class ProcessExecutor:
         pending, finished = set(futures), False
         try:
             with tqdm(total=_agent_steps(tasks), unit="agent-step", unit_scale=True,
-                      desc=f"{self.name} ×{min(self.jobs, len(tasks))}") as bar:
+                      desc=f"{self.name} ×{min(workers, len(tasks))}") as bar:
                 while pending:
                     done, pending = wait(pending, timeout=BAR_EVERY, return_when=FIRST_COMPLETED)
                     bar.update(trained.value - bar.n)

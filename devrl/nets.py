@@ -90,30 +90,36 @@ class BatchedMLP(nn.Module):
         """How many of a layer's ``total`` rows :meth:`backward` must run over when
         only the first ``rows`` carry loss for it to write the numbers of a
         backward over all ``total``: ``rows`` where this machine's kernels give
-        them bit for bit (their sums skip the zero rows without changing their
-        order: :func:`zero_rows_drop_exactly`), else ``total``."""
+        them (their sums skip the zero rows without changing their order:
+        :func:`zero_rows_drop_exactly`), else ``total``. Where the other rows'
+        activations are finite: an infinite one times its zero gradient is NaN
+        over all rows, nothing over the first."""
         if rows == total:
             return total
         weight = self.weights[0]
         sizes = (weight.shape[1], *(w.shape[2] for w in self.weights))
         exact = zero_rows_drop_exactly(weight.shape[0], sizes, total, rows, weight.dtype,
-                                       str(weight.device), torch.get_num_threads())
+                                       str(weight.device), torch.get_num_threads(),
+                                       torch.get_float32_matmul_precision())
         return rows if exact else total
 
 
 @functools.cache
 @torch.no_grad()
 def zero_rows_drop_exactly(runs: int, sizes: tuple[int, ...], total: int, rows: int,
-                           dtype: torch.dtype, device: str, threads: int) -> bool:
+                           dtype: torch.dtype, device: str, threads: int,
+                           precision: str) -> bool:
     """Whether :meth:`BatchedMLP.backward` over the first ``rows`` of ``total``
     rows writes, here, the gradients of one over all ``total`` whose other rows
-    are zero, bit for bit: checked on random numbers of these shapes (a
-    kernel's order of summation depends on the shapes, the device and the
-    threads, not on the values), once per process and shapes."""
+    are zero: checked once per process and shapes on random numbers, with the
+    parameters laid out as in training (views of one flat buffer,
+    :class:`FlatParameters`), since a kernel's order of summation depends on the
+    shapes, strides, device, threads and ``precision`` (torch's float32 matmul
+    precision), not on the values. Equal as numbers: a zero gradient's sign may
+    differ, which no Adam state or parameter keeps (its moments stay +0)."""
     generators = [torch.Generator().manual_seed(r) for r in range(runs)]
     net = BatchedMLP(runs, sizes, generators).to(device=device, dtype=dtype)
-    for p in net.parameters():
-        p.grad = torch.zeros_like(p)
+    FlatParameters(net)  # the parameters and gradients become its views
     g = torch.Generator().manual_seed(0)
     x = torch.randn(runs, total, sizes[0], generator=g, dtype=dtype).to(device)
     grad = torch.randn(runs, total, sizes[-1], generator=g, dtype=dtype).to(device)

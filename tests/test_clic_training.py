@@ -7,6 +7,7 @@ import torch
 
 from devrl.clic.experiments import make_config
 from devrl.clic.training import ClicBatch
+from devrl.device import one_thread
 from devrl.profiles import PROFILES
 from devrl.validation import ParameterError
 
@@ -203,13 +204,16 @@ def test_the_backward_over_the_k_states_gives_the_numbers_of_one_over_all_rows()
     specs = _specs()[::2]
     probe = ClicBatch(specs)
     k = probe.s["batch"]
-    if probe.online.backward_rows(2 * k, k) == 2 * k:
+    with one_thread():
+        exact = probe.online.backward_rows(2 * k, k) == k
+    if not exact:
         pytest.skip("on this machine the K-row sums round unlike the 2K-row ones: "
                     "the update's backward runs over all rows")
     batches = [probe, ClicBatch(specs)]
     batches[1].online.backward_rows = lambda total, rows: total
-    for batch in batches:
-        batch.run()
+    with one_thread():  # as every stored run trains
+        for batch in batches:
+            batch.run()
     assert torch.equal(batches[0].flat_online.data, batches[1].flat_online.data)
     assert torch.equal(batches[0].flat_target.data, batches[1].flat_target.data)
     assert torch.equal(batches[0].flat_online.grad, batches[1].flat_online.grad)

@@ -3,6 +3,7 @@ or on a local Ray cluster give the same stored runs, however they are split; a
 killed worker is retried, a failing batch named; without Ray the local and
 process paths work."""
 
+import math
 import os
 import signal
 import subprocess
@@ -22,8 +23,8 @@ from devrl.executors import (
     LocalExecutor,
     ProcessExecutor,
     RayExecutor,
-    available_memory,
     fitting,
+    machine_memory,
     memory_for_runs,
     split_for,
 )
@@ -420,55 +421,63 @@ def test_a_batch_of_dearer_agent_steps_weighs_its_cost_in_the_split():
     assert [len(t.pairs) for t in unweighted] == [95, 75, 21]
 
 
-def test_a_batch_too_large_for_a_workers_memory_is_cut_into_as_few_pieces_as_fit():
+def test_a_batch_too_large_for_a_workers_memory_is_cut_where_its_part_ends():
     """Chapter 2's shape on a 16 GB laptop with 2 workers: 570 trials of 25 MB
     (14.25 GB) and 60 of them; the runs may hold 2 × 5 GB, so no batch holds more
-    than 200 trials: the 570 become 190 + 190 + 190 (not 200 + 200 + 170), and the
-    schedule cuts the third where the first worker's share (315) ends: 190 + 125
-    against 190 + 65 + 60."""
+    than 200 trials. The schedule cuts the 570 at 200 (its share, 315, would not
+    fit), twice, then the 170 left where the first worker's share ends: 200 + 115
+    against 200 + 60 + 55. Batches that fit are cut as without a limit."""
     tasks = [_task("vi", 570, memory=25e6), _task("long", 60, memory=25e6)]
     cut = split_for(tasks, 2, memory=10e9)
     assert [(t.pairs[0][0]["name"], len(t.pairs)) for t in cut] == [
-        ("vi", 190), ("vi", 190), ("vi", 125), ("vi", 65), ("long", 60)]
+        ("vi", 200), ("vi", 200), ("vi", 115), ("long", 60), ("vi", 55)]
     assert [k for t in cut if t.pairs[0][0]["name"] == "vi" for k in t.keys] == [
         f"vi{r}" for r in range(570)]
-    assert [len(t.pairs) for t in split_for(tasks, 2)] == [315, 255, 60]  # unbounded
+    unbounded = [len(t.pairs) for t in split_for(tasks, 2)]
+    assert unbounded == [315, 255, 60]
+    assert [len(t.pairs) for t in split_for(tasks, 2, memory=20e9)] == unbounded
+    assert [len(t.pairs) for t in split_for(tasks, 2, memory=math.inf)] == unbounded
+
+
+def test_a_batch_is_cut_into_as_few_even_pieces_as_fit():
+    assert [len(t.pairs) for t in fitting(_task("vi", 10, memory=1e9), 3e9)] == [3, 3, 2, 2]
     assert [len(t.pairs) for t in fitting(_task("vi", 5, memory=25e6), 1e6)] == [1] * 5
     assert fitting(_task("vi", 5), 1e6)[0].pairs == _task("vi", 5).pairs  # memory unknown
 
 
-def test_the_memory_runs_may_hold_is_a_share_of_what_the_machine_has_less_the_workers(tmp_path):
-    meminfo = tmp_path / "meminfo"
-    meminfo.write_text("MemTotal:       16000000 kB\nMemFree:  1000 kB\n"
-                       "MemAvailable:   12500000 kB\n")
-    assert available_memory(meminfo) == 12_500_000 * 1024
+def test_the_machines_memory_is_its_total_or_its_containers_limit(tmp_path):
+    meminfo, limit = tmp_path / "meminfo", tmp_path / "memory.max"
+    meminfo.write_text("MemTotal:       16000000 kB\nMemAvailable:   12500000 kB\n")
+    assert machine_memory(meminfo, ()) == 16_000_000 * 1024
+    limit.write_text("max\n")
+    assert machine_memory(meminfo, (limit,)) == 16_000_000 * 1024
+    limit.write_text("8000000000\n")
+    assert machine_memory(meminfo, (tmp_path / "absent", limit)) == 8e9
+    assert machine_memory(tmp_path / "absent", ()) > 0  # the physical pages instead
     assert memory_for_runs(2, 10e9) == pytest.approx(MEMORY_SHARE * 10e9 - 2 * WORKER_MEMORY)
     assert memory_for_runs(100, 10e9) == 0.0 and memory_for_runs(2, None) is None
-    assert available_memory(tmp_path / "absent") > 0  # the physical memory instead
 
 
-def test_the_worker_processes_split_by_the_memory_the_machine_has_now(monkeypatch):
-    from devrl import executors
-
-    asked = {}
-    monkeypatch.setattr(executors, "available_memory", lambda: 10e9)
-    monkeypatch.setattr(executors, "split_for",
-                        lambda tasks, workers, memory: asked.update(memory=memory) or [])
-    assert list(ProcessExecutor(jobs=2).run([_task("a", 4)])) == []
-    assert asked["memory"] == memory_for_runs(2, 10e9)
-    list(ProcessExecutor(jobs=2, memory=3e9).run([_task("a", 4)]))
-    assert asked["memory"] == 3e9
+def test_the_workers_are_as_many_as_the_memory_holds_and_say_so(capsys):
+    """4 jobs asked on a 2 GB machine for runs of 0.5 GB: 1.5 GB for the runs and
+    their workers holds one worker (0.4 + 0.5 GB), whose 1.1 GB holds 2 runs a batch."""
+    workers, handed = ProcessExecutor(jobs=4, total_memory=2e9).plan([_task("a", 8, memory=0.5e9)])
+    assert workers == 1 and [len(t.pairs) for t in handed] == [2, 2, 2, 2]
+    assert "memory: 1 of 4 workers" in capsys.readouterr().err
+    workers, handed = ProcessExecutor(jobs=2, total_memory=64e9).plan([_task("a", 8, memory=1e6)])
+    assert workers == 2 and [len(t.pairs) for t in handed] == [4, 4]
+    assert capsys.readouterr().err == ""
 
 
 def test_the_local_executor_cuts_a_batch_that_would_not_fit_and_keeps_its_numbers(tmp_path):
-    """Three smoke trials of Chapter 2, their batch told each holds more than a third
+    """Three smoke trials of Chapter 2, their batch told each holds more than half
     of the memory: three batches of one, the numbers of the batch of three."""
     from devrl.precompute import book_tasks
 
     [task] = [t for t in book_tasks([2], "smoke", ResultStore(tmp_path))
               if len(t.pairs) >= 3 and t.pairs[0][0]["planner"] == "vi"][:1]
     task = task.cut(3)[0]
-    whole = list(LocalExecutor(memory=None).run([task]))
+    whole = list(LocalExecutor(memory=math.inf).run([task]))
     pieces = list(LocalExecutor(memory=1.5 * task.memory).run([task]))
     assert [len(done.task.pairs) for done in pieces] == [1, 1, 1]
     for a, b in zip(whole[0].curves, [c for done in pieces for c in done.curves]):

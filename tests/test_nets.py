@@ -126,7 +126,8 @@ def test_backward_skips_the_zero_rows_only_where_the_probe_finds_them_exact(monk
     exact = False
     assert net.backward_rows(6, 3) == 6
     assert net.backward_rows(3, 3) == 3 and len(asked) == 2  # nothing to skip: no probe
-    assert asked[0] == (2, SIZES, 6, 3, torch.float32, "cpu", torch.get_num_threads())
+    assert asked[0] == (2, SIZES, 6, 3, torch.float32, "cpu", torch.get_num_threads(),
+                        torch.get_float32_matmul_precision())
 
 
 def test_the_probe_compares_the_numbers_of_both_backwards(monkeypatch):
@@ -138,8 +139,8 @@ def test_the_probe_compares_the_numbers_of_both_backwards(monkeypatch):
     for name, (product, expected) in cases.items():
         nets.zero_rows_drop_exactly.cache_clear()
         monkeypatch.setattr(torch, "bmm", product)
-        assert nets.zero_rows_drop_exactly(2, (3, 4, 2), 6, 1, torch.float32, "cpu", 1) \
-            is expected, name
+        assert nets.zero_rows_drop_exactly(2, (3, 4, 2), 6, 3, torch.float32, "cpu", 1,
+                                           "highest") is expected, name
     nets.zero_rows_drop_exactly.cache_clear()
 
 

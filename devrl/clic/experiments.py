@@ -85,31 +85,32 @@ SCHEDULE, CHECKPOINTED, DEVICE = SHARED + ("hidden",), True, None
 PRODUCTS_SHARE = 0.35
 
 
-#: Bytes a run holds while its batch trains (replay, demonstrations, networks and
-#: optimiser states), measured as the growth of a one-thread process's peak
-#: memory with the runs of a batch at the paper's settings: 2.8 MB a run at
-#: 32 × 32 (16 against 48 runs), 7.3 MB at 400 × 300 (2 against 6), the bound
-#: taken for every run.
-RUN_MEMORY = 7.5e6
+#: Bytes a run holds while its batch trains: its replay and demonstrations, and
+#: per parameter its networks' and optimiser's copies, measured as the growth of
+#: a one-thread process's peak memory with the runs of a batch at the paper's
+#: settings: 2.8 MB a run at 32 × 32 (16 against 48 runs), 7.3 MB at 400 × 300
+#: (2 against 6): 4.5 MB for 130,596 more parameters.
+RUN_BYTES, PARAMETER_BYTES = 2.7e6, 34
+
+
+def _parameters(config: dict, hidden=None) -> int:
+    """The parameters of ``config``'s Q-network (its ``hidden`` widths, or ``hidden``)."""
+    n = len(get_layout(config["environment"]).objects)
+    sizes = (2 + n, *(hidden or config.get("hidden", HIDDEN)), n * N_ACTIONS)
+    return sum((a + 1) * b for a, b in zip(sizes, sizes[1:]))
 
 
 def run_memory(config: dict) -> float:
-    """The bytes one run holds while it trains (:data:`RUN_MEMORY`), by which the
+    """The bytes one run of ``config`` holds while it trains, by which the
     executors cut a batch too large for a worker's memory."""
-    return RUN_MEMORY
+    return RUN_BYTES + PARAMETER_BYTES * _parameters(config)
 
 
 def step_cost(config: dict) -> float:
     """The cost of one agent-step of ``config`` in agent-steps at the default
     width (32 × 32), which the executors weigh batches by: a worker given the
     400 × 300 runs is not also given as many agent-steps as the others."""
-    n = len(get_layout(config["environment"]).objects)
-
-    def parameters(hidden):
-        sizes = (2 + n, *hidden, n * N_ACTIONS)
-        return sum((a + 1) * b for a, b in zip(sizes, sizes[1:]))
-
-    ratio = parameters(config.get("hidden", HIDDEN)) / parameters(HIDDEN)
+    ratio = _parameters(config) / _parameters(config, HIDDEN)
     return 1 + PRODUCTS_SHARE * (ratio - 1)
 
 
