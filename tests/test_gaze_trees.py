@@ -72,3 +72,17 @@ def test_build_on_error_rebuilds_only_below_075():
     leaf = tree.leaf_of(np.array([0]))
     tree.add([0], 1)
     np.testing.assert_array_equal(tree.counts[leaf], [0, 5])
+
+
+def test_every_leafs_distribution_in_one_pass_is_each_leafs_own():
+    """Three leaves (x ≤ 0, x = 1, x = 2 after growing on 0, 0, 0, 1 and 2), then an
+    empty tree's single leaf: its default outcome, surely."""
+    tree = Tree(np.random.default_rng(0), 3, default=2, skip=0.0).fit(
+        [[0], [0], [0], [1], [2]], [0, 0, 1, 2, 1])
+    table = tree.distributions()
+    assert table.shape == (len(tree.counts), 3) and len(tree.counts) > 1
+    for leaf, row in enumerate(table):
+        np.testing.assert_array_equal(row, tree.distribution(leaf))
+    np.testing.assert_array_equal(table[tree.leaf_of(np.array([0]))], [2 / 3, 1 / 3, 0])
+    empty = Tree(np.random.default_rng(0), 3, default=2)
+    np.testing.assert_array_equal(empty.distributions(), [[0, 0, 1]])

@@ -87,9 +87,10 @@ class Forest:
         changed = []
         for k in np.flatnonzero(takes):
             tree = self.trees[k]
-            before = tree.distribution(tree.leaf_of(x))
-            old = self._contribution(k) if tree.rebuilds_on(x, label) else None
-            result = tree.add(x, label)
+            leaf = tree.leaf_of(x)
+            before, rebuild = tree.distribution(leaf), tree.rebuilds_at(leaf, label)
+            old = self._contribution(k) if rebuild else None
+            result = tree.add_at(x, label, leaf, rebuild)
             if result == "rebuilt":
                 self.leaves[k] = tree.leaves_of(self.table_inputs)
                 delta = (self._contribution(k) - old) / len(self.trees)
@@ -104,8 +105,7 @@ class Forest:
 
     def _contribution(self, k: int) -> np.ndarray:
         """Tree k's distribution for every table row."""
-        tree = self.trees[k]
-        return np.array([tree.distribution(i) for i in range(len(tree.counts))])[self.leaves[k]]
+        return self.trees[k].distributions()[self.leaves[k]]
 
 
 class FactoredModel:

@@ -150,22 +150,37 @@ class Tree:
             return np.eye(self.n_outcomes)[self.default]
         return counts / total
 
+    def distributions(self) -> np.ndarray:
+        """Every leaf's :meth:`distribution`, one row each, in one pass (the counts
+        are whole numbers, so their totals do not depend on the order of the sum)."""
+        counts = np.array(self.counts)
+        totals = counts.sum(1)
+        empty = totals == 0
+        table = counts / np.where(empty, 1.0, totals)[:, None]
+        table[empty] = np.eye(self.n_outcomes)[self.default]
+        return table
+
     def predict(self, x) -> np.ndarray:
         """The outcome distribution of the leaf ``x`` reaches."""
         return self.distribution(self.leaf_of(np.asarray(x)))
 
-    def rebuilds_on(self, x, label: int) -> bool:
-        """Whether learning (x, label) rebuilds the tree: its leaf is empty or
-        gives ``label`` a probability below 0.75."""
-        leaf = self.leaf_of(np.asarray(x))
-        return self.counts[leaf].sum() == 0 or self.distribution(leaf)[label] < REBUILD_BELOW
+    def rebuilds_at(self, leaf: int, label: int) -> bool:
+        """Whether learning an experience that reaches ``leaf`` with ``label``
+        rebuilds the tree: the leaf is empty or gives ``label`` a probability
+        below 0.75."""
+        counts = self.counts[leaf]
+        total = counts.sum()
+        return total == 0 or counts[label] / total < REBUILD_BELOW
 
     def add(self, x, label: int):
         """Learn one experience. Returns "rebuilt", or the leaf whose counts
         changed (its distribution may be unchanged)."""
         x = np.asarray(x)
-        rebuild = self.rebuilds_on(x, label)
         leaf = self.leaf_of(x)
+        return self.add_at(x, label, leaf, self.rebuilds_at(leaf, label))
+
+    def add_at(self, x: np.ndarray, label: int, leaf: int, rebuild: bool):
+        """:meth:`add`, with the leaf ``x`` reaches and whether it rebuilds known."""
         self.inputs.append(x)
         self.labels.append(int(label))
         if rebuild:
