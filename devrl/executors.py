@@ -190,10 +190,11 @@ def _say_memory(workers: int, jobs: int, memory: float | None, tasks, handed) ->
     than asked, or batches cut to fit (the reader sees why it is slower)."""
     cut = len(handed) > len(split_for(tasks, workers))
     if workers < jobs or cut:
-        tqdm.write(f"memory: {workers} of {jobs} workers, each batch's runs held to "
-                   f"≈ {memory / workers / 1e9:.1f} GB ({MEMORY_SHARE:.0%} of the machine's "
-                   f"memory less {WORKER_MEMORY / 1e9:.1f} GB a worker)"
-                   + ("; batches cut to fit" if cut else ""), file=sys.stderr)
+        fewer = f"{workers} of {jobs} workers (the memory holds no more), " if workers < jobs else ""
+        tqdm.write(f"memory: {fewer}a batch's runs held to ≈ {memory / workers / 1e9:.1f} GB "
+                   f"({MEMORY_SHARE:.0%} of the machine's memory, less {WORKER_MEMORY / 1e9:.1f} "
+                   "GB a worker, shared among the workers)" + (": batches cut to fit" if cut else ""),
+                   file=sys.stderr)
 
 
 class LocalExecutor:
