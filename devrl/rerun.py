@@ -100,7 +100,8 @@ def cost(figure: str, profile_name: str, store: ResultStore | None = None,
 def rerun_line(figure: str, profile_name: str, store: ResultStore | None = None) -> str:
     """What a figure's section says of rerunning it: the command with the chapter's
     example setting, and what its runs cost at this profile from scratch (from the
-    stored records, or the committed ones where the store has none)."""
+    records nearest to each configuration, the store's or the committed ones:
+    :func:`devrl.status.estimate`)."""
     spec, profile = _chapter_of(figure), get_profile(profile_name)
     store = store or ResultStore()
     configs = [spec.experiment.make_config(n, profile) for n in figure_names(spec, figure)]

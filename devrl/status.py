@@ -140,30 +140,44 @@ class TimeEstimate(NamedTuple):
 def estimate(store: ResultStore, experiment: str, profile: str, configs: list[dict], step_cost
              ) -> TimeEstimate:
     """Seconds to compute one run of each of ``configs`` (as one batch), per device
-    type, from the experiment's stored records (any profile, any numerics version;
-    the committed store's where ``store`` holds none, e.g. a fresh one): the
-    seconds per agent-step of the stored batches nearest in size to this one (a
-    one-run batch pays its start-up alone), of the same configuration if there
-    is one, else of the profile's runs, else of all, times the steps to compute;
-    a rate measured on another configuration is scaled by the two's ``step_cost``
-    (the experiment's: a wider network's agent-step is dearer)."""
-    records, source = _records(store.root / experiment, step_cost), "stored"
+    type, from the experiment's records (any numerics version): each
+    configuration's rate from the nearest kind of record, of the same
+    configuration, else of the profile's runs, else of any, the store's own
+    before the committed store's at each (so a store holding a few smoke runs
+    still takes a paper run's rate from its committed record); among them, the
+    seconds per agent-step of the batches nearest in size to this one (a one-run
+    batch pays its start-up alone), times the steps to compute. A rate measured
+    on another configuration is scaled by the two's ``step_cost`` (the
+    experiment's: a wider network's agent-step is dearer)."""
+    own = _records(store.root / experiment, step_cost)
     committed = DEFAULT_ROOT / experiment
-    if not records and committed.resolve() != (store.root / experiment).resolve():
-        records, source = _records(committed, step_cost), "committed"
-    size = len(configs)
-    totals = {}
-    for device, rows in sorted(records.items()):
+    theirs = ({} if committed.resolve() == (store.root / experiment).resolve()
+              else _records(committed, step_cost))
+    size, totals, used = len(configs), {}, set()
+    for device in sorted(set(own) | set(theirs)):
+        sources = (("stored", own.get(device, [])), ("committed", theirs.get(device, [])))
         total = 0.0
         for config in configs:
-            key = stable_hash(config)
-            found = ([(b, rate) for h, _, b, rate in rows if h == key]
-                     or [(b, rate) for _, p, b, rate in rows if p == profile]
-                     or [(b, rate) for _, _, b, rate in rows])
+            source, found = _nearest_kind(sources, stable_hash(config), profile)
+            used.add(source)
             nearest = min(abs(np.log(b / size)) for b, _ in found)
             total += float(np.mean([rate for b, rate in found if abs(np.log(b / size)) == nearest]
                                    )) * step_cost(config) * config["steps"]
         totals[device] = total
-    count = sum(map(len, records.values()))
+    source = " and ".join(s for s in ("stored", "committed") if s in used) or "stored"
+    count = sum(len(rows) for records, name in ((own, "stored"), (theirs, "committed"))
+                if name in used for rows in records.values())
     return TimeEstimate(totals, f"from the agent-step rates of {count} {source} {experiment} "
                                 f"runs, in batches nearest to {size} runs", source)
+
+
+def _nearest_kind(sources, key: str, profile: str) -> tuple[str, list]:
+    """(source, [(batch, rate)]) of the first non-empty kind of record: of the
+    configuration ``key``, of ``profile``, of any; the first source first at each."""
+    kinds = (lambda h, p: h == key, lambda h, p: p == profile, lambda h, p: True)
+    for matches in kinds:
+        for source, rows in sources:
+            found = [(b, rate) for h, p, b, rate in rows if matches(h, p)]
+            if found:
+                return source, found
+    raise ValueError("no record to estimate from")  # callers pass a device that has some

@@ -247,6 +247,28 @@ def test_a_fresh_store_is_estimated_from_the_committed_runs_and_shared_among_the
     assert "never computed" in line and "with 2 jobs" in line and "committed gaze runs" in line
 
 
+def test_a_store_of_smoke_runs_takes_a_paper_runs_rate_from_its_committed_record(tmp_path):
+    """The store's own records come first only at each kind of record: a paper
+    configuration with a committed record of its own is estimated from it, not
+    from the store's smoke run of another configuration; that smoke
+    configuration, from the store's record."""
+    from devrl.gaze import experiments as gaze
+    from devrl.status import estimate
+
+    smoke = gaze.make_config("ANY/R100/mu1/nu10", get_profile("smoke"))
+    store = ResultStore(tmp_path / "mine")
+    store.get_or_compute_many(gaze.EXPERIMENT, "smoke", [smoke], [0],
+                              lambda specs, device: [{"action": np.zeros(2)} for _ in specs],
+                              gaze.NUMERICS)
+    paper = gaze.make_config("ANY/R100/mu1/nu10", get_profile("paper"))
+    found = estimate(store, gaze.EXPERIMENT, "paper", [paper], gaze.step_cost)
+    fresh = estimate(ResultStore(tmp_path / "empty"), gaze.EXPERIMENT, "paper", [paper],
+                     gaze.step_cost)
+    assert found.source == "committed" and found.seconds == fresh.seconds
+    own = estimate(store, gaze.EXPERIMENT, "smoke", [smoke], gaze.step_cost)
+    assert own.source == "stored" and "1 stored gaze runs" in own.basis
+
+
 def test_an_estimate_is_shared_among_no_more_jobs_than_there_are_runs():
     """Two runs of 10 minutes in all: 5 minutes with 2 jobs or more, never 2.5 with 4."""
     from devrl.status import ChapterStatus
