@@ -110,9 +110,19 @@ def _rate(record: dict) -> tuple[int, float] | None:
     return batch, seconds / (record["config"]["steps"] * batch)
 
 
-def _records(folder: Path, step_cost) -> dict[str, list]:
-    """Per device type, (config hash, profile, runs in its batch, seconds per unit of
-    cost) of every readable record under ``folder`` (an experiment's store)."""
+class _Rate(NamedTuple):
+    """A stored run's record as an estimate reads it."""
+
+    path: Path
+    config_hash: str
+    profile: str
+    batch: int  # runs in its batch
+    seconds: float  # per agent-step, per unit of its ``step_cost``
+
+
+def _records(folder: Path, step_cost) -> dict[str, list[_Rate]]:
+    """Per device type, the :class:`_Rate` of every readable record under
+    ``folder`` (an experiment's store)."""
     records = defaultdict(list)
     for path in folder.glob("*/*/run_*.json"):
         try:
@@ -122,15 +132,15 @@ def _records(folder: Path, step_cost) -> dict[str, list]:
             continue  # a corrupt record tells no time
         if rate is not None:
             batch, seconds = rate
-            records[device].append((r["config_hash"], r["profile"], batch,
-                                    seconds / step_cost(r["config"])))
+            records[device].append(_Rate(path, r["config_hash"], r["profile"], batch,
+                                         seconds / step_cost(r["config"])))
     return records
 
 
 class TimeEstimate(NamedTuple):
     """What :func:`estimate` found: seconds per device type, the sentence saying
-    what they come from, and whose records those are ("stored": the store's
-    own; "committed": the committed store's, for a store holding none)."""
+    what they come from, and whose records gave them: "stored" (the store's own),
+    "committed" (the committed store's) or "stored and committed"."""
 
     seconds: dict
     basis: str
@@ -153,31 +163,30 @@ def estimate(store: ResultStore, experiment: str, profile: str, configs: list[di
     committed = DEFAULT_ROOT / experiment
     theirs = ({} if committed.resolve() == (store.root / experiment).resolve()
               else _records(committed, step_cost))
-    size, totals, used = len(configs), {}, set()
+    size, totals, used, read = len(configs), {}, set(), set()
     for device in sorted(set(own) | set(theirs)):
         sources = (("stored", own.get(device, [])), ("committed", theirs.get(device, [])))
         total = 0.0
         for config in configs:
             source, found = _nearest_kind(sources, stable_hash(config), profile)
             used.add(source)
-            nearest = min(abs(np.log(b / size)) for b, _ in found)
-            total += float(np.mean([rate for b, rate in found if abs(np.log(b / size)) == nearest]
-                                   )) * step_cost(config) * config["steps"]
+            nearest = min(abs(np.log(r.batch / size)) for r in found)
+            rows = [r for r in found if abs(np.log(r.batch / size)) == nearest]
+            read.update(r.path for r in rows)
+            total += float(np.mean([r.seconds for r in rows])) * step_cost(config) * config["steps"]
         totals[device] = total
     source = " and ".join(s for s in ("stored", "committed") if s in used) or "stored"
-    count = sum(len(rows) for records, name in ((own, "stored"), (theirs, "committed"))
-                if name in used for rows in records.values())
-    return TimeEstimate(totals, f"from the agent-step rates of {count} {source} {experiment} "
+    return TimeEstimate(totals, f"from the agent-step rates of {len(read)} {source} {experiment} "
                                 f"runs, in batches nearest to {size} runs", source)
 
 
 def _nearest_kind(sources, key: str, profile: str) -> tuple[str, list]:
-    """(source, [(batch, rate)]) of the first non-empty kind of record: of the
+    """(source, its records) of the first non-empty kind of record: of the
     configuration ``key``, of ``profile``, of any; the first source first at each."""
-    kinds = (lambda h, p: h == key, lambda h, p: p == profile, lambda h, p: True)
+    kinds = (lambda r: r.config_hash == key, lambda r: r.profile == profile, lambda r: True)
     for matches in kinds:
         for source, rows in sources:
-            found = [(b, rate) for h, p, b, rate in rows if matches(h, p)]
+            found = [r for r in rows if matches(r)]
             if found:
                 return source, found
     raise ValueError("no record to estimate from")  # callers pass a device that has some

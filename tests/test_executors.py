@@ -464,6 +464,10 @@ def test_the_workers_are_as_many_as_the_memory_holds_and_say_so(capsys):
     workers, handed = ProcessExecutor(jobs=4, total_memory=2e9).plan([_task("a", 8, memory=0.5e9)])
     assert workers == 1 and [len(t.pairs) for t in handed] == [2, 2, 2, 2]
     assert "memory: 1 of 4 workers" in capsys.readouterr().err
+    workers, handed = ProcessExecutor(jobs=2, total_memory=4e9).plan([_task("a", 8, memory=0.5e9)])
+    assert workers == 2 and [len(t.pairs) for t in handed] == [2, 2, 2, 2]  # 1.1 GB a worker
+    said = capsys.readouterr().err
+    assert said.startswith("memory: a batch's runs held to ≈ 1.1 GB") and "cut to fit" in said
     workers, handed = ProcessExecutor(jobs=2, total_memory=64e9).plan([_task("a", 8, memory=1e6)])
     assert workers == 2 and [len(t.pairs) for t in handed] == [4, 4]
     assert capsys.readouterr().err == ""
