@@ -58,7 +58,7 @@ def _settings_classes():
         yield pytest.param(cls, id=spec.package)
 
 
-@pytest.mark.parametrize("cls", _settings_classes())
+@pytest.mark.parametrize("cls", list(_settings_classes()))
 def test_each_chapters_settings_are_frozen_and_every_field_has_a_docstring(cls):
     assert cls.__dataclass_params__.frozen
     body = ast.parse(inspect.getsource(cls)).body[0].body
