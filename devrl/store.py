@@ -110,6 +110,14 @@ def _mean_cost(step_cost, configs, keys) -> float:
     return sum(step_cost(configs[i]) for i, _ in keys) / len(keys)
 
 
+def _largest_memory(run_memory, configs, keys) -> float:
+    """The most bytes a run of a batch's (config index, run) ``keys`` holds (0,
+    unknown, without a ``run_memory``): the batch is cut by its dearest run."""
+    if run_memory is None:
+        return 0.0
+    return max(run_memory(configs[i]) for i, _ in keys)
+
+
 class ResultStore:
     """Results of every experiment under one root directory."""
 
@@ -240,8 +248,7 @@ class ResultStore:
         tasks = [BatchTask(experiment, profile, numerics, compute,
                            tuple((configs[i], r) for i, r in keys),
                            tuple(keys), device, checkpoint_for, _mean_cost(step_cost, configs, keys),
-                           max((run_memory(configs[i]) for i, _ in keys), default=0.0)
-                           if run_memory else 0.0)
+                           _largest_memory(run_memory, configs, keys))
                  for keys in (missing[s:s + size] for s in range(0, len(missing), size))]
         return {k: f for k, f in found.items() if isinstance(f, RunResult)}, tasks
 
