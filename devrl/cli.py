@@ -303,7 +303,9 @@ def _main(args) -> int:
 
         computed = compute_missing(chapters, args.profile, ResultStore(args.results), executor)
         print(f"computed {computed} runs with the {executor.name} executor")
-    failures = regenerate(args.profile, chapters, args.out, args.results)
+    # the notebooks run `jobs` at a time too (the local executor keeps to this process)
+    failures = regenerate(args.profile, chapters, args.out, args.results,
+                          getattr(executor, "jobs", 1))
     if failures:
         print(f"error: {failures} notebook(s) failed (above); {_kept(args)}", file=sys.stderr)
     return 1 if failures else 0

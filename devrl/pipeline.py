@@ -44,26 +44,17 @@ def print_status(profile: str | None, chapters: list[int], results: Path | None,
 
 
 def regenerate(profile: str | None, chapters: list[int], out: Path | None,
-               results: Path | None) -> int:
-    """Execute the chapters' notebooks; return the number that failed. A chapter at
-    ``paper`` is also executed at ``small`` when the store holds all its small runs
-    (:func:`compare_claims`), for the scorecard's comparison."""
-    from tqdm import tqdm
-
+               results: Path | None, jobs: int = 1) -> int:
+    """Execute the chapters' notebooks, ``jobs`` at a time (each in a kernel of its
+    own); return the number that failed. A chapter at ``paper`` is also executed at
+    ``small`` when the store holds all its small runs (:func:`compare_claims`), for
+    the scorecard's comparison."""
     nb_dir = (out or NOTEBOOKS_DIR).resolve()
     root = (out or REPO_ROOT).resolve()
     claims_dir = root / "claims"
     claims_dir.mkdir(parents=True, exist_ok=True)
-    failed = []
-    for chapter in tqdm(chapters, desc="regenerate", unit="chapter"):
-        claims_path = claims_dir / f"ch{chapter}.json"
-        if not _execute(chapter, profile, nb_dir, root / "figures", claims_path, results):
-            failed.append(chapter)
-            continue
-        compared = COMPARED_PROFILES.get(resolve_profile(profile, chapter).name)
-        if compared and compare_claims(chapter, compared, claims_dir / compared /
-                                       f"ch{chapter}.json", results) is False:
-            failed.append(chapter)  # its comparison's notebook failed: never silently
+    executed = _each_chapter(chapters, jobs, profile, nb_dir, root, results)
+    failed = [chapter for chapter, ok in executed.items() if not ok]
     _collect_claims(claims_dir, root / "claims.json")
     notebooks = {n: nb_dir / c.notebook if (nb_dir / c.notebook).exists()
                  else NOTEBOOKS_DIR / c.notebook for n, c in CHAPTERS.items()}
@@ -78,6 +69,66 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
                     cost_per_run(profiles, ResultStore(results)))
     write_appendix(profiles, ResultStore(results), root / "book" / "provenance.md")
     return len(failed)
+
+
+def _each_chapter(chapters: list[int], jobs: int, *arguments) -> dict[int, bool]:
+    """{chapter: whether :func:`_chapter` succeeded}, in ``chapters``' order, run in
+    this process or, for several chapters and jobs, in ``jobs`` spawned processes
+    (a notebook's kernel does the work; its process only waits on it). Stopped
+    (Ctrl-C, SIGTERM), the processes are ended too; a kernel whose process is gone
+    exits by itself (ipykernel watches its parent)."""
+    from tqdm import tqdm
+
+    workers, done = min(jobs, len(chapters)), {}
+    with tqdm(total=len(chapters), desc="regenerate", unit="chapter") as bar:
+        if workers <= 1:
+            for chapter in chapters:
+                done[chapter] = _chapter(chapter, *arguments)
+                bar.update()
+            return done
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
+        futures = {pool.submit(_chapter, chapter, *arguments): chapter
+                   for chapter in _most_runs_first(chapters, arguments[0])}
+        try:
+            for future in as_completed(futures):
+                done[futures[future]] = future.result()
+                bar.update()
+        except BaseException:
+            for process in list(getattr(pool, "_processes", {}).values()):
+                process.terminate()
+            raise
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+    return {chapter: done[chapter] for chapter in chapters}
+
+
+def _most_runs_first(chapters: list[int], profile: str | None) -> list[int]:
+    """``chapters`` by the runs their notebooks read at ``profile``, most first: the
+    longest notebooks start first, so that none starts last while the others idle
+    (at smoke: Chapter 4's 101 runs take its notebook ≈ 40 s, Chapter 2's 79 and
+    Chapter 3's 15 ≈ 20 s each)."""
+    def runs(chapter: int) -> int:
+        return sum(n for _, n in CHAPTERS[chapter].experiment.book_configs(
+            resolve_profile(profile, chapter)))
+
+    return sorted(chapters, key=runs, reverse=True)
+
+
+def _chapter(chapter: int, profile: str | None, nb_dir: Path, root: Path,
+             results: Path | None) -> bool:
+    """Execute one chapter's notebook, then its comparison at the profile
+    :data:`COMPARED_PROFILES` names: whether both ran (a comparison skipped for
+    lack of stored runs is no failure)."""
+    claims_dir = root / "claims"
+    if not _execute(chapter, profile, nb_dir, root / "figures", claims_dir / f"ch{chapter}.json",
+                    results):
+        return False
+    compared = COMPARED_PROFILES.get(resolve_profile(profile, chapter).name)
+    return not (compared and compare_claims(chapter, compared, claims_dir / compared /
+                                            f"ch{chapter}.json", results) is False)
 
 
 #: The cells whose outputs a regeneration rewrites from every chapter's final claims.

@@ -70,8 +70,9 @@ def smoke_root(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def first_regeneration(smoke_root):
-    """The first regeneration at smoke: computes every result into a fresh store."""
-    return _regenerate(smoke_root / "results", smoke_root / "out")
+    """The first regeneration at smoke: computes every result into a fresh store, and
+    executes the notebooks, on two worker processes."""
+    return _regenerate(smoke_root / "results", smoke_root / "out", "--jobs", "2")
 
 
 @pytest.fixture(scope="session")
@@ -149,8 +150,10 @@ def test_regenerate_prints_the_status_of_every_chapter_first(first_regeneration)
 
 def test_a_second_regeneration_computes_nothing_and_rewrites_every_file_byte_for_byte(
         regenerated, smoke_root):
+    """In one process this time: the notebooks executed side by side wrote what they
+    write one after another."""
     before = _snapshot(regenerated)
-    result = _regenerate(smoke_root / "results", regenerated)
+    result = _regenerate(smoke_root / "results", regenerated, "--jobs", "1")
     assert all(line.endswith("nothing to compute") for line in result.stdout.splitlines()
                if line.startswith("chapter "))
     after = _snapshot(regenerated)

@@ -273,3 +273,12 @@ def test_workers_whose_command_is_killed_outright_stop_instead_of_training_on(
     process.send_signal(signal.SIGKILL)
     process.wait(timeout=10)
     assert _outliving(marker, 10) == [], "the workers went on training without their command"
+
+
+def test_the_notebooks_reading_the_most_runs_start_first():
+    """Side by side, the longest notebooks start first: at smoke Chapter 4 reads 101
+    runs, Chapter 2 79, Chapter 3 15."""
+    from devrl import pipeline
+
+    assert pipeline._most_runs_first([2, 3, 4], "smoke") == [4, 2, 3]
+    assert pipeline._most_runs_first([3, 2], "smoke") == [2, 3]

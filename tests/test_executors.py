@@ -144,14 +144,23 @@ def test_the_workers_report_every_agent_step_they_train_to_the_executors_bar_and
     assert "toy" not in capfd.readouterr().err  # the workers' loops draw no bar of their own
 
 
-def test_a_chapter_regenerated_with_two_jobs_stores_the_bytes_one_job_stores(tmp_path):
+@pytest.fixture(scope="module")
+def chapter_3_here(tmp_path_factory):
+    """Every missing run of Chapter 3 at smoke (the sensitivity runs and the watched
+    run too), computed in this process: what every executor must store."""
+    store = ResultStore(tmp_path_factory.mktemp("here"))
+    assert compute_missing([3], "smoke", store, LocalExecutor()) == 15
+    return _stored(store, "abcl")
+
+
+def test_a_chapter_regenerated_with_two_jobs_stores_the_bytes_one_process_stores(
+        chapter_3_here, tmp_path):
     """What ``regenerate --jobs 2`` computes before the notebooks (every missing run of
     Chapter 3 at smoke, split over two worker processes) is stored byte for byte as
-    with ``--jobs 1``: the same records and curves' checksums."""
-    one, two = ResultStore(tmp_path / "one"), ResultStore(tmp_path / "two")
-    assert compute_missing([3], "smoke", one, ProcessExecutor(1)) == 15
+    in one process: the same records and curves' checksums."""
+    two = ResultStore(tmp_path / "two")
     assert compute_missing([3], "smoke", two, ProcessExecutor(2)) == 15
-    _assert_same(_stored(one, "abcl"), _stored(two, "abcl"))
+    _assert_same(chapter_3_here, _stored(two, "abcl"))
 
 
 def _kill_when_started(marker, wait: float):
@@ -294,15 +303,13 @@ def ray_cluster():
     ray.shutdown()
 
 
-def test_a_chapter_through_ray_stores_what_the_local_executor_stores(ray_cluster, tmp_path):
-    local, remote = ResultStore(tmp_path / "local"), ResultStore(tmp_path / "ray")
-    n = compute_missing([3], "smoke", local, LocalExecutor())
+def test_a_chapter_through_ray_stores_what_the_local_executor_stores(ray_cluster, chapter_3_here,
+                                                                    tmp_path):
+    remote = ResultStore(tmp_path / "ray")
     executor = RayExecutor()
     assert executor.workers() == 2
-    # the sensitivity runs (the code's noise for all three, its window N for ACTIVE-ε) and
-    # the watched run too
-    assert compute_missing([3], "smoke", remote, executor) == n == 15
-    _assert_same(_stored(local, "abcl"), _stored(remote, "abcl"))
+    assert compute_missing([3], "smoke", remote, executor) == 15
+    _assert_same(chapter_3_here, _stored(remote, "abcl"))
     assert compute_missing([3], "smoke", remote, executor) == 0  # nothing left to compute
 
 
