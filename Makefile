@@ -50,9 +50,11 @@ browser:
 	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || \
 	  { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver; }
 
+# pytest on a worker per core, a test file to each: a file's fixtures (a chapter at smoke,
+# the built book, a Ray cluster) are made once, in one worker.
 test: $(VENV)/.installed $(VENV)/.cluster browser
 	$(PY) -m ruff check devrl tests scripts benchmarks
-	$(PY) -m pytest
+	$(PY) -m pytest -n auto --dist loadfile
 
 clean:
 	rm -rf _build
