@@ -12,9 +12,12 @@ from __future__ import annotations
 import importlib
 from dataclasses import dataclass
 from types import ModuleType
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 from devrl.validation import check_choice
+
+if TYPE_CHECKING:
+    from devrl.store import RunWeights
 
 
 @runtime_checkable
@@ -47,6 +50,9 @@ class Experiment(Protocol):
     # The bytes one run of ``config`` holds while its batch trains (measured): what
     # the executors cut a batch by where its runs would not fit in memory.
     def run_memory(self, config: dict) -> float: ...
+
+    #: The two above, as the store and the executors take them.
+    WEIGHTS: RunWeights
 
     def book_configs(self, profile) -> list[tuple[dict, int]]: ...
 

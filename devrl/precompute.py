@@ -38,7 +38,7 @@ def book_tasks(chapters, profile: str | None, store: ResultStore) -> list[BatchT
         for (runs, _), configs in groups.items():
             tasks += store.plan(module.EXPERIMENT, resolved.name, configs, range(runs), module.train,
                                 module.NUMERICS, device, checkpoints=module.CHECKPOINTED,
-                                step_cost=module.step_cost, run_memory=module.run_memory)[1]
+                                weights=module.WEIGHTS)[1]
     return tasks
 
 

@@ -105,10 +105,11 @@ def rerun_line(figure: str, profile_name: str, store: ResultStore | None = None)
     spec, profile = _chapter_of(figure), get_profile(profile_name)
     store = store or ResultStore()
     configs = [spec.experiment.make_config(n, profile) for n in figure_names(spec, figure)]
-    totals, _, source = estimate(store, spec.experiment.EXPERIMENT, profile.name, configs,
-                                 spec.experiment.step_cost)
     runs = spec.runs(profile)
-    when = (f"≈ {duration(min(totals.values()) * runs)} of one core here at the book's "
+    # as one batch of all the runs, as the command computes them
+    totals, _, source = estimate(store, spec.experiment.EXPERIMENT, profile.name,
+                                 [c for c in configs for _ in range(runs)], spec.experiment.step_cost)
+    when = (f"≈ {duration(min(totals.values()))} of one core here at the book's "
             f"settings, from the {source} records" if totals else "time unknown")
     plural = "s" if len(configs) != 1 else ""
     return (f"Rerun with another setting: `{command(figure, dict(spec.example_setting))}` "

@@ -8,20 +8,19 @@ import json
 
 from devrl.claims import FAILS, HOLDS, INCONCLUSIVE
 from devrl.device import default_device
-from devrl.store import ResultStore
+from devrl.store import UNWEIGHTED, ResultStore, RunWeights
 
 
 def deviation_runs(experiment: str, numerics: int, train, profile, configs, runs,
                    label: str, store: ResultStore | None = None,
-                   device=None, schedule: tuple = (), step_cost=None,
-                   run_memory=None) -> dict[str, dict[str, list]]:
+                   device=None, schedule: tuple = (), weights: RunWeights = UNWEIGHTED
+                   ) -> dict[str, dict[str, list]]:
     """``{deviation: {config[label]: runs}}`` for the (deviation, config) pairs
     ``configs``: runs 0 to ``runs`` − 1 of each (``runs``: a number, or a function
     of the deviation giving its own), so run r shares its seed with the book's run
     r, computed if missing: in one batch per number of runs and per value of the
     settings a batch must share (``schedule``, the experiment's ``SCHEDULE``),
-    weighed by the experiment's ``step_cost`` where an executor splits them and
-    cut by its ``run_memory`` where they would not fit."""
+    weighed by the experiment's ``weights`` where an executor shares them out."""
     store = store or ResultStore()
     count = runs if callable(runs) else (lambda deviation: runs)
 
@@ -33,8 +32,7 @@ def deviation_runs(experiment: str, numerics: int, train, profile, configs, runs
         group = [(d, c) for d, c in configs if group_of(d, c) == key]
         loaded = store.get_or_compute_many(experiment, profile.name, [c for _, c in group],
                                            range(n), train, numerics, default_device(device),
-                                           checkpoints=True, step_cost=step_cost,
-                                           run_memory=run_memory)
+                                           checkpoints=True, weights=weights)
         for (deviation, config), found in zip(group, loaded):
             out.setdefault(deviation, {})[config[label]] = found
     return {d: out[d] for d in dict.fromkeys(d for d, _ in configs)}

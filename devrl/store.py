@@ -101,21 +101,34 @@ def version_suffix(numerics: int) -> str:
     return f"n{check_int('numerics', numerics, low=0)}"
 
 
-def _mean_cost(step_cost, configs, keys) -> float:
-    """The mean cost of an agent-step over a batch's (config index, run) ``keys``
-    (1 without a ``step_cost``): a batch's configurations share what its cost
-    depends on (the experiment's ``SCHEDULE``), so the mean is each one's."""
-    if step_cost is None:
-        return 1.0
-    return sum(step_cost(configs[i]) for i, _ in keys) / len(keys)
+@dataclass(frozen=True)
+class RunWeights:
+    """What the executors weigh an experiment's runs by, from its configuration:
+    ``step_cost``, an agent-step's cost in agent-steps of the chapter's default
+    runs, which the work is shared by, and ``run_memory``, the bytes a run holds,
+    which a batch is cut to fit by (:class:`devrl.chapters.Experiment`). Unknown
+    (None): 1 and 0."""
+
+    step_cost: Callable[[dict], float] | None = None
+    run_memory: Callable[[dict], float] | None = None
+
+    def cost(self, configs: Sequence[dict]) -> float:
+        """The mean cost of an agent-step over a batch's runs' ``configs``: a
+        batch's configurations share what it depends on (the experiment's
+        ``SCHEDULE``), so the mean is each one's."""
+        if self.step_cost is None:
+            return 1.0
+        return sum(map(self.step_cost, configs)) / len(configs)
+
+    def memory(self, configs: Sequence[dict]) -> float:
+        """The most bytes a run of a batch holds: it is cut by its dearest run."""
+        if self.run_memory is None:
+            return 0.0
+        return max(map(self.run_memory, configs))
 
 
-def _largest_memory(run_memory, configs, keys) -> float:
-    """The most bytes a run of a batch's (config index, run) ``keys`` holds (0,
-    unknown, without a ``run_memory``): the batch is cut by its dearest run."""
-    if run_memory is None:
-        return 0.0
-    return max(run_memory(configs[i]) for i, _ in keys)
+#: Runs weighed alike, their memory unknown.
+UNWEIGHTED = RunWeights()
 
 
 class ResultStore:
@@ -191,7 +204,7 @@ class ResultStore:
                             runs: Sequence[int], compute: ManyComputeFn, numerics: int,
                             device=None, batch_size: int | None = None,
                             checkpoints: bool = False, executor=None,
-                            step_cost=None, run_memory=None) -> list[list[RunResult]]:
+                            weights: RunWeights = UNWEIGHTED) -> list[list[RunResult]]:
         """Every run in ``runs`` of every config, loaded if finished, otherwise computed.
 
         The missing (config, run) pairs are computed ``batch_size`` at a time
@@ -204,10 +217,10 @@ class ResultStore:
         one, before any compute) and recomputed, or raise in strict mode. The
         batches go to ``executor`` (:func:`devrl.executors.get_executor` by
         default: this process unless ``$DEVRL_EXECUTOR`` says ray), weighed by
-        ``step_cost`` and cut to fit memory by ``run_memory`` (see :meth:`plan`).
+        their ``weights`` (see :meth:`plan`).
         """
         found, tasks = self.plan(experiment, profile, configs, runs, compute, numerics, device,
-                                 batch_size, checkpoints, step_cost, run_memory)
+                                 batch_size, checkpoints, weights)
         if tasks:
             for done in (executor or get_executor()).run(tasks):
                 found.update(self.store_finished(done))
@@ -215,15 +228,14 @@ class ResultStore:
 
     def plan(self, experiment: str, profile: str, configs: Sequence[dict], runs: Sequence[int],
              compute: ManyComputeFn, numerics: int, device=None, batch_size: int | None = None,
-             checkpoints: bool = False, step_cost=None, run_memory=None
+             checkpoints: bool = False, weights: RunWeights = UNWEIGHTED
              ) -> tuple[dict, list[BatchTask]]:
         """What is stored of every run in ``runs`` of every config (keyed by
         (config index, run)), and the batches that would compute the rest, each
-        with the mean ``step_cost`` of its configurations (the experiment's; 1 if
-        None), which an executor splits them by, and the largest ``run_memory``
-        (bytes a run holds; 0, unknown, if None), which it cuts them to fit by;
-        corrupt runs reported, and the committed store refused to uncommitted
-        code, first."""
+        with its runs' mean cost of an agent-step, which an executor shares the
+        work by, and the bytes its dearest run holds, which it cuts batches to fit
+        by (:class:`RunWeights`); corrupt runs reported, and the committed store
+        refused to uncommitted code, first."""
         runs = [check_int("run", r, low=0) for r in runs]
         found = {(i, r): self.read(experiment, profile, c, numerics, r)
                  for i, c in enumerate(configs) for r in runs}
@@ -245,11 +257,12 @@ class ResultStore:
         size = check_int("batch_size", batch_size or max(len(missing), 1), low=1)
         checkpoint_for = (functools.partial(self.checkpoint_path, experiment, profile,
                                             numerics=numerics) if checkpoints else None)
-        tasks = [BatchTask(experiment, profile, numerics, compute,
-                           tuple((configs[i], r) for i, r in keys),
-                           tuple(keys), device, checkpoint_for, _mean_cost(step_cost, configs, keys),
-                           _largest_memory(run_memory, configs, keys))
-                 for keys in (missing[s:s + size] for s in range(0, len(missing), size))]
+        tasks = []
+        for keys in (missing[s:s + size] for s in range(0, len(missing), size)):
+            pairs = tuple((configs[i], r) for i, r in keys)
+            batch = [config for config, _ in pairs]
+            tasks.append(BatchTask(experiment, profile, numerics, compute, pairs, tuple(keys),
+                                   device, checkpoint_for, weights.cost(batch), weights.memory(batch)))
         return {k: f for k, f in found.items() if isinstance(f, RunResult)}, tasks
 
     def store_finished(self, done: Finished) -> dict:

@@ -18,6 +18,7 @@ from devrl.checkpoint import Checkpointer
 from devrl.device import one_thread
 from devrl.profiles import PROFILES
 from devrl.provenance import REPO_ROOT
+from devrl.store import RunWeights
 from devrl.validation import ParameterError
 
 SMOKE = PROFILES["smoke"]
@@ -98,6 +99,8 @@ def test_the_experiment_module_provides_the_contract(package):
     assert {f.rstrip("AB") for f in module.FIGURES} <= thesis_figures
     watched = module.watch_config(SMOKE)
     assert watched["watch"] is True and (watched, module.WATCHED_RUN + 1) in module.book_configs(SMOKE)
+    # the store and the executors weigh its runs by its own cost and memory
+    assert module.WEIGHTS == RunWeights(module.step_cost, module.run_memory)
 
 
 @PACKAGES

@@ -90,3 +90,19 @@ def test_a_figures_cost_is_estimated_for_the_batch_of_its_missing_runs(tmp_path,
     assert line.startswith("16 of 8 × 2 runs to compute, ≈ 1 s of one cpu worker")
     [configs] = asked
     assert len(configs) == 16 and len({json.dumps(c, sort_keys=True) for c in configs}) == 8
+
+
+def test_a_figures_rerun_line_estimates_its_runs_as_the_one_batch_the_command_computes(
+        tmp_path, monkeypatch):
+    """Figure 4.5 at smoke: its 2 configurations × 2 seeds are estimated as one batch of
+    4 runs, and the line gives that batch's time (not one run of each, taken twice)."""
+    from devrl import rerun
+    from devrl.status import TimeEstimate
+
+    asked = []
+    monkeypatch.setattr(rerun, "estimate", lambda store, experiment, profile, configs, cost:
+                        asked.append(configs) or TimeEstimate({"cpu": 10.0}, "basis", "committed"))
+    line = rerun.rerun_line("4.5", "smoke", ResultStore(tmp_path))
+    assert "2 configurations × 2 seeds at profile smoke: ≈ 10 s of one core here" in line
+    [configs] = asked
+    assert len(configs) == 4 and len({json.dumps(c, sort_keys=True) for c in configs}) == 2

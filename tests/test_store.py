@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from toy import get_or_compute
 
-from devrl.store import ResultStore, stack
+from devrl.store import UNWEIGHTED, ResultStore, RunWeights, stack
 from devrl.validation import ParameterError
 
 WORKER = Path(__file__).with_name("store_worker.py")
@@ -220,3 +220,12 @@ def test_a_checkpointer_saves_the_time_spent_and_adds_it_on_resume(tmp_path, mon
     assert checkpoint.elapsed_before(path) == 30.0
     checkpoint.Checkpointer(path, every=0.0).save_if_due(Toy())  # resumed at 100, saved at 120
     assert checkpoint.elapsed_before(path) == 50.0
+
+
+def test_a_batch_costs_its_runs_mean_step_and_holds_what_its_dearest_run_holds():
+    """Two runs of a configuration and one four times dearer: (1 + 1 + 4) / 3 = 2 a
+    step, 9 bytes; without weights a step costs 1 and memory is unknown (0)."""
+    weights = RunWeights(lambda c: c["cost"], lambda c: c["bytes"])
+    cheap, dear = {"cost": 1.0, "bytes": 5}, {"cost": 4.0, "bytes": 9}
+    assert weights.cost([cheap, cheap, dear]) == 2.0 and weights.memory([cheap, cheap, dear]) == 9
+    assert UNWEIGHTED.cost([dear]) == 1.0 and UNWEIGHTED.memory([dear]) == 0.0

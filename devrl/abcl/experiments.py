@@ -10,7 +10,7 @@ from devrl.device import default_device
 from devrl.profiles import Profile
 from devrl.sensitivity import deviation_runs
 from devrl.settings import resolve
-from devrl.store import ResultStore
+from devrl.store import ResultStore, RunWeights
 from devrl.validation import check_choice, check_int
 
 EXPERIMENT = "abcl"
@@ -67,6 +67,10 @@ FIGURES = {"3.3": list(STRATEGIES), "3.4": ["active"], "3.5": ["active"]}
 CLAIM_CONFIGS = FIGURES
 
 
+#: What the executors weigh this experiment's runs by.
+WEIGHTS = RunWeights(step_cost, run_memory)
+
+
 def results(profile: Profile, store: ResultStore | None = None, names=STRATEGIES,
             device=None, runs: int | None = None, **overrides) -> dict[str, list]:
     """The runs of every strategy in ``names`` at ``profile`` (``runs`` of them, the
@@ -76,7 +80,7 @@ def results(profile: Profile, store: ResultStore | None = None, names=STRATEGIES
     configs = [make_config(s, profile, **overrides) for s in names]
     loaded = store.get_or_compute_many(EXPERIMENT, profile.name, configs, range(runs), train,
                                        NUMERICS, default_device(device), checkpoints=True,
-                                       step_cost=step_cost, run_memory=run_memory)
+                                       weights=WEIGHTS)
     return dict(zip(names, loaded))
 
 
@@ -114,7 +118,7 @@ def sensitivity_results(profile: Profile, store: ResultStore | None = None,
     the book's runs of the same seeds for the strategies a deviation leaves unchanged."""
     changed = deviation_runs(EXPERIMENT, NUMERICS, train, profile, sensitivity_configs(profile),
                              sensitivity_runs(profile), "strategy", store, device, SCHEDULE,
-                             step_cost, run_memory)
+                             WEIGHTS)
     book = results(profile, store, runs=sensitivity_runs(profile))
     return {d: {s: found.get(s, book[s]) for s in STRATEGIES} for d, found in changed.items()}
 

@@ -18,7 +18,7 @@ from devrl.device import default_device
 from devrl.profiles import Profile
 from devrl.sensitivity import deviation_runs
 from devrl.settings import resolve
-from devrl.store import ResultStore
+from devrl.store import ResultStore, RunWeights
 from devrl.validation import check_choice, check_int
 
 EXPERIMENT = "clic"
@@ -114,6 +114,10 @@ def step_cost(config: dict) -> float:
     return 1 + PRODUCTS_SHARE * (ratio - 1)
 
 
+#: What the executors weigh this experiment's runs by.
+WEIGHTS = RunWeights(step_cost, run_memory)
+
+
 def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAMES,
             device=None, runs: int | None = None, **overrides) -> dict[str, list]:
     """The runs of every configuration in ``names`` at ``profile`` (``runs`` seeds,
@@ -126,8 +130,7 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
     configs = [make_config(name, profile, **overrides) for name in names]
     device = default_device(device)
     loaded = store.get_or_compute_many(EXPERIMENT, profile.name, configs, range(runs), train,
-                                       NUMERICS, device, checkpoints=True, step_cost=step_cost,
-                                       run_memory=run_memory)
+                                       NUMERICS, device, checkpoints=True, weights=WEIGHTS)
     return dict(zip(names, loaded))
 
 
@@ -179,7 +182,7 @@ def sensitivity_results(profile: Profile, store: ResultStore | None = None,
     configurations with its other value (computed if missing, in one batch)."""
     return deviation_runs(EXPERIMENT, NUMERICS, train, profile, sensitivity_configs(profile),
                           lambda deviation: sensitivity_runs(profile, deviation), "name",
-                          store, device, SCHEDULE, step_cost, run_memory)
+                          store, device, SCHEDULE, WEIGHTS)
 
 
 #: The run the chapter's animation shows (:mod:`devrl.clic.watch`): CLIC taught in Eh.

@@ -16,7 +16,7 @@ from devrl.gaze.model import StateSpace
 from devrl.gaze.settings import GazeSettings
 from devrl.profiles import Profile
 from devrl.settings import choices, resolve
-from devrl.store import ResultStore
+from devrl.store import ResultStore, RunWeights
 from devrl.validation import ParameterError, check_choice, check_float, check_int
 
 EXPERIMENT = "gaze"
@@ -127,6 +127,10 @@ def by_schedule(configs):
     return list(groups.values())
 
 
+#: What the executors weigh this experiment's runs by.
+WEIGHTS = RunWeights(step_cost, run_memory)
+
+
 def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAMES,
             runs: int | None = None, batch_size: int | None = None,
             **overrides) -> dict[str, list]:
@@ -144,8 +148,7 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
     loaded = {}
     for group in by_schedule(list(configs.values())):
         runs = store.get_or_compute_many(EXPERIMENT, profile.name, group, range(trials), train,
-                                         NUMERICS, device, batch_size, step_cost=step_cost,
-                                         run_memory=run_memory)
+                                         NUMERICS, device, batch_size, weights=WEIGHTS)
         loaded.update({config["name"]: r for config, r in zip(group, runs)})
     return {name: loaded[name] for name in names}
 
