@@ -140,8 +140,12 @@ class Chapter:
         others = []
         if self.claims_path is not None:
             for path in sorted(self.claims_path.parent.glob("ch*.json")):
-                if path.name != self.claims_path.name:
+                if path.name == self.claims_path.name:
+                    continue
+                try:
                     others += read_claims(path)
+                except FileNotFoundError:  # its chapter restarted beside this one
+                    continue  # (the regeneration rewrites this cell from every final set)
         return Markdown(multiplicity(self.claims, others))
 
     def headline(self):

@@ -31,7 +31,7 @@ import threading
 from pathlib import Path
 
 from devrl.chapters import CHAPTERS
-from devrl.pipeline import available_chapters, print_status, regenerate
+from devrl.pipeline import available_chapters, print_status, quiet_loggers, regenerate
 from devrl.profiles import (
     PROFILE_ENV,
     PROFILES,
@@ -64,8 +64,9 @@ def _parser() -> argparse.ArgumentParser:
                        "of the chapters first: processes (the default: --jobs worker processes "
                        "of this machine), local (this process, one batch after another) or ray "
                        "(the tasks of a Ray cluster); also DEVRL_EXECUTOR")
-    regen.add_argument("--jobs", type=int, help="worker processes of the processes executor "
-                       "(default: DEVRL_JOBS, else the machine's cores)")
+    regen.add_argument("--jobs", type=int, help="worker processes of the processes executor, "
+                       "and notebooks executed side by side with it (default: DEVRL_JOBS, else "
+                       "the machine's cores)")
     regen.add_argument("--address", help="the Ray cluster to use (default: RAY_ADDRESS, else "
                        "a new one on this machine)")
     status.add_argument("--jobs", type=int, help="worker processes to share each estimate among, "
@@ -204,17 +205,8 @@ def _stopped(error: BaseException, args) -> int:
     return 1
 
 
-#: Libraries whose own log lines (a kernel's death after Ctrl-C, the asyncio tasks it
-#: leaves) would repeat on the terminal what the command's own lines say.
-QUIET_LOGGERS = ("papermill", "nbclient", "traitlets", "asyncio")
-
-
 def main(argv=None) -> int:
-    import logging
-
-    for name in QUIET_LOGGERS:
-        logging.getLogger(name).addHandler(logging.NullHandler())
-        logging.getLogger(name).propagate = False
+    quiet_loggers()
     # workers stopped by Ctrl-C leave their queues' semaphores to multiprocessing's
     # tracker, whose warning at exit says nothing the command's own lines do not; the
     # tracker is a process of its own, started with this interpreter's -W options
@@ -302,7 +294,8 @@ def _main(args) -> int:
         from devrl.store import ResultStore
 
         computed = compute_missing(chapters, args.profile, ResultStore(args.results), executor)
-        print(f"computed {computed} runs with the {executor.name} executor")
+        # before the notebooks' own lines, which their processes print
+        print(f"computed {computed} runs with the {executor.name} executor", flush=True)
     # the notebooks run `jobs` at a time too (the local executor keeps to this process)
     failures = regenerate(args.profile, chapters, args.out, args.results,
                           getattr(executor, "jobs", 1))

@@ -281,6 +281,13 @@ def _agent_steps(tasks: list[BatchTask]) -> int | None:
 BAR_EVERY = 1.0
 
 
+def terminate_workers(pool) -> None:
+    """End a process pool's workers now: one still busy would keep the pool's
+    shutdown, and so its caller, waiting (None: no pool started)."""
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        process.terminate()
+
+
 class ProcessExecutor:
     """Every batch on one of ``jobs`` worker processes of this machine (the
     standard library's process pool, spawned), each on one thread, batches
@@ -337,9 +344,8 @@ class ProcessExecutor:
                         yield Finished(futures[future], *self._result(future, futures[future]))
             finished = True
         finally:  # stopped (Ctrl-C, an error): what came back is stored, the rest cancelled
-            if not finished:  # a worker still training would keep this process waiting
-                for process in list(getattr(pool, "_processes", {}).values()):
-                    process.terminate()
+            if not finished:
+                terminate_workers(pool)
             pool.shutdown(wait=True, cancel_futures=True)  # the dead workers joined at once
             self.trained = trained.value
 

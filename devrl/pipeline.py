@@ -7,6 +7,7 @@ command line and calls it."""
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import sys
@@ -22,6 +23,18 @@ NOTEBOOKS_DIR = REPO_ROOT / "notebooks"
 VOLATILE_METADATA = ("start_time", "end_time", "duration", "input_path", "output_path")
 #: The profile whose verdicts the scorecard shows beside each profile's (``claims/<it>/``).
 COMPARED_PROFILES = {"paper": "small"}
+#: Libraries whose own log lines (a kernel's death after Ctrl-C, the asyncio tasks it
+#: leaves) would repeat on the terminal what the command's own lines say.
+QUIET_LOGGERS = ("papermill", "nbclient", "traitlets", "asyncio")
+
+
+def quiet_loggers() -> None:
+    """Silence :data:`QUIET_LOGGERS` in this process."""
+    import logging
+
+    for name in QUIET_LOGGERS:
+        logging.getLogger(name).addHandler(logging.NullHandler())
+        logging.getLogger(name).propagate = False
 
 
 def available_chapters() -> list[int]:
@@ -53,8 +66,8 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
     root = (out or REPO_ROOT).resolve()
     claims_dir = root / "claims"
     claims_dir.mkdir(parents=True, exist_ok=True)
-    executed = _each_chapter(chapters, jobs, profile, nb_dir, root, results)
-    failed = [chapter for chapter, ok in executed.items() if not ok]
+    succeeded = _execute_chapters(chapters, jobs, profile, nb_dir, root, results)
+    failed = [chapter for chapter, ok in succeeded.items() if not ok]
     _collect_claims(claims_dir, root / "claims.json")
     notebooks = {n: nb_dir / c.notebook if (nb_dir / c.notebook).exists()
                  else NOTEBOOKS_DIR / c.notebook for n, c in CHAPTERS.items()}
@@ -71,38 +84,66 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
     return len(failed)
 
 
-def _each_chapter(chapters: list[int], jobs: int, *arguments) -> dict[int, bool]:
-    """{chapter: whether :func:`_chapter` succeeded}, in ``chapters``' order, run in
-    this process or, for several chapters and jobs, in ``jobs`` spawned processes
-    (a notebook's kernel does the work; its process only waits on it). Stopped
-    (Ctrl-C, SIGTERM), the processes are ended too; a kernel whose process is gone
-    exits by itself (ipykernel watches its parent)."""
+def _execute_chapters(chapters: list[int], jobs: int, profile: str | None, nb_dir: Path,
+                      root: Path, results: Path | None) -> dict[int, bool]:
+    """{chapter: whether :func:`_execute_with_comparison` succeeded}, in ``chapters``'
+    order, run in this process or, for several chapters and jobs, in
+    ``min(jobs, len(chapters))`` spawned processes (a notebook's kernel does the
+    work; its process only waits on it). Stopped (Ctrl-C, SIGTERM), the processes
+    are ended too; killed outright, they end by themselves (:func:`_notebook_worker`),
+    and so does a kernel whose process is gone (ipykernel watches its parent)."""
     from tqdm import tqdm
 
-    workers, done = min(jobs, len(chapters)), {}
+    execute = functools.partial(_execute_with_comparison, profile=profile, nb_dir=nb_dir,
+                                root=root, results=results)
+    workers, succeeded = min(jobs, len(chapters)), {}
     with tqdm(total=len(chapters), desc="regenerate", unit="chapter") as bar:
         if workers <= 1:
             for chapter in chapters:
-                done[chapter] = _chapter(chapter, *arguments)
+                succeeded[chapter] = execute(chapter)
                 bar.update()
-            return done
+            return succeeded
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor, as_completed
+        from concurrent.futures.process import BrokenProcessPool
 
-        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
-        futures = {pool.submit(_chapter, chapter, *arguments): chapter
-                   for chapter in _most_runs_first(chapters, arguments[0])}
+        from devrl.executors import terminate_workers
+
+        pool = None
         try:
-            for future in as_completed(futures):
-                done[futures[future]] = future.result()
+            pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+                                       initializer=_notebook_worker)
+            chapter_of = {pool.submit(execute, chapter): chapter
+                          for chapter in _most_runs_first(chapters, profile)}
+            for future in as_completed(chapter_of):
+                try:
+                    succeeded[chapter_of[future]] = future.result()
+                except BrokenProcessPool:  # its process died: the chapter failed, say so
+                    print(f"chapter {chapter_of[future]}: its notebook's process died",
+                          file=sys.stderr)
+                    succeeded[chapter_of[future]] = False
                 bar.update()
         except BaseException:
-            for process in list(getattr(pool, "_processes", {}).values()):
-                process.terminate()
+            terminate_workers(pool)
             raise
         finally:
-            pool.shutdown(wait=True, cancel_futures=True)
-    return {chapter: done[chapter] for chapter in chapters}
+            if pool is not None:
+                pool.shutdown(wait=True, cancel_futures=True)
+    return {chapter: succeeded[chapter] for chapter in chapters}
+
+
+def _notebook_worker() -> None:
+    """A notebook's process: it ends once the command is gone (killed outright), it
+    leaves Ctrl-C to the command (which ends it), its lines reach the terminal as
+    they are printed, and papermill's loggers are as quiet as the command's."""
+    import signal
+
+    from devrl import progress
+
+    progress.watch_parent()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    sys.stdout.reconfigure(line_buffering=True)
+    quiet_loggers()
 
 
 def _most_runs_first(chapters: list[int], profile: str | None) -> list[int]:
@@ -117,8 +158,8 @@ def _most_runs_first(chapters: list[int], profile: str | None) -> list[int]:
     return sorted(chapters, key=runs, reverse=True)
 
 
-def _chapter(chapter: int, profile: str | None, nb_dir: Path, root: Path,
-             results: Path | None) -> bool:
+def _execute_with_comparison(chapter: int, profile: str | None, nb_dir: Path, root: Path,
+                             results: Path | None) -> bool:
     """Execute one chapter's notebook, then its comparison at the profile
     :data:`COMPARED_PROFILES` names: whether both ran (a comparison skipped for
     lack of stored runs is no failure)."""
@@ -279,6 +320,9 @@ def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
     except Exception as error:  # papermill raises many types; report and go on
         claims_path.unlink(missing_ok=True)  # a failed chapter's claims are not its verdicts
         print(failure_line(chapter, error, log), file=sys.stderr)
+    except BaseException:  # stopped: neither are a half-executed chapter's
+        claims_path.unlink(missing_ok=True)
+        raise
     finally:
         if ok:
             log.unlink(missing_ok=True)

@@ -29,6 +29,12 @@ def share(counter) -> None:
     executor (this process's parent) is gone."""
     global _shared
     _shared = counter
+    watch_parent()
+
+
+def watch_parent() -> None:
+    """In a worker process: exit within :data:`WATCH_EVERY` seconds of this
+    process's parent ending, whatever the worker is doing."""
     threading.Thread(target=_exit_when_orphaned, args=(os.getppid(),), daemon=True).start()
 
 

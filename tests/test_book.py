@@ -17,6 +17,7 @@ from pathlib import Path
 
 import nbformat
 import pytest
+from processes import marked, outliving
 from selenium.webdriver.support.ui import WebDriverWait
 
 from devrl.chapters import CHAPTERS
@@ -50,7 +51,8 @@ ANIMATED = [2, 3, 4] if _renders_offscreen() else [2, 4]
 def _regenerate(results, out, *args, env=None, cwd=None):
     env = {**(os.environ if env is None else env), "DEVRL_RESULTS": str(results),
            "TQDM_DISABLE": "1"}
-    env.pop("DEVRL_PROFILE", None)
+    for name in ("DEVRL_PROFILE", "DEVRL_EXECUTOR", "DEVRL_JOBS"):  # the command's defaults
+        env.pop(name, None)
     result = subprocess.run([sys.executable, "-m", "devrl", "regenerate", "--profile", "smoke",
                              "--out", str(out), *args], env=env, cwd=cwd, capture_output=True,
                             text=True, timeout=1500)
@@ -220,71 +222,49 @@ def test_regenerate_names_a_corrupt_curves_file_and_recovers_it(regenerated, smo
     assert record["curves_sha256"] == hashlib.sha256(curves.read_bytes()).hexdigest()
 
 
-def _descendants(pid: int) -> set[int]:
-    """The processes below ``pid`` (Linux's /proc), however deep."""
-    children: dict[int, set[int]] = {}
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except OSError:  # gone meanwhile
-            continue
-        children.setdefault(int(fields[1]), set()).add(int(stat.parent.name))
-    found, todo = set(), [pid]
-    while todo:
-        below = children.get(todo.pop(), set()) - found
-        found |= below
-        todo += below
-    return found
-
-
-def _state(pid: int) -> str:
-    """A process's state letter ("" once it is gone; "Z" ended, not yet reaped)."""
-    try:
-        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return ""
-
-
-def _alive(pids: set[int]) -> set[int]:
-    return {pid for pid in pids if _state(pid) not in ("", "Z", "X")}
-
-
 def _is_kernel(pid: int) -> bool:
     try:
         return b"ipykernel" in Path(f"/proc/{pid}/cmdline").read_bytes()
-    except OSError:
+    except OSError:  # ended meanwhile
         return False
 
 
+@pytest.mark.parametrize("signal_name", ["SIGTERM", "SIGKILL"])
 def test_a_regeneration_stopped_while_its_notebooks_run_side_by_side_leaves_no_process(
-        regenerated, smoke_root, tmp_path):
-    """SIGTERM while two chapters' notebooks run (one process and kernel each): the
-    command's two lines, exit 143, without waiting for the notebooks to end (neither
-    wrote its claims), and within seconds none of its processes left."""
+        regenerated, smoke_root, tmp_path, signal_name):
+    """SIGTERM (``kill``) or SIGKILL (``kill -9``, the out-of-memory killer) while two
+    chapters' notebooks run side by side, a process and a kernel each: after SIGTERM
+    the command's two lines and exit 143; after either, within seconds, none of its
+    processes left (found by a marker their environments inherit)."""
     import signal
     import time
 
-    env = {**os.environ, "DEVRL_RESULTS": str(smoke_root / "results"), "TQDM_DISABLE": "1"}
+    if not os.path.isdir("/proc"):
+        pytest.skip("finding a command's processes reads /proc")
+    marker = f"DEVRL_TEST_MARK={tmp_path}"
+    env = {**os.environ, "DEVRL_RESULTS": str(smoke_root / "results"), "TQDM_DISABLE": "1",
+           "DEVRL_TEST_MARK": str(tmp_path)}
     process = subprocess.Popen([sys.executable, "-m", "devrl", "regenerate", "--profile", "smoke",
                                 "--jobs", "2", "--out", str(tmp_path / "out")], env=env,
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline, below, kernels = time.monotonic() + 120, set(), []
-    while time.monotonic() < deadline:  # two kernels, each under its chapter's process
-        below = _descendants(process.pid)
-        kernels = [p for p in below if _is_kernel(p)]
-        if len(kernels) == 2:
-            break
-        time.sleep(0.2)
-    assert len(kernels) == 2, "the two notebooks never ran side by side"
-    process.send_signal(signal.SIGTERM)
-    _, err = process.communicate(timeout=60)
-    assert process.returncode == 143, err
-    assert err.strip().splitlines()[0] == "error: stopped (SIGTERM)", err
-    assert not list((tmp_path / "out").glob("claims/ch*.json"))
-    deadline = time.monotonic() + 20  # a kernel notices its parent is gone within a second or so
-    while _alive(below) and time.monotonic() < deadline:
-        time.sleep(0.2)
-    assert not _alive(below)
+    try:
+        deadline, kernels = time.monotonic() + 120, []
+        while len(kernels) < 2 and time.monotonic() < deadline:
+            kernels = [pid for pid in marked(marker) if _is_kernel(pid)]
+            time.sleep(0.2)
+        assert len(kernels) == 2, "the two notebooks never ran side by side"
+        process.send_signal(getattr(signal, signal_name))
+        _, err = process.communicate(timeout=60)
+        if signal_name == "SIGTERM":
+            lines = err.strip().splitlines()
+            assert process.returncode == 143 and len(lines) == 2, err
+            assert lines[0] == "error: stopped (SIGTERM)" and "every stored run is kept" in lines[1]
+        assert not outliving(marker, 20)  # a process notices its parent is gone within a second
+    finally:
+        for pid in marked(marker):  # a failed test leaves nothing running
+            os.kill(pid, signal.SIGKILL)
+        process.kill()
+        process.wait()
 
 
 def test_the_scorecard_counts_the_regenerated_claims(regenerated):

@@ -3,6 +3,7 @@ import subprocess
 import sys
 
 import pytest
+from processes import marked, outliving
 
 
 def _regenerate(*args):
@@ -180,33 +181,6 @@ def test_a_result_store_that_cannot_be_written_is_refused_before_any_compute(tmp
     assert not (tmp_path / "out").exists()
 
 
-def _marked(marker: str) -> list[int]:
-    """The processes whose environment holds the variable ``marker`` (a command
-    and its workers, which inherit it)."""
-    import os
-
-    found = []
-    for entry in os.scandir("/proc"):
-        try:
-            if entry.name.isdigit() and f"{marker}\0".encode() in open(
-                    f"/proc/{entry.name}/environ", "rb").read():
-                found.append(int(entry.name))
-        except OSError:  # ended meanwhile, or not ours to read
-            pass
-    return found
-
-
-def _outliving(marker: str, seconds: float) -> list[int]:
-    """The processes holding ``marker`` still running after up to ``seconds`` (a
-    stopped process's multiprocessing tracker ends a moment after it)."""
-    import time
-
-    deadline = time.monotonic() + seconds
-    while _marked(marker) and time.monotonic() < deadline:
-        time.sleep(0.5)
-    return _marked(marker)
-
-
 @pytest.fixture
 def regenerating_with_workers(tmp_path):
     """``regenerate`` of Chapter 2 at smoke on two worker processes, started in a
@@ -229,12 +203,12 @@ def regenerating_with_workers(tmp_path):
         env={**env, "TQDM_DISABLE": "1", "DEVRL_TEST_MARK": str(tmp_path)},
         preexec_fn=_default_sigint)
     deadline = time.monotonic() + 120  # the command, its tracker and its two workers
-    while len(_marked(marker)) < 4 and time.monotonic() < deadline:
+    while len(marked(marker)) < 4 and time.monotonic() < deadline:
         time.sleep(0.5)
-    assert len(_marked(marker)) >= 4, "the command's two workers did not start in 120 s"
+    assert len(marked(marker)) >= 4, "the command's two workers did not start in 120 s"
     time.sleep(3)  # in their batches (Chapter 2 at smoke takes ≈ 1 min)
     yield process, marker
-    for pid in _marked(marker):  # a failed test leaves nothing training
+    for pid in marked(marker):  # a failed test leaves nothing training
         os.kill(pid, signal.SIGKILL)
     process.kill()
     process.wait()
@@ -259,7 +233,7 @@ def test_ctrl_c_or_kill_while_workers_compute_stops_them_and_ends_in_two_lines(
     lines = err.strip().splitlines()
     assert process.returncode == code, err
     assert lines[-2] == f"error: stopped ({said})" and "every stored run is kept" in lines[-1]
-    assert _outliving(marker, 10) == [], "a worker outlived the command"
+    assert outliving(marker, 10) == [], "a worker outlived the command"
 
 
 def test_workers_whose_command_is_killed_outright_stop_instead_of_training_on(
@@ -272,7 +246,7 @@ def test_workers_whose_command_is_killed_outright_stop_instead_of_training_on(
     process, marker = regenerating_with_workers
     process.send_signal(signal.SIGKILL)
     process.wait(timeout=10)
-    assert _outliving(marker, 10) == [], "the workers went on training without their command"
+    assert outliving(marker, 10) == [], "the workers went on training without their command"
 
 
 def test_the_notebooks_reading_the_most_runs_start_first():
