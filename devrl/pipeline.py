@@ -87,63 +87,96 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
 def _execute_chapters(chapters: list[int], jobs: int, profile: str | None, nb_dir: Path,
                       root: Path, results: Path | None) -> dict[int, bool]:
     """{chapter: whether :func:`_execute_with_comparison` succeeded}, in ``chapters``'
-    order, run in this process or, for several chapters and jobs, in
-    ``min(jobs, len(chapters))`` spawned processes (a notebook's kernel does the
-    work; its process only waits on it). Stopped (Ctrl-C, SIGTERM), the processes
-    are ended too; killed outright, they end by themselves (:func:`_notebook_worker`),
-    and so does a kernel whose process is gone (ipykernel watches its parent)."""
+    order, run in this process or, for several chapters and jobs, side by side in
+    ``min(jobs, len(chapters))`` processes (:func:`_side_by_side`)."""
     from tqdm import tqdm
 
     execute = functools.partial(_execute_with_comparison, profile=profile, nb_dir=nb_dir,
                                 root=root, results=results)
     workers, succeeded = min(jobs, len(chapters)), {}
     with tqdm(total=len(chapters), desc="regenerate", unit="chapter") as bar:
-        if workers <= 1:
+        if workers > 1:
+            succeeded = _side_by_side(_most_runs_first(chapters, profile), workers, execute,
+                                      root / "claims", bar)
+        else:
             for chapter in chapters:
                 succeeded[chapter] = execute(chapter)
                 bar.update()
-            return succeeded
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor, as_completed
-        from concurrent.futures.process import BrokenProcessPool
-
-        from devrl.executors import terminate_workers
-
-        pool = None
-        try:
-            pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
-                                       initializer=_notebook_worker)
-            chapter_of = {pool.submit(execute, chapter): chapter
-                          for chapter in _most_runs_first(chapters, profile)}
-            for future in as_completed(chapter_of):
-                try:
-                    succeeded[chapter_of[future]] = future.result()
-                except BrokenProcessPool:  # its process died: the chapter failed, say so
-                    print(f"chapter {chapter_of[future]}: its notebook's process died",
-                          file=sys.stderr)
-                    succeeded[chapter_of[future]] = False
-                bar.update()
-        except BaseException:
-            terminate_workers(pool)
-            raise
-        finally:
-            if pool is not None:
-                pool.shutdown(wait=True, cancel_futures=True)
     return {chapter: succeeded[chapter] for chapter in chapters}
 
 
-def _notebook_worker() -> None:
-    """A notebook's process: it ends once the command is gone (killed outright), it
-    leaves Ctrl-C to the command (which ends it), its lines reach the terminal as
-    they are printed, and papermill's loggers are as quiet as the command's."""
+def _side_by_side(chapters: list[int], workers: int, execute, claims_dir: Path, bar
+                  ) -> dict[int, bool]:
+    """``execute`` of each chapter in ``workers`` spawned processes, in this order (a
+    notebook's kernel does the work; its process waits on it). Stopped (Ctrl-C,
+    SIGTERM), the processes are ended, each with its kernel, removing the claims
+    being written; killed outright, they end so by themselves (:func:`_notebook_worker`).
+    A process that dies fails the chapters it took with it (their claims removed)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
+    from devrl.executors import terminate_workers
+
+    pool, succeeded, lost = None, {}, []
+    try:
+        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=_notebook_worker, initargs=(os.getpid(),))
+        chapter_of = {pool.submit(execute, chapter): chapter for chapter in chapters}
+        for future in as_completed(chapter_of):
+            try:
+                succeeded[chapter_of[future]] = future.result()
+            except BrokenProcessPool:
+                lost.append(chapter_of[future])
+            bar.update()
+    except BaseException:
+        terminate_workers(pool)  # each kills its kernel, removes the claims it was writing
+        raise
+    finally:
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
+    for chapter in lost:  # one of them was half-written (a notebook writes them as it goes)
+        for path in (claims_dir / f"ch{chapter}.json", *claims_dir.glob(f"*/ch{chapter}.json")):
+            path.unlink(missing_ok=True)
+    if lost:
+        print(f"chapters {', '.join(map(str, sorted(lost)))}: not executed (a notebook's "
+              f"process died)", file=sys.stderr)
+    return {**succeeded, **dict.fromkeys(lost, False)}
+
+
+#: In a notebook's process: the kernel it runs and the claims file it writes, which a
+#: stop kills and removes.
+_RUNNING: dict = {}
+
+
+def _notebook_worker(command: int) -> None:
+    """A notebook's process: it leaves Ctrl-C to the ``command`` (which ends it);
+    ended (SIGTERM) or orphaned (the command killed outright), it kills its kernel
+    and removes the claims being written before it exits; its lines reach the
+    terminal as they are printed; papermill's loggers are as quiet as the command's."""
     import signal
 
     from devrl import progress
 
-    progress.watch_parent()
+    progress.watch_parent(command, before_exit=_end_running)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    sys.stdout.reconfigure(line_buffering=True)
+    signal.signal(signal.SIGTERM, lambda *_: (_end_running(), os._exit(1)))
+    if hasattr(sys.stdout, "reconfigure"):
+        sys.stdout.reconfigure(line_buffering=True)
     quiet_loggers()
+
+
+def _end_running() -> None:
+    """Kill this process's running kernel and remove the claims it was writing."""
+    import signal
+
+    if _RUNNING.get("kernel"):
+        try:
+            os.kill(_RUNNING["kernel"], signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    if _RUNNING.get("claims"):
+        Path(_RUNNING["claims"]).unlink(missing_ok=True)
 
 
 def _most_runs_first(chapters: list[int], profile: str | None) -> list[int]:
@@ -287,7 +320,9 @@ def _logged_kernel(log):
     class LoggedKernelManager(AsyncKernelManager):
         async def start_kernel(self, **kw):
             kw.setdefault("stderr", log)
-            return await super().start_kernel(**kw)
+            started = await super().start_kernel(**kw)
+            _RUNNING["kernel"] = getattr(self.provisioner, "pid", None)  # what a stop kills
+            return started
 
     return LoggedKernelManager
 
@@ -309,7 +344,7 @@ def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
                   "claims_path": _path_for(claims_path, nb_dir),
                   "results_dir": None if results is None else str(results.resolve())}
     log = Path(tempfile.mkstemp(prefix=f"devrl-ch{chapter}-", suffix=".log")[1])
-    ok = False
+    ok, _RUNNING["claims"] = False, claims_path
     try:
         with log.open("w") as kernel_messages:
             papermill.execute_notebook(source_notebook(chapter), nb_dir / name,

@@ -32,17 +32,21 @@ def share(counter) -> None:
     watch_parent()
 
 
-def watch_parent() -> None:
-    """In a worker process: exit within :data:`WATCH_EVERY` seconds of this
-    process's parent ending, whatever the worker is doing."""
-    threading.Thread(target=_exit_when_orphaned, args=(os.getppid(),), daemon=True).start()
+def watch_parent(parent: int | None = None, before_exit=None) -> None:
+    """In a worker process: exit within :data:`WATCH_EVERY` seconds of its
+    ``parent`` (the process that started it; this one's parent by default)
+    ending, whatever the worker is doing, after ``before_exit()`` if given."""
+    parent = os.getppid() if parent is None else parent
+    threading.Thread(target=_exit_when_orphaned, args=(parent, before_exit), daemon=True).start()
 
 
-def _exit_when_orphaned(executor: int) -> None:
+def _exit_when_orphaned(parent: int, before_exit) -> None:
     # an orphan is adopted by another process: its parent changes; a pool worker
     # waiting for a task would not notice, it holds both ends of the task pipe
-    while os.getppid() == executor:
+    while os.getppid() == parent:
         time.sleep(WATCH_EVERY)
+    if before_exit is not None:
+        before_exit()
     os._exit(1)  # the last checkpoint is what a rerun resumes from
 
 

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import nbformat
 import pytest
-from processes import marked, outliving
+from processes import kill, marked, outliving
 from selenium.webdriver.support.ui import WebDriverWait
 
 from devrl.chapters import CHAPTERS
@@ -235,7 +235,8 @@ def test_a_regeneration_stopped_while_its_notebooks_run_side_by_side_leaves_no_p
     """SIGTERM (``kill``) or SIGKILL (``kill -9``, the out-of-memory killer) while two
     chapters' notebooks run side by side, a process and a kernel each: after SIGTERM
     the command's two lines and exit 143; after either, within seconds, none of its
-    processes left (found by a marker their environments inherit)."""
+    processes left (found by a marker their environments inherit) and no claims file
+    of the unfinished chapters (their notebooks write them figure by figure)."""
     import signal
     import time
 
@@ -244,6 +245,8 @@ def test_a_regeneration_stopped_while_its_notebooks_run_side_by_side_leaves_no_p
     marker = f"DEVRL_TEST_MARK={tmp_path}"
     env = {**os.environ, "DEVRL_RESULTS": str(smoke_root / "results"), "TQDM_DISABLE": "1",
            "DEVRL_TEST_MARK": str(tmp_path)}
+    for name in ("DEVRL_PROFILE", "DEVRL_EXECUTOR", "DEVRL_JOBS"):  # the command's defaults
+        env.pop(name, None)
     process = subprocess.Popen([sys.executable, "-m", "devrl", "regenerate", "--profile", "smoke",
                                 "--jobs", "2", "--out", str(tmp_path / "out")], env=env,
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -253,16 +256,20 @@ def test_a_regeneration_stopped_while_its_notebooks_run_side_by_side_leaves_no_p
             kernels = [pid for pid in marked(marker) if _is_kernel(pid)]
             time.sleep(0.2)
         assert len(kernels) == 2, "the two notebooks never ran side by side"
-        process.send_signal(getattr(signal, signal_name))
+        claims = tmp_path / "out" / "claims"
+        while not list(claims.glob("ch*.json")) and time.monotonic() < deadline:
+            time.sleep(0.2)  # until a notebook has written its first figure's claims
+        assert list(claims.glob("ch*.json")), "no notebook wrote claims in 120 s"
+        process.send_signal(getattr(signal, signal_name))  # long before either ends
         _, err = process.communicate(timeout=60)
         if signal_name == "SIGTERM":
             lines = err.strip().splitlines()
             assert process.returncode == 143 and len(lines) == 2, err
             assert lines[0] == "error: stopped (SIGTERM)" and "every stored run is kept" in lines[1]
         assert not outliving(marker, 20)  # a process notices its parent is gone within a second
+        assert not list(claims.glob("**/ch*.json"))
     finally:
-        for pid in marked(marker):  # a failed test leaves nothing running
-            os.kill(pid, signal.SIGKILL)
+        kill(marked(marker))  # a failed test leaves nothing running
         process.kill()
         process.wait()
 

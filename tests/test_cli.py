@@ -3,7 +3,7 @@ import subprocess
 import sys
 
 import pytest
-from processes import marked, outliving
+from processes import kill, marked, outliving
 
 
 def _regenerate(*args):
@@ -187,7 +187,6 @@ def regenerating_with_workers(tmp_path):
     process of its own once both workers train, and the marker its environment
     (and its workers') holds; whatever still holds it afterwards is killed."""
     import os
-    import signal
     import time
 
     if not os.path.isdir("/proc"):
@@ -208,8 +207,7 @@ def regenerating_with_workers(tmp_path):
     assert len(marked(marker)) >= 4, "the command's two workers did not start in 120 s"
     time.sleep(3)  # in their batches (Chapter 2 at smoke takes ≈ 1 min)
     yield process, marker
-    for pid in marked(marker):  # a failed test leaves nothing training
-        os.kill(pid, signal.SIGKILL)
+    kill(marked(marker))  # a failed test leaves nothing training
     process.kill()
     process.wait()
 
