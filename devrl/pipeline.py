@@ -353,14 +353,13 @@ def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
                                        kernel_manager_class=_logged_kernel(kernel_messages))
         ok = True
     except Exception as error:  # papermill raises many types; report and go on
-        claims_path.unlink(missing_ok=True)  # a failed chapter's claims are not its verdicts
         print(failure_line(chapter, error, log), file=sys.stderr)
-    except BaseException:  # stopped: neither are a half-executed chapter's
-        claims_path.unlink(missing_ok=True)
-        raise
     finally:
+        _RUNNING.clear()  # ended: nothing of this chapter's is left for a stop to end
         if ok:
             log.unlink(missing_ok=True)
+        else:  # a failed or stopped chapter's claims are not its verdicts
+            claims_path.unlink(missing_ok=True)
     if (nb_dir / name).exists():
         clean_notebook(nb_dir / name)
     return ok

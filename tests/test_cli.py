@@ -254,3 +254,32 @@ def test_the_notebooks_reading_the_most_runs_start_first():
 
     assert pipeline._most_runs_first([2, 3, 4], "smoke") == [4, 2, 3]
     assert pipeline._most_runs_first([3, 2], "smoke") == [2, 3]
+
+
+def test_a_chapter_ended_leaves_nothing_for_a_stop_to_kill_or_remove(tmp_path, monkeypatch):
+    """While a chapter's notebook runs, its process holds the claims file it writes
+    (what a stop removes); once it ended, nothing: a stop of the process while it
+    waits for its next chapter removes no finished chapter's claims. A failed
+    notebook's claims are removed."""
+    import papermill
+
+    from devrl import pipeline
+
+    claims = tmp_path / "claims" / "ch3.json"
+    seen = []
+
+    def notebook(*args, **kwargs):
+        seen.append(dict(pipeline._RUNNING))
+        claims.write_text("[]")
+
+    monkeypatch.setattr(papermill, "execute_notebook", notebook)
+    assert pipeline._execute(3, "smoke", tmp_path, tmp_path / "figures", claims, None)
+    assert seen == [{"claims": claims}] and pipeline._RUNNING == {} and claims.exists()
+
+    def failing(*args, **kwargs):
+        notebook()
+        raise RuntimeError("a cell failed")
+
+    monkeypatch.setattr(papermill, "execute_notebook", failing)
+    assert not pipeline._execute(3, "smoke", tmp_path, tmp_path / "figures", claims, None)
+    assert pipeline._RUNNING == {} and not claims.exists()
