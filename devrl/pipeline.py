@@ -26,6 +26,10 @@ COMPARED_PROFILES = {"paper": "small"}
 #: Libraries whose own log lines (a kernel's death after Ctrl-C, the asyncio tasks it
 #: leaves) would repeat on the terminal what the command's own lines say.
 QUIET_LOGGERS = ("papermill", "nbclient", "traitlets", "asyncio")
+#: Bytes a notebook's kernel may hold (the largest, Chapter 4's at paper, measured
+#: 0.78 GB), beside its process's own: side by side, no more notebooks run than
+#: the machine's memory holds (:func:`devrl.executors.workers_fitting`).
+NOTEBOOK_MEMORY = 1.0e9
 
 
 def quiet_loggers() -> None:
@@ -88,12 +92,16 @@ def _execute_chapters(chapters: list[int], jobs: int, profile: str | None, nb_di
                       root: Path, results: Path | None) -> dict[int, bool]:
     """{chapter: whether :func:`_execute_with_comparison` succeeded}, in ``chapters``'
     order, run in this process or, for several chapters and jobs, side by side in
-    ``min(jobs, len(chapters))`` processes (:func:`_side_by_side`)."""
+    ``min(jobs, len(chapters))`` processes, as many as the memory holds
+    (:data:`NOTEBOOK_MEMORY`; :func:`_side_by_side`)."""
     from tqdm import tqdm
+
+    from devrl.executors import machine_memory, workers_fitting
 
     execute = functools.partial(_execute_with_comparison, profile=profile, nb_dir=nb_dir,
                                 root=root, results=results)
-    workers, succeeded = min(jobs, len(chapters)), {}
+    workers = workers_fitting(min(jobs, len(chapters)), machine_memory(), NOTEBOOK_MEMORY)
+    succeeded = {}
     with tqdm(total=len(chapters), desc="regenerate", unit="chapter") as bar:
         if workers > 1:
             succeeded = _side_by_side(_most_runs_first(chapters, profile), workers, execute,
@@ -167,7 +175,8 @@ def _notebook_worker(command: int) -> None:
 
 
 def _end_running() -> None:
-    """Kill this process's running kernel and remove the claims it was writing."""
+    """Kill this process's running kernel and remove the claims it was writing and
+    its kernel's log (a stopped chapter has no failure to read there)."""
     import signal
 
     if _RUNNING.get("kernel"):
@@ -175,15 +184,14 @@ def _end_running() -> None:
             os.kill(_RUNNING["kernel"], signal.SIGKILL)
         except ProcessLookupError:
             pass
-    if _RUNNING.get("claims"):
-        Path(_RUNNING["claims"]).unlink(missing_ok=True)
+    for written in ("claims", "log"):
+        if _RUNNING.get(written):
+            Path(_RUNNING[written]).unlink(missing_ok=True)
 
 
 def _most_runs_first(chapters: list[int], profile: str | None) -> list[int]:
     """``chapters`` by the runs their notebooks read at ``profile``, most first: the
-    longest notebooks start first, so that none starts last while the others idle
-    (at smoke: Chapter 4's 101 runs take its notebook ≈ 40 s, Chapter 2's 79 and
-    Chapter 3's 15 ≈ 20 s each)."""
+    longest notebooks start first, so that none starts last while the others idle."""
     def runs(chapter: int) -> int:
         return sum(n for _, n in CHAPTERS[chapter].experiment.book_configs(
             resolve_profile(profile, chapter)))
@@ -331,7 +339,8 @@ def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
              claims_path: Path, results: Path | None) -> bool:
     """Execute one chapter's notebook into ``nb_dir``, its figures to ``figures`` and
     its claims to ``claims_path``; False (and no claims file) if it failed, with one
-    line that says why (:func:`failure_line`)."""
+    line that says why (:func:`failure_line`), whose kernel log is kept; stopped,
+    neither its claims nor its log are left."""
     import tempfile
 
     import papermill
@@ -344,7 +353,8 @@ def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
                   "claims_path": _path_for(claims_path, nb_dir),
                   "results_dir": None if results is None else str(results.resolve())}
     log = Path(tempfile.mkstemp(prefix=f"devrl-ch{chapter}-", suffix=".log")[1])
-    ok, _RUNNING["claims"] = False, claims_path
+    ok = reported = False
+    _RUNNING.update(claims=claims_path, log=log)
     try:
         with log.open("w") as kernel_messages:
             papermill.execute_notebook(source_notebook(chapter), nb_dir / name,
@@ -354,11 +364,12 @@ def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
         ok = True
     except Exception as error:  # papermill raises many types; report and go on
         print(failure_line(chapter, error, log), file=sys.stderr)
+        reported = True
     finally:
         _RUNNING.clear()  # ended: nothing of this chapter's is left for a stop to end
-        if ok:
+        if not reported:  # the log of a failure is where its line sends the reader
             log.unlink(missing_ok=True)
-        else:  # a failed or stopped chapter's claims are not its verdicts
+        if not ok:  # a failed or stopped chapter's claims are not its verdicts
             claims_path.unlink(missing_ok=True)
     if (nb_dir / name).exists():
         clean_notebook(nb_dir / name)

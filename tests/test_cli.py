@@ -249,7 +249,7 @@ def test_workers_whose_command_is_killed_outright_stop_instead_of_training_on(
 
 def test_the_notebooks_reading_the_most_runs_start_first():
     """Side by side, the longest notebooks start first: at smoke Chapter 4 reads 101
-    runs, Chapter 2 79, Chapter 3 15."""
+    runs, Chapter 2 79, Chapter 3 15 (their notebooks take ≈ 40, 20 and 20 s)."""
     from devrl import pipeline
 
     assert pipeline._most_runs_first([2, 3, 4], "smoke") == [4, 2, 3]
@@ -257,10 +257,11 @@ def test_the_notebooks_reading_the_most_runs_start_first():
 
 
 def test_a_chapter_ended_leaves_nothing_for_a_stop_to_kill_or_remove(tmp_path, monkeypatch):
-    """While a chapter's notebook runs, its process holds the claims file it writes
-    (what a stop removes); once it ended, nothing: a stop of the process while it
-    waits for its next chapter removes no finished chapter's claims. A failed
-    notebook's claims are removed."""
+    """While a chapter's notebook runs, its process holds the claims file and the
+    kernel log it writes (what a stop removes); once it ended, nothing: a stop of
+    the process while it waits for its next chapter removes no finished chapter's
+    claims. A failed notebook's claims are removed and its log kept (its line names
+    it); a stopped one's claims and log are removed."""
     import papermill
 
     from devrl import pipeline
@@ -274,12 +275,63 @@ def test_a_chapter_ended_leaves_nothing_for_a_stop_to_kill_or_remove(tmp_path, m
 
     monkeypatch.setattr(papermill, "execute_notebook", notebook)
     assert pipeline._execute(3, "smoke", tmp_path, tmp_path / "figures", claims, None)
-    assert seen == [{"claims": claims}] and pipeline._RUNNING == {} and claims.exists()
+    assert list(seen[0]) == ["claims", "log"] and seen[0]["claims"] == claims
+    assert pipeline._RUNNING == {} and claims.exists() and not seen[0]["log"].exists()
 
-    def failing(*args, **kwargs):
-        notebook()
-        raise RuntimeError("a cell failed")
+    def ending(error):
+        def run(*args, **kwargs):
+            notebook()
+            raise error
+        return run
 
-    monkeypatch.setattr(papermill, "execute_notebook", failing)
+    monkeypatch.setattr(papermill, "execute_notebook", ending(RuntimeError("a cell failed")))
     assert not pipeline._execute(3, "smoke", tmp_path, tmp_path / "figures", claims, None)
-    assert pipeline._RUNNING == {} and not claims.exists()
+    assert pipeline._RUNNING == {} and not claims.exists() and seen[-1]["log"].exists()
+    seen[-1]["log"].unlink()
+
+    monkeypatch.setattr(papermill, "execute_notebook", ending(KeyboardInterrupt()))
+    with pytest.raises(KeyboardInterrupt):
+        pipeline._execute(3, "smoke", tmp_path, tmp_path / "figures", claims, None)
+    assert pipeline._RUNNING == {} and not claims.exists() and not seen[-1]["log"].exists()
+
+
+def test_a_notebooks_process_ended_kills_its_kernel_and_removes_what_it_wrote(tmp_path,
+                                                                           monkeypatch):
+    """What a stop runs in a notebook's process: its kernel is killed, the claims
+    and the log being written are removed; a kernel gone already is no error."""
+    import subprocess
+
+    from devrl import pipeline
+
+    kernel = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    written = {name: tmp_path / name for name in ("ch3.json", "devrl-ch3.log")}
+    for path in written.values():
+        path.write_text("half")
+    monkeypatch.setattr(pipeline, "_RUNNING", {"kernel": kernel.pid,
+                                               "claims": written["ch3.json"],
+                                               "log": written["devrl-ch3.log"]})
+    pipeline._end_running()
+    assert kernel.wait(timeout=10) == -9
+    assert not any(path.exists() for path in written.values())
+    pipeline._end_running()
+
+
+def test_no_more_notebooks_run_side_by_side_than_the_memory_holds(tmp_path, monkeypatch):
+    """Each notebook's process and kernel need :data:`NOTEBOOK_MEMORY` beside the
+    process's own: with three chapters and three jobs on a machine whose runs may
+    hold 75% of 3.2 GB (2.4 GB: two notebooks of 1.4 GB would not fit), they run
+    one after another; with 8 GB (6 GB), three side by side."""
+    from devrl import executors, pipeline
+
+    ran = []
+    monkeypatch.setattr(pipeline, "_execute_with_comparison",
+                        lambda chapter, **_: ran.append(("alone", chapter)) or True)
+    monkeypatch.setattr(pipeline, "_side_by_side", lambda chapters, workers, *_: (
+        ran.append(("side by side", workers)) or dict.fromkeys(chapters, True)))
+    for total, expected in ((3.2e9, [("alone", 2), ("alone", 3), ("alone", 4)]),
+                            (8e9, [("side by side", 3)])):
+        ran.clear()
+        monkeypatch.setattr(executors, "machine_memory", lambda total=total: total)
+        assert pipeline._execute_chapters([2, 3, 4], 3, "smoke", tmp_path, tmp_path, None) == {
+            2: True, 3: True, 4: True}
+        assert ran == expected
