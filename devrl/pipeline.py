@@ -152,8 +152,8 @@ def _side_by_side(chapters: list[int], workers: int, execute, claims_dir: Path, 
     return {**succeeded, **dict.fromkeys(lost, False)}
 
 
-#: In a notebook's process: the kernel it runs and the claims file it writes, which a
-#: stop kills and removes.
+#: In a notebook's process: the kernel it runs (its ``Popen``), the claims file and
+#: the kernel log it writes, which a stop kills and removes.
 _RUNNING: dict = {}
 
 
@@ -175,15 +175,12 @@ def _notebook_worker(command: int) -> None:
 
 
 def _end_running() -> None:
-    """Kill this process's running kernel and remove the claims it was writing and
-    its kernel's log (a stopped chapter has no failure to read there)."""
-    import signal
-
-    if _RUNNING.get("kernel"):
-        try:
-            os.kill(_RUNNING["kernel"], signal.SIGKILL)
-        except ProcessLookupError:
-            pass
+    """Kill this process's running kernel (unless it has ended: its pid may be
+    another's since) and remove the claims it was writing and its kernel's log (a
+    stopped chapter has no failure to read there)."""
+    kernel = _RUNNING.get("kernel")
+    if kernel is not None and kernel.poll() is None:
+        kernel.kill()
     for written in ("claims", "log"):
         if _RUNNING.get(written):
             Path(_RUNNING[written]).unlink(missing_ok=True)
@@ -329,7 +326,7 @@ def _logged_kernel(log):
         async def start_kernel(self, **kw):
             kw.setdefault("stderr", log)
             started = await super().start_kernel(**kw)
-            _RUNNING["kernel"] = getattr(self.provisioner, "pid", None)  # what a stop kills
+            _RUNNING["kernel"] = getattr(self.provisioner, "process", None)  # what a stop kills
             return started
 
     return LoggedKernelManager
@@ -366,6 +363,8 @@ def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
         print(failure_line(chapter, error, log), file=sys.stderr)
         reported = True
     finally:
+        if not ok and not reported:  # stopped: its kernel may be writing claims still
+            _end_running()
         _RUNNING.clear()  # ended: nothing of this chapter's is left for a stop to end
         if not reported:  # the log of a failure is where its line sends the reader
             log.unlink(missing_ok=True)

@@ -298,7 +298,8 @@ def test_a_chapter_ended_leaves_nothing_for_a_stop_to_kill_or_remove(tmp_path, m
 def test_a_notebooks_process_ended_kills_its_kernel_and_removes_what_it_wrote(tmp_path,
                                                                            monkeypatch):
     """What a stop runs in a notebook's process: its kernel is killed, the claims
-    and the log being written are removed; a kernel gone already is no error."""
+    and the log being written are removed; a kernel ended already is not signalled
+    (its pid may be another process's since)."""
     import subprocess
 
     from devrl import pipeline
@@ -307,12 +308,21 @@ def test_a_notebooks_process_ended_kills_its_kernel_and_removes_what_it_wrote(tm
     written = {name: tmp_path / name for name in ("ch3.json", "devrl-ch3.log")}
     for path in written.values():
         path.write_text("half")
-    monkeypatch.setattr(pipeline, "_RUNNING", {"kernel": kernel.pid,
+    monkeypatch.setattr(pipeline, "_RUNNING", {"kernel": kernel,
                                                "claims": written["ch3.json"],
                                                "log": written["devrl-ch3.log"]})
     pipeline._end_running()
     assert kernel.wait(timeout=10) == -9
     assert not any(path.exists() for path in written.values())
+
+    class Ended:
+        def poll(self):
+            return 0
+
+        def kill(self):
+            raise AssertionError("an ended kernel was signalled")
+
+    monkeypatch.setattr(pipeline, "_RUNNING", {"kernel": Ended()})
     pipeline._end_running()
 
 
