@@ -11,6 +11,7 @@ import functools
 import json
 import os
 import sys
+import time
 from pathlib import Path
 
 from devrl.chapters import CHAPTERS
@@ -30,6 +31,9 @@ QUIET_LOGGERS = ("papermill", "nbclient", "traitlets", "asyncio")
 #: 0.78 GB), beside its process's own: side by side, no more notebooks run than
 #: the machine's memory holds (:func:`devrl.executors.workers_fitting`).
 NOTEBOOK_MEMORY = 1.0e9
+#: Seconds a kernel is given to end once killed, or once its notebook's process is
+#: gone (ipykernel checks its parent every second).
+KERNEL_ORPHAN_WAIT = 2.0
 
 
 def quiet_loggers() -> None:
@@ -62,8 +66,8 @@ def print_status(profile: str | None, chapters: list[int], results: Path | None,
 
 def regenerate(profile: str | None, chapters: list[int], out: Path | None,
                results: Path | None, jobs: int = 1) -> int:
-    """Execute the chapters' notebooks, ``jobs`` at a time (each in a kernel of its
-    own); return the number that failed. A chapter at ``paper`` is also executed at
+    """Execute the chapters' notebooks, up to ``jobs`` at a time as the memory holds
+    (each in a kernel of its own); return the number that failed. A chapter at ``paper`` is also executed at
     ``small`` when the store holds all its small runs (:func:`compare_claims`), for
     the scorecard's comparison."""
     nb_dir = (out or NOTEBOOKS_DIR).resolve()
@@ -117,9 +121,10 @@ def _side_by_side(chapters: list[int], workers: int, execute, claims_dir: Path, 
                   ) -> dict[int, bool]:
     """``execute`` of each chapter in ``workers`` spawned processes, in this order (a
     notebook's kernel does the work; its process waits on it). Stopped (Ctrl-C,
-    SIGTERM), the processes are ended, each with its kernel, removing the claims
-    being written; killed outright, they end so by themselves (:func:`_notebook_worker`).
-    A process that dies fails the chapters it took with it (their claims removed)."""
+    SIGTERM), the processes are ended, each with its kernel, removing the claims and
+    the kernel log being written; killed outright, they end so by themselves
+    (:func:`_notebook_worker`). A process that dies fails the chapters it took with it
+    (their claims removed once their orphaned kernels have ended)."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
@@ -138,11 +143,13 @@ def _side_by_side(chapters: list[int], workers: int, execute, claims_dir: Path, 
                 lost.append(chapter_of[future])
             bar.update()
     except BaseException:
-        terminate_workers(pool)  # each kills its kernel, removes the claims it was writing
+        terminate_workers(pool)  # each kills its kernel, removes what it was writing
         raise
     finally:
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)
+    if lost:  # an orphaned kernel notices within a second, and may write until then
+        time.sleep(KERNEL_ORPHAN_WAIT)
     for chapter in lost:  # one of them was half-written (a notebook writes them as it goes)
         for path in (claims_dir / f"ch{chapter}.json", *claims_dir.glob(f"*/ch{chapter}.json")):
             path.unlink(missing_ok=True)
@@ -160,30 +167,51 @@ _RUNNING: dict = {}
 def _notebook_worker(command: int) -> None:
     """A notebook's process: it leaves Ctrl-C to the ``command`` (which ends it);
     ended (SIGTERM) or orphaned (the command killed outright), it kills its kernel
-    and removes the claims being written before it exits; its lines reach the
-    terminal as they are printed; papermill's loggers are as quiet as the command's."""
+    and removes the claims and the kernel log being written before it exits; its
+    lines reach the terminal as they are printed; papermill's loggers are as quiet
+    as the command's."""
     import signal
 
     from devrl import progress
 
     progress.watch_parent(command, before_exit=_end_running)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, lambda *_: (_end_running(), os._exit(1)))
+    signal.signal(signal.SIGTERM, _end_and_exit)
     if hasattr(sys.stdout, "reconfigure"):
         sys.stdout.reconfigure(line_buffering=True)
     quiet_loggers()
 
 
+def _end_and_exit(*_) -> None:
+    """A notebook's process on SIGTERM: :func:`_end_running`, then exit whatever it raised."""
+    try:
+        _end_running()
+    finally:
+        os._exit(1)
+
+
 def _end_running() -> None:
-    """Kill this process's running kernel (unless it has ended: its pid may be
-    another's since) and remove the claims it was writing and its kernel's log (a
-    stopped chapter has no failure to read there)."""
-    kernel = _RUNNING.get("kernel")
+    """Kill this process's running kernel and wait (briefly) until it is gone, then
+    remove the claims it was writing, their temporary copy, and its kernel's log (a
+    stopped chapter has no failure to read there). A kernel ended already is not
+    signalled: its pid may be another process's since."""
+    import subprocess
+
+    from devrl.files import TMP_PREFIX
+
+    running = dict(_RUNNING)  # the chapter's own thread may clear it meanwhile
+    kernel, claims, log = (running.get(key) for key in ("kernel", "claims", "log"))
     if kernel is not None and kernel.poll() is None:
         kernel.kill()
-    for written in ("claims", "log"):
-        if _RUNNING.get(written):
-            Path(_RUNNING[written]).unlink(missing_ok=True)
+        try:
+            kernel.wait(timeout=KERNEL_ORPHAN_WAIT)
+        except subprocess.TimeoutExpired:
+            pass
+    if claims is not None:
+        for path in (claims, *claims.parent.glob(f"{TMP_PREFIX}*-{claims.name}")):
+            path.unlink(missing_ok=True)
+    if log is not None:
+        log.unlink(missing_ok=True)
 
 
 def _most_runs_first(chapters: list[int], profile: str | None) -> list[int]:
@@ -325,9 +353,10 @@ def _logged_kernel(log):
     class LoggedKernelManager(AsyncKernelManager):
         async def start_kernel(self, **kw):
             kw.setdefault("stderr", log)
-            started = await super().start_kernel(**kw)
-            _RUNNING["kernel"] = getattr(self.provisioner, "process", None)  # what a stop kills
-            return started
+            try:
+                return await super().start_kernel(**kw)
+            finally:  # also a kernel started whose start then failed
+                _RUNNING["kernel"] = getattr(self.provisioner, "process", None)  # a stop kills it
 
     return LoggedKernelManager
 
@@ -358,6 +387,7 @@ def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
                                        parameters=parameters, cwd=str(nb_dir),
                                        progress_bar=False,
                                        kernel_manager_class=_logged_kernel(kernel_messages))
+        _RUNNING.pop("claims")  # finished: a stop may no longer remove them
         ok = True
     except Exception as error:  # papermill raises many types; report and go on
         print(failure_line(chapter, error, log), file=sys.stderr)
@@ -365,11 +395,11 @@ def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
     finally:
         if not ok and not reported:  # stopped: its kernel may be writing claims still
             _end_running()
-        _RUNNING.clear()  # ended: nothing of this chapter's is left for a stop to end
         if not reported:  # the log of a failure is where its line sends the reader
             log.unlink(missing_ok=True)
         if not ok:  # a failed or stopped chapter's claims are not its verdicts
             claims_path.unlink(missing_ok=True)
+        _RUNNING.clear()  # ended: nothing of this chapter's is left for a stop to end
     if (nb_dir / name).exists():
         clean_notebook(nb_dir / name)
     return ok

@@ -45,9 +45,11 @@ def _exit_when_orphaned(parent: int, before_exit) -> None:
     # waiting for a task would not notice, it holds both ends of the task pipe
     while os.getppid() == parent:
         time.sleep(WATCH_EVERY)
-    if before_exit is not None:
-        before_exit()
-    os._exit(1)  # the last checkpoint is what a rerun resumes from
+    try:
+        if before_exit is not None:
+            before_exit()
+    finally:
+        os._exit(1)  # the last checkpoint is what a rerun resumes from
 
 
 def _report(agent_steps: int) -> None:

@@ -236,15 +236,22 @@ def test_a_regeneration_stopped_while_its_notebooks_run_side_by_side_leaves_no_p
     chapters' notebooks run side by side, a process and a kernel each: after SIGTERM
     the command's two lines and exit 143; after either, within seconds, none of its
     processes left (found by a marker their environments inherit) and no claims file
-    of the unfinished chapters (their notebooks write them figure by figure)."""
+    of the unfinished chapters (their notebooks write them figure by figure), nor
+    any kernel log."""
     import signal
     import time
 
+    from devrl.executors import machine_memory, workers_fitting
+    from devrl.pipeline import NOTEBOOK_MEMORY
+
     if not os.path.isdir("/proc"):
         pytest.skip("finding a command's processes reads /proc")
+    if workers_fitting(2, machine_memory(), NOTEBOOK_MEMORY) < 2:
+        pytest.skip("this machine's memory holds one notebook at a time")
     marker = f"DEVRL_TEST_MARK={tmp_path}"
+    (tmp_path / "tmp").mkdir()
     env = {**os.environ, "DEVRL_RESULTS": str(smoke_root / "results"), "TQDM_DISABLE": "1",
-           "DEVRL_TEST_MARK": str(tmp_path)}
+           "DEVRL_TEST_MARK": str(tmp_path), "TMPDIR": str(tmp_path / "tmp")}
     for name in ("DEVRL_PROFILE", "DEVRL_EXECUTOR", "DEVRL_JOBS"):  # the command's defaults
         env.pop(name, None)
     process = subprocess.Popen([sys.executable, "-m", "devrl", "regenerate", "--profile", "smoke",
@@ -268,6 +275,7 @@ def test_a_regeneration_stopped_while_its_notebooks_run_side_by_side_leaves_no_p
             assert lines[0] == "error: stopped (SIGTERM)" and "every stored run is kept" in lines[1]
         assert not outliving(marker, 20)  # a process notices its parent is gone within a second
         assert not list(claims.glob("**/ch*.json"))
+        assert not list((tmp_path / "tmp").glob("devrl-ch*.log"))
     finally:
         kill(marked(marker))  # a failed test leaves nothing running
         process.kill()

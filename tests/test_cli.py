@@ -261,11 +261,15 @@ def test_a_chapter_ended_leaves_nothing_for_a_stop_to_kill_or_remove(tmp_path, m
     kernel log it writes (what a stop removes); once it ended, nothing: a stop of
     the process while it waits for its next chapter removes no finished chapter's
     claims. A failed notebook's claims are removed and its log kept (its line names
-    it); a stopped one's claims and log are removed."""
+    it); a stopped one's kernel is killed while its claims are still there (it may
+    be writing them), then its claims and log are removed."""
+    import tempfile
+
     import papermill
 
     from devrl import pipeline
 
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # where the kernel logs go
     claims = tmp_path / "claims" / "ch3.json"
     seen = []
 
@@ -289,23 +293,40 @@ def test_a_chapter_ended_leaves_nothing_for_a_stop_to_kill_or_remove(tmp_path, m
     assert pipeline._RUNNING == {} and not claims.exists() and seen[-1]["log"].exists()
     seen[-1]["log"].unlink()
 
-    monkeypatch.setattr(papermill, "execute_notebook", ending(KeyboardInterrupt()))
+    class Kernel:
+        def poll(self):
+            return None
+
+        def kill(self):
+            killed.append(claims.exists())
+
+        def wait(self, timeout):
+            return -9
+
+    def stopped(*args, **kwargs):
+        pipeline._RUNNING["kernel"] = Kernel()
+        ending(KeyboardInterrupt())()
+
+    killed = []
+    monkeypatch.setattr(papermill, "execute_notebook", stopped)
     with pytest.raises(KeyboardInterrupt):
         pipeline._execute(3, "smoke", tmp_path, tmp_path / "figures", claims, None)
-    assert pipeline._RUNNING == {} and not claims.exists() and not seen[-1]["log"].exists()
+    assert killed == [True] and pipeline._RUNNING == {} and not claims.exists()
+    assert not list(tmp_path.glob("devrl-ch3-*.log"))
 
 
 def test_a_notebooks_process_ended_kills_its_kernel_and_removes_what_it_wrote(tmp_path,
                                                                            monkeypatch):
     """What a stop runs in a notebook's process: its kernel is killed, the claims
-    and the log being written are removed; a kernel ended already is not signalled
+    (with their temporary copy) and the log being written are removed; a kernel ended already is not signalled
     (its pid may be another process's since)."""
     import subprocess
 
     from devrl import pipeline
 
     kernel = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
-    written = {name: tmp_path / name for name in ("ch3.json", "devrl-ch3.log")}
+    written = {name: tmp_path / name for name in ("ch3.json", ".tmp-0f-ch3.json",
+                                                  "devrl-ch3.log")}
     for path in written.values():
         path.write_text("half")
     monkeypatch.setattr(pipeline, "_RUNNING", {"kernel": kernel,
@@ -327,8 +348,8 @@ def test_a_notebooks_process_ended_kills_its_kernel_and_removes_what_it_wrote(tm
 
 
 def test_no_more_notebooks_run_side_by_side_than_the_memory_holds(tmp_path, monkeypatch):
-    """Each notebook's process and kernel need :data:`NOTEBOOK_MEMORY` beside the
-    process's own: with three chapters and three jobs on a machine whose runs may
+    """Each notebook needs its kernel's :data:`NOTEBOOK_MEMORY` beside its process's
+    ``WORKER_MEMORY``: with three chapters and three jobs on a machine whose runs may
     hold 75% of 3.2 GB (2.4 GB: two notebooks of 1.4 GB would not fit), they run
     one after another; with 8 GB (6 GB), three side by side."""
     from devrl import executors, pipeline
