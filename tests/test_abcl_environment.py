@@ -69,6 +69,8 @@ def test_success_is_terminal_and_timeout_truncates():
     assert (reward, terminated, truncated) == (-1.0, False, True)
 
 
+# Reacher-v5's observations are unbounded (its joint velocities among them), as gymnasium declares
+@pytest.mark.filterwarnings("ignore:.*A Box observation space m..imum value is .*infinity")
 def test_gym_face_passes_the_checker_and_epsilon_is_an_option():
     check_env(ReacherAccuracyEnv(), skip_render_check=True)
     env = ReacherAccuracyEnv()

@@ -84,7 +84,7 @@ def test_agent_inputs_scale_as_the_original_code():
 
 
 def test_gym_env_passes_checker_and_is_registered():
-    check_env(ClicEnv("Eh", goal=2))
+    check_env(ClicEnv("Eh", goal=2), skip_render_check=True)  # it has no render modes
     env = gym.make("devrl/Clic-v0", layout="E3")
     assert env.spec.max_episode_steps == 200
     with pytest.raises(ValueError, match="actor='alice'"):

@@ -96,7 +96,7 @@ def test_tutor_gaze_over_a_scripted_episode(retarget, after_switch):
 
 def test_env_counts_and_rewards_with_a_task_switch():
     env = GazeEnv("MATCHING", second_task="OPPOSITE", switch_step=14)
-    check_env(GazeEnv())
+    check_env(GazeEnv(), skip_render_check=True)  # it has no render modes
     env.reset(seed=0)
     script = [LOOK_RED_SOURCE, NORTH, NORTH, EAST, EAST, LOOK_RED_SOURCE, PICK]
     script += [LOOK_RED_BOX] + [WEST] * 4 + [LOOK_RED_BOX, PUT]  # 14 steps: red into red box
