@@ -366,3 +366,25 @@ def test_no_more_notebooks_run_side_by_side_than_the_memory_holds(tmp_path, monk
         assert pipeline._execute_chapters([2, 3, 4], 3, "smoke", tmp_path, tmp_path, None) == {
             2: True, 3: True, 4: True}
         assert ran == expected
+
+
+def test_side_by_side_a_failed_notebook_fails_and_a_dead_process_loses_its_chapter(
+        tmp_path, monkeypatch, capsys):
+    """In the notebooks' processes: a chapter whose notebook fails is counted failed
+    (its own claims are its notebook's to remove); one whose process dies is
+    failed too, with one line, and the claims it was writing are removed; the
+    chapters finished before it keep theirs."""
+    import functools
+
+    import fake_chapters
+    from tqdm import tqdm
+
+    from devrl import pipeline
+
+    monkeypatch.setattr(pipeline, "KERNEL_ORPHAN_WAIT", 0.0)  # no kernel to wait for here
+    execute = functools.partial(fake_chapters.execute, claims_dir=str(tmp_path))
+    with tqdm(disable=True) as bar:  # one process: the chapters run in this order
+        assert pipeline._side_by_side([2, 3, 4], 1, execute, tmp_path, bar) == {
+            2: True, 3: False, 4: False}
+    assert sorted(path.name for path in tmp_path.glob("ch*.json")) == ["ch2.json", "ch3.json"]
+    assert capsys.readouterr().err == "chapters 4: not executed (a notebook's process died)\n"
