@@ -67,9 +67,9 @@ def print_status(profile: str | None, chapters: list[int], results: Path | None,
 def regenerate(profile: str | None, chapters: list[int], out: Path | None,
                results: Path | None, jobs: int = 1) -> int:
     """Execute the chapters' notebooks, up to ``jobs`` at a time as the memory holds
-    (each in a kernel of its own); return the number that failed. A chapter at ``paper`` is also executed at
-    ``small`` when the store holds all its small runs (:func:`compare_claims`), for
-    the scorecard's comparison."""
+    (each in a kernel of its own); return the number that failed. A chapter at
+    ``paper`` is also executed at ``small`` when the store holds all its small runs
+    (:func:`compare_claims`), for the scorecard's comparison."""
     nb_dir = (out or NOTEBOOKS_DIR).resolve()
     root = (out or REPO_ROOT).resolve()
     claims_dir = root / "claims"
