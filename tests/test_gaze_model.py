@@ -79,3 +79,14 @@ def test_reward_free_model_predicts_no_reward(space):
 def test_model_input_is_features_then_one_hot_action():
     x = model_input(initial_state(), NORTH)
     assert len(x) == 24 and x[14 + NORTH] == 1 and x[14:].sum() == 1
+
+
+def test_a_rebuilds_moved_rows_are_those_whose_leaf_distribution_changed():
+    """Rows 0, 1, 2 went from leaves 0, 0, 1 to leaves 1, 0, 0: row 0 from (1, 0)
+    to (½, ½), row 1 stays at (1, 0), row 2 from (0, 1) to (1, 0)."""
+    from devrl.gaze.model import _moved
+
+    rows, change = _moved(np.array([0, 0, 1]), np.array([[1.0, 0.0], [0.0, 1.0]]),
+                          np.array([1, 0, 0]), np.array([[1.0, 0.0], [0.5, 0.5]]))
+    np.testing.assert_array_equal(rows, [0, 2])
+    np.testing.assert_array_equal(change, [[-0.5, 0.5], [1.0, -1.0]])

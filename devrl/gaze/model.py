@@ -89,13 +89,12 @@ class Forest:
             tree = self.trees[k]
             leaf = tree.leaf_of(x)
             before, rebuild = tree.distribution(leaf), tree.rebuilds_at(leaf, label)
-            old = self._contribution(k) if rebuild else None
+            old = (self.leaves[k], tree.distributions()) if rebuild else None
             result = tree.add_at(x, label, leaf, rebuild)
             if result == "rebuilt":
                 self.leaves[k] = tree.leaves_of(self.table_inputs)
-                delta = (self._contribution(k) - old) / len(self.trees)
-                rows = np.flatnonzero(delta.any(1))
-                self.table[rows] += delta[rows]
+                rows, delta = _moved(*old, self.leaves[k], tree.distributions())
+                self.table[rows] += delta / len(self.trees)
                 changed.append(rows)
             elif not np.array_equal(after := tree.distribution(result), before):
                 rows = np.flatnonzero(self.leaves[k] == result)
@@ -103,9 +102,20 @@ class Forest:
                 changed.append(rows)
         return np.unique(np.concatenate(changed)) if changed else np.zeros(0, dtype=np.int64)
 
-    def _contribution(self, k: int) -> np.ndarray:
-        """Tree k's distribution for every table row."""
-        return self.trees[k].distributions()[self.leaves[k]]
+
+def _moved(old_leaves, old_table, new_leaves, new_table):
+    """The table rows whose distribution a tree's rebuild changed, and by how much
+    (new − old), from the rows' leaves before and after and the leaves'
+    distributions: each pair of (old leaf, new leaf) is computed once, the rows
+    taking their pair's change (the same numbers as row by row)."""
+    pair = old_leaves * len(new_table) + new_leaves
+    present = np.flatnonzero(np.bincount(pair, minlength=len(old_table) * len(new_table)))
+    change = new_table[present % len(new_table)] - old_table[present // len(new_table)]
+    moving = change.any(1)
+    index = np.full(len(old_table) * len(new_table), -1)
+    index[present[moving]] = np.arange(int(moving.sum()))
+    rows = np.flatnonzero(index[pair] >= 0)
+    return rows, change[moving][index[pair[rows]]]
 
 
 class FactoredModel:

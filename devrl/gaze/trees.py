@@ -130,18 +130,21 @@ class Tree:
         return self.leaf[node]
 
     def leaves_of(self, inputs: np.ndarray) -> np.ndarray:
-        """Leaf index of every row of ``inputs`` (vectorised descent)."""
-        feature, value, kind = (np.array(c) for c in (self.feature, self.value, self.kind))
-        left, right, leaf = (np.array(c) for c in (self.left, self.right, self.leaf))
-        node = np.zeros(len(inputs), dtype=np.int64)
-        while True:
-            inner = np.flatnonzero(leaf[node] < 0)
-            if not len(inner):
-                return leaf[node]
-            n = node[inner]
-            column = inputs[inner, feature[n]]
-            goes = np.where(kind[n] == LE, column <= value[n], column == value[n])
-            node[inner] = np.where(goes, left[n], right[n])
+        """Leaf index of every row of ``inputs``: the rows are split node by node,
+        each node's test one array operation over the rows that reach it (a tree
+        has tens of nodes, a table tens of thousands of rows)."""
+        columns = np.asarray(inputs).T
+        leaves = np.empty(columns.shape[1], dtype=np.int64)
+        reaching = [(0, np.arange(columns.shape[1]))]
+        while reaching:
+            node, rows = reaching.pop()
+            if self.leaf[node] >= 0:
+                leaves[rows] = self.leaf[node]
+                continue
+            column, value = columns[self.feature[node]][rows], self.value[node]
+            goes = column <= value if self.kind[node] == LE else column == value
+            reaching += [(self.right[node], rows[~goes]), (self.left[node], rows[goes])]
+        return leaves
 
     def distribution(self, leaf: int) -> np.ndarray:
         counts = self.counts[leaf]
