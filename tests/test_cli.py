@@ -318,8 +318,8 @@ def test_a_chapter_ended_leaves_nothing_for_a_stop_to_kill_or_remove(tmp_path, m
 def test_a_notebooks_process_ended_kills_its_kernel_and_removes_what_it_wrote(tmp_path,
                                                                            monkeypatch):
     """What a stop runs in a notebook's process: its kernel is killed, the claims
-    (with their temporary copy) and the log being written are removed; a kernel ended already is not signalled
-    (its pid may be another process's since)."""
+    (with their temporary copy) and the log being written are removed; a kernel
+    ended already is not signalled (its pid may be another process's since)."""
     import subprocess
 
     from devrl import pipeline
