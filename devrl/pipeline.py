@@ -150,10 +150,10 @@ def _side_by_side(chapters: list[int], workers: int, execute, claims_dir: Path, 
             pool.shutdown(wait=True, cancel_futures=True)
     if lost:  # an orphaned kernel notices within a second, and may write until then
         time.sleep(KERNEL_ORPHAN_WAIT)
-    for chapter in lost:  # one of them was half-written (a notebook writes them as it goes)
-        for path in (claims_dir / f"ch{chapter}.json", *claims_dir.glob(f"*/ch{chapter}.json")):
-            path.unlink(missing_ok=True)
-    if lost:
+        for chapter in lost:  # one was half-written (a notebook writes them as it goes)
+            for path in (claims_dir / f"ch{chapter}.json",
+                         *claims_dir.glob(f"*/ch{chapter}.json")):
+                path.unlink(missing_ok=True)
         print(f"chapters {', '.join(map(str, sorted(lost)))}: not executed (a notebook's "
               f"process died)", file=sys.stderr)
     return {**succeeded, **dict.fromkeys(lost, False)}
