@@ -187,21 +187,21 @@ def _on_sigterm_stop():
 
 
 def _stopped(error: BaseException, args) -> int:
-    """A run that stopped on a fault: one line for what failed, one for what is kept
-    and how to continue; the traceback in a log file whose path is printed."""
+    """A run that stopped: one line for what stopped it, one for what is kept and how
+    to continue. A fault's traceback goes to a log file whose path is printed; a stop
+    asked for (Ctrl-C, SIGTERM) has no fault to show, so it leaves no file behind."""
     import tempfile
     import traceback
 
+    if isinstance(error, KeyboardInterrupt):
+        print(f"error: stopped ({'SIGTERM' if _terminated else 'Ctrl-C'})", file=sys.stderr)
+        print(_kept(args), file=sys.stderr)
+        return 143 if _terminated else 130  # the shells' codes: 128 + the signal's number
     log = Path(tempfile.mkstemp(prefix="devrl-", suffix=".log")[1])
     log.write_text("".join(traceback.format_exception(error)))
-    if isinstance(error, KeyboardInterrupt):
-        what = "stopped (SIGTERM)" if _terminated else "stopped (Ctrl-C)"
-    else:
-        what = f"{type(error).__name__}: {str(error).splitlines()[0] if str(error) else ''}"
-    print(f"error: {what}", file=sys.stderr)
+    first = str(error).splitlines()[0] if str(error) else ""
+    print(f"error: {type(error).__name__}: {first}", file=sys.stderr)
     print(f"{_kept(args)} Traceback: {log}", file=sys.stderr)
-    if isinstance(error, KeyboardInterrupt):  # the shells' codes: 128 + the signal's number
-        return 143 if _terminated else 130
     return 1
 
 

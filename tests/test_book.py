@@ -237,7 +237,7 @@ def test_a_regeneration_stopped_while_its_notebooks_run_side_by_side_leaves_no_p
     the command's two lines and exit 143; after either, within seconds, none of its
     processes left (found by a marker their environments inherit) and no claims file
     of the unfinished chapters (their notebooks write them figure by figure), nor
-    any kernel log."""
+    any log (a kernel's or the command's)."""
     import signal
     import time
 
@@ -275,7 +275,7 @@ def test_a_regeneration_stopped_while_its_notebooks_run_side_by_side_leaves_no_p
             assert lines[0] == "error: stopped (SIGTERM)" and "every stored run is kept" in lines[1]
         assert not outliving(marker, 20)  # a process notices its parent is gone within a second
         assert not list(claims.glob("**/ch*.json"))
-        assert not list((tmp_path / "tmp").glob("devrl-ch*.log"))
+        assert not list((tmp_path / "tmp").glob("devrl-*.log"))  # neither a kernel's nor its own
     finally:
         kill(marked(marker))  # a failed test leaves nothing running
         process.kill()

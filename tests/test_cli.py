@@ -34,10 +34,13 @@ def test_bad_profile_from_environment_exits_non_zero(tmp_path, monkeypatch):
 
 def test_failing_notebook_exits_non_zero_in_two_lines_and_leaves_no_claims(tmp_path, monkeypatch,
                                                                           capsys):
+    import tempfile
+
     import nbformat
 
     from devrl import cli, pipeline
 
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # the kept log, kept there
     notebooks = tmp_path / "notebooks"
     notebooks.mkdir()
     notebook = nbformat.v4.new_notebook()
@@ -106,7 +109,11 @@ def test_a_fault_during_a_run_ends_in_two_lines_and_a_log(tmp_path, monkeypatch,
     """A failure the command cannot recover from (here the store's disk failing
     while the status is read) ends in one line saying what failed and one saying
     what is kept and how to continue, with the traceback in a log file: exit 1."""
+    import tempfile
+
     from devrl import cli
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # the log, written there
 
     def full_disk(*args, **kwargs):
         raise OSError(28, "No space left on device")
@@ -119,7 +126,7 @@ def test_a_fault_during_a_run_ends_in_two_lines_and_a_log(tmp_path, monkeypatch,
     assert "chapter 2: 0 runs stored" in err[1] and "every stored run is kept" in err[1]
     assert "`python -m devrl regenerate --profile smoke --chapter 2" in err[1]
     log = err[1].rsplit("Traceback: ", 1)[1]
-    assert "No space left on device" in open(log).read()
+    assert log.startswith(str(tmp_path)) and "No space left on device" in open(log).read()
 
 
 def _default_sigint():
@@ -132,7 +139,8 @@ def _default_sigint():
 
 def test_ctrl_c_during_a_notebook_ends_in_two_lines_and_exit_130(tmp_path):
     """Ctrl-C while a chapter's notebook runs: the command's two lines (what
-    stopped, what is kept), no kernel traceback on the terminal, exit 130."""
+    stopped, what is kept), no kernel traceback on the terminal nor log of the
+    command's (a stop is no fault), exit 130."""
     import os
     import signal
     import time
@@ -165,7 +173,7 @@ def test_ctrl_c_during_a_notebook_ends_in_two_lines_and_exit_130(tmp_path):
     lines = err.strip().splitlines()
     assert process.returncode == 130, err
     assert lines[0] == "error: stopped (Ctrl-C)" and len(lines) == 2, err
-    assert "every stored run is kept" in lines[1]
+    assert "every stored run is kept" in lines[1] and "Traceback" not in lines[1]
 
 
 def test_a_result_store_that_cannot_be_written_is_refused_before_any_compute(tmp_path):
