@@ -51,21 +51,33 @@ class Checkpointer:
             saved = {"device": _device_type(batch), "state": batch.state_dict()}
             atomic_write(self.path, lambda handle: torch.save(saved, handle))
             self.last = time.monotonic()
-            spent = json.dumps({"elapsed_s": self.before + self.last - self.began}).encode()
+            spent = json.dumps({"elapsed_s": self.before + self.last - self.began,
+                                "agent_steps": batch.done_steps * batch.R}).encode()
             atomic_write(elapsed_path(self.path), lambda handle: handle.write(spent))
 
 
 def elapsed_path(path: Path) -> Path:
-    """Where a checkpoint keeps the compute time its batch had spent when it was
-    saved (beside it, small, so that it is read without loading the checkpoint)."""
+    """Where a checkpoint keeps the compute time its batch had spent and the
+    agent-steps it had trained when it was saved (beside it, small, so that they
+    are read without loading the checkpoint)."""
     return Path(path).with_suffix(".elapsed.json")
+
+
+def _saved_progress(path: Path | None) -> dict:
+    if path is None or not Path(path).exists() or not elapsed_path(path).exists():
+        return {}
+    return json.loads(elapsed_path(path).read_text())
 
 
 def elapsed_before(path: Path | None) -> float:
     """Seconds a batch had computed up to its checkpoint at ``path`` (0 without one)."""
-    if path is None or not Path(path).exists() or not elapsed_path(path).exists():
-        return 0.0
-    return float(json.loads(elapsed_path(path).read_text())["elapsed_s"])
+    return float(_saved_progress(path).get("elapsed_s", 0.0))
+
+
+def trained_before(path: Path | None) -> int:
+    """Agent-steps (steps × runs) a batch had trained up to its checkpoint at
+    ``path``: 0 without one, or for one saved before the count was kept."""
+    return int(_saved_progress(path).get("agent_steps", 0))
 
 
 def _device_type(batch) -> str:

@@ -277,6 +277,16 @@ def _agent_steps(tasks: list[BatchTask]) -> int | None:
     return None if None in steps else sum(steps)
 
 
+def _trained_before(tasks: list[BatchTask]) -> int:
+    """The agent-steps the checkpoints of ``tasks`` hold, which their batches resume from."""
+    kept = [task.checkpoint for task in tasks if task.checkpoint is not None]
+    if not any(path.exists() for path in kept):
+        return 0
+    from devrl.checkpoint import trained_before  # torch: only where checkpoints are kept
+
+    return sum(trained_before(path) for path in kept)
+
+
 #: Seconds between two reads of the workers' shared count by the executor's bar.
 BAR_EVERY = 1.0
 
@@ -297,15 +307,17 @@ class ProcessExecutor:
     with :class:`BatchFailed`; Ctrl-C (or SIGTERM, which the command line turns
     into it) stops the workers too, and what came back is stored; a worker whose
     executor died outright exits by itself (:func:`devrl.progress.share`). One
-    bar shows the agent-steps every worker has trained, live (:mod:`devrl.progress`);
-    ``trained`` holds their count after a run."""
+    bar shows the agent-steps every worker has trained, live (:mod:`devrl.progress`),
+    from those the batches' checkpoints already hold (``resumed``), so that a
+    resumed run's bar tells its remaining time; ``trained`` holds the workers'
+    own count after a run."""
 
     name = "processes"
 
     def __init__(self, jobs: int | None = None, total_memory: float | None = None):
         self.jobs = resolve_jobs(jobs)
         self.total_memory = total_memory if total_memory is not None else machine_memory()
-        self.trained = 0
+        self.trained = self.resumed = 0
 
     def plan(self, tasks: list[BatchTask]) -> tuple[int, list[BatchTask]]:
         """The workers and the batches to hand them: no more workers than the
@@ -326,6 +338,7 @@ class ProcessExecutor:
         workers, tasks = self.plan(list(tasks))
         if not tasks:
             return
+        self.resumed = _trained_before(tasks)
         context = multiprocessing.get_context("spawn")
         trained = context.Value("q", 0)
         pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=context,
@@ -335,11 +348,11 @@ class ProcessExecutor:
                    for task in tasks}
         pending, finished = set(futures), False
         try:
-            with tqdm(total=_agent_steps(tasks), unit="agent-step", unit_scale=True,
-                      desc=f"{self.name} ×{min(workers, len(tasks))}") as bar:
+            with tqdm(total=_agent_steps(tasks), initial=self.resumed, unit="agent-step",
+                      unit_scale=True, desc=f"{self.name} ×{min(workers, len(tasks))}") as bar:
                 while pending:
                     done, pending = wait(pending, timeout=BAR_EVERY, return_when=FIRST_COMPLETED)
-                    bar.update(trained.value - bar.n)
+                    bar.update(self.resumed + trained.value - bar.n)
                     for future in done:
                         yield Finished(futures[future], *self._result(future, futures[future]))
             finished = True

@@ -56,3 +56,13 @@ def counts_steps(pairs, device):
     for _ in progress.steps(0, 40, len(pairs), "toy"):
         pass
     return toy(pairs, device)
+
+
+def counts_steps_from_checkpoint(pairs, device, checkpoint):
+    """:func:`counts_steps` from the step its checkpoint's saved agent-steps reach."""
+    from devrl import progress
+    from devrl.checkpoint import trained_before
+
+    for _ in progress.steps(trained_before(checkpoint) // len(pairs), 40, len(pairs), "toy"):
+        pass
+    return toy(pairs, device)

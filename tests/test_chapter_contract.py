@@ -14,7 +14,7 @@ import pytest
 
 from devrl import runner
 from devrl.chapters import CHAPTERS, Experiment, chapter, experiments
-from devrl.checkpoint import Checkpointer
+from devrl.checkpoint import Checkpointer, trained_before
 from devrl.device import one_thread
 from devrl.profiles import PROFILES
 from devrl.provenance import REPO_ROOT
@@ -139,8 +139,9 @@ class Killed(Exception):
                                      if c.experiment.CHECKPOINTED])
 def test_a_killed_batch_resumes_from_its_checkpoint_bit_for_bit(package, batched, tmp_path,
                                                                 monkeypatch):
-    """Saving after every log and killed at its second save, then run again from
-    the checkpoint: the numbers of the batch that was never interrupted."""
+    """Saving after every log and killed at its second save (which says how many
+    agent-steps it holds), then run again from the checkpoint: the numbers of the
+    batch that was never interrupted."""
     saves = []
 
     class SavingThenKilled(Checkpointer):
@@ -149,7 +150,7 @@ def test_a_killed_batch_resumes_from_its_checkpoint_bit_for_bit(package, batched
 
         def save_if_due(self, batch):
             super().save_if_due(batch)
-            saves.append(1)
+            saves.append(batch.done_steps * batch.R)
             if len(saves) == 2:
                 raise Killed
 
@@ -160,7 +161,7 @@ def test_a_killed_batch_resumes_from_its_checkpoint_bit_for_bit(package, batched
             patch.setattr(runner, "Checkpointer", SavingThenKilled)
             with pytest.raises(Killed):
                 train(specs, None, path)
-        assert path.exists()
+        assert path.exists() and trained_before(path) == saves[-1] > saves[0] > 0
         _assert_equal(train(specs, None, path), batched[package], specs)
 
 

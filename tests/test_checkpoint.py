@@ -6,12 +6,14 @@ from devrl.runner import Batch
 
 
 class Counter(Batch):
-    """A toy batch: ``count`` is its state, ``device`` and ``label`` are rebuilt."""
+    """A toy batch of one run: ``count`` is its state, ``device`` and ``label`` are
+    rebuilt."""
 
     SAVED = ("count",)
 
     def __init__(self, label="fresh"):
         self.device, self.label, self.count = torch.device("cpu"), label, 0
+        self.R, self.done_steps = 1, 0
 
 
 def test_resume_restores_the_saved_state_and_nothing_else(tmp_path):

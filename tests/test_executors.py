@@ -144,6 +144,27 @@ def test_the_workers_report_every_agent_step_they_train_to_the_executors_bar_and
     assert "toy" not in capfd.readouterr().err  # the workers' loops draw no bar of their own
 
 
+def test_a_resumed_runs_bar_starts_from_the_agent_steps_its_checkpoints_hold(
+        tmp_path, monkeypatch, capfd):
+    """One batch of 3 runs × 40 steps whose checkpoint holds 30 steps of each: the
+    bar starts at 90 and ends at 120 of 120; the workers trained 30."""
+    from devrl.checkpoint import elapsed_path
+    monkeypatch.delenv("TQDM_DISABLE", raising=False)
+    config = {"root_seed": 1, "steps": 40}
+    store = ResultStore(tmp_path)
+    checkpoint = store.checkpoint_path("toy", "smoke", [(config, run) for run in range(3)], 1)
+    checkpoint.parent.mkdir(parents=True)
+    checkpoint.write_text("progress")
+    elapsed_path(checkpoint).write_text('{"elapsed_s": 10.0, "agent_steps": 90}')
+    executor = ProcessExecutor(1)
+    store.get_or_compute_many("toy", "smoke", [config], range(3),
+                              ray_tasks.counts_steps_from_checkpoint, 1, executor=executor,
+                              checkpoints=True)
+    assert (executor.resumed, executor.trained) == (90, 30)
+    bar = capfd.readouterr().err
+    assert "| 90.0/120 [" in bar and "| 120/120 [" in bar
+
+
 @pytest.fixture(scope="module")
 def chapter_3_here(tmp_path_factory):
     """Every missing run of Chapter 3 at smoke (the sensitivity runs and the watched

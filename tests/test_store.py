@@ -204,22 +204,25 @@ def test_a_resumed_batchs_record_carries_the_compute_time_of_every_process(tmp_p
 
 def test_a_checkpointer_saves_the_time_spent_and_adds_it_on_resume(tmp_path, monkeypatch):
     """Saved after 30 s of a first process and 20 s of a second resuming it: the
-    time file says 30, then 50."""
+    time file says 30, then 50; and the agent-steps trained, 5 then 8 steps of 3
+    runs (a file from before the count was kept says none)."""
     import torch
 
     import devrl.checkpoint as checkpoint
     from devrl.runner import Batch
 
     class Toy(Batch):
-        def __init__(self):
-            self.device = torch.device("cpu")
+        def __init__(self, done_steps):
+            self.device, self.R, self.done_steps = torch.device("cpu"), 3, done_steps
     clock = iter([0.0, 30.0, 30.0, 100.0, 120.0, 120.0])  # start, due?, saved; twice
     monkeypatch.setattr(checkpoint.time, "monotonic", lambda: next(clock))
     path = tmp_path / "c.pt"
-    checkpoint.Checkpointer(path, every=0.0).save_if_due(Toy())  # started at 0, saved at 30
-    assert checkpoint.elapsed_before(path) == 30.0
-    checkpoint.Checkpointer(path, every=0.0).save_if_due(Toy())  # resumed at 100, saved at 120
-    assert checkpoint.elapsed_before(path) == 50.0
+    checkpoint.Checkpointer(path, every=0.0).save_if_due(Toy(5))  # started at 0, saved at 30
+    assert (checkpoint.elapsed_before(path), checkpoint.trained_before(path)) == (30.0, 15)
+    checkpoint.Checkpointer(path, every=0.0).save_if_due(Toy(8))  # resumed at 100, saved at 120
+    assert (checkpoint.elapsed_before(path), checkpoint.trained_before(path)) == (50.0, 24)
+    checkpoint.elapsed_path(path).write_text('{"elapsed_s": 50.0}')
+    assert checkpoint.trained_before(path) == 0
 
 
 def test_a_batch_costs_its_runs_mean_step_and_holds_what_its_dearest_run_holds():
