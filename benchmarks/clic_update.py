@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import time
 
+import host
 import torch
 from paper_runs import clic_runs
 
@@ -79,24 +80,27 @@ def main():
     floor = products(batches["book"])
     best = {"book": 1.0, "all_rows": 1.0, "floor": 1.0}
     position = WARM
-    for _ in range(args.rounds):
-        for name, batch in batches.items():
-            steps = iter(range(position, position + TIMED))
-            best[name] = min(best[name], seconds(lambda b=batch, s=steps: b.step(next(s)), TIMED))
-        best["floor"] = min(best["floor"], seconds(floor, TIMED))
-        position += TIMED
+    with host.StolenShare() as stolen:
+        for _ in range(args.rounds):
+            for name, batch in batches.items():
+                steps = iter(range(position, position + TIMED))
+                best[name] = min(best[name], seconds(lambda b=batch, s=steps: b.step(next(s)),
+                                                     TIMED))
+            best["floor"] = min(best["floor"], seconds(floor, TIMED))
+            position += TIMED
     same = torch.equal(batches["book"].flat_online.data, batches["all_rows"].flat_online.data)
     book = batches["book"]
     runs, k = book.R, book.s["batch"]
     rows = book.online.backward_rows(2 * k, k)
-    print(f"torch {torch.__version__}, {torch.get_num_threads()} threads, {runs} runs; "
-          f"best of {args.rounds} interleaved rounds of {TIMED} steps")
+    print(f"{host.describe()}, {torch.get_num_threads()} threads, {runs} runs; best of "
+          f"{args.rounds} interleaved rounds of {TIMED} steps")
     for name, label in (("book", f"step, backward over {rows} rows"),
                         ("all_rows", f"step, backward over {2 * k} rows"),
                         ("floor", "products alone (floor)")):
         print(f"{label:28s} {best[name] * 1e3:6.2f} ms  {runs / best[name]:8.0f} agent-steps/s")
     print(f"the book's backward runs over {rows} of {2 * k} rows on this machine; "
           f"same parameters after both: {same}")
+    print(stolen)
     print(f"step / floor: {best['book'] / best['floor']:.2f} (over all rows: "
           f"{best['all_rows'] / best['floor']:.2f})")
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import time
 
+import host
 import sb3_reference
 import torch
 from paper_runs import abcl_runs, clic_runs
@@ -66,15 +67,18 @@ def main():
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     c = CHAPTERS[args.chapter]
-    print(f"torch {torch.__version__}, {torch.get_num_threads()} threads; best of "
-          f"{args.rounds} interleaved rounds")
+    print(f"{host.describe()}, {torch.get_num_threads()} threads; best of {args.rounds} "
+          f"interleaved rounds")
     best_ours = best_sb3 = 0.0
-    for _ in range(args.rounds):
-        best_ours = max(best_ours, ours(c["ours"](c["warm"], c["timed"]), c["warm"], c["timed"]))
-        model = c["reference"](warmup=c["warm"])
-        best_sb3 = max(best_sb3, sb3_reference.steps_per_second(model, c["timed"]))
+    with host.StolenShare() as stolen:
+        for _ in range(args.rounds):
+            best_ours = max(best_ours, ours(c["ours"](c["warm"], c["timed"]), c["warm"],
+                                            c["timed"]))
+            model = c["reference"](warmup=c["warm"])
+            best_sb3 = max(best_sb3, sb3_reference.steps_per_second(model, c["timed"]))
     print(f"devrl {c['label']}: {best_ours:9.0f} agent-steps/s")
     print(f"{c['sb3']}: {best_sb3:9.0f} agent-steps/s")
+    print(stolen)
     print(f"ratio devrl / SB3: {best_ours / best_sb3:.1f}")
 
 

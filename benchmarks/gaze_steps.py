@@ -12,6 +12,8 @@ trial are the slowest: measure at least 200 steps.
 import argparse
 import time
 
+import host
+
 from devrl.gaze.agent import GazeTrials
 from devrl.gaze.experiments import EXPERIMENT, NUMERICS, book_configs, make_config
 from devrl.gaze.model import StateSpace
@@ -52,10 +54,13 @@ def main():
     parser.add_argument("--trials", type=int, default=4)
     parser.add_argument("--steps", type=int, default=200)
     args = parser.parse_args()
-    rates = {p: seconds_per_trial_step(p, args.trials, args.steps) for p in ("vi", "uct")}
+    print(host.describe())
+    with host.StolenShare() as stolen:
+        rates = {p: seconds_per_trial_step(p, args.trials, args.steps) for p in ("vi", "uct")}
     for planner, seconds in rates.items():
         print(f"{planner}: {1 / seconds:7.1f} real steps/s per trial "
               f"({args.trials} trials × {args.steps} steps)")
+    print(stolen)
     total = sum(paper_trial_steps(p) * s for p, s in rates.items())
     print(f"paper profile at these rates: {total / 3600:.1f} h on one core "
           f"({paper_trial_steps('vi'):,} value-iteration and {paper_trial_steps('uct'):,} "

@@ -18,6 +18,8 @@ import argparse
 import multiprocessing
 import time
 
+import host
+
 #: (warm-up steps, timed steps) per chapter: every timed step updates.
 STEPS = {3: (500, 300), 4: (600, 1000)}
 
@@ -81,10 +83,14 @@ def main():
     parser.add_argument("--jobs", type=int, default=2)
     args = parser.parse_args()
     runs = len(_specs(args.chapter))
-    one = rate(args.chapter, 0, 1)
-    print(f"Chapter {args.chapter}, {runs} runs: one process, one thread: {one:9.0f} agent-steps/s")
-    many = side_by_side(args.chapter, args.jobs)
+    print(f"{host.describe()}; one thread a process")
+    with host.StolenShare() as stolen:
+        one = rate(args.chapter, 0, 1)
+        print(f"Chapter {args.chapter}, {runs} runs: one process, one thread: "
+              f"{one:9.0f} agent-steps/s")
+        many = side_by_side(args.chapter, args.jobs)
     print(f"{args.jobs} processes, one thread each: {many:9.0f} agent-steps/s")
+    print(stolen)
     print(f"ratio {args.jobs} processes / one: {many / one:.2f}")
 
 
