@@ -29,7 +29,7 @@ def cpu_times(stat: Path = STAT) -> tuple[int, int] | None:
         fields = stat.read_text().splitlines()[0].split()
     except (OSError, IndexError):
         return None
-    if fields[0] != "cpu" or len(fields) < 9:
+    if len(fields) < 9 or fields[0] != "cpu":
         return None
     counts = [int(f) for f in fields[1:9]]
     return counts[7], sum(counts)
