@@ -278,13 +278,21 @@ def _agent_steps(tasks: list[BatchTask]) -> int | None:
 
 
 def _trained_before(tasks: list[BatchTask]) -> int:
-    """The agent-steps the checkpoints of ``tasks`` hold, which their batches resume from."""
-    kept = [task.checkpoint for task in tasks if task.checkpoint is not None]
-    if not any(path.exists() for path in kept):
+    """The agent-steps the checkpoints of ``tasks`` hold, which their batches resume
+    from; where some do, one line on stderr says how many (the estimate printed
+    before counted them as still to compute)."""
+    kept = [path for path in (task.checkpoint for task in tasks)
+            if path is not None and path.exists()]
+    if not kept:
         return 0
     from devrl.checkpoint import trained_before  # torch: only where checkpoints are kept
 
-    return sum(trained_before(path) for path in kept)
+    held, total = sum(trained_before(path) for path in kept), _agent_steps(tasks)
+    share = f" of {total:,} ({held / total:.0%})" if total else ""
+    count = f", which hold {held:,} agent-steps{share}" if held else ""  # older ones kept no count
+    tqdm.write(f"resumed: {len(kept)} of {len(tasks)} batches from their checkpoints{count}",
+               file=sys.stderr)
+    return held
 
 
 #: Seconds between two reads of the workers' shared count by the executor's bar.

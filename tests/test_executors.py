@@ -146,8 +146,8 @@ def test_the_workers_report_every_agent_step_they_train_to_the_executors_bar_and
 
 def test_a_resumed_runs_bar_starts_from_the_agent_steps_its_checkpoints_hold(
         tmp_path, monkeypatch, capfd):
-    """One batch of 3 runs × 40 steps whose checkpoint holds 30 steps of each: the
-    bar starts at 90 and ends at 120 of 120; the workers trained 30."""
+    """One batch of 3 runs × 40 steps whose checkpoint holds 30 steps of each: a
+    line says so, the bar starts at 90 and ends at 120 of 120; the workers trained 30."""
     from devrl.checkpoint import elapsed_path
     monkeypatch.delenv("TQDM_DISABLE", raising=False)
     config = {"root_seed": 1, "steps": 40}
@@ -162,6 +162,8 @@ def test_a_resumed_runs_bar_starts_from_the_agent_steps_its_checkpoints_hold(
                               checkpoints=True)
     assert (executor.resumed, executor.trained) == (90, 30)
     bar = capfd.readouterr().err
+    assert ("resumed: 1 of 1 batches from their checkpoints, which hold 90 agent-steps of 120 "
+            "(75%)") in bar
     assert "| 90.0/120 [" in bar and "| 120/120 [" in bar
 
 
