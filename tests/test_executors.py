@@ -148,8 +148,20 @@ def test_a_resumed_runs_bar_starts_from_the_agent_steps_its_checkpoints_hold(
         tmp_path, monkeypatch, capfd):
     """One batch of 3 runs × 40 steps whose checkpoint holds 30 steps of each: a
     line says so, the bar starts at 90 and ends at 120 of 120; the workers trained 30."""
+    import devrl.executors as executors
     from devrl.checkpoint import elapsed_path
-    monkeypatch.delenv("TQDM_DISABLE", raising=False)
+
+    bar = {}
+
+    class Recorded(executors.tqdm):  # shown even where TQDM_DISABLE hid bars at import
+        def __init__(self, *args, **kwargs):
+            bar["initial"] = kwargs.get("initial", 0)
+            super().__init__(*args, **{**kwargs, "disable": False})
+
+        def close(self):
+            bar["last"] = self.n
+            super().close()
+    monkeypatch.setattr(executors, "tqdm", Recorded)
     config = {"root_seed": 1, "steps": 40}
     store = ResultStore(tmp_path)
     checkpoint = store.checkpoint_path("toy", "smoke", [(config, run) for run in range(3)], 1)
@@ -161,10 +173,9 @@ def test_a_resumed_runs_bar_starts_from_the_agent_steps_its_checkpoints_hold(
                               ray_tasks.counts_steps_from_checkpoint, 1, executor=executor,
                               checkpoints=True)
     assert (executor.resumed, executor.trained) == (90, 30)
-    bar = capfd.readouterr().err
+    assert bar == {"initial": 90, "last": 120}
     assert ("resumed: 1 of 1 batches from their checkpoints, which hold 90 agent-steps of 120 "
-            "(75%)") in bar
-    assert "| 90.0/120 [" in bar and "| 120/120 [" in bar
+            "(75%)") in capfd.readouterr().err
 
 
 @pytest.fixture(scope="module")
