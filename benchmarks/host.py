@@ -10,15 +10,14 @@ from pathlib import Path
 
 import torch
 
-from devrl.provenance import cpu_model
+from devrl.provenance import cpu_model, torch_cpu_capability
 
 STAT = Path("/proc/stat")
 
 
 def describe() -> str:
     """The CPU, torch and the instruction set its CPU kernels use."""
-    return (f"CPU: {cpu_model() or 'unknown'}; torch {torch.__version__}, "
-            f"{torch.backends.cpu.get_cpu_capability()}")
+    return f"CPU: {cpu_model() or 'unknown'}; torch {torch.__version__}, {torch_cpu_capability()}"
 
 
 def cpu_times(stat: Path = STAT) -> tuple[int, int] | None:
