@@ -56,11 +56,25 @@ class Experiment(Protocol):
 
     def book_configs(self, profile) -> list[tuple[dict, int]]: ...
 
+    # Every set of runs a claim of the chapter reads at ``profile`` (not the
+    # sensitivity table's): what fresh seeds confirm (:mod:`devrl.confirm`).
+    def claim_runs(self, profile) -> list[ClaimRuns]: ...
+
     def watch_config(self, profile) -> dict: ...
 
     def make_config(self, name: str, profile, **overrides) -> dict: ...
 
     def results(self, profile, store=None, names=..., runs=None, **overrides) -> dict: ...
+
+
+@dataclass(frozen=True)
+class ClaimRuns:
+    """Configurations whose claims read ``runs`` runs each (indices 0 … runs − 1),
+    with the settings they share beside their names (e.g. another planner)."""
+
+    names: tuple[str, ...]
+    runs: int
+    overrides: tuple[tuple[str, object], ...] = ()
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,5 @@
-"""Command line: ``python -m devrl regenerate | status | fingerprint | decide | figure | verify | diff``.
+"""Command line: ``python -m devrl regenerate | status | fingerprint | decide | confirm |
+figure | verify | diff``.
 
 ``regenerate`` prints what the store holds for each chapter (``status``), then
 executes the chapter notebooks with papermill at a profile. With ``--out DIR``
@@ -14,7 +15,8 @@ executed at ``paper`` is executed again at ``small`` from its stored small runs
 missing and how long computing the missing ones would take; it computes
 nothing. ``fingerprint`` checks (or, with ``--record``, records) the
 fingerprints that guard each experiment's numerics version. ``decide`` computes
-the runs that would decide an open claim (:mod:`devrl.decide`); ``verify`` checks
+the runs that would decide an open claim (:mod:`devrl.decide`), ``confirm`` the
+fresh runs that judge the claims again (:mod:`devrl.confirm`); ``verify`` checks
 a checkout's stored runs, claims and fingerprints against each other
 (:mod:`devrl.verify`); ``diff`` lists the claims that changed between two
 commits and why (:mod:`devrl.diff`); ``figure`` draws one figure again with other
@@ -83,6 +85,15 @@ def _parser() -> argparse.ArgumentParser:
     decide.add_argument("--dry-run", action="store_true", help="print the plan and its cost")
     decide.add_argument("--no-regenerate", action="store_true",
                         help="compute and record the runs, leave the chapter as it is")
+    confirm = commands.add_parser("confirm", help="compute the fresh runs that confirm the "
+                                  "claims: new seeds of every configuration a claim reads")
+    confirm.add_argument("--chapter", type=int, nargs="*", help="chapters (default: every one)")
+    confirm.add_argument("--profile", help="profile of the runs (default: each chapter's)")
+    confirm.add_argument("--results", type=Path, help="result store (default: results/)")
+    confirm.add_argument("--jobs", type=int, help="worker processes that compute the runs "
+                         "(default: DEVRL_JOBS, else the machine's cores)")
+    confirm.add_argument("--dry-run", action="store_true", help="print what is stored and "
+                         "what is missing, with its cost")
     finger = commands.add_parser("fingerprint", help="check or record the numerics fingerprints")
     finger.add_argument("experiment", nargs="*", help="gaze, abcl, clic (default: all)")
     finger.add_argument("--record", action="store_true", help="write the code's fingerprint "
@@ -238,6 +249,11 @@ def _main(args) -> int:
 
             return decide.main(args.claim, args.runs, args.profile, args.results, args.jobs,
                                args.dry_run, args.no_regenerate)
+        if args.command == "confirm":
+            from devrl import confirm
+
+            return confirm.main(args.chapter, args.profile, args.results, args.jobs,
+                                args.dry_run)
         if args.command == "verify":
             from devrl import verify
 

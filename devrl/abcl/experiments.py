@@ -6,6 +6,7 @@ from devrl.abcl.curriculum import STRATEGIES
 from devrl.abcl.settings import AbclSettings
 from devrl.abcl.training import SHARED, AbclBatch
 from devrl.animation import watched
+from devrl.chapters import ClaimRuns
 from devrl.device import default_device
 from devrl.profiles import Profile
 from devrl.sensitivity import deviation_runs
@@ -125,6 +126,11 @@ def sensitivity_results(profile: Profile, store: ResultStore | None = None,
 
 #: The run the chapter's animation shows (:mod:`devrl.abcl.watch`): ACTIVE-ε, run 0.
 WATCHED, WATCHED_RUN = "active", 0
+
+
+def claim_runs(profile: Profile) -> list[ClaimRuns]:
+    """The runs the chapter's claims read: every strategy's runs."""
+    return [ClaimRuns(tuple(STRATEGIES), profile.abcl.runs)]
 
 
 def watch_config(profile: Profile) -> dict:

@@ -9,6 +9,7 @@ trains in one batched program.
 from __future__ import annotations
 
 from devrl.animation import watched
+from devrl.chapters import ClaimRuns
 from devrl.clic.agent import HIDDEN
 from devrl.clic.environment import N_ACTIONS
 from devrl.clic.layouts import get_layout
@@ -195,6 +196,11 @@ def watch_config(profile: Profile) -> dict:
     return watched(make_config(WATCHED, profile))
 
 
+def claim_runs(profile: Profile) -> list[ClaimRuns]:
+    """The runs the chapter's claims read: every configuration's seeds."""
+    return [ClaimRuns(tuple(CONFIG_NAMES), profile.clic.runs)]
+
+
 def book_configs(profile: Profile) -> list[tuple[dict, int]]:
     """Every configuration the chapter shows at ``profile``, with its number of
     seeds, those behind its sensitivity table, and the animation's run."""
@@ -205,5 +211,5 @@ def book_configs(profile: Profile) -> list[tuple[dict, int]]:
 
 
 __all__ = ["AGENTS", "BOBS", "CONFIG_NAMES", "FIGURES", "SENSITIVITY", "WATCHED", "WATCHED_RUN",
-           "watch_config", "book_configs", "make_config",
+           "watch_config", "book_configs", "claim_runs", "make_config",
            "results", "sensitivity_results"]

@@ -10,6 +10,7 @@ configurations also run with the UCT planner for the planner comparison.
 from __future__ import annotations
 
 from devrl.animation import watched
+from devrl.chapters import ClaimRuns
 from devrl.device import default_device
 from devrl.gaze.agent import SHARED, GazeTrials
 from devrl.gaze.model import StateSpace
@@ -167,6 +168,14 @@ def watch_config(profile: Profile) -> dict:
     return watched(make_config(WATCHED, profile))
 
 
+def claim_runs(profile: Profile) -> list[ClaimRuns]:
+    """The runs the chapter's claims read: every configuration's trials, and
+    Figure 2.3's with UCT for the planner comparison (its value-iteration half
+    is their first trials)."""
+    return [ClaimRuns(tuple(CONFIG_NAMES), profile.gaze.runs),
+            ClaimRuns(tuple(FIGURES["2.3"]), profile.gaze.planner_runs, (("planner", "uct"),))]
+
+
 def book_configs(profile: Profile) -> list[tuple[dict, int]]:
     """Every configuration the chapter shows at ``profile``, with its number of
     trials: the 25 with value iteration, Figure 2.3's with UCT for the planner
@@ -201,5 +210,5 @@ def planner_comparison(profile: Profile, store: ResultStore | None = None) -> di
             for planner in PLANNERS}
 
 
-__all__ = ["CONFIG_NAMES", "FIGURES", "PLANNERS", "book_configs", "by_schedule", "make_config",
+__all__ = ["CONFIG_NAMES", "FIGURES", "PLANNERS", "book_configs", "by_schedule", "claim_runs", "make_config",
            "planner_comparison", "results", "tutor_comparison"]
