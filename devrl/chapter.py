@@ -16,7 +16,14 @@ from pathlib import Path
 import pandas as pd
 
 from devrl import animation, chapters, plotting
-from devrl.claims import Claim, read_claims, with_analyses, write_claims
+from devrl.claims import (
+    Claim,
+    read_claims,
+    with_analyses,
+    with_influence,
+    with_seeds,
+    write_claims,
+)
 from devrl.profiles import Profile, check_chapter, resolve_profile
 from devrl.provenance import REPO_ROOT, stable_hash
 from devrl.reporting import (
@@ -29,6 +36,7 @@ from devrl.reporting import (
     math_html,
     multiplicity,
     page_headline,
+    reproduction,
     values_name,
 )
 from devrl.rerun import rerun_line, rerunnable
@@ -165,6 +173,59 @@ class Chapter:
         if self.claims_path is not None:
             write_claims(self.claims_path, self.claims)
 
+    def add_influence(self, influence: list[dict]) -> None:
+        """Record, for each claim, the single runs without which its verdict changes
+        (rows of :func:`devrl.claims.single_run_influence`, which evaluated every
+        claim of the page), and write the claims again."""
+        self.claims = with_influence(self.claims, influence)
+        if self.claims_path is not None:
+            write_claims(self.claims_path, self.claims)
+
+    def add_seeds(self, evaluate) -> None:
+        """Judge the page's claims again on their fresh runs, alone and pooled with
+        the book's (:mod:`devrl.confirmation`; ``evaluate(results)``: the page's
+        claims from ``{name: runs}``), once every fresh run is stored: the seeds
+        axis of each claim. Beside the claims file, ``fresh/ch<N>.json`` keeps the
+        claims on the fresh runs alone and the A/A comparison of the book's runs
+        with the fresh ones (:func:`devrl.confirmation.aa_decisions`)."""
+        from devrl.confirmation import aa_decisions, fresh_files, pooled_results
+
+        pooled = pooled_results(self.number, self.profile, self.store)
+        if pooled is None:
+            return
+        runs, n = pooled
+        fresh = evaluate({name: found[n:] for name, found in runs.items()})
+        self.claims = with_seeds(self.claims, fresh, evaluate(runs))
+        if self.claims_path is None:
+            return
+        write_claims(self.claims_path, self.claims)
+        aa = aa_decisions(self.claims, fresh)
+        path, aa_path, _ = fresh_files(self.claims_path.parent, self.number)
+        path.parent.mkdir(exist_ok=True)
+        write_claims(path, fresh)
+        aa_path.write_text(json.dumps({"decided": aa.k, "tested": aa.n}) + "\n")
+
+    def confirmation(self):
+        """The page's "Fresh seeds" section
+        (:func:`devrl.confirmation_text.confirmation_section`) from its claims as
+        they now are; the regeneration rewrites it from their final records."""
+        from IPython.display import Markdown
+
+        from devrl.confirmation import stored_checks
+        from devrl.confirmation_text import confirmation_section
+
+        aa, changes = (None, None) if self.claims_path is None else stored_checks(
+            self.claims_path.parent, self.number)
+        return Markdown(confirmation_section(self.claims, aa, changes))
+
+    def reproduction(self):
+        """The page's "What reproduces" (:func:`devrl.reporting.reproduction`) from
+        its claims as they now are; the regeneration rewrites it from their final
+        records."""
+        from IPython.display import Markdown
+
+        return Markdown(reproduction(self.claims))
+
 
 @functools.cache
 def _captions() -> dict:
@@ -180,6 +241,11 @@ def thesis_caption(figure: str) -> str | None:
         return None
     return (f"```{{admonition}} Thesis, Figure {figure} ({found['section']})\n"
             f":class: thesis-caption\n\n*{found['caption']}*\n```")
+
+
+#: The key of a claims table's output metadata: its claims' ids and row anchors, by
+#: which the regeneration renders the table again from the claims' final records.
+VIEW_KEY = "devrl_claims"
 
 
 class ClaimsView:
@@ -224,7 +290,9 @@ class ClaimsView:
         this takes the place of the view's own output."""
         from IPython.display import Markdown, display
 
-        display({"text/html": self._repr_html_(), "text/plain": repr(self)}, raw=True)
+        display({"text/html": self._repr_html_(), "text/plain": repr(self)}, raw=True,
+                metadata={VIEW_KEY: {"claims": [c.id for c in self.claims],
+                                     "anchors": list(self.anchors)}})
         if self.markdown:
             display(Markdown(self.markdown))
 

@@ -4,7 +4,8 @@ Each claim is reduced to one statistic with a confidence interval (a
 difference of areas under curves, a count, a proportion...) and a direction.
 Its verdict is *holds* when the whole interval lies on the claimed side,
 *does not hold* when the whole interval lies on the other side (or outside the
-equivalence margin), and *inconclusive* otherwise. A claim about steps the
+equivalence margin), *inconclusive* when it straddles the boundary, and *no
+verdict* when no calibrated interval exists for these values. A claim about steps the
 profile's runs do not reach (the thesis' "first 150K steps" in a 100K-step run)
 is *not testable at this profile*: it is never judged on a rescaled window. A
 claim that does not reproduce is reported as such: nothing here is tuned to
@@ -29,8 +30,9 @@ from devrl.files import atomic_write
 from devrl.validation import check_choice, check_float
 
 HOLDS, FAILS, INCONCLUSIVE = "holds", "does not hold", "inconclusive"
-NOT_TESTABLE = "not testable at this profile"
-VERDICTS = (HOLDS, FAILS, INCONCLUSIVE, NOT_TESTABLE)
+NO_VERDICT, NOT_TESTABLE = "no verdict", "not testable at this profile"
+VERDICTS = (HOLDS, FAILS, INCONCLUSIVE, NO_VERDICT, NOT_TESTABLE)
+DECIDED = (HOLDS, FAILS)
 #: greater: statistic > threshold; less: statistic < threshold;
 #: equivalent: |statistic - threshold| < margin.
 DIRECTIONS = ("greater", "less", "equivalent")
@@ -120,6 +122,11 @@ INTERVALS = {"t": (stats.t_interval, "t", "t"),
              "median": (stats.median_interval, "sign-test interval of the median", "median"),
              "paired_median": (stats.paired_median_interval,
                                "sign-test interval of the median paired difference", "median")}
+#: The key under which each interval a claim names (its page name) is verified
+#: (:data:`devrl.stats.CALIBRATED`, :data:`devrl.stats.TOST_CALIBRATED`).
+METHOD_KEYS = {**{name: key for _, name, key in INTERVALS.values()},
+               "Clopper–Pearson": "binomial",
+               "sign-test interval of the median, censored": "median"}
 #: The other reasonable method for the same location (the mean or the median):
 #: a claim records its verdict under it, and when the values' measured kind
 #: rules the first out, the verdict is the other's.
@@ -160,7 +167,7 @@ def interval(method: str, *samples, unit: str = "seeds",
     the other method for the same location (:data:`OTHER_METHOD`: the sign-test
     median for a t interval) is, the verdict is the other's, and the note says
     so (a t interval on 0/1 values is always Clopper–Pearson's on their share); with neither,
-    the interval is (nan, nan), so the verdict is inconclusive, and the note says
+    the interval is (nan, nan), so the claim has no verdict, and the note says
     why. The other method's estimate, where calibrated, rides along as an
     alternative analysis. ``support``: the values the statistic can
     take (a share's [0, 1]); the interval is cut to it (:func:`devrl.stats.clipped`,
@@ -267,8 +274,8 @@ def verdict(low: float, high: float, direction: str, threshold: float = 0.0,
     """The verdict of a claim whose statistic has confidence interval [low, high]."""
     check_choice("direction", direction, DIRECTIONS)
     check_float("margin", margin, low=0.0)
-    if np.isnan(low) or np.isnan(high):  # the statistic could not be computed (e.g. no seed got there)
-        return INCONCLUSIVE
+    if np.isnan(low) or np.isnan(high):  # no calibrated interval, or no value at all
+        return NO_VERDICT
     if low > high:
         raise ValueError(f"confidence interval [{low}, {high}] has low > high")
     # Bounds within ROUNDING of the boundary count as on it: float rounding
@@ -324,27 +331,60 @@ class Claim:
     #: "ci_low", "ci_high", "verdict"}`` each (None: a sensitivity table's row,
     #: which gives the verdict only; :func:`with_analyses`)
     alternatives: tuple = ()
+    #: the sensitivity table's rows that read the claim under another setting of
+    #: the agent (the original code's, or another documented one): ``{"setting",
+    #: "n", "default", "other"}`` each, the verdicts on that row's runs under the
+    #: page's setting and the other (:func:`with_analyses`); None: no row reads it
+    settings: tuple | None = None
+    #: the single runs without which the verdict changes: ``{"unit", "run",
+    #: "without"}`` each (:func:`single_run_influence`, :func:`with_influence`);
+    #: None: not measured
+    influence: tuple | None = None
+    #: the claim judged on the fresh runs and on the book's and fresh runs pooled
+    #: (:func:`with_seeds`): ``{"fresh", "fresh_value", "fresh_ci", "n_fresh",
+    #: "pooled", "n_pooled"}``; None until they are in
+    seeds: dict | None = None
+    #: the smallest effect of interest around the boundary (:mod:`devrl.effects`,
+    #: or an equivalence claim's own margin) and the two one-sided tests' verdict
+    #: against it (:data:`TOST`), "" without one
+    delta: float | None = None
+    tost: str = ""
     #: the per-run values it was computed from, ``((name, values), ...)``
     #: (:func:`named_samples`): the page's download of them, never claims.json
     #: (:func:`claim_record`), so a claim read back has none and equals the one written
     values: tuple = field(default=(), compare=False, repr=False)
 
     @property
+    def axes(self) -> dict[str, Axis]:
+        """The claim's robustness on each axis it can be moved along
+        (:data:`AXES`): the analysis (other readings and interval methods, and one
+        run left out), the setting (the sensitivity table's other values), the
+        seeds (fresh runs)."""
+        return {"analysis": _analysis_axis(self), "setting": _setting_axis(self),
+                "seeds": _seeds_axis(self)}
+
+    @property
     def robustness(self) -> str:
-        """"robust" when every other analysis of the claim gives its verdict,
-        "fragile" when one does not, "one analysis" without another; "" for a
-        claim not testable."""
-        if self.verdict == NOT_TESTABLE:
+        """"robust" when the verdict is the same on every axis measured for it,
+        "fragile" when one moves it (:attr:`flips` names what does), "one
+        analysis" when no axis was measured; "" for a claim without a verdict
+        (not testable, or no calibrated interval)."""
+        if self.verdict in (NOT_TESTABLE, NO_VERDICT):
             return ""
-        if not self.alternatives:
+        measured = [a for a in self.axes.values() if a.measured]
+        if not measured:
             return "one analysis"
-        return "fragile" if any(a["verdict"] != self.verdict for a in self.alternatives) else "robust"
+        return "fragile" if any(a.moves for a in measured) else "robust"
 
     @property
     def flips(self) -> list[str]:
-        """The other analyses under which the verdict differs, with that verdict."""
-        return [f"“{a['verdict']}” under {a['analysis']}" for a in self.alternatives
-                if a["verdict"] != self.verdict]
+        """What moves the verdict, axis by axis, in words."""
+        return [f"{name}: {move}" for name, axis in self.axes.items() for move in axis.moves]
+
+    @property
+    def ruled_out(self) -> RuledOut | None:
+        """What an undecided claim's interval excludes (:func:`ruled_out`)."""
+        return ruled_out(self)
 
     @property
     def id(self) -> str:
@@ -363,10 +403,17 @@ class Claim:
         low, high = (float(c) for c in ci)
         others = tuple(alternative(name, triple, direction, _threshold_of(triple, threshold),
                                    margin) for name, triple in (alternatives or {}).items())
-        return cls(chapter, figure, thesis, statistic, float(value), low, high,
-                   verdict(low, high, direction, threshold, margin), profile, int(n), note,
-                   decision_p(at, direction, threshold, margin), direction, float(threshold),
-                   float(margin), kind, method, others, tuple(values))
+        claim = cls(chapter, figure, thesis, statistic, float(value), low, high,
+                    verdict(low, high, direction, threshold, margin), profile, int(n), note,
+                    decision_p(at, direction, threshold, margin), direction, float(threshold),
+                    float(margin), kind, method, others, values=tuple(values))
+        delta = smallest_effect(claim)
+        if delta is None or at is None:
+            return claim
+        verified = stats.calibrated(METHOD_KEYS.get(method, ""), kind, int(n),
+                                    stats.TOST_CALIBRATED)
+        return replace(claim, delta=delta,
+                       tost=tost(at, float(threshold), delta) if verified else NO_VERDICT)
 
     @classmethod
     def untestable(cls, *, chapter, figure, thesis, statistic, profile, needs: int,
@@ -387,6 +434,17 @@ class Claim:
                         values=getattr(estimate, "samples", ()), **kwargs)
 
 
+def smallest_effect(c: Claim) -> float | None:
+    """δ of the claim's two one-sided tests: an equivalence claim's own margin, else
+    the one declared for it (:data:`devrl.effects.SMALLEST_EFFECTS`), else None."""
+    from devrl.effects import SMALLEST_EFFECTS
+
+    if c.direction == "equivalent" and c.margin > 0:
+        return c.margin
+    declared = SMALLEST_EFFECTS.get(c.id)
+    return None if declared is None else declared.delta
+
+
 def _threshold_of(estimate, threshold: float) -> float:
     own = getattr(estimate, "threshold", None)
     return threshold if own is None else own
@@ -398,6 +456,170 @@ def alternative(analysis: str, estimate, direction: str, threshold: float = 0.0,
     value, low, high = (float(x) for x in estimate)
     return {"analysis": analysis, "value": value, "ci_low": low, "ci_high": high,
             "verdict": verdict(low, high, direction, threshold, margin)}
+
+
+#: The axes a verdict can move along, and what each covers.
+AXES = {"analysis": "the page's other readings of the thesis' sentence × the calibrated interval "
+                    "methods, and each single run left out",
+        "setting": "the sensitivity table's other settings of the agent (the original code's, "
+                   "or another documented one), on that row's runs",
+        "seeds": "the same claim judged on fresh runs the analysis never saw"}
+
+
+@dataclass(frozen=True)
+class Axis:
+    """A claim's robustness along one axis (:data:`AXES`): whether anything was
+    measured there, how many analyses, settings or run sets, and what moves the
+    verdict, in words."""
+
+    measured: bool
+    checked: int = 0
+    moves: tuple[str, ...] = ()
+
+    @property
+    def status(self) -> str:
+        if not self.measured:
+            return "not measured"
+        return "moves it" if self.moves else "same"
+
+
+def _which_runs(rows: list[dict], n: int) -> str:
+    unit = rows[0]["unit"]
+    if len(rows) <= 3:
+        return _join_words([f"{unit} {r['run']}" for r in rows])
+    return f"any one of {len(rows)} of its {n} {unit}s"
+
+
+def _join_words(parts: list[str]) -> str:
+    return parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
+
+
+def _analysis_axis(c: Claim) -> Axis:
+    """Other readings and interval methods that give another verdict (one without a
+    calibrated interval says nothing), and the single runs without which it changes."""
+    judged = [a for a in c.alternatives if a["verdict"] not in (NO_VERDICT, NOT_TESTABLE)]
+    moves = [f"“{a['verdict']}” under {a['analysis']}" for a in judged
+             if a["verdict"] != c.verdict]
+    influence = c.influence or ()
+    for without in dict.fromkeys(r["without"] for r in influence):
+        rows = [r for r in influence if r["without"] == without]
+        moves.append(f"“{without}” without {_which_runs(rows, c.n)}")
+    measured = bool(judged) or c.influence is not None
+    return Axis(measured, len(judged) + (c.influence is not None), tuple(moves))
+
+
+def setting_move(default: str, other: str) -> str:
+    """How another setting moves a verdict on the same runs: "same", "reverses
+    it", "decides it" or "undecides it" ("" where either setting has no verdict on
+    them: no calibrated interval on the row's few runs compares nothing)."""
+    if {default, other} & {NO_VERDICT, NOT_TESTABLE}:
+        return ""
+    if other == default:
+        return "same"
+    if default in DECIDED and other in DECIDED:
+        return "reverses it"
+    return "undecides it" if default in DECIDED else "decides it"
+
+
+def _setting_axis(c: Claim) -> Axis:
+    """The setting axis: the rows whose runs under the page's setting read the
+    page's verdict, so that the other setting is the only difference (a row whose
+    few runs already read otherwise under the page's own setting judges nothing)."""
+    rows = [r for r in (c.settings or ()) if setting_move(r["default"], r["other"])
+            and r["default"] == c.verdict]
+    moves = [f"{setting_move(r['default'], r['other'])} (“{r['default']}” → “{r['other']}”) "
+             f"under {r['setting']}, on {r['n']} {'runs' if r['n'] != 1 else 'run'}"
+             for r in rows if setting_move(r["default"], r["other"]) != "same"]
+    return Axis(bool(rows), len(rows), tuple(moves))
+
+
+def with_seeds(claims: list[Claim], fresh: list[Claim], pooled: list[Claim]) -> list[Claim]:
+    """``claims`` with their verdicts on the fresh runs alone (``fresh``: the same
+    page's claims evaluated on them) and on the book's and fresh runs pooled
+    (``pooled``): the seeds axis of each."""
+    out = []
+    for c, f, p in zip(claims, fresh, pooled, strict=True):
+        if not (c.figure, c.thesis) == (f.figure, f.thesis) == (p.figure, p.thesis):
+            raise ValueError(f"fresh runs gave {f.thesis!r} where {c.thesis!r} was expected")
+        out.append(replace(c, seeds={"fresh": f.verdict, "fresh_value": f.value,
+                                     "fresh_ci": [f.ci_low, f.ci_high], "n_fresh": f.n,
+                                     "pooled": p.verdict, "n_pooled": p.n}))
+    return out
+
+
+#: What the fresh runs say of a claim (:func:`confirmation`).
+CONFIRMED, NOT_CONFIRMED, POOLED_DECIDES, POOLED_OPEN = (
+    "confirmed", "not confirmed", "decided by the pooled runs", "open on the pooled runs")
+
+
+def confirmation(c: Claim) -> str:
+    """A decided claim is :data:`CONFIRMED` when its fresh runs give the same
+    verdict, else :data:`NOT_CONFIRMED`; an inconclusive one is
+    :data:`POOLED_DECIDES` or :data:`POOLED_OPEN` by its pooled runs' verdict;
+    "" without fresh runs or without a verdict on the book's."""
+    if not c.seeds or c.verdict in (NO_VERDICT, NOT_TESTABLE):
+        return ""
+    if c.verdict in DECIDED:
+        return CONFIRMED if c.seeds["fresh"] == c.verdict else NOT_CONFIRMED
+    return POOLED_DECIDES if c.seeds["pooled"] in DECIDED else POOLED_OPEN
+
+
+def _seeds_axis(c: Claim) -> Axis:
+    if not c.seeds:
+        return Axis(False)
+    fresh = c.seeds
+    if fresh["fresh"] in (NO_VERDICT, NOT_TESTABLE):
+        return Axis(False)
+    moves = () if fresh["fresh"] == c.verdict else (
+        f"“{fresh['fresh']}” on the {fresh['n_fresh']} fresh runs",)
+    return Axis(True, 1, moves)
+
+
+@dataclass(frozen=True)
+class RuledOut:
+    """What an undecided claim's 95% interval excludes, in its statistic's units:
+    values below ``below`` and above ``above`` (None: that side excludes nothing the
+    claim is about)."""
+
+    below: float | None
+    above: float | None
+
+
+def ruled_out(c: Claim) -> RuledOut | None:
+    """The bound an inconclusive claim's interval rules out on the side the thesis
+    claims: for "a > b" the largest effect still compatible with the data (its
+    interval's upper end: a larger one is ruled out at 95%), for "a < b" its lower
+    end, for an equivalence both ends. None for a decided claim, one without an
+    interval, or an end that excludes nothing: unbounded (a censored time) or at
+    the limit a share cannot pass (an interval of a share reaching 0 or 1)."""
+    if c.verdict != INCONCLUSIVE or not (np.isfinite(c.ci_low) or np.isfinite(c.ci_high)):
+        return None
+    share = all(0.0 <= x <= 1.0 for x in (c.value, c.ci_low, c.ci_high, c.threshold))
+    low, high = (x if np.isfinite(x) and not (share and x in (0.0, 1.0)) else None
+                 for x in (c.ci_low, c.ci_high))
+    found = {"greater": RuledOut(None, high), "less": RuledOut(low, None),
+             "equivalent": RuledOut(low, high)}.get(c.direction)
+    return None if found is None or (found.below is None and found.above is None) else found
+
+
+#: The verdicts of the two one-sided tests at α = 0.05 against ±δ (the 90% interval
+#: of the claim's own method inside (boundary − δ, boundary + δ), or not), and
+#: :data:`NO_VERDICT` where that interval's one-sided coverage is not verified for
+#: the claim's values (:data:`devrl.stats.TOST_CALIBRATED`).
+EQUIVALENT, NOT_SHOWN = "equivalent within ±δ", "not shown equivalent"
+TOST = (EQUIVALENT, NOT_SHOWN, NO_VERDICT)
+#: The confidence of the interval the two one-sided tests at 5% each read.
+TOST_CONFIDENCE = 0.90
+
+
+def tost(at, boundary: float, delta: float) -> str:
+    """The two one-sided tests' verdict against ``boundary`` ± ``delta`` from a
+    claim's interval at any confidence (``at``): :data:`EQUIVALENT` when its 90%
+    interval lies strictly inside, :data:`NOT_SHOWN` otherwise or without one."""
+    _, low, high = at(TOST_CONFIDENCE)
+    if not (np.isfinite(low) and np.isfinite(high)):
+        return NOT_SHOWN
+    return EQUIVALENT if boundary - delta < low and high < boundary + delta else NOT_SHOWN
 
 
 def single_run_influence(evaluate, results: dict[str, list], unit: str = "run") -> list[dict]:
@@ -485,13 +707,19 @@ def claim_record(claim: Claim) -> dict:
     size and the bytes it was)."""
     record = asdict(replace(claim, values=()))
     del record["values"]
-    return {"id": claim.id, **record, "robustness": claim.robustness}
+    bound = claim.ruled_out
+    return {"id": claim.id, **record, "robustness": claim.robustness,
+            "axes": {name: {"status": axis.status, "checked": axis.checked,
+                            "moves": list(axis.moves)} for name, axis in claim.axes.items()},
+            "ruled_out": None if bound is None else asdict(bound)}
 
 
 def with_analyses(claims: list[Claim], sensitivity: list[dict]) -> list[Claim]:
     """``claims`` with, among their alternatives, the analysis rows of a
     sensitivity table (deviation labels starting "analysis:": another reading of
-    the same runs, not another agent) that concern them, crossed with the
+    the same runs, not another agent) that concern them, and among their
+    :attr:`Claim.settings` its other rows (another setting of the agent), the
+    analysis rows crossed with the
     interval methods of each: a row whose other reading's claim rides along
     (``_other``, as :func:`devrl.sensitivity.table_rows` keeps it) enters with its
     numbers, and each of that claim's own interval alternatives enters as the
@@ -514,8 +742,22 @@ def with_analyses(claims: list[Claim], sensitivity: list[dict]) -> list[Claim]:
                                "ci_high": None, "verdict": r["other value"]}]
             extra += [a for a in found if a["analysis"] not in known]
             known |= {a["analysis"] for a in found}
-        out.append(replace(c, alternatives=c.alternatives + tuple(extra)))
+        settings = tuple({"setting": r["deviation"], "n": r["n"], "default": r["default"],
+                          "other": r["other value"]} for r in sensitivity
+                         if r["claim"] == c.thesis and not r["deviation"].startswith("analysis:"))
+        out.append(replace(c, alternatives=c.alternatives + tuple(extra),
+                           settings=(c.settings or ()) + settings if settings else c.settings))
     return out
+
+
+def with_influence(claims: list[Claim], influence: list[dict]) -> list[Claim]:
+    """``claims`` with the single runs without which each one's verdict changes
+    (rows of :func:`single_run_influence`, which evaluated every claim): the
+    analysis axis measured for each, () where no run changes it."""
+    return [replace(c, influence=tuple(
+        {"unit": r["unit"], "run": r["run"], "without": r["without"]} for r in influence
+        if (r["figure"], r["claim"]) == (c.figure, c.thesis) and r["verdict"] == c.verdict))
+        if c.verdict != NOT_TESTABLE else c for c in claims]
 
 
 def write_claims(path: str | os.PathLike, claims: Iterable[Claim]) -> None:
@@ -528,6 +770,16 @@ def write_claims(path: str | os.PathLike, claims: Iterable[Claim]) -> None:
 
 def read_claims(path: str | os.PathLike) -> list[Claim]:
     """Claims written by :func:`write_claims`."""
+    return [claim_from_record(record) for record in json.loads(Path(path).read_text())]
+
+
+#: The fields of a claim's record that hold a sequence (JSON lists, tuples here).
+_SEQUENCES = ("alternatives", "settings", "influence")
+
+
+def claim_from_record(record: dict) -> Claim:
+    """The claim a record of ``claims.json`` holds (the fields it derives from
+    them, its id, robustness, axes and ruled-out bound, left out)."""
     fields = {f.name for f in dataclass_fields(Claim)}
-    return [Claim(**{k: tuple(v) if k == "alternatives" else v for k, v in record.items()
-                     if k in fields}) for record in json.loads(Path(path).read_text())]
+    return Claim(**{k: tuple(v) if k in _SEQUENCES and v is not None else v
+                    for k, v in record.items() if k in fields})

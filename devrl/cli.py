@@ -94,6 +94,9 @@ def _parser() -> argparse.ArgumentParser:
                          "(default: DEVRL_JOBS, else the machine's cores)")
     confirm.add_argument("--dry-run", action="store_true", help="print what is stored and "
                          "what is missing, with its cost")
+    confirm.add_argument("--frozen", action="store_true", help="judge the stored fresh runs "
+                         "with the analysis frozen when they started, into "
+                         "claims/fresh/ch<N>.frozen.json (computes no run)")
     finger = commands.add_parser("fingerprint", help="check or record the numerics fingerprints")
     finger.add_argument("experiment", nargs="*", help="gaze, abcl, clic (default: all)")
     finger.add_argument("--record", action="store_true", help="write the code's fingerprint "
@@ -103,8 +106,9 @@ def _parser() -> argparse.ArgumentParser:
     check.add_argument("checkout", nargs="?", type=Path, default=REPO_ROOT,
                        help="the checkout's top directory (default: this one), or an archive "
                        "written by `make archive`")
-    check.add_argument("--only", action="append", choices=("store", "claims", "fingerprints"),
-                       help="run only these checks (repeatable; default: all three)")
+    check.add_argument("--only", action="append",
+                       choices=("store", "claims", "pages", "fingerprints"),
+                       help="run only these checks (repeatable; default: all four)")
     again = commands.add_parser("figure", help="one figure again with other settings, and "
                                 "its claims on those runs")
     again.add_argument("figure", help="the thesis figure, e.g. 4.3 (4.2: both its panels)")
@@ -252,6 +256,8 @@ def _main(args) -> int:
         if args.command == "confirm":
             from devrl import confirm
 
+            if args.frozen:
+                return confirm.judge_frozen(args.chapter, args.profile, args.results)
             return confirm.main(args.chapter, args.profile, args.results, args.jobs,
                                 args.dry_run)
         if args.command == "verify":

@@ -101,3 +101,28 @@ def main(numbers, profile: str | None, results, jobs: int | None, dry_run: bool)
         fresh.compute(at, store)
         print(fresh.describe(at, store), flush=True)
     return 0
+
+
+def judge_frozen(numbers, profile: str | None, results) -> int:
+    """``python -m devrl confirm --frozen``: for each chapter (default: every one)
+    whose fresh runs are all stored, its claims on them as the analysis frozen when
+    they started judges them (:func:`devrl.confirmation.frozen_claims`), written to
+    ``claims/fresh/ch<N>.frozen.json`` for its page's list of changes since."""
+    import json
+    from pathlib import Path
+
+    from devrl.confirmation import FROZEN_AT, fresh_files, fresh_stored, frozen_claims
+    from devrl.provenance import REPO_ROOT
+
+    store = ResultStore(results)
+    for spec in [chapters.chapter(n) for n in (numbers or chapters.CHAPTERS)]:
+        at = get_profile(profile or spec.profile)
+        if not fresh_stored(spec.number, at, store):
+            print(f"Chapter {spec.number}: fresh runs not all stored; nothing judged")
+            continue
+        found = frozen_claims(spec.number, at, Path(store.root).resolve(), FROZEN_AT)
+        path = fresh_files(REPO_ROOT / "claims", spec.number)[2]
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(found, indent=1, ensure_ascii=False) + "\n")
+        print(f"Chapter {spec.number}: {len(found)} claims judged at {FROZEN_AT} → {path}")
+    return 0

@@ -23,8 +23,9 @@ from devrl.claims import slug
 from devrl.profiles import PROFILES
 from devrl.provenance import REPO_ROOT, git
 from devrl.validation import ParameterError
-from devrl.verify import COMPARED
 
+#: What a claim found: the fields whose change a diff lists.
+COMPARED = ("value", "ci_low", "ci_high", "verdict")
 #: How the claim is computed; a change of any is a change of its analysis.
 ANALYSIS = ("statistic", "method", "note", "thesis")
 

@@ -1,7 +1,7 @@
 """The book's build: execute each chapter's notebook at a profile with papermill
 (its figures, its claims), execute it again at ``small`` from stored runs for the
 scorecard's comparison, merge the claims into ``claims.json`` with their adjusted
-verdicts, rewrite each page's "many claims at once" from every chapter's claims,
+verdicts, render every place a page shows a claim again from the final records,
 and write the scorecard and the provenance page. :mod:`devrl.cli` parses the
 command line and calls it."""
 
@@ -79,7 +79,8 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
     _collect_claims(claims_dir, root / "claims.json")
     notebooks = {n: nb_dir / c.notebook if (nb_dir / c.notebook).exists()
                  else NOTEBOOKS_DIR / c.notebook for n, c in CHAPTERS.items()}
-    write_multiplicity({c: p for c, p in notebooks.items() if p.parent == nb_dir}, claims_dir)
+    write_final_views({c: p for c, p in notebooks.items() if p.parent == nb_dir},
+                      root / "claims.json")
     from devrl.appendix import write_appendix
     from devrl.scorecard import write_scorecard
     from devrl.store import ResultStore
@@ -238,8 +239,11 @@ def _execute_with_comparison(chapter: int, profile: str | None, nb_dir: Path, ro
                                             f"ch{chapter}.json", results) is False)
 
 
-#: The cells whose outputs a regeneration rewrites from every chapter's final claims.
-HEADLINE_SOURCE = "chapter.headline()"
+#: The cells whose outputs a regeneration rewrites from every chapter's final claims
+#: (beside the claims tables, found by their outputs' metadata, and the cell whose
+#: id is ``multiplicity``).
+HEADLINE_SOURCE, REPRODUCTION_SOURCE, CONFIRMATION_SOURCE = (
+    "chapter.headline()", "chapter.reproduction()", "chapter.confirmation()")
 
 
 def _set_markdown(cell, text: str) -> None:
@@ -251,27 +255,60 @@ def _set_markdown(cell, text: str) -> None:
         execution_count=cell.execution_count)]
 
 
-def write_multiplicity(notebooks: dict[int, Path], claims_dir: Path) -> None:
-    """Rewrite each page's headline (the cell ``chapter.headline()``) and its "many
-    claims at once" output (the cell ``multiplicity``) from every chapter's
-    claims as they now are: a page executed before the other chapters (or before
-    its own claims were final) could only see their previous claims, and a
-    second regeneration must rewrite nothing."""
+def _rewrite_views(cell, by_anchor: dict) -> None:
+    """Render each claims table among ``cell``'s outputs again from the final
+    records of its claims (``by_anchor``: the chapter's claims by row anchor)."""
+    from devrl.chapter import VIEW_KEY, ClaimsView
+
+    for output in cell.get("outputs", []):
+        view = output.get("metadata", {}).get(VIEW_KEY)
+        if view is None:
+            continue
+        missing = [a for a in view["anchors"] if a not in by_anchor]
+        if missing:
+            raise ValueError(f"claims table of {', '.join(missing)}: no such claim in "
+                             "claims.json")
+        final = ClaimsView([by_anchor[a] for a in view["anchors"]], view["anchors"])
+        output["data"] = {"text/html": final._repr_html_(), "text/plain": repr(final)}
+
+
+def write_final_views(notebooks: dict[int, Path], claims_path: Path) -> None:
+    """Render every place a page shows its claims from their final records in
+    ``claims_path`` (after every reading, setting, run left out, adjustment and
+    confirmation): the claims table under each figure, the headline (the cell
+    ``chapter.headline()``), "What reproduces" (``chapter.reproduction()``) and
+    "many claims at once" (the cell ``multiplicity``). A page executed before the
+    other chapters, or before its own claims were final, could only show an
+    earlier state; a second regeneration rewrites nothing."""
     import nbformat
 
-    from devrl.reporting import multiplicity, page_headline
+    from devrl.confirmation import stored_checks
+    from devrl.confirmation_text import confirmation_section
+    from devrl.reporting import claim_anchors, multiplicity, page_headline, reproduction
 
-    claims = {int(p.stem[2:]): read_claims(p) for p in sorted(claims_dir.glob("ch*.json"))}
+    everything = read_claims(claims_path) if claims_path.exists() else []
+    claims = {}
+    for c in everything:
+        claims.setdefault(c.chapter, []).append(c)
     for chapter, path in notebooks.items():
         if chapter not in claims:
             continue
+        mine = claims[chapter]
+        by_anchor = dict(zip(claim_anchors(mine), mine))
         notebook = nbformat.read(path, as_version=4)
-        others = [c for ch, found in claims.items() if ch != chapter for c in found]
+        others = [c for c in everything if c.chapter != chapter]
         for cell in notebook.cells:
             if cell.get("id") == "multiplicity":
-                _set_markdown(cell, multiplicity(claims[chapter], others))
+                _set_markdown(cell, multiplicity(mine, others))
             elif cell.cell_type == "code" and cell.source.strip() == HEADLINE_SOURCE:
-                _set_markdown(cell, page_headline(claims[chapter]))
+                _set_markdown(cell, page_headline(mine))
+            elif cell.cell_type == "code" and cell.source.strip() == REPRODUCTION_SOURCE:
+                _set_markdown(cell, reproduction(mine))
+            elif cell.cell_type == "code" and cell.source.strip() == CONFIRMATION_SOURCE:
+                _set_markdown(cell, confirmation_section(
+                    mine, *stored_checks(claims_path.parent / "claims", chapter)))
+            elif cell.cell_type == "code":
+                _rewrite_views(cell, by_anchor)
         nbformat.write(notebook, path)
 
 

@@ -17,9 +17,11 @@ import pandas as pd
 from devrl.chapters import CHAPTERS
 from devrl.claims import (
     ADJUSTMENTS,
+    AXES,
     FAILS,
     HOLDS,
     INCONCLUSIVE,
+    NO_VERDICT,
     NOT_TESTABLE,
     VERDICTS,
     Claim,
@@ -77,8 +79,9 @@ def _term(label: str) -> str:
 
 
 #: The labels of the "what reproduces" list, each linked to its glossary entry.
-_NOT_REPRODUCED, _UNDECIDED, _ONLY_HERE, _NARROWLY = (_term(label) for label in (
-    "Not reproduced", "Undecided", "Holds only under this page's choices", "Holds narrowly"))
+_NOT_REPRODUCED, _UNDECIDED, _ONLY_HERE, _NARROWLY, _NO_VERDICT = (_term(label) for label in (
+    "Not reproduced", "Undecided", "Holds only under this page's choices", "Holds narrowly",
+    "No verdict"))
 
 
 def _join(parts: list[str]) -> str:
@@ -88,6 +91,7 @@ def _join(parts: list[str]) -> str:
 #: Each verdict as a verb, plural and singular.
 _VERB = {HOLDS: ("hold", "holds"), FAILS: ("do not hold", "does not hold"),
          INCONCLUSIVE: ("are inconclusive", "is inconclusive"),
+         NO_VERDICT: ("have no verdict", "has no verdict"),
          NOT_TESTABLE: ("are not testable at this profile", "is not testable at this profile")}
 
 
@@ -115,8 +119,42 @@ def interpretation(claims: list[Claim]) -> tuple[str, list[str]]:
         interval = "" if np.isnan(c.ci_low) else f", 95% CI {bracket(low, high)}"
         details.append(f"“{c.thesis}”: {c.verdict}; {c.statistic} = {value}"
                        f"{interval} (n = {c.n}{'; ' + c.note if c.note else ''})."
-                       + (AGAINST if c.verdict == INCONCLUSIVE and points_against(c) else ""))
+                       + (AGAINST if c.verdict == INCONCLUSIVE and points_against(c) else "")
+                       + "".join(f" {sentence}" for sentence in _bounds(c)))
     return summary, details
+
+
+def ruled_out_text(c: Claim) -> str:
+    """What an inconclusive claim's interval rules out, as a sentence ("" where it
+    rules out nothing on the claimed side, :func:`devrl.claims.ruled_out`)."""
+    bound = c.ruled_out
+    if bound is None:
+        return ""
+    ends = [readable(x, c.value, c.ci_low, c.ci_high) for x in (bound.below, bound.above)
+            if x is not None]
+    if bound.below is not None and bound.above is not None:
+        return (f"Ruled out at 95%: {c.statistic} below {ends[0]} or above {ends[1]}.")
+    side = "below" if bound.below is not None else "above"
+    return f"Ruled out at 95%: {c.statistic} {side} {ends[0]}."
+
+
+def tost_text(c: Claim) -> str:
+    """The two one-sided tests' verdict against the claim's smallest effect of
+    interest, as a sentence ("" without one)."""
+    if not c.tost:
+        return ""
+    delta = readable(c.delta, c.value, c.ci_low, c.ci_high)
+    declared = "its own margin" if c.direction == "equivalent" else (
+        "the smallest effect of interest declared for it (devrl.effects)")
+    around = readable(c.threshold, c.value, c.ci_low, c.ci_high)
+    said = (f"no verdict ({c.method}: the one-sided coverage of its 90% interval is not "
+            f"verified for {c.kind.replace('_', ' ')} values at n = {c.n})"
+            if c.tost == NO_VERDICT else c.tost.replace('±δ', f'± {delta}'))
+    return f"Two one-sided tests at 5% against {around} ± {delta} ({declared}): {said}."
+
+
+def _bounds(c: Claim) -> list[str]:
+    return [text for text in (ruled_out_text(c), tost_text(c)) if text]
 
 
 #: What an undecided claim whose estimate lies on the wrong side says to a reader.
@@ -157,17 +195,17 @@ def quoted(c: Claim) -> str:
     return f"Figure {c.figure}, “{c.thesis}”"
 
 
-def _moves(claim: Claim, sensitivity: list[dict]) -> tuple[list[str], list[str]]:
-    """The deviations of the sensitivity table under which ``claim``'s verdict
-    changes: (reversed, weakened). Reversed: the other value decides it otherwise
+def _moves(claim: Claim) -> tuple[list[str], list[str]]:
+    """What changes ``claim``'s verdict, from its record: (reversed, weakened).
+    Reversed: another reading, interval method or setting decides it otherwise
     (holds ↔ does not hold, or an undecided claim decided); weakened: a decided
-    claim the other value leaves undecided, on the table's runs (often fewer than
-    the page's), which neither confirms nor reverses it."""
-    # the readings of the sensitivity table come through its rows, not the alternatives
-    others = [(a["verdict"], f"{ANALYSIS} {a['analysis']}", claim.n) for a in claim.alternatives
-              if "interval:" in a["analysis"]]
-    others += [(row["other value"], f"under {row['deviation']}", row["n"]) for row in sensitivity
-               if row["claim"] == claim.thesis and row["default"] == claim.verdict]
+    claim that another one leaves undecided (a setting on its row's runs, often
+    fewer than the page's, which neither confirms nor reverses it)."""
+    others = [(a["verdict"], f"under {a['analysis']}" if a["analysis"].startswith("analysis:")
+               else f"{ANALYSIS} {a['analysis']}", claim.n) for a in claim.alternatives
+              if a["verdict"] not in (NO_VERDICT, NOT_TESTABLE)]
+    others += [(row["other"], f"under {row['setting']}", row["n"])
+               for row in claim.settings or () if row["default"] == claim.verdict]
     reversed_, weakened = [], []
     for other, how, n in others:
         if other == claim.verdict:
@@ -179,12 +217,11 @@ def _moves(claim: Claim, sensitivity: list[dict]) -> tuple[list[str], list[str]]
     return reversed_, weakened
 
 
-def _rests_on(claim: Claim, influence: list[dict]) -> str:
+def _rests_on(claim: Claim) -> str:
     """Which single runs overturn ``claim``'s verdict, and into what, in words
     (a count beyond three runs: the verdict is then at its boundary, not on one
     outlier)."""
-    rows = [r for r in influence if (r["figure"], r["claim"]) == (claim.figure, claim.thesis)
-            and r["verdict"] == claim.verdict]
+    rows = list(claim.influence or ())
     parts = []
     for without in dict.fromkeys(r["without"] for r in rows):
         runs = [r for r in rows if r["without"] == without]
@@ -196,26 +233,22 @@ def _rests_on(claim: Claim, influence: list[dict]) -> str:
 
 
 def _why_undecided(c: Claim) -> str:
-    if np.isnan(c.ci_low):
-        return f"no calibrated interval at n = {c.n}"
     value, low, high = _numbers(c)
     return (f"{c.statistic} = {value}, 95% CI {bracket(low, high)} on n = {c.n} crosses the "
             "claim's boundary")
 
 
-def reproduction(claims: list[Claim], sensitivity: list[dict],
-                 influence: list[dict] = ()) -> str:
-    """What reproduces on a chapter page, in words (Markdown): the verdict counts,
-    then every claim that is not reproduced, with the most likely reason the
-    data give: a deviation whose other value decides it otherwise (a row of the
-    ``sensitivity`` table: ``claim``, ``deviation``, ``default``, ``other value``,
-    ``n``; one that only leaves a decided claim undecided on the table's runs is
-    reported as such, not taken as the reason),
-    a single run without which its verdict changes (``influence``, rows of
-    :func:`devrl.claims.single_run_influence`), an interval on both sides (seeds, noise),
-    runs too short (not testable); and the claims that hold only under this
-    page's choices or so narrowly that one run turns them. Written from the
-    claims and the tables, so it changes with them."""
+def reproduction(claims: list[Claim]) -> str:
+    """What reproduces on a chapter page, in words (Markdown), from the claims'
+    final records: the verdict counts, then every claim that is not reproduced,
+    with the most likely reason the data give: a setting whose other value
+    decides it otherwise (:attr:`devrl.claims.Claim.settings`; one that only
+    leaves a decided claim undecided on its row's runs is reported as such, not
+    taken as the reason), a single run without which its verdict changes
+    (:attr:`devrl.claims.Claim.influence`), an interval on both sides (seeds,
+    noise) and what it rules out, no calibrated interval, runs too short (not
+    testable); and the claims that hold only under this page's choices or so
+    narrowly that one run turns them."""
     claims = list(claims)
     if not claims:
         return "No claim of the thesis is tested on this page."
@@ -224,9 +257,8 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
     by = {v: [c for c in claims if c.verdict == v] for v in VERDICTS}
     reversed_, weakened = {}, {}
     for c in claims:
-        reversed_[id(c)], weakened[id(c)] = _moves(c, sensitivity)
-    influence = list(influence)
-    one_run = {id(c): _rests_on(c, influence) for c in claims}
+        reversed_[id(c)], weakened[id(c)] = _moves(c)
+    one_run = {id(c): _rests_on(c) for c in claims}
     for c in by[FAILS]:
         if reversed_[id(c)] and all(ANALYSIS in r for r in reversed_[id(c)]):
             reason = (f"it is fragile: its verdict is {_join(reversed_[id(c)])} (sensitivity "
@@ -247,7 +279,10 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
         extra = f"; its verdict is {_join(reversed_[id(c)])}" if reversed_[id(c)] else ""
         if one_run[id(c)]:
             extra += f"; one run keeps it undecided: {one_run[id(c)]}"
-        lines.append(f"- {_UNDECIDED}: {quoted(c)}: {_why_undecided(c)}{extra}.")
+        bounds = "".join(f" {sentence}" for sentence in _bounds(c))
+        lines.append(f"- {_UNDECIDED}: {quoted(c)}: {_why_undecided(c)}{extra}.{bounds}")
+    for c in by[NO_VERDICT]:
+        lines.append(f"- {_NO_VERDICT}: {quoted(c)}: {c.statistic} = {_numbers(c)[0]}; {c.note}.")
     for c in by[NOT_TESTABLE]:
         lines.append(f"- Not testable: {quoted(c)}: {c.note}.")
     fragile = [c for c in by[HOLDS] if reversed_[id(c)]]
@@ -268,8 +303,8 @@ def reproduction(claims: list[Claim], sensitivity: list[dict],
         (sum(bool(reversed_[id(c)]) for c in by[FAILS] + by[INCONCLUSIVE]),
          "not reproduced or undecided change verdict under a deviation or another reading (see "
          "the sensitivity table)"),
-        (sum(not np.isnan(c.ci_low) for c in by[INCONCLUSIVE]),
-         "undecided have intervals that more runs would narrow"),
+        (len(by[INCONCLUSIVE]), "undecided have intervals that more runs would narrow"),
+        (len(by[NO_VERDICT]), "have no calibrated interval for their values (no verdict)"),
         (len(by[NOT_TESTABLE]), "need runs longer than this profile's"),
         (len(fragile), "that hold depend on a deviation's default"),
         (len(unconfirmed), "decided are undecided under a deviation's other value, on the "
@@ -393,53 +428,99 @@ def values_name(chapter: int, claims: Iterable[Claim]) -> str:
     return f"claims{chapter}_{'-'.join(numbers)}.csv"
 
 
+def _axis_status(name: str, axis) -> str:
+    if not axis.measured:
+        return f"{name}: {'not yet tested' if name == 'seeds' else 'not measured'}"
+    return f"{name}: {'same' if not axis.moves else 'moves it'} ({axis.checked} checked)"
+
+
 def robustness_text(c: Claim) -> str:
-    """A claim's robustness as its table shows it: over how many analyses, and
-    the ones that flip it."""
+    """A claim's robustness as every page shows it: the word, then each axis
+    (:data:`devrl.claims.AXES`) and, where one moves the verdict, what does."""
     if c.robustness in ("", "one analysis"):
         return c.robustness
-    k = len(c.alternatives) + 1
+    axes = c.axes
     if c.robustness == "robust":
-        return f"robust (the same under all {k} analyses)"
-    return f"fragile: {_join(c.flips)}"
+        return "robust (" + "; ".join(_axis_status(n, a) for n, a in axes.items()) + ")"
+    unmeasured = [n for n, a in axes.items() if not a.measured]
+    rest = f" ({_join(unmeasured)}: not yet tested)" if unmeasured == ["seeds"] else (
+        f" ({_join(unmeasured)}: not measured)" if unmeasured else "")
+    return f"fragile: {'; '.join(c.flips)}{rest}"
+
+
+def _counted(n: int, one: str, many: str) -> str:
+    return f"{n} {one if n == 1 else many}"
 
 
 def headline(claims: list[Claim]) -> str:
     """One chapter's answer in a few sentences: how many claims hold, which are
-    refuted, how many stay open and whether more runs could decide them, and how
-    many decided verdicts another reasonable analysis overturns."""
+    refuted, how many stay open (and what their intervals rule out), how many
+    have no verdict, and how many decided verdicts one axis of robustness
+    moves, axis by axis."""
     counts = Counter(c.verdict for c in claims)
     chapter, profile = claims[0].chapter, claims[0].profile
     title = CHAPTERS[chapter].title if chapter in CHAPTERS else ""
-    parts = [f"**Chapter {chapter}** ({title}, at `{profile}`): {counts[VERDICTS[0]]} of "
+    parts = [f"**Chapter {chapter}** ({title}, at `{profile}`): {counts[HOLDS]} of "
              f"{len(claims)} claims hold"]
-    refuted = [c for c in claims if c.verdict == VERDICTS[1]]
+    refuted = [c for c in claims if c.verdict == FAILS]
     parts.append("none is refuted" if not refuted else
                  f"{len(refuted)} {'does' if len(refuted) == 1 else 'do'} not "
                  f"({'; '.join(quoted(c) for c in refuted)})")
-    open_ = [c for c in claims if c.verdict == VERDICTS[2]]
+    open_ = [c for c in claims if c.verdict == INCONCLUSIVE]
     if open_:
         decidable = sum(np.isfinite(runs_to_decide(c)) for c in open_)
+        bounded = sum(c.ruled_out is not None for c in open_)
         parts.append(f"{len(open_)} {'is' if len(open_) == 1 else 'are'} inconclusive ("
-                     f"{decidable} of them decidable with more runs at the observed effect)")
-    if counts[VERDICTS[3]]:
-        parts.append(f"{counts[VERDICTS[3]]} not testable at this profile")
-    fragile = sum(c.robustness == "fragile" and c.verdict in VERDICTS[:2] for c in claims)
+                     f"{bounded} of them with a bound ruled out, {decidable} decidable with "
+                     "more runs at the observed effect)")
+    if counts[NO_VERDICT]:
+        parts.append(f"{_counted(counts[NO_VERDICT], 'has', 'have')} no verdict (no "
+                     "calibrated interval for its values)")
+    if counts[NOT_TESTABLE]:
+        parts.append(f"{counts[NOT_TESTABLE]} not testable at this profile")
     text = ", ".join(parts[:-1]) + " and " + parts[-1] + "."
-    if fragile:
-        text += (f" {fragile} decided verdict{'s' if fragile != 1 else ''} "
-                 f"{'change' if fragile != 1 else 'changes'} under another reasonable analysis "
-                 "(column *robustness*).")
+    decided = [c for c in claims if c.verdict in (HOLDS, FAILS)]
+    if decided:
+        text += " " + robustness_counts(decided)
     return text
 
 
+def robustness_counts(decided: list[Claim]) -> str:
+    """How many of ``decided`` verdicts are robust on every axis measured, how many
+    an axis moves (axis by axis: one verdict may be moved by several) and how
+    many had no axis measured, as a sentence."""
+    counts = Counter(c.robustness for c in decided)
+    moved = {name: sum(bool(c.axes[name].moves) for c in decided) for name in AXES}
+    by_axis = [f"the {name} moves {moved[name]}" for name in AXES if moved[name]]
+    parts = [f"{counts['robust']} robust on every axis measured"]
+    if counts["fragile"]:
+        parts.append(f"{counts['fragile']} fragile ({_join(by_axis)})")
+    if counts["one analysis"]:
+        parts.append(f"{counts['one analysis']} with no axis measured")
+    return (f"Of the {len(decided)} decided verdicts, {_join(parts)} (column "
+            "*robustness*).")
+
+
+def one_minute(claims: list[Claim]) -> str:
+    """A chapter's answer in a few sentences: once its claims are judged on fresh
+    seeds, how many decided verdicts those confirm first, then its :func:`headline`
+    (which says otherwise that they are not yet judged)."""
+    from devrl.confirmation_text import confirmation_sentence
+
+    seeds = confirmation_sentence(claims)
+    if any(c.seeds for c in claims):
+        return f"{seeds} {headline(claims)}"
+    return f"{headline(claims)} {seeds}"
+
+
 def page_headline(claims: list[Claim]) -> str:
-    """A chapter page's answer before its figures: the chapter's :func:`headline`,
-    then each claim that does not hold and each decided verdict another analysis
-    overturns, with its value and what overturns it."""
+    """A chapter page's answer before its figures: how many of its decided verdicts
+    fresh seeds confirm (once they are in), the chapter's :func:`headline`, then
+    each claim that does not hold and each decided verdict one axis moves,
+    with its value and what moves it."""
     if not claims:
         return "*The headline is written once this chapter's claims are (a regeneration).*"
-    lines = [f"**In one minute.** {headline(claims)}", ""]
+    lines = [f"**In one minute.** {one_minute(claims)}", ""]
     for c in claims:
         if c.verdict == FAILS or (c.robustness == "fragile" and c.verdict == HOLDS):
             flips = f"; {'; '.join(c.flips)}" if c.flips else ""

@@ -25,6 +25,7 @@ from docutils.nodes import make_id
 from devrl.chapters import CHAPTERS
 from devrl.claims import (
     ADJUSTMENTS,
+    AXES,
     NOT_TESTABLE,
     VERDICTS,
     Claim,
@@ -32,12 +33,13 @@ from devrl.claims import (
     read_claims,
     runs_to_decide,
 )
+from devrl.confirmation import Share, stored_checks
 from devrl.files import atomic_write
 from devrl.reporting import (
     claim_anchors,
     glossary_anchor,
-    headline,
     interval_text,
+    one_minute,
     robustness_text,
 )
 from devrl.status import duration
@@ -81,20 +83,19 @@ def _multiplicity(claims: list[Claim], adjusted: dict[str, list[str]]) -> list[s
 
 
 def _robust(claims: list[Claim]) -> list[str]:
-    """The paragraph on how many verdicts survive the other reasonable analyses."""
-    counts = Counter(c.robustness for c in claims if c.robustness)
-    return [f"**Other analyses.** Each claim is judged again under its other reasonable "
-            "analyses: the other interval method for the same location (the sign-test median "
-            "beside a t interval, where calibrated for the values), a time-to-event claim's "
-            "restricted mean time (how much earlier on average, censored runs counted at the "
-            "horizon) beside the order of the paired events, and the page's own other "
-            "readings (the *analysis* rows of its sensitivity table), each crossed with its "
-            "interval methods. "
-            f"{counts['robust']} verdicts are *robust* (the same under every analysis), "
-            f"{counts['fragile']} *fragile* (another analysis gives another verdict: the column "
-            f"*robustness* names it) and {counts['one analysis']} have a single analysis "
-            "(exact intervals on shares and counts, for which no other calibrated method "
-            "or reading is declared).", ""]
+    """The paragraph on how many verdicts survive each axis of robustness."""
+    judged = [c for c in claims if c.robustness]
+    counts = Counter(c.robustness for c in judged)
+    moved = {name: sum(bool(c.axes[name].moves) for c in judged) for name in AXES}
+    measured = {name: sum(c.axes[name].measured for c in judged) for name in AXES}
+    axes = "; ".join(f"*{name}* ({text}): measured for {measured[name]}, moves {moved[name]}"
+                     for name, text in AXES.items())
+    return [f"**Robustness.** Each verdict is judged again along three axes: {axes}. A verdict "
+            f"is *robust* only when every axis measured for it gives it again: {counts['robust']} "
+            f"are, {counts['fragile']} are *fragile* (an axis moves it: the column *robustness* "
+            f"names the axis and what moves it) and {counts['one analysis']} have no axis "
+            "measured. Claims without a verdict (not testable, or no calibrated interval) have "
+            "no robustness.", ""]
 
 
 def _cell(text: str) -> str:
@@ -134,7 +135,7 @@ def _to_decide(c: Claim, cost_per_run: float | None) -> str:
 
 #: Each verdict's badge class (``_static/devrl.css``: colour beside the word, never instead).
 BADGES = {"holds": "holds", "does not hold": "fails", "inconclusive": "inconclusive",
-          "not testable at this profile": "untestable"}
+          "no verdict": "none", "not testable at this profile": "untestable"}
 
 
 def badge(verdict: str) -> str:
@@ -171,13 +172,62 @@ def _table(claims: list[Claim], page: Path, other: list[Claim],
     return lines + [""]
 
 
+def _fresh_seeds(claims: list[Claim], aa: dict[int, Share]) -> list[str]:
+    """The fresh-seed confirmation per chapter and for the book: decided verdicts
+    confirmed (Clopper–Pearson), the share predicted, the open claims the pooled
+    runs were expected to decide and did, the A/A false-decision rate."""
+    from devrl.confirmation import Confirmation
+
+    chapters = sorted({c.chapter for c in claims})
+    rows = []
+    for label, mine, found in [*((f"{ch}", [c for c in claims if c.chapter == ch], aa.get(ch))
+                                 for ch in chapters),
+                               ("**all**", claims, _pooled_share(list(aa.values())))]:
+        summary = Confirmation.of(mine)
+        if not summary.judged:
+            rows.append(f"| {label} | not yet judged | | | |")
+            continue
+        predicted = "—" if summary.predicted is None else f"{summary.predicted:.0%}"
+        decidable = f"{summary.decidable.k} of {summary.decidable.n}"
+        rate = "—" if found is None or not found.n else (
+            f"{found.k} of {found.n} (≤ {found.interval[1]:.0%})")
+        rows.append(f"| {label} | {_share_text(summary.confirmed)} | {predicted} | {decidable} "
+                    f"| {rate} |")
+    return ["## Fresh seeds", "",
+            "Each chapter's claims judged again on new seeds of every configuration they read "
+            "(runs the analysis never saw), by the analysis frozen when those runs started "
+            "(each chapter page's *Fresh seeds* section lists the claims and any change since). "
+            "*Confirmed*: decided verdicts the fresh runs give again (95% Clopper–Pearson "
+            "interval); *predicted*: the mean probability, at each claim's observed effect and "
+            "spread, that a fresh set decides it the same way (normal theory; optimistic, the "
+            "effects being those that were decided); *pooled decides*: the open claims whose "
+            "runs-to-decide was at most the pooled runs, and how many the pooled runs decided "
+            "(80% was promised); *A/A*: comparisons of a configuration's book runs with its own "
+            "fresh runs that the gate decided (false decisions; at most 5% expected, the "
+            "interval's upper end shown).", "",
+            "| chapter | confirmed | predicted | pooled decides | A/A decided |",
+            "|---|---|---|---|---|", *rows, ""]
+
+
+def _share_text(share: Share) -> str:
+    low, high = share.interval
+    return f"{share.k} of {share.n} [{low:.0%}, {high:.0%}]" if share.n else "0 of 0"
+
+
+def _pooled_share(shares: list) -> Share | None:
+    shares = [s for s in shares if s is not None]
+    return Share(sum(s.k for s in shares), sum(s.n for s in shares)) if shares else None
+
+
 def scorecard(claims: list[Claim], notebooks: dict[int, Path],
               compared: dict[int, list[Claim]] | None = None,
-              cost_per_run: dict[int, float] | None = None) -> str:
+              cost_per_run: dict[int, float] | None = None,
+              aa: dict[int, Share] | None = None) -> str:
     """The scorecard page (MyST markdown) for ``claims``; ``notebooks`` maps each
     chapter to its notebook, whose page the figure links point at; ``compared``
     maps a chapter to the same claims computed at another profile;
-    ``cost_per_run``, a chapter's median wall time per stored run (seconds)."""
+    ``cost_per_run``, a chapter's median wall time per stored run (seconds);
+    ``aa``, a chapter's A/A comparison of its book and fresh runs."""
     compared = compared or {}
     cost_per_run = cost_per_run or {}
     chapters = sorted({c.chapter for c in claims})
@@ -186,13 +236,15 @@ def scorecard(claims: list[Claim], notebooks: dict[int, Path],
              "data at the profile shown (the chapter pages give the statistic, its interval "
              "and the data behind each). Generated from `claims.json` by "
              "`python -m devrl regenerate`.", "", "## In one minute", ""]
-    lines += [f"- {headline([c for c in claims if c.chapter == ch])}" for ch in chapters]
+    lines += [f"- {one_minute([c for c in claims if c.chapter == ch])}" for ch in chapters]
     lines += ["", "The verdicts: {term}`holds`, the claim's whole 95% interval lies on the side "
               "the thesis claims; {term}`does not hold`, on the other side; {term}`inconclusive`, "
-              "it straddles the boundary; {term}`not testable at this profile`, the runs end "
-              "before the thesis' time point. {term}`Robust <robust>`: the same verdict under "
-              "every other reasonable analysis of the claim; {term}`fragile`: another analysis "
-              "gives another verdict; {term}`one analysis`: none other is declared; "
+              "it straddles the boundary (the page says what it rules out); {term}`no verdict`, "
+              "no calibrated interval exists for these values; {term}`not testable at this "
+              "profile`, the runs end before the thesis' time point. {term}`Robust <robust>`: "
+              "the same verdict on every axis measured (analysis, setting, seeds); "
+              "{term}`fragile`: one axis gives another verdict; {term}`one analysis`: no axis "
+              "was measured; "
               "{term}`Holm` and {term}`BH`: the verdicts adjusted for the book's many tests; "
               "{term}`to decide`: the runs that would decide an open claim (all in the "
               "{doc}`glossary`).", "", "## Counts", "",
@@ -213,6 +265,7 @@ def scorecard(claims: list[Claim], notebooks: dict[int, Path],
         "runs of one configuration would cost at the median wall time of the chapter's stored runs "
         "(a lower bound where runs were resumed); an estimate on its boundary, or one that would "
         "need more than 20 times the runs, has no feasible number.", ""]
+    lines += _fresh_seeds(claims, aa or {})
     for chapter in chapters:
         title = CHAPTERS[chapter].title if chapter in CHAPTERS else ""
         profile = next(c.profile for c in claims if c.chapter == chapter)
@@ -227,9 +280,19 @@ def scorecard(claims: list[Claim], notebooks: dict[int, Path],
 def write_scorecard(claims_path: Path, notebooks: dict[int, Path], path: Path,
                     compared_dirs: dict[str, Path] | None = None,
                     cost_per_run: dict[int, float] | None = None) -> None:
-    """Write the scorecard of the claims in ``claims_path`` to ``path``, beside the
-    claims of each chapter found in ``compared_dirs`` (``{profile: dir}``, a
-    ``ch<N>.json`` per chapter) at a profile other than the chapter's own."""
+    """Write the scorecard of the claims in ``claims_path`` to ``path``
+    (:func:`scorecard_text`)."""
+    text = scorecard_text(claims_path, notebooks, compared_dirs, cost_per_run).encode()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write(path, lambda handle: handle.write(text))
+
+
+def scorecard_text(claims_path: Path, notebooks: dict[int, Path],
+                   compared_dirs: dict[str, Path] | None = None,
+                   cost_per_run: dict[int, float] | None = None) -> str:
+    """The scorecard of the claims in ``claims_path``, beside the claims of each
+    chapter found in ``compared_dirs`` (``{profile: dir}``, a ``ch<N>.json`` per
+    chapter) at a profile other than the chapter's own."""
     claims = read_claims(claims_path)
     own = {c.chapter: c.profile for c in claims}
     compared = {}
@@ -238,6 +301,7 @@ def write_scorecard(claims_path: Path, notebooks: dict[int, Path], path: Path,
             path_other = directory / f"ch{chapter}.json"
             if profile_here != profile and path_other.exists():
                 compared[chapter] = read_claims(path_other)
-    text = scorecard(claims, notebooks, compared, cost_per_run).encode()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    atomic_write(path, lambda handle: handle.write(text))
+    checks = {chapter: stored_checks(claims_path.parent / "claims", chapter)[0]
+              for chapter in own}
+    return scorecard(claims, notebooks, compared, cost_per_run,
+                     {chapter: aa for chapter, aa in checks.items() if aa is not None})

@@ -45,6 +45,15 @@ CALIBRATED = {("t", "continuous"): 4, ("t", "rate"): 4, ("t", "binary"): 10,
               ("median", "continuous"): 10, ("median", "skewed"): 10, ("median", "rate"): 10,
               ("median", "tied"): 6, ("median", "near_bound"): 6,
               ("binomial", "binary"): 4, ("first_event", "censored"): 4, ("sign", "tied"): 4}
+#: The intervals whose 90% version each side misses at most 5% (within 3 standard
+#: errors, ``tests/test_coverage.py``), per kind and from the smallest sample size
+#: verified: the ones the two one-sided tests of an equivalence may read. A
+#: two-sided 95% interval can cover well and still lean: the t interval on 0/1
+#: outcomes, on rates at n = 4 and on the paired differences of counts that are
+#: mostly 0 misses above 8–14% of the time, below 2–4%.
+TOST_CALIBRATED = {**{key: n for key, n in CALIBRATED.items()
+                      if key not in (("t", "binary"), ("paired_t", "tied"))},
+                   ("t", "rate"): 10, ("median", "censored"): 6}
 #: Exact (distribution-free) intervals: coverage ≥ the nominal level.
 CONSERVATIVE = ("median", "binomial", "first_event", "sign")
 #: The sample sizes of the book (seeds or trials) at which coverage is verified.
@@ -83,9 +92,11 @@ def measured_kind(*samples) -> str:
     return "rate"
 
 
-def calibrated(interval: str, kind: str, n: int) -> bool:
-    """Whether ``interval`` is verified for ``n`` values of ``kind`` (:data:`CALIBRATED`)."""
-    smallest = CALIBRATED.get((interval, kind))
+def calibrated(interval: str, kind: str, n: int, table=None) -> bool:
+    """Whether ``interval`` is verified for ``n`` values of ``kind``
+    (:data:`CALIBRATED`, or ``table``: :data:`TOST_CALIBRATED` for the two
+    one-sided tests)."""
+    smallest = (CALIBRATED if table is None else table).get((interval, kind))
     return smallest is not None and n >= smallest
 
 

@@ -39,6 +39,8 @@ class ChapterStatus:
     #: Seconds the runs to compute would take, per device type they were estimated for.
     estimate: dict[str, float] = field(default_factory=dict)
     basis: str = ""
+    #: The fresh runs that confirm the claims (:mod:`devrl.confirm`): stored, in all.
+    fresh: tuple[int, int] = (0, 0)
 
     @property
     def to_compute(self) -> int:
@@ -51,6 +53,9 @@ class ChapterStatus:
         counts = (f"chapter {self.chapter} ({self.experiment}) at {self.profile}: {self.runs} runs, "
                   f"{self.stored} stored, {self.stale} stale, {len(self.corrupt)} corrupt, "
                   f"{self.to_compute - self.stale - len(self.corrupt)} never computed")
+        if self.fresh[1]:
+            counts += (f"; fresh runs {self.fresh[0]} of {self.fresh[1]} stored "
+                       "(python -m devrl confirm)")
         if not self.to_compute:
             return counts + ": nothing to compute"
         if not self.estimate:
@@ -94,6 +99,10 @@ def survey(chapter: int, profile: Profile, store: ResultStore) -> ChapterStatus:
                 status.corrupt.append(found)
             elif any((d / f"run_{run}.json").exists() for d in others):
                 status.stale += 1
+    from devrl.confirm import fresh_runs
+
+    fresh = [found for f in fresh_runs(chapter, profile) for found in f.stored(profile, store)]
+    status.fresh = (sum(f is not None for f in fresh), len(fresh))
     if to_compute:
         found = estimate(store, module.EXPERIMENT, profile.name, to_compute, module.step_cost)
         status.estimate, status.basis = found.seconds, found.basis

@@ -10,8 +10,16 @@ what it says it is, from its own files, computing no run.
 2. **The claims.** Every chapter is executed again into a scratch directory at
    its committed profile, from the stored runs only (a missing run is an
    error, never computed), and its claims are compared with the committed
-   ``claims.json``: the same value, interval and verdict for every claim.
-3. **The fingerprints** (:mod:`devrl.fingerprint`): the code still computes the
+   ``claims.json``: every field of every claim's record the same (value,
+   interval, verdict, alternatives, settings, runs left out, fresh-run
+   verdicts, robustness and each axis, adjusted verdicts, runs to decide, the
+   bound ruled out, the two one-sided tests).
+3. **The pages.** Each record's derived fields (robustness, axes, ruled-out
+   bound) are what its own fields give, so an edited robustness word is named;
+   every place a chapter page shows a claim (its claims tables, headline, "What
+   reproduces", "many claims at once") and the scorecard are what the final
+   records of ``claims.json`` render.
+4. **The fingerprints** (:mod:`devrl.fingerprint`): the code still computes the
    numbers its numerics versions stand for.
 
 One line per chapter says what held; the exit status is 0 when everything did.
@@ -33,8 +41,8 @@ from devrl.chapters import CHAPTERS
 from devrl.files import sha256
 from devrl.store import COMMITTED_PROFILES
 
-#: The claim fields a recomputation must give again.
-COMPARED = ("value", "ci_low", "ci_high", "verdict")
+#: The steps of a verification, in order.
+STEPS = ("store", "claims", "pages", "fingerprints")
 
 
 @dataclass
@@ -86,7 +94,8 @@ def _compare(number: int, committed: list[dict], again: list[dict], findings: Fi
         if claim_id not in new or claim_id not in old:
             findings.add(number, f"claim {claim_id}: {'not recomputed' if claim_id in old else 'new'}")
             continue
-        moved = [k for k in COMPARED if not _same(old[claim_id][k], new[claim_id][k])]
+        fields = list(dict.fromkeys([*old[claim_id], *new[claim_id]]))
+        moved = [k for k in fields if not _same(old[claim_id].get(k), new[claim_id].get(k))]
         if moved:
             findings.add(number, f"claim {claim_id}: {', '.join(moved)} differ "
                                  f"({', '.join(f'{old[claim_id][k]} → {new[claim_id][k]}' for k in moved)})")
@@ -96,7 +105,84 @@ def _compare(number: int, committed: list[dict], again: list[dict], findings: Fi
 def _same(a, b) -> bool:
     if isinstance(a, float) and isinstance(b, float):
         return a == b or (a != a and b != b)  # NaN (no interval) equals NaN
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
     return a == b
+
+
+#: The fields of a claim's record that it derives from its other fields.
+DERIVED = ("id", "robustness", "axes", "ruled_out")
+
+
+def check_records(root: Path, findings: Findings) -> None:
+    """Step 3, first part: each record's derived fields are what its own fields give."""
+    from devrl.claims import claim_from_record, claim_record
+
+    records = json.loads((root / "claims.json").read_text())
+    for record in records:
+        again = claim_record(claim_from_record(record))
+        moved = [k for k in DERIVED if not _same(record.get(k), again[k])]
+        if moved:
+            findings.add(record["chapter"], f"claim {record['id']}: {', '.join(moved)} not what "
+                         "its record gives (" + ", ".join(f"{record.get(k)} → {again[k]}"
+                                                          for k in moved) + ")")
+    for number in CHAPTERS:
+        findings.note(number, f"{sum(r['chapter'] == number for r in records)} records' "
+                              "derived fields")
+
+
+def check_pages(root: Path, findings: Findings) -> None:
+    """Step 3: the records' derived fields, then every chapter page's claims and the
+    scorecard against what the final records of ``claims.json`` render."""
+    import shutil
+
+    import nbformat
+
+    from devrl.pipeline import write_final_views
+
+    check_records(root, findings)
+    with tempfile.TemporaryDirectory() as scratch:
+        for number, spec in CHAPTERS.items():
+            page = root / "notebooks" / spec.notebook
+            if not page.exists():
+                continue
+            again = Path(scratch) / spec.notebook
+            shutil.copy(page, again)
+            try:
+                write_final_views({number: again}, root / "claims.json")
+            except ValueError as error:
+                findings.add(number, f"{spec.notebook}: {error}")
+                continue
+            kept, rendered = nbformat.read(page, as_version=4), nbformat.read(again, as_version=4)
+            differ = [i for i, (a, b) in enumerate(zip(kept.cells, rendered.cells))
+                      if a.get("outputs") != b.get("outputs")]
+            for i in differ:
+                findings.add(number, f"{spec.notebook}, cell {i} ({kept.cells[i].get('id')}): "
+                             "its claims are not what claims.json renders")
+            findings.note(number, "its page's claims")
+    _check_scorecard(root, findings)
+
+
+def _check_scorecard(root: Path, findings: Findings) -> None:
+    from devrl.pipeline import COMPARED_PROFILES, cost_per_run
+    from devrl.profiles import get_profile
+    from devrl.scorecard import scorecard_text
+    from devrl.store import ResultStore
+
+    kept = root / "book" / "scorecard.md"
+    notebooks = {n: root / "notebooks" / c.notebook for n, c in CHAPTERS.items()}
+    if not kept.exists() or not all(p.exists() for p in notebooks.values()):
+        return
+    profiles = {n: get_profile(c.profile).name for n, c in CHAPTERS.items()}
+    claims_dir = root / "claims"
+    text = scorecard_text(root / "claims.json", notebooks,
+                          {p: claims_dir / p for p in set(COMPARED_PROFILES.values())},
+                          cost_per_run(profiles, ResultStore(root / "results")))
+    if text != kept.read_text():
+        for number in CHAPTERS:
+            findings.add(number, "book/scorecard.md: not what claims.json renders")
 
 
 def check_claims(root: Path, findings: Findings) -> None:
@@ -150,7 +236,7 @@ def check_archive(root: Path, findings: Findings) -> None:
             findings.note(number, f"the archive's {MANIFEST}")
 
 
-def verify(root: Path, steps=("store", "claims", "fingerprints")) -> Findings:
+def verify(root: Path, steps=STEPS) -> Findings:
     """Run the checks ``steps`` on the checkout (or unpacked archive) at ``root``;
     an archive's manifest is checked first, before anything writes beside its files."""
     from devrl.archive import MANIFEST
@@ -162,6 +248,8 @@ def verify(root: Path, steps=("store", "claims", "fingerprints")) -> Findings:
         check_store(root, findings)
     if "claims" in steps:
         check_claims(root, findings)
+    if "pages" in steps:
+        check_pages(root, findings)
     if "fingerprints" in steps:
         check_fingerprints(root, findings)
     return findings
@@ -192,6 +280,6 @@ def main(checkout: Path, only) -> int:
         if not (root / "claims.json").exists() or not (root / "results").is_dir():
             raise ParameterError(f"checkout={str(checkout)!r}: no claims.json and results/ "
                                  "there (a devrl checkout's top directory, or its archive)")
-        findings = verify(root, tuple(only or ("store", "claims", "fingerprints")))
+        findings = verify(root, tuple(only or STEPS))
     print("\n".join(report(findings)))
     return 0 if findings.ok else 1

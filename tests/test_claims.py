@@ -1,12 +1,24 @@
 import numpy as np
 import pytest
 
-from devrl.claims import FAILS, HOLDS, INCONCLUSIVE, Claim, read_claims, verdict, write_claims
+from devrl.claims import (
+    FAILS,
+    HOLDS,
+    INCONCLUSIVE,
+    NO_VERDICT,
+    Claim,
+    claim_record,
+    read_claims,
+    verdict,
+    write_claims,
+)
 from devrl.reporting import claims_table
 
 #: The "what reproduces" labels, each a MyST link to its glossary entry.
-NOT_REPRODUCED, UNDECIDED, ONLY_HERE, NARROWLY = (f"{{term}}`{label} <{label.lower()}>`" for label in (
-    "Not reproduced", "Undecided", "Holds only under this page's choices", "Holds narrowly"))
+NOT_REPRODUCED, UNDECIDED, ONLY_HERE, NARROWLY, NO_VERDICT_LABEL = (
+    f"{{term}}`{label} <{label.lower()}>`" for label in (
+        "Not reproduced", "Undecided", "Holds only under this page's choices", "Holds narrowly",
+        "No verdict"))
 
 
 @pytest.mark.parametrize("low, high, expected", [
@@ -26,6 +38,14 @@ def test_verdict_less(low, high, expected):
 def test_verdict_equivalent(low, high, expected):
     assert verdict(low, high, "equivalent", threshold=0.0, margin=0.1) == expected
 
+
+
+def _reproduce(claims, rows=(), influence=()):
+    """The "what reproduces" paragraph of ``claims`` once a page has recorded its
+    sensitivity ``rows`` and single-run ``influence`` in their records."""
+    from devrl.claims import with_analyses, with_influence
+    from devrl.reporting import reproduction
+    return reproduction(with_influence(with_analyses(claims, list(rows)), list(influence)))
 
 def test_verdict_threshold_shifts_boundary():
     assert verdict(0.6, 0.9, "greater", threshold=0.5) == HOLDS
@@ -67,20 +87,32 @@ def test_a_sensitivity_tables_other_reading_makes_a_claim_fragile_and_is_stored(
              "other value": FAILS, "n": 4},  # another agent, not another reading
             {"deviation": "analysis: ν = 5 → ν = 1", "claim": other.thesis, "default": HOLDS,
              "other value": HOLDS, "n": 30}]
-    fragile, robust = with_analyses([holds, other], rows)
+    fragile, by_setting = with_analyses([holds, other], rows)
     assert fragile.robustness == "fragile"
-    assert fragile.flips == ["“inconclusive” under analysis: above 0.05 → above 0.1"]
-    assert robust.robustness == "robust" and len(robust.alternatives) == 1
-    write_claims(tmp_path / "claims" / "ch2.json", [fragile, robust])
-    assert read_claims(tmp_path / "claims" / "ch2.json") == [fragile, robust]
+    assert fragile.flips == ["analysis: “inconclusive” under analysis: above 0.05 → above 0.1"]
+    assert fragile.axes["setting"].status == "not measured"
+    # the other agent's row is no other reading (alternatives: the reading that agrees
+    # only), but the setting axis: the original code's reward reverses the verdict, so
+    # the claim is not robust though every analysis agrees
+    assert len(by_setting.alternatives) == 1 and not by_setting.axes["analysis"].moves
+    assert by_setting.settings == ({"setting": "reward = 'code'", "n": 4, "default": HOLDS,
+                                    "other": FAILS},)
+    assert by_setting.robustness == "fragile"
+    assert by_setting.flips == ["setting: reverses it (“holds” → “does not hold”) under "
+                                "reward = 'code', on 4 runs"]
+    write_claims(tmp_path / "claims" / "ch2.json", [fragile, by_setting])
+    assert read_claims(tmp_path / "claims" / "ch2.json") == [fragile, by_setting]
     _collect_claims(tmp_path / "claims", tmp_path / "claims.json")
     first, second = json.loads((tmp_path / "claims.json").read_text())
     assert first["id"] == "2.5-the-guidance-is-continuous" and first["robustness"] == "fragile"
     assert first["alternatives"][0]["verdict"] == INCONCLUSIVE
+    assert second["axes"]["setting"] == {"status": "moves it", "checked": 1,
+                                         "moves": list(by_setting.axes["setting"].moves)}
+    assert second["axes"]["seeds"]["status"] == "not measured"
     # one p-value in the family (the other claim has none): Holm and BH keep it decided
     assert first["adjusted"] == {"Holm": HOLDS, "BH": HOLDS} and first["runs_to_decide"] is None
     assert second["adjusted"] == {"Holm": None, "BH": None}
-    assert "no verdict of this page changes" in multiplicity([fragile], [robust])
+    assert "no verdict of this page changes" in multiplicity([fragile], [by_setting])
 
 
 def test_another_reading_is_crossed_with_its_interval_methods():
@@ -100,7 +132,7 @@ def test_another_reading_is_crossed_with_its_interval_methods():
     assert [a["analysis"] for a in combined.alternatives] == [
         "interval: median", "analysis: raw cp", "analysis: raw cp, interval: median"]
     assert combined.alternatives[1]["ci_low"] == 0.02  # the reading enters with its numbers
-    assert combined.flips == ["“inconclusive” under analysis: raw cp, interval: median"]
+    assert combined.flips == ["analysis: “inconclusive” under analysis: raw cp, interval: median"]
     # without its claim (a table written by hand), the row's verdict alone enters
     bare = [{k: v for k, v in rows[0].items() if k != "_other"}]
     (alone,) = with_analyses([holds], bare)
@@ -130,8 +162,45 @@ def test_a_time_to_event_claim_is_also_read_as_a_restricted_mean_time():
     assert Claim.from_estimate(estimate, **kwargs).alternatives[0]["value"] == 610 / 12
 
 
-def test_nan_statistic_is_inconclusive():
-    assert verdict(float("nan"), float("nan"), "greater") == INCONCLUSIVE
+def test_a_statistic_without_an_interval_has_no_verdict_never_inconclusive():
+    assert verdict(float("nan"), float("nan"), "greater") == NO_VERDICT
+    assert verdict(0.1, 0.3, "greater", threshold=0.2) == INCONCLUSIVE
+    # the ratio of spreads of values piled near a bound (3.3's “varies less”): the
+    # estimate stands, no calibrated interval, so no verdict and no robustness
+    c = Claim.test(chapter=3, figure="3.3", thesis="a varies less", statistic="sd ratio",
+                   value=4.52, ci=(float("nan"), float("nan")), direction="less",
+                   threshold=1.0, profile="paper", n=10)
+    assert c.verdict == NO_VERDICT and c.robustness == "" and c.ruled_out is None
+
+
+def test_an_inconclusive_comparison_states_the_bound_it_rules_out():
+    """Paired differences 1, 2, 2, 3: mean 2, sd √(2/3), 95% interval
+    2 ± t(0.975, 3) · √(2/3) / 2 = [0.7008, 3.2992]. "a exceeds b by more than 3"
+    is undecided, and an advantage above 3.2992 is ruled out; "a exceeds b by
+    less than 1" is undecided, and one below 0.7008 is ruled out; a share's
+    interval reaching 1 rules nothing out above."""
+    from devrl import stats
+    from devrl.reporting import ruled_out_text
+
+    d = np.array([1.0, 2.0, 2.0, 3.0])
+    half = 3.182446 * np.sqrt(2 / 3) / 2
+    common = dict(chapter=3, figure="3.3", statistic="a − b", value=2.0, profile="paper",
+                  n=4, at=lambda c: stats.t_interval(d, c))
+    more = Claim.test(thesis="a beats b by more than 3", ci=stats.t_interval(d)[1:],
+                      direction="greater", threshold=3.0, **common)
+    assert more.verdict == INCONCLUSIVE and more.ruled_out.below is None
+    assert more.ruled_out.above == pytest.approx(2 + half, rel=1e-6)
+    assert ruled_out_text(more) == "Ruled out at 95%: a − b above 3.30."
+    less = Claim.test(thesis="a beats b by less than 1", ci=stats.t_interval(d)[1:],
+                      direction="less", threshold=1.0, **common)
+    assert less.ruled_out.above is None
+    assert less.ruled_out.below == pytest.approx(2 - half, rel=1e-6)
+    assert claim_record(less)["ruled_out"] == {"below": less.ci_low, "above": None}
+    share = Claim.test(thesis="most trials succeed", ci=(0.4, 1.0), direction="greater",
+                       threshold=0.5, **{**common, "value": 0.8})
+    assert share.verdict == INCONCLUSIVE and share.ruled_out is None
+    holding = Claim.test(thesis="a beats b", ci=(0.7, 3.3), direction="greater", **common)
+    assert holding.verdict == HOLDS and holding.ruled_out is None
 
 
 def test_float_rounding_never_decides_a_verdict():
@@ -197,7 +266,8 @@ def test_a_claim_records_its_verdict_under_the_other_interval_method():
     assert (other["value"], other["ci_low"], other["ci_high"]) == (pytest.approx(0.425), -0.05, 1.1)
     assert fragile.verdict == HOLDS and other["verdict"] == INCONCLUSIVE
     assert fragile.robustness == "fragile"
-    assert fragile.flips == ["“inconclusive” under interval: sign-test interval of the median"]
+    assert fragile.flips == ["analysis: “inconclusive” under interval: sign-test interval of the "
+                             "median"]
     # shifted by +0.5 both intervals clear 0, by −0.3 neither does: robust either way
     assert claim(x + 0.5).verdict == HOLDS and claim(x + 0.5).robustness == "robust"
     assert claim(x - 0.3).verdict == INCONCLUSIVE and claim(x - 0.3).robustness == "robust"
@@ -247,53 +317,55 @@ def test_an_undecided_claim_whose_estimate_points_against_the_thesis_is_said_so(
                       value=1.2, ci=(0.8, 1.6), direction="less", threshold=1.0,
                       profile="paper", n=30)
     _, details = interpretation([against, along, less])
-    assert [d.endswith(AGAINST) for d in details] == [True, False, True]
+    assert [AGAINST in d for d in details] == [True, False, True]
 
 
 def test_the_reproduction_paragraph_gives_each_unreproduced_claim_its_reason_from_the_data():
-    from devrl.reporting import reproduction
     nan = float("nan")
     holds = Claim(4, "4.4", "CLIC beats CLIC-RND", "Δ AUC", 0.2, 0.1, 0.3, HOLDS, "paper", 10)
     fails = Claim(4, "4.5", "O1 and O6 equally", "share", 0.85, 0.8, 0.9, FAILS, "paper", 10)
     undecided = Claim(4, "4.2A", "all > O1–O3", "Δ C", 0.001, -0.012, 0.015, INCONCLUSIVE,
                       "paper", 10)
-    few = Claim(4, "4.2A", "then explores", "Δ", 0.4, nan, nan, INCONCLUSIVE, "paper", 1)
+    few = Claim(4, "4.2A", "then explores", "Δ", 0.4, nan, nan, NO_VERDICT, "paper", 1,
+                "t not verified for rate values at n = 1 seeds: no verdict")
     later = Claim(4, "4.7", "at 400K", "Δ", nan, nan, nan, "not testable at this profile",
                   "small", 0, "needs runs of 420,000 steps")
     flips = [{"deviation": "early_lp = 'zero'", "claim": "CLIC beats CLIC-RND", "default": HOLDS,
               "other value": FAILS, "n": 5},
              {"deviation": "reward = 'code'", "claim": "O1 and O6 equally", "default": FAILS,
               "other value": FAILS, "n": 5}]
-    text = reproduction([holds, fails, undecided, few, later], flips)
+    text = _reproduce([holds, fails, undecided, few, later], flips)
     lines = text.splitlines()
-    assert lines[0].endswith("1 holds, 1 does not hold, 2 are inconclusive and 1 is not "
-                             "testable at this profile.")
+    assert lines[0].endswith("1 holds, 1 does not hold, 1 is inconclusive, 1 has no verdict "
+                             "and 1 is not testable at this profile.")
     assert (f"- {NOT_REPRODUCED}: Figure 4.5, “O1 and O6 equally”: share = 0.850; no deviation of "
             "the sensitivity table changes this verdict.") in lines
     assert (f"- {UNDECIDED}: Figure 4.2A, “all > O1–O3”: Δ C = 0.001, 95% CI [-0.012, 0.015] on "
             "n = 10 crosses the claim's boundary.") in lines
-    assert f"- {UNDECIDED}: Figure 4.2A, “then explores”: no calibrated interval at n = 1." in lines
+    assert (f"- {NO_VERDICT_LABEL}: Figure 4.2A, “then explores”: Δ = 0.400; t not verified for "
+            "rate values at n = 1 seeds: no verdict.") in lines
     assert "- Not testable: Figure 4.7, “at 400K”: needs runs of 420,000 steps." in lines
     assert (f"- {ONLY_HERE}: Figure 4.4, “CLIC beats CLIC-RND”: its "
             "verdict is “does not hold” under early_lp = 'zero'.") in lines
     assert lines[-1] == ("Likely reasons, from the data: of these claims, 1 undecided have "
-                         "intervals that more runs would narrow; 1 need runs longer than this "
+                         "intervals that more runs would narrow; 1 have no calibrated interval "
+                         "for their values (no verdict); 1 need runs longer than this "
                          "profile's; 1 that hold depend on a deviation's default.")
     # the same failure, moved by a deviation, is explained by it
     moved = [dict(flips[1], **{"other value": HOLDS})]
     assert (f"- {NOT_REPRODUCED}: Figure 4.5, “O1 and O6 equally”: share = 0.850; its verdict is "
             "“holds” under reward = 'code' (sensitivity table): a deviation is the likely "
-            "reason.") in reproduction([fails], moved).splitlines()
+            "reason.") in _reproduce([fails], moved).splitlines()
     # left undecided on the sensitivity runs: reported, not taken as the reason
     weakened = [dict(flips[1], **{"other value": INCONCLUSIVE})]
-    lines = reproduction([fails], weakened).splitlines()
+    lines = _reproduce([fails], weakened).splitlines()
     assert (f"- {NOT_REPRODUCED}: Figure 4.5, “O1 and O6 equally”: share = 0.850; it is "
             "“inconclusive” under reward = 'code' on n = 5 (sensitivity table), which neither "
             "confirms nor reverses it.") in lines
     assert lines[-1] == ("Likely reasons, from the data: of these claims, 1 decided are "
                          "undecided under a deviation's other value, on the sensitivity "
                          "table's runs.")
-    lines = reproduction([holds], [dict(flips[0], **{"other value": INCONCLUSIVE})]).splitlines()
+    lines = _reproduce([holds], [dict(flips[0], **{"other value": INCONCLUSIVE})]).splitlines()
     assert ("- Holds, not confirmed under every deviation: Figure 4.4, “CLIC beats CLIC-RND”: "
             "it is “inconclusive” under early_lp = 'zero' on n = 5.") in lines
     assert not any("only under this page's choices" in line for line in lines)
@@ -323,14 +395,13 @@ def test_single_run_influence_finds_the_one_run_that_turns_a_verdict():
 
 
 def test_the_reproduction_paragraph_says_which_verdicts_one_run_turns():
-    from devrl.reporting import reproduction
     fails = Claim(3, "3.3", "a beats b", "a − b", -0.5, -1.0, 0.0, FAILS, "paper", 4)
     holds = Claim(4, "4.3", "CLIC-RND first", "Δ", 0.7, 0.02, 1.38, HOLDS, "paper", 10)
     influence = [{"figure": "3.3", "claim": "a beats b", "verdict": FAILS, "unit": "run",
                   "run": 3, "without": INCONCLUSIVE}]
     influence += [{"figure": "4.3", "claim": "CLIC-RND first", "verdict": HOLDS, "unit": "seed",
                    "run": i, "without": INCONCLUSIVE} for i in (0, 1, 4, 9)]
-    lines = reproduction([fails, holds], [], influence).splitlines()
+    lines = _reproduce([fails, holds], [], influence).splitlines()
     assert (f"- {NOT_REPRODUCED}: Figure 3.3, “a beats b”: a − b = -0.50; no deviation of the "
             "sensitivity table changes this verdict; one run turns it: without run 3 it is "
             "“inconclusive”.") in lines
@@ -339,12 +410,11 @@ def test_the_reproduction_paragraph_says_which_verdicts_one_run_turns():
     assert lines[-1] == ("Likely reasons, from the data: of these claims, 2 decided turn on a "
                          "single run.")
     # a verdict of another figure's claim of the same sentence is not this one's
-    assert "one run turns it" not in reproduction([fails], [], [dict(influence[0], figure="3.4")])
+    assert "one run turns it" not in _reproduce([fails], [], [dict(influence[0], figure="3.4")])
 
 
 def test_single_run_influence_also_finds_the_run_that_keeps_a_verdict_undecided():
     from devrl.claims import single_run_influence
-    from devrl.reporting import reproduction
     # gaps 2, 2, 2, 0: mean 1.5, [1, 2], inconclusive above 1; without run 3 the mean
     # is 2, [1.5, 2.5]: holds; without any other run it stays inconclusive
     runs = {"a": [2, 2, 2, 0], "b": [0, 0, 0, 0]}
@@ -353,9 +423,9 @@ def test_single_run_influence_also_finds_the_run_that_keeps_a_verdict_undecided(
     influence = single_run_influence(_gap_claim, runs)
     assert influence == [{"figure": "3.3", "claim": "a beats b", "verdict": INCONCLUSIVE,
                           "unit": "run", "run": 3, "without": HOLDS}]
-    lines = reproduction([claim], [], influence).splitlines()
+    lines = _reproduce([claim], [], influence).splitlines()
     assert any(line.startswith(f"- {UNDECIDED}: Figure 3.3, “a beats b”") and
-               line.endswith("; one run keeps it undecided: without run 3 it is “holds”.")
+               "; one run keeps it undecided: without run 3 it is “holds”." in line
                for line in lines), lines
     assert "1 undecided are decided without a single run" in lines[-1]
 
@@ -447,17 +517,16 @@ def test_a_verdicts_p_value_is_the_test_its_interval_inverts():
 
 
 def test_a_refutation_that_another_reading_reverses_is_called_fragile_not_a_deviation():
-    from devrl.reporting import reproduction
     fails = Claim(2, "2.5", "guidance is continuous", "min share", 0.03, 0.026, 0.033, FAILS,
                   "paper", 30)
     row = {"claim": fails.thesis, "default": FAILS, "other value": HOLDS, "n": 30,
            "deviation": "analysis: “continuous” above 0.05 → above 0.02"}
-    text = reproduction([fails], [row])
+    text = _reproduce([fails], [row])
     assert "it is fragile: its verdict is “holds” under analysis: “continuous” above 0.05 → " \
            "above 0.02 (sensitivity table), a reading as reasonable as the page's" in text
     assert "a deviation is the likely reason" not in text
     deviation = dict(row, deviation="noise = 'ou'")
-    assert "a deviation is the likely reason" in reproduction([fails], [deviation])
+    assert "a deviation is the likely reason" in _reproduce([fails], [deviation])
 
 
 def test_the_runs_an_undecided_claim_needs_grow_as_its_effect_shrinks():
@@ -515,7 +584,8 @@ def test_no_committed_claim_has_an_interval_outside_its_statistics_support():
             "kind"] in ("rate", "near_bound", "binary")
         if "Clopper" in c["method"] or c["method"] == "sign test" or one_sample_rate:
             assert 0.0 <= c["ci_low"] <= c["ci_high"] <= 1.0, c["id"]
-        assert c["robustness"] in ("robust", "fragile", "one analysis"), c["id"]
+        decided = c["verdict"] != "no verdict"
+        assert c["robustness"] in (("robust", "fragile", "one analysis") if decided else ("",)), c["id"]
         assert set(c["adjusted"]) == {"Holm", "BH"}, c["id"]
 
 

@@ -63,13 +63,14 @@ _SIGN_TRUTH = (lambda a, b: (a > b).sum() / (a != b).sum())(
     _zero_inflated(np.random.default_rng(98), 1_000_000, 0.5))
 
 
-def _coverage(interval, dist, n, seed=0):
+def _intervals(interval, dist, n, confidence=0.95, seed=0):
+    """REPS intervals of ``interval`` at ``confidence`` on simulated values of
+    ``dist``, each with the truth it estimates: (low, high, truth)."""
     rng = np.random.default_rng(seed)
-    covered = 0
     for _ in range(REPS):
         if interval == "t":
             x, truth = _draw(dist, rng, n)
-            _, low, high = stats.t_interval(x)
+            _, low, high = stats.t_interval(x, confidence)
         elif interval == "paired_t":
             common = rng.normal(0, 1, n)  # the seed's own luck, shared by both settings
             a, ta = _draw(dist, rng, n, shift=1.0)
@@ -79,51 +80,60 @@ def _coverage(interval, dist, n, seed=0):
             elif dist == "binary":  # the seed's luck moves both outcomes together
                 a = np.maximum(a, b * (rng.random(n) < 0.5))
                 ta = ta + (1 - ta) * tb * 0.5
-            _, low, high = stats.paired_t_interval(a, b)
+            _, low, high = stats.paired_t_interval(a, b, confidence)
             truth = ta - tb
+        elif interval == "median" and dist == "exponential":
+            # times to an event, exponential of mean 600, censored at 2000
+            x = np.minimum(rng.exponential(600, n), 2000.0)
+            _, low, high = stats.median_interval_censored(x, 2000.0, confidence)
+            truth = 600 * np.log(2)
         elif interval == "median":
             x, _ = _draw(dist, rng, n)
-            _, low, high = stats.median_interval(x)
+            _, low, high = stats.median_interval(x, confidence)
             truth = _median(dist)
         elif interval == "binomial":
             x, truth = _draw(dist, rng, n)
-            _, low, high = stats.binomial_interval(int(x.sum()), n)
+            _, low, high = stats.binomial_interval(int(x.sum()), n, confidence)
         elif interval == "welch":
             a, ta = _draw(dist, rng, n, shift=1.0, scale=3.0)
             b, tb = _draw(dist, rng, n)
-            _, low, high = stats.welch_interval(a, b)
+            _, low, high = stats.welch_interval(a, b, confidence)
             truth = ta - tb
         elif interval == "paired_sd_ratio" and dist == "beta_near_0":
             a, b = rng.beta(0.5, 6, n), rng.beta(0.5, 3, n)
-            _, low, high = stats.paired_sd_ratio_interval(a, b)
+            _, low, high = stats.paired_sd_ratio_interval(a, b, confidence)
             truth = scipy_stats.beta.std(0.5, 6) / scipy_stats.beta.std(0.5, 3)
         elif interval == "paired_sd_ratio" and dist == "rate":
             # success rates of 10 trials at p = 0.5 and 0.1: sds √(0.025) and √(0.009)
             a, b = rng.binomial(10, 0.5, n) / 10, rng.binomial(10, 0.1, n) / 10
-            _, low, high = stats.paired_sd_ratio_interval(a, b)
+            _, low, high = stats.paired_sd_ratio_interval(a, b, confidence)
             truth = np.sqrt(0.25 / 0.09)
         elif interval == "paired_sd_ratio":
             common = rng.normal(0, 1, n)
             a, b = 2.0 * (common + rng.normal(0, 1, n)), common + rng.normal(0, 1, n)
-            _, low, high = stats.paired_sd_ratio_interval(a, b)
+            _, low, high = stats.paired_sd_ratio_interval(a, b, confidence)
             truth = 2.0
         elif interval == "first_event":
             # paired times to an event, exponential with means 600 and 1200, censored
             # at 2000: a's event comes first with probability (1/600) / (1/600 + 1/1200)
             a, b = rng.exponential(600, n), rng.exponential(1200, n)
             (_, low, high), _, _ = stats.paired_first_event(np.minimum(a, 2000),
-                                                            np.minimum(b, 2000), 2000)
+                                                            np.minimum(b, 2000), 2000,
+                                                            confidence)
             truth = 2 / 3
         elif interval == "sign":
             a, b = _zero_inflated(rng, n, 1.0), _zero_inflated(rng, n, 0.5)
-            (_, low, high), _ = stats.paired_sign_interval(a, b)
+            (_, low, high), _ = stats.paired_sign_interval(a, b, confidence)
             truth = _SIGN_TRUTH
         elif interval == "sd_ratio":
             a, b = rng.normal(0, 2.0, n), rng.normal(0, 1.0, n)
-            _, low, high = stats.sd_ratio_interval(a, b)
+            _, low, high = stats.sd_ratio_interval(a, b, confidence)
             truth = 2.0
-        covered += low <= truth <= high
-    return covered / REPS
+        yield low, high, truth
+
+
+def _coverage(interval, dist, n):
+    return sum(low <= truth <= high for low, high, truth in _intervals(interval, dist, n)) / REPS
 
 
 CASES = [(interval, dist, n) for (interval, kind), smallest in stats.CALIBRATED.items()
@@ -135,6 +145,64 @@ def test_allowed_intervals_cover_95_percent_at_the_books_sample_sizes(interval, 
     coverage = _coverage(interval, dist, n)
     assert BAND[0] <= coverage  # the exact intervals may cover more than 95%: never less
     assert interval in stats.CONSERVATIVE or coverage <= BAND[1]
+
+
+#: The most often the two one-sided tests may call a true effect at the edge of
+#: the equivalence band equivalent: their 5%, within 3 standard errors at REPS.
+TOST_SIZE = 0.05 + 3 * np.sqrt(0.05 * 0.95 / REPS)
+
+
+TOST_CASES = [(interval, dist, n) for (interval, kind), smallest in stats.TOST_CALIBRATED.items()
+              for dist in DISTRIBUTIONS[kind] for n in stats.SAMPLE_SIZES if n >= smallest]
+
+
+def _called_equivalent(interval, dist, n, side) -> float:
+    """How often the two one-sided tests (:func:`devrl.claims.tost`) call the truth
+    equivalent to a band whose upper (``side`` 1) or lower (-1) edge it lies on.
+    The band is 2048 wide, so only that edge can stop them; the intervals are
+    shifted by the truth so that the edge is exactly 0."""
+    from devrl.claims import EQUIVALENT, tost
+
+    return sum(tost(lambda confidence, low=low - truth, high=high - truth: (None, low, high),
+                    -side * 1024.0, 1024.0) == EQUIVALENT
+               for low, high, truth in _intervals(interval, dist, n, confidence=0.90)) / REPS
+
+
+@pytest.mark.parametrize("interval, dist, n", TOST_CASES)
+def test_two_one_sided_tests_call_an_effect_on_the_bands_edge_equivalent_at_most_5_percent(
+        interval, dist, n):
+    """TOST declares equivalence within boundary ± δ when the claim's 90% interval
+    lies inside: with the truth on either edge of the band, that happens at most
+    5% of the time for every interval and kind :data:`devrl.stats.TOST_CALIBRATED`
+    allows at n = 4, 10, 30 (each side of its 90% interval misses at most 5%)."""
+    for side in (1, -1):
+        assert _called_equivalent(interval, dist, n, side) <= TOST_SIZE, side
+
+
+@pytest.mark.parametrize("interval, kind, dist, n", [
+    ("t", "rate", "rate", 4), ("t", "binary", "binary", 10), ("t", "binary", "binary", 30),
+    ("paired_t", "tied", "zero_inflated", 30)])
+def test_two_one_sided_tests_are_not_allowed_where_one_side_of_the_interval_leans(
+        interval, kind, dist, n):
+    """Intervals whose 95% covers (:data:`devrl.stats.CALIBRATED`) but whose 90%
+    misses above 8–14% of the time: a TOST on them would call an effect on the
+    band's edge equivalent too often, so a claim there gets no TOST verdict."""
+    assert _called_equivalent(interval, dist, n, 1) > TOST_SIZE
+    assert stats.calibrated(interval, kind, n) and not stats.calibrated(
+        interval, kind, n, stats.TOST_CALIBRATED)
+
+
+def test_two_one_sided_tests_show_a_null_effect_equivalent_when_the_data_allow():
+    """The other side of the test: 30 normal paired differences of sd 1 around 0,
+    against ±1, are shown equivalent nearly always (the 90% interval's half-width
+    ≈ 0.31), and never against ±0.1."""
+    from devrl.claims import EQUIVALENT, tost
+
+    rng = np.random.default_rng(3)
+    draws = [rng.normal(0, 1, 30) for _ in range(200)]
+    wide = [tost(lambda c, x=x: stats.t_interval(x, c), 0.0, 1.0) for x in draws]
+    narrow = [tost(lambda c, x=x: stats.t_interval(x, c), 0.0, 0.1) for x in draws]
+    assert wide.count(EQUIVALENT) >= 195 and EQUIVALENT not in narrow
 
 
 def test_the_median_interval_refuses_below_6_values_and_is_exact_by_hand():

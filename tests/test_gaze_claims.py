@@ -83,7 +83,7 @@ def test_trials_that_never_find_the_task_are_censored_not_tied():
 
 
 @pytest.mark.parametrize("shape, expected", [
-    ("bimodal", (HOLDS, HOLDS, HOLDS)), ("all zero", (HOLDS, "inconclusive", HOLDS)),
+    ("bimodal", (HOLDS, HOLDS, HOLDS)), ("all zero", (HOLDS, "no verdict", HOLDS)),
     ("middle", (FAILS, FAILS, FAILS))])
 def test_bimodality_needs_both_modes_and_few_between(shape, expected):
     def discovery(name, t):

@@ -33,7 +33,7 @@ def test_counts_and_links_follow_the_claims(tmp_path):
     claims = [_claim(2, "2.4", "holds"), _claim(2, "2.4", "inconclusive"),
               _claim(4, "4.2A", "holds"), _claim(4, "4.2B", "not testable at this profile")]
     page = scorecard(claims, notebooks)
-    assert "| 2 | 1 | 0 | 1 | 0 | 2 |" in page and "| **all** | 2 | 0 | 1 | 1 | 4 |" in page
+    assert "| 2 | 1 | 0 | 1 | 0 | 0 | 2 |" in page and "| **all** | 2 | 0 | 1 | 0 | 1 | 4 |" in page
     assert '<a href="../notebooks/ch4.html#imitating-bob-figure-4-2">4.2B</a>' in page
     assert page.count("../notebooks/ch2.html#outcomes-per-trial-figure-2-4") == 2
     # each row's claim links to its own row there, a repeated id made unique
@@ -41,7 +41,7 @@ def test_counts_and_links_follow_the_claims(tmp_path):
     assert page.count("ch2.html#claim-2-4-claim-of-2-4") == 2
     assert "ch2.html#claim-2-4-claim-of-2-4-2" in page
     flipped = scorecard([_claim(2, "2.4", "does not hold")] + claims[1:], notebooks)
-    assert "| 2 | 0 | 1 | 1 | 0 | 2 |" in flipped
+    assert "| 2 | 0 | 1 | 1 | 0 | 0 | 2 |" in flipped
 
 
 def test_figure_anchors_are_the_sections_html_ids(tmp_path):
@@ -56,8 +56,8 @@ def test_a_comparison_shows_the_other_profiles_verdicts_and_counts_the_changes(t
     small = [_claim(4, "4.2A", "holds"), _claim(4, "4.2B", "not testable at this profile"),
              _claim(4, "4.2C", "does not hold")]
     page = scorecard(claims, notebooks, {4: small})
-    assert "| 4 | 2 | 0 | 1 | 0 | 3 |" in page and "| 4 at small | 1 | 1 | 0 | 1 | 3 |" in page
-    assert "| **all** | 2 | 0 | 1 | 0 | 3 |" in page  # the book's claims only
+    assert "| 4 | 2 | 0 | 1 | 0 | 0 | 3 |" in page and "| 4 at small | 1 | 1 | 0 | 0 | 1 | 3 |" in page
+    assert "| **all** | 2 | 0 | 1 | 0 | 0 | 3 |" in page  # the book's claims only
     assert "2 of 3 verdicts differ, 1 of them because the claim was not testable" in page
     holds = ('<a class="devrl-term" href="glossary.html#term-holds">'  # the glossary's entry
              '<span class="verdict verdict-holds">holds</span></a>')
@@ -121,8 +121,10 @@ def test_the_headline_says_what_holds_what_does_not_and_what_more_runs_could_dec
               Claim.test(thesis="g > h", value=0.0, ci=(-0.1, 0.1), **kwargs)]  # none feasible
     page = scorecard(claims, notebooks)
     assert ("- **Chapter 3** (Accuracy-based curriculum learning (ABCL), at `paper`): 1 of 4 "
-            "claims hold, 1 does not (Figure 3.3, “c > d”) and 2 are inconclusive (1 of them "
-            "decidable with more runs at the observed effect).") in page
+            "claims hold, 1 does not (Figure 3.3, “c > d”) and 2 are inconclusive (2 of them "
+            "with a bound ruled out, 1 decidable with more runs at the observed effect). Of the "
+            "2 decided verdicts, 0 robust on every axis measured and 2 with no axis measured "
+            "(column *robustness*).") in page
     assert "| 0.200 [0.100, 0.300] |" in page  # the value and its interval
 
 
@@ -149,7 +151,7 @@ def test_a_page_opens_with_its_headline_and_the_verdicts_that_do_not_stand():
     assert text.startswith("**In one minute.** **Chapter 3** (Accuracy-based curriculum "
                            "learning (ABCL), at `paper`): 2 of 3 claims hold")
     assert text.splitlines()[2:] == [
-        "- Figure 3.3, “e > f”: holds, a − b = 0.200 [0.100, 0.300]; “inconclusive” under "
-        "interval: sign test.",
+        "- Figure 3.3, “e > f”: holds, a − b = 0.200 [0.100, 0.300]; analysis: “inconclusive” "
+        "under interval: sign test.",
         "- Figure 3.3, “c > d”: does not hold, a − b = -0.200 [-0.300, -0.100]."]
     assert "The headline is written once" in page_headline([])

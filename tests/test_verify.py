@@ -52,3 +52,49 @@ def test_a_recomputed_claim_that_moved_is_named_with_what_moved():
                                     "inconclusive → holds)"]
     _compare(3, [claim], [], findings)
     assert findings.problems[3][-1] == "claim 3.3-x: not recomputed"
+
+
+def test_an_edited_robustness_word_is_named_with_its_claim(tmp_path):
+    """A record whose robustness word is not what its own axes give (a hand edit
+    of claims.json) is named; the committed records all give their own words."""
+    from devrl.verify import check_records
+
+    records = json.loads((REPO_ROOT / "claims.json").read_text())
+    findings = Findings()
+    check_records(REPO_ROOT, findings)
+    assert findings.ok and findings.checked[4] == ["32 records' derived fields"]
+    target = next(r for r in records if r["id"].endswith("all-gt-o1-o3"))
+    assert target["robustness"] == "fragile"
+    target["robustness"] = "robust"
+    (tmp_path / "claims.json").write_text(json.dumps(records))
+    findings = Findings()
+    check_records(tmp_path, findings)
+    assert findings.problems == {4: [f"claim {target['id']}: robustness not what its record "
+                                     "gives (robust → fragile)"]}
+
+
+def test_a_page_whose_claims_table_is_not_what_claims_json_renders_is_named(tmp_path):
+    """The committed chapter pages render from claims.json; a page whose claims
+    table was edited (a verdict word in its HTML) is named with its cell."""
+    import nbformat
+
+    from devrl.chapter import VIEW_KEY
+    from devrl.verify import check_pages
+
+    shutil.copytree(REPO_ROOT / "notebooks", tmp_path / "notebooks")
+    shutil.copy(REPO_ROOT / "claims.json", tmp_path / "claims.json")
+    findings = Findings()
+    check_pages(tmp_path, findings)
+    assert findings.ok, findings.problems
+    page = tmp_path / "notebooks" / "ch3_abcl.ipynb"
+    notebook = nbformat.read(page, as_version=4)
+    index, output = next((i, o) for i, c in enumerate(notebook.cells) for o in c.get("outputs", [])
+                         if VIEW_KEY in o.get("metadata", {}))
+    html = output["data"]["text/html"]
+    output["data"]["text/html"] = html.replace(">inconclusive<", ">holds<", 1)
+    assert output["data"]["text/html"] != html
+    nbformat.write(notebook, page)
+    findings = Findings()
+    check_pages(tmp_path, findings)
+    assert findings.problems == {3: [f"ch3_abcl.ipynb, cell {index} ({notebook.cells[index].id}): "
+                                     "its claims are not what claims.json renders"]}

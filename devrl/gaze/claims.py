@@ -433,7 +433,7 @@ def sensitivity(results, planners, tutors, profile) -> list[dict]:
          [claims_2_3(planners[p], profile) for p in ("vi", "uct")]),
         ("tutor at the switch: re-targets → keeps the old box",
          [claims_2_7(tutors[t], profile) for t in (True, False)]),
-        (f"Figure 2.7's share: last {SHARE_WINDOW} steps → since the switch",
+        (f"analysis: Figure 2.7's share: last {SHARE_WINDOW} steps → since the switch",
          [claims_2_7(results, profile, m) for m in CROSSING_MEASURES]),
     ]
     return [row for deviation, (defaults, others) in variants

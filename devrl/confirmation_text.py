@@ -1,0 +1,114 @@
+"""The fresh-seed confirmation in words (:mod:`devrl.confirmation` computes it):
+the sentence a page's and the book's one-minute answers start from, and the
+section of a chapter page that reports it claim by claim."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from devrl.claims import (
+    NO_VERDICT,
+    NOT_CONFIRMED,
+    NOT_TESTABLE,
+    Claim,
+    confirmation,
+)
+from devrl.confirmation import FROZEN_AT, POWER_PROMISED, Confirmation, FrozenChange, Share
+
+
+def _share(s: Share) -> str:
+    low, high = s.interval
+    return f"{s.k} of {s.n}" + ("" if s.n == 0 else f" ({s.k / s.n:.0%}, 95% CI "
+                                                   f"[{low:.0%}, {high:.0%}])")
+
+
+def _quoted(c: Claim) -> str:
+    return f"Figure {c.figure}, “{c.thesis}”"
+
+
+def confirmation_sentence(claims: list[Claim]) -> str:
+    """How many of the claims' decided verdicts the fresh seeds confirm, with its
+    interval, what the book predicted, and the claims not confirmed, named."""
+    summary = Confirmation.of(claims)
+    if not summary.judged:
+        return ("Not yet judged on fresh seeds: the fresh runs of these claims are not all "
+                "in the store (`python -m devrl confirm`).")
+    text = f"Of {summary.confirmed.n} decided verdicts, {_share(summary.confirmed)} are " \
+           "confirmed on fresh seeds"
+    if summary.predicted is not None:
+        text += (f"; the book predicted {summary.predicted * summary.confirmed.n:.1f} "
+                 f"({summary.predicted:.0%}, at the observed effects: an optimistic reading)")
+    text += "."
+    if summary.not_confirmed:
+        text += " Not confirmed: " + "; ".join(
+            f"{_quoted(c)} ({c.verdict} → {c.seeds['fresh']} on the fresh runs)"
+            for c in summary.not_confirmed) + "."
+    return text
+
+
+def _verdict_and_value(verdict: str, value: float, low: float, high: float) -> str:
+    if np.isnan(value):
+        return verdict
+    interval = "" if not (np.isfinite(low) and np.isfinite(high)) else f" [{low:.3g}, {high:.3g}]"
+    return f"{verdict}, {value:.3g}{interval}"
+
+
+def _outcome(c: Claim) -> str:
+    found = confirmation(c)
+    if found == NOT_CONFIRMED:
+        return f"not confirmed ({c.verdict} → {c.seeds['fresh']})"
+    return found or ("no verdict on the book's runs" if c.verdict == NO_VERDICT else
+                     "not testable" if c.verdict == NOT_TESTABLE else "")
+
+
+def confirmation_section(claims: list[Claim], aa: Share | None,
+                         changes: list[FrozenChange] | None) -> str:
+    """A chapter page's "Fresh seeds" section (Markdown): what was run and which
+    analysis judges it, the confirmation, the open claims the pooled runs were
+    expected to decide, the A/A comparison, every change to the analysis since it
+    was frozen with both verdicts, and a table of each claim on the book's, the
+    fresh and the pooled runs."""
+    judged = [c for c in claims if c.seeds]
+    if not judged:
+        return (f"{confirmation_sentence(claims)} Each claim's robustness on the *seeds* axis "
+                "reads *not yet tested* until they are; the analysis that will judge them is "
+                f"frozen at commit `{FROZEN_AT}`.")
+    n, pooled = judged[0].seeds["n_fresh"], judged[0].seeds["n_pooled"]
+    summary = Confirmation.of(claims)
+    lines = [f"Every configuration this page's claims read was run again on {n} new seeds "
+             f"(runs {pooled - n}–{pooled - 1}: indices the book never used), and each claim "
+             f"was judged on them alone and pooled with the book's by the analysis frozen at "
+             f"commit `{FROZEN_AT}` (each claim's statistic, window, threshold, margin and "
+             "interval method as they stood when the fresh runs started, and the smallest "
+             "effects of interest declared before any was judged). The sensitivity table's "
+             "deviations and other settings were not run again.", "",
+             confirmation_sentence(claims), ""]
+    decidable = summary.decidable
+    if decidable.n:
+        lines += [f"Of the open claims whose runs-to-decide was at most the pooled {pooled}, "
+                  f"the pooled runs decide {decidable.k} of {decidable.n} (the book promised "
+                  f"{POWER_PROMISED:.0%} at the observed effect).", ""]
+    if aa is not None and aa.n:
+        lines += [f"A/A: each comparison's statistic between the book's runs of one "
+                  f"configuration and its own fresh runs (two samples of the same thing), "
+                  f"through the same gate, decides {_share(aa)}; the machinery's false-decision "
+                  f"rate on this chapter's data is at most {aa.interval[1]:.0%} at 95% (goal: "
+                  "5%).", ""]
+    if changes:
+        lines += ["Changes to the analysis since it was frozen, with each claim's verdict on "
+                  "the fresh runs under both:", ""]
+        for change in changes:
+            moved = "; ".join(f"{k}: {old!r} → {new!r}" for k, old, new in change.fields) or (
+                "the verdict's rule")
+            lines.append(f"- {change.claim}: {moved}; frozen analysis: {change.frozen}, "
+                         f"today's: {change.now}.")
+        lines.append("")
+    lines += ["| figure | thesis claim | book | fresh | pooled | outcome |",
+              "|---|---|---|---|---|---|"]
+    for c in judged:
+        low, high = c.seeds["fresh_ci"]
+        lines.append(f"| {c.figure} | {c.thesis} | {c.verdict} | "
+                     f"{_verdict_and_value(c.seeds['fresh'], c.seeds['fresh_value'], low, high)}"
+                     f" | {c.seeds['pooled']} | {_outcome(c)} |")
+    return "\n".join(lines) + "\n"
+

@@ -1,0 +1,100 @@
+"""What a reader sees of each claim, read back from the pages themselves (a
+chapter's HTML, its notebook's outputs, the scorecard's Markdown) with an HTML
+parser, not with the code that renders them: the tests compare it with
+``claims.json``."""
+
+import re
+from dataclasses import dataclass
+
+from bs4 import BeautifulSoup
+
+#: The labels of the "What reproduces" list and the verdicts they stand for.
+REPRODUCTION_LABELS = {"Not reproduced": "does not hold", "Undecided": "inconclusive",
+                       "No verdict": "no verdict", "Not testable": "not testable at this profile",
+                       "Holds only under this page's choices": "holds",
+                       "Holds, not confirmed under every deviation": "holds",
+                       "Holds narrowly": "holds"}
+
+#: The labels that say a claim holds but is fragile.
+FRAGILE_LABELS = ("Holds only under this page's choices", "Holds narrowly")
+
+
+@dataclass(frozen=True)
+class Shown:
+    """One claim as one place shows it: its row's anchor, its verdict, the
+    robustness column's text and the interval's text ("" where the place shows none);
+    the adjusted verdicts where the place shows them."""
+
+    where: str
+    anchor: str
+    verdict: str
+    robustness: str = ""
+    interval: str = ""
+    adjusted: tuple = ()
+
+
+def _text(node) -> str:
+    return " ".join(node.get_text(" ").split())
+
+
+def table_rows(html: str, where: str) -> list[Shown]:
+    """The claims of every claims table in ``html`` (rows anchored ``claim-…``)."""
+    soup = BeautifulSoup(html, "html.parser")
+    shown = []
+    for table in soup.find_all("table"):
+        heads = [_text(th) for th in table.find("thead").find_all("th")] if table.find(
+            "thead") else []
+        if "robustness" not in heads:
+            continue
+        for row in table.find("tbody").find_all("tr"):
+            cells = dict(zip(heads, row.find_all(["td", "th"])[-len(heads):]))
+            anchor = cells["figure"].find("a", id=re.compile("^claim-"))
+            value, ci = _text(cells["value"]), _text(cells["95% CI"])
+            shown.append(Shown(where, anchor["id"], _text(cells["verdict"]),
+                               _text(cells["robustness"]),
+                               value if ci == "—" else f"{value} {ci}"))
+    return shown
+
+
+def scorecard_rows(markdown: str) -> list[Shown]:
+    """The claims of the scorecard's tables (its Markdown, each row linking to the
+    claim's row on its chapter's page)."""
+    shown = []
+    heads = []
+    for line in markdown.splitlines():
+        if not line.startswith("|"):
+            heads = []
+            continue
+        cells = [c.strip() for c in line.strip().strip("|").split(" | ")]
+        if "robustness" in cells:
+            heads = cells
+            continue
+        if not heads or set(line) <= set("|- :"):
+            continue
+        row = dict(zip(heads, cells))
+        anchor = re.search(r"#(claim-[a-z0-9-]+)", row["thesis claim"]).group(1)
+        verdict = _text(BeautifulSoup(row["verdict"], "html.parser"))
+        shown.append(Shown("scorecard", anchor, verdict,
+                           _text(BeautifulSoup(row["robustness"], "html.parser")),
+                           row["value [95% CI]"], (row["Holm"].strip("*"), row["BH"].strip("*"))))
+    return shown
+
+
+#: A verdict as the one-minute list says it.
+_VERDICT = "holds|does not hold|inconclusive|no verdict|not testable at this profile"
+
+
+def listed(markdown: str) -> list[tuple[str, str, str]]:
+    """The claims a page's one-minute list or "What reproduces" names: (verdict
+    or label, figure, thesis sentence) per item, as the item says them."""
+    items = []
+    for line in markdown.splitlines():
+        minute = re.match(rf"- Figure ([^,]+), “(.+?)”: ({_VERDICT})[,;.]", line)
+        label = re.match(r"- (?:\{term\}`(.+?) <[^>]*>`|([A-Z][^:{]+)): Figure ([^,]+), “(.+?)”:",
+                         line)
+        if minute:
+            items.append((minute.group(3), minute.group(1), minute.group(2)))
+        elif label:
+            term, plain, figure, thesis = label.groups()
+            items.append((term or plain, figure, thesis))
+    return items
