@@ -182,9 +182,7 @@ ANALYSIS = "under analysis:"
 def interval_text(c: Claim) -> str:
     """A claim's value and 95% interval, written unambiguously ("0.12 [0.05, 0.19]",
     :func:`bracket`)."""
-    value, low, high = _numbers(c)
-    if np.isnan(c.value):
-        return "—"
+    value, low, high = _numbers(c)  # an undefined estimate reads "—", its interval still shown
     if np.isnan(c.ci_low):
         return value
     return f"{value} {bracket(low, high)}"

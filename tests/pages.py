@@ -96,5 +96,5 @@ def listed(markdown: str) -> list[tuple[str, str, str]]:
             items.append((minute.group(3), minute.group(1), minute.group(2)))
         elif label:
             term, plain, figure, thesis = label.groups()
-            items.append((term or plain, figure, thesis))
+            items.append(((term or plain).strip(), figure, thesis))
     return items

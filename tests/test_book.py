@@ -319,6 +319,31 @@ def test_the_provenance_page_counts_every_run_the_chapters_show(regenerated, smo
         assert f"| {chapter} | smoke | {runs} | " in page
 
 
+def test_every_built_page_shows_each_claim_as_claims_json_says(built_book, regenerated):
+    """The built chapter pages (their claims tables, read back from the HTML, and
+    the verdicts their one-minute lists and "What reproduces" give) and the
+    scorecard agree with the regeneration's ``claims.json``, claim by claim."""
+    from bs4 import BeautifulSoup
+    from pages import listed, scorecard_rows, table_rows
+    from test_pages import disagreements
+
+    records = json.loads((regenerated / "claims.json").read_text())
+    sentences = {(r["figure"], r["thesis"]) for r in records}
+    shown, lists = [], []
+    for chapter in available_chapters():
+        page = (built_book / "notebooks" / f"{Path(CHAPTERS[chapter].notebook).stem}.html")
+        html = page.read_text()
+        shown += table_rows(html, page.name)
+        items = listed("\n".join("- " + " ".join(li.get_text(" ").split())
+                                 for li in BeautifulSoup(html, "html.parser").find_all("li")))
+        # a sentence with notation is typeset on the page: its items are matched by
+        # the tables' anchors instead
+        lists.append((page.name, chapter, [i for i in items if (i[1], i[2]) in sentences]))
+    shown += scorecard_rows((regenerated / "book" / "scorecard.md").read_text())
+    assert len(shown) == 2 * len(records)
+    assert disagreements(records, shown, lists) == []
+
+
 def test_book_builds_with_warnings_as_errors(built_book):
     for chapter in available_chapters():
         assert (built_book / "notebooks" / f"{Path(CHAPTERS[chapter].notebook).stem}.html").exists()

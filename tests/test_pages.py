@@ -56,7 +56,8 @@ def disagreements(records: list[dict], shown, lists) -> list[str]:
         moving = [axis for axis, a in (r.get("axes") or {}).items() if a["moves"]]
         if r["robustness"] == "fragile" and not all(f"{a}:" in s.robustness for a in moving):
             problems.append(f"{s.where}: {r['id']}: robustness does not name {moving}")
-        wanted = [r["value"]] + ([] if math.isnan(r["ci_low"]) else [r["ci_low"], r["ci_high"]])
+        wanted = ([] if math.isnan(r["value"]) else [r["value"]]) + (
+            [] if math.isnan(r["ci_low"]) else [r["ci_low"], r["ci_high"]])
         got = _numbers(s.interval)
         if len(got) != len(wanted) or any(
                 not math.isclose(v, w, rel_tol=0, abs_tol=tol) for (v, tol), w in zip(got, wanted)
