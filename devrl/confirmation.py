@@ -221,14 +221,14 @@ def frozen_claims(chapter: int, profile: Profile, results: Path, commit: str = F
         "write_claims(sys.argv[1], all_claims(fresh, profile.name))\n")
     with tempfile.TemporaryDirectory() as scratch:
         tree = Path(scratch) / "frozen"
-        git("worktree", "add", "--detach", str(tree), commit, cwd=REPO_ROOT)
+        git(REPO_ROOT, "worktree", "add", "--detach", str(tree), commit)
         try:
             out = Path(scratch) / "claims.json"
             subprocess.run([sys.executable, "-c", script, str(out)], cwd=tree, check=True,
                            env={**os.environ, "PYTHONPATH": str(tree), "TQDM_DISABLE": "1"})
             return json.loads(out.read_text())
         finally:
-            git("worktree", "remove", "--force", str(tree), cwd=REPO_ROOT)
+            git(REPO_ROOT, "worktree", "remove", "--force", str(tree))
 
 
 @dataclass(frozen=True)

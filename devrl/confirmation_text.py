@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from devrl.claims import (
+    DECIDED,
     NO_VERDICT,
     NOT_CONFIRMED,
     NOT_TESTABLE,
@@ -47,10 +48,13 @@ def confirmation_sentence(claims: list[Claim]) -> str:
 
 
 def _verdict_and_value(verdict: str, value: float, low: float, high: float) -> str:
+    from devrl.reporting import bracket, readable
+
     if np.isnan(value):
         return verdict
-    interval = "" if not (np.isfinite(low) and np.isfinite(high)) else f" [{low:.3g}, {high:.3g}]"
-    return f"{verdict}, {value:.3g}{interval}"
+    shown = [readable(x, value, low, high) for x in (value, low, high)]
+    interval = "" if not (np.isfinite(low) and np.isfinite(high)) else f" {bracket(*shown[1:])}"
+    return f"{verdict}, {shown[0]}{interval}"
 
 
 def _outcome(c: Claim) -> str:
@@ -84,17 +88,29 @@ def confirmation_section(claims: list[Claim], aa: Share | None,
              "deviations and other settings were not run again.", "",
              confirmation_sentence(claims), ""]
     decidable = summary.decidable
+    opened = [c for c in judged if c.seeds and c.verdict not in DECIDED
+              and c.verdict not in (NO_VERDICT, NOT_TESTABLE)]
+    decided_now = sum(c.seeds["pooled"] in DECIDED for c in opened)
     if decidable.n:
         lines += [f"Of the open claims whose runs-to-decide was at most the pooled {pooled}, "
                   f"the pooled runs decide {decidable.k} of {decidable.n} (the book promised "
                   f"{POWER_PROMISED:.0%} at the observed effect).", ""]
+    elif opened:
+        lines += [f"No open claim's runs-to-decide was at most the pooled {pooled}; the pooled "
+                  f"runs decide {decided_now} of the {len(opened)} open claims all the same.", ""]
     if aa is not None and aa.n:
         lines += [f"A/A: each comparison's statistic between the book's runs of one "
                   f"configuration and its own fresh runs (two samples of the same thing), "
                   f"through the same gate, decides {_share(aa)}; the machinery's false-decision "
                   f"rate on this chapter's data is at most {aa.interval[1]:.0%} at 95% (goal: "
                   "5%).", ""]
-    if changes:
+    if changes is None:
+        lines += ["The fresh runs' judgment by the frozen commit's own code is not recorded yet "
+                  "(`python -m devrl confirm --frozen`).", ""]
+    elif not changes:
+        lines += [f"No claim's analysis changed since `{FROZEN_AT}`: the frozen commit's own "
+                  "code, run on the fresh runs, gives every claim the verdict shown here.", ""]
+    else:
         lines += ["Changes to the analysis since it was frozen, with each claim's verdict on "
                   "the fresh runs under both:", ""]
         for change in changes:

@@ -83,6 +83,7 @@ def test_a_page_whose_claims_table_is_not_what_claims_json_renders_is_named(tmp_
 
     shutil.copytree(REPO_ROOT / "notebooks", tmp_path / "notebooks")
     shutil.copy(REPO_ROOT / "claims.json", tmp_path / "claims.json")
+    shutil.copytree(REPO_ROOT / "claims", tmp_path / "claims")  # the fresh runs' judgments
     findings = Findings()
     check_pages(tmp_path, findings)
     assert findings.ok, findings.problems
