@@ -21,7 +21,6 @@ from devrl.claims import (
     read_claims,
     with_analyses,
     with_influence,
-    with_seeds,
     write_claims,
 )
 from devrl.profiles import Profile, check_chapter, resolve_profile
@@ -188,14 +187,12 @@ class Chapter:
         axis of each claim. Beside the claims file, ``fresh/ch<N>.json`` keeps the
         claims on the fresh runs alone and the A/A comparison of the book's runs
         with the fresh ones (:func:`devrl.confirmation.aa_decisions`)."""
-        from devrl.confirmation import aa_decisions, fresh_files, pooled_results
+        from devrl.confirmation import aa_decisions, fresh_files, pooled_results, with_fresh_runs
 
         pooled = pooled_results(self.number, self.profile, self.store)
         if pooled is None:
             return
-        runs, n = pooled
-        fresh = evaluate({name: found[n:] for name, found in runs.items()})
-        self.claims = with_seeds(self.claims, fresh, evaluate(runs))
+        self.claims, fresh = with_fresh_runs(self.claims, evaluate, pooled)
         if self.claims_path is None:
             return
         write_claims(self.claims_path, self.claims)

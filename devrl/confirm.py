@@ -43,8 +43,7 @@ class FreshRuns:
 
     def stored(self, profile: Profile, store: ResultStore) -> list[RunResult | None]:
         """Each fresh (configuration, run) as stored, None where not (yet) servable."""
-        module = chapters.chapter(self.chapter).experiment
-        found = [store.read(module.EXPERIMENT, profile.name, config, module.NUMERICS, run)
+        found = [store.read(*self._key(profile, config), run)
                  for config in self.configs(profile) for run in self.indices]
         return [f if isinstance(f, RunResult) else None for f in found]
 

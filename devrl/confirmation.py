@@ -85,15 +85,16 @@ def pooled_results(chapter: int, profile: Profile, store: ResultStore):
     return found, sets[0].claim.runs
 
 
-def with_fresh_runs(claims: list[Claim], evaluate, pooled) -> list[Claim]:
-    """``claims`` with their seeds axis: ``evaluate(results)`` (the page's claims
-    from ``{name: runs}``) on the fresh runs alone and on all of ``pooled``
-    (:func:`pooled_results`); ``claims`` unchanged where ``pooled`` is None."""
+def with_fresh_runs(claims: list[Claim], evaluate, pooled) -> tuple[list[Claim], list[Claim]]:
+    """``(claims with their seeds axis, the claims on the fresh runs alone)``:
+    ``evaluate(results)`` (the page's claims from ``{name: runs}``) on the fresh
+    runs alone and on all of ``pooled`` (:func:`pooled_results`); ``(claims, [])``
+    where ``pooled`` is None."""
     if pooled is None:
-        return claims
+        return claims, []
     runs, n = pooled
     fresh = evaluate({name: found[n:] for name, found in runs.items()})
-    return with_seeds(claims, fresh, evaluate(runs))
+    return with_seeds(claims, fresh, evaluate(runs)), fresh
 
 
 def predicted_confirmation(c: Claim) -> float | None:
@@ -270,6 +271,15 @@ def fresh_files(claims_dir: Path, chapter: int) -> tuple[Path, Path, Path]:
             base.with_suffix(".frozen.json"))
 
 
+def stored_aa(claims_dir: Path, chapter: int) -> Share | None:
+    """The chapter's A/A comparison as its regeneration stored it (None where not)."""
+    aa_path = fresh_files(claims_dir, chapter)[1]
+    if not aa_path.exists():
+        return None
+    found = json.loads(aa_path.read_text())
+    return Share(found["decided"], found["tested"])
+
+
 def stored_checks(claims_dir: Path, chapter: int) -> tuple[Share | None, list | None]:
     """The chapter's A/A comparison and its changes since the frozen analysis, as
     its regeneration stored them (None where not stored); the frozen judgment is
@@ -277,13 +287,9 @@ def stored_checks(claims_dir: Path, chapter: int) -> tuple[Share | None, list | 
     from devrl.claims import read_claims
     from devrl.provenance import REPO_ROOT
 
-    fresh, aa_path, frozen = fresh_files(claims_dir, chapter)
-    aa = None
-    if aa_path.exists():
-        found = json.loads(aa_path.read_text())
-        aa = Share(found["decided"], found["tested"])
+    fresh, _, frozen = fresh_files(claims_dir, chapter)
     if not frozen.exists():
         frozen = fresh_files(REPO_ROOT / "claims", chapter)[2]
     changes = (frozen_changes(json.loads(frozen.read_text()), read_claims(fresh))
                if frozen.exists() and fresh.exists() else None)
-    return aa, changes
+    return stored_aa(claims_dir, chapter), changes

@@ -15,16 +15,13 @@ from devrl.claims import (
     confirmation,
 )
 from devrl.confirmation import FROZEN_AT, POWER_PROMISED, Confirmation, FrozenChange, Share
+from devrl.reporting import bracket, quoted, readable
 
 
 def _share(s: Share) -> str:
     low, high = s.interval
     return f"{s.k} of {s.n}" + ("" if s.n == 0 else f" ({s.k / s.n:.0%}, 95% CI "
                                                    f"[{low:.0%}, {high:.0%}])")
-
-
-def _quoted(c: Claim) -> str:
-    return f"Figure {c.figure}, “{c.thesis}”"
 
 
 def confirmation_sentence(claims: list[Claim]) -> str:
@@ -42,14 +39,12 @@ def confirmation_sentence(claims: list[Claim]) -> str:
     text += "."
     if summary.not_confirmed:
         text += " Not confirmed: " + "; ".join(
-            f"{_quoted(c)} ({c.verdict} → {c.seeds['fresh']} on the fresh runs)"
+            f"{quoted(c)} ({c.verdict} → {c.seeds['fresh']} on the fresh runs)"
             for c in summary.not_confirmed) + "."
     return text
 
 
 def _verdict_and_value(verdict: str, value: float, low: float, high: float) -> str:
-    from devrl.reporting import bracket, readable
-
     if np.isnan(value):
         return verdict
     shown = [readable(x, value, low, high) for x in (value, low, high)]

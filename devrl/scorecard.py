@@ -33,7 +33,7 @@ from devrl.claims import (
     read_claims,
     runs_to_decide,
 )
-from devrl.confirmation import Share, stored_checks
+from devrl.confirmation import Confirmation, Share, stored_aa
 from devrl.files import atomic_write
 from devrl.reporting import (
     claim_anchors,
@@ -176,8 +176,6 @@ def _fresh_seeds(claims: list[Claim], aa: dict[int, Share]) -> list[str]:
     """The fresh-seed confirmation per chapter and for the book: decided verdicts
     confirmed (Clopper–Pearson), the share predicted, the open claims the pooled
     runs were expected to decide and did, the A/A false-decision rate."""
-    from devrl.confirmation import Confirmation
-
     chapters = sorted({c.chapter for c in claims})
     rows = []
     for label, mine, found in [*((f"{ch}", [c for c in claims if c.chapter == ch], aa.get(ch))
@@ -301,7 +299,6 @@ def scorecard_text(claims_path: Path, notebooks: dict[int, Path],
             path_other = directory / f"ch{chapter}.json"
             if profile_here != profile and path_other.exists():
                 compared[chapter] = read_claims(path_other)
-    checks = {chapter: stored_checks(claims_path.parent / "claims", chapter)[0]
-              for chapter in own}
+    checks = {chapter: stored_aa(claims_path.parent / "claims", chapter) for chapter in own}
     return scorecard(claims, notebooks, compared, cost_per_run,
                      {chapter: aa for chapter, aa in checks.items() if aa is not None})

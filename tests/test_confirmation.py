@@ -105,10 +105,11 @@ def test_with_fresh_runs_evaluates_the_fresh_runs_alone_and_pooled():
         return [_claim("mean above 0", values.min(), values.max(), float(values.mean()))]
 
     book = [_claim("mean above 0", 1.0, 4.0)]
-    judged = with_fresh_runs(book, evaluate, ({"A": [1, 2, 3, -1, 5, 6]}, 3))
+    judged, fresh = with_fresh_runs(book, evaluate, ({"A": [1, 2, 3, -1, 5, 6]}, 3))
     assert seen == [[-1, 5, 6], [1, 2, 3, -1, 5, 6]]
+    assert [c.value for c in fresh] == [pytest.approx(10 / 3)]
     assert judged[0].seeds["fresh"] == INCONCLUSIVE and judged[0].seeds["pooled"] == INCONCLUSIVE
-    assert with_fresh_runs(book, evaluate, None) == book
+    assert with_fresh_runs(book, evaluate, None) == (book, [])
 
 
 def test_the_predicted_confirmation_on_a_hand_worked_effect_and_spread():
