@@ -36,14 +36,14 @@ book: $(VENV)/.installed
 # The whole book as one PDF (_build/pdf/devrl.pdf), printed offline by the headless
 # Chromium the tests use, from the executed notebooks (nothing is computed).
 pdf: $(VENV)/.installed browser
-	$(PY) -m devrl.pdf
+	$(PY) -m devrl.book.pdf
 
 # A self-contained, verifiable copy of the book (_build/archive/devrl-<commit>.tar.gz:
 # committed files, built HTML and PDF, a SHA-256 manifest), from a clean commit;
 # `python -m devrl verify ARCHIVE` checks it.
 archive: pdf
 	$(VENV)/bin/jupyter-book build . -W -n --keep-going
-	$(PY) -m devrl.archive
+	$(PY) -m devrl.book.archive
 
 # Headless Chromium for the test that loads the built pages.
 browser:

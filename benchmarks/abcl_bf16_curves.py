@@ -21,9 +21,9 @@ from devrl.abcl import experiments as ex
 from devrl.abcl.analysis import episode_shares, steps_of, success
 from devrl.abcl.claims import all_claims, window_mean
 from devrl.abcl.figures import STRATEGY_LABELS
-from devrl.plotting import band_plot, use_style
-from devrl.profiles import get_profile
-from devrl.stats import area_under_curve, paired_t_interval
+from devrl.book.plotting import band_plot, use_style
+from devrl.runs.profiles import get_profile
+from devrl.verdicts.stats import area_under_curve, paired_t_interval
 
 #: The last fifth of a run: its "end" at any profile (a benchmark, not a claim).
 FINAL = 0.2

@@ -17,8 +17,8 @@ import host
 from devrl.gaze.agent import GazeTrials
 from devrl.gaze.experiments import EXPERIMENT, NUMERICS, book_configs, make_config
 from devrl.gaze.model import StateSpace
-from devrl.profiles import PROFILES
-from devrl.store import ResultStore
+from devrl.runs.profiles import PROFILES
+from devrl.runs.store import ResultStore
 
 
 def seconds_per_trial_step(planner: str, trials: int, steps: int) -> float:

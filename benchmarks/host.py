@@ -10,7 +10,7 @@ from pathlib import Path
 
 import torch
 
-from devrl.provenance import cpu_model, torch_cpu_capability
+from devrl.runs.provenance import cpu_model, torch_cpu_capability
 
 STAT = Path("/proc/stat")
 

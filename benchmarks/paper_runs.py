@@ -5,7 +5,7 @@ so that every timed step is an update like those of a paper run."""
 
 from __future__ import annotations
 
-from devrl.profiles import PROFILES
+from devrl.runs.profiles import PROFILES
 
 PAPER = PROFILES["paper"]
 

@@ -1,7 +1,7 @@
-"""``python -m devrl``: see :mod:`devrl.cli`."""
+"""``python -m devrl``: see :mod:`devrl.commands.cli`."""
 
 import sys
 
-from devrl.cli import main
+from devrl.commands.cli import main
 
 sys.exit(main())

@@ -14,10 +14,10 @@ from dataclasses import dataclass
 from types import ModuleType
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
-from devrl.validation import check_choice
+from devrl.runs.validation import check_choice
 
 if TYPE_CHECKING:
-    from devrl.store import RunWeights
+    from devrl.runs.weights import RunWeights
 
 
 @runtime_checkable
@@ -57,7 +57,7 @@ class Experiment(Protocol):
     def book_configs(self, profile) -> list[tuple[dict, int]]: ...
 
     # Every set of runs a claim of the chapter reads at ``profile`` (not the
-    # sensitivity table's): what fresh seeds confirm (:mod:`devrl.confirm`).
+    # sensitivity table's): what fresh seeds confirm (:mod:`devrl.runs.fresh`).
     def claim_runs(self, profile) -> list[ClaimRuns]: ...
 
     def watch_config(self, profile) -> dict: ...

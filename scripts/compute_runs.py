@@ -15,10 +15,10 @@ import importlib
 import json
 import sys
 
-from devrl.device import default_device
-from devrl.executors import LocalExecutor
-from devrl.profiles import get_profile
-from devrl.store import ResultStore
+from devrl.runs.device import default_device
+from devrl.runs.executors import LocalExecutor
+from devrl.runs.profiles import get_profile
+from devrl.runs.store import ResultStore
 
 
 def main(argv) -> int:

@@ -8,7 +8,7 @@ recompute (numerics 2) ran in two processes started from the clean commit
 then uncommitted claim and figure changes), so the batches begun then were
 recorded as "6fd6eba, dirty" although the processes ran the code they had
 loaded at 408693b. No file they import changed (``git diff 408693b aac0de4 --
-devrl/gaze devrl/seeding.py devrl/batching.py devrl/store.py devrl/runner.py``
+devrl/gaze devrl/runs/seeding.py devrl/learning/batching.py devrl/runs/store.py devrl/runs/runner.py``
 is empty). This script gives those records the commit their process started
 from, keeps what had been recorded under ``provenance_corrected``, and with
 ``--verify N`` first recomputes N of them (each trial alone, which the tests
@@ -28,10 +28,10 @@ import sys
 
 import numpy as np
 
-from devrl.files import atomic_write
 from devrl.gaze.agent import GazeTrials
 from devrl.gaze.model import StateSpace
-from devrl.store import DEFAULT_ROOT
+from devrl.runs.files import atomic_write
+from devrl.runs.store import DEFAULT_ROOT
 
 STARTED_AT, RECORDED = "408693b", "6fd6eba"
 REASON = ("the batch's git state was read when the batch began, after the tree had been "

@@ -32,9 +32,9 @@ import torch
 
 from devrl.abcl import experiments as abcl
 from devrl.clic import experiments as clic
-from devrl.files import atomic_write, sha256
 from devrl.gaze import experiments as gaze
-from devrl.store import DEFAULT_ROOT, ResultStore, version_suffix
+from devrl.runs.files import atomic_write, sha256
+from devrl.runs.store import DEFAULT_ROOT, ResultStore, version_suffix
 
 #: The code hashes the code of commit 560ba42 gave each experiment.
 LEGACY = {"gaze": "0bc6cf87d93e", "abcl": "1d2b30695641", "clic": "c44d9d925cf2"}

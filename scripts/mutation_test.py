@@ -6,7 +6,7 @@ at a time to a copy of ``devrl/``, it must move that experiment's fingerprint.
     .venv/bin/python scripts/mutation_test.py [--experiment gaze] [--book-check]
 
 For every mutant the script computes, in a fresh process on the mutated copy,
-the experiment's fingerprint (:mod:`devrl.fingerprint`, both blocks) and
+the experiment's fingerprint (:mod:`devrl.runs.fingerprint`, both blocks) and
 compares it with the unmutated code's computed the same way on the same machine
 (bit for bit: what the fingerprint test compares on the recording platform). A
 mutant is *caught early* when its ``early`` block moves beyond the tolerance the
@@ -68,9 +68,9 @@ MUTANTS = [
            "Bob's choice of axis when both move him closer"),
     Mutant("clic", "clic/bob.py", "TEACHING_THRESHOLD = 0.9", "TEACHING_THRESHOLD = 0.8",
            "the competence above which teaching Bob moves on"),
-    Mutant("clic", "nets.py", "bound = math.sqrt(3.0 / weight.shape[1])",
+    Mutant("clic", "learning/nets.py", "bound = math.sqrt(3.0 / weight.shape[1])",
            "bound = math.sqrt(3.5 / weight.shape[1])", "the Q-network's initial weight scale"),
-    Mutant("clic", "nets.py", "betas=(0.9, 0.999), eps: float = 1e-7",
+    Mutant("clic", "learning/nets.py", "betas=(0.9, 0.999), eps: float = 1e-7",
            "betas=(0.9, 0.999), eps: float = 1e-6", "Adam's ε"),
 ]
 
@@ -90,10 +90,10 @@ BOOK_CHECK = {
 WORKER = r"""
 import dataclasses, json, sys
 import numpy as np
-from devrl import fingerprint
+from devrl.runs import fingerprint
 from devrl.chapters import CHAPTERS
-from devrl.device import one_thread
-from devrl.profiles import PROFILES
+from devrl.runs.device import one_thread
+from devrl.runs.profiles import PROFILES
 experiment, out, book = sys.argv[1], sys.argv[2], json.loads(sys.argv[3])
 numbers = {f"{b}/{k}": v for b, block in fingerprint.compute(experiment).items() for k, v in block.items()}
 if book:
@@ -131,7 +131,7 @@ def _moved(base: dict, mutant: dict, prefix: str, rtol=0.0, atol=0.0) -> bool:
 
 
 def run(experiments, book: bool) -> int:
-    from devrl.fingerprint import ATOL, RTOL
+    from devrl.runs.fingerprint import ATOL, RTOL
 
     survived = 0
     with tempfile.TemporaryDirectory() as scratch:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from devrl.seeding import run_generators
+from devrl.runs.seeding import run_generators
 
 
 def toy(pairs, device):
@@ -51,7 +51,7 @@ CONFIGS = [{"root_seed": 1}, {"root_seed": 2, "slow": True}]
 
 def counts_steps(pairs, device):
     """:func:`toy` trained over 40 steps through the book's progress loop."""
-    from devrl import progress
+    from devrl.runs import progress
 
     for _ in progress.steps(0, 40, len(pairs), "toy"):
         pass
@@ -60,8 +60,8 @@ def counts_steps(pairs, device):
 
 def counts_steps_from_checkpoint(pairs, device, checkpoint):
     """:func:`counts_steps` from the step its checkpoint's saved agent-steps reach."""
-    from devrl import progress
-    from devrl.checkpoint import trained_before
+    from devrl.runs import progress
+    from devrl.runs.checkpoint import trained_before
 
     for _ in progress.steps(trained_before(checkpoint) // len(pairs), 40, len(pairs), "toy"):
         pass

@@ -4,7 +4,7 @@ code against (none of them runs in the book)."""
 import numpy as np
 
 from devrl.gaze.trees import entropy
-from devrl.validation import check_float, check_int
+from devrl.runs.validation import check_float, check_int
 
 
 def value_iteration(transitions: np.ndarray, rewards: np.ndarray, gamma: float = 0.9,

@@ -14,9 +14,9 @@ import time
 
 from toy import get_or_compute
 
-from devrl import store
-from devrl.seeding import run_generators
-from devrl.store import ResultStore
+from devrl.runs import store
+from devrl.runs.seeding import run_generators
+from devrl.runs.store import ResultStore
 
 CONFIG = {"root_seed": 3, "lr": 0.1}
 RUNS = list(range(6))

@@ -2,7 +2,7 @@ import numpy as np
 import torch
 
 from devrl.abcl.agent import BatchedActor, BatchedCritic, clipped_target, invert_gradients, soft_update
-from devrl.nets import FlatParameters
+from devrl.learning.nets import FlatParameters
 
 
 def _generators(n, seed=0):

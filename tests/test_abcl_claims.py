@@ -6,8 +6,8 @@ import pytest
 
 from devrl.abcl.claims import claims_3_3, claims_3_4, claims_3_5, sensitivity
 from devrl.abcl.noise import noise_cp, noise_share
-from devrl.claims import FAILS, HOLDS, NOT_TESTABLE
-from devrl.store import RunResult
+from devrl.runs.store import RunResult
+from devrl.verdicts.claims import FAILS, HOLDS, NOT_TESTABLE
 
 EPSILONS = [0.02, 0.03, 0.04, 0.05]
 

@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 
 from devrl.abcl.analysis import episode_shares, success
-from devrl.store import RunResult
-from devrl.validation import ParameterError
+from devrl.runs.store import RunResult
+from devrl.runs.validation import ParameterError
 
 CONFIG = {"epsilons": [0.02, 0.03, 0.04, 0.05], "eval_epsilon": 0.02, "steps": 3000, "log_every": 1000}
 

@@ -6,9 +6,9 @@ import torch
 
 from devrl.abcl.experiments import make_config
 from devrl.abcl.training import AbclBatch
-from devrl.device import one_thread as torch_on_one_thread
-from devrl.profiles import PROFILES
-from devrl.validation import ParameterError
+from devrl.runs.device import one_thread as torch_on_one_thread
+from devrl.runs.profiles import PROFILES
+from devrl.runs.validation import ParameterError
 
 TINY = dataclasses.replace(PROFILES["smoke"], abcl=dataclasses.replace(
     PROFILES["smoke"].abcl, steps=400, log_every=100, warmup=64))

@@ -7,13 +7,13 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from devrl import animation
+from devrl.book import animation
 from devrl.gaze.agent import GazeTrials
 from devrl.gaze.environment import initial_state, step
 from devrl.gaze.experiments import NUMERICS, WATCHED, WATCHED_RUN, make_config, watch_config
 from devrl.gaze.watch import frames, watched_run
-from devrl.profiles import PROFILES
-from devrl.store import ResultStore, RunResult
+from devrl.runs.profiles import PROFILES
+from devrl.runs.store import ResultStore, RunResult
 
 COLOURS = [(255, 0, 0), (0, 0, 255), (255, 255, 255)]
 
@@ -152,7 +152,7 @@ def test_a_watched_reacher_run_that_differs_from_the_book_run_is_refused(tmp_pat
     monkeypatch.setenv("DEVRL_DEVICE", "cpu")  # where the book run below is computed
     from devrl.abcl import watch
     from devrl.abcl.experiments import WATCHED, make_config, train
-    from devrl.executors import execute
+    from devrl.runs.executors import execute
     [book], _ = execute(train, [(make_config(WATCHED, ABCL_TINY), 0)], "cpu", None)  # as stored
     store = ResultStore(tmp_path)
     assert watch.watched_run(ABCL_TINY, store, RunResult(book, {}))["actor"].ndim == 1

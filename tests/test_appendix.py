@@ -1,6 +1,6 @@
 """The provenance page's machine column, from hand-made records."""
 
-from devrl.appendix import compute_label, machine_label
+from devrl.book.provenance_page import compute_label, machine_label
 
 
 def test_a_machine_shows_its_cpu_and_torchs_kernels():
@@ -23,9 +23,9 @@ def test_compute_time_is_a_lower_bound_once_a_run_was_resumed():
 
 
 def test_a_chapter_stored_at_another_profile_is_listed_there_too(tmp_path):
-    from devrl.appendix import _listed_profiles
-    from devrl.provenance import REPO_ROOT
-    from devrl.store import ResultStore
+    from devrl.book.provenance_page import _listed_profiles
+    from devrl.runs.provenance import REPO_ROOT
+    from devrl.runs.store import ResultStore
 
     # the committed store holds Chapter 3's small runs (the scorecard's comparison)
     assert _listed_profiles({3: "paper", 2: "paper"}, ResultStore(REPO_ROOT / "results")) == [

@@ -6,8 +6,9 @@ import tarfile
 
 import pytest
 
-from devrl import archive, cli
-from devrl.validation import ParameterError
+from devrl.book import archive
+from devrl.commands import cli
+from devrl.runs.validation import ParameterError
 
 
 def _git(root, *args):

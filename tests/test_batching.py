@@ -2,7 +2,7 @@
 
 import pytest
 
-from devrl.batching import shared_settings
+from devrl.learning.batching import shared_settings
 
 
 def test_shared_settings_are_the_common_values_and_a_mixed_batch_is_refused():

@@ -20,10 +20,10 @@ import pytest
 from processes import kill, marked, outliving
 from selenium.webdriver.support.ui import WebDriverWait
 
+from devrl.book.build import available_chapters
+from devrl.book.pdf import CHROMEDRIVER, CHROMIUM
 from devrl.chapters import CHAPTERS
-from devrl.claims import VERDICTS
-from devrl.pdf import CHROMEDRIVER, CHROMIUM
-from devrl.pipeline import available_chapters
+from devrl.verdicts.claims import VERDICTS
 
 REPO = Path(__file__).resolve().parent.parent
 BIN = Path(sys.executable).parent
@@ -126,7 +126,7 @@ def test_figures_saved_as_png_and_svg(regenerated):
 
 
 def test_each_animation_and_its_poster_are_saved_under_the_size_limit(regenerated):
-    from devrl.animation import MAX_BYTES
+    from devrl.book.animation import MAX_BYTES
     for chapter in ANIMATED:
         gif, poster = (regenerated / "figures" / f"anim{chapter}.{fmt}" for fmt in ("gif", "png"))
         assert 10_000 < gif.stat().st_size <= MAX_BYTES and poster.stat().st_size > 1000
@@ -241,8 +241,8 @@ def test_a_regeneration_stopped_while_its_notebooks_run_side_by_side_leaves_no_p
     import signal
     import time
 
-    from devrl.executors import machine_memory, workers_fitting
-    from devrl.pipeline import NOTEBOOK_MEMORY
+    from devrl.book.build import NOTEBOOK_MEMORY
+    from devrl.runs.executors import machine_memory, workers_fitting
 
     if not os.path.isdir("/proc"):
         pytest.skip("finding a command's processes reads /proc")
@@ -292,7 +292,7 @@ def test_the_scorecard_counts_the_regenerated_claims(regenerated):
 
 
 def test_compared_claims_come_from_the_stored_runs_alone(regenerated, smoke_root, tmp_path):
-    from devrl.pipeline import compare_claims
+    from devrl.book.build import compare_claims
 
     results = smoke_root / "results"
     before = _snapshot(results)
@@ -308,9 +308,9 @@ def test_compared_claims_come_from_the_stored_runs_alone(regenerated, smoke_root
 
 
 def test_the_provenance_page_counts_every_run_the_chapters_show(regenerated, smoke_root):
-    from devrl.profiles import get_profile
-    from devrl.status import survey
-    from devrl.store import ResultStore
+    from devrl.runs.profiles import get_profile
+    from devrl.runs.status import survey
+    from devrl.runs.store import ResultStore
 
     page = (regenerated / "book" / "provenance.md").read_text()
     store = ResultStore(smoke_root / "results")
@@ -482,7 +482,7 @@ def test_the_pdf_holds_every_chapter_with_its_formulas_typeset(built_book, tmp_p
     formulas typeset by MathJax (no TeX left in its text)."""
     import pypdf
 
-    from devrl.pdf import print_page, single_page
+    from devrl.book.pdf import print_page, single_page
 
     book = built_book.parent.parent  # the folder the built book came from
     formulas = print_page(single_page(book), tmp_path / "book.pdf")
@@ -494,8 +494,8 @@ def test_the_pdf_holds_every_chapter_with_its_formulas_typeset(built_book, tmp_p
 
 
 def test_each_page_opens_with_the_headline_of_its_final_claims(regenerated):
-    from devrl.claims import read_claims
-    from devrl.reporting import page_headline
+    from devrl.book.reporting import page_headline
+    from devrl.verdicts.claims import read_claims
 
     for chapter in available_chapters():
         notebook = nbformat.read(regenerated / CHAPTERS[chapter].notebook, as_version=4)
@@ -567,12 +567,12 @@ LEGIBLE_PX = 8
 def test_every_figures_smallest_text_is_legible_and_its_box_fits_the_column(
         served_book, built_book, browser, width):
     """The smallest text of every figure (recorded in its PNG by
-    :func:`devrl.plotting.save_figure`) is at least ``LEGIBLE_PX`` high as the page
+    :func:`devrl.book.plotting.save_figure`) is at least ``LEGIBLE_PX`` high as the page
     shows it, at a desktop's width and a phone's; a figure wider than its column
     scrolls inside its own box, which fits the column."""
     from PIL import Image
 
-    from devrl.plotting import SMALLEST_TEXT_KEY
+    from devrl.book.plotting import SMALLEST_TEXT_KEY
 
     browser.set_window_size(width, 900)
     try:

@@ -12,14 +12,14 @@ import nbformat
 import numpy as np
 import pytest
 
-from devrl import runner
 from devrl.chapters import CHAPTERS, Experiment, chapter, experiments
-from devrl.checkpoint import Checkpointer, trained_before
-from devrl.device import one_thread
-from devrl.profiles import PROFILES
-from devrl.provenance import REPO_ROOT
-from devrl.store import RunWeights
-from devrl.validation import ParameterError
+from devrl.runs import runner
+from devrl.runs.checkpoint import Checkpointer, trained_before
+from devrl.runs.device import one_thread
+from devrl.runs.profiles import PROFILES
+from devrl.runs.provenance import REPO_ROOT
+from devrl.runs.validation import ParameterError
+from devrl.runs.weights import RunWeights
 
 SMOKE = PROFILES["smoke"]
 

@@ -1,8 +1,8 @@
 import pytest
 import torch
 
-from devrl.checkpoint import Checkpointer
-from devrl.runner import Batch
+from devrl.runs.checkpoint import Checkpointer
+from devrl.runs.runner import Batch
 
 
 class Counter(Batch):

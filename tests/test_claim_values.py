@@ -9,8 +9,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from devrl.chapter import open_chapter
-from devrl.claims import (
+from devrl.book.page import open_chapter
+from devrl.verdicts.claims import (
     Claim,
     claim_record,
     first_event,
@@ -137,7 +137,7 @@ def test_add_claims_writes_the_figures_per_run_values_and_links_them(tmp_path, m
 
 
 def test_each_claim_row_is_the_anchor_the_scorecard_links_to(tmp_path):
-    from devrl.scorecard import scorecard
+    from devrl.book.scorecard import scorecard
 
     notebook = tmp_path / "ch4.ipynb"
     notebook.write_text(json.dumps({"cells": [

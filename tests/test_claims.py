@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from devrl.claims import (
+from devrl.book.reporting import claims_table
+from devrl.verdicts.claims import (
     FAILS,
     HOLDS,
     INCONCLUSIVE,
@@ -12,7 +13,6 @@ from devrl.claims import (
     verdict,
     write_claims,
 )
-from devrl.reporting import claims_table
 
 #: The "what reproduces" labels, each a MyST link to its glossary entry.
 NOT_REPRODUCED, UNDECIDED, ONLY_HERE, NARROWLY, NO_VERDICT_LABEL = (
@@ -43,8 +43,8 @@ def test_verdict_equivalent(low, high, expected):
 def _reproduce(claims, rows=(), influence=()):
     """The "what reproduces" paragraph of ``claims`` once a page has recorded its
     sensitivity ``rows`` and single-run ``influence`` in their records."""
-    from devrl.claims import with_analyses, with_influence
-    from devrl.reporting import reproduction
+    from devrl.book.reporting import reproduction
+    from devrl.verdicts.claims import with_analyses, with_influence
     return reproduction(with_influence(with_analyses(claims, list(rows)), list(influence)))
 
 def test_verdict_threshold_shifts_boundary():
@@ -73,9 +73,9 @@ def test_claim_roundtrip_and_table(tmp_path):
 def test_a_sensitivity_tables_other_reading_makes_a_claim_fragile_and_is_stored(tmp_path):
     import json
 
-    from devrl.claims import with_analyses
-    from devrl.pipeline import _collect_claims
-    from devrl.reporting import multiplicity
+    from devrl.book.build import _collect_claims
+    from devrl.book.reporting import multiplicity
+    from devrl.verdicts.claims import with_analyses
     holds = Claim.test(chapter=2, figure="2.5", thesis="the guidance is continuous",
                        statistic="s", value=0.2, ci=(0.1, 0.3), direction="greater",
                        profile="paper", n=30, at=lambda c: (0.2, 0.1, 0.3))
@@ -116,9 +116,9 @@ def test_a_sensitivity_tables_other_reading_makes_a_claim_fragile_and_is_stored(
 
 
 def test_another_reading_is_crossed_with_its_interval_methods():
-    from devrl.chapter import table
-    from devrl.claims import with_analyses
-    from devrl.sensitivity import table_rows
+    from devrl.book.page import table
+    from devrl.verdicts.claims import with_analyses
+    from devrl.verdicts.sensitivity import table_rows
     kwargs = dict(chapter=3, figure="3.4", statistic="s", direction="greater", profile="paper",
                   n=10)
     holds = Claim.test(thesis="ε = 0.02 keeps progressing", value=0.2, ci=(0.1, 0.3),
@@ -140,7 +140,7 @@ def test_another_reading_is_crossed_with_its_interval_methods():
 
 
 def test_a_time_to_event_claim_is_also_read_as_a_restricted_mean_time():
-    from devrl.claims import first_event
+    from devrl.verdicts.claims import first_event
     kwargs = dict(chapter=2, figure="2.7", thesis="a reacts faster", statistic="s",
                   direction="greater", profile="paper", n=12, threshold=0.5)
     # a is 60, 70, ..., 150 steps faster in 10 pairs, slower by 10 and 20 in 2: 10 of
@@ -179,8 +179,8 @@ def test_an_inconclusive_comparison_states_the_bound_it_rules_out():
     is undecided, and an advantage above 3.2992 is ruled out; "a exceeds b by
     less than 1" is undecided, and one below 0.7008 is ruled out; a share's
     interval reaching 1 rules nothing out above."""
-    from devrl import stats
-    from devrl.reporting import ruled_out_text
+    from devrl.book.reporting import ruled_out_text
+    from devrl.verdicts import stats
 
     d = np.array([1.0, 2.0, 2.0, 3.0])
     half = 3.182446 * np.sqrt(2 / 3) / 2
@@ -210,7 +210,7 @@ def test_float_rounding_never_decides_a_verdict():
 
 
 def test_an_interval_not_verified_at_its_n_gives_no_verdict():
-    from devrl.claims import interval
+    from devrl.verdicts.claims import interval
     # counts mostly 0: neither the t interval nor, at n = 4, the sign-test median covers
     (value, low, high), note = interval("t", [0.0, 0.0, 0.0, 2.0])
     assert value == 0.5 and np.isnan(low) and np.isnan(high)
@@ -227,7 +227,7 @@ def test_an_interval_not_verified_at_its_n_gives_no_verdict():
 
 
 def test_the_kind_of_values_is_measured_from_them():
-    from devrl.stats import measured_kind
+    from devrl.verdicts.stats import measured_kind
     assert measured_kind([0.0, 1.0, 1.0, 0.0]) == "binary"
     assert measured_kind([0.0, 0.0, 0.0, 2.0, 0.0, 5.0]) == "tied"  # 4 of 6 are one value
     assert measured_kind([0.3, 0.5, 0.4, 0.6]) == "rate"
@@ -240,7 +240,7 @@ def test_the_kind_of_values_is_measured_from_them():
 
 
 def test_a_t_interval_on_values_it_does_not_cover_gives_the_median_verdict():
-    from devrl.claims import interval
+    from devrl.verdicts.claims import interval
     counts = np.array([0.0, 0.0, 3.0, 0.0, 0.0, 5.0, 0.0, 4.0, 0.0, 0.0])  # tied at 0
     (value, low, high), note = interval("t", counts)
     assert (value, low, high) == (0.0, 0.0, 4.0)  # the 2nd and 9th order statistics
@@ -249,7 +249,7 @@ def test_a_t_interval_on_values_it_does_not_cover_gives_the_median_verdict():
 
 
 def test_a_claim_records_its_verdict_under_the_other_interval_method():
-    from devrl.claims import interval
+    from devrl.verdicts.claims import interval
 
     def claim(x):
         estimate, note = interval("t", x)
@@ -274,7 +274,7 @@ def test_a_claim_records_its_verdict_under_the_other_interval_method():
 
 
 def test_numbers_are_shown_for_readers():
-    from devrl.reporting import readable
+    from devrl.book.numbers import readable
     assert [readable(x) for x in (48213.3, -0.0769, 12.345, 999.9, 2.0, float("nan"))] == \
         ["48,213", "-0.077", "12.3", "1,000", "2", "—"]
     # a statistic and its interval share their decimals, chosen by the largest
@@ -286,7 +286,7 @@ def test_numbers_are_shown_for_readers():
 
 
 def test_the_interpretation_follows_the_claims():
-    from devrl.reporting import interpretation
+    from devrl.book.reporting import interpretation
     nan = float("nan")
     holds = Claim(2, "2.3", "the tutor helps", "Δ", 1.5, 0.5, 2.5, HOLDS, "paper", 30)
     fails = Claim(2, "2.3", "ν = 10 is best", "Δ reward", -1234.5, -2000.0, -500.0, FAILS,
@@ -306,7 +306,7 @@ def test_the_interpretation_follows_the_claims():
 
 
 def test_an_undecided_claim_whose_estimate_points_against_the_thesis_is_said_so():
-    from devrl.reporting import AGAINST, interpretation
+    from devrl.book.reporting import AGAINST, interpretation
     against = Claim.test(chapter=2, figure="2.3", thesis="the tutor helps", statistic="Δ",
                          value=-470.0, ci=(-1548.5, 608.5), direction="greater",
                          profile="paper", n=30)
@@ -382,7 +382,7 @@ def _gap_claim(results):
 
 
 def test_single_run_influence_finds_the_one_run_that_turns_a_verdict():
-    from devrl.claims import single_run_influence
+    from devrl.verdicts.claims import single_run_influence
     # gaps 1, 1, 1, −5: mean −0.5, [−1, 0], does not hold; without run 3 the mean
     # is 1, [0.5, 1.5], inconclusive; without run 0 it is −1, still does not hold
     runs = {"a": [1, 1, 1, -3], "b": [0, 0, 0, 2]}
@@ -414,7 +414,7 @@ def test_the_reproduction_paragraph_says_which_verdicts_one_run_turns():
 
 
 def test_single_run_influence_also_finds_the_run_that_keeps_a_verdict_undecided():
-    from devrl.claims import single_run_influence
+    from devrl.verdicts.claims import single_run_influence
     # gaps 2, 2, 2, 0: mean 1.5, [1, 2], inconclusive above 1; without run 3 the mean
     # is 2, [1.5, 2.5]: holds; without any other run it stays inconclusive
     runs = {"a": [2, 2, 2, 0], "b": [0, 0, 0, 0]}
@@ -431,7 +431,7 @@ def test_single_run_influence_also_finds_the_run_that_keeps_a_verdict_undecided(
 
 
 def _reaction_claim(a, b, horizon):
-    from devrl.claims import first_event
+    from devrl.verdicts.claims import first_event
     estimate, note = first_event(np.array(a, float), np.array(b, float), horizon)
     return Claim.from_estimate(estimate, chapter=2, figure="2.7", thesis="a reacts faster",
                                statistic="share a first", direction="greater", threshold=0.5,
@@ -464,7 +464,7 @@ def test_a_reaction_time_with_many_one_sided_informative_pairs_holds():
 
 
 def test_a_sign_test_on_mostly_tied_counts_does_not_decide_on_four_seeds():
-    from devrl.claims import sign
+    from devrl.verdicts.claims import sign
     a, b = np.array([1, 2, 1, 3, 0, 0, 0, 0, 0, 0.0]), np.zeros(10)
     (share, low, high), note = sign(a, b)
     assert (share, high) == (1.0, 1.0) and low == pytest.approx(0.025 ** 0.25)
@@ -474,7 +474,7 @@ def test_a_sign_test_on_mostly_tied_counts_does_not_decide_on_four_seeds():
 
 
 def test_a_share_near_1_gets_an_interval_inside_its_support():
-    from devrl.claims import interval
+    from devrl.verdicts.claims import interval
     # mean 0.9, sd 0.077 (a rate, not within one sd of 1): t at n = 4 reaches 1.02
     shares = np.array([0.8, 0.88, 0.95, 0.97])
     (_, low, high), _ = interval("t", shares)
@@ -486,7 +486,7 @@ def test_a_share_near_1_gets_an_interval_inside_its_support():
 
 def test_float32_values_exactly_at_a_threshold_reach_it_in_any_precision():
     from devrl.clic.analysis import first_reach
-    from devrl.stats import above, at_least, below
+    from devrl.verdicts.stats import above, at_least, below
     stored = np.array([[0.5, 0.89, 0.9, 0.95]], dtype=np.float32)  # 0.9f = 0.8999999762
     widened = stored.astype(np.float64)  # as a reader's recomputation may hold them
     assert not (widened[0, 2] >= 0.9)  # the comparison float rounding would decide
@@ -499,7 +499,7 @@ def test_float32_values_exactly_at_a_threshold_reach_it_in_any_precision():
 def test_a_verdicts_p_value_is_the_test_its_interval_inverts():
     from scipy import stats as scipy_stats
 
-    from devrl.claims import decision_p, interval
+    from devrl.verdicts.claims import decision_p, interval
     x = np.array([0.3, 0.1, 0.5, 0.2, -0.1, 0.4])
     estimate, _ = interval("t", x)
     # a t interval decides "mean > 0" at confidence c until it reaches 0: p is the t test's
@@ -532,7 +532,7 @@ def test_a_refutation_that_another_reading_reverses_is_called_fragile_not_a_devi
 def test_the_runs_an_undecided_claim_needs_grow_as_its_effect_shrinks():
     from scipy.stats import norm
 
-    from devrl.claims import runs_to_decide
+    from devrl.verdicts.claims import runs_to_decide
 
     def claim(value, low, high, n=10, **kwargs):
         return Claim.test(chapter=3, figure="3.3", thesis="a > b", statistic="a − b",
@@ -575,7 +575,7 @@ def test_no_committed_claim_has_an_interval_outside_its_statistics_support():
     of values in [0, 1]; every claim names its measured kind and method."""
     import json
 
-    from devrl.provenance import REPO_ROOT
+    from devrl.runs.provenance import REPO_ROOT
     claims = json.loads((REPO_ROOT / "claims.json").read_text())
     judged = [c for c in claims if c["verdict"] != "not testable at this profile"]
     assert judged and all(c["kind"] and c["method"] for c in judged)
@@ -590,7 +590,7 @@ def test_no_committed_claim_has_an_interval_outside_its_statistics_support():
 
 
 def test_a_claims_notation_is_typeset_and_the_rest_escaped():
-    from devrl.reporting import math_html
+    from devrl.book.reporting import math_html
     span = '<span class="math notranslate nohighlight">\\({}\\)</span>'
     assert math_html("Σ_k I_k(O1): CLIC < CLIC-RND") == span.format("\\sum_k I_k(O_1)") + \
         ": CLIC &lt; CLIC-RND"

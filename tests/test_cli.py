@@ -38,7 +38,8 @@ def test_failing_notebook_exits_non_zero_in_two_lines_and_leaves_no_claims(tmp_p
 
     import nbformat
 
-    from devrl import cli, pipeline
+    from devrl.book import build
+    from devrl.commands import cli
 
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # the kept log, kept there
     notebooks = tmp_path / "notebooks"
@@ -52,8 +53,8 @@ def test_failing_notebook_exits_non_zero_in_two_lines_and_leaves_no_claims(tmp_p
     notebook.cells = [parameters, nbformat.v4.new_code_cell(
         "open(claims_path, 'w').write('[]')\nraise RuntimeError('broken chapter')")]
     nbformat.write(notebook, notebooks / "ch4_clic.ipynb")
-    monkeypatch.setattr(pipeline, "NOTEBOOKS_DIR", notebooks)
-    pipeline.write_text_form(4)
+    monkeypatch.setattr(build, "NOTEBOOKS_DIR", notebooks)
+    build.write_text_form(4)
     out = tmp_path / "out"
     capsys.readouterr()
     assert cli.main(["regenerate", "--profile", "smoke", "--chapter", "4", "--executor", "local",
@@ -73,12 +74,12 @@ def test_a_failed_comparison_at_another_profile_fails_the_regeneration(tmp_path,
     """The scorecard's small column is the chapter executed again at small: when that
     execution fails, regenerate says so in its exit status instead of dropping the
     column silently; a comparison skipped for lack of stored runs is no failure."""
-    from devrl import pipeline
+    from devrl.book import build
 
-    monkeypatch.setattr(pipeline, "_execute", lambda *args: True)  # the book's own execution
+    monkeypatch.setattr(build, "_execute", lambda *args: True)  # the book's own execution
     for outcome, failed in ((False, 1), (None, 0), (True, 0)):
-        monkeypatch.setattr(pipeline, "compare_claims", lambda *args, o=outcome: o)
-        assert pipeline.regenerate("paper", [4], tmp_path, None) == failed
+        monkeypatch.setattr(build, "compare_claims", lambda *args, o=outcome: o)
+        assert build.regenerate("paper", [4], tmp_path, None) == failed
 
 
 def test_a_figure_says_its_profile_unless_it_is_the_thesis_one(tmp_path):
@@ -86,7 +87,7 @@ def test_a_figure_says_its_profile_unless_it_is_the_thesis_one(tmp_path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from devrl.chapter import open_chapter
+    from devrl.book.page import open_chapter
 
     for profile, label in (("small", "profile small: 4 runs × 100,000 steps"), ("paper", None)):
         chapter = open_chapter(3, profile=profile, results_dir=tmp_path, figures_dir=tmp_path)
@@ -97,7 +98,7 @@ def test_a_figure_says_its_profile_unless_it_is_the_thesis_one(tmp_path):
 
 
 def test_thesis_figures_are_quoted_with_their_section_and_the_books_own_are_not():
-    from devrl.chapter import thesis_caption
+    from devrl.book.page import thesis_caption
     caption = thesis_caption("2.3")
     assert caption.startswith("```{admonition} Thesis, Figure 2.3 (§2.3 Experiments on "
                               "task-oriented exploration)\n")
@@ -111,7 +112,7 @@ def test_a_fault_during_a_run_ends_in_two_lines_and_a_log(tmp_path, monkeypatch,
     what is kept and how to continue, with the traceback in a log file: exit 1."""
     import tempfile
 
-    from devrl import cli
+    from devrl.commands import cli
 
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # the log, written there
 
@@ -158,7 +159,7 @@ def test_ctrl_c_during_a_notebook_ends_in_two_lines_and_exit_130(tmp_path):
         "parameters.metadata['tags'] = ['parameters']",
         f"notebook.cells = [parameters, nbformat.v4.new_code_cell({cell!r})]",
         "nbformat.write(notebook, root / 'notebooks' / 'ch4_clic.ipynb')",
-        "pipeline.NOTEBOOKS_DIR = root / 'notebooks'", "pipeline.write_text_form(4)",
+        "build.NOTEBOOKS_DIR = root / 'notebooks'", "build.write_text_form(4)",
         "raise SystemExit(cli.main(['regenerate', '--profile', 'smoke', '--chapter', '4', "
         "'--executor', 'local', '--results', str(root / 'results'), '--out', str(root / 'out')]))"])
     env = {k: v for k, v in os.environ.items() if k != "DEVRL_EXECUTOR"}
@@ -258,10 +259,10 @@ def test_workers_whose_command_is_killed_outright_stop_instead_of_training_on(
 def test_the_notebooks_reading_the_most_runs_start_first():
     """Side by side, the longest notebooks start first: at smoke Chapter 4 reads 101
     runs, Chapter 2 79, Chapter 3 15 (their notebooks take ≈ 40, 20 and 20 s)."""
-    from devrl import pipeline
+    from devrl.book import build
 
-    assert pipeline._most_runs_first([2, 3, 4], "smoke") == [4, 2, 3]
-    assert pipeline._most_runs_first([3, 2], "smoke") == [2, 3]
+    assert build._most_runs_first([2, 3, 4], "smoke") == [4, 2, 3]
+    assert build._most_runs_first([3, 2], "smoke") == [2, 3]
 
 
 def test_a_chapter_ended_leaves_nothing_for_a_stop_to_kill_or_remove(tmp_path, monkeypatch):
@@ -275,20 +276,20 @@ def test_a_chapter_ended_leaves_nothing_for_a_stop_to_kill_or_remove(tmp_path, m
 
     import papermill
 
-    from devrl import pipeline
+    from devrl.book import build
 
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # where the kernel logs go
     claims = tmp_path / "claims" / "ch3.json"
     seen = []
 
     def notebook(*args, **kwargs):
-        seen.append(dict(pipeline._RUNNING))
+        seen.append(dict(build._RUNNING))
         claims.write_text("[]")
 
     monkeypatch.setattr(papermill, "execute_notebook", notebook)
-    assert pipeline._execute(3, "smoke", tmp_path, tmp_path / "figures", claims, None)
+    assert build._execute(3, "smoke", tmp_path, tmp_path / "figures", claims, None)
     assert list(seen[0]) == ["claims", "log"] and seen[0]["claims"] == claims
-    assert pipeline._RUNNING == {} and claims.exists() and not seen[0]["log"].exists()
+    assert build._RUNNING == {} and claims.exists() and not seen[0]["log"].exists()
 
     def ending(error):
         def run(*args, **kwargs):
@@ -297,8 +298,8 @@ def test_a_chapter_ended_leaves_nothing_for_a_stop_to_kill_or_remove(tmp_path, m
         return run
 
     monkeypatch.setattr(papermill, "execute_notebook", ending(RuntimeError("a cell failed")))
-    assert not pipeline._execute(3, "smoke", tmp_path, tmp_path / "figures", claims, None)
-    assert pipeline._RUNNING == {} and not claims.exists() and seen[-1]["log"].exists()
+    assert not build._execute(3, "smoke", tmp_path, tmp_path / "figures", claims, None)
+    assert build._RUNNING == {} and not claims.exists() and seen[-1]["log"].exists()
     seen[-1]["log"].unlink()
 
     class Kernel:
@@ -312,14 +313,14 @@ def test_a_chapter_ended_leaves_nothing_for_a_stop_to_kill_or_remove(tmp_path, m
             return -9
 
     def stopped(*args, **kwargs):
-        pipeline._RUNNING["kernel"] = Kernel()
+        build._RUNNING["kernel"] = Kernel()
         ending(KeyboardInterrupt())()
 
     killed = []
     monkeypatch.setattr(papermill, "execute_notebook", stopped)
     with pytest.raises(KeyboardInterrupt):
-        pipeline._execute(3, "smoke", tmp_path, tmp_path / "figures", claims, None)
-    assert killed == [True] and pipeline._RUNNING == {} and not claims.exists()
+        build._execute(3, "smoke", tmp_path, tmp_path / "figures", claims, None)
+    assert killed == [True] and build._RUNNING == {} and not claims.exists()
     assert not list(tmp_path.glob("devrl-ch3-*.log"))
 
 
@@ -330,17 +331,17 @@ def test_a_notebooks_process_ended_kills_its_kernel_and_removes_what_it_wrote(tm
     ended already is not signalled (its pid may be another process's since)."""
     import subprocess
 
-    from devrl import pipeline
+    from devrl.book import build
 
     kernel = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
     written = {name: tmp_path / name for name in ("ch3.json", ".tmp-0f-ch3.json",
                                                   "devrl-ch3.log")}
     for path in written.values():
         path.write_text("half")
-    monkeypatch.setattr(pipeline, "_RUNNING", {"kernel": kernel,
+    monkeypatch.setattr(build, "_RUNNING", {"kernel": kernel,
                                                "claims": written["ch3.json"],
                                                "log": written["devrl-ch3.log"]})
-    pipeline._end_running()
+    build._end_running()
     assert kernel.wait(timeout=10) == -9
     assert not any(path.exists() for path in written.values())
 
@@ -351,8 +352,8 @@ def test_a_notebooks_process_ended_kills_its_kernel_and_removes_what_it_wrote(tm
         def kill(self):
             raise AssertionError("an ended kernel was signalled")
 
-    monkeypatch.setattr(pipeline, "_RUNNING", {"kernel": Ended()})
-    pipeline._end_running()
+    monkeypatch.setattr(build, "_RUNNING", {"kernel": Ended()})
+    build._end_running()
 
 
 def test_no_more_notebooks_run_side_by_side_than_the_memory_holds(tmp_path, monkeypatch):
@@ -360,18 +361,19 @@ def test_no_more_notebooks_run_side_by_side_than_the_memory_holds(tmp_path, monk
     ``WORKER_MEMORY``: with three chapters and three jobs on a machine whose runs may
     hold 75% of 3.2 GB (2.4 GB: two notebooks of 1.4 GB would not fit), they run
     one after another; with 8 GB (6 GB), three side by side."""
-    from devrl import executors, pipeline
+    from devrl.book import build
+    from devrl.runs import executors
 
     ran = []
-    monkeypatch.setattr(pipeline, "_execute_with_comparison",
+    monkeypatch.setattr(build, "_execute_with_comparison",
                         lambda chapter, **_: ran.append(("alone", chapter)) or True)
-    monkeypatch.setattr(pipeline, "_side_by_side", lambda chapters, workers, *_: (
+    monkeypatch.setattr(build, "_side_by_side", lambda chapters, workers, *_: (
         ran.append(("side by side", workers)) or dict.fromkeys(chapters, True)))
     for total, expected in ((3.2e9, [("alone", 2), ("alone", 3), ("alone", 4)]),
                             (8e9, [("side by side", 3)])):
         ran.clear()
         monkeypatch.setattr(executors, "machine_memory", lambda total=total: total)
-        assert pipeline._execute_chapters([2, 3, 4], 3, "smoke", tmp_path, tmp_path, None) == {
+        assert build._execute_chapters([2, 3, 4], 3, "smoke", tmp_path, tmp_path, None) == {
             2: True, 3: True, 4: True}
         assert ran == expected
 
@@ -387,12 +389,12 @@ def test_side_by_side_a_failed_notebook_fails_and_a_dead_process_loses_its_chapt
     import fake_chapters
     from tqdm import tqdm
 
-    from devrl import pipeline
+    from devrl.book import build
 
-    monkeypatch.setattr(pipeline, "KERNEL_ORPHAN_WAIT", 0.0)  # no kernel to wait for here
+    monkeypatch.setattr(build, "KERNEL_ORPHAN_WAIT", 0.0)  # no kernel to wait for here
     execute = functools.partial(fake_chapters.execute, claims_dir=str(tmp_path))
     with tqdm(disable=True) as bar:  # one process: the chapters run in this order
-        assert pipeline._side_by_side([2, 3, 4], 1, execute, tmp_path, bar) == {
+        assert build._side_by_side([2, 3, 4], 1, execute, tmp_path, bar) == {
             2: True, 3: False, 4: False}
     assert sorted(path.name for path in tmp_path.glob("ch*.json")) == ["ch2.json", "ch3.json"]
     assert capsys.readouterr().err == "chapters 4: not executed (a notebook's process died)\n"

@@ -133,7 +133,7 @@ def test_an_agent_step_at_400_by_300_costs_what_its_products_add_to_one_at_32_by
     The products (``PRODUCTS_SHARE`` of a default agent-step) scale with them, the
     rest does not."""
     from devrl.clic.experiments import PRODUCTS_SHARE, make_config, step_cost
-    from devrl.profiles import PROFILES
+    from devrl.runs.profiles import PROFILES
 
     paper = PROFILES["paper"]
     assert step_cost(make_config("E1/CLIC/all", paper)) == 1.0
@@ -145,7 +145,7 @@ def test_a_run_holds_its_replay_and_34_bytes_a_parameter():
     """The same parameters as above: 2.7 MB + 34 × 2,334 at 32 × 32, + 34 × 132,930
     at 400 × 300, the two measured sizes (2.8 and 7.3 MB) to within 2%."""
     from devrl.clic.experiments import make_config, run_memory
-    from devrl.profiles import PROFILES
+    from devrl.runs.profiles import PROFILES
 
     paper = PROFILES["paper"]
     assert run_memory(make_config("E1/CLIC/all", paper)) == 2.7e6 + 34 * 2_334

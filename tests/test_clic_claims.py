@@ -5,9 +5,9 @@ before them), and both verdicts are reachable."""
 import numpy as np
 import pytest
 
-from devrl.claims import FAILS, HOLDS, NOT_TESTABLE
 from devrl.clic.claims import claims_4_2, claims_4_3, claims_4_5, claims_4_7
-from devrl.store import RunResult
+from devrl.runs.store import RunResult
+from devrl.verdicts.claims import FAILS, HOLDS, NOT_TESTABLE
 
 SEEDS = 6
 

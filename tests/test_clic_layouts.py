@@ -3,7 +3,7 @@ import pytest
 
 from devrl.clic.claims import layout_facts
 from devrl.clic.layouts import LAYOUTS, Layout, get_layout, shortest_path_length
-from devrl.validation import ParameterError
+from devrl.runs.validation import ParameterError
 
 
 def test_e6_shortest_paths_are_14():

@@ -7,9 +7,9 @@ import torch
 
 from devrl.clic.experiments import make_config
 from devrl.clic.training import ClicBatch
-from devrl.device import one_thread
-from devrl.profiles import PROFILES
-from devrl.validation import ParameterError
+from devrl.runs.device import one_thread
+from devrl.runs.profiles import PROFILES
+from devrl.runs.validation import ParameterError
 
 TINY = dataclasses.replace(PROFILES["smoke"], clic=dataclasses.replace(
     PROFILES["smoke"].clic, steps=1500, log_every=250, warmup=200, demo_every=500))
@@ -88,7 +88,7 @@ def test_each_new_chapter_4_setting_runs_at_smoke():
 
 def test_the_sensitivity_runs_are_distinct_and_differ_from_the_book_runs_only_by_their_deviation():
     from devrl.clic import experiments
-    from devrl.profiles import PROFILES
+    from devrl.runs.profiles import PROFILES
     profile = PROFILES["small"]
     pairs = experiments.sensitivity_configs(profile)
     assert len({json.dumps(c, sort_keys=True) for _, c in pairs}) == len(pairs)

@@ -8,11 +8,11 @@ import json
 
 import pytest
 
-from devrl import provenance
 from devrl.chapters import CHAPTERS as REGISTRY
-from devrl.profiles import get_profile
-from devrl.provenance import REPO_ROOT
-from devrl.store import COMMITTED_PROFILES, ResultStore, RunResult, version_suffix
+from devrl.runs import provenance
+from devrl.runs.profiles import get_profile
+from devrl.runs.provenance import REPO_ROOT
+from devrl.runs.store import COMMITTED_PROFILES, ResultStore, RunResult, version_suffix
 
 PROVENANCE = {"experiment", "profile", "run", "seed", "config", "config_hash", "numerics_version",
               "curves_sha256", "git", "packages", "machine", "device", "wall_time_s", "finished_at"}

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 from scipy import stats as scipy_stats
 
-from devrl.claims import (
+from devrl.book.confirmation_text import confirmation_section, confirmation_sentence
+from devrl.verdicts.claims import (
     CONFIRMED,
     FAILS,
     HOLDS,
@@ -21,7 +22,7 @@ from devrl.claims import (
     named_samples,
     with_seeds,
 )
-from devrl.confirmation import (
+from devrl.verdicts.confirmation import (
     Confirmation,
     Share,
     aa_decisions,
@@ -29,7 +30,6 @@ from devrl.confirmation import (
     predicted_confirmation,
     with_fresh_runs,
 )
-from devrl.confirmation_text import confirmation_section, confirmation_sentence
 
 
 def _claim(thesis, low, high, value=None, **kwargs):
@@ -44,11 +44,11 @@ def test_fresh_runs_are_the_next_indices_and_leave_the_book_runs_untouched(tmp_p
     the same configurations, computed through the store; the book's runs 0 and 1
     keep their bytes; ``status`` counts the fresh runs stored."""
     from devrl.abcl import experiments
-    from devrl.confirm import fresh_runs
-    from devrl.confirmation import fresh_stored, pooled_results
-    from devrl.profiles import get_profile
-    from devrl.status import survey
-    from devrl.store import ResultStore
+    from devrl.runs.fresh import fresh_runs
+    from devrl.runs.profiles import get_profile
+    from devrl.runs.status import survey
+    from devrl.runs.store import ResultStore
+    from devrl.verdicts.confirmation import fresh_stored, pooled_results
 
     smoke, store = get_profile("smoke"), ResultStore(tmp_path)
     experiments.results(smoke, store)

@@ -1,5 +1,5 @@
 """Coverage of the intervals behind the verdicts, simulated at the book's sample
-sizes (4, 10, 30): every (interval, kind) that ``devrl.stats.CALIBRATED``
+sizes (4, 10, 30): every (interval, kind) that ``devrl.verdicts.stats.CALIBRATED``
 allows keeps its nominal 95% within ±3 points from its smallest allowed n on;
 the percentile bootstrap used before does not at 4 and 10 seeds, and neither
 does the t interval on 0/1 outcomes at n = 4 or on skewed data."""
@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 from scipy import stats as scipy_stats
 
-from devrl import stats
+from devrl.verdicts import stats
 
 REPS = 2000  # coverage's standard error ≈ 0.005: the ±0.03 band is 6 of them
 BAND = (0.92, 0.98)
 
 
-#: The distributions each kind of value is simulated as (:data:`devrl.stats.CALIBRATED`):
+#: The distributions each kind of value is simulated as (:data:`devrl.verdicts.stats.CALIBRATED`):
 #: an interval is allowed for a kind only where it covers on every one of them.
 DISTRIBUTIONS = {"continuous": ("normal",), "rate": ("rate",), "binary": ("binary",),
                  "skewed": ("lognormal",), "tied": ("zero_inflated", "mass_at_1"),
@@ -157,11 +157,11 @@ TOST_CASES = [(interval, dist, n) for (interval, kind), smallest in stats.TOST_C
 
 
 def _called_equivalent(interval, dist, n, side) -> float:
-    """How often the two one-sided tests (:func:`devrl.claims.tost`) call the truth
+    """How often the two one-sided tests (:func:`devrl.verdicts.claims.tost`) call the truth
     equivalent to a band whose upper (``side`` 1) or lower (-1) edge it lies on.
     The band is 2048 wide, so only that edge can stop them; the intervals are
     shifted by the truth so that the edge is exactly 0."""
-    from devrl.claims import EQUIVALENT, tost
+    from devrl.verdicts.claims import EQUIVALENT, tost
 
     return sum(tost(lambda confidence, low=low - truth, high=high - truth: (None, low, high),
                     -side * 1024.0, 1024.0) == EQUIVALENT
@@ -173,7 +173,7 @@ def test_two_one_sided_tests_call_an_effect_on_the_bands_edge_equivalent_at_most
         interval, dist, n):
     """TOST declares equivalence within boundary ± δ when the claim's 90% interval
     lies inside: with the truth on either edge of the band, that happens at most
-    5% of the time for every interval and kind :data:`devrl.stats.TOST_CALIBRATED`
+    5% of the time for every interval and kind :data:`devrl.verdicts.stats.TOST_CALIBRATED`
     allows at n = 4, 10, 30 (each side of its 90% interval misses at most 5%)."""
     for side in (1, -1):
         assert _called_equivalent(interval, dist, n, side) <= TOST_SIZE, side
@@ -184,7 +184,7 @@ def test_two_one_sided_tests_call_an_effect_on_the_bands_edge_equivalent_at_most
     ("paired_t", "tied", "zero_inflated", 30)])
 def test_two_one_sided_tests_are_not_allowed_where_one_side_of_the_interval_leans(
         interval, kind, dist, n):
-    """Intervals whose 95% covers (:data:`devrl.stats.CALIBRATED`) but whose 90%
+    """Intervals whose 95% covers (:data:`devrl.verdicts.stats.CALIBRATED`) but whose 90%
     misses above 8–14% of the time: a TOST on them would call an effect on the
     band's edge equivalent too often, so a claim there gets no TOST verdict."""
     assert _called_equivalent(interval, dist, n, 1) > TOST_SIZE
@@ -196,7 +196,7 @@ def test_two_one_sided_tests_show_a_null_effect_equivalent_when_the_data_allow()
     """The other side of the test: 30 normal paired differences of sd 1 around 0,
     against ±1, are shown equivalent nearly always (the 90% interval's half-width
     ≈ 0.31), and never against ±0.1."""
-    from devrl.claims import EQUIVALENT, tost
+    from devrl.verdicts.claims import EQUIVALENT, tost
 
     rng = np.random.default_rng(3)
     draws = [rng.normal(0, 1, 30) for _ in range(200)]

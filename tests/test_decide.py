@@ -6,14 +6,15 @@ import json
 
 import pytest
 
-from devrl import decide
-from devrl.claims import Claim
-from devrl.cli import main
+from devrl.commands import decide
+from devrl.commands.cli import main
 from devrl.gaze.experiments import FIGURES, results
-from devrl.profiles import get_profile
-from devrl.provenance import REPO_ROOT
-from devrl.store import ResultStore
-from devrl.validation import ParameterError
+from devrl.runs.profiles import get_profile
+from devrl.runs.provenance import REPO_ROOT
+from devrl.runs.store import ResultStore
+from devrl.runs.validation import ParameterError
+from devrl.verdicts import decided
+from devrl.verdicts.claims import Claim
 
 SMOKE = get_profile("smoke")
 CLAIM_ID = "2.5-with-nu-eq-10-the-tutors-guidance-is-continuous"
@@ -46,7 +47,7 @@ def test_a_dry_run_plans_only_the_missing_seeds_and_computes_nothing(stored, cap
     assert main(["decide", CLAIM_ID, "--profile", "smoke", "--runs", "4", "--dry-run",
                  "--results", str(stored.root)]) == 0
     assert "4 runs of each of 2 configurations of Figure 2.5 at smoke" in capsys.readouterr().out
-    assert _files(stored) == before and not (stored.root / decide.DECIDED).exists()
+    assert _files(stored) == before and not (stored.root / decided.DECIDED).exists()
 
 
 def test_a_plan_refuses_what_cannot_be_decided_before_any_compute(stored):
@@ -65,12 +66,12 @@ def test_deciding_adds_new_seeds_leaves_the_stored_ones_and_extends_only_its_fig
     after = _files(stored)
     assert {p: after[p] for p in before} == before  # not one stored byte changed
     assert len(after) == len(before) + 2 * len(FIGURES["2.5"])  # run files of trial 2
-    assert json.loads((stored.root / decide.DECIDED).read_text()) == {"2": {"smoke": {"2.5": 3}}}
+    assert json.loads((stored.root / decided.DECIDED).read_text()) == {"2": {"smoke": {"2.5": 3}}}
     book = results(SMOKE, stored, names=FIGURES["2.5"] + FIGURES["2.3"][:1])
-    extended = decide.decided_results(book, 2, SMOKE, stored, "2.5")
+    extended = decided.decided_results(book, 2, SMOKE, stored, "2.5")
     assert [len(extended[n]) for n in FIGURES["2.5"]] == [3, 3]
     assert len(extended[FIGURES["2.3"][0]]) == 2  # another figure's configuration: as it was
     # the first two are the stored trials themselves
     sha = lambda runs: [r.record["curves_sha256"] for r in runs]  # noqa: E731
     assert sha(extended[FIGURES["2.5"][0]][:2]) == sha(book[FIGURES["2.5"][0]])
-    assert decide.decided_results(book, 2, SMOKE, stored, "2.3") is book
+    assert decided.decided_results(book, 2, SMOKE, stored, "2.3") is book

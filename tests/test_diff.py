@@ -5,10 +5,10 @@ import subprocess
 
 import pytest
 
-from devrl import diff
 from devrl.clic.experiments import make_config
-from devrl.profiles import PROFILES
-from devrl.validation import ParameterError
+from devrl.commands import between
+from devrl.runs.profiles import PROFILES
+from devrl.runs.validation import ParameterError
 
 
 def _claim(claim_id, value, verdict="holds"):
@@ -46,25 +46,25 @@ def test_diff_lists_exactly_the_changed_claims_with_the_runs_behind_them(repo):
     b = _commit(repo, [_claim("4.2A-one", 0.2 + 1e-15), _claim("4.2A-two", 0.05, "inconclusive"),
                        _claim("4.2A-new", 0.3)],
                 runs=[("abcd-n2", wide)])
-    changes = {c.id: c for c in diff.diff(repo, a, b)}
+    changes = {c.id: c for c in between.diff(repo, a, b)}
     assert sorted(changes) == ["4.2A-gone", "4.2A-new", "4.2A-two"]  # rounding is no change
     two = changes["4.2A-two"]
     assert two.moved["verdict"] == ("holds", "inconclusive") and two.moved["value"] == (0.5, 0.05)
     assert two.reasons == ["runs: E6/CLIC/all (hidden=[400, 300]), numerics 2: 2 runs added "
                            "(results/clic/paper/)"]
     assert changes["4.2A-gone"].reasons == ["claim removed"]
-    assert "2 claims" not in diff.report(list(changes.values()), "A", "B")
+    assert "2 claims" not in between.report(list(changes.values()), "A", "B")
 
 
 def test_a_changed_analysis_is_named_when_no_run_changed(repo):
     a = _commit(repo, [_claim("4.2A-one", 0.2)])
     changed = dict(_claim("4.2A-one", 0.4), method="sign test")
     b = _commit(repo, [changed])
-    (change,) = diff.diff(repo, a, b)
+    (change,) = between.diff(repo, a, b)
     assert change.reasons == ["method: 'paired t' -> 'sign test'"]
 
 
 def test_an_unknown_revision_is_named(repo):
     _commit(repo, [])
     with pytest.raises(ParameterError, match="revision 'nope'"):
-        diff.diff(repo, "nope", "HEAD")
+        between.diff(repo, "nope", "HEAD")

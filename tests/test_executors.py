@@ -15,7 +15,7 @@ import pytest
 import ray_tasks
 import torch
 
-from devrl.executors import (
+from devrl.runs.executors import (
     MEMORY_SHARE,
     WORKER_MEMORY,
     BatchFailed,
@@ -28,8 +28,8 @@ from devrl.executors import (
     memory_for_runs,
     split_for,
 )
-from devrl.precompute import compute_missing
-from devrl.store import ResultStore
+from devrl.runs.precompute import compute_missing
+from devrl.runs.store import ResultStore
 
 CONFIGS = [{"name": "a", "root_seed": 1}, {"name": "b", "root_seed": 2}]
 
@@ -64,7 +64,7 @@ def _chapter_pairs(chapter: str):
     """Four (config, run) pairs of a torch chapter at (nearly) smoke sizes."""
     import dataclasses
 
-    from devrl.profiles import PROFILES
+    from devrl.runs.profiles import PROFILES
     smoke = PROFILES["smoke"]
     if chapter == "abcl":
         from devrl.abcl.experiments import make_config, train
@@ -148,8 +148,8 @@ def test_a_resumed_runs_bar_starts_from_the_agent_steps_its_checkpoints_hold(
         tmp_path, monkeypatch, capfd):
     """One batch of 3 runs × 40 steps whose checkpoint holds 30 steps of each: a
     line says so, the bar starts at 90 and ends at 120 of 120; the workers trained 30."""
-    import devrl.executors as executors
-    from devrl.checkpoint import elapsed_path
+    import devrl.runs.executors as executors
+    from devrl.runs.checkpoint import elapsed_path
 
     bar = {}
 
@@ -237,8 +237,8 @@ def test_a_killed_worker_process_loses_its_batch_and_the_rerun_resumes_from_its_
 
 
 def test_the_jobs_come_from_the_environment_or_the_cores_and_a_bad_count_is_named(monkeypatch):
-    from devrl.executors import default_jobs
-    from devrl.validation import ParameterError
+    from devrl.runs.executors import default_jobs
+    from devrl.runs.validation import ParameterError
     monkeypatch.delenv("DEVRL_JOBS", raising=False)
     assert default_jobs() == os.cpu_count()
     monkeypatch.setenv("DEVRL_JOBS", "3")
@@ -249,14 +249,14 @@ def test_the_jobs_come_from_the_environment_or_the_cores_and_a_bad_count_is_name
 
 
 def test_without_ray_the_ray_executor_says_how_to_install_it_and_local_works(tmp_path):
-    blocked = "import sys; sys.modules['ray'] = None; from devrl.cli import main; "
+    blocked = "import sys; sys.modules['ray'] = None; from devrl.commands.cli import main; "
     env = {**os.environ, "DEVRL_RESULTS": str(tmp_path)}
     ray_run = subprocess.run([sys.executable, "-c", blocked + "sys.exit(main(['regenerate', "
                               "'--executor', 'ray', '--dry-run']))"], env=env,
                              capture_output=True, text=True, timeout=300)
     assert ray_run.returncode == 2
     assert "pip install -r requirements-cluster.txt" in ray_run.stderr
-    local = subprocess.run([sys.executable, "-c", blocked + "from devrl.store import ResultStore; "
+    local = subprocess.run([sys.executable, "-c", blocked + "from devrl.runs.store import ResultStore; "
                             "import ray_tasks; print(len(ResultStore().get_or_compute_many("
                             "'toy', 'smoke', [{'root_seed': 1}], [0, 1], ray_tasks.toy, 1)[0]))"],
                            env={**env, "PYTHONPATH": os.path.dirname(__file__)},
@@ -267,7 +267,7 @@ def test_without_ray_the_ray_executor_says_how_to_install_it_and_local_works(tmp
 def test_a_new_local_cluster_runs_its_workers_at_the_drivers_priority():
     """Ray's workers default to niceness 15, where any other busy process starves them."""
     pytest.importorskip("ray")
-    script = ("import os, ray; from devrl.executors import RayExecutor; RayExecutor(); "
+    script = ("import os, ray; from devrl.runs.executors import RayExecutor; RayExecutor(); "
               "print(os.nice(0), ray.get(ray.remote(lambda: os.nice(0)).remote()))")
     env = {k: v for k, v in os.environ.items() if k != "RAY_ADDRESS"}
     run = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True,
@@ -287,8 +287,8 @@ faulthandler.register(signal.SIGUSR1)  # the test asks a driver that does not st
 signal.signal(signal.SIGINT, signal.default_int_handler)
 import ray
 import ray_tasks
-from devrl.executors import RayExecutor
-from devrl.store import ResultStore
+from devrl.runs.executors import RayExecutor
+from devrl.runs.store import ResultStore
 ray.cloudpickle.register_pickle_by_value(ray_tasks)
 ResultStore(sys.argv[1]).get_or_compute_many("toy", "smoke", ray_tasks.CONFIGS, [0],
                                              ray_tasks.slow_when_asked, 1, batch_size=1,
@@ -393,7 +393,7 @@ def test_a_batch_that_always_fails_ends_with_an_error_naming_it(ray_cluster, tmp
 def test_a_bad_or_dead_cluster_address_is_one_error_line_in_seconds(address, says, capsys):
     import time
 
-    from devrl.cli import main
+    from devrl.commands.cli import main
     started = time.monotonic()
     assert main(["regenerate", "--executor", "ray", "--address", address, "--dry-run"]) == 2
     assert time.monotonic() - started < 30  # Ray itself retries a dead address for minutes
@@ -402,7 +402,7 @@ def test_a_bad_or_dead_cluster_address_is_one_error_line_in_seconds(address, say
 
 
 def test_an_address_with_the_local_executor_is_an_error_not_ignored(capsys):
-    from devrl.cli import main
+    from devrl.commands.cli import main
     assert main(["regenerate", "--address", "127.0.0.1:6379", "--dry-run"]) == 2
     assert "is for the ray executor" in capsys.readouterr().err
 
@@ -517,7 +517,7 @@ def test_the_workers_are_as_many_as_the_memory_holds_and_say_so(capsys):
 def test_the_local_executor_cuts_a_batch_that_would_not_fit_and_keeps_its_numbers(tmp_path):
     """Three smoke trials of Chapter 2, their batch told each holds more than half
     of the memory: three batches of one, the numbers of the batch of three."""
-    from devrl.precompute import book_tasks
+    from devrl.runs.precompute import book_tasks
 
     [task] = [t for t in book_tasks([2], "smoke", ResultStore(tmp_path))
               if len(t.pairs) >= 3 and t.pairs[0][0]["planner"] == "vi"][:1]
@@ -536,7 +536,7 @@ def test_the_books_batches_carry_their_experiments_cost_of_an_agent_step(tmp_pat
     experiment's cost of one (Chapter 4's 400 × 300 runs are the dearest) and
     carries the memory a run of it holds."""
     from devrl.chapters import chapter as chapter_spec
-    from devrl.precompute import book_tasks
+    from devrl.runs.precompute import book_tasks
 
     experiment = chapter_spec(chapter).experiment
     tasks = book_tasks([chapter], "smoke", ResultStore(tmp_path))

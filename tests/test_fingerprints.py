@@ -1,5 +1,5 @@
 """The code computes the numbers its experiments' numerics versions stand for
-(:mod:`devrl.fingerprint`); and the comparison catches what it must.
+(:mod:`devrl.runs.fingerprint`); and the comparison catches what it must.
 
 If ``test_*_block`` fails after a change: either the change was meant to move
 the experiment's numbers (bump ``NUMERICS`` in its ``experiments.py``, then
@@ -11,7 +11,7 @@ import functools
 import numpy as np
 import pytest
 
-from devrl import fingerprint
+from devrl.runs import fingerprint
 
 
 @functools.cache

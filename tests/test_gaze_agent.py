@@ -77,7 +77,7 @@ def test_each_trial_gets_the_tutor_its_config_asks_for(space):
     """What each tutor does at the switch is tested on a scripted episode
     (``test_gaze_environment.py``); here, that a batch gives each trial its own."""
     from devrl.gaze.experiments import make_config
-    from devrl.profiles import PROFILES
+    from devrl.runs.profiles import PROFILES
     configs = [make_config("SWITCH/R0/mu1/nu5", PROFILES["smoke"], tutor_retarget=r)
                for r in (True, False)]
     trials = GazeTrials([(configs[0], 0), (configs[1], 0)], space)
@@ -86,8 +86,8 @@ def test_each_trial_gets_the_tutor_its_config_asks_for(space):
 
 def test_tutor_retarget_must_be_a_bool():
     from devrl.gaze.experiments import make_config
-    from devrl.profiles import PROFILES
-    from devrl.validation import ParameterError
+    from devrl.runs.profiles import PROFILES
+    from devrl.runs.validation import ParameterError
     with pytest.raises(ParameterError, match="tutor_retarget"):
         make_config("SWITCH/R0/mu1/nu5", PROFILES["smoke"], tutor_retarget="no")
 
@@ -96,7 +96,7 @@ def test_a_step_costs_less_in_a_longer_trial_and_more_with_uct():
     """Trials of 800 and 2,800 steps took 3.56 s and 7.37 s (steps^0.58): a step of
     the longer one costs 3.5^−0.42 ≈ 0.59 of one of the shorter; UCT, 3.2 times."""
     from devrl.gaze.experiments import make_config, step_cost
-    from devrl.profiles import PROFILES
+    from devrl.runs.profiles import PROFILES
 
     paper = PROFILES["paper"]
     short = make_config("ANY/R100/mu1/nu10", paper)

@@ -4,10 +4,10 @@ and the planner's effect on levels and verdicts."""
 
 import numpy as np
 
-from devrl.claims import Claim
 from devrl.gaze.experiments import FIGURES, parse_name
 from devrl.gaze.readings import planner_reading, tutor_reading, tutor_rows
-from devrl.store import RunResult
+from devrl.runs.store import RunResult
+from devrl.verdicts.claims import Claim
 
 
 def _trial(first=None, every=100, steps=800):

@@ -1,8 +1,8 @@
 import pytest
 import torch
 
-from devrl import nets
-from devrl.nets import BatchedAdam, BatchedMLP, FlatParameters, copy_where
+from devrl.learning import nets
+from devrl.learning.nets import BatchedAdam, BatchedMLP, FlatParameters, copy_where
 
 SIZES = (3, 5, 2)
 
@@ -83,7 +83,7 @@ def test_idle_runs_keep_parameters_and_step_count(idle_steps):
 def test_a_ring_sampled_as_the_code_never_draws_its_oldest_nor_its_newest_entry():
     """Capacity 5 after 7 entries 0..6: it holds 2..6 (oldest 2, newest 6), stored as
     [5, 6, 2, 3, 4]; the code's sampling draws among 3, 4, 5 only, the uniform among all."""
-    from devrl.replay import GroupedRing
+    from devrl.learning.replay import GroupedRing
     ring = GroupedRing(2, 5, {"x": ((), torch.long)})
     for value in range(7):
         ring.add_all({"x": torch.tensor([value, value])})

@@ -12,10 +12,10 @@ import nbformat
 import pytest
 from pages import FRAGILE_LABELS, REPRODUCTION_LABELS, listed, scorecard_rows, table_rows
 
+from devrl.book.reporting import claim_anchors
 from devrl.chapters import CHAPTERS
-from devrl.claims import claim_from_record
-from devrl.provenance import REPO_ROOT
-from devrl.reporting import claim_anchors
+from devrl.runs.provenance import REPO_ROOT
+from devrl.verdicts.claims import claim_from_record
 
 
 def _numbers(text: str) -> list[tuple[float, float]]:

@@ -6,8 +6,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from devrl.chapter import figure_markdown  # noqa: E402
-from devrl.plotting import (  # noqa: E402
+from devrl.book.page import figure_markdown  # noqa: E402
+from devrl.book.plotting import (  # noqa: E402
     SMALLEST_TEXT_KEY,
     alt_text,
     band_plot,

@@ -1,6 +1,6 @@
 import subprocess
 
-from devrl import provenance
+from devrl.runs import provenance
 
 
 def test_stable_hash_ignores_key_order():

@@ -6,11 +6,11 @@ import json
 
 import pytest
 
+from devrl.book.rerun import command, figure_names, rerunnable
 from devrl.chapters import chapter
-from devrl.cli import main
+from devrl.commands.cli import main
 from devrl.gaze.experiments import FIGURES
-from devrl.rerun import command, figure_names, rerunnable
-from devrl.store import ResultStore
+from devrl.runs.store import ResultStore
 
 
 def test_a_figures_configurations_are_those_its_claims_compare():
@@ -62,7 +62,7 @@ def test_the_rerun_command_is_written_as_a_reader_types_it():
 def test_a_figures_section_gives_its_rerun_command_and_cost(tmp_path):
     """In a fresh store (nothing of its own to estimate from) the cost comes from the
     committed runs' records, and the line says so."""
-    from devrl.rerun import rerun_line
+    from devrl.book.rerun import rerun_line
     line = rerun_line("4.5", "smoke", ResultStore(tmp_path))
     assert line.startswith("Rerun with another setting: `python -m devrl figure 4.5 --set "
                            "'{\"hidden\": [400, 300]}'` (any setting of the chapter; its 2 "
@@ -80,8 +80,8 @@ def test_a_figures_cost_is_estimated_for_the_batch_of_its_missing_runs(tmp_path,
     """Figure 2.3 at smoke with a new setting: 8 configurations × 2 trials missing
     are estimated as one batch of 16 runs (each configuration once per missing run),
     not as 8 runs taken twice."""
-    from devrl import rerun
-    from devrl.status import TimeEstimate
+    from devrl.book import rerun
+    from devrl.runs.status import TimeEstimate
 
     asked = []
     monkeypatch.setattr(rerun, "estimate", lambda store, experiment, profile, configs, cost:
@@ -96,8 +96,8 @@ def test_a_figures_rerun_line_estimates_its_runs_as_the_one_batch_the_command_co
         tmp_path, monkeypatch):
     """Figure 4.5 at smoke: its 2 configurations × 2 seeds are estimated as one batch of
     4 runs, and the line gives that batch's time (not one run of each, taken twice)."""
-    from devrl import rerun
-    from devrl.status import TimeEstimate
+    from devrl.book import rerun
+    from devrl.runs.status import TimeEstimate
 
     asked = []
     monkeypatch.setattr(rerun, "estimate", lambda store, experiment, profile, configs, cost:

@@ -5,8 +5,8 @@ import json
 
 import numpy as np
 
-from devrl.claims import Claim
-from devrl.scorecard import figure_anchors, scorecard
+from devrl.book.scorecard import figure_anchors, scorecard
+from devrl.verdicts.claims import Claim
 
 
 def _claim(chapter, figure, verdict, profile="small"):
@@ -78,8 +78,8 @@ def test_a_comparison_shows_the_other_profiles_verdicts_and_counts_the_changes(t
 def test_the_adjusted_verdicts_follow_holm_and_benjamini_hochberg_by_hand(tmp_path):
     """Holm multiplies the k-th smallest of m p-values by m − k + 1, Benjamini–
     Hochberg by m / k (each made monotone); a decided claim survives below 0.05."""
-    from devrl.claims import adjusted_verdicts
-    from devrl.stats import benjamini_hochberg, holm
+    from devrl.verdicts.claims import adjusted_verdicts
+    from devrl.verdicts.stats import benjamini_hochberg, holm
 
     def claim(verdict, p):
         return Claim(3, "3.3", f"c{p}", "s", 0.0, 0.0, 0.0, verdict, "paper", 10, "", p)
@@ -129,7 +129,7 @@ def test_the_headline_says_what_holds_what_does_not_and_what_more_runs_could_dec
 
 
 def test_an_interval_with_thousands_is_written_unambiguously():
-    from devrl.reporting import interval_text
+    from devrl.book.reporting import interval_text
     claim = Claim.test(chapter=2, figure="2.7", thesis="x", statistic="s", value=-470.0,
                        ci=(-1549.0, 609.0), direction="greater", profile="paper", n=30)
     assert interval_text(claim) == "-470 [-1,549; 609]"
@@ -138,7 +138,7 @@ def test_an_interval_with_thousands_is_written_unambiguously():
 def test_a_page_opens_with_its_headline_and_the_verdicts_that_do_not_stand():
     from dataclasses import replace
 
-    from devrl.reporting import page_headline
+    from devrl.book.reporting import page_headline
 
     kwargs = dict(chapter=3, figure="3.3", statistic="a − b", direction="greater",
                   profile="paper", n=10)

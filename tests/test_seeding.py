@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from devrl.seeding import run_generators, run_seed_sequence, torch_seed
-from devrl.validation import ParameterError
+from devrl.runs.seeding import run_generators, run_seed_sequence, torch_seed
+from devrl.runs.validation import ParameterError
 
 
 def test_same_root_seed_gives_identical_numbers():

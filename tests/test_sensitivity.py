@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from devrl.profiles import get_profile
-from devrl.sensitivity import deviation_runs
-from devrl.store import ResultStore
+from devrl.runs.profiles import get_profile
+from devrl.runs.store import ResultStore
+from devrl.verdicts.sensitivity import deviation_runs
 
 
 def _toy(pairs, device, checkpoint=None):
@@ -38,8 +38,8 @@ def test_a_deviation_can_have_fewer_runs_than_the_others(tmp_path):
 
 
 def test_the_condensed_table_keeps_the_rows_that_move_a_verdict_with_what_to_conclude():
-    from devrl.claims import Claim
-    from devrl.sensitivity import condensed
+    from devrl.verdicts.claims import Claim
+    from devrl.verdicts.sensitivity import condensed
 
     def claim(thesis, verdict):
         return Claim(4, "4.2A", thesis, "Δ", 1.0, 0.5, 1.5, verdict, "paper", 10)

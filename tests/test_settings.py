@@ -1,5 +1,5 @@
 """Every chapter's settings are one frozen dataclass with a docstring under each
-field, checked by one validator with the errors of :mod:`devrl.validation`."""
+field, checked by one validator with the errors of :mod:`devrl.runs.validation`."""
 
 import ast
 import dataclasses
@@ -10,8 +10,8 @@ from typing import Literal
 import pytest
 
 from devrl.chapters import CHAPTERS
-from devrl.settings import defaults, resolve, setting
-from devrl.validation import ParameterError
+from devrl.learning.settings import defaults, resolve, setting
+from devrl.runs.validation import ParameterError
 
 
 @dataclass(frozen=True)

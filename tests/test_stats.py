@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from devrl import stats
+from devrl.verdicts import stats
 
 
 def test_median_iqr_by_hand():

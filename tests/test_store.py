@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 from toy import get_or_compute
 
-from devrl.store import UNWEIGHTED, ResultStore, RunWeights, stack
-from devrl.validation import ParameterError
+from devrl.runs.store import ResultStore, stack
+from devrl.runs.validation import ParameterError
+from devrl.runs.weights import UNWEIGHTED, RunWeights
 
 WORKER = Path(__file__).with_name("store_worker.py")
 CONFIG = {"root_seed": 3, "lr": 0.1}
@@ -173,7 +174,7 @@ def test_a_batch_finding_its_checkpoint_is_recorded_as_resumed(tmp_path):
 def test_the_record_names_the_cpu_and_torchs_kernels(tmp_path):
     import torch
 
-    from devrl import provenance
+    from devrl.runs import provenance
 
     [result] = get_or_compute(ResultStore(tmp_path), "toy", "smoke", CONFIG, [0], Counting(),
                                                     numerics=1)
@@ -186,7 +187,7 @@ def test_a_resumed_batchs_record_carries_the_compute_time_of_every_process(tmp_p
     """A batch killed after computing 100 s (its checkpoint says so) and resumed:
     its record's compute time counts those 100 s and this process's; its wall
     time this process's only; the checkpoint and its time file go once stored."""
-    from devrl.checkpoint import elapsed_path
+    from devrl.runs.checkpoint import elapsed_path
     store = ResultStore(tmp_path)
     path = store.checkpoint_path("toy", "smoke", [(CONFIG, 0), (CONFIG, 1)], 1)
     path.parent.mkdir(parents=True)
@@ -208,8 +209,8 @@ def test_a_checkpointer_saves_the_time_spent_and_adds_it_on_resume(tmp_path, mon
     runs (a file from before the count was kept says none)."""
     import torch
 
-    import devrl.checkpoint as checkpoint
-    from devrl.runner import Batch
+    import devrl.runs.checkpoint as checkpoint
+    from devrl.runs.runner import Batch
 
     class Toy(Batch):
         def __init__(self, done_steps):

@@ -8,12 +8,12 @@ import json
 import numpy as np
 import pytest
 
-from devrl import provenance
-from devrl import store as store_module
 from devrl.abcl import experiments as abcl
-from devrl.profiles import get_profile
-from devrl.status import survey
-from devrl.store import CorruptResults, ResultStore, UncommittedCode
+from devrl.runs import provenance
+from devrl.runs import store as store_module
+from devrl.runs.profiles import get_profile
+from devrl.runs.status import survey
+from devrl.runs.store import CorruptResults, ResultStore, UncommittedCode
 
 CONFIG = {"root_seed": 3, "lr": 0.1, "steps": 600}
 
@@ -192,7 +192,7 @@ def test_the_estimate_uses_the_rate_of_batches_of_the_size_to_compute(tmp_path):
     a batch at 0.1 s an agent-step. Four runs to compute are estimated at the
     four-run batch's rate; one run at the lone run's; a resumed record that kept
     its last process only tells no rate."""
-    from devrl.status import estimate
+    from devrl.runs.status import estimate
     store = ResultStore(tmp_path)
 
     def fake(specs, device):
@@ -232,9 +232,9 @@ def test_a_fresh_store_is_estimated_from_the_committed_runs_and_shared_among_the
     """A store holding no run of the experiment (a reader's new one) takes its
     rates from the committed store's records, and says so; ``status --jobs 2``
     shares the estimate between two workers."""
-    from devrl.cli import main
+    from devrl.commands.cli import main
     from devrl.gaze import experiments as gaze
-    from devrl.status import estimate
+    from devrl.runs.status import estimate
 
     paper = get_profile("paper")
     config = gaze.make_config("ANY/R100/mu1/nu10", paper)
@@ -253,7 +253,7 @@ def test_a_store_of_smoke_runs_takes_a_paper_runs_rate_from_its_committed_record
     from the store's smoke run of another configuration; that smoke
     configuration, from the store's record."""
     from devrl.gaze import experiments as gaze
-    from devrl.status import estimate
+    from devrl.runs.status import estimate
 
     smoke = gaze.make_config("ANY/R100/mu1/nu10", get_profile("smoke"))
     store = ResultStore(tmp_path / "mine")
@@ -271,7 +271,7 @@ def test_a_store_of_smoke_runs_takes_a_paper_runs_rate_from_its_committed_record
 
 def test_an_estimate_is_shared_among_no_more_jobs_than_there_are_runs():
     """Two runs of 10 minutes in all: 5 minutes with 2 jobs or more, never 2.5 with 4."""
-    from devrl.status import ChapterStatus
+    from devrl.runs.status import ChapterStatus
 
     status = ChapterStatus(2, "gaze", "paper", runs=2, estimate={"cpu": 600.0}, basis="b")
     assert "(≈ 5 min with 2 jobs)" in status.summary(jobs=2)

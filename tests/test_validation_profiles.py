@@ -3,8 +3,8 @@ import dataclasses
 import pytest
 
 from devrl.chapters import CHAPTERS
-from devrl.profiles import PROFILES, Profile, get_profile, resolve_profile
-from devrl.validation import ParameterError, check_choice, check_float, check_int
+from devrl.runs.profiles import PROFILES, Profile, get_profile, resolve_profile
+from devrl.runs.validation import ParameterError, check_choice, check_float, check_int
 
 
 def test_check_choice_names_parameter_and_allowed_values():

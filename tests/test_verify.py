@@ -4,8 +4,8 @@ and a recomputed claim that differs from the committed one is named with what mo
 import json
 import shutil
 
-from devrl.provenance import REPO_ROOT
-from devrl.verify import Findings, _compare, check_store
+from devrl.commands.verify import Findings, _compare, check_store
+from devrl.runs.provenance import REPO_ROOT
 
 
 def _one_committed_run(tmp_path):
@@ -57,7 +57,7 @@ def test_a_recomputed_claim_that_moved_is_named_with_what_moved():
 def test_an_edited_robustness_word_is_named_with_its_claim(tmp_path):
     """A record whose robustness word is not what its own axes give (a hand edit
     of claims.json) is named; the committed records all give their own words."""
-    from devrl.verify import check_records
+    from devrl.commands.verify import check_records
 
     records = json.loads((REPO_ROOT / "claims.json").read_text())
     findings = Findings()
@@ -78,8 +78,8 @@ def test_a_page_whose_claims_table_is_not_what_claims_json_renders_is_named(tmp_
     table was edited (a verdict word in its HTML) is named with its cell."""
     import nbformat
 
-    from devrl.chapter import VIEW_KEY
-    from devrl.verify import check_pages
+    from devrl.book.page import VIEW_KEY
+    from devrl.commands.verify import check_pages
 
     shutil.copytree(REPO_ROOT / "notebooks", tmp_path / "notebooks")
     shutil.copy(REPO_ROOT / "claims.json", tmp_path / "claims.json")

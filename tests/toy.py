@@ -1,5 +1,5 @@
 """The store's toy experiment: one configuration's runs through
-:meth:`devrl.store.ResultStore.get_or_compute_many`, with a compute function of
+:meth:`devrl.runs.store.ResultStore.get_or_compute_many`, with a compute function of
 ``(config, runs, device)``."""
 
 

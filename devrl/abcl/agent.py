@@ -14,7 +14,7 @@ import math
 import torch
 from torch import nn
 
-from devrl.nets import FlatParameters, uniform_
+from devrl.learning.nets import FlatParameters, uniform_
 
 OUT_SCALE = 3e-3
 

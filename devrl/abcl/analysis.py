@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from devrl.plotting import log_steps
-from devrl.store import stack
-from devrl.validation import check_choice
+from devrl.book.plotting import log_steps
+from devrl.runs.store import stack
+from devrl.runs.validation import check_choice
 
 
 def steps_of(runs) -> np.ndarray:

@@ -8,7 +8,7 @@ about steps a profile's runs do not reach is not testable at that profile.
 The three strategies' runs of one index share their seed (the same initial
 networks, the same first targets): strategies are compared run by run, with
 paired t intervals of the differences, and variances with the Pitman–Morgan
-interval of paired standard deviations (:mod:`devrl.stats`).
+interval of paired standard deviations (:mod:`devrl.verdicts.stats`).
 
 Competence progress is mostly the binomial noise of 10 test episodes: a
 competence that does not change still gives eq. 3.5 a positive value, larger
@@ -24,10 +24,10 @@ import numpy as np
 from devrl.abcl.analysis import MEASURES, episode_shares, steps_of, success
 from devrl.abcl.experiments import SENSITIVITY
 from devrl.abcl.noise import NOISE_DRAWS, excess_cp, noise_window_shares
-from devrl.claims import Claim, interval, verdict_rng
-from devrl.sensitivity import deviation_label, table_rows
-from devrl.store import stack
-from devrl.validation import check_choice
+from devrl.runs.store import stack
+from devrl.runs.validation import check_choice
+from devrl.verdicts.claims import Claim, interval, verdict_rng
+from devrl.verdicts.sensitivity import deviation_label, table_rows
 
 #: The thesis' time points (§3.3.3), in training steps.
 EARLY_END, THESIS_STEPS, END_START = 150_000, 500_000, 450_000

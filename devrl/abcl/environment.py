@@ -23,7 +23,7 @@ import numpy as np
 from gymnasium.envs.mujoco.reacher_v5 import ReacherEnv
 from mujoco.batch import Batch
 
-from devrl.validation import check_float, check_int
+from devrl.runs.validation import check_float, check_int
 
 #: The accuracies of the thesis (§3.3.2).
 EPSILONS = (0.02, 0.03, 0.04, 0.05)

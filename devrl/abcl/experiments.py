@@ -5,14 +5,15 @@ from __future__ import annotations
 from devrl.abcl.curriculum import STRATEGIES
 from devrl.abcl.settings import AbclSettings
 from devrl.abcl.training import SHARED, AbclBatch
-from devrl.animation import watched
+from devrl.book.animation import watched
 from devrl.chapters import ClaimRuns
-from devrl.device import default_device
-from devrl.profiles import Profile
-from devrl.sensitivity import deviation_runs
-from devrl.settings import resolve
-from devrl.store import ResultStore, RunWeights
-from devrl.validation import check_choice, check_int
+from devrl.learning.settings import resolve
+from devrl.runs.device import default_device
+from devrl.runs.profiles import Profile
+from devrl.runs.store import ResultStore
+from devrl.runs.validation import check_choice, check_int
+from devrl.runs.weights import RunWeights
+from devrl.verdicts.sensitivity import deviation_runs
 
 EXPERIMENT = "abcl"
 #: The numerics version: part of every stored run's key. Bump it when a change
@@ -34,11 +35,11 @@ def make_config(strategy: str, profile: Profile, **overrides) -> dict:
 def train(specs, device, checkpoint=None):
     """Store-compatible compute: train the (config, run) pairs as one batch,
     resuming from and saving to ``checkpoint`` (on the one thread that
-    :func:`devrl.executors.execute` gives every batch)."""
+    :func:`devrl.runs.executors.execute` gives every batch)."""
     return AbclBatch(specs, device or "cpu").run(checkpoint=checkpoint)
 
 
-#: How the book's missing runs are batched (:mod:`devrl.precompute`): the
+#: How the book's missing runs are batched (:mod:`devrl.runs.precompute`): the
 #: settings a batch shares, whether it keeps checkpoints, its device (None: the default).
 SCHEDULE, CHECKPOINTED, DEVICE = SHARED, True, None
 
@@ -64,7 +65,7 @@ def step_cost(config: dict) -> float:
 
 #: The strategies each figure's claims compare.
 FIGURES = {"3.3": list(STRATEGIES), "3.4": ["active"], "3.5": ["active"]}
-#: The strategies each figure's claims compare (:mod:`devrl.decide`): its own.
+#: The strategies each figure's claims compare (:mod:`devrl.verdicts.decided`): its own.
 CLAIM_CONFIGS = FIGURES
 
 

@@ -1,4 +1,4 @@
-"""Chapter 3's fingerprint (:mod:`devrl.fingerprint`): the three strategies, and
+"""Chapter 3's fingerprint (:mod:`devrl.runs.fingerprint`): the three strategies, and
 ACTIVE-ε with the code's exploration noise and the averaged actor gradient, two
 seeds each, trained for 600 steps in one batch; and ACTIVE-ε with the other
 values of the batch-wide test options in a second batch.
@@ -18,8 +18,8 @@ import numpy as np
 from devrl.abcl.curriculum import STRATEGIES
 from devrl.abcl.experiments import make_config
 from devrl.abcl.training import AbclBatch
-from devrl.fingerprint import batch_numbers
-from devrl.profiles import PROFILES, AbclSizes
+from devrl.runs.fingerprint import batch_numbers
+from devrl.runs.profiles import PROFILES, AbclSizes
 
 SEEDS, STEPS, LOG_EVERY, WARMUP = 2, 600, 100, 64
 #: The ``early`` block: the warm-up, then 8 updates and one log.

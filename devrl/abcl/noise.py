@@ -13,7 +13,7 @@ import numpy as np
 from scipy import stats as scipy_stats
 
 from devrl.abcl.curriculum import active_probabilities
-from devrl.store import stack
+from devrl.runs.store import stack
 
 #: Noise draws per log for the shares eq. 3.6 gives to noise alone.
 NOISE_DRAWS = 200

@@ -1,7 +1,7 @@
 """DDPG's and the accuracy curriculum's settings (thesis §3.3.2, and the
 original code, pifouuu/deep-rl branch ``dev_pf``, where the thesis is silent):
 what :func:`devrl.abcl.experiments.make_config` accepts as overrides, checked by
-:func:`devrl.settings.resolve`."""
+:func:`devrl.learning.settings.resolve`."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from devrl.abcl.environment import EPISODE_STEPS, EPSILONS
-from devrl.settings import setting
+from devrl.learning.settings import setting
 
 
 @dataclass(frozen=True)

@@ -15,13 +15,13 @@ from devrl.abcl.agent import BatchedActor, BatchedCritic, clipped_target, invert
 from devrl.abcl.curriculum import competence_progress, strategy_probabilities
 from devrl.abcl.environment import BatchedReacher, initial_states, reward_and_success
 from devrl.abcl.settings import AbclSettings
-from devrl.batching import shared_settings
-from devrl.nets import BatchedAdam, FlatParameters, copy_where, flush_subnormals
-from devrl.replay import GroupedRing
-from devrl.runner import Batch
-from devrl.seeding import run_generators, torch_seed
-from devrl.settings import defaults
-from devrl.settings import late_setting as late_value
+from devrl.learning.batching import shared_settings
+from devrl.learning.nets import BatchedAdam, FlatParameters, copy_where, flush_subnormals
+from devrl.learning.replay import GroupedRing
+from devrl.learning.settings import defaults
+from devrl.learning.settings import late_setting as late_value
+from devrl.runs.runner import Batch
+from devrl.runs.seeding import run_generators, torch_seed
 
 SHARED = ("steps", "log_every", "warmup", "batch", "replay", "episode_steps", "epsilons",
           "test_targets", "fixed_test_targets", "eval_episodes", "eval_epsilon", "actor_lr",

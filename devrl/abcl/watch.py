@@ -12,13 +12,13 @@ import os
 import numpy as np
 import torch
 
-from devrl import animation
 from devrl.abcl import experiments
 from devrl.abcl.agent import BatchedActor
 from devrl.abcl.environment import EPISODE_STEPS
-from devrl.nets import FlatParameters
-from devrl.profiles import Profile
-from devrl.store import ResultStore
+from devrl.book import animation
+from devrl.learning.nets import FlatParameters
+from devrl.runs.profiles import Profile
+from devrl.runs.store import ResultStore
 
 EPSILONS = (0.05, 0.02)
 TARGETS = 3  # episodes per ε

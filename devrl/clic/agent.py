@@ -12,7 +12,7 @@ import torch
 
 from devrl.clic.environment import N_ACTIONS
 from devrl.clic.layouts import GRID_SIZE
-from devrl.nets import BatchedMLP, uniform_
+from devrl.learning.nets import BatchedMLP, uniform_
 
 #: The thesis' hidden layers (§4.4.5).
 HIDDEN = (32, 32)

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from devrl.book.plotting import log_steps
 from devrl.clic.layouts import get_layout
-from devrl.plotting import log_steps
-from devrl.stats import area_under_curve, at_least
-from devrl.store import stack
+from devrl.runs.store import stack
+from devrl.verdicts.stats import area_under_curve, at_least
 
 
 def global_competence(runs) -> np.ndarray:
@@ -40,7 +40,7 @@ def final(values: np.ndarray, fraction: float = 0.1) -> np.ndarray:
 
 def first_reach(values: np.ndarray, threshold: float) -> np.ndarray:
     """Per seed (and object), the first log index where ``values`` (seeds × logs
-    [× objects]) reaches ``threshold`` (:func:`devrl.stats.at_least`); the number
+    [× objects]) reaches ``threshold`` (:func:`devrl.verdicts.stats.at_least`); the number
     of logs if never."""
     reached = at_least(values, threshold)
     return np.where(reached.any(1), reached.argmax(1), values.shape[1])

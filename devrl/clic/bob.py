@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import torch
 
 from devrl.clic.environment import ACT, DOWN, LEFT, RIGHT, UP, BatchedGrid
-from devrl.sampling import categorical
+from devrl.learning.sampling import categorical
 
 #: Competence below which a teaching Bob keeps demonstrating an object (§4.5.2).
 TEACHING_THRESHOLD = 0.9

@@ -4,7 +4,7 @@ Seed s of every configuration draws from the same generators (the root seed
 and s): agents and Bob's conditions are compared seed by seed, with paired t
 intervals of the per-seed differences (or of per-seed contrasts such as a
 difference of differences), and a variance claim with the Pitman–Morgan
-interval of paired standard deviations (:mod:`devrl.stats`, whose coverage
+interval of paired standard deviations (:mod:`devrl.verdicts.stats`, whose coverage
 test verifies them at 4 and 10 seeds). A claim that keeps only the seeds with
 an event (an object mastered, imitation after it) counts those in its n and
 says how many it kept. The thesis' own time points, the LP bump "at 50k
@@ -20,15 +20,15 @@ from itertools import combinations
 import numpy as np
 from scipy.stats import kendalltau
 
-from devrl.claims import Claim, interval, sign
+from devrl.book.numbers import readable
 from devrl.clic.analysis import area, final, first_reach, global_competence, steps_of
 from devrl.clic.experiments import SENSITIVITY, SENSITIVITY_LABELS
 from devrl.clic.layouts import LAYOUTS, shortest_path_length
-from devrl.reporting import readable
-from devrl.sensitivity import deviation_label, table_rows
-from devrl.stats import above, area_under_curve, at_least, below
-from devrl.store import stack
-from devrl.validation import check_choice
+from devrl.runs.store import stack
+from devrl.runs.validation import check_choice
+from devrl.verdicts.claims import Claim, interval, sign
+from devrl.verdicts.sensitivity import deviation_label, table_rows
+from devrl.verdicts.stats import above, area_under_curve, at_least, below
 
 
 def layout_facts() -> list[dict]:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import torch
 
-from devrl.validation import check_int
+from devrl.runs.validation import check_int
 
 #: Dead zone of the original code's progress measure.
 CODE_DEAD_ZONE = 0.05

@@ -20,7 +20,7 @@ import numpy as np
 import torch
 
 from devrl.clic.layouts import GRID_SIZE, START, get_layout
-from devrl.validation import check_choice, check_float, check_int
+from devrl.runs.validation import check_choice, check_float, check_int
 
 UP, DOWN, LEFT, RIGHT, ACT = range(5)
 N_ACTIONS = 5

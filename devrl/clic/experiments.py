@@ -8,19 +8,20 @@ trains in one batched program.
 
 from __future__ import annotations
 
-from devrl.animation import watched
+from devrl.book.animation import watched
 from devrl.chapters import ClaimRuns
 from devrl.clic.agent import HIDDEN
 from devrl.clic.environment import N_ACTIONS
 from devrl.clic.layouts import get_layout
 from devrl.clic.settings import ClicSettings
 from devrl.clic.training import SHARED, ClicBatch
-from devrl.device import default_device
-from devrl.profiles import Profile
-from devrl.sensitivity import deviation_runs
-from devrl.settings import resolve
-from devrl.store import ResultStore, RunWeights
-from devrl.validation import check_choice, check_int
+from devrl.learning.settings import resolve
+from devrl.runs.device import default_device
+from devrl.runs.profiles import Profile
+from devrl.runs.store import ResultStore
+from devrl.runs.validation import check_choice, check_int
+from devrl.runs.weights import RunWeights
+from devrl.verdicts.sensitivity import deviation_runs
 
 EXPERIMENT = "clic"
 #: The numerics version: part of every stored run's key. Bump it when a change
@@ -46,7 +47,7 @@ FIGURES = {
     "4.7": ["Eh/CLIC-RND/teaching", "Eh/CLIC/teaching"],
 }
 CONFIG_NAMES = list(dict.fromkeys(name for names in FIGURES.values() for name in names))
-#: The configurations each figure's claims compare (:mod:`devrl.decide`): its own.
+#: The configurations each figure's claims compare (:mod:`devrl.verdicts.decided`): its own.
 CLAIM_CONFIGS = FIGURES
 
 
@@ -71,7 +72,7 @@ def train(specs, device, checkpoint=None):
     return ClicBatch(specs, device or "cpu").run(checkpoint=checkpoint)
 
 
-#: How the book's missing runs are batched (:mod:`devrl.precompute`): the
+#: How the book's missing runs are batched (:mod:`devrl.runs.precompute`): the
 #: settings a batch shares, whether it keeps checkpoints, its device (None: the default).
 SCHEDULE, CHECKPOINTED, DEVICE = SHARED + ("hidden",), True, None
 

@@ -6,10 +6,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Rectangle
 
+from devrl.book.plotting import DISTINCT, band_plot, legend_below, legend_under
 from devrl.clic.analysis import global_competence, steps_of
 from devrl.clic.layouts import GRID_SIZE, START, Layout
-from devrl.plotting import DISTINCT, band_plot, legend_below, legend_under
-from devrl.store import stack
+from devrl.runs.store import stack
 
 # Where, inside a cell, the marker of object i goes (a 3×2 arrangement, so the
 # six objects of Eh that share a cell stay readable).

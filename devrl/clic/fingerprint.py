@@ -1,4 +1,4 @@
-"""Chapter 4's fingerprint (:mod:`devrl.fingerprint`): four configurations (E6,
+"""Chapter 4's fingerprint (:mod:`devrl.runs.fingerprint`): four configurations (E6,
 E3 and Eh; CLIC and CLIC-RND; Bob absent, random, restricted and teaching; the
 thesis' and the code's progress, reward, early LP, demonstration set and target
 copy after imitation), two seeds each, 3,000
@@ -21,8 +21,8 @@ import torch
 from devrl.clic.bob import choose_objects
 from devrl.clic.experiments import make_config
 from devrl.clic.training import ClicBatch
-from devrl.fingerprint import batch_numbers
-from devrl.profiles import PROFILES, ClicSizes
+from devrl.runs.fingerprint import batch_numbers
+from devrl.runs.profiles import PROFILES, ClicSizes
 
 SEEDS, STEPS, LOG_EVERY, WARMUP, DEMO_EVERY = 2, 3_000, 500, 256, 1_000
 #: The ``early`` block: a demonstration phase, the warm-up, 44 updates and one log.

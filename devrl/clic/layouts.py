@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from devrl.validation import check_choice
+from devrl.runs.validation import check_choice
 
 GRID_SIZE = 11
 START = (5, 5)

@@ -1,6 +1,6 @@
 """CLIC's settings (thesis §4.4.5, and the original code, psFournier/clic,
 where the thesis is silent): what :func:`devrl.clic.experiments.make_config`
-accepts as overrides, checked by :func:`devrl.settings.resolve`."""
+accepts as overrides, checked by :func:`devrl.learning.settings.resolve`."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from devrl.clic.agent import HIDDEN
-from devrl.settings import setting
+from devrl.learning.settings import setting
 
 
 @dataclass(frozen=True)

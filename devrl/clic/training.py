@@ -12,7 +12,6 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from devrl.batching import shared_settings
 from devrl.clic.agent import (
     agent_inputs,
     double_dqn_target,
@@ -26,13 +25,14 @@ from devrl.clic.curriculum import Outcomes, code_progress, object_probabilities
 from devrl.clic.environment import N_ACTIONS, BatchedGrid
 from devrl.clic.layouts import START, get_layout
 from devrl.clic.settings import ClicSettings
-from devrl.nets import BatchedAdam, FlatParameters, copy_where, flush_subnormals
-from devrl.replay import GroupedRing
-from devrl.runner import Batch
-from devrl.sampling import categorical
-from devrl.seeding import run_generators, torch_seed
-from devrl.settings import defaults
-from devrl.settings import late_setting as late_value
+from devrl.learning.batching import shared_settings
+from devrl.learning.nets import BatchedAdam, FlatParameters, copy_where, flush_subnormals
+from devrl.learning.replay import GroupedRing
+from devrl.learning.sampling import categorical
+from devrl.learning.settings import defaults
+from devrl.learning.settings import late_setting as late_value
+from devrl.runs.runner import Batch
+from devrl.runs.seeding import run_generators, torch_seed
 
 #: Settings that every run of one batch must share (they fix shapes or the schedule).
 SHARED = ("steps", "log_every", "warmup", "demo_every", "lr", "batch", "replay", "target_every",

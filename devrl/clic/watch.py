@@ -12,15 +12,15 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from devrl import animation
-from devrl.animation import figure_frame
+from devrl.book import animation
+from devrl.book.animation import figure_frame
 from devrl.clic import experiments
 from devrl.clic.agent import agent_inputs, head_values, q_network
 from devrl.clic.environment import ClicEnv
 from devrl.clic.layouts import get_layout
-from devrl.nets import FlatParameters
-from devrl.profiles import Profile
-from devrl.store import ResultStore
+from devrl.learning.nets import FlatParameters
+from devrl.runs.profiles import Profile
+from devrl.runs.store import ResultStore
 
 FPS = 5
 #: Steps shown per object before giving up (the training episodes' timeout is 200).

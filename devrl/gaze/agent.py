@@ -13,12 +13,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from devrl import progress
-from devrl.batching import shared_settings
 from devrl.gaze.environment import HIGH, LOW, N_ACTIONS, REWARD, Tutor, initial_state, step
 from devrl.gaze.model import VARIABLE, FactoredModel, StateSpace
 from devrl.gaze.planning import TERMS, UCT, ValueIteration, greedy
-from devrl.seeding import run_generators
+from devrl.learning.batching import shared_settings
+from devrl.runs import progress
+from devrl.runs.seeding import run_generators
 
 SHARED = ("steps", "planner", "rollouts", "depth", "gamma", "lam", "tolerance", "sweeps",
           "trees", "share", "skip")
@@ -100,7 +100,7 @@ class GazeTrials:
 
     def run(self) -> list[dict[str, np.ndarray]]:
         """Every trial to its last step; each trial's per-step curves (its progress
-        shown and reported by :func:`devrl.progress.steps`). A watched trial's (config
+        shown and reported by :func:`devrl.runs.progress.steps`). A watched trial's (config
         ``watch``, the animation's) also hold, per step, the state and the tutor's
         gaze it acts on: recording draws nothing, so its other curves are those
         of the same trial unwatched."""

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from devrl.gaze.agent import PLACEMENT_CORRECT, PLACEMENT_WRONG
-from devrl.store import stack
+from devrl.runs.store import stack
 
 #: Final-reward bins of Figure 2.4: [0, 1000), [1000, 2000), ..., the thesis' six up
 #: to 6000; a final reward above 6000 falls in the last, [5000, 6000] (none has yet).

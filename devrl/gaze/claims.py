@@ -10,12 +10,12 @@ Trial t of every configuration draws from the same generator (the root seed and
 t): configurations are compared trial by trial, with paired intervals. The
 values are far from normal (a trial either finds the task or not: final
 rewards and discovery steps are two-valued), so the t intervals are used as
-for 0/1 outcomes, verified from 10 trials on (:data:`devrl.stats.CALIBRATED`);
+for 0/1 outcomes, verified from 10 trials on (:data:`devrl.verdicts.stats.CALIBRATED`);
 shares of trials use the exact Clopper–Pearson interval, medians the exact
 sign-test interval. The crossing steps are times to an event that may never
 happen within the 2,000 steps after the switch: a trial that never crosses is
 censored there, never a tie, and two configurations are compared by the order
-of their crossings in the pairs where it is known (:func:`devrl.claims.first_event`).
+of their crossings in the pairs where it is known (:func:`devrl.verdicts.claims.first_event`).
 
 "Discovery" is the step of a trial's first rewarded placement (800 if none);
 "the crossing" is the first step after the switch at which the trial places
@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from devrl.claims import Claim, Estimate, first_event, interval, named_samples, sign
 from devrl.gaze.analysis import (
     BIN_WIDTH,
     SHARE_WINDOW,
@@ -40,9 +39,10 @@ from devrl.gaze.analysis import (
 )
 from devrl.gaze.experiments import FIGURES, parse_name
 from devrl.gaze.planning import TERMS
-from devrl.sensitivity import table_rows
-from devrl.stats import binomial_interval, median_interval_censored
-from devrl.store import stack
+from devrl.runs.store import stack
+from devrl.verdicts.claims import Claim, Estimate, first_event, interval, named_samples, sign
+from devrl.verdicts.sensitivity import table_rows
+from devrl.verdicts.stats import binomial_interval, median_interval_censored
 
 #: The thesis' time points (§2.4): steps of an ANY trial, its "very beginning",
 #: the start of its last 200 steps, the windows of "throughout", and the

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from devrl.validation import check_choice, check_int
+from devrl.runs.validation import check_choice, check_int
 
 SIZE = 5
 START = (2, 2)

@@ -9,16 +9,17 @@ configurations also run with the UCT planner for the planner comparison.
 
 from __future__ import annotations
 
-from devrl.animation import watched
+from devrl.book.animation import watched
 from devrl.chapters import ClaimRuns
-from devrl.device import default_device
 from devrl.gaze.agent import SHARED, GazeTrials
 from devrl.gaze.model import StateSpace
 from devrl.gaze.settings import GazeSettings
-from devrl.profiles import Profile
-from devrl.settings import choices, resolve
-from devrl.store import ResultStore, RunWeights
-from devrl.validation import ParameterError, check_choice, check_float, check_int
+from devrl.learning.settings import choices, resolve
+from devrl.runs.device import default_device
+from devrl.runs.profiles import Profile
+from devrl.runs.store import ResultStore
+from devrl.runs.validation import ParameterError, check_choice, check_float, check_int
+from devrl.runs.weights import RunWeights
 
 EXPERIMENT = "gaze"
 #: The numerics version: part of every stored run's key. Bump it when a change
@@ -82,7 +83,7 @@ def train(specs, device):
     return GazeTrials(specs, StateSpace()).run()
 
 
-#: How the book's missing runs are batched (:mod:`devrl.precompute`): the
+#: How the book's missing runs are batched (:mod:`devrl.runs.precompute`): the
 #: settings a batch shares, whether it keeps checkpoints, its device.
 SCHEDULE, CHECKPOINTED, DEVICE = SHARED, False, "cpu"
 

@@ -6,6 +6,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.lines import Line2D
 
+from devrl.book.plotting import DISTINCT, band_plot, legend_below, legend_under, stack_plot
 from devrl.gaze.analysis import (
     BIN_WIDTH,
     BINS,
@@ -20,7 +21,6 @@ from devrl.gaze.analysis import (
 )
 from devrl.gaze.experiments import FIGURES, parse_name
 from devrl.gaze.planning import TERMS
-from devrl.plotting import DISTINCT, band_plot, legend_below, legend_under, stack_plot
 
 TERM_LABELS = {"reward": "environment reward $r_{pred}$", "novelty": "novelty $\\nu N$",
                "gaze": "gaze following $\\mu J$"}

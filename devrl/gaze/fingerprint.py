@@ -1,4 +1,4 @@
-"""Chapter 2's fingerprint (:mod:`devrl.fingerprint`): every trial's per-step
+"""Chapter 2's fingerprint (:mod:`devrl.runs.fingerprint`): every trial's per-step
 actions, rewards, placements and Q-value terms, for value iteration on ANY
 with and without the environment reward and on SWITCH, and for UCT. The
 ``early`` block is their first 10 steps.
@@ -17,7 +17,7 @@ import dataclasses
 import numpy as np
 
 from devrl.gaze.experiments import by_schedule, make_config, train
-from devrl.profiles import PROFILES, GazeSizes
+from devrl.runs.profiles import PROFILES, GazeSizes
 
 EARLY_STEPS = 10
 #: (configuration, planner, trials, real steps before the switch, steps after it)

@@ -24,7 +24,7 @@ from scipy import sparse
 from scipy.sparse import csgraph
 
 from devrl.gaze.environment import N_ACTIONS
-from devrl.validation import check_float, check_int
+from devrl.runs.validation import check_float, check_int
 
 TERMS = ("reward", "novelty", "gaze")
 #: Predicted probabilities below this are rounding left by incremental updates.

@@ -4,9 +4,9 @@ the planner changes (the planner comparison)."""
 
 from __future__ import annotations
 
+from devrl.book.numbers import bracket
 from devrl.gaze.analysis import accumulated_reward, discovered
 from devrl.gaze.experiments import FIGURES, parse_name
-from devrl.reporting import bracket
 
 
 def tutor_rows(results) -> list[dict]:

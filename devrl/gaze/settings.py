@@ -1,13 +1,13 @@
 """TEXPLORE-VANIR's settings (thesis §2.1.2, §2.2, and the original code where
 the thesis is silent): what :func:`devrl.gaze.experiments.make_config` accepts
-as overrides, checked by :func:`devrl.settings.resolve`."""
+as overrides, checked by :func:`devrl.learning.settings.resolve`."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Literal
 
-from devrl.settings import setting
+from devrl.learning.settings import setting
 
 
 @dataclass(frozen=True)

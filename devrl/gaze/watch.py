@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from devrl import animation
-from devrl.animation import figure_frame
+from devrl.book import animation
+from devrl.book.animation import figure_frame
 from devrl.gaze import experiments
 from devrl.gaze.agent import PLACEMENT_CORRECT
 from devrl.gaze.environment import BLUE_BOX, BLUE_SOURCE, PICK, PUT, RED_BOX, RED_SOURCE, SIZE
-from devrl.profiles import Profile
-from devrl.store import ResultStore
+from devrl.runs.profiles import Profile
+from devrl.runs.store import ResultStore
 
 #: Steps shown: before the trial's first placement (at step 192 at ``paper``) and
 #: after; a profile with shorter trials shows all of them.

@@ -1,0 +1,535 @@
+"""The book's build: execute each chapter's notebook at a profile with papermill
+(its figures, its claims), execute it again at ``small`` from stored runs for the
+scorecard's comparison, merge the claims into ``claims.json`` with their adjusted
+verdicts, render every place a page shows a claim again from the final records,
+and write the scorecard and the provenance page. :mod:`devrl.commands.cli` parses the
+command line and calls it."""
+
+from __future__ import annotations
+
+import functools
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+from devrl.chapters import CHAPTERS
+from devrl.runs.profiles import get_profile, resolve_profile
+from devrl.runs.provenance import REPO_ROOT
+from devrl.verdicts.claims import claim_record, read_claims
+
+NOTEBOOKS_DIR = REPO_ROOT / "notebooks"
+#: Notebook metadata that changes at every execution (papermill's clock and paths).
+VOLATILE_METADATA = ("start_time", "end_time", "duration", "input_path", "output_path")
+#: The profile whose verdicts the scorecard shows beside each profile's (``claims/<it>/``).
+COMPARED_PROFILES = {"paper": "small"}
+#: Libraries whose own log lines (a kernel's death after Ctrl-C, the asyncio tasks it
+#: leaves) would repeat on the terminal what the command's own lines say.
+QUIET_LOGGERS = ("papermill", "nbclient", "traitlets", "asyncio")
+#: Bytes a notebook's kernel may hold (the largest, Chapter 4's at paper, measured
+#: 0.78 GB), beside its process's own: side by side, no more notebooks run than
+#: the machine's memory holds (:func:`devrl.runs.executors.workers_fitting`).
+NOTEBOOK_MEMORY = 1.0e9
+#: Seconds a kernel is given to end once killed, or once its notebook's process is
+#: gone (ipykernel checks its parent every second).
+KERNEL_ORPHAN_WAIT = 2.0
+
+
+def quiet_loggers() -> None:
+    """Silence :data:`QUIET_LOGGERS` in this process."""
+    import logging
+
+    for name in QUIET_LOGGERS:
+        logging.getLogger(name).addHandler(logging.NullHandler())
+        logging.getLogger(name).propagate = False
+
+
+def available_chapters() -> list[int]:
+    """Chapters whose notebook exists."""
+    return [n for n, c in CHAPTERS.items() if (NOTEBOOKS_DIR / c.notebook).exists()]
+
+def print_status(profile: str | None, chapters: list[int], results: Path | None,
+                 jobs: int = 1) -> list:
+    """Print each chapter's :func:`devrl.runs.status.survey` (its estimate shared among
+    ``jobs`` worker processes); return the corrupt runs."""
+    from devrl.runs.status import survey
+    from devrl.runs.store import ResultStore
+
+    store, corrupt = ResultStore(results), []
+    for chapter in chapters:
+        status = survey(chapter, resolve_profile(profile, chapter), store)
+        print(status.summary(jobs), flush=True)
+        corrupt += status.corrupt
+    return corrupt
+
+
+def regenerate(profile: str | None, chapters: list[int], out: Path | None,
+               results: Path | None, jobs: int = 1) -> int:
+    """Execute the chapters' notebooks, up to ``jobs`` at a time as the memory holds
+    (each in a kernel of its own); return the number that failed. A chapter at
+    ``paper`` is also executed at ``small`` when the store holds all its small runs
+    (:func:`compare_claims`), for the scorecard's comparison."""
+    nb_dir = (out or NOTEBOOKS_DIR).resolve()
+    root = (out or REPO_ROOT).resolve()
+    claims_dir = root / "claims"
+    claims_dir.mkdir(parents=True, exist_ok=True)
+    succeeded = _execute_chapters(chapters, jobs, profile, nb_dir, root, results)
+    failed = [chapter for chapter, ok in succeeded.items() if not ok]
+    _collect_claims(claims_dir, root / "claims.json")
+    notebooks = {n: nb_dir / c.notebook if (nb_dir / c.notebook).exists()
+                 else NOTEBOOKS_DIR / c.notebook for n, c in CHAPTERS.items()}
+    write_final_views({c: p for c, p in notebooks.items() if p.parent == nb_dir},
+                      root / "claims.json")
+    from devrl.book.provenance_page import write_appendix
+    from devrl.book.scorecard import write_scorecard
+    from devrl.runs.store import ResultStore
+
+    profiles = {c: resolve_profile(profile, c).name for c in available_chapters()}
+    write_scorecard(root / "claims.json", notebooks, root / "book" / "scorecard.md",
+                    {p: claims_dir / p for p in set(COMPARED_PROFILES.values())},
+                    cost_per_run(profiles, ResultStore(results)))
+    write_appendix(profiles, ResultStore(results), root / "book" / "provenance.md")
+    return len(failed)
+
+
+def _execute_chapters(chapters: list[int], jobs: int, profile: str | None, nb_dir: Path,
+                      root: Path, results: Path | None) -> dict[int, bool]:
+    """{chapter: whether :func:`_execute_with_comparison` succeeded}, in ``chapters``'
+    order, run in this process or, for several chapters and jobs, side by side in
+    ``min(jobs, len(chapters))`` processes, as many as the memory holds
+    (:data:`NOTEBOOK_MEMORY`; :func:`_side_by_side`)."""
+    from tqdm import tqdm
+
+    from devrl.runs.executors import machine_memory, workers_fitting
+
+    execute = functools.partial(_execute_with_comparison, profile=profile, nb_dir=nb_dir,
+                                root=root, results=results)
+    workers = workers_fitting(min(jobs, len(chapters)), machine_memory(), NOTEBOOK_MEMORY)
+    succeeded = {}
+    with tqdm(total=len(chapters), desc="regenerate", unit="chapter") as bar:
+        if workers > 1:
+            succeeded = _side_by_side(_most_runs_first(chapters, profile), workers, execute,
+                                      root / "claims", bar)
+        else:
+            for chapter in chapters:
+                succeeded[chapter] = execute(chapter)
+                bar.update()
+    return {chapter: succeeded[chapter] for chapter in chapters}
+
+
+def _side_by_side(chapters: list[int], workers: int, execute, claims_dir: Path, bar
+                  ) -> dict[int, bool]:
+    """``execute`` of each chapter in ``workers`` spawned processes, in this order (a
+    notebook's kernel does the work; its process waits on it). Stopped (Ctrl-C,
+    SIGTERM), the processes are ended, each with its kernel, removing the claims and
+    the kernel log being written; killed outright, they end so by themselves
+    (:func:`_notebook_worker`). A process that dies fails the chapters it took with it
+    (their claims removed once their orphaned kernels have ended)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
+    from devrl.runs.executors import terminate_workers
+
+    pool, succeeded, lost = None, {}, []
+    try:
+        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=_notebook_worker, initargs=(os.getpid(),))
+        chapter_of = {pool.submit(execute, chapter): chapter for chapter in chapters}
+        for future in as_completed(chapter_of):
+            try:
+                succeeded[chapter_of[future]] = future.result()
+            except BrokenProcessPool:
+                lost.append(chapter_of[future])
+            bar.update()
+    except BaseException:
+        terminate_workers(pool)  # each kills its kernel, removes what it was writing
+        raise
+    finally:
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
+    if lost:  # an orphaned kernel notices within a second, and may write until then
+        time.sleep(KERNEL_ORPHAN_WAIT)
+        for chapter in lost:  # one was half-written (a notebook writes them as it goes)
+            for path in (claims_dir / f"ch{chapter}.json",
+                         *claims_dir.glob(f"*/ch{chapter}.json")):
+                path.unlink(missing_ok=True)
+        print(f"chapters {', '.join(map(str, sorted(lost)))}: not executed (a notebook's "
+              f"process died)", file=sys.stderr)
+    return {**succeeded, **dict.fromkeys(lost, False)}
+
+
+#: In a notebook's process: the kernel it runs (its ``Popen``), the claims file and
+#: the kernel log it writes, which a stop kills and removes.
+_RUNNING: dict = {}
+
+
+def _notebook_worker(command: int) -> None:
+    """A notebook's process: it leaves Ctrl-C to the ``command`` (which ends it);
+    ended (SIGTERM) or orphaned (the command killed outright), it kills its kernel
+    and removes the claims and the kernel log being written before it exits; its
+    lines reach the terminal as they are printed; papermill's loggers are as quiet
+    as the command's."""
+    import signal
+
+    from devrl.runs import progress
+
+    progress.watch_parent(command, before_exit=_end_running)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _end_and_exit)
+    if hasattr(sys.stdout, "reconfigure"):
+        sys.stdout.reconfigure(line_buffering=True)
+    quiet_loggers()
+
+
+def _end_and_exit(*_) -> None:
+    """A notebook's process on SIGTERM: :func:`_end_running`, then exit whatever it raised."""
+    try:
+        _end_running()
+    finally:
+        os._exit(1)
+
+
+def _end_running() -> None:
+    """Kill this process's running kernel and wait (briefly) until it is gone, then
+    remove the claims it was writing, their temporary copy, and its kernel's log (a
+    stopped chapter has no failure to read there). A kernel ended already is not
+    signalled: its pid may be another process's since."""
+    import subprocess
+
+    from devrl.runs.files import TMP_PREFIX
+
+    running = dict(_RUNNING)  # the chapter's own thread may clear it meanwhile
+    kernel, claims, log = (running.get(key) for key in ("kernel", "claims", "log"))
+    if kernel is not None and kernel.poll() is None:
+        kernel.kill()
+        try:
+            kernel.wait(timeout=KERNEL_ORPHAN_WAIT)
+        except subprocess.TimeoutExpired:
+            pass
+    if claims is not None:
+        for path in (claims, *claims.parent.glob(f"{TMP_PREFIX}*-{claims.name}")):
+            path.unlink(missing_ok=True)
+    if log is not None:
+        log.unlink(missing_ok=True)
+
+
+def _most_runs_first(chapters: list[int], profile: str | None) -> list[int]:
+    """``chapters`` by the runs their notebooks read at ``profile``, most first: the
+    longest notebooks start first, so that none starts last while the others idle."""
+    def runs(chapter: int) -> int:
+        return sum(n for _, n in CHAPTERS[chapter].experiment.book_configs(
+            resolve_profile(profile, chapter)))
+
+    return sorted(chapters, key=runs, reverse=True)
+
+
+def _execute_with_comparison(chapter: int, profile: str | None, nb_dir: Path, root: Path,
+                             results: Path | None) -> bool:
+    """Execute one chapter's notebook, then its comparison at the profile
+    :data:`COMPARED_PROFILES` names: whether both ran (a comparison skipped for
+    lack of stored runs is no failure)."""
+    claims_dir = root / "claims"
+    if not _execute(chapter, profile, nb_dir, root / "figures", claims_dir / f"ch{chapter}.json",
+                    results):
+        return False
+    compared = COMPARED_PROFILES.get(resolve_profile(profile, chapter).name)
+    return not (compared and compare_claims(chapter, compared, claims_dir / compared /
+                                            f"ch{chapter}.json", results) is False)
+
+
+#: The cells whose outputs a regeneration rewrites from every chapter's final claims
+#: (beside the claims tables, found by their outputs' metadata, and the cell whose
+#: id is ``multiplicity``).
+HEADLINE_SOURCE, REPRODUCTION_SOURCE, CONFIRMATION_SOURCE = (
+    "chapter.headline()", "chapter.reproduction()", "chapter.confirmation()")
+
+
+def _set_markdown(cell, text: str) -> None:
+    import nbformat
+
+    cell.outputs = [nbformat.v4.new_output(
+        "execute_result", data={"text/markdown": text,
+                                "text/plain": "<IPython.core.display.Markdown object>"},
+        execution_count=cell.execution_count)]
+
+
+def _rewrite_views(cell, by_anchor: dict) -> None:
+    """Render each claims table among ``cell``'s outputs again from the final
+    records of its claims (``by_anchor``: the chapter's claims by row anchor)."""
+    from devrl.book.page import VIEW_KEY, ClaimsView
+
+    for output in cell.get("outputs", []):
+        view = output.get("metadata", {}).get(VIEW_KEY)
+        if view is None:
+            continue
+        missing = [a for a in view["anchors"] if a not in by_anchor]
+        if missing:
+            raise ValueError(f"claims table of {', '.join(missing)}: no such claim in "
+                             "claims.json")
+        final = ClaimsView([by_anchor[a] for a in view["anchors"]], view["anchors"])
+        output["data"] = {"text/html": final._repr_html_(), "text/plain": repr(final)}
+
+
+def write_final_views(notebooks: dict[int, Path], claims_path: Path) -> None:
+    """Render every place a page shows its claims from their final records in
+    ``claims_path`` (after every reading, setting, run left out, adjustment and
+    confirmation): the claims table under each figure, the headline (the cell
+    ``chapter.headline()``), "What reproduces" (``chapter.reproduction()``) and
+    "many claims at once" (the cell ``multiplicity``). A page executed before the
+    other chapters, or before its own claims were final, could only show an
+    earlier state; a second regeneration rewrites nothing."""
+    import nbformat
+
+    from devrl.book.confirmation_text import confirmation_section
+    from devrl.book.reporting import claim_anchors, multiplicity, page_headline, reproduction
+    from devrl.verdicts.confirmation import stored_checks
+
+    everything = read_claims(claims_path) if claims_path.exists() else []
+    claims = {}
+    for c in everything:
+        claims.setdefault(c.chapter, []).append(c)
+    for chapter, path in notebooks.items():
+        if chapter not in claims:
+            continue
+        mine = claims[chapter]
+        by_anchor = dict(zip(claim_anchors(mine), mine))
+        notebook = nbformat.read(path, as_version=4)
+        others = [c for c in everything if c.chapter != chapter]
+        for cell in notebook.cells:
+            if cell.get("id") == "multiplicity":
+                _set_markdown(cell, multiplicity(mine, others))
+            elif cell.cell_type == "code" and cell.source.strip() == HEADLINE_SOURCE:
+                _set_markdown(cell, page_headline(mine))
+            elif cell.cell_type == "code" and cell.source.strip() == REPRODUCTION_SOURCE:
+                _set_markdown(cell, reproduction(mine))
+            elif cell.cell_type == "code" and cell.source.strip() == CONFIRMATION_SOURCE:
+                _set_markdown(cell, confirmation_section(
+                    mine, *stored_checks(claims_path.parent / "claims", chapter)))
+            elif cell.cell_type == "code":
+                _rewrite_views(cell, by_anchor)
+        nbformat.write(notebook, path)
+
+
+def cost_per_run(profiles: dict[int, str], store) -> dict[int, float]:
+    """Each chapter's median wall time per stored run at its profile (seconds), for
+    the scorecard's cost of the runs an open claim needs: the median, because a few
+    costly sensitivity runs (the code's 400 × 300 network costs ≈ 25 times the
+    thesis' width) would otherwise set the price of the book's own runs."""
+    import statistics
+
+    from devrl.runs.status import survey
+
+    costs = {}
+    for chapter, profile in profiles.items():
+        records = survey(chapter, get_profile(profile), store).records
+        if records:
+            costs[chapter] = statistics.median(r["wall_time_s"] for r in records)
+    return costs
+
+
+#: The format of the notebooks' text forms (MyST markdown, through jupytext), kept in
+#: ``notebooks/text/``: each holds its notebook's prose and code and is what is edited and
+#: reviewed; the executed ``.ipynb`` beside them is the book's output.
+TEXT_FORMAT = "md:myst"
+
+
+def text_form(chapter: int) -> Path:
+    """The chapter's text form: ``notebooks/text/ch<N>_<package>.md``."""
+    return NOTEBOOKS_DIR / "text" / Path(CHAPTERS[chapter].notebook).with_suffix(".md").name
+
+
+def source_notebook(chapter: int):
+    """The notebook a regeneration executes: the cells of the chapter's text form,
+    each keeping the id and metadata of the committed notebook's same cell (so
+    that an unchanged page regenerates to the same file) but the text form's
+    tags (what the page hides is the text's to say)."""
+    import jupytext
+    import nbformat
+    from jupytext.combine import combine_inputs_with_outputs
+
+    path = text_form(chapter)
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: chapter {chapter}'s text form is missing (write it "
+                                f"from its notebook: jupytext --to text//{TEXT_FORMAT} "
+                                f"notebooks/{CHAPTERS[chapter].notebook})")
+    notebook = jupytext.read(path, fmt=TEXT_FORMAT)
+    committed = NOTEBOOKS_DIR / CHAPTERS[chapter].notebook
+    if committed.exists():
+        tags = [cell.metadata.get("tags", []) for cell in notebook.cells]
+        notebook = combine_inputs_with_outputs(notebook, nbformat.read(committed, as_version=4),
+                                               fmt=TEXT_FORMAT)
+        for cell, cell_tags in zip(notebook.cells, tags):
+            if cell_tags or "tags" in cell.metadata:
+                cell.metadata["tags"] = cell_tags
+    return notebook
+
+
+def write_text_form(chapter: int) -> Path:
+    """Write the chapter's text form from its committed notebook (without the cell
+    papermill injects): how a page edited as a notebook goes back to its text."""
+    import jupytext
+    import nbformat
+
+    notebook = nbformat.read(NOTEBOOKS_DIR / CHAPTERS[chapter].notebook, as_version=4)
+    notebook.cells = [c for c in notebook.cells
+                      if "injected-parameters" not in c.metadata.get("tags", [])]
+    path = text_form(chapter)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    jupytext.write(notebook, path, fmt=TEXT_FORMAT)
+    return path
+
+
+def _logged_kernel(log):
+    """A kernel manager whose kernels write their own messages (the transport
+    warning at start, the tracebacks of a shutdown after Ctrl-C) to ``log``, an
+    open file, instead of the terminal; the cells' outputs are the notebook's."""
+    from jupyter_client.manager import AsyncKernelManager
+
+    class LoggedKernelManager(AsyncKernelManager):
+        async def start_kernel(self, **kw):
+            kw.setdefault("stderr", log)
+            try:
+                return await super().start_kernel(**kw)
+            finally:  # also a kernel started whose start then failed
+                _RUNNING["kernel"] = getattr(self.provisioner, "process", None)  # a stop kills it
+
+    return LoggedKernelManager
+
+
+def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
+             claims_path: Path, results: Path | None) -> bool:
+    """Execute one chapter's notebook into ``nb_dir``, its figures to ``figures`` and
+    its claims to ``claims_path``; False (and no claims file) if it failed, with one
+    line that says why (:func:`failure_line`), whose kernel log is kept; stopped,
+    neither its claims nor its log are left."""
+    import tempfile
+
+    import papermill
+
+    name = CHAPTERS[chapter].notebook
+    claims_path.parent.mkdir(parents=True, exist_ok=True)
+    claims_path.unlink(missing_ok=True)
+    nb_dir = nb_dir.resolve()
+    parameters = {"profile": profile, "figures_dir": _path_for(figures, nb_dir),
+                  "claims_path": _path_for(claims_path, nb_dir),
+                  "results_dir": None if results is None else str(results.resolve())}
+    log = Path(tempfile.mkstemp(prefix=f"devrl-ch{chapter}-", suffix=".log")[1])
+    ok = reported = False
+    _RUNNING.update(claims=claims_path, log=log)
+    try:
+        with log.open("w") as kernel_messages:
+            papermill.execute_notebook(source_notebook(chapter), nb_dir / name,
+                                       parameters=parameters, cwd=str(nb_dir),
+                                       progress_bar=False,
+                                       kernel_manager_class=_logged_kernel(kernel_messages))
+        _RUNNING.pop("claims")  # finished: a stop may no longer remove them
+        ok = True
+    except Exception as error:  # papermill raises many types; report and go on
+        print(failure_line(chapter, error, log), file=sys.stderr)
+        reported = True
+    finally:
+        if not ok and not reported:  # stopped: its kernel may be writing claims still
+            _end_running()
+        if not reported:  # the log of a failure is where its line sends the reader
+            log.unlink(missing_ok=True)
+        if not ok:  # a failed or stopped chapter's claims are not its verdicts
+            claims_path.unlink(missing_ok=True)
+        _RUNNING.clear()  # ended: nothing of this chapter's is left for a stop to end
+    if (nb_dir / name).exists():
+        clean_notebook(nb_dir / name)
+    return ok
+
+
+def failure_line(chapter: int, error: BaseException, log: Path) -> str:
+    """One line for a chapter whose notebook failed: the error raised in its cell
+    (papermill's, whose text is the cell's whole traceback), with the traceback
+    added to ``log`` (which holds the kernel's own messages), whose path the line gives."""
+    import traceback
+
+    with log.open("a") as handle:
+        handle.write("".join(traceback.format_exception(error)))
+    if hasattr(error, "ename"):  # papermill's PapermillExecutionError
+        what = f"{error.ename}: {str(error.evalue).splitlines()[0] if error.evalue else ''}"
+        where = f" in cell [{error.exec_count}]"
+    else:
+        what = f"{type(error).__name__}: {str(error).splitlines()[0] if str(error) else ''}"
+        where = ""
+    return (f"chapter {chapter} ({CHAPTERS[chapter].notebook}) failed{where}: {what}; "
+            f"traceback: {log}")
+
+
+def compare_claims(chapter: int, profile: str, claims_path: Path,
+                   results: Path | None) -> bool | None:
+    """The chapter's claims on its stored runs at ``profile`` (the scorecard shows them
+    beside the book's verdicts, so that a reader sees which ones the longer runs
+    changed), written to ``claims_path``; only from stored runs: if the store lacks
+    any, nothing is computed, ``claims_path`` is removed, so no stale set remains,
+    and the result is None. Otherwise whether the notebook ran."""
+    import tempfile
+
+    from devrl.runs.status import survey
+    from devrl.runs.store import ResultStore
+
+    claims_path.unlink(missing_ok=True)
+    status = survey(chapter, get_profile(profile), ResultStore(results))
+    if not status.runs or status.to_compute:
+        print(f"chapter {chapter}: not compared with {profile}: {status.to_compute} of "
+              f"{status.runs} runs not stored")
+        return None
+    with tempfile.TemporaryDirectory() as scratch:  # its notebook and figures are not the book's
+        return _execute(chapter, profile, Path(scratch), Path(scratch) / "figures",
+                        claims_path, results)
+
+
+def _path_for(path: Path, nb_dir: Path) -> str:
+    """``path`` as the notebook, run in the folder it is written to (``nb_dir``),
+    reaches it: relative when both lie in the repository or ``path`` lies beside
+    the notebook, so that the committed notebooks name no machine's paths and a
+    page's figures are found next to it wherever it is built; else absolute."""
+    path = path.resolve()
+    inside = path.is_relative_to(REPO_ROOT) and nb_dir.is_relative_to(REPO_ROOT)
+    return os.path.relpath(path, nb_dir) if inside or path.is_relative_to(nb_dir) else str(path)
+
+
+def clean_notebook(path: Path) -> None:
+    """Make an executed notebook depend on its inputs only: papermill's injected
+    cell hidden (the page states its profile itself) with a fixed id, and no
+    execution times, durations or absolute paths in any metadata."""
+    import nbformat
+
+    notebook = nbformat.read(path, as_version=4)
+    for key in VOLATILE_METADATA:
+        notebook.metadata.get("papermill", {}).pop(key, None)
+    notebook.metadata.pop("jupytext", None)  # the text form's own, not the page's
+    for cell in notebook.cells:
+        for key in ("execution", "papermill"):
+            cell.metadata.pop(key, None)
+        tags = cell.metadata.get("tags", [])
+        if "injected-parameters" in tags:
+            cell.id = "injected-parameters"
+            if "remove-cell" not in tags:
+                cell.metadata["tags"] = [*tags, "remove-cell"]
+    nbformat.write(notebook, path)
+
+
+def _collect_claims(claims_dir: Path, path: Path) -> None:
+    """Merge every chapter's claims into one file, keeping chapters not rerun, each
+    with its verdicts adjusted over the book's claims and, where open, the runs
+    that would decide it."""
+    import numpy as np
+
+    from devrl.verdicts.claims import ADJUSTMENTS, adjusted_verdicts, runs_to_decide
+
+    claims = [c for chapter_file in sorted(claims_dir.glob("ch*.json"))
+              for c in read_claims(chapter_file)]
+    adjusted = {method: adjusted_verdicts(claims, method) for method in ADJUSTMENTS}
+    records = []
+    for i, c in enumerate(claims):
+        needed = runs_to_decide(c)
+        records.append({**claim_record(c),
+                        "adjusted": {method: verdicts[i] for method, verdicts in adjusted.items()},
+                        "runs_to_decide": None if np.isnan(needed) else
+                        "no feasible number" if np.isinf(needed) else int(needed)})
+    path.write_text(json.dumps(records, indent=1, ensure_ascii=False) + "\n")

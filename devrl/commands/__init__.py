@@ -1,0 +1,1 @@
+"""The command line and the commands with modules of their own."""

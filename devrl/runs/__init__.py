@@ -1,0 +1,2 @@
+"""Computing and keeping runs: the result store, executors, the run loop, checkpoints,
+provenance, fingerprints, profiles and the status of what is stored."""

@@ -1,0 +1,327 @@
+"""The result store: every run's curves and provenance, computed once.
+
+A run is identified by (experiment, profile, config, run index) and computed by
+one *numerics version* of its experiment (``NUMERICS`` in the experiment's
+``experiments.py``, guarded by its fingerprint, :mod:`devrl.runs.fingerprint`). Its
+files live in ``<root>/<experiment>/<profile>/<config hash>-n<numerics>/``:
+``run_<i>.npz`` holds the logged curves, ``run_<i>.json`` the provenance record
+(full config, seed, profile, git commit and dirty flag, package versions,
+device, wall time, the curves file's SHA-256). A changed config or a bumped
+numerics version never finds a stale result; a refactor that changes no number
+keeps every result.
+
+Both files are written to a temporary name and renamed into place, curves
+first, record last: a run counts as stored exactly when its record exists, so a
+process killed at any instant leaves either a stored run or an interrupted write
+(a stray temporary file, or curves without their record), which reads as absent,
+never as corrupt, and is swept on the next compute. Loading verifies the
+checksum: a truncated, emptied or altered curves file, an unreadable record or a
+record without its curves is reported with its path and recomputed, or, in
+strict mode (``DEVRL_STRICT=1``), an error naming every bad file before anything
+is computed.
+
+A batch that takes long can keep a checkpoint while it computes, in
+``<root>/<experiment>/<profile>/.checkpoints/<batch hash>-n<numerics>.pt``,
+removed once its runs are stored: a killed batch then resumes from its last
+checkpoint instead of from the start.
+"""
+
+from __future__ import annotations
+
+import functools
+import io
+import json
+import os
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+
+import numpy as np
+
+from devrl.runs import provenance
+from devrl.runs.executors import BatchTask, Finished, get_executor
+from devrl.runs.files import atomic_write, sha256, sweep_temporary
+from devrl.runs.profiles import get_profile
+from devrl.runs.validation import ParameterError, check_int, check_str
+from devrl.runs.weights import UNWEIGHTED, RunWeights
+
+#: Environment variable overriding where results are stored.
+RESULTS_ENV = "DEVRL_RESULTS"
+#: Set to 1: a corrupt stored run is an error instead of being recomputed.
+STRICT_ENV = "DEVRL_STRICT"
+#: Set to 1: compute into the committed store from a tree with uncommitted code.
+ALLOW_DIRTY_ENV = "DEVRL_ALLOW_DIRTY"
+DEFAULT_ROOT = provenance.REPO_ROOT / "results"
+CHECKPOINTS = ".checkpoints"
+#: Profiles whose results are committed with the book (``smoke``'s are gitignored).
+COMMITTED_PROFILES = ("small", "paper")
+
+#: ``compute(config, runs, device) -> one dict of curves per run``.
+ComputeFn = Callable[[dict, list[int], object], list[dict[str, np.ndarray]]]
+#: ``compute([(config, run), ...], device) -> one dict of curves per pair``, with
+#: ``checkpoint=<path>`` as well when the store is asked for checkpoints.
+ManyComputeFn = Callable[[list[tuple[dict, int]], object], list[dict[str, np.ndarray]]]
+
+
+class CorruptResults(RuntimeError):
+    """Stored runs that cannot be served, in strict mode."""
+
+
+class UncommittedCode(RuntimeError):
+    """Results for the committed store asked of code that is not committed."""
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """One finished run: its logged curves and its provenance record."""
+
+    curves: dict[str, np.ndarray]
+    record: dict
+
+
+@dataclass(frozen=True)
+class Corrupt:
+    """A stored run that cannot be served: the bad file and what is wrong with it."""
+
+    path: Path
+    reason: str
+
+    def __str__(self) -> str:
+        return f"{self.path}: {self.reason}"
+
+
+def flag_set(name: str) -> bool:
+    """Whether the environment variable ``name`` is set to something other than 0."""
+    return os.environ.get(name, "") not in ("", "0")
+
+
+def version_suffix(numerics: int) -> str:
+    """The directory suffix of numerics version ``numerics``."""
+    return f"n{check_int('numerics', numerics, low=0)}"
+
+
+class ResultStore:
+    """Results of every experiment under one root directory."""
+
+    def __init__(self, root: str | os.PathLike | None = None, strict: bool | None = None):
+        self.root = Path(root or os.environ.get(RESULTS_ENV) or DEFAULT_ROOT)
+        self.strict = flag_set(STRICT_ENV) if strict is None else strict
+
+    def check_writable(self) -> Path:
+        """The store's directory, created if missing, if a file can be written in it;
+        else a :class:`ParameterError` naming it, before anything is computed for it."""
+        import tempfile
+
+        try:
+            self.root.mkdir(parents=True, exist_ok=True)
+            with tempfile.NamedTemporaryFile(dir=self.root, prefix=".tmp-check-"):
+                pass
+        except OSError as error:
+            raise ParameterError(f"results={str(self.root)!r}: the result store cannot be "
+                                 f"written there ({error.strerror or error}); nothing was "
+                                 "computed") from None
+        return self.root
+
+    def profile_dir(self, experiment: str, profile: str) -> Path:
+        check_str("experiment", experiment)
+        get_profile(profile)
+        return self.root / experiment / profile
+
+    def config_dir(self, experiment: str, profile: str, config: dict, numerics: int) -> Path:
+        """Directory of the runs of one (experiment, profile, config, numerics version)."""
+        return (self.profile_dir(experiment, profile)
+                / f"{provenance.stable_hash(config)}-{version_suffix(numerics)}")
+
+    def other_versions(self, experiment: str, profile: str, config: dict, numerics: int) -> list[Path]:
+        """Directories of ``config`` computed by other numerics versions (or the
+        code hashes keyed before them): its stale results."""
+        current = self.config_dir(experiment, profile, config, numerics)
+        return sorted(p for p in current.parent.glob(f"{provenance.stable_hash(config)}-*")
+                      if p != current)
+
+    def read(self, experiment: str, profile: str, config: dict, numerics: int,
+             run: int) -> RunResult | Corrupt | None:
+        """Run ``run`` as stored: its result, why it cannot be served, or None if absent."""
+        directory = self.config_dir(experiment, profile, config, numerics)
+        record_path, curves_path = directory / f"run_{run}.json", directory / f"run_{run}.npz"
+        if not record_path.exists():  # never stored, or a write interrupted before its record
+            return None
+        try:
+            record = json.loads(record_path.read_text())
+            expected = record["curves_sha256"]
+        except (OSError, ValueError, KeyError, TypeError) as error:
+            return Corrupt(record_path, f"unreadable record ({type(error).__name__}: {error})")
+        try:
+            data = curves_path.read_bytes()
+        except OSError as error:
+            return Corrupt(curves_path, f"curves file unreadable ({error.strerror})")
+        if sha256(data) != expected:
+            return Corrupt(curves_path, f"checksum mismatch ({len(data)} bytes: truncated, "
+                                        "emptied or altered)")
+        with np.load(io.BytesIO(data)) as arrays:
+            return RunResult({name: arrays[name] for name in arrays.files}, record)
+
+    def load(self, experiment: str, profile: str, config: dict, numerics: int, run: int):
+        """The finished run ``run``, or None if it is absent or corrupt (reported)."""
+        found = self.read(experiment, profile, config, numerics, run)
+        if isinstance(found, Corrupt):
+            self._report([found])
+            return None
+        return found
+
+    def get_or_compute_many(self, experiment: str, profile: str, configs: Sequence[dict],
+                            runs: Sequence[int], compute: ManyComputeFn, numerics: int,
+                            device=None, batch_size: int | None = None,
+                            checkpoints: bool = False, executor=None,
+                            weights: RunWeights = UNWEIGHTED) -> list[list[RunResult]]:
+        """Every run in ``runs`` of every config, loaded if finished, otherwise computed.
+
+        The missing (config, run) pairs are computed ``batch_size`` at a time
+        (all at once by default) by ``compute(pairs, device)``, which trains them
+        as one batched program and returns their curves in order. Each batch is
+        stored as soon as it ends, so a killed computation loses only its
+        unfinished batch; with ``checkpoints``, ``compute`` also receives
+        ``checkpoint=`` :meth:`checkpoint_path` to keep its progress in, and loses
+        only what it did since its last save. Corrupt runs are reported (every
+        one, before any compute) and recomputed, or raise in strict mode. The
+        batches go to ``executor`` (:func:`devrl.runs.executors.get_executor` by
+        default: this process unless ``$DEVRL_EXECUTOR`` says ray), weighed by
+        their ``weights`` (see :meth:`plan`).
+        """
+        found, tasks = self.plan(experiment, profile, configs, runs, compute, numerics, device,
+                                 batch_size, checkpoints, weights)
+        if tasks:
+            for done in (executor or get_executor()).run(tasks):
+                found.update(self.store_finished(done))
+        return [[found[i, r] for r in runs] for i in range(len(configs))]
+
+    def plan(self, experiment: str, profile: str, configs: Sequence[dict], runs: Sequence[int],
+             compute: ManyComputeFn, numerics: int, device=None, batch_size: int | None = None,
+             checkpoints: bool = False, weights: RunWeights = UNWEIGHTED
+             ) -> tuple[dict, list[BatchTask]]:
+        """What is stored of every run in ``runs`` of every config (keyed by
+        (config index, run)), and the batches that would compute the rest, each
+        with its runs' mean cost of an agent-step, which an executor shares the
+        work by, and the bytes its dearest run holds, which it cuts batches to fit
+        by (:class:`RunWeights`); corrupt runs reported, and the committed store
+        refused to uncommitted code, first."""
+        runs = [check_int("run", r, low=0) for r in runs]
+        found = {(i, r): self.read(experiment, profile, c, numerics, r)
+                 for i, c in enumerate(configs) for r in runs}
+        corrupt = [f for f in found.values() if isinstance(f, Corrupt)]
+        if corrupt:
+            self._report(corrupt)
+        missing = [(i, r) for (i, r), f in found.items() if not isinstance(f, RunResult)]
+        if missing:
+            # the code this process computes with: the tree as it is when its first
+            # computation is planned (a later edit must not pass for it)
+            provenance.code_at_start()
+            self._check_committed_code(profile)
+        for i in sorted({i for i, _ in missing}):
+            sweep_temporary(self.config_dir(experiment, profile, configs[i], numerics))
+        for i, r in missing:  # curves whose record was never written: an interrupted store
+            directory = self.config_dir(experiment, profile, configs[i], numerics)
+            if not (directory / f"run_{r}.json").exists():
+                (directory / f"run_{r}.npz").unlink(missing_ok=True)
+        size = check_int("batch_size", batch_size or max(len(missing), 1), low=1)
+        checkpoint_for = (functools.partial(self.checkpoint_path, experiment, profile,
+                                            numerics=numerics) if checkpoints else None)
+        tasks = []
+        for keys in (missing[s:s + size] for s in range(0, len(missing), size)):
+            pairs = tuple((configs[i], r) for i, r in keys)
+            batch = [config for config, _ in pairs]
+            tasks.append(BatchTask(experiment, profile, numerics, compute, pairs, tuple(keys),
+                                   device, checkpoint_for, weights.cost(batch), weights.memory(batch)))
+        return {k: f for k, f in found.items() if isinstance(f, RunResult)}, tasks
+
+    def store_finished(self, done: Finished) -> dict:
+        """Store a finished batch's runs (then drop its checkpoint): {key: RunResult}."""
+        task = done.task
+        git = {k: v for k, v in provenance.code_at_start().items() if k != "changed"}
+        context = dict(done.context, batch=len(task.pairs), git=git)
+        out = {key: self._save(task.experiment, task.profile, config, task.numerics, run, curves,
+                               context)
+               for key, (config, run), curves in zip(done.task.keys, done.task.pairs,
+                                                      done.curves)}
+        if done.task.checkpoint is not None:
+            from devrl.runs.checkpoint import elapsed_path  # torch: only where checkpoints are kept
+
+            done.task.checkpoint.unlink(missing_ok=True)
+            elapsed_path(done.task.checkpoint).unlink(missing_ok=True)
+        return out
+
+    def checkpoint_path(self, experiment: str, profile: str, pairs, numerics: int) -> Path:
+        """Where the batch of (config, run) ``pairs`` keeps its checkpoint."""
+        key = provenance.stable_hash([[config, run] for config, run in pairs])
+        return (self.profile_dir(experiment, profile) / CHECKPOINTS
+                / f"{key}-{version_suffix(numerics)}.pt")
+
+    def commits_results(self, profile: str) -> bool:
+        """Whether runs stored here at ``profile`` are the book's committed results."""
+        return profile in COMMITTED_PROFILES and self.root.resolve() == DEFAULT_ROOT.resolve()
+
+    def _check_committed_code(self, profile: str) -> None:
+        """Refuse, before any compute, to add results to the committed store from
+        code that differs from its commit (the record could not say what computed it)."""
+        if not self.commits_results(profile) or flag_set(ALLOW_DIRTY_ENV):
+            return
+        changed = provenance.code_at_start()["changed"]
+        if changed:
+            shown = ", ".join(changed[:5]) + (" …" if len(changed) > 5 else "")
+            raise UncommittedCode(
+                f"profile {profile!r} computes into the committed store {self.root}, but the "
+                f"code has uncommitted changes ({shown}): commit them first, or set "
+                f"{ALLOW_DIRTY_ENV}=1 for a local experiment (its records then say dirty)")
+
+    def _report(self, corrupt: list[Corrupt]) -> None:
+        if self.strict:
+            raise CorruptResults("stored runs that cannot be served (strict mode; unset "
+                                 f"{STRICT_ENV} to recompute them):\n"
+                                 + "\n".join(f"  {c}" for c in corrupt))
+        for c in corrupt:
+            print(f"devrl: corrupt result, recomputing it: {c}", file=sys.stderr)
+
+    def _save(self, experiment, profile, config, numerics, run, curves, context) -> RunResult:
+        directory = self.config_dir(experiment, profile, config, numerics)
+        directory.mkdir(parents=True, exist_ok=True)
+        arrays = {name: np.asarray(value) for name, value in curves.items()}
+        buffer = io.BytesIO()
+        np.savez(buffer, **arrays)
+        data = buffer.getvalue()
+        atomic_write(directory / f"run_{run}.npz", lambda f: f.write(data))
+        record = self._record(experiment, profile, config, numerics, run, context)
+        record["curves_sha256"] = sha256(data)
+        text = json.dumps(record, indent=1, sort_keys=True, default=str).encode()
+        atomic_write(directory / f"run_{run}.json", lambda f: f.write(text))
+        return RunResult(arrays, json.loads(text))
+
+    @staticmethod
+    def _record(experiment, profile, config, numerics, run, context) -> dict:
+        return {
+            "experiment": experiment,
+            "profile": profile,
+            "run": run,
+            "seed": {"root_seed": config.get("root_seed"), "spawn_key": [run]},
+            "config": config,
+            "config_hash": provenance.stable_hash(config),
+            "numerics_version": numerics,
+            "git": context["git"],
+            "packages": provenance.package_versions(),
+            "machine": context["machine"],
+            "device": context["device"],
+            "wall_time_s": context["wall"] / context["batch"],
+            "batch_wall_time_s": context["wall"],
+            # resumed from a checkpoint: the wall times count this last process only,
+            # the compute time every process up to the checkpoint it resumed from too
+            "compute_time_s": context.get("compute", context["wall"]) / context["batch"],
+            "resumed": context["resumed"],
+            "runs_in_batch": context["batch"],
+            "finished_at": datetime.now(UTC).isoformat(timespec="seconds"),
+        }
+
+
+def stack(results: Sequence[RunResult], name: str) -> np.ndarray:
+    """The curve ``name`` of every run, stacked along a leading run axis."""
+    return np.stack([r.curves[name] for r in results])
