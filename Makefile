@@ -7,7 +7,7 @@ export TQDM_DISABLE ?= 1
 # checkout names that one's font files, and once they are gone the figures' fonts fall back.
 export MPLCONFIGDIR ?= $(abspath $(VENV))/matplotlib
 
-.PHONY: book pdf archive test browser cluster benchmarks clean
+.PHONY: book pdf archive test unit lint typecheck hooks browser cluster benchmarks clean
 
 $(VENV)/.installed: requirements.txt pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -21,6 +21,13 @@ $(VENV)/.cluster: requirements-cluster.txt $(VENV)/.installed
 	$(PY) -m pip install --quiet -r requirements-cluster.txt
 	touch $@
 cluster: $(VENV)/.cluster
+
+# pre-commit, for `make hooks`: the lint and the type check before every commit.
+$(VENV)/.dev: requirements-dev.txt $(VENV)/.installed
+	$(PY) -m pip install --quiet --no-deps -r requirements-dev.txt
+	touch $@
+hooks: $(VENV)/.dev
+	$(VENV)/bin/pre-commit install
 
 $(VENV)/.benchmarks: benchmarks/requirements.txt $(VENV)/.installed
 	$(PY) -m pip install --quiet -r benchmarks/requirements.txt
@@ -50,10 +57,21 @@ browser:
 	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || \
 	  { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver; }
 
-# pytest on a worker per core, a test file to each: a file's fixtures (a chapter at smoke,
-# the built book, a Ray cluster) are made once, in one worker.
-test: $(VENV)/.installed $(VENV)/.cluster browser
+lint: $(VENV)/.installed
 	$(PY) -m ruff check devrl tests scripts benchmarks
+
+# mypy on devrl/, as configured in pyproject.toml.
+typecheck: $(VENV)/.installed
+	$(PY) -m mypy
+
+# The fast tests: all but those marked slow (the built book and its browser, worker
+# pools and Ray, coverage simulations, fingerprints); under 3 minutes on two cores.
+unit: $(VENV)/.installed
+	$(PY) -m pytest -n auto --dist loadfile -m "not slow"
+
+# Lint, type check, then pytest on a worker per core, a test file to each: a file's
+# fixtures (a chapter at smoke, the built book, a Ray cluster) are made once, in one worker.
+test: $(VENV)/.installed $(VENV)/.cluster browser lint typecheck
 	$(PY) -m pytest -n auto --dist loadfile
 
 clean:

@@ -25,6 +25,9 @@ from devrl.book.pdf import CHROMEDRIVER, CHROMIUM
 from devrl.chapters import CHAPTERS
 from devrl.verdicts.claims import VERDICTS
 
+#: Not in `make unit`: it builds the book at smoke and loads its pages in Chromium.
+pytestmark = pytest.mark.slow
+
 REPO = Path(__file__).resolve().parent.parent
 BIN = Path(sys.executable).parent
 #: Figures each chapter's notebook must save: the thesis' its registry entry names.

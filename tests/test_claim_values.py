@@ -28,9 +28,9 @@ def _values(claim):
 
 def _paired_claim(a, b, figure="4.2A", thesis="Bob helps: all > none"):
     estimate, note = interval("paired_t", a, b)
-    return Claim.from_estimate(estimate, chapter=4, figure=figure, thesis=thesis,
+    return Claim.from_estimate(found=(estimate, note), chapter=4, figure=figure, thesis=thesis,
                                statistic="mean C(k): all − none", direction="greater",
-                               profile="paper", n=len(a), note=note)
+                               profile="paper", n=len(a))
 
 
 def test_a_paired_claim_keeps_exactly_the_two_samples_it_was_computed_from():
@@ -64,7 +64,7 @@ def test_the_event_and_sign_helpers_carry_their_pairs_and_an_untestable_claim_ha
         np.testing.assert_array_equal(estimate.samples[1][1], b)
     from devrl.gaze.claims import _share
     estimate, _ = _share(np.array([True, False, True]))  # a share of trials: its 0/1 hits
-    assert _values(Claim.from_estimate(estimate, chapter=2, figure="2.4", thesis="t",
+    assert _values(Claim.from_estimate(found=(estimate, ""), chapter=2, figure="2.4", thesis="t",
                                        statistic="s", direction="greater", profile="paper",
                                        n=3)) == {"x": [1.0, 0.0, 1.0]}
     untestable = Claim.untestable(chapter=3, figure="3.3", thesis="t", statistic="s",

@@ -148,7 +148,7 @@ def test_a_time_to_event_claim_is_also_read_as_a_restricted_mean_time():
     b = np.array([300.0, 400, 500, 600, 700, 800, 900, 1000, 1100, 1200, 500, 600])
     a = b - np.array([60.0, 70, 80, 90, 100, 110, 120, 130, 140, 150, -10, -20])
     estimate, _ = first_event(a, b, 2000.0)
-    claim = Claim.from_estimate(estimate, **kwargs)
+    claim = Claim.from_estimate(found=(estimate, ""), **kwargs)
     (mean,) = claim.alternatives
     assert mean["analysis"] == "restricted mean time to 2,000 steps, interval: paired t"
     assert mean["value"] == 85 and mean["verdict"] == HOLDS  # judged against 0, not ½
@@ -159,7 +159,7 @@ def test_a_time_to_event_claim_is_also_read_as_a_restricted_mean_time():
     a[:5] = b[:5] = 2000.0
     a[5], b[5] = 1900.0, 2500.0
     estimate, _ = first_event(a, b, 2000.0)
-    assert Claim.from_estimate(estimate, **kwargs).alternatives[0]["value"] == 610 / 12
+    assert Claim.from_estimate(found=(estimate, ""), **kwargs).alternatives[0]["value"] == 610 / 12
 
 
 def test_a_statistic_without_an_interval_has_no_verdict_never_inconclusive():
@@ -253,9 +253,8 @@ def test_a_claim_records_its_verdict_under_the_other_interval_method():
 
     def claim(x):
         estimate, note = interval("t", x)
-        return Claim.from_estimate(estimate, chapter=3, figure="3.3", thesis="x > 0",
-                                   statistic="x", direction="greater", profile="paper", n=10,
-                                   note=note)
+        return Claim.from_estimate(found=(estimate, note), chapter=3, figure="3.3", thesis="x > 0",
+                                   statistic="x", direction="greater", profile="paper", n=10)
     # half the values near 0, half near 1: the mean 0.492 has the t interval
     # [0.11, 0.87]; the median 0.425 has the sign-test interval [x(2), x(9)] = [−0.05, 1.1]
     x = np.array([-0.1, -0.05, 0.0, 0.02, 0.05, 0.8, 0.9, 1.0, 1.1, 1.2])
@@ -433,9 +432,9 @@ def test_single_run_influence_also_finds_the_run_that_keeps_a_verdict_undecided(
 def _reaction_claim(a, b, horizon):
     from devrl.verdicts.claims import first_event
     estimate, note = first_event(np.array(a, float), np.array(b, float), horizon)
-    return Claim.from_estimate(estimate, chapter=2, figure="2.7", thesis="a reacts faster",
+    return Claim.from_estimate(found=(estimate, note), chapter=2, figure="2.7", thesis="a reacts faster",
                                statistic="share a first", direction="greater", threshold=0.5,
-                               profile="paper", n=len(a), note=note)
+                               profile="paper", n=len(a))
 
 
 def test_a_reaction_time_that_most_pairs_never_reach_is_undecided_not_refuted():
@@ -505,7 +504,7 @@ def test_a_verdicts_p_value_is_the_test_its_interval_inverts():
     # a t interval decides "mean > 0" at confidence c until it reaches 0: p is the t test's
     p = decision_p(estimate.at, "greater")
     assert p == pytest.approx(scipy_stats.ttest_1samp(x, 0.0).pvalue, rel=1e-6)
-    claim = Claim.from_estimate(estimate, chapter=3, figure="3.3", thesis="x > 0", statistic="x",
+    claim = Claim.from_estimate(found=(estimate, ""), chapter=3, figure="3.3", thesis="x > 0", statistic="x",
                                 direction="greater", profile="paper", n=6)
     assert claim.p_value == pytest.approx(p) and (claim.verdict == HOLDS) == (p < 0.05)
     # against a threshold above the mean it does not hold, with the same test at that value

@@ -5,6 +5,9 @@ import sys
 import pytest
 from processes import kill, marked, outliving
 
+#: Not in `make unit`: it regenerates chapters at smoke and interrupts them.
+pytestmark = pytest.mark.slow
+
 
 def _regenerate(*args):
     return subprocess.run([sys.executable, "-m", "devrl", "regenerate", *args],
@@ -149,7 +152,8 @@ def test_ctrl_c_during_a_notebook_ends_in_two_lines_and_exit_130(tmp_path):
     root = str(tmp_path)
     cell = f"import time; open({str(tmp_path / 'running')!r}, 'w').close(); time.sleep(120)"
     script = "\n".join([
-        "import nbformat", "from pathlib import Path", "from devrl import cli, pipeline",
+        "import nbformat", "from pathlib import Path", "from devrl.book import build",
+        "from devrl.commands import cli",
         f"root = Path({root!r})", "(root / 'notebooks').mkdir()",
         "notebook = nbformat.v4.new_notebook()",
         "notebook.metadata['kernelspec'] = {'name': 'python3', 'display_name': 'Python 3',"

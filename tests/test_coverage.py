@@ -10,6 +10,9 @@ from scipy import stats as scipy_stats
 
 from devrl.verdicts import stats
 
+#: Not in `make unit`: it simulates the intervals' coverage over thousands of samples.
+pytestmark = pytest.mark.slow
+
 REPS = 2000  # coverage's standard error ≈ 0.005: the ±0.03 band is 6 of them
 BAND = (0.92, 0.98)
 

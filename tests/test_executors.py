@@ -31,6 +31,9 @@ from devrl.runs.executors import (
 from devrl.runs.precompute import compute_missing
 from devrl.runs.store import ResultStore
 
+#: Not in `make unit`: it starts worker pools and a Ray cluster.
+pytestmark = pytest.mark.slow
+
 CONFIGS = [{"name": "a", "root_seed": 1}, {"name": "b", "root_seed": 2}]
 
 

@@ -13,6 +13,9 @@ import pytest
 
 from devrl.runs import fingerprint
 
+#: Not in `make unit`: it recomputes every experiment's fingerprint.
+pytestmark = pytest.mark.slow
+
 
 @functools.cache
 def _check(experiment):

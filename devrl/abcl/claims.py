@@ -19,6 +19,8 @@ the shares eq. 3.6 gives to that noise alone (:func:`noise_share`).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from devrl.abcl.analysis import MEASURES, episode_shares, steps_of, success
@@ -33,10 +35,8 @@ from devrl.verdicts.sensitivity import deviation_label, table_rows
 EARLY_END, THESIS_STEPS, END_START = 150_000, 500_000, 450_000
 
 
-def _claim(figure, thesis, statistic, estimate, direction, profile, n, note, **kwargs) -> Claim:
-    return Claim.from_estimate(estimate, chapter=3, figure=figure, thesis=thesis,
-                               statistic=statistic, direction=direction, profile=profile, n=n,
-                               note=note, **kwargs)
+#: A claim of this chapter, from keywords (:meth:`Claim.from_estimate`).
+_claim = functools.partial(Claim.from_estimate, chapter=3)
 
 
 def _testable(figure, thesis, statistic, steps, needs, profile) -> Claim | None:
@@ -99,11 +99,12 @@ def claims_3_3(results, profile, measure: str = "test", beats: str = "run") -> l
         x, y = window_mean(rate[a], steps, start, end), window_mean(rate[b], steps, start, end)
         if kind == "mean":
             estimate, note = _paired(x, y)
-            claims.append(_claim("3.3", thesis, statistic, estimate, direction, profile, n, note))
+            claims.append(_claim(figure="3.3", thesis=thesis, statistic=statistic, found=(estimate, note),
+                                 direction=direction, profile=profile, n=n))
         else:
             estimate, note = interval("paired_sd_ratio", x, y, unit="paired seeds")
-            claims.append(_claim("3.3", thesis, statistic, estimate, direction, profile, n, note,
-                                 threshold=1.0))
+            claims.append(_claim(figure="3.3", thesis=thesis, statistic=statistic, found=(estimate, note),
+                                 direction=direction, profile=profile, n=n, threshold=1.0))
     return claims
 
 
@@ -134,8 +135,9 @@ def claims_3_4(results, profile, quantity: str = "beyond noise") -> list[Claim]:
             continue
         gap = window_mean(excess[..., high] - excess[..., low], steps, start, end)
         estimate, note = interval("t", gap)
-        claims.append(_claim("3.4", thesis, statistic, estimate, "greater", profile, n,
-                             f"{note} of the per-run gap"))
+        claims.append(_claim(figure="3.4", thesis=thesis, statistic=statistic,
+                             found=(estimate, f"{note} of the per-run gap"), direction="greater",
+                             profile=profile, n=n))
     return claims
 
 
@@ -156,15 +158,16 @@ def claims_3_5(results, profile, early: str = "beyond noise") -> list[Claim]:
         at = np.searchsorted(steps, EARLY_END)
         since = episode_shares(runs, cumulative=True)[:, at, 2:].sum(-1)
         estimate, note = interval("t", since, support=(0.0, 1.0))
-        claims.append(_claim("3.5", thesis, statistic, estimate, "greater", profile, n, note,
-                             threshold=0.5))
+        claims.append(_claim(figure="3.5", thesis=thesis, statistic=statistic, found=(estimate, note),
+                             direction="greater", profile=profile, n=n, threshold=0.5))
     else:
         null = noise_window_shares(runs, verdict_rng())[..., 2:].sum(-1)
         observed = shares[..., 2:].sum(-1)
         estimate, note = interval("t", window_mean(observed - null, steps, 0, EARLY_END),
                                   support=(-1.0, 1.0))
-        claims.append(_claim("3.5", thesis, statistic, estimate, "greater", profile, n,
-                             f"{note}; the null from {NOISE_DRAWS} noise draws per log"))
+        claims.append(_claim(figure="3.5", thesis=thesis, statistic=statistic,
+                             found=(estimate, f"{note}; the null from {NOISE_DRAWS} noise draws per log"),
+                             direction="greater", profile=profile, n=n))
     thesis = "ε = 0.02, sampled in the end, is still making progress"
     statistic = "cp beyond the tests' noise of ε = 0.02 in the end (450K-500K) (> 0)"
     untestable = _testable("3.5", thesis, statistic, steps, THESIS_STEPS, profile)
@@ -173,7 +176,8 @@ def claims_3_5(results, profile, early: str = "beyond noise") -> list[Claim]:
     else:
         estimate, note = interval("t", window_mean(excess_cp(runs)[..., 0], steps, END_START,
                                                    THESIS_STEPS))
-        claims.append(_claim("3.5", thesis, statistic, estimate, "greater", profile, n, note))
+        claims.append(_claim(figure="3.5", thesis=thesis, statistic=statistic, found=(estimate, note),
+                             direction="greater", profile=profile, n=n))
     thesis = "in the end ε = 0.02 is sampled almost exclusively"
     statistic = "share of episodes with ε = 0.02 in the end (450K-500K) (> 0.8)"
     untestable = _testable("3.5", thesis, statistic, steps, THESIS_STEPS, profile)
@@ -181,8 +185,8 @@ def claims_3_5(results, profile, early: str = "beyond noise") -> list[Claim]:
         return claims + [untestable]
     estimate, note = interval("t", window_mean(shares[..., 0], steps, END_START,
                                                        THESIS_STEPS), support=(0.0, 1.0))
-    claims.append(_claim("3.5", thesis, statistic, estimate, "greater", profile, n, note,
-                         threshold=0.8))
+    claims.append(_claim(figure="3.5", thesis=thesis, statistic=statistic, found=(estimate, note),
+                         direction="greater", profile=profile, n=n, threshold=0.8))
     return claims
 
 
@@ -218,7 +222,7 @@ def sensitivity(results, variants, profile) -> list[dict]:
                            claims_3_5(results, profile, "cumulative")[:1]))
     for deviation, runs in variants.items():
         seeds = len(next(iter(runs.values())))
-        default = {s: r[:seeds] for s, r in results.items()}
+        book_runs = {s: r[:seeds] for s, r in results.items()}
         rows += table_rows(deviation_label(SENSITIVITY[deviation][0]),
-                           zip(all_claims(default, profile), all_claims(runs, profile)))
+                           zip(all_claims(book_runs, profile), all_claims(runs, profile)))
     return rows

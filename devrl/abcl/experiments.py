@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from devrl.abcl.curriculum import STRATEGIES
 from devrl.abcl.settings import AbclSettings
 from devrl.abcl.training import SHARED, AbclBatch
@@ -95,7 +97,8 @@ SENSITIVITY_RUNS = 5
 #: (Others are not expected to move a verdict: the weight of the target networks'
 #: initial values fades as (1 − τ)^k, below 1% after 5,000 of the 150,000 steps of
 #: the first window; the replay's two excluded transitions are 2 of 10⁵–10⁶.)
-SENSITIVITY = {"noise": ({"noise": "ou"}, STRATEGIES), "n_cp": ({"n_cp": 10}, ("active",))}
+SENSITIVITY: dict[str, tuple[dict, Sequence[str]]] = {"noise": ({"noise": "ou"}, STRATEGIES),
+                                                     "n_cp": ({"n_cp": 10}, ("active",))}
 #: Deviations run at some profiles only: the window N at the thesis protocol (and at
 #: smoke, which runs every path of the page); `small`'s runs end before the thesis'
 #: time points, where no claim is testable.

@@ -26,7 +26,8 @@ SEEDS, STEPS, LOG_EVERY, WARMUP = 2, 600, 100, 64
 EARLY_STEPS = WARMUP + 8
 SETTINGS = dict(epsilons=[0.05, 0.1, 0.15, 0.2], eval_epsilon=0.15, n_cp=2)
 #: Each strategy with the book's settings, and ACTIVE-ε with the other options.
-CONFIGS = [(strategy, {}) for strategy in STRATEGIES] + [("active", dict(noise="ou", actor_grad="mean"))]
+CONFIGS: list[tuple[str, dict]] = ([(strategy, {}) for strategy in STRATEGIES]
+                                   + [("active", dict(noise="ou", actor_grad="mean"))])
 #: The batch-wide options the book's runs leave at their defaults, in a second batch.
 OTHER_OPTIONS = dict(test_arms="shared", last_step_success=True, fixed_test_targets=True)
 

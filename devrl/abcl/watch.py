@@ -8,6 +8,7 @@ animation is skipped with a message saying why).
 from __future__ import annotations
 
 import os
+from typing import Any
 
 import numpy as np
 import torch
@@ -55,20 +56,20 @@ def episodes(actor: np.ndarray, render: bool = True):
 
     os.environ.setdefault("MUJOCO_GL", "egl")
     act = greedy_actor(actor)
-    kwargs = dict(render_mode="rgb_array", width=SIZE, height=SIZE,
+    kwargs: dict[str, Any] = dict(render_mode="rgb_array", width=SIZE, height=SIZE,
                   default_camera_config=CAMERA) if render else {}
     env = gym.make("devrl/ReacherAccuracy-v0", **kwargs)
     out = []
     try:
         for k, epsilon in enumerate(np.repeat(EPSILONS, TARGETS)):
             obs, _ = env.reset(seed=ENV_SEED + k, options={"epsilon": float(epsilon)})
-            shown, done, steps = [_render(env)] if render else None, False, 0
+            frames, done, steps = [_render(env)] if render else [], False, 0
             while not done and steps < EPISODE_STEPS:
                 obs, _, done, _, _ = env.step(act(obs))
                 steps += 1
                 if render:
-                    shown.append(_render(env))
-            out.append((float(epsilon), shown, bool(done), steps))
+                    frames.append(_render(env))
+            out.append((float(epsilon), frames if render else None, bool(done), steps))
     finally:
         env.close()
     return out

@@ -287,7 +287,7 @@ def write_final_views(notebooks: dict[int, Path], claims_path: Path) -> None:
     from devrl.verdicts.confirmation import stored_checks
 
     everything = read_claims(claims_path) if claims_path.exists() else []
-    claims = {}
+    claims: dict = {}
     for c in everything:
         claims.setdefault(c.chapter, []).append(c)
     for chapter, path in notebooks.items():
@@ -448,9 +448,11 @@ def failure_line(chapter: int, error: BaseException, log: Path) -> str:
     added to ``log`` (which holds the kernel's own messages), whose path the line gives."""
     import traceback
 
+    from papermill.exceptions import PapermillExecutionError
+
     with log.open("a") as handle:
         handle.write("".join(traceback.format_exception(error)))
-    if hasattr(error, "ename"):  # papermill's PapermillExecutionError
+    if isinstance(error, PapermillExecutionError):
         what = f"{error.ename}: {str(error.evalue).splitlines()[0] if error.evalue else ''}"
         where = f" in cell [{error.exec_count}]"
     else:

@@ -39,7 +39,7 @@ def confirmation_sentence(claims: list[Claim]) -> str:
     text += "."
     if summary.not_confirmed:
         text += " Not confirmed: " + "; ".join(
-            f"{quoted(c)} ({c.verdict} → {c.seeds['fresh']} on the fresh runs)"
+            f"{quoted(c)} ({c.verdict} → {c.fresh['fresh']} on the fresh runs)"
             for c in summary.not_confirmed) + "."
     return text
 
@@ -55,7 +55,7 @@ def _verdict_and_value(verdict: str, value: float, low: float, high: float) -> s
 def _outcome(c: Claim) -> str:
     found = confirmation(c)
     if found == NOT_CONFIRMED:
-        return f"not confirmed ({c.verdict} → {c.seeds['fresh']})"
+        return f"not confirmed ({c.verdict} → {c.fresh['fresh']})"
     return found or ("no verdict on the book's runs" if c.verdict == NO_VERDICT else
                      "not testable" if c.verdict == NOT_TESTABLE else "")
 
@@ -72,7 +72,7 @@ def confirmation_section(claims: list[Claim], aa: Share | None,
         return (f"{confirmation_sentence(claims)} Each claim's robustness on the *seeds* axis "
                 "reads *not yet tested* until they are; the analysis that will judge them is "
                 f"frozen at commit `{FROZEN_AT}`.")
-    n, pooled = judged[0].seeds["n_fresh"], judged[0].seeds["n_pooled"]
+    n, pooled = judged[0].fresh["n_fresh"], judged[0].fresh["n_pooled"]
     summary = Confirmation.of(claims)
     lines = [f"Every configuration this page's claims read was run again on {n} new seeds "
              f"(runs {pooled - n}–{pooled - 1}: indices the book never used), and each claim "
@@ -85,7 +85,7 @@ def confirmation_section(claims: list[Claim], aa: Share | None,
     decidable = summary.decidable
     opened = [c for c in judged if c.seeds and c.verdict not in DECIDED
               and c.verdict not in (NO_VERDICT, NOT_TESTABLE)]
-    decided_now = sum(c.seeds["pooled"] in DECIDED for c in opened)
+    decided_now = sum(c.fresh["pooled"] in DECIDED for c in opened)
     if decidable.n:
         lines += [f"Of the open claims whose runs-to-decide was at most the pooled {pooled}, "
                   f"the pooled runs decide {decidable.k} of {decidable.n} (the book promised "
@@ -117,9 +117,9 @@ def confirmation_section(claims: list[Claim], aa: Share | None,
     lines += ["| figure | thesis claim | book | fresh | pooled | outcome |",
               "|---|---|---|---|---|---|"]
     for c in judged:
-        low, high = c.seeds["fresh_ci"]
+        low, high = c.fresh["fresh_ci"]
         lines.append(f"| {c.figure} | {c.thesis} | {c.verdict} | "
-                     f"{_verdict_and_value(c.seeds['fresh'], c.seeds['fresh_value'], low, high)}"
-                     f" | {c.seeds['pooled']} | {_outcome(c)} |")
+                     f"{_verdict_and_value(c.fresh['fresh'], c.fresh['fresh_value'], low, high)}"
+                     f" | {c.fresh['pooled']} | {_outcome(c)} |")
     return "\n".join(lines) + "\n"
 

@@ -55,7 +55,7 @@ def legend_below(fig, ncol: int = 4) -> None:
     """One legend for the whole figure, under its panels, so that it never hides
     data: each label once, in the order the panels first draw it (the panels'
     own legends removed)."""
-    entries = {}
+    entries: dict = {}
     for ax in fig.axes:
         for handle, label in zip(*ax.get_legend_handles_labels()):
             entries.setdefault(label, handle)

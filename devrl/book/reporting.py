@@ -34,7 +34,8 @@ from devrl.verdicts.claims import (
 def _numbers(c: Claim) -> tuple[str, str, str]:
     """A claim's value and interval bounds, formatted together."""
     both = (c.value, c.ci_low, c.ci_high)
-    return tuple(readable(x, *both) for x in both)
+    value, low, high = (readable(x, *both) for x in both)
+    return value, low, high
 
 
 def glossary_anchor(term: str) -> str:
@@ -117,7 +118,7 @@ def ruled_out_text(c: Claim) -> str:
 def tost_text(c: Claim) -> str:
     """The two one-sided tests' verdict against the claim's smallest effect of
     interest, as a sentence ("" without one)."""
-    if not c.tost:
+    if not c.tost or c.delta is None:
         return ""
     delta = readable(c.delta, c.value, c.ci_low, c.ci_high)
     declared = "its own margin" if c.direction == "equivalent" else (

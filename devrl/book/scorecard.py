@@ -52,12 +52,12 @@ def figure_anchors(notebook: Path) -> dict[str, str]:
     return anchors
 
 
-def _counts_row(label: str, claims: list[Claim], verdicts: list[str] | None = None) -> str:
+def _counts_row(label: str, claims: list[Claim], verdicts: list[str | None] | None = None) -> str:
     counts = Counter(verdicts if verdicts is not None else [c.verdict for c in claims])
     return f"| {label} | " + " | ".join(str(counts[v]) for v in VERDICTS) + f" | {len(claims)} |"
 
 
-def _multiplicity(claims: list[Claim], adjusted: dict[str, list[str]]) -> list[str]:
+def _multiplicity(claims: list[Claim], adjusted: dict[str, list[str | None]]) -> list[str]:
     """The paragraph on the book's many tests: which decided verdicts an adjustment
     over all the claims leaves undecided."""
     tested = sum(c.p_value is not None for c in claims)
@@ -140,7 +140,7 @@ def badge(verdict: str) -> str:
 
 
 def _table(claims: list[Claim], page: Path, other: list[Claim],
-           adjusted: dict[str, list[str]], cost_per_run: float | None = None) -> list[str]:
+           adjusted: dict[str, list[str | None]], cost_per_run: float | None = None) -> list[str]:
     """A chapter's table; ``claims``: all the chapter's, in its page's order, so
     that :func:`devrl.book.reporting.claim_anchors` gives each the id of its row there."""
     anchors = figure_anchors(page)

@@ -15,6 +15,7 @@ claims compare whole runs (mean C(k) over the run) or events.
 
 from __future__ import annotations
 
+import functools
 from itertools import combinations
 
 import numpy as np
@@ -68,10 +69,8 @@ BUMP_STEP, BUMP_MARGIN, BUMP_SEARCH = 50_000, 10_000, 100_000
 LATE_STEP, LATE_MARGIN = 400_000, 20_000
 
 
-def _claim(figure, thesis, statistic, estimate, note, direction, profile, n, **kwargs) -> Claim:
-    return Claim.from_estimate(estimate, chapter=4, figure=figure, thesis=thesis,
-                               statistic=statistic, direction=direction, profile=profile, n=n,
-                               note=note, **kwargs)
+#: A claim of this chapter, from keywords (:meth:`Claim.from_estimate`).
+_claim = functools.partial(Claim.from_estimate, chapter=4)
 
 
 def _paired(a, b, unit="seeds"):
@@ -83,7 +82,7 @@ def _mean(x, unit="seeds"):
     return interval("t", x, unit=unit)
 
 
-def _kept_pairs(a, b):
+def _kept_pairs(a, b) -> tuple[np.ndarray, np.ndarray]:
     """The seeds where both per-seed values are defined."""
     keep = ~np.isnan(a) & ~np.isnan(b)
     return a[keep], b[keep]
@@ -104,45 +103,51 @@ def claims_4_2(results, profile) -> list[Claim]:
     kept = int((~np.isnan(shown)).sum())
     auc = "mean C(k) over the run"
     claims = [
-        _claim("4.2A", "CLIC learns faster the more objects Bob acts on: all > O1–O3",
-               f"{auc}: Bob on all − Bob on O1–O3",
-               *_paired(area(results[e6["all"]]), area(results[e6["123"]])), "greater", profile, n),
-        _claim("4.2A", "CLIC learns faster the more objects Bob acts on: O1–O3 > none",
-               f"{auc}: Bob on O1–O3 − no Bob",
-               *_paired(area(results[e6["123"]]), area(results[e6["none"]])), "greater", profile, n),
+        _claim(figure="4.2A", thesis="CLIC learns faster the more objects Bob acts on: all > O1–O3",
+               statistic=f"{auc}: Bob on all − Bob on O1–O3",
+               found=_paired(area(results[e6["all"]]), area(results[e6["123"]])), direction="greater",
+               profile=profile, n=n),
+        _claim(figure="4.2A", thesis="CLIC learns faster the more objects Bob acts on: O1–O3 > none",
+               statistic=f"{auc}: Bob on O1–O3 − no Bob",
+               found=_paired(area(results[e6["123"]]), area(results[e6["none"]])), direction="greater",
+               profile=profile, n=n),
     ]
     estimate, note = _mean(shown[~np.isnan(shown)], "seeds that master O1–O3")
     claims.append(_claim(
-        "4.2A", "with Bob on O1–O3, CLIC first reaches C ≈ 0.5 by mastering the objects Bob "
-        "controls", "Bob on O1–O3: mean C_k of O4–O6 when O1–O3 first reach mean competence 0.9 "
-        "(< 0.1)", estimate, note, "less", profile, kept, threshold=UNLEARNT))
+        figure="4.2A",
+        thesis="with Bob on O1–O3, CLIC first reaches C ≈ 0.5 by mastering the objects Bob controls",
+        statistic="Bob on O1–O3: mean C_k of O4–O6 when O1–O3 first reach mean competence 0.9 "
+                  "(< 0.1)",
+        found=(estimate, note), direction="less", profile=profile, n=kept, threshold=UNLEARNT))
     estimate, note = _mean(later[~np.isnan(later)], "seeds that master O1–O3")
     claims.append(_claim(
-        "4.2A", "then CLIC explores the rest of the objects autonomously",
-        "Bob on O1–O3: final mean C_k of O4–O6 (last 10% of logs) − theirs at that time",
-        estimate, note, "greater", profile, kept))
+        figure="4.2A", thesis="then CLIC explores the rest of the objects autonomously",
+        statistic="Bob on O1–O3: final mean C_k of O4–O6 (last 10% of logs) − theirs at that time",
+        found=(estimate, note), direction="greater", profile=profile, n=kept))
     claims += [
-        _claim("4.2B", "in Eh, Bob on O5, O6 yields control of all objects",
-               "final C(k) (last 10% of logs), Bob on O5, O6 (> 0.9)",
-               *_mean(final(global_competence(results[eh["56"]]))), "greater", profile, n,
-               threshold=MASTERED),
-        _claim("4.2B", "Bob on O4 yields control of O1–O4",
-               "final mean C_k over O1–O4, Bob on O4 (> 0.9)",
-               *_mean(final(competence_4[..., :4].mean(-1))), "greater", profile, n,
-               threshold=MASTERED),
+        _claim(figure="4.2B", thesis="in Eh, Bob on O5, O6 yields control of all objects",
+               statistic="final C(k) (last 10% of logs), Bob on O5, O6 (> 0.9)",
+               found=_mean(final(global_competence(results[eh["56"]]))), direction="greater",
+               profile=profile, n=n, threshold=MASTERED),
+        _claim(figure="4.2B", thesis="Bob on O4 yields control of O1–O4",
+               statistic="final mean C_k over O1–O4, Bob on O4 (> 0.9)",
+               found=_mean(final(competence_4[..., :4].mean(-1))), direction="greater", profile=profile,
+               n=n, threshold=MASTERED),
         # O5, O6 stay at 0 with no Bob too: "not discovered" alone could not fail; what the
         # thesis contrasts is Bob on O4 with the Bob whose demonstrations do discover them.
-        _claim("4.2B", "with Bob on O4, the harder O5, O6 are not discovered (as they are "
-               "with Bob on O5, O6)",
-               "final mean C_k over O5, O6: Bob on O4 − Bob on O5, O6",
-               *_paired(final(competence_4[..., 4:].mean(-1)),
-                        final(stack(results[eh["56"]], "competence")[..., 4:].mean(-1))),
-               "less", profile, n),
-        _claim("4.2B", "no Bob learns least: Bob on O4 > none", f"{auc}: Bob on O4 − no Bob",
-               *_paired(area(results[eh["4"]]), area(results[eh["none"]])), "greater", profile, n),
-        _claim("4.2B", "no Bob learns least: Bob on O5, O6 > none",
-               f"{auc}: Bob on O5, O6 − no Bob",
-               *_paired(area(results[eh["56"]]), area(results[eh["none"]])), "greater", profile, n),
+        _claim(figure="4.2B", thesis="with Bob on O4, the harder O5, O6 are not discovered (as they are "
+               "with Bob on O5, O6)", statistic="final mean C_k over O5, O6: Bob on O4 − Bob on O5, O6",
+               found=_paired(final(competence_4[..., 4:].mean(-1)),
+                        final(stack(results[eh["56"]], "competence")[..., 4:].mean(-1))), direction="less",
+               profile=profile, n=n),
+        _claim(figure="4.2B", thesis="no Bob learns least: Bob on O4 > none",
+               statistic=f"{auc}: Bob on O4 − no Bob",
+               found=_paired(area(results[eh["4"]]), area(results[eh["none"]])), direction="greater",
+               profile=profile, n=n),
+        _claim(figure="4.2B", thesis="no Bob learns least: Bob on O5, O6 > none",
+               statistic=f"{auc}: Bob on O5, O6 − no Bob",
+               found=_paired(area(results[eh["56"]]), area(results[eh["none"]])), direction="greater",
+               profile=profile, n=n),
     ]
     return claims
 
@@ -210,38 +215,43 @@ def claims_4_3(results, profile, band=BAND, margin=MARGIN) -> list[Claim]:
     tau = _order_agreement(clic)
     kept_tau = tau[~np.isnan(tau)]
     estimate, note = _mean(kept_tau, "seeds that master an object before another")
-    claims = [_claim("4.3", "CLIC follows the order of Bob's demonstrations",
-                     "CLIC: Kendall τ(mastery time, object order) (> 0.5)", estimate,
-                     note, "greater", profile,
-                     len(kept_tau), threshold=0.5)]
+    claims = [_claim(figure="4.3", thesis="CLIC follows the order of Bob's demonstrations",
+                     statistic="CLIC: Kendall τ(mastery time, object order) (> 0.5)",
+                     found=(estimate, note), direction="greater", profile=profile, n=len(kept_tau),
+                     threshold=0.5)]
     both = _kept_pairs(tau, _order_agreement(rnd))
     estimate, note = _paired(*both, unit="seeds where both master an object before another")
-    claims.append(_claim("4.3", "by contrast with CLIC-RND, CLIC strictly follows the "
-                         "curriculum taught by Bob", "Kendall τ(mastery time, object order): "
-                         "CLIC − CLIC-RND", estimate, note, "greater", profile, len(both[0])))
+    claims.append(_claim(figure="4.3", thesis="by contrast with CLIC-RND, CLIC strictly follows the "
+                         "curriculum taught by Bob", statistic="Kendall τ(mastery time, object order): "
+                         "CLIC − CLIC-RND", found=(estimate, note), direction="greater", profile=profile,
+                         n=len(both[0])))
     starts = _kept_pairs(_order_agreement(rnd, slice(0, 3)), _order_agreement(rnd, slice(3, 6)))
     estimate, note = _paired(*starts, unit="seeds where both halves have an order")
-    claims.append(_claim("4.3", "CLIC-RND starts to follow Bob's order but does not do so up to "
-                         "the end", "CLIC-RND: Kendall τ(mastery time, object order) over O1–O3 − "
-                         "over O4–O6", estimate, note, "greater", profile, len(starts[0])))
+    claims.append(_claim(figure="4.3",
+                         thesis="CLIC-RND starts to follow Bob's order but does not do so up to "
+                         "the end",
+                         statistic="CLIC-RND: Kendall τ(mastery time, object order) over O1–O3 − "
+                         "over O4–O6", found=(estimate, note), direction="greater", profile=profile,
+                         n=len(starts[0])))
     early = _mastered_before_shown(rnd), _mastered_before_shown(clic)
     estimate, note = sign(*early)
     mean_gap = float(np.mean(early[0] - early[1]))
-    claims.append(_claim("4.3", "CLIC-RND learns O4–O6 before Bob shows them, CLIC does not",
-                         "objects of O4–O6 mastered before Bob first demonstrates them: share of "
-                         "the seeds that differ in which CLIC-RND masters more (> 0.5)", estimate,
-                         f"{note}; mean difference {mean_gap:.2g} objects", "greater", profile, n,
-                         threshold=0.5))
+    claims.append(_claim(figure="4.3", thesis="CLIC-RND learns O4–O6 before Bob shows them, CLIC does not",
+                         statistic="objects of O4–O6 mastered before Bob first demonstrates them: share of "
+                         "the seeds that differ in which CLIC-RND masters more (> 0.5)",
+                         found=(estimate, f"{note}; mean difference {mean_gap:.2g} objects"),
+                         direction="greater", profile=profile, n=n, threshold=0.5))
     share = _one_at_a_time(clic, band)
     kept = share[~np.isnan(share)]
     estimate, note = _mean(kept)
-    claims.append(_claim("4.3", ONE_AT_A_TIME,
-                         f"CLIC: share of the logs with an object in progress ({band[0]:g} < C_k "
-                         f"< {band[1]:g}) at which only one is (> 0.8)", estimate, note,
-                         "greater", profile, len(kept), threshold=0.8))
-    claims.append(_claim("4.3", NO_SPEED_UP,
-                         f"mean C(k) over the run: CLIC − CLIC-RND (≈ 0 ± {margin:g})",
-                         *_paired(area(clic), area(rnd)), "equivalent", profile, n, margin=margin))
+    claims.append(_claim(figure="4.3", thesis=ONE_AT_A_TIME,
+                         statistic=f"CLIC: share of the logs with an object in progress ({band[0]:g} < C_k "
+                         f"< {band[1]:g}) at which only one is (> 0.8)", found=(estimate, note),
+                         direction="greater", profile=profile, n=len(kept), threshold=0.8))
+    claims.append(_claim(figure="4.3", thesis=NO_SPEED_UP,
+                         statistic=f"mean C(k) over the run: CLIC − CLIC-RND (≈ 0 ± {margin:g})",
+                         found=_paired(area(clic), area(rnd)), direction="equivalent", profile=profile, n=n,
+                         margin=margin))
     return claims
 
 
@@ -253,22 +263,24 @@ def claims_4_4(results, profile, margin=MARGIN) -> list[Claim]:
     n = len(auc["E6/CLIC/all"])
     diff = "mean C(k) over the run: CLIC − CLIC-RND"
     return [
-        _claim("4.4", "in E6, CLIC ≈ CLIC-RND", f"{diff}, E6 (≈ 0 ± {margin:g})",
-               *_mean(gain["E6"]), "equivalent", profile, n, margin=margin),
-        _claim("4.4", "in E3, CLIC learns faster than CLIC-RND", f"{diff}, E3", *_mean(gain["E3"]),
-               "greater", profile, n),
-        _claim("4.4", "in E1, CLIC learns faster than CLIC-RND", f"{diff}, E1", *_mean(gain["E1"]),
-               "greater", profile, n),
-        _claim("4.4", "the gap is wider in E1 than in E3", f"({diff}) in E1 − in E3",
-               *_paired(gain["E1"], gain["E3"]), "greater", profile, n),
-        _claim("4.4", "having fewer objects to master boosts CLIC-RND only slightly (less than "
-               "CLIC)", "mean C(k) over the run, E1 − E6: CLIC-RND − CLIC",
-               *_paired(auc["E1/CLIC-RND/all"] - auc["E6/CLIC-RND/all"],
-                        auc["E1/CLIC/all"] - auc["E6/CLIC/all"]), "less", profile, n),
-        _claim("4.4", "CLIC-RND's variance grows with the number of uncontrollable objects",
-               "sd over seeds of CLIC-RND's mean C(k): E1 / E6 (> 1)",
-               *interval("paired_sd_ratio", auc["E1/CLIC-RND/all"],
-                         auc["E6/CLIC-RND/all"]), "greater", profile, n, threshold=1.0),
+        _claim(figure="4.4", thesis="in E6, CLIC ≈ CLIC-RND", statistic=f"{diff}, E6 (≈ 0 ± {margin:g})",
+               found=_mean(gain["E6"]), direction="equivalent", profile=profile, n=n, margin=margin),
+        _claim(figure="4.4", thesis="in E3, CLIC learns faster than CLIC-RND", statistic=f"{diff}, E3",
+               found=_mean(gain["E3"]), direction="greater", profile=profile, n=n),
+        _claim(figure="4.4", thesis="in E1, CLIC learns faster than CLIC-RND", statistic=f"{diff}, E1",
+               found=_mean(gain["E1"]), direction="greater", profile=profile, n=n),
+        _claim(figure="4.4", thesis="the gap is wider in E1 than in E3",
+               statistic=f"({diff}) in E1 − in E3", found=_paired(gain["E1"], gain["E3"]),
+               direction="greater", profile=profile, n=n),
+        _claim(figure="4.4",
+               thesis="having fewer objects to master boosts CLIC-RND only slightly (less than "
+               "CLIC)", statistic="mean C(k) over the run, E1 − E6: CLIC-RND − CLIC",
+               found=_paired(auc["E1/CLIC-RND/all"] - auc["E6/CLIC-RND/all"],
+                        auc["E1/CLIC/all"] - auc["E6/CLIC/all"]), direction="less", profile=profile, n=n),
+        _claim(figure="4.4", thesis="CLIC-RND's variance grows with the number of uncontrollable objects",
+               statistic="sd over seeds of CLIC-RND's mean C(k): E1 / E6 (> 1)",
+               found=interval("paired_sd_ratio", auc["E1/CLIC-RND/all"],
+                         auc["E6/CLIC-RND/all"]), direction="greater", profile=profile, n=n, threshold=1.0),
     ]
 
 
@@ -322,14 +334,14 @@ def _bump(clic, steps, bump: str, profile) -> Claim:
     if bump == "peak":
         early = steps <= BUMP_SEARCH
         peak = steps[early][progress[:, early].argmax(1)]
-        return _claim("4.5", thesis, statistic, *_mean(peak), "equivalent", profile, n,
-                      threshold=BUMP_STEP, margin=BUMP_MARGIN)
+        return _claim(figure="4.5", thesis=thesis, statistic=statistic, found=_mean(peak),
+                      direction="equivalent", profile=profile, n=n, threshold=BUMP_STEP, margin=BUMP_MARGIN)
 
     def mean_over(start, end):
         return progress[:, (steps >= start) & (steps <= end)].mean(1)
     flanks = np.maximum(mean_over(0, BUMP_FLANK), mean_over(BUMP_SEARCH - BUMP_FLANK, BUMP_SEARCH))
-    return _claim("4.5", thesis, statistic, *_mean(mean_over(*BUMP_WINDOW) - flanks), "greater",
-                  profile, n)
+    return _claim(figure="4.5", thesis=thesis, statistic=statistic,
+                  found=_mean(mean_over(*BUMP_WINDOW) - flanks), direction="greater", profile=profile, n=n)
 
 
 def claims_4_5(results, profile, after: str = "mastery", bump: str = "peak") -> list[Claim]:
@@ -347,21 +359,22 @@ def claims_4_5(results, profile, after: str = "mastery", bump: str = "peak") -> 
     kept = shares[~np.isnan(shares)]
     estimate, note = _mean(kept, "seeds that master O1 and imitate after")
     return claims + [
-        _claim("4.5", "CLIC imitates O1 more than CLIC-RND", "Σ_k I_k(O1): CLIC − CLIC-RND",
-               *_paired(imitation["clic"][..., 0].sum(1), imitation["rnd"][..., 0].sum(1)),
-               "greater", profile, n),
-        _claim("4.5", "CLIC imitates the uncontrollable O6 less than CLIC-RND",
-               "Σ_k I_k(O6): CLIC − CLIC-RND",
-               *_paired(imitation["clic"][..., 5].sum(1), imitation["rnd"][..., 5].sum(1)),
-               "less", profile, n),
-        _claim("4.5", "CLIC-RND imitates O1 as often as the uncontrollable O6 (its curves at "
-               "the same level)", "CLIC-RND: Σ_k I_k(O1) / (Σ_k I_k(O1) + Σ_k I_k(O6)) "
-               "(≈ 0.5 ± 0.1)", *_mean(_share_of(imitation["rnd"], 0, 5)), "equivalent",
-               profile, n, threshold=0.5, margin=0.1),
-        _claim("4.5", "once O1 is mastered, CLIC imitates O1 and O6 equally again",
-               f"CLIC, {AFTER_MASTERY[after]}: I(O1) / (I(O1) + I(O6)) (≈ 0.5 ± 0.1)",
-               estimate, note, "equivalent", profile,
-               len(kept), threshold=0.5, margin=0.1),
+        _claim(figure="4.5", thesis="CLIC imitates O1 more than CLIC-RND",
+               statistic="Σ_k I_k(O1): CLIC − CLIC-RND",
+               found=_paired(imitation["clic"][..., 0].sum(1), imitation["rnd"][..., 0].sum(1)),
+               direction="greater", profile=profile, n=n),
+        _claim(figure="4.5", thesis="CLIC imitates the uncontrollable O6 less than CLIC-RND",
+               statistic="Σ_k I_k(O6): CLIC − CLIC-RND",
+               found=_paired(imitation["clic"][..., 5].sum(1), imitation["rnd"][..., 5].sum(1)),
+               direction="less", profile=profile, n=n),
+        _claim(figure="4.5", thesis="CLIC-RND imitates O1 as often as the uncontrollable O6 (its curves at "
+               "the same level)", statistic="CLIC-RND: Σ_k I_k(O1) / (Σ_k I_k(O1) + Σ_k I_k(O6)) "
+               "(≈ 0.5 ± 0.1)", found=_mean(_share_of(imitation["rnd"], 0, 5)), direction="equivalent",
+               profile=profile, n=n, threshold=0.5, margin=0.1),
+        _claim(figure="4.5", thesis="once O1 is mastered, CLIC imitates O1 and O6 equally again",
+               statistic=f"CLIC, {AFTER_MASTERY[after]}: I(O1) / (I(O1) + I(O6)) (≈ 0.5 ± 0.1)",
+               found=(estimate, note), direction="equivalent", profile=profile, n=len(kept), threshold=0.5,
+               margin=0.1),
     ]
 
 
@@ -390,17 +403,20 @@ def claims_4_6(results, profile, early: int = EARLY) -> list[Claim]:
     if steps[-1] < early:
         first = _untestable("4.6", thesis, statistic, profile, early, int(steps[-1]))
     else:
-        first = _claim("4.6", thesis, statistic,
-                       *_paired(early_area(results["Eh/CLIC/all"], early),
-                                early_area(results["Eh/CLIC-RND/all"], early)),
-                       "greater", profile, n)
+        first = _claim(figure="4.6", thesis=thesis, statistic=statistic,
+                       found=_paired(early_area(results["Eh/CLIC/all"], early),
+                                early_area(results["Eh/CLIC-RND/all"], early)), direction="greater",
+                       profile=profile, n=n)
     return [first,
-        _claim("4.6", "in Eh, CLIC beats CLIC-RND when Bob acts on random objects",
-               f"{diff}, Bob random", *_mean(gain["all"]), "greater", profile, n),
-        _claim("4.6", "in Eh, CLIC beats CLIC-RND when Bob teaches", f"{diff}, Bob teaching",
-               *_mean(gain["teaching"]), "greater", profile, n),
-        _claim("4.6", "the benefit is larger when Bob teaches", f"({diff}) teaching − random",
-               *_paired(gain["teaching"], gain["all"]), "greater", profile, n),
+        _claim(figure="4.6", thesis="in Eh, CLIC beats CLIC-RND when Bob acts on random objects",
+               statistic=f"{diff}, Bob random", found=_mean(gain["all"]), direction="greater",
+               profile=profile, n=n),
+        _claim(figure="4.6", thesis="in Eh, CLIC beats CLIC-RND when Bob teaches",
+               statistic=f"{diff}, Bob teaching", found=_mean(gain["teaching"]), direction="greater",
+               profile=profile, n=n),
+        _claim(figure="4.6", thesis="the benefit is larger when Bob teaches",
+               statistic=f"({diff}) teaching − random", found=_paired(gain["teaching"], gain["all"]),
+               direction="greater", profile=profile, n=n),
     ]
 
 
@@ -421,10 +437,9 @@ def claims_4_7(results, profile) -> list[Claim]:
     o1 = _kept_pairs(*(_share_after_mastery(stack(r, "imitation"),
                                             stack(r, "competence"), 0) for r in (clic, rnd)))
     estimate, note = _paired(*o1, unit="seeds where both master O1 and imitate after")
-    claims = [_claim("4.7", "CLIC stops imitating O1 once it masters it (unlike CLIC-RND)",
-                     "share of imitation on O1 after C_k(O1) ≥ 0.9: CLIC − CLIC-RND", estimate,
-                     note, "less", profile,
-                     len(o1[0]))]
+    claims = [_claim(figure="4.7", thesis="CLIC stops imitating O1 once it masters it (unlike CLIC-RND)",
+                     statistic="share of imitation on O1 after C_k(O1) ≥ 0.9: CLIC − CLIC-RND",
+                     found=(estimate, note), direction="less", profile=profile, n=len(o1[0]))]
     thesis = "at step 400K, CLIC-RND keeps imitating mastered easy objects"
     statistic = ("share of imitation on mastered objects, 380K-420K: CLIC-RND − CLIC")
     steps = steps_of(clic)
@@ -435,8 +450,8 @@ def claims_4_7(results, profile) -> list[Claim]:
     spent = _kept_pairs(_imitation_of_mastered(rnd, steps, *window),
                         _imitation_of_mastered(clic, steps, *window))
     estimate, note = _paired(*spent, unit="seeds where both imitate in the window")
-    return claims + [_claim("4.7", thesis, statistic, estimate, note, "greater", profile,
-                            len(spent[0]))]
+    return claims + [_claim(figure="4.7", thesis=thesis, statistic=statistic, found=(estimate, note),
+                            direction="greater", profile=profile, n=len(spent[0]))]
 
 
 #: The figures whose claims each deviation of the sensitivity table could move

@@ -8,6 +8,8 @@ trains in one batched program.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from devrl.book.animation import watched
 from devrl.chapters import ClaimRuns
 from devrl.clic.agent import HIDDEN
@@ -143,7 +145,7 @@ _CLIC_OF = lambda *figures: [n for f in figures for n in FIGURES[f] if "/CLIC/" 
 #: configurations behind the claims it could move. CLIC-RND draws objects
 #: uniformly (ε' = 1), so the LP variants leave its runs unchanged and only
 #: CLIC's are recomputed.
-SENSITIVITY = {
+SENSITIVITY: dict[str, tuple[dict, Sequence[str]]] = {
     "reward": ({"reward": "code"}, list(dict.fromkeys(FIGURES["4.2A"] + FIGURES["4.4"]))),
     "empty_demos": ({"empty_demos": True}, FIGURES["4.3"] + FIGURES["4.5"]),
     "target_after_imitation": ({"target_after_imitation": False},
@@ -175,7 +177,8 @@ def sensitivity_configs(profile: Profile) -> list[tuple[str, dict]]:
 
 def sensitivity_runs(profile: Profile, deviation: str | None = None) -> int:
     """Seeds per configuration behind ``deviation``'s rows (any deviation's by default)."""
-    return min(DEVIATION_RUNS.get(deviation, SENSITIVITY_RUNS), profile.clic.runs)
+    runs = SENSITIVITY_RUNS if deviation is None else DEVIATION_RUNS.get(deviation, SENSITIVITY_RUNS)
+    return min(runs, profile.clic.runs)
 
 
 def sensitivity_results(profile: Profile, store: ResultStore | None = None,

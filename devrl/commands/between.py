@@ -47,7 +47,7 @@ def commit(root: Path, rev: str) -> str:
 
 def claims_at(root: Path, rev: str) -> dict[str, dict]:
     """Every claim committed at ``rev``, by id."""
-    claims = {}
+    claims: dict = {}
     for chapter in CHAPTERS:
         path = f"claims/ch{chapter}.json"
         if path in _git(root, "ls-tree", "--name-only", rev, "claims/").split():

@@ -64,4 +64,4 @@ def mean_over_trials_with_placements(share: np.ndarray) -> np.ndarray:
 
 def discovered(runs) -> np.ndarray:
     """Per trial, whether it was ever rewarded (it found the task)."""
-    return (stack(runs, "reward") > 0).any(1)
+    return np.asarray((stack(runs, "reward") > 0).any(1))

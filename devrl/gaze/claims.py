@@ -26,6 +26,8 @@ proportion" tested here), or since the switch (``measure="cumulative"``).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from devrl.gaze.analysis import (
@@ -54,10 +56,8 @@ LOW, HIGH = BIN_WIDTH, 4 * BIN_WIDTH
 CROSSING_MEASURES = {"window": f"last {SHARE_WINDOW} steps", "cumulative": "since the switch"}
 
 
-def _claim(figure, thesis, statistic, estimate, note, direction, profile, n, **kwargs) -> Claim:
-    return Claim.from_estimate(estimate, chapter=2, figure=figure, thesis=thesis,
-                               statistic=statistic, direction=direction, profile=profile, n=n,
-                               note=note, **kwargs)
+#: A claim of this chapter, from keywords (:meth:`Claim.from_estimate`).
+_claim = functools.partial(Claim.from_estimate, chapter=2)
 
 
 def _paired(a, b, method="paired_t"):
@@ -72,7 +72,7 @@ def _share(hits: np.ndarray):
     if not len(hits):
         return (float("nan"),) * 3, "no trial to count"
     k, n = int(hits.sum()), len(hits)
-    return (Estimate(binomial_interval(k, n), lambda c: binomial_interval(k, n, c), "binary",
+    return (Estimate.of(binomial_interval(k, n), lambda c: binomial_interval(k, n, c), "binary",
                      "Clopper–Pearson", samples=named_samples(hits)),
             f"Clopper–Pearson over {n} trials")
 
@@ -145,12 +145,13 @@ def claims_2_3(results, profile) -> list[Claim]:
             a, b = measure(results[tutor]), measure(results[alone])
             if direction == "first":
                 estimate, note = first_event(a, b, np.inf, "pairs of trials")
-                claims.append(_claim("2.3", thesis, statistic, estimate, note, "greater", profile,
-                                     len(a), threshold=0.5))
+                claims.append(_claim(figure="2.3", thesis=thesis, statistic=statistic,
+                                     found=(estimate, note), direction="greater", profile=profile, n=len(a),
+                                     threshold=0.5))
                 continue
             estimate, note = _paired(a, b)
-            claims.append(_claim("2.3", thesis, statistic, estimate, note, direction, profile,
-                                 len(a)))
+            claims.append(_claim(figure="2.3", thesis=thesis, statistic=statistic, found=(estimate, note),
+                                 direction=direction, profile=profile, n=len(a)))
     best = "ANY/R100/mu1/nu10"
     thesis = "performances are best for μ = 1, ν = 10"
     if steps < THESIS_STEPS:
@@ -158,9 +159,10 @@ def claims_2_3(results, profile) -> list[Claim]:
                                      THESIS_STEPS, steps)]
     runner_up = max((n for n in names if n != best), key=lambda n: final[n].mean())
     estimate, note = _paired(final[best], final[runner_up])
-    claims.append(_claim("2.3", thesis, "accumulated reward at step 800: [μ = 1, ν = 10] − the "
-                         f"best other ({runner_up})", estimate, note, "greater", profile,
-                         len(final[best])))
+    claims.append(_claim(figure="2.3", thesis=thesis,
+                         statistic="accumulated reward at step 800: [μ = 1, ν = 10] − the "
+                         f"best other ({runner_up})", found=(estimate, note), direction="greater",
+                         profile=profile, n=len(final[best])))
     return claims
 
 
@@ -194,16 +196,18 @@ def claims_2_4(results, profile) -> list[Claim]:
         (thesis_best, stat_best), (thesis_drop, stat_drop) = specs
     n = len(final[best])
     return [
-        _claim("2.4", thesis_low, stat_low, *_share(up_to_10 < LOW), "greater", profile,
-               len(up_to_10), threshold=0.1),
-        _claim("2.4", thesis_high, stat_high, *_share(rewarded >= HIGH), "greater", profile,
-               len(rewarded), threshold=0.5),
-        _claim("2.4", thesis_mid, stat_mid, *_share((middle_nus >= LOW) & (middle_nus < HIGH)),
-               "less", profile, len(middle_nus), threshold=0.2),
-        _claim("2.4", thesis_best, f"{stat_best} ({_nu(runner_up)})",
-               *_paired(high[best], high[runner_up]), "greater", profile, n),
-        _claim("2.4", thesis_drop, stat_drop,
-               *_paired(final["ANY/R100/mu1/nu20"], final[best]), "less", profile, n),
+        _claim(figure="2.4", thesis=thesis_low, statistic=stat_low, found=_share(up_to_10 < LOW),
+               direction="greater", profile=profile, n=len(up_to_10), threshold=0.1),
+        _claim(figure="2.4", thesis=thesis_high, statistic=stat_high, found=_share(rewarded >= HIGH),
+               direction="greater", profile=profile, n=len(rewarded), threshold=0.5),
+        _claim(figure="2.4", thesis=thesis_mid, statistic=stat_mid,
+               found=_share((middle_nus >= LOW) & (middle_nus < HIGH)), direction="less", profile=profile,
+               n=len(middle_nus), threshold=0.2),
+        _claim(figure="2.4", thesis=thesis_best, statistic=f"{stat_best} ({_nu(runner_up)})",
+               found=_paired(high[best], high[runner_up]), direction="greater", profile=profile, n=n),
+        _claim(figure="2.4", thesis=thesis_drop, statistic=stat_drop,
+               found=_paired(final["ANY/R100/mu1/nu20"], final[best]), direction="less", profile=profile,
+               n=n),
     ]
 
 
@@ -267,14 +271,14 @@ def claims_2_5(results, profile, continuous: float = CONTINUOUS) -> list[Claim]:
     claims = []
     for (thesis, statistic), (x, direction, bounds) in zip(specs, values):
         if isinstance(x, tuple):  # paired values mostly equal: the sign test
-            estimate, note = sign(*x, "trials")
+            estimate, note = sign(x[0], x[1], "trials")
             x = x[0]
         else:
             estimate, note = interval("t", x, unit="trials")
         if x is late:
             note += f" (the {found.sum()} of {len(found)} that found the task by step 600)"
-        claims.append(_claim("2.5", thesis, statistic, estimate, note, direction, profile, len(x),
-                             **bounds))
+        claims.append(_claim(figure="2.5", thesis=thesis, statistic=statistic, found=(estimate, note),
+                             direction=direction, profile=profile, n=len(x), **bounds))
     return claims
 
 
@@ -319,19 +323,19 @@ def claims_2_6(results, profile, nu_reward: float = 5) -> list[Claim]:
         estimate, note = _paired(final[a], final[b], method)
         if method == "paired_median":
             note += f"; IQRs {_iqr(final[a])} and {_iqr(final[b])}"
-        claims.append(_claim("2.6", thesis, statistic, estimate, note, direction, profile,
-                             len(final[a])))
+        claims.append(_claim(figure="2.6", thesis=thesis, statistic=statistic, found=(estimate, note),
+                             direction=direction, profile=profile, n=len(final[a])))
     for (thesis, statistic), tutor in zip(earlier, _pick(names, mu=1.0)):
         first = [first_placement(results[n]) for n in (tutor, tutor.replace("mu1", "mu0"))]
-        estimate, note = first_event(*first, np.inf, "pairs of trials")
-        claims.append(_claim("2.6", thesis, statistic, estimate, note, "greater", profile,
-                             len(first[0]), threshold=0.5))
+        estimate, note = first_event(first[0], first[1], np.inf, "pairs of trials")
+        claims.append(_claim(figure="2.6", thesis=thesis, statistic=statistic, found=(estimate, note),
+                             direction="greater", profile=profile, n=len(first[0]), threshold=0.5))
     for (thesis, statistic), (calm, rewarded_twin) in zip(spread, twins):
         estimate, note = sign(_deviation(final[rewarded_twin]), _deviation(final[calm]),
                               "trials paired by generator")
         note += f"; IQRs {_iqr(final[calm])} (R = 0) and {_iqr(final[rewarded_twin])} (R = 100)"
-        claims.append(_claim("2.6", thesis, statistic, estimate, note, "greater", profile,
-                             len(final[calm]), threshold=0.5))
+        claims.append(_claim(figure="2.6", thesis=thesis, statistic=statistic, found=(estimate, note),
+                             direction="greater", profile=profile, n=len(final[calm]), threshold=0.5))
     return claims
 
 
@@ -387,19 +391,20 @@ def claims_2_7(results, profile, measure: str = "window") -> list[Claim]:
     for thesis, statistic, a, b in specs:
         estimate, note = first_event(crossing[a], crossing[b], after, "pairs of trials")
         median = np.median(crossing[a] - crossing[b])
-        claims.append(_claim("2.7", thesis, statistic, estimate,
-                             f"{note}; median paired difference {median:,g} steps", "greater",
-                             profile, len(crossing[a]), threshold=0.5))
+        claims.append(_claim(figure="2.7", thesis=thesis, statistic=statistic,
+                             found=(estimate, f"{note}; median paired difference {median:,g} steps"),
+                             direction="greater", profile=profile, n=len(crossing[a]), threshold=0.5))
     best = crossing["SWITCH/R100/mu1/nu10"]
-    estimate = Estimate(median_interval_censored(best, after),
+    estimate = Estimate.of(median_interval_censored(best, after),
                         lambda c: median_interval_censored(best, after, c), "censored",
                         "sign-test interval of the median, censored",
                         samples=named_samples(best))
     never = int((best >= after).sum())
-    claims.append(_claim("2.7", about, about_statistic, estimate,
-                         f"sign-test interval of the median over {len(best)} trials; {never} "
-                         f"never cross (censored at {after:,}: an upper end on one is unbounded)",
-                         "equivalent", profile, len(best), threshold=1000, margin=500))
+    claims.append(_claim(figure="2.7", thesis=about, statistic=about_statistic,
+                         found=(estimate, f"sign-test interval of the median over {len(best)} "
+                                f"trials; {never} never cross (censored at {after:,}: an upper end "
+                                "on one is unbounded)"),
+                         direction="equivalent", profile=profile, n=len(best), threshold=1000, margin=500))
     switch = config["switch_step"]
     for thesis, statistic, r in training:
         with np.errstate(invalid="ignore"):  # a trial without a placement in any window
@@ -407,8 +412,8 @@ def claims_2_7(results, profile, measure: str = "window") -> list[Claim]:
                                 for nu in nus], axis=0)
         kept = share[~np.isnan(share)]
         estimate, note = interval("t", kept, unit="trials with a placement in the window")
-        claims.append(_claim("2.7", thesis, statistic, estimate, note, "greater", profile,
-                             len(kept), threshold=0.5))
+        claims.append(_claim(figure="2.7", thesis=thesis, statistic=statistic, found=(estimate, note),
+                             direction="greater", profile=profile, n=len(kept), threshold=0.5))
     return claims
 
 

@@ -96,7 +96,9 @@ class Tutor:
 
     def __init__(self, rng: np.random.Generator, retarget: bool = True):
         self.rng, self.retarget = rng, retarget
-        self.gaze = self.holding = self.task = None
+        self.gaze: tuple[int, int] | None = None
+        self.holding: str | None = None
+        self.task: str | None = None
 
     def look(self, state, task: str) -> tuple[int, int]:
         """The tutor's gaze for the agent's current state."""
@@ -106,6 +108,7 @@ class Tutor:
         if holding != self.holding or self.gaze is None or new_task:
             self.holding, self.task = holding, task
             self.gaze = self._choose(holding, task)
+        assert self.gaze is not None, "chosen above when None"
         return self.gaze
 
     def _choose(self, holding, task):

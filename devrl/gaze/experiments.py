@@ -149,9 +149,9 @@ def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAM
     device = default_device("cpu")
     loaded = {}
     for group in by_schedule(list(configs.values())):
-        runs = store.get_or_compute_many(EXPERIMENT, profile.name, group, range(trials), train,
+        found = store.get_or_compute_many(EXPERIMENT, profile.name, group, range(trials), train,
                                          NUMERICS, device, batch_size, weights=WEIGHTS)
-        loaded.update({config["name"]: r for config, r in zip(group, runs)})
+        loaded.update({config["name"]: r for config, r in zip(group, found)})
     return {name: loaded[name] for name in names}
 
 

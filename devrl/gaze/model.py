@@ -93,6 +93,7 @@ class Forest:
             result = tree.add_at(x, label, leaf, rebuild)
             if result == "rebuilt":
                 self.leaves[k] = tree.leaves_of(self.table_inputs)
+                assert old is not None, "a rebuild keeps the leaves it moves from"
                 rows, delta = _moved(*old, self.leaves[k], tree.distributions())
                 self.table[rows] += delta / len(self.trees)
                 changed.append(rows)

@@ -15,7 +15,7 @@ def tutor_rows(results) -> list[dict]:
     and over all trials: whether the tutor changes how often the task is found,
     or what is collected once it is (eq. 2.8's gaze term competes with novelty
     for the agent's attention, §2.4)."""
-    rows = {}
+    rows: dict = {}
     for name in FIGURES["2.3"]:
         parsed, runs = parse_name(name), results[name]
         found, final = discovered(runs), accumulated_reward(runs)[:, -1]

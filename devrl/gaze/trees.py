@@ -88,7 +88,12 @@ class Tree:
         self._build()
 
     def _build(self) -> None:
-        self.feature, self.value, self.kind, self.left, self.right, self.leaf = ([] for _ in range(6))
+        self.feature: list[int] = []
+        self.value: list[float] = []
+        self.kind: list[int] = []
+        self.left: list[int] = []
+        self.right: list[int] = []
+        self.leaf: list[int] = []
         self.counts: list[np.ndarray] = []
         if self.labels:
             self._grow(np.array(self.inputs), np.array(self.labels))

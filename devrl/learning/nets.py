@@ -104,6 +104,12 @@ class BatchedMLP(nn.Module):
         return rows if exact else total
 
 
+def _grad(p: torch.Tensor) -> torch.Tensor:
+    """``p``'s gradient, which a backward pass has written."""
+    assert p.grad is not None, "no backward pass wrote this gradient"
+    return p.grad
+
+
 @functools.cache
 @torch.no_grad()
 def zero_rows_drop_exactly(runs: int, sizes: tuple[int, ...], total: int, rows: int,
@@ -126,9 +132,9 @@ def zero_rows_drop_exactly(runs: int, sizes: tuple[int, ...], total: int, rows: 
     grad[:, rows:] = 0
     layers = net.activations(x)
     net.backward(layers, grad)
-    over_all = [p.grad.clone() for p in net.parameters()]
+    over_all = [_grad(p).clone() for p in net.parameters()]
     net.backward(layers, grad[:, :rows])
-    return all(torch.equal(p.grad, q) for p, q in zip(net.parameters(), over_all))
+    return all(torch.equal(_grad(p), q) for p, q in zip(net.parameters(), over_all))
 
 
 class FlatParameters:
@@ -198,7 +204,8 @@ class BatchedAdam:
         self.rows, self.grads = list(flat.data.detach()), list(flat.grad)
         self.fused = flat.data.device.type in ("cpu", "cuda")
         self.adam = torch.optim.Adam(self.rows, lr=lr, betas=betas, eps=eps, fused=self.fused)
-        self._lists, self.counts = {}, None
+        self._lists: dict[tuple, tuple] = {}
+        self.counts: torch.Tensor | None = None  # every row's step count, once linked
 
     @torch.no_grad()
     def step(self, active: torch.Tensor) -> None:
@@ -217,31 +224,36 @@ class BatchedAdam:
         counts as views of one tensor, incremented at once (a few hundred rows
         made those most of Adam's time): the same kernel, the same numbers."""
         if on not in self._lists:
-            self._link_step_counts()
+            linked = self._link_step_counts()
             states = [self.adam.state[row] for row, o in zip(self.rows, on) if o]
             self._lists[on] = ([row for row, o in zip(self.rows, on) if o],
                                [grad for grad, o in zip(self.grads, on) if o],
                                [s["exp_avg"] for s in states], [s["exp_avg_sq"] for s in states],
                                [s["step"] for s in states],
-                               torch.tensor(on, dtype=self.counts.dtype, device=self.counts.device))
+                               torch.tensor(on, dtype=linked.dtype, device=linked.device))
         rows, grads, exp_avgs, exp_avg_sqs, steps, increment = self._lists[on]
-        self.counts += increment
+        counts = self.counts
+        assert counts is not None, "linked when the first lists were built"
+        counts += increment
         group = self.adam.param_groups[0]
         torch._fused_adam_(rows, grads, exp_avgs, exp_avg_sqs, [], steps, amsgrad=False,
                            lr=group["lr"], beta1=group["betas"][0], beta2=group["betas"][1],
                            weight_decay=0.0, eps=group["eps"], maximize=False,
                            grad_scale=None, found_inf=None)
 
-    def _link_step_counts(self) -> None:
-        """Make every started row's step count a view of :attr:`counts` (R,)."""
+    def _link_step_counts(self) -> torch.Tensor:
+        """Make every started row's step count a view of :attr:`counts` (R,), and
+        return it."""
         like = next(s["step"] for s in self.adam.state.values() if s)
         if self.counts is None:
             self.counts = torch.zeros(len(self.rows), dtype=like.dtype, device=like.device)
+        counts = self.counts
         for r, row in enumerate(self.rows):
             state = self.adam.state.get(row)
-            if state and state["step"].data_ptr() != self.counts[r].data_ptr():
-                self.counts[r] = state["step"]
-                state["step"] = self.counts[r]
+            if state and state["step"].data_ptr() != counts[r].data_ptr():
+                counts[r] = state["step"]
+                state["step"] = counts[r]
+        return counts
 
     def state_dict(self) -> dict:
         return self.adam.state_dict()

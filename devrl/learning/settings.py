@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import typing
+from collections.abc import Mapping
 from numbers import Real
 
 from devrl.runs.validation import ParameterError, check_choice, check_float, check_int
@@ -43,7 +44,7 @@ def choices(cls, name: str) -> tuple:
     return typing.get_args(typing.get_type_hints(cls)[name])
 
 
-def _check(name: str, value, kind, metadata: dict):
+def _check(name: str, value, kind, metadata: Mapping):
     """``value`` if it is of ``kind`` (a field's type), else a :class:`ParameterError`."""
     low, high = metadata.get("low"), metadata.get("high")
     if typing.get_origin(kind) is typing.Literal:
@@ -62,7 +63,7 @@ def _check(name: str, value, kind, metadata: dict):
         item = typing.get_args(kind)[0]
         values = list(value) if isinstance(value, (list, tuple)) else value
         good = (isinstance(values, list) and values and all(
-            isinstance(v, Real) and not isinstance(v, bool) and v > 0
+            isinstance(v, Real) and not isinstance(v, bool) and float(v) > 0
             and (item is not int or float(v).is_integer()) for v in values))
         if not good:
             what = "positive layer widths" if item is int else "positive numbers"

@@ -189,7 +189,7 @@ def _say_memory(workers: int, jobs: int, memory: float | None, tasks, handed) ->
     """One line on stderr where memory changed the computation: fewer workers
     than asked, or batches cut to fit (the reader sees why it is slower)."""
     cut = len(handed) > len(split_for(tasks, workers))
-    if workers < jobs or cut:
+    if (workers < jobs or cut) and memory is not None:
         fewer = f"{workers} of {jobs} workers (the memory holds no more), " if workers < jobs else ""
         tqdm.write(f"memory: {fewer}a batch's runs held to ≈ {memory / workers / 1e9:.1f} GB "
                    f"({MEMORY_SHARE:.0%} of the machine's memory, less {WORKER_MEMORY / 1e9:.1f} "

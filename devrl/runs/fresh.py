@@ -65,7 +65,7 @@ class FreshRuns:
                 f"{len(self.claim.names)} configurations{extra}: {len(stored) - missing} stored, "
                 f"{missing} to compute{cost}")
 
-    def _key(self, profile: Profile, config: dict) -> tuple:
+    def _key(self, profile: Profile, config: dict) -> tuple[str, str, dict, int]:
         module = chapters.chapter(self.chapter).experiment
         return module.EXPERIMENT, profile.name, config, module.NUMERICS
 

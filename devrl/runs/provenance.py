@@ -63,9 +63,9 @@ def commit_exists(commit: str) -> bool:
         return False
 
 
-def package_versions() -> dict:
+def package_versions() -> dict[str, str | None]:
     """Versions of Python and of the numerical packages results depend on."""
-    versions = {"python": platform.python_version()}
+    versions: dict[str, str | None] = {"python": platform.python_version()}
     for name in PACKAGES:
         try:
             versions[name] = importlib.metadata.version(name)

@@ -21,6 +21,12 @@ class Batch:
     name in ``SAVED`` every attribute a resumed batch needs besides what its
     constructor rebuilds from the same specs and its :meth:`parts`."""
 
+    #: The shared settings (``steps``, ``log_every`` among them).
+    s: dict
+    #: Runs in the batch.
+    R: int
+    #: Training steps done so far.
+    done_steps: int
     #: Attributes saved as they are (pickled) in a checkpoint.
     SAVED: tuple[str, ...] = ()
     #: What the progress bar calls the batch.

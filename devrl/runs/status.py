@@ -96,8 +96,8 @@ def survey(chapter: int, profile: Profile, store: ResultStore) -> ChapterStatus:
     fresh = [found for f in fresh_runs(chapter, profile) for found in f.stored(profile, store)]
     status.fresh = (sum(f is not None for f in fresh), len(fresh))
     if to_compute:
-        found = estimate(store, module.EXPERIMENT, profile.name, to_compute, module.step_cost)
-        status.estimate, status.basis = found.seconds, found.basis
+        cost = estimate(store, module.EXPERIMENT, profile.name, to_compute, module.step_cost)
+        status.estimate, status.basis = cost.seconds, cost.basis
     return status
 
 
@@ -164,7 +164,10 @@ def estimate(store: ResultStore, experiment: str, profile: str, configs: list[di
     committed = DEFAULT_ROOT / experiment
     theirs = ({} if committed.resolve() == (store.root / experiment).resolve()
               else _records(committed, step_cost))
-    size, totals, used, read = len(configs), {}, set(), set()
+    size = len(configs)
+    totals: dict[str, float] = {}
+    used: set = set()
+    read: set = set()
     for device in sorted(set(own) | set(theirs)):
         sources = (("stored", own.get(device, [])), ("committed", theirs.get(device, [])))
         total = 0.0

@@ -288,7 +288,7 @@ class ResultStore:
         directory.mkdir(parents=True, exist_ok=True)
         arrays = {name: np.asarray(value) for name, value in curves.items()}
         buffer = io.BytesIO()
-        np.savez(buffer, **arrays)
+        np.savez(buffer, **arrays)  # type: ignore[arg-type]  # numpy's stub takes the names for flags
         data = buffer.getvalue()
         atomic_write(directory / f"run_{run}.npz", lambda f: f.write(data))
         record = self._record(experiment, profile, config, numerics, run, context)

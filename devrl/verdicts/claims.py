@@ -17,10 +17,11 @@ from __future__ import annotations
 import json
 import os
 import re
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import asdict, dataclass, field, replace
 from dataclasses import fields as dataclass_fields
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from scipy.stats import norm
@@ -47,27 +48,56 @@ def verdict_rng() -> np.random.Generator:
     return np.random.default_rng(VERDICT_SEED)
 
 
-class Estimate(tuple):
-    """An ``(estimate, low, high)`` triple that can also give its interval at
-    another confidence level (``at(confidence)``): what a claim's p-value and
-    the book's multiplicity adjustment are computed from. ``kind`` and
-    ``method``: the measured kind of the values and the interval's name;
-    ``alternatives``: ``{analysis: Estimate}``, the same claim under the other
-    calibrated interval method, whose verdict the claim records beside its own.
-    ``threshold``: the boundary of the claim on this estimate's scale where it
-    is not the claim's own (an alternative that measures the claim another way,
-    e.g. a difference of times where the claim is a share of pairs); None: the
-    claim's. ``samples``: the per-run values it was computed from
-    (:func:`named_samples`), which a claim built from it keeps for the page's
-    download; () where none are at hand."""
+#: A statistic's interval at a given confidence: ``(estimate, low, high)``.
+IntervalAt = Callable[[float], tuple[float, float, float]]
+#: Per-run values, each sample named as the interval functions call it (:func:`named_samples`).
+Samples = tuple[tuple[str, np.ndarray], ...]
 
-    def __new__(cls, triple, at=None, kind="", method="", alternatives=None, threshold=None,
-                samples=()):
-        estimate = super().__new__(cls, tuple(float(x) for x in triple))
-        estimate.at, estimate.kind, estimate.method = at, kind, method
-        estimate.alternatives, estimate.threshold = alternatives or {}, threshold
-        estimate.samples = samples
-        return estimate
+
+@dataclass(frozen=True, eq=False)
+class Estimate:
+    """A statistic with its 95% interval, read as the triple ``(value, low, high)``
+    (it unpacks and indexes as one), and what a claim built from it keeps."""
+
+    value: float
+    low: float
+    high: float
+    #: The interval at another confidence: what a claim's p-value and the book's
+    #: multiplicity adjustment are computed from (None: not available).
+    at: IntervalAt | None = None
+    #: The measured kind of the values (:func:`devrl.verdicts.stats.measured_kind`).
+    kind: str = ""
+    #: The interval's name on the page.
+    method: str = ""
+    #: ``{analysis: Estimate}``: the same claim under another calibrated interval
+    #: method or reading, whose verdict the claim records beside its own.
+    alternatives: Mapping[str, Estimate] = field(default_factory=dict)
+    #: The claim's boundary on this estimate's scale where it is not the claim's own
+    #: (an alternative measuring the claim another way); None: the claim's.
+    threshold: float | None = None
+    #: The per-run values it was computed from, kept for the page's download.
+    samples: Samples = ()
+
+    @classmethod
+    def of(cls, triple, at: IntervalAt | None = None, kind: str = "", method: str = "",
+           **fields) -> Estimate:
+        """The estimate of an ``(estimate, low, high)`` triple."""
+        value, low, high = (float(x) for x in triple)
+        return cls(value, low, high, at, kind, method, **fields)
+
+    def __iter__(self) -> Iterator[float]:
+        return iter((self.value, self.low, self.high))
+
+    def __getitem__(self, index: int) -> float:
+        return (self.value, self.low, self.high)[index]
+
+    def __len__(self) -> int:
+        return 3
+
+
+#: What every interval function returns: an estimate and the note saying how it was
+#: computed.
+Found = tuple[Estimate, str]
 
 
 #: The names of a claim's samples, as the interval functions of :mod:`devrl.verdicts.stats`
@@ -115,7 +145,8 @@ def decision_p(at, direction: str, threshold: float = 0.0, margin: float = 0.0) 
 
 #: The intervals a claim may use: function, name on the page, and the key its
 #: coverage is verified under in :data:`devrl.verdicts.stats.CALIBRATED`.
-INTERVALS = {"t": (stats.t_interval, "t", "t"),
+INTERVALS: dict[str, tuple[Callable[..., tuple[float, float, float]], str, str]] = {
+             "t": (stats.t_interval, "t", "t"),
              "paired_t": (stats.paired_t_interval, "paired t", "paired_t"),
              "paired_sd_ratio": (stats.paired_sd_ratio_interval, "Pitman–Morgan interval",
                                  "paired_sd_ratio"),
@@ -145,7 +176,7 @@ def _estimate(method: str, kind: str, samples, support) -> Estimate | None:
         found = function(*samples, confidence=confidence)
         return found if support is None else stats.clipped(found, *support)
     triple = at(0.95)
-    return None if np.isnan(triple[1]) else Estimate(triple, at, kind, name)
+    return None if np.isnan(triple[1]) else Estimate.of(triple, at, kind, name)
 
 
 def _share_of_ones(x, unit: str) -> tuple[Estimate, str]:
@@ -153,7 +184,7 @@ def _share_of_ones(x, unit: str) -> tuple[Estimate, str]:
     a t interval on 0/1 values that are all 1 would be [1, 1])."""
     x = x[np.isfinite(x)]
     k, n = int(x.sum()), len(x)
-    return (Estimate(stats.binomial_interval(k, n), lambda c: stats.binomial_interval(k, n, c),
+    return (Estimate.of(stats.binomial_interval(k, n), lambda c: stats.binomial_interval(k, n, c),
                      "binary", "Clopper–Pearson"),
             f"Clopper–Pearson over {n} {unit} (binary values: their mean is a share)")
 
@@ -177,15 +208,14 @@ def interval(method: str, *samples, unit: str = "seeds",
     check_choice("method", method, INTERVALS)
     samples = tuple(np.asarray(s, dtype=float) for s in samples)
     estimate, note = _interval(method, samples, unit, support)
-    estimate.samples = named_samples(*samples)
-    return estimate, note
+    return replace(estimate, samples=named_samples(*samples)), note
 
 
 def _interval(method: str, samples: tuple, unit: str, support) -> tuple[Estimate, str]:
     """:func:`interval` on validated float ``samples``, without their values."""
     n, nan = len(samples[0]), float("nan")
     if not any(np.isfinite(s).any() for s in samples):
-        return Estimate((nan, nan, nan)), f"no value over {n} {unit}: no verdict"
+        return Estimate(nan, nan, nan), f"no value over {n} {unit}: no verdict"
     kind = stats.measured_kind(*samples)
     if kind == "binary" and method == "t":  # a mean of 0/1 values is a share: exact interval,
         return _share_of_ones(samples[0], unit)  # which a t interval is not near 0 or 1
@@ -195,13 +225,13 @@ def _interval(method: str, samples: tuple, unit: str, support) -> tuple[Estimate
     name = INTERVALS[method][1]
     if found is not None:
         if second is not None:
-            found.alternatives = {f"interval: {second.method}": second}
+            found = replace(found, alternatives={f"interval: {second.method}": second})
         return found, f"{name} over {n} {unit} ({kind.replace('_', ' ')} values)"
     if second is not None:
         return second, (f"{second.method} over {n} {unit}: the {name} interval is not verified "
                         f"for {kind.replace('_', ' ')} values at n = {n}")
     estimate = INTERVALS[method][0](*samples) if n >= 3 else (nan, nan, nan)
-    return (Estimate((estimate[0], nan, nan), kind=kind, method=name),
+    return (Estimate(estimate[0], nan, nan, kind=kind, method=name),
             f"{name} not verified for {kind.replace('_', ' ')} values at n = {n} {unit}: no verdict")
 
 
@@ -210,7 +240,7 @@ def _interval(method: str, samples: tuple, unit: str, support) -> tuple[Estimate
 MIN_INFORMATIVE = 6
 
 
-def first_event(a, b, horizon: float, unit: str = "trials") -> tuple[tuple, str]:
+def first_event(a, b, horizon: float, unit: str = "trials") -> Found:
     """``((share, low, high), note)``: in how many of the pairs (a[i], b[i]) whose
     order is known a's event comes first, for times to an event that may never
     happen within the run (a time ≥ ``horizon`` is censored). A claim "a reacts
@@ -219,7 +249,7 @@ def first_event(a, b, horizon: float, unit: str = "trials") -> tuple[tuple, str]
     :data:`MIN_INFORMATIVE` informative pairs the interval cannot exclude ½ and
     the note says so."""
     estimate, informative, neither = stats.paired_first_event(a, b, horizon)
-    estimate = Estimate(estimate, lambda c: stats.paired_first_event(a, b, horizon, c)[0],
+    estimate = Estimate.of(estimate, lambda c: stats.paired_first_event(a, b, horizon, c)[0],
                         "censored", "Clopper–Pearson of the paired first event",
                         samples=named_samples(a, b))
     censored = ("a trial without the event censored" if np.isinf(horizon) else
@@ -228,8 +258,7 @@ def first_event(a, b, horizon: float, unit: str = "trials") -> tuple[tuple, str]
             f"({censored}); in {neither} neither event happens")
     if informative < MIN_INFORMATIVE:
         note += f": fewer than {MIN_INFORMATIVE} informative pairs cannot decide"
-    estimate.alternatives = restricted_mean(a, b, horizon)
-    return estimate, note
+    return replace(estimate, alternatives=restricted_mean(a, b, horizon)), note
 
 
 def restricted_mean(a, b, horizon: float) -> dict[str, Estimate]:
@@ -250,18 +279,18 @@ def restricted_mean(a, b, horizon: float) -> dict[str, Estimate]:
     found, _ = interval("paired_t", np.minimum(b, cap), np.minimum(a, cap))
     if found.method != INTERVALS["paired_t"][1] or not np.isfinite(found[1]):
         return {}
-    found.threshold, found.alternatives = 0.0, {}
+    found = replace(found, threshold=0.0, alternatives={})
     return {f"restricted mean time to {cap:,g} steps, interval: {found.method}": found}
 
 
-def sign(a, b, unit: str = "seeds") -> tuple[tuple, str]:
+def sign(a, b, unit: str = "seeds") -> Found:
     """``((share, low, high), note)``: the share of the pairs (a[i], b[i]) that
     differ in which a > b (the sign test's Clopper–Pearson interval). A claim
     "a exceeds b" on counts that are mostly tied (0 and 0) is this share > ½:
     ties are no evidence for either side, and with fewer than
     :data:`MIN_INFORMATIVE` untied pairs the note says the test cannot decide."""
     estimate, untied = stats.paired_sign_interval(a, b)
-    estimate = Estimate(estimate, lambda c: stats.paired_sign_interval(a, b, c)[0],
+    estimate = Estimate.of(estimate, lambda c: stats.paired_sign_interval(a, b, c)[0],
                         stats.measured_kind(a, b), "sign test", samples=named_samples(a, b))
     note = f"sign test: Clopper–Pearson over the {untied} of {len(a)} {unit} that differ"
     if untied < MIN_INFORMATIVE:
@@ -355,6 +384,13 @@ class Claim:
     values: tuple = field(default=(), compare=False, repr=False)
 
     @property
+    def fresh(self) -> dict:
+        """:attr:`seeds`, for a claim already judged on its fresh runs."""
+        if self.seeds is None:
+            raise ValueError(f"claim {self.id} is not judged on fresh runs yet")
+        return self.seeds
+
+    @property
     def axes(self) -> dict[str, Axis]:
         """The claim's robustness on each axis it can be moved along
         (:data:`AXES`): the analysis (other readings and interval methods, and one
@@ -424,14 +460,15 @@ class Claim:
                    f"needs runs of {needs:,} steps; this profile's end at {reached:,}")
 
     @classmethod
-    def from_estimate(cls, estimate, **kwargs) -> Claim:
-        """:meth:`test` from an ``(estimate, low, high)`` triple (as the interval
-        functions return), keeping the per-run values an :class:`Estimate` carries."""
-        value, low, high = estimate
-        return cls.test(value=value, ci=(low, high), at=getattr(estimate, "at", None),
-                        kind=getattr(estimate, "kind", ""), method=getattr(estimate, "method", ""),
-                        alternatives=getattr(estimate, "alternatives", None),
-                        values=getattr(estimate, "samples", ()), **kwargs)
+    def from_estimate(cls, *, found: tuple[Estimate | tuple, str], **kwargs) -> Claim:
+        """:meth:`test` from what an interval function returns, ``found = (estimate,
+        note)``, keeping what an :class:`Estimate` carries (a bare ``(estimate, low,
+        high)`` triple carries nothing more); ``kwargs``: :meth:`test`'s others."""
+        triple, note = found
+        estimate = triple if isinstance(triple, Estimate) else Estimate.of(triple)
+        return cls.test(value=estimate.value, ci=(estimate.low, estimate.high), note=note,
+                        at=estimate.at, kind=estimate.kind, method=estimate.method,
+                        alternatives=estimate.alternatives, values=estimate.samples, **kwargs)
 
 
 def smallest_effect(c: Claim) -> float | None:
@@ -446,7 +483,7 @@ def smallest_effect(c: Claim) -> float | None:
 
 
 def _threshold_of(estimate, threshold: float) -> float:
-    own = getattr(estimate, "threshold", None)
+    own = estimate.threshold if isinstance(estimate, Estimate) else None
     return threshold if own is None else own
 
 
@@ -690,7 +727,7 @@ def adjusted_verdicts(claims: list[Claim], method: str) -> list[str | None]:
     tested = [i for i, c in enumerate(claims) if c.p_value is not None]
     p = np.array([claims[i].p_value for i in tested])
     adjusted = dict(zip(tested, stats.holm(p) if method == "Holm" else stats.benjamini_hochberg(p)))
-    out = []
+    out: list[str | None] = []
     for i, c in enumerate(claims):
         if c.verdict in (HOLDS, FAILS) and i not in adjusted:
             out.append(None)
@@ -781,5 +818,6 @@ def claim_from_record(record: dict) -> Claim:
     """The claim a record of ``claims.json`` holds (the fields it derives from
     them, its id, robustness, axes and ruled-out bound, left out)."""
     fields = {f.name for f in dataclass_fields(Claim)}
-    return Claim(**{k: tuple(v) if k in _SEQUENCES and v is not None else v
-                    for k, v in record.items() if k in fields})
+    kept: dict[str, Any] = {k: tuple(v) if k in _SEQUENCES and v is not None else v
+                            for k, v in record.items() if k in fields}
+    return Claim(**kept)

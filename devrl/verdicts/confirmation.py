@@ -158,7 +158,7 @@ class Confirmation:
         decided = [c for c in judged if c.verdict in DECIDED]
         predictions = [p for p in map(predicted_confirmation, decided) if p is not None]
         decidable = [c for c in judged if c.verdict == INCONCLUSIVE
-                     and runs_to_decide(c) <= c.seeds["n_pooled"]]
+                     and runs_to_decide(c) <= c.fresh["n_pooled"]]
         return cls(Share(sum(confirmation(c) == CONFIRMED for c in decided), len(decided)),
                    float(np.mean(predictions)) if predictions else None,
                    tuple(c for c in decided if confirmation(c) != CONFIRMED),
