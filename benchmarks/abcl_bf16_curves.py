@@ -52,8 +52,9 @@ def main():
     args = parser.parse_args()
     profile = get_profile(args.profile)
     fp32, bf16 = ex.results(profile), ex.results(profile, precision="bf16")
-    print(f"profile {profile.name}: {profile.abcl.runs} runs per strategy × "
-          f"{profile.abcl.steps:,} steps; batch walls fp32 {wall(fp32['active']):,.0f} s, "
+    sizes = ex.EXPERIMENT.sizes_at(profile)
+    print(f"profile {profile.name}: {sizes.runs} runs per strategy × "
+          f"{sizes.steps:,} steps; batch walls fp32 {wall(fp32['active']):,.0f} s, "
           f"bf16 {wall(bf16['active']):,.0f} s (different loads: not a speed measurement)")
     print("| strategy | measure | fp32 | bf16 | bf16 − fp32 [95% paired t] |\n|---|---|---|---|---|")
     for strategy in ex.STRATEGIES:

@@ -2,7 +2,8 @@
 chapters, a chapter's title, notebook, experiment or figures reads it here.
 
 Adding a chapter means writing its package (``devrl/<package>/`` with an
-``experiments`` module that satisfies :class:`Experiment`, and its claims,
+``experiments`` module that builds its :class:`devrl.runs.experiment.Experiment`
+as ``EXPERIMENT``, and its claims,
 figures and fingerprint modules), its notebook, and one entry of
 :data:`CHAPTERS`.
 """
@@ -10,71 +11,16 @@ figures and fingerprint modules), its notebook, and one entry of
 from __future__ import annotations
 
 import importlib
+import os
 from dataclasses import dataclass
-from types import ModuleType
-from typing import TYPE_CHECKING, Protocol, runtime_checkable
+from typing import TYPE_CHECKING
 
+from devrl.runs.profiles import PROFILE_ENV, get_profile
 from devrl.runs.validation import check_choice
 
 if TYPE_CHECKING:
-    from devrl.runs.weights import RunWeights
-
-
-@runtime_checkable
-class Experiment(Protocol):
-    """What a chapter's ``devrl/<package>/experiments.py`` provides to the
-    runner, the store, the status, the animation and the fingerprints."""
-
-    #: The store's name for the experiment's runs (``results/<EXPERIMENT>/``).
-    EXPERIMENT: str
-    #: The numerics version: bumped when the numbers its code computes move.
-    NUMERICS: int
-    #: The settings the runs of one batch must share.
-    SCHEDULE: tuple
-    #: Whether a batch keeps a checkpoint in the store (resumable).
-    CHECKPOINTED: bool
-    #: The device its runs train on ("cpu"), None for the machine's default.
-    DEVICE: str | None
-    #: The figures of the chapter, each with the configurations it shows.
-    FIGURES: dict
-    #: The configuration the chapter's animation replays, and which run of it.
-    WATCHED: str
-    WATCHED_RUN: int
-
-    def train(self, specs, device, *args): ...
-
-    # One agent-step of ``config`` relative to the chapter's default runs: what the
-    # executors split batches by and the estimates scale by.
-    def step_cost(self, config: dict) -> float: ...
-
-    # The bytes one run of ``config`` holds while its batch trains (measured): what
-    # the executors cut a batch by where its runs would not fit in memory.
-    def run_memory(self, config: dict) -> float: ...
-
-    #: The two above, as the store and the executors take them.
-    WEIGHTS: RunWeights
-
-    def book_configs(self, profile) -> list[tuple[dict, int]]: ...
-
-    # Every set of runs a claim of the chapter reads at ``profile`` (not the
-    # sensitivity table's): what fresh seeds confirm (:mod:`devrl.runs.fresh`).
-    def claim_runs(self, profile) -> list[ClaimRuns]: ...
-
-    def watch_config(self, profile) -> dict: ...
-
-    def make_config(self, name: str, profile, **overrides) -> dict: ...
-
-    def results(self, profile, store=None, names=..., runs=None, **overrides) -> dict: ...
-
-
-@dataclass(frozen=True)
-class ClaimRuns:
-    """Configurations whose claims read ``runs`` runs each (indices 0 … runs − 1),
-    with the settings they share beside their names (e.g. another planner)."""
-
-    names: tuple[str, ...]
-    runs: int
-    overrides: tuple[tuple[str, object], ...] = ()
+    from devrl.runs.experiment import Experiment, RunSizes
+    from devrl.runs.profiles import Profile
 
 
 @dataclass(frozen=True)
@@ -106,17 +52,17 @@ class ChapterSpec:
         return f"ch{self.number}_{self.package}.ipynb"
 
     @property
-    def experiment(self) -> ModuleType:
-        """The chapter's experiments module (:class:`Experiment`)."""
-        return importlib.import_module(f"devrl.{self.package}.experiments")
+    def experiment(self) -> Experiment:
+        """The chapter's experiment (``EXPERIMENT`` of its ``experiments`` module)."""
+        return importlib.import_module(f"devrl.{self.package}.experiments").EXPERIMENT
 
-    def sizes(self, profile):
+    def sizes(self, profile: Profile) -> RunSizes:
         """The chapter's sizes in ``profile`` (its runs, steps, ...)."""
-        return getattr(profile, self.package)
+        return self.experiment.sizes_at(profile)
 
-    def runs(self, profile) -> int:
+    def runs(self, profile: Profile) -> int:
         """The runs of each configuration at ``profile``."""
-        return self.sizes(profile).runs
+        return self.experiment.runs_at(profile)
 
 
 CHAPTERS: dict[int, ChapterSpec] = {
@@ -138,3 +84,15 @@ def chapter(number) -> ChapterSpec:
 def experiments() -> tuple[str, ...]:
     """Every chapter's experiment, in chapter order."""
     return tuple(c.package for c in CHAPTERS.values())
+
+
+def check_chapter(number) -> int:
+    """``number`` if the book has that chapter; a clear error naming them otherwise."""
+    return chapter(number).number
+
+
+def resolve_profile(name, number: int) -> Profile:
+    """The profile chapter ``number`` runs at: ``name`` if given, else
+    ``$DEVRL_PROFILE``, else the chapter's committed profile (the registry's)."""
+    spec = chapter(number)
+    return get_profile(name or os.environ.get(PROFILE_ENV) or spec.profile)

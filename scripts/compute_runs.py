@@ -4,9 +4,9 @@
 
 EXPERIMENT is gaze, abcl or clic; OVERRIDES a JSON object of settings (``{}`` for
 the book's own); RUNS comma-separated run indices; each NAME a configuration of the
-experiment (a strategy for abcl, ``E1/CLIC/all`` for clic). The batch keeps a
-checkpoint in the store (every 5 minutes) and resumes from it when started again
-with the same arguments; runs already stored are skipped. This is how the book's
+experiment (a strategy for abcl, ``E1/CLIC/all`` for clic). A checkpointed
+experiment's batch keeps a checkpoint in the store (every 5 minutes) and resumes
+from it when started again with the same arguments; runs already stored are skipped. This is how the book's
 sensitivity runs that take longer than a session are computed in the background,
 from a clean commit, before their configurations join the chapter.
 """
@@ -15,7 +15,6 @@ import importlib
 import json
 import sys
 
-from devrl.runs.device import default_device
 from devrl.runs.executors import LocalExecutor
 from devrl.runs.profiles import get_profile
 from devrl.runs.store import ResultStore
@@ -31,8 +30,7 @@ def main(argv) -> int:
     configs = [module.make_config(name, profile, **json.loads(overrides)) for name in names]
     store = ResultStore()
     found, tasks = store.plan(module.EXPERIMENT, profile.name, configs,
-                              [int(r) for r in runs.split(",")], module.train, module.NUMERICS,
-                              default_device(module.DEVICE), checkpoints=True)
+                              [int(r) for r in runs.split(",")])
     print(f"{len(found)} stored; to compute: {[task.describe() for task in tasks]}", flush=True)
     for done in LocalExecutor().run(tasks):
         print(f"stored {len(store.store_finished(done))} runs", flush=True)

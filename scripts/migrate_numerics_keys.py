@@ -39,7 +39,7 @@ from devrl.runs.store import DEFAULT_ROOT, ResultStore, version_suffix
 #: The code hashes the code of commit 560ba42 gave each experiment.
 LEGACY = {"gaze": "0bc6cf87d93e", "abcl": "1d2b30695641", "clic": "c44d9d925cf2"}
 CODE_HASH = re.compile(r"^(?P<config>[0-9a-f]{16})-(?P<code>[0-9a-f]{12})$")
-EXPERIMENTS = {module.EXPERIMENT: module for module in (gaze, abcl, clic)}
+EXPERIMENTS = {module.EXPERIMENT.name: module for module in (gaze, abcl, clic)}
 #: Steps recomputed per configuration: two logs (abcl), six logs, the last two
 #: after the 10,000-step warm-up (clic), 30 real steps (gaze).
 VERIFY_STEPS = {"abcl": lambda c: 2 * c["log_every"], "clic": lambda c: 6 * c["log_every"],

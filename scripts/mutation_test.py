@@ -99,8 +99,7 @@ numbers = {f"{b}/{k}": v for b, block in fingerprint.compute(experiment).items()
 if book:
     names, sizes, variants = book
     spec = next(c for c in CHAPTERS.values() if c.package == experiment)
-    profile = dataclasses.replace(PROFILES["smoke"], **{experiment: dataclasses.replace(
-        getattr(PROFILES["smoke"], experiment), **sizes)})
+    profile = spec.experiment.resized(PROFILES["smoke"], **sizes)
     with one_thread():
         for variant in variants:
             configs = [spec.experiment.make_config(n, profile, **variant) for n in names]

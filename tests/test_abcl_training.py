@@ -1,17 +1,15 @@
-import dataclasses
 
 import numpy as np
 import pytest
 import torch
 
-from devrl.abcl.experiments import make_config
+from devrl.abcl.experiments import EXPERIMENT, make_config
 from devrl.abcl.training import AbclBatch
 from devrl.runs.device import one_thread as torch_on_one_thread
 from devrl.runs.profiles import PROFILES
 from devrl.runs.validation import ParameterError
 
-TINY = dataclasses.replace(PROFILES["smoke"], abcl=dataclasses.replace(
-    PROFILES["smoke"].abcl, steps=400, log_every=100, warmup=64))
+TINY = EXPERIMENT.resized(PROFILES["smoke"], steps=400, log_every=100, warmup=64)
 SETTINGS = dict(batch=16, test_targets=2, eval_episodes=2, n_cp=1)
 
 
@@ -175,8 +173,7 @@ def test_the_cp_window_changes_only_the_logged_cp_of_random_eps_and_the_baseline
     """n_cp enters eq. 3.5, which only ACTIVE-ε's sampler reads: RANDOM-ε and the
     baseline train the same with N = 3 and N = 10, so the sensitivity table's
     N = 10 rows reuse their book runs and recompute ACTIVE-ε's alone."""
-    often = dataclasses.replace(TINY, abcl=dataclasses.replace(TINY.abcl, steps=600,
-                                                               log_every=20))
+    often = EXPERIMENT.resized(TINY, steps=600, log_every=20)
     settings = dict(SETTINGS, episode_steps=10)  # 30 short tests: N = 10 needs 20
     for strategy in ("random", "baseline"):
         window_3, window_10 = (AbclBatch([(make_config(strategy, often, **dict(settings, n_cp=n)),

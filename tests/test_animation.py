@@ -1,13 +1,13 @@
 """The chapters' animations: GIF and poster written exactly as drawn, refused
 over the size limit, and Chapter 2's replay faithful to the stored trial."""
 
-import dataclasses
 
 import numpy as np
 import pytest
 from PIL import Image
 
 from devrl.book import animation
+from devrl.chapters import CHAPTERS
 from devrl.gaze.agent import GazeTrials
 from devrl.gaze.environment import initial_state, step
 from devrl.gaze.experiments import NUMERICS, WATCHED, WATCHED_RUN, make_config, watch_config
@@ -49,8 +49,7 @@ def test_an_animation_over_the_limit_is_refused_before_anything_is_written(tmp_p
     assert not list(tmp_path.iterdir())
 
 
-SMOKE = dataclasses.replace(PROFILES["smoke"], gaze=dataclasses.replace(PROFILES["smoke"].gaze,
-                                                                         steps=30))
+SMOKE = CHAPTERS[2].experiment.resized(PROFILES["smoke"], steps=30)
 
 
 def test_the_replay_takes_the_stored_trials_actions_and_records_the_states_it_visits():
@@ -78,8 +77,8 @@ def test_a_replay_that_differs_from_the_stored_trial_is_refused(tmp_path):
         watched_run(SMOKE, store, RunResult(book, {}))
 
 
-CLIC_TINY = dataclasses.replace(PROFILES["smoke"], clic=dataclasses.replace(
-    PROFILES["smoke"].clic, steps=1000, log_every=250, warmup=200, demo_every=500))
+CLIC_TINY = CHAPTERS[4].experiment.resized(PROFILES["smoke"], steps=1000, log_every=250, warmup=200,
+                                            demo_every=500)
 
 
 def test_clic_is_watched_greedily_from_the_start_on_each_object_in_turn():
@@ -111,8 +110,7 @@ def test_a_watched_clic_run_that_differs_from_the_book_run_is_refused(tmp_path, 
         watch.watched_run(CLIC_TINY, store, RunResult(book, {}))
 
 
-ABCL_TINY = dataclasses.replace(PROFILES["smoke"], abcl=dataclasses.replace(
-    PROFILES["smoke"].abcl, steps=300, log_every=100, warmup=64))
+ABCL_TINY = CHAPTERS[3].experiment.resized(PROFILES["smoke"], steps=300, log_every=100, warmup=64)
 ABCL_SETTINGS = dict(batch=16, test_targets=2, eval_episodes=2, n_cp=1)
 
 

@@ -1,21 +1,22 @@
 """The contract every chapter keeps, checked over the registry (``devrl/chapters.py``):
-its experiment module has what the runner, the store, the status and the
-animation read; its notebook opens under the registry's title; a run gives the
+its experiment is one object whose fields and callables have the contract's
+types and signatures; its notebook opens under the registry's title; a run gives the
 same numbers alone and in a batch, bit for bit; a killed batch resumes from its
 checkpoint to the numbers of an uninterrupted one; a batch mixing schedules is
 refused. A new chapter adds its short batch to :data:`BATCHES` (configurations
 that cover its code paths, a few hundred steps, two runs each)."""
 
-import dataclasses
+import inspect
 
 import nbformat
 import numpy as np
 import pytest
 
-from devrl.chapters import CHAPTERS, Experiment, chapter, experiments
+from devrl.chapters import CHAPTERS, chapter, experiments
 from devrl.runs import runner
 from devrl.runs.checkpoint import Checkpointer, trained_before
 from devrl.runs.device import one_thread
+from devrl.runs.experiment import Experiment, RunSizes
 from devrl.runs.profiles import PROFILES
 from devrl.runs.provenance import REPO_ROOT
 from devrl.runs.validation import ParameterError
@@ -25,8 +26,7 @@ SMOKE = PROFILES["smoke"]
 
 
 def _sized(package: str, **sizes):
-    return dataclasses.replace(SMOKE, **{package: dataclasses.replace(getattr(SMOKE, package),
-                                                                      **sizes)})
+    return CHAPTERS[chapter_of(package)].experiment.resized(SMOKE, **sizes)
 
 
 def _gaze():
@@ -88,19 +88,64 @@ def test_every_chapter_has_a_short_batch_here():
     assert set(BATCHES) == set(experiments())
 
 
+def _parameters(function) -> list[tuple[str, str]]:
+    """(name, kind) of each parameter of ``function``, the kinds as inspect names them."""
+    return [(p.name, p.kind.name) for p in inspect.signature(function).parameters.values()]
+
+
+PROFILE_ONLY = [("profile", "POSITIONAL_OR_KEYWORD")]
+
+
 @PACKAGES
-def test_the_experiment_module_provides_the_contract(package):
+def test_the_experiment_is_one_object_with_the_contracts_fields(package):
     spec = CHAPTERS[chapter_of(package)]
-    module = spec.experiment
-    assert isinstance(module, Experiment)
-    assert module.EXPERIMENT == package and set(module.SCHEDULE) >= {"steps"}
-    assert set(module.CLAIM_CONFIGS) == set(module.FIGURES)
+    experiment = spec.experiment
+    assert isinstance(experiment, Experiment)
+    assert experiment.name == package and set(experiment.schedule) >= {"steps"}
+    assert set(experiment.sizes) == set(PROFILES)
+    assert all(isinstance(s, RunSizes) for s in experiment.sizes.values())
+    assert set(experiment.claim_configs) == set(experiment.figures)
     thesis_figures = {f"{spec.number}.{n}" for n in spec.figures}
-    assert {f.rstrip("AB") for f in module.FIGURES} <= thesis_figures
-    watched = module.watch_config(SMOKE)
-    assert watched["watch"] is True and (watched, module.WATCHED_RUN + 1) in module.book_configs(SMOKE)
-    # the store and the executors weigh its runs by its own cost and memory
-    assert module.WEIGHTS == RunWeights(module.step_cost, module.run_memory)
+    assert {f.rstrip("AB") for f in experiment.figures} <= thesis_figures
+    assert isinstance(experiment.weights, RunWeights) and experiment.weights.step_cost
+    assert experiment.settings.__module__ == f"devrl.{package}.settings"
+    watched = experiment.watch_config(SMOKE)
+    assert watched["watch"] is True
+    assert (watched, experiment.watched_run + 1) in experiment.book_configs(SMOKE)
+
+
+@PACKAGES
+def test_the_experiments_callables_have_the_contracts_signatures(package):
+    experiment = CHAPTERS[chapter_of(package)].experiment
+    # the configuration's name and the profile by position (their names are the
+    # chapter's: a strategy in Chapter 3), any setting by keyword
+    assert [kind for _, kind in _parameters(experiment.make_config)] == [
+        "POSITIONAL_ONLY", "POSITIONAL_ONLY", "VAR_KEYWORD"]
+    assert _parameters(experiment.results) == [
+        ("profile", "POSITIONAL_OR_KEYWORD"), ("store", "POSITIONAL_OR_KEYWORD"),
+        ("names", "POSITIONAL_OR_KEYWORD"), ("runs", "POSITIONAL_OR_KEYWORD"),
+        ("overrides", "VAR_KEYWORD")]
+    for function in (experiment.book_configs, experiment.claim_runs, experiment.watch_config):
+        assert _parameters(function) == PROFILE_ONLY, function
+    # a checkpointed experiment's trainer takes the checkpoint the store keeps for it
+    resumable = [("checkpoint", "POSITIONAL_OR_KEYWORD")] if experiment.checkpointed else []
+    assert _parameters(experiment.train) == [("specs", "POSITIONAL_OR_KEYWORD"),
+                                             ("device", "POSITIONAL_OR_KEYWORD"), *resumable]
+    for weigh in (experiment.weights.step_cost, experiment.weights.run_memory):
+        assert _parameters(weigh) == [("config", "POSITIONAL_OR_KEYWORD")]
+
+
+@PACKAGES
+def test_the_experiment_computes_what_it_declares(package):
+    """Its configurations at every profile carry that profile's steps; its claim
+    runs name configurations it has."""
+    experiment = CHAPTERS[chapter_of(package)].experiment
+    for profile in PROFILES.values():
+        for config, runs in experiment.book_configs(profile):
+            assert runs >= 1 and config["steps"] >= experiment.sizes_at(profile).steps
+        for claim in experiment.claim_runs(profile):
+            for name in claim.names:
+                experiment.make_config(name, profile, **dict(claim.overrides))
 
 
 @PACKAGES
@@ -136,7 +181,7 @@ class Killed(Exception):
 
 
 @pytest.mark.parametrize("package", [c.package for c in CHAPTERS.values()
-                                     if c.experiment.CHECKPOINTED])
+                                     if c.experiment.checkpointed])
 def test_a_killed_batch_resumes_from_its_checkpoint_bit_for_bit(package, batched, tmp_path,
                                                                 monkeypatch):
     """Saving after every log and killed at its second save (which says how many
@@ -175,7 +220,7 @@ def cuda():
 
 
 @pytest.mark.parametrize("package", [c.package for c in CHAPTERS.values()
-                                     if c.experiment.DEVICE is None])
+                                     if c.experiment.device is None])
 def test_a_batch_runs_unchanged_on_cuda(package, cuda, batched):
     """The batched programs on a GPU (``DEVRL_DEVICE=cuda``) give every curve of the
     CPU's batch, of the same shape and type, none infinite. (Not the same numbers:

@@ -1,18 +1,17 @@
-import dataclasses
 import json
 
 import numpy as np
 import pytest
 import torch
 
-from devrl.clic.experiments import make_config
+from devrl.clic.experiments import EXPERIMENT, make_config
 from devrl.clic.training import ClicBatch
 from devrl.runs.device import one_thread
 from devrl.runs.profiles import PROFILES
 from devrl.runs.validation import ParameterError
 
-TINY = dataclasses.replace(PROFILES["smoke"], clic=dataclasses.replace(
-    PROFILES["smoke"].clic, steps=1500, log_every=250, warmup=200, demo_every=500))
+TINY = EXPERIMENT.resized(PROFILES["smoke"], steps=1500, log_every=250, warmup=200,
+                          demo_every=500)
 SMALL_SETTINGS = dict(replay=5000, n_imit=10, demos=5, bob_horizon=60, target_every=100)
 NAMES = ["E6/CLIC/all", "E1/CLIC-RND/all", "Eh/CLIC/teaching"]
 
@@ -133,8 +132,7 @@ def test_the_codes_reward_is_the_thesis_reward_with_q_values_started_at_minus_10
     the thesis' run with every Q-value started 100 lower (a pessimistic start), up
     to float32 rounding (spacing 7.6e-6 at 100), which the updates then amplify as
     they amplify any perturbation of that size."""
-    short = dataclasses.replace(TINY, clic=dataclasses.replace(TINY.clic, steps=800,
-                                                               log_every=100))
+    short = EXPERIMENT.resized(TINY, steps=800, log_every=100)
     thesis = make_config("E6/CLIC/all", short, **SMALL_SETTINGS)
     code = make_config("E6/CLIC/all", short, **SMALL_SETTINGS, reward="code")
     with_code, started_low = _shifted_run(code, 0.0), _shifted_run(thesis, -100.0)

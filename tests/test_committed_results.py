@@ -17,7 +17,7 @@ from devrl.runs.store import COMMITTED_PROFILES, ResultStore, RunResult, version
 PROVENANCE = {"experiment", "profile", "run", "seed", "config", "config_hash", "numerics_version",
               "curves_sha256", "git", "packages", "machine", "device", "wall_time_s", "finished_at"}
 CHAPTERS = {n: c.experiment for n, c in REGISTRY.items()}
-EXPERIMENTS = {module.EXPERIMENT: module for module in CHAPTERS.values()}
+EXPERIMENTS = {experiment.name: experiment for experiment in CHAPTERS.values()}
 # Only the committed profiles: smoke's runs are gitignored, local and may be dirty.
 RECORDS = sorted(path for profile in COMMITTED_PROFILES
                  for path in (REPO_ROOT / "results").glob(f"*/{profile}/*/run_*.json"))
@@ -29,22 +29,25 @@ def _label(config: dict) -> str:
 
 
 def _book_runs():
-    for chapter, module in CHAPTERS.items():
+    for chapter, experiment in CHAPTERS.items():
         profile = get_profile(REGISTRY[chapter].profile)
-        for config, runs in module.book_configs(profile):
+        for config, runs in experiment.book_configs(profile):
             label = f"{chapter}:{_label(config)}:{config.get('planner', '')}"
-            yield pytest.param(module, profile, config, runs, id=label)
+            yield pytest.param(experiment, profile, config, runs, id=label)
 
 
-@pytest.mark.parametrize("module, profile, config, runs", list(_book_runs()))
-def test_every_run_the_book_shows_is_committed_for_the_current_numerics(module, profile, config, runs):
+@pytest.mark.parametrize("experiment, profile, config, runs", list(_book_runs()))
+def test_every_run_the_book_shows_is_committed_for_the_current_numerics(experiment, profile, config,
+                                                                        runs):
     store = ResultStore(REPO_ROOT / "results", strict=True)  # a corrupt file fails here
     for run in range(runs):
-        result = store.load(module.EXPERIMENT, profile.name, config, module.NUMERICS, run)
-        assert result is not None, f"{_label(config)} run {run} missing at profile {profile.name}"
+        result = store.stored(experiment, profile.name, config, run)
+        assert isinstance(result, RunResult), \
+            f"{_label(config)} run {run} missing at profile {profile.name}"
         assert PROVENANCE <= set(result.record) and result.record["config"] == config
         assert next(iter(result.curves.values())).shape[0] == (
-            config["steps"] if module.EXPERIMENT == "gaze" else config["steps"] // config["log_every"])
+            config["steps"] if experiment.name == "gaze"
+            else config["steps"] // config["log_every"])
 
 
 def test_every_committed_record_is_keyed_by_a_numerics_version_and_loads():
@@ -52,13 +55,12 @@ def test_every_committed_record_is_keyed_by_a_numerics_version_and_loads():
     store = ResultStore(REPO_ROOT / "results")
     for path in RECORDS:
         experiment, profile = path.parts[-4], path.parts[-3]
-        module = EXPERIMENTS[experiment]
         record = json.loads(path.read_text())
         assert path.parent.name.endswith(f"-{version_suffix(record['numerics_version'])}"), path
         found = store.read(experiment, profile, record["config"], record["numerics_version"],
                            record["run"])
         assert isinstance(found, RunResult), found
-        assert record["numerics_version"] <= module.NUMERICS, path
+        assert record["numerics_version"] <= EXPERIMENTS[experiment].numerics, path
 
 
 def test_every_committed_record_names_a_commit_of_the_history_and_clean_code():

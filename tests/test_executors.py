@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 import ray_tasks
 import torch
+from toy import toy
 
 from devrl.runs.executors import (
     MEMORY_SHARE,
@@ -65,7 +66,6 @@ def _assert_same(a, b):
 
 def _chapter_pairs(chapter: str):
     """Four (config, run) pairs of a torch chapter at (nearly) smoke sizes."""
-    import dataclasses
 
     from devrl.runs.profiles import PROFILES
     smoke = PROFILES["smoke"]
@@ -73,9 +73,8 @@ def _chapter_pairs(chapter: str):
         from devrl.abcl.experiments import make_config, train
         configs = [make_config(s, smoke) for s in ("baseline", "active")]
     else:
-        from devrl.clic.experiments import make_config, train
-        tiny = dataclasses.replace(smoke, clic=dataclasses.replace(
-            smoke.clic, steps=1500, log_every=250, warmup=200, demo_every=500))
+        from devrl.clic.experiments import EXPERIMENT, make_config, train
+        tiny = EXPERIMENT.resized(smoke, steps=1500, log_every=250, warmup=200, demo_every=500)
         configs = [make_config(n, tiny, replay=5000, n_imit=10, demos=5, bob_horizon=60,
                                target_every=100) for n in ("E6/CLIC/all", "E1/CLIC-RND/all")]
     return train, tuple((c, r) for c in configs for r in (0, 1))
@@ -124,16 +123,13 @@ def test_worker_processes_give_a_batch_the_numbers_it_has_in_this_process(chapte
 
 def test_worker_processes_store_what_this_process_stores_and_name_a_failing_batch(tmp_path):
     here, there = ResultStore(tmp_path / "here"), ResultStore(tmp_path / "there")
-    here.get_or_compute_many("toy", "smoke", CONFIGS, range(3), ray_tasks.toy, 1,
-                             executor=LocalExecutor())
-    there.get_or_compute_many("toy", "smoke", CONFIGS, range(3), ray_tasks.toy, 1,
-                              executor=ProcessExecutor(2))
+    here.runs(toy(ray_tasks.toy), "smoke", CONFIGS, range(3), executor=LocalExecutor())
+    there.runs(toy(ray_tasks.toy), "smoke", CONFIGS, range(3), executor=ProcessExecutor(2))
     _assert_same(_stored(here, "toy"), _stored(there, "toy"))
     with pytest.raises(BatchFailed, match=r"(?s)toy batch of 1 run \(configurations a; "
                                           r"runs \[0\]\) failed:.*ValueError: no numbers"):
-        ResultStore(tmp_path / "failing").get_or_compute_many(
-            "toy", "smoke", CONFIGS[:1], range(1), ray_tasks.always_fails, 1,
-            executor=ProcessExecutor(2))
+        ResultStore(tmp_path / "failing").runs(toy(ray_tasks.always_fails), "smoke", CONFIGS[:1], range(1),
+                                               executor=ProcessExecutor(2))
 
 
 def test_the_workers_report_every_agent_step_they_train_to_the_executors_bar_and_show_none(
@@ -141,8 +137,7 @@ def test_the_workers_report_every_agent_step_they_train_to_the_executors_bar_and
     monkeypatch.delenv("TQDM_DISABLE", raising=False)  # the workers' tqdm would show bars
     configs = [{"root_seed": 1, "steps": 40}, {"root_seed": 2, "steps": 40}]
     executor = ProcessExecutor(2)
-    ResultStore(tmp_path).get_or_compute_many("toy", "smoke", configs, range(3),
-                                              ray_tasks.counts_steps, 1, executor=executor)
+    ResultStore(tmp_path).runs(toy(ray_tasks.counts_steps), "smoke", configs, range(3), executor=executor)
     assert executor.trained == 2 * 3 * 40  # runs × steps, over both workers' batches
     assert "toy" not in capfd.readouterr().err  # the workers' loops draw no bar of their own
 
@@ -172,9 +167,8 @@ def test_a_resumed_runs_bar_starts_from_the_agent_steps_its_checkpoints_hold(
     checkpoint.write_text("progress")
     elapsed_path(checkpoint).write_text('{"elapsed_s": 10.0, "agent_steps": 90}')
     executor = ProcessExecutor(1)
-    store.get_or_compute_many("toy", "smoke", [config], range(3),
-                              ray_tasks.counts_steps_from_checkpoint, 1, executor=executor,
-                              checkpoints=True)
+    store.runs(toy(ray_tasks.counts_steps_from_checkpoint, checkpointed=True), "smoke", [config], range(3),
+               executor=executor)
     assert (executor.resumed, executor.trained) == (90, 30)
     assert bar == {"initial": 90, "last": 120}
     assert ("resumed: 1 of 1 batches from their checkpoints, which hold 90 agent-steps of 120 "
@@ -224,17 +218,16 @@ def test_a_killed_worker_process_loses_its_batch_and_the_rerun_resumes_from_its_
     marker = tmp_path / "pid"
     configs = [dict(CONFIGS[0], marker=str(marker))]
     reference = ResultStore(tmp_path / "reference")
-    reference.get_or_compute_many("toy", "smoke", configs, range(1), ray_tasks.toy, 1,
-                                  executor=LocalExecutor())
+    reference.runs(toy(ray_tasks.toy), "smoke", configs, range(1), executor=LocalExecutor())
     store = ResultStore(tmp_path / "killed")
 
     killer = _kill_when_started(marker, wait=120)
     with pytest.raises(BatchFailed, match=r"was lost \(its worker process died\)"):
-        store.get_or_compute_many("toy", "smoke", configs, range(1), ray_tasks.dies_once, 1,
-                                  executor=ProcessExecutor(1), checkpoints=True)
+        store.runs(toy(ray_tasks.dies_once, checkpointed=True), "smoke", configs, range(1),
+                   executor=ProcessExecutor(1))
     killer.join()
-    [[run]] = store.get_or_compute_many("toy", "smoke", configs, range(1), ray_tasks.dies_once,
-                                        1, executor=ProcessExecutor(1), checkpoints=True)
+    [[run]] = store.runs(toy(ray_tasks.dies_once, checkpointed=True), "smoke", configs, range(1),
+                         executor=ProcessExecutor(1))
     assert run.record["resumed"]
     _assert_same(_stored(reference, "toy"), _stored(store, "toy"))
 
@@ -260,8 +253,8 @@ def test_without_ray_the_ray_executor_says_how_to_install_it_and_local_works(tmp
     assert ray_run.returncode == 2
     assert "pip install -r requirements-cluster.txt" in ray_run.stderr
     local = subprocess.run([sys.executable, "-c", blocked + "from devrl.runs.store import ResultStore; "
-                            "import ray_tasks; print(len(ResultStore().get_or_compute_many("
-                            "'toy', 'smoke', [{'root_seed': 1}], [0, 1], ray_tasks.toy, 1)[0]))"],
+                            "import ray_tasks; from toy import toy; print(len(ResultStore().runs("
+                            "toy(ray_tasks.toy), 'smoke', [{'root_seed': 1}], [0, 1])[0]))"],
                            env={**env, "PYTHONPATH": os.path.dirname(__file__)},
                            capture_output=True, text=True, timeout=300)
     assert local.returncode == 0 and local.stdout.strip() == "2", local.stderr
@@ -292,10 +285,10 @@ import ray
 import ray_tasks
 from devrl.runs.executors import RayExecutor
 from devrl.runs.store import ResultStore
+from toy import toy
 ray.cloudpickle.register_pickle_by_value(ray_tasks)
-ResultStore(sys.argv[1]).get_or_compute_many("toy", "smoke", ray_tasks.CONFIGS, [0],
-                                             ray_tasks.slow_when_asked, 1, batch_size=1,
-                                             executor=RayExecutor())
+ResultStore(sys.argv[1]).runs(toy(ray_tasks.slow_when_asked), "smoke", ray_tasks.CONFIGS, [0],
+                              batch_size=1, executor=RayExecutor())
 """
 
 
@@ -325,7 +318,7 @@ def test_a_driver_stopped_with_ctrl_c_keeps_what_came_back_and_a_rerun_computes_
         driver.wait()
     assert driver.returncode != 0 and "KeyboardInterrupt" in stderr
     store = ResultStore(tmp_path)
-    stored, tasks = store.plan("toy", "smoke", ray_tasks.CONFIGS, [0], ray_tasks.toy, 1)
+    stored, tasks = store.plan(toy(ray_tasks.toy), "smoke", ray_tasks.CONFIGS, [0])
     assert list(stored) == [(0, 0)] and [t.pairs for t in tasks] == [((ray_tasks.CONFIGS[1], 0),)]
     assert sorted(p.suffix for p in tmp_path.rglob("*") if p.is_file()) == [".json", ".npz"]
 
@@ -352,13 +345,11 @@ def test_a_chapter_through_ray_stores_what_the_local_executor_stores(ray_cluster
 
 def test_ray_splits_a_batch_for_idle_workers_with_the_same_numbers(ray_cluster, tmp_path):
     whole = ResultStore(tmp_path / "whole")
-    whole.get_or_compute_many("toy", "smoke", CONFIGS, range(3), ray_tasks.toy, 1,
-                              executor=LocalExecutor())
+    whole.runs(toy(ray_tasks.toy), "smoke", CONFIGS, range(3), executor=LocalExecutor())
     split = ResultStore(tmp_path / "split")
-    _, [task] = split.plan("toy", "smoke", CONFIGS, range(3), ray_tasks.toy, 1)
+    _, [task] = split.plan(toy(ray_tasks.toy), "smoke", CONFIGS, range(3))
     assert [len(t.pairs) for t in RayExecutor().plan([task])] == [3, 3]
-    split.get_or_compute_many("toy", "smoke", CONFIGS, range(3), ray_tasks.toy, 1,
-                              executor=RayExecutor())
+    split.runs(toy(ray_tasks.toy), "smoke", CONFIGS, range(3), executor=RayExecutor())
     _assert_same(_stored(whole, "toy"), _stored(split, "toy"))
 
 
@@ -367,13 +358,12 @@ def test_a_killed_worker_is_retried_from_its_checkpoint_and_the_store_equals_an_
     marker = tmp_path / "pid"
     configs = [dict(CONFIGS[0], marker=str(marker))]  # one run: one task, not split
     reference = ResultStore(tmp_path / "reference")
-    reference.get_or_compute_many("toy", "smoke", configs, range(1), ray_tasks.toy, 1,
-                                  executor=LocalExecutor())
+    reference.runs(toy(ray_tasks.toy), "smoke", configs, range(1), executor=LocalExecutor())
     store = ResultStore(tmp_path / "killed")
 
     killer = _kill_when_started(marker, wait=60)
-    [[run]] = store.get_or_compute_many("toy", "smoke", configs, range(1), ray_tasks.dies_once,
-                                        1, executor=RayExecutor(retries=2), checkpoints=True)
+    [[run]] = store.runs(toy(ray_tasks.dies_once, checkpointed=True), "smoke", configs, range(1),
+                         executor=RayExecutor(retries=2))
     killer.join()
     assert run.record["resumed"]  # the retry found the killed try's checkpoint
     _assert_same(_stored(reference, "toy"), _stored(store, "toy"))
@@ -385,8 +375,8 @@ def test_a_batch_that_always_fails_ends_with_an_error_naming_it(ray_cluster, tmp
     with pytest.raises(BatchFailed, match=r"(?s)toy batch of 1 run \(configurations a; "
                                           r"runs \[0\]\) failed on 2 tries.*ValueError: no "
                                           r"numbers for 1 runs"):
-        store.get_or_compute_many("toy", "smoke", CONFIGS[:1], range(1), ray_tasks.always_fails,
-                                  1, executor=RayExecutor(retries=1))
+        store.runs(toy(ray_tasks.always_fails), "smoke", CONFIGS[:1], range(1),
+                   executor=RayExecutor(retries=1))
     assert not list(tmp_path.rglob("run_*.json"))
 
 

@@ -3,6 +3,7 @@ a store of its own, drawn, and its claims judged; bad settings refused before an
 compute."""
 
 import json
+import re
 
 import pytest
 
@@ -64,10 +65,13 @@ def test_a_figures_section_gives_its_rerun_command_and_cost(tmp_path):
     committed runs' records, and the line says so."""
     from devrl.book.rerun import rerun_line
     line = rerun_line("4.5", "smoke", ResultStore(tmp_path))
-    assert line.startswith("Rerun with another setting: `python -m devrl figure 4.5 --set "
-                           "'{\"hidden\": [400, 300]}'` (any setting of the chapter; its 2 "
-                           "configurations × 2 seeds at profile smoke: ≈ ")
-    assert "of one core here at the book's settings, from the committed records;" in line
+    assert line.startswith("Rerun with another setting, e.g. `python -m devrl figure 4.5 --set "
+                           "'{\"hidden\": [400, 300]}'`: its 2 configurations × 2 seeds at "
+                           "profile smoke take ≈ ")
+    # priced from smoke runs of that setting where this machine keeps some (smoke's are
+    # not committed), else estimated from the committed runs at other settings
+    assert re.search(r"of one core here, (priced|estimated) from the (chapter's )?committed runs",
+                     line)
 
 
 def test_a_figure_is_rerunnable_when_it_is_numbered_and_has_configurations_behind_it():
@@ -84,7 +88,7 @@ def test_a_figures_cost_is_estimated_for_the_batch_of_its_missing_runs(tmp_path,
     from devrl.runs.status import TimeEstimate
 
     asked = []
-    monkeypatch.setattr(rerun, "estimate", lambda store, experiment, profile, configs, cost:
+    monkeypatch.setattr(rerun, "estimate", lambda store, experiment, profile, configs:
                         asked.append(configs) or TimeEstimate({"cpu": 1.0}, "basis", "stored"))
     line = rerun.cost("2.3", "smoke", ResultStore(tmp_path), {"sweeps": 5})
     assert line.startswith("16 of 8 × 2 runs to compute, ≈ 1 s of one cpu worker")
@@ -100,9 +104,33 @@ def test_a_figures_rerun_line_estimates_its_runs_as_the_one_batch_the_command_co
     from devrl.runs.status import TimeEstimate
 
     asked = []
-    monkeypatch.setattr(rerun, "estimate", lambda store, experiment, profile, configs, cost:
+    monkeypatch.setattr(rerun, "estimate", lambda store, experiment, profile, configs:
                         asked.append(configs) or TimeEstimate({"cpu": 10.0}, "basis", "committed"))
     line = rerun.rerun_line("4.5", "smoke", ResultStore(tmp_path))
-    assert "2 configurations × 2 seeds at profile smoke: ≈ 10 s of one core here" in line
+    assert "2 configurations × 2 seeds at profile smoke take ≈ 10 s of one core here" in line
     [configs] = asked
     assert len(configs) == 4 and len({json.dumps(c, sort_keys=True) for c in configs}) == 2
+
+
+def test_the_rerun_line_prices_a_stored_setting_from_those_runs_measured_cost():
+    """Figure 4.3's example (the code's 400 × 300 network) at the thesis protocol:
+    the committed store holds runs of that setting (the sensitivity table's), so
+    the line's price is theirs (20 runs at their mean compute time, within 20%),
+    not the 32 × 32 runs' (≈ 25 times cheaper)."""
+    import numpy as np
+
+    from devrl.book.rerun import rerun_line
+    from devrl.runs.profiles import get_profile
+    from devrl.runs.provenance import REPO_ROOT
+    from devrl.runs.store import RunResult
+
+    experiment, paper = chapter(4).experiment, get_profile("paper")
+    store = ResultStore(REPO_ROOT / "results")
+    configs = [experiment.make_config(n, paper, hidden=[400, 300]) for n in experiment.figures["4.3"]]
+    stored = [store.stored(experiment, "paper", c, r) for c in configs for r in range(3)]
+    measured = np.mean([s.record["compute_time_s"] for s in stored if isinstance(s, RunResult)])
+    line = rerun_line("4.3", "paper")
+    assert "priced from the committed runs of this setting" in line
+    amount, unit = re.search(r"take ≈ ([\d.]+) (h|min)\b", line).groups()
+    seconds = float(amount) * {"h": 3600, "min": 60}[unit]
+    assert abs(seconds / (20 * measured) - 1) < 0.2

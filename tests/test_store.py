@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from toy import get_or_compute
+from toy import get_or_compute, toy
 
 from devrl.runs.store import ResultStore, stack
 from devrl.runs.validation import ParameterError
@@ -147,8 +147,7 @@ def test_checkpoint_path_is_given_per_batch_and_removed_once_the_batch_is_stored
         seen.append(checkpoint)
         return [{"curve": np.full(2, float(run))} for _, run in pairs]
 
-    store.get_or_compute_many("toy", "smoke", [CONFIG], range(4), compute, 1, batch_size=2,
-                              checkpoints=True)
+    store.runs(toy(compute, checkpointed=True), "smoke", [CONFIG], range(4), batch_size=2)
     assert len(set(seen)) == 2 and all(p.parent.name == ".checkpoints" for p in seen)
     assert not any(p.exists() for p in seen)
     assert seen[0] == store.checkpoint_path("toy", "smoke", [(CONFIG, 0), (CONFIG, 1)], 1)
@@ -166,7 +165,7 @@ def test_a_batch_finding_its_checkpoint_is_recorded_as_resumed(tmp_path):
         assert checkpoint == path and checkpoint.exists()
         return [{"curve": np.zeros(2)}]
 
-    store.get_or_compute_many("toy", "smoke", [CONFIG], [0], compute, 1, checkpoints=True)
+    store.runs(toy(compute, checkpointed=True), "smoke", [CONFIG], [0])
     assert store.load("toy", "smoke", CONFIG, 1, 0).record["resumed"] is True
     assert not path.exists()
 
@@ -196,7 +195,7 @@ def test_a_resumed_batchs_record_carries_the_compute_time_of_every_process(tmp_p
 
     def compute(pairs, device, checkpoint):
         return [{"curve": np.zeros(2)} for _ in pairs]
-    store.get_or_compute_many("toy", "smoke", [CONFIG], [0, 1], compute, 1, checkpoints=True)
+    store.runs(toy(compute, checkpointed=True), "smoke", [CONFIG], [0, 1])
     record = store.load("toy", "smoke", CONFIG, 1, 0).record
     assert record["resumed"] is True and record["wall_time_s"] < 5.0
     assert 50.0 <= record["compute_time_s"] < 55.0  # (100 s + this process's) over 2 runs

@@ -7,6 +7,7 @@ import json
 
 import numpy as np
 import pytest
+from toy import toy
 
 from devrl.abcl import experiments as abcl
 from devrl.runs import provenance
@@ -14,6 +15,7 @@ from devrl.runs import store as store_module
 from devrl.runs.profiles import get_profile
 from devrl.runs.status import survey
 from devrl.runs.store import CorruptResults, ResultStore, UncommittedCode
+from devrl.runs.weights import RunWeights
 
 CONFIG = {"root_seed": 3, "lr": 0.1, "steps": 600}
 
@@ -29,7 +31,7 @@ class Counting:
 
 def _stored(tmp_path, runs=3):
     store, compute = ResultStore(tmp_path), Counting()
-    store.get_or_compute_many("toy", "smoke", [CONFIG], range(runs), compute, numerics=1)[0]
+    store.runs(toy(compute), "smoke", [CONFIG], range(runs))[0]
     return store, store.config_dir("toy", "smoke", CONFIG, 1)
 
 
@@ -69,7 +71,7 @@ def test_a_corrupt_run_is_named_and_recomputed(tmp_path, capsys, corrupt):
     store, directory = _stored(tmp_path)
     bad = corrupt(directory)
     compute = Counting()
-    results = store.get_or_compute_many("toy", "smoke", [CONFIG], range(3), compute, numerics=1)[0]
+    results = store.runs(toy(compute), "smoke", [CONFIG], range(3))[0]
     assert compute.calls == [[1]]
     assert str(bad) in capsys.readouterr().err
     np.testing.assert_array_equal(results[1].curves["curve"], np.full(4, 10.1))
@@ -85,7 +87,7 @@ def test_strict_mode_names_every_bad_file_before_any_compute(tmp_path, corrupt, 
     monkeypatch.setenv("DEVRL_STRICT", "1")
     compute = Counting()
     with pytest.raises(CorruptResults) as error:
-        ResultStore(tmp_path).get_or_compute_many("toy", "smoke", [CONFIG], range(3), compute, numerics=1)[0]
+        ResultStore(tmp_path).runs(toy(compute), "smoke", [CONFIG], range(3))[0]
     assert compute.calls == []
     assert all(str(path) in str(error.value) for path in bad)
 
@@ -111,15 +113,14 @@ def test_a_store_killed_between_its_two_files_leaves_no_corrupt_run(tmp_path, mo
     real = store_module.atomic_write
     monkeypatch.setattr(store_module, "atomic_write", dying)
     with pytest.raises(KeyboardInterrupt):
-        store.get_or_compute_many("toy", "smoke", [CONFIG], range(3), Counting(), numerics=1)[0]
+        store.runs(toy(Counting()), "smoke", [CONFIG], range(3))[0]
     monkeypatch.setattr(store_module, "atomic_write", real)
     killed = store.config_dir("toy", "smoke", CONFIG, 1)
     assert (killed / "run_1.npz").exists() and not (killed / "run_1.json").exists()
     assert store.read("toy", "smoke", CONFIG, 1, 1) is None  # absent, not corrupt
     monkeypatch.setenv("DEVRL_STRICT", "1")  # strict refuses corruption, not interruption
     compute = Counting()
-    ResultStore(tmp_path / "killed").get_or_compute_many("toy", "smoke", [CONFIG], range(3), compute,
-                                                    numerics=1)[0]
+    ResultStore(tmp_path / "killed").runs(toy(compute), "smoke", [CONFIG], range(3))[0]
     assert compute.calls == [[1, 2]] and "corrupt" not in capsys.readouterr().err
     assert {p.name: p.read_bytes() for p in killed.glob("run_*.npz")} == expected
     assert not list(killed.glob(".tmp*"))
@@ -144,18 +145,17 @@ def committed_store(tmp_path, monkeypatch):
 def test_committed_profiles_refuse_uncommitted_code_before_any_compute(committed_store):
     compute = Counting()
     with pytest.raises(UncommittedCode, match="devrl/abcl/agent.py.*DEVRL_ALLOW_DIRTY"):
-        committed_store.get_or_compute_many("toy", "small", [CONFIG], [0], compute, numerics=1)[0]
+        committed_store.runs(toy(compute), "small", [CONFIG], [0])[0]
     assert compute.calls == []
 
 
 def test_uncommitted_code_may_compute_smoke_elsewhere_or_when_allowed(committed_store, tmp_path,
                                                                       monkeypatch):
     compute = Counting()
-    committed_store.get_or_compute_many("toy", "smoke", [CONFIG], [0], compute, numerics=1)[0]
-    ResultStore(tmp_path / "elsewhere").get_or_compute_many("toy", "paper", [CONFIG], [0], compute,
-                                                       numerics=1)[0]
+    committed_store.runs(toy(compute), "smoke", [CONFIG], [0])[0]
+    ResultStore(tmp_path / "elsewhere").runs(toy(compute), "paper", [CONFIG], [0])[0]
     monkeypatch.setenv("DEVRL_ALLOW_DIRTY", "1")
-    committed_store.get_or_compute_many("toy", "paper", [CONFIG], [0], compute, numerics=1)[0]
+    committed_store.runs(toy(compute), "paper", [CONFIG], [0])[0]
     assert compute.calls == [[0], [0], [0]]
 
 
@@ -173,8 +173,8 @@ def test_status_counts_stored_stale_corrupt_and_missing_runs_and_estimates_their
     def fake(specs, device):
         return [{"success": np.zeros(3)} for _ in specs]
 
-    store.get_or_compute_many("abcl", "smoke", [baseline], [0, 1], fake, abcl.NUMERICS)
-    store.get_or_compute_many("abcl", "smoke", [random], [0], fake, abcl.NUMERICS - 1)
+    store.runs(toy(fake, "abcl", abcl.NUMERICS), "smoke", [baseline], [0, 1])
+    store.runs(toy(fake, "abcl", abcl.NUMERICS - 1), "smoke", [random], [0])
     for path in tmp_path.rglob("run_*.json"):
         record = json.loads(path.read_text())
         path.write_text(json.dumps(dict(record, wall_time_s=60.0, compute_time_s=60.0)))
@@ -198,9 +198,9 @@ def test_the_estimate_uses_the_rate_of_batches_of_the_size_to_compute(tmp_path):
     def fake(specs, device):
         return [{"curve": np.zeros(2)} for _ in specs]
     alone, batched, resumed = ({"root_seed": s, "steps": 100} for s in (1, 2, 3))
-    store.get_or_compute_many("toy", "smoke", [alone], [0], fake, 1)
-    store.get_or_compute_many("toy", "smoke", [batched], [0, 1, 2, 3], fake, 1)
-    store.get_or_compute_many("toy", "smoke", [resumed], [0, 1, 2, 3], fake, 1)
+    store.runs(toy(fake), "smoke", [alone], [0])
+    store.runs(toy(fake), "smoke", [batched], [0, 1, 2, 3])
+    store.runs(toy(fake), "smoke", [resumed], [0, 1, 2, 3])
     for path in tmp_path.rglob("run_*.json"):
         r = json.loads(path.read_text())
         seed = r["config"]["root_seed"]
@@ -211,11 +211,15 @@ def test_the_estimate_uses_the_rate_of_batches_of_the_size_to_compute(tmp_path):
             r["resumed"] = True
         path.write_text(json.dumps(r))
     four = [{"root_seed": 9, "steps": 100}] * 4
-    assert estimate(store, "toy", "smoke", four, _same_cost)[0] == {"cpu": pytest.approx(4 * 10.0)}
-    assert estimate(store, "toy", "smoke", four[:1], _same_cost)[0] == {"cpu": pytest.approx(100.0)}
+    assert estimate(store, _toy(_same_cost), "smoke", four)[0] == {"cpu": pytest.approx(4 * 10.0)}
+    assert estimate(store, _toy(_same_cost), "smoke", four[:1])[0] == {"cpu": pytest.approx(100.0)}
     # the four-run batch's agent-steps cost 2 (its 0.1 s is 0.05 s per unit); the
     # configuration to compute costs 3: 0.15 s an agent-step, 15 s a run
-    assert estimate(store, "toy", "smoke", four, _costs)[0] == {"cpu": pytest.approx(4 * 15.0)}
+    assert estimate(store, _toy(_costs), "smoke", four)[0] == {"cpu": pytest.approx(4 * 15.0)}
+
+
+def _toy(step_cost):
+    return toy(None, weights=RunWeights(step_cost))
 
 
 def _same_cost(config):
@@ -238,8 +242,7 @@ def test_a_fresh_store_is_estimated_from_the_committed_runs_and_shared_among_the
 
     paper = get_profile("paper")
     config = gaze.make_config("ANY/R100/mu1/nu10", paper)
-    totals, basis, source = estimate(ResultStore(tmp_path), gaze.EXPERIMENT, "paper", [config],
-                                     gaze.step_cost)
+    totals, basis, source, _ = estimate(ResultStore(tmp_path), gaze.EXPERIMENT, "paper", [config])
     assert totals["cpu"] > 0 and "committed gaze runs" in basis and source == "committed"
     assert main(["status", "--chapter", "2", "--profile", "paper", "--results", str(tmp_path),
                  "--jobs", "2"]) == 0
@@ -257,15 +260,13 @@ def test_a_store_of_smoke_runs_takes_a_paper_runs_rate_from_its_committed_record
 
     smoke = gaze.make_config("ANY/R100/mu1/nu10", get_profile("smoke"))
     store = ResultStore(tmp_path / "mine")
-    store.get_or_compute_many(gaze.EXPERIMENT, "smoke", [smoke], [0],
-                              lambda specs, device: [{"action": np.zeros(2)} for _ in specs],
-                              gaze.NUMERICS)
+    store.runs(toy(lambda specs, device: [{"action": np.zeros(2)} for _ in specs], "gaze",
+                   gaze.NUMERICS), "smoke", [smoke], [0])
     paper = gaze.make_config("ANY/R100/mu1/nu10", get_profile("paper"))
-    found = estimate(store, gaze.EXPERIMENT, "paper", [paper], gaze.step_cost)
-    fresh = estimate(ResultStore(tmp_path / "empty"), gaze.EXPERIMENT, "paper", [paper],
-                     gaze.step_cost)
+    found = estimate(store, gaze.EXPERIMENT, "paper", [paper])
+    fresh = estimate(ResultStore(tmp_path / "empty"), gaze.EXPERIMENT, "paper", [paper])
     assert found.source == "committed" and found.seconds == fresh.seconds
-    own = estimate(store, gaze.EXPERIMENT, "smoke", [smoke], gaze.step_cost)
+    own = estimate(store, gaze.EXPERIMENT, "smoke", [smoke])
     assert own.source == "stored" and "1 stored gaze runs" in own.basis
 
 

@@ -2,8 +2,8 @@ import dataclasses
 
 import pytest
 
-from devrl.chapters import CHAPTERS
-from devrl.runs.profiles import PROFILES, Profile, get_profile, resolve_profile
+from devrl.chapters import CHAPTERS, resolve_profile
+from devrl.runs.profiles import PROFILES, get_profile
 from devrl.runs.validation import ParameterError, check_choice, check_float, check_int
 
 
@@ -35,26 +35,37 @@ def test_check_choice_returns_value():
 
 
 def test_three_profiles_grow_in_size():
-    smoke, small, paper = (PROFILES[n] for n in ("smoke", "small", "paper"))
-    for section in ("gaze", "abcl", "clic"):
-        for field in dataclasses.fields(getattr(paper, section)):
-            a, b, c = (getattr(getattr(p, section), field.name) for p in (smoke, small, paper))
-            assert a <= b <= c, (section, field.name)
+    for spec in CHAPTERS.values():
+        smoke, small, paper = (spec.sizes(PROFILES[n]) for n in ("smoke", "small", "paper"))
+        for field in dataclasses.fields(paper):
+            a, b, c = (getattr(sizes, field.name) for sizes in (smoke, small, paper))
+            assert a <= b <= c, (spec.package, field.name)
 
 
 def test_paper_profile_is_the_thesis_protocol():
     paper = PROFILES["paper"]
-    assert (paper.gaze.runs, paper.gaze.steps, paper.gaze.switch_steps) == (30, 800, 2000)
-    assert (paper.abcl.runs, paper.abcl.steps, paper.abcl.log_every, paper.abcl.warmup) == \
-        (10, 500_000, 1000, 192)
-    assert (paper.clic.runs, paper.clic.steps, paper.clic.log_every, paper.clic.warmup,
-            paper.clic.demo_every) == (10, 500_000, 2000, 10_000, 5000)
+    gaze, abcl, clic = (CHAPTERS[n].sizes(paper) for n in (2, 3, 4))
+    assert (gaze.runs, gaze.steps, gaze.switch_steps) == (30, 800, 2000)
+    assert (abcl.runs, abcl.steps, abcl.log_every, abcl.warmup) == (10, 500_000, 1000, 192)
+    assert (clic.runs, clic.steps, clic.log_every, clic.warmup, clic.demo_every) == \
+        (10, 500_000, 2000, 10_000, 5000)
 
 
-def test_profile_rejects_non_positive_sizes():
-    good = PROFILES["smoke"]
-    with pytest.raises(ParameterError, match=r"bad\.ClicSizes\.runs=0 is out of range"):
-        Profile("bad", good.gaze, good.abcl, dataclasses.replace(good.clic, runs=0))
+def test_every_chapter_has_sizes_at_every_profile_and_no_other():
+    for spec in CHAPTERS.values():
+        assert set(spec.experiment.sizes) == set(PROFILES)
+
+
+def test_sizes_reject_non_positive_values():
+    with pytest.raises(ParameterError, match=r"ClicSizes\.runs=0 is out of range"):
+        CHAPTERS[4].experiment.resized(PROFILES["smoke"], runs=0)
+
+
+def test_a_resized_profile_keeps_its_name_and_the_other_chapters_sizes():
+    tiny = CHAPTERS[3].experiment.resized(PROFILES["smoke"], steps=400)
+    assert tiny.name == "smoke" and CHAPTERS[3].sizes(tiny).steps == 400
+    assert CHAPTERS[4].sizes(tiny) == CHAPTERS[4].sizes(PROFILES["smoke"])
+    assert CHAPTERS[3].experiment.make_config("active", tiny)["steps"] == 400
 
 
 def test_resolve_profile_order(monkeypatch):
@@ -75,6 +86,6 @@ def test_resolve_profile_rejects_unknown_chapter():
 def test_a_profile_whose_runs_would_log_nothing_is_refused_before_any_compute():
     smoke = PROFILES["smoke"]
     with pytest.raises(ParameterError, match=r"AbclSizes.steps=100 is below its log_every=200"):
-        dataclasses.replace(smoke, abcl=dataclasses.replace(smoke.abcl, steps=100))
+        CHAPTERS[3].experiment.resized(smoke, steps=100)
     with pytest.raises(ParameterError, match=r"ClicSizes.steps=400 is below its log_every=500"):
-        dataclasses.replace(smoke, clic=dataclasses.replace(smoke.clic, steps=400))
+        CHAPTERS[4].experiment.resized(smoke, steps=400)

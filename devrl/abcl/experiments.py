@@ -3,21 +3,20 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 from devrl.abcl.curriculum import STRATEGIES
 from devrl.abcl.settings import AbclSettings
 from devrl.abcl.training import SHARED, AbclBatch
 from devrl.book.animation import watched
-from devrl.chapters import ClaimRuns
 from devrl.learning.settings import resolve
-from devrl.runs.device import default_device
+from devrl.runs.experiment import ClaimRuns, Experiment, RunSizes
 from devrl.runs.profiles import Profile
 from devrl.runs.store import ResultStore
 from devrl.runs.validation import check_choice, check_int
 from devrl.runs.weights import RunWeights
 from devrl.verdicts.sensitivity import deviation_runs
 
-EXPERIMENT = "abcl"
 #: The numerics version: part of every stored run's key. Bump it when a change
 #: moves the numbers (the fingerprint test says so), then re-record the
 #: fingerprint (``python -m devrl fingerprint --record abcl``).
@@ -25,11 +24,27 @@ NUMERICS = 2
 ROOT_SEED = 20180423
 
 
-def make_config(strategy: str, profile: Profile, **overrides) -> dict:
+@dataclass(frozen=True)
+class AbclSizes(RunSizes):
+    """Chapter 3's run sizes (§3.3): independent runs per strategy and DDPG
+    training steps."""
+
+    log_every: int  # evaluation / curriculum test period (1000 in the thesis)
+    warmup: int  # updates start once more than this many transitions are stored (192)
+
+
+#: ``paper`` is the thesis protocol; ``small``'s runs end before the thesis' time
+#: points (its claims are not testable there).
+SIZES = {"smoke": AbclSizes(runs=2, steps=600, log_every=200, warmup=64),
+         "small": AbclSizes(runs=4, steps=100_000, log_every=1_000, warmup=192),
+         "paper": AbclSizes(runs=10, steps=500_000, log_every=1_000, warmup=192)}
+
+
+def make_config(strategy: str, profile: Profile, /, **overrides) -> dict:
     """The full settings of one strategy at ``profile``, checked before any compute."""
     check_choice("strategy", strategy, STRATEGIES)
     settings = resolve(AbclSettings, overrides, "ABCL")
-    sizes = profile.abcl
+    sizes = EXPERIMENT.sizes_at(profile)
     return {"strategy": strategy, "steps": sizes.steps, "log_every": sizes.log_every,
             "warmup": sizes.warmup, "root_seed": ROOT_SEED, **settings}
 
@@ -39,11 +54,6 @@ def train(specs, device, checkpoint=None):
     resuming from and saving to ``checkpoint`` (on the one thread that
     :func:`devrl.runs.executors.execute` gives every batch)."""
     return AbclBatch(specs, device or "cpu").run(checkpoint=checkpoint)
-
-
-#: How the book's missing runs are batched (:mod:`devrl.runs.precompute`): the
-#: settings a batch shares, whether it keeps checkpoints, its device (None: the default).
-SCHEDULE, CHECKPOINTED, DEVICE = SHARED, True, None
 
 
 #: Bytes a run holds while its batch trains (its replay, networks and optimiser
@@ -65,27 +75,19 @@ def step_cost(config: dict) -> float:
     return 1.0
 
 
-#: The strategies each figure's claims compare.
+#: The strategies each figure plots, and its claims compare.
 FIGURES = {"3.3": list(STRATEGIES), "3.4": ["active"], "3.5": ["active"]}
-#: The strategies each figure's claims compare (:mod:`devrl.verdicts.decided`): its own.
-CLAIM_CONFIGS = FIGURES
 
 
-#: What the executors weigh this experiment's runs by.
-WEIGHTS = RunWeights(step_cost, run_memory)
-
-
-def results(profile: Profile, store: ResultStore | None = None, names=STRATEGIES,
-            device=None, runs: int | None = None, **overrides) -> dict[str, list]:
-    """The runs of every strategy in ``names`` at ``profile`` (``runs`` of them, the
-    profile's by default), computed if missing."""
+def results(profile: Profile, store: ResultStore | None = None, names=None,
+            runs: int | None = None, **overrides) -> dict[str, list]:
+    """The runs of every strategy in ``names`` (all by default) at ``profile``
+    (``runs`` of them, the profile's by default), computed if missing."""
+    names = list(STRATEGIES) if names is None else list(names)
     store = store or ResultStore()
-    runs = profile.abcl.runs if runs is None else check_int("runs", runs, low=1)
+    runs = EXPERIMENT.runs_at(profile) if runs is None else check_int("runs", runs, low=1)
     configs = [make_config(s, profile, **overrides) for s in names]
-    loaded = store.get_or_compute_many(EXPERIMENT, profile.name, configs, range(runs), train,
-                                       NUMERICS, default_device(device), checkpoints=True,
-                                       weights=WEIGHTS)
-    return dict(zip(names, loaded))
+    return dict(zip(names, store.runs(EXPERIMENT, profile.name, configs, range(runs))))
 
 
 #: Runs per strategy behind the sensitivity table (as Chapter 4's seeds).
@@ -114,16 +116,16 @@ def sensitivity_configs(profile: Profile) -> list[tuple[str, dict]]:
 
 
 def sensitivity_runs(profile: Profile) -> int:
-    return min(SENSITIVITY_RUNS, profile.abcl.runs)
+    """Runs per strategy behind the sensitivity table at ``profile``."""
+    return min(SENSITIVITY_RUNS, EXPERIMENT.runs_at(profile))
 
 
-def sensitivity_results(profile: Profile, store: ResultStore | None = None,
-                        device=None) -> dict[str, dict[str, list]]:
+def sensitivity_results(profile: Profile,
+                        store: ResultStore | None = None) -> dict[str, dict[str, list]]:
     """``{deviation: {strategy: runs}}`` for the sensitivity table (computed if missing),
     the book's runs of the same seeds for the strategies a deviation leaves unchanged."""
-    changed = deviation_runs(EXPERIMENT, NUMERICS, train, profile, sensitivity_configs(profile),
-                             sensitivity_runs(profile), "strategy", store, device, SCHEDULE,
-                             WEIGHTS)
+    changed = deviation_runs(EXPERIMENT, profile, sensitivity_configs(profile),
+                             lambda deviation: sensitivity_runs(profile), "strategy", store)
     book = results(profile, store, runs=sensitivity_runs(profile))
     return {d: {s: found.get(s, book[s]) for s in STRATEGIES} for d, found in changed.items()}
 
@@ -134,7 +136,7 @@ WATCHED, WATCHED_RUN = "active", 0
 
 def claim_runs(profile: Profile) -> list[ClaimRuns]:
     """The runs the chapter's claims read: every strategy's runs."""
-    return [ClaimRuns(tuple(STRATEGIES), profile.abcl.runs)]
+    return [ClaimRuns(tuple(STRATEGIES), EXPERIMENT.runs_at(profile))]
 
 
 def watch_config(profile: Profile) -> dict:
@@ -146,6 +148,14 @@ def watch_config(profile: Profile) -> dict:
 def book_configs(profile: Profile) -> list[tuple[dict, int]]:
     """Every configuration the chapter shows at ``profile``, with its number of
     runs, those behind its sensitivity table, and the animation's run."""
-    return ([(make_config(s, profile), profile.abcl.runs) for s in STRATEGIES]
+    return ([(make_config(s, profile), EXPERIMENT.runs_at(profile)) for s in STRATEGIES]
             + [(config, sensitivity_runs(profile)) for _, config in sensitivity_configs(profile)]
             + [(watch_config(profile), WATCHED_RUN + 1)])
+
+
+EXPERIMENT = Experiment(
+    name="abcl", numerics=NUMERICS, train=train, schedule=SHARED, checkpointed=True,
+    device=None, weights=RunWeights(step_cost, run_memory), settings=AbclSettings, sizes=SIZES,
+    figures=FIGURES, claim_configs=FIGURES, make_config=make_config, results=results,
+    book_configs=book_configs, claim_runs=claim_runs, watch_config=watch_config,
+    watched=WATCHED, watched_run=WATCHED_RUN)

@@ -11,15 +11,13 @@ eq. 3.5 (hence ACTIVE-ε's choices) is computed from the fourth test on.
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
 from devrl.abcl.curriculum import STRATEGIES
-from devrl.abcl.experiments import make_config
+from devrl.abcl.experiments import AbclSizes, make_config
 from devrl.abcl.training import AbclBatch
 from devrl.runs.fingerprint import batch_numbers
-from devrl.runs.profiles import PROFILES, AbclSizes
+from devrl.runs.profiles import PROFILES
 
 SEEDS, STEPS, LOG_EVERY, WARMUP = 2, 600, 100, 64
 #: The ``early`` block: the warm-up, then 8 updates and one log.
@@ -35,7 +33,7 @@ OTHER_OPTIONS = dict(test_arms="shared", last_step_success=True, fixed_test_targ
 def _trained(steps: int, log_every: int, configs=CONFIGS, options=None,
              prefix="") -> dict[str, np.ndarray]:
     sizes = AbclSizes(runs=SEEDS, steps=steps, log_every=log_every, warmup=WARMUP)
-    profile = dataclasses.replace(PROFILES["smoke"], name="fingerprint", abcl=sizes)
+    profile = PROFILES["smoke"].with_sizes("abcl", sizes, name="fingerprint")
     specs = [(make_config(strategy, profile, **SETTINGS, **variant, **(options or {})), run)
              for strategy, variant in configs for run in range(SEEDS)]
     return batch_numbers(AbclBatch(specs, "cpu"), prefix)

@@ -34,7 +34,7 @@ CAMERA = {"trackbodyid": 0, "distance": 0.75, "elevation": -90.0, "azimuth": 90.
 def watched_run(profile: Profile, store: ResultStore, book_run) -> dict[str, np.ndarray]:
     """The watched run's curves (computed if missing), refused if they differ
     from ``book_run``'s, the stored run it repeats."""
-    return animation.watched_run(experiments, profile, store, book_run, experiments.WATCHED_RUN)
+    return animation.watched_run(experiments.EXPERIMENT, profile, store, book_run)
 
 
 def greedy_actor(actor: np.ndarray):

@@ -17,7 +17,6 @@ from pathlib import Path
 
 import numpy as np
 
-from devrl.runs.device import default_device
 from devrl.runs.files import atomic_write
 
 #: The largest animation the book accepts (bytes).
@@ -46,19 +45,16 @@ def watched(config: dict) -> dict:
     return {**config, "watch": True}
 
 
-def watched_run(experiments, profile, store, book_run, index: int) -> dict:
-    """The curves of run ``index`` of ``experiments``' watched configuration at
-    ``profile`` (computed if missing, like every run), refused if any curve of
-    ``book_run``, the stored run it repeats, differs: the animation shows the
-    agent behind the figures."""
-    config = experiments.watch_config(profile)
-    [[run]] = store.get_or_compute_many(
-        experiments.EXPERIMENT, profile.name, [config], [index], experiments.train,
-        experiments.NUMERICS, default_device(experiments.DEVICE),
-        checkpoints=experiments.CHECKPOINTED)
+def watched_run(experiment, profile, store, book_run) -> dict:
+    """The curves of the watched run of ``experiment``
+    (:class:`devrl.runs.experiment.Experiment`) at ``profile`` (computed if
+    missing, like every run), refused if any curve of ``book_run``, the stored
+    run it repeats, differs: the animation shows the agent behind the figures."""
+    index = experiment.watched_run
+    [[run]] = store.runs(experiment, profile.name, [experiment.watch_config(profile)], [index])
     for name in book_run.curves:
         if not np.array_equal(run.curves[name], book_run.curves[name]):
-            raise RuntimeError(f"the watched run ({experiments.WATCHED}, run {index}) differs from "
+            raise RuntimeError(f"the watched run ({experiment.watched}, run {index}) differs from "
                                f"its stored run in {name!r}: recompute the stored runs (their "
                                "numerics changed)")
     return run.curves

@@ -14,8 +14,8 @@ import sys
 import time
 from pathlib import Path
 
-from devrl.chapters import CHAPTERS
-from devrl.runs.profiles import get_profile, resolve_profile
+from devrl.chapters import CHAPTERS, resolve_profile
+from devrl.runs.profiles import get_profile
 from devrl.runs.provenance import REPO_ROOT
 from devrl.verdicts.claims import claim_record, read_claims
 

@@ -31,7 +31,8 @@ from devrl.book.reporting import (
     values_name,
 )
 from devrl.book.rerun import rerun_line, rerunnable
-from devrl.runs.profiles import Profile, check_chapter, resolve_profile
+from devrl.chapters import check_chapter, resolve_profile
+from devrl.runs.profiles import Profile, get_profile
 from devrl.runs.progress import duration
 from devrl.runs.provenance import REPO_ROOT, stable_hash
 from devrl.runs.store import ResultStore
@@ -81,6 +82,16 @@ class Chapter:
         if rerunnable(chapters.chapter(self.number), f"{self.number}.{number}"):
             display(Markdown(rerun_line(f"{self.number}.{number}", self.profile.name, self.store)))
         return paths
+
+    @property
+    def sizes(self):
+        """The chapter's run sizes at its profile (its runs, steps, ...)."""
+        return chapters.chapter(self.number).sizes(self.profile)
+
+    @property
+    def thesis_sizes(self):
+        """The chapter's run sizes at the thesis protocol (profile ``paper``)."""
+        return chapters.chapter(self.number).sizes(get_profile("paper"))
 
     def runs_folder(self) -> str:
         """Where this chapter's runs are stored, as the repository names it."""

@@ -31,10 +31,10 @@ def figure_names(spec, figure: str) -> list[str]:
     """The configurations behind ``figure`` (e.g. "4.2": Figures 4.2A and 4.2B) and
     its claims, in the chapter's order."""
     experiment = spec.experiment
-    keys = [k for k in {**experiment.FIGURES, **experiment.CLAIM_CONFIGS}
+    keys = [k for k in {**experiment.figures, **experiment.claim_configs}
             if k.rstrip("ABCD") == figure]
-    return list(dict.fromkeys(n for k in keys for n in experiment.CLAIM_CONFIGS.get(
-        k, experiment.FIGURES.get(k, ()))))
+    return list(dict.fromkeys(n for k in keys for n in experiment.claim_configs.get(
+        k, experiment.figures.get(k, ()))))
 
 
 def rerunnable(spec, figure: str) -> bool:
@@ -71,9 +71,7 @@ def command(figure: str, overrides: dict | None = None, runs: int | None = None)
 def _missing(store: ResultStore, spec, profile, config: dict, runs: int) -> int:
     """The runs of ``config`` the store cannot serve (absent or corrupt), read as
     :func:`devrl.runs.status.survey` reads them: without the side effects of planning."""
-    experiment = spec.experiment
-    return sum(not isinstance(store.read(experiment.EXPERIMENT, profile.name, config,
-                                         experiment.NUMERICS, r), RunResult)
+    return sum(not isinstance(store.stored(spec.experiment, profile.name, config, r), RunResult)
                for r in range(runs))
 
 
@@ -89,9 +87,8 @@ def cost(figure: str, profile_name: str, store: ResultStore | None = None,
     missing = [_missing(store, spec, profile, c, runs) for c in configs]
     if not any(missing):
         return f"all {len(configs)} × {runs} runs stored: nothing to compute"
-    totals, basis, _ = estimate(store, spec.experiment.EXPERIMENT, profile.name,
-                                [c for c, k in zip(configs, missing) for _ in range(k)],
-                                spec.experiment.step_cost)
+    totals, basis = estimate(store, spec.experiment, profile.name,
+                             [c for c, k in zip(configs, missing) for _ in range(k)])[:2]
     todo = f"{sum(missing)} of {len(configs)} × {runs} runs to compute"
     if not totals:
         return f"{todo}, time unknown (no stored run to estimate from)"
@@ -101,24 +98,33 @@ def cost(figure: str, profile_name: str, store: ResultStore | None = None,
 
 def rerun_line(figure: str, profile_name: str, store: ResultStore | None = None) -> str:
     """What a figure's section says of rerunning it: the command with the chapter's
-    example setting, and what its runs cost at this profile from scratch (from the
-    records nearest to each configuration, the store's or the committed ones:
-    :func:`devrl.runs.status.estimate`)."""
+    example setting, and what that command's runs cost at this profile from scratch:
+    priced from the stored runs of that setting where every configuration has some,
+    otherwise from the chapter's other runs scaled by its model of an agent-step's
+    cost (:func:`devrl.runs.status.estimate`), and the line says which."""
     spec, profile = _chapter_of(figure), get_profile(profile_name)
     store = store or ResultStore()
-    configs = [spec.experiment.make_config(n, profile) for n in figure_names(spec, figure)]
+    setting = dict(spec.example_setting)
+    configs = [spec.experiment.make_config(n, profile, **setting)
+               for n in figure_names(spec, figure)]
     runs = spec.runs(profile)
     # as one batch of all the runs, as the command computes them
-    totals, _, source = estimate(store, spec.experiment.EXPERIMENT, profile.name,
-                                 [c for c in configs for _ in range(runs)], spec.experiment.step_cost)
-    when = (f"≈ {duration(min(totals.values()))} of one core here at the book's "
-            f"settings, from the {source} records" if totals else "time unknown")
+    found = estimate(store, spec.experiment, profile.name,
+                     [c for c in configs for _ in range(runs)])
+    if not found.seconds:
+        when = "time unknown (no stored run to price it from)"
+    elif found.matched:
+        when = (f"≈ {duration(min(found.seconds.values()))} of one core here, priced from the "
+                f"{found.source} runs of this setting")
+    else:
+        when = (f"≈ {duration(min(found.seconds.values()))} of one core here, estimated from the "
+                f"chapter's {found.source} runs at other settings and its model of what an "
+                f"agent-step costs (no run of this setting with a measured time is stored)")
     plural = "s" if len(configs) != 1 else ""
-    return (f"Rerun with another setting: `{command(figure, dict(spec.example_setting))}` "
-            f"(any setting of the chapter; its {len(configs)} configuration{plural} × {runs} "
-            f"{spec.run_word} at profile {profile.name}: {when}; a setting that makes a run "
-            f"dearer, such as a wider network, multiplies that, and `--dry-run` estimates the "
-            f"command from the records of the same configurations where there are some).")
+    return (f"Rerun with another setting, e.g. `{command(figure, setting)}`: its "
+            f"{len(configs)} configuration{plural} × {runs} {spec.run_word} at profile "
+            f"{profile.name} take {when}. Any setting of the chapter can be given; "
+            f"`--dry-run` prices it the same way before computing anything.")
 
 
 def rerun(figure: str, profile_name: str, overrides: dict, runs: int | None, out: Path,

@@ -9,23 +9,22 @@ trains in one batched program.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 from devrl.book.animation import watched
-from devrl.chapters import ClaimRuns
 from devrl.clic.agent import HIDDEN
 from devrl.clic.environment import N_ACTIONS
 from devrl.clic.layouts import get_layout
 from devrl.clic.settings import ClicSettings
 from devrl.clic.training import SHARED, ClicBatch
 from devrl.learning.settings import resolve
-from devrl.runs.device import default_device
+from devrl.runs.experiment import ClaimRuns, Experiment, RunSizes
 from devrl.runs.profiles import Profile
 from devrl.runs.store import ResultStore
 from devrl.runs.validation import check_choice, check_int
 from devrl.runs.weights import RunWeights
 from devrl.verdicts.sensitivity import deviation_runs
 
-EXPERIMENT = "clic"
 #: The numerics version: part of every stored run's key. Bump it when a change
 #: moves the numbers (the fingerprint test says so), then re-record the
 #: fingerprint (``python -m devrl fingerprint --record clic``).
@@ -49,11 +48,26 @@ FIGURES = {
     "4.7": ["Eh/CLIC-RND/teaching", "Eh/CLIC/teaching"],
 }
 CONFIG_NAMES = list(dict.fromkeys(name for names in FIGURES.values() for name in names))
-#: The configurations each figure's claims compare (:mod:`devrl.verdicts.decided`): its own.
-CLAIM_CONFIGS = FIGURES
 
 
-def make_config(name: str, profile: Profile, **overrides) -> dict:
+@dataclass(frozen=True)
+class ClicSizes(RunSizes):
+    """Chapter 4's run sizes (§4.5): seeds per configuration and learner steps."""
+
+    log_every: int  # 2000 in the code
+    warmup: int  # transitions stored before the first update (10,000 in the code)
+    demo_every: int  # F_demo, Bob's demonstration period (5000)
+
+
+#: ``paper`` is the thesis protocol (its seeds, the code's steps).
+SIZES = {"smoke": ClicSizes(runs=2, steps=2_000, log_every=500, warmup=256, demo_every=1_000),
+         "small": ClicSizes(runs=10, steps=150_000, log_every=2_000, warmup=10_000,
+                            demo_every=5_000),
+         "paper": ClicSizes(runs=10, steps=500_000, log_every=2_000, warmup=10_000,
+                            demo_every=5_000)}
+
+
+def make_config(name: str, profile: Profile, /, **overrides) -> dict:
     """The full settings of configuration ``name`` at ``profile``; ``overrides``
     set any agent setting (e.g. ``lp="code"``), checked before any compute."""
     environment, agent, bob = name.split("/")
@@ -61,7 +75,7 @@ def make_config(name: str, profile: Profile, **overrides) -> dict:
     check_choice("agent", agent, AGENTS)
     mode, objects = BOBS[check_choice("bob", bob, BOBS)]
     settings = resolve(ClicSettings, overrides, "CLIC")
-    sizes = profile.clic
+    sizes = EXPERIMENT.sizes_at(profile)
     return {"name": name, "environment": environment, "agent": agent,
             "epsilon": AGENTS[agent], "bob": mode, "bob_objects": list(objects),
             "steps": sizes.steps, "log_every": sizes.log_every, "warmup": sizes.warmup,
@@ -73,10 +87,6 @@ def train(specs, device, checkpoint=None):
     resuming from and saving to ``checkpoint``."""
     return ClicBatch(specs, device or "cpu").run(checkpoint=checkpoint)
 
-
-#: How the book's missing runs are batched (:mod:`devrl.runs.precompute`): the
-#: settings a batch shares, whether it keeps checkpoints, its device (None: the default).
-SCHEDULE, CHECKPOINTED, DEVICE = SHARED + ("hidden",), True, None
 
 #: The share of an agent-step at the default width that grows with the networks'
 #: parameters (the products; the environments, the replay and the element-wise
@@ -118,24 +128,16 @@ def step_cost(config: dict) -> float:
     return 1 + PRODUCTS_SHARE * (ratio - 1)
 
 
-#: What the executors weigh this experiment's runs by.
-WEIGHTS = RunWeights(step_cost, run_memory)
-
-
-def results(profile: Profile, store: ResultStore | None = None, names=CONFIG_NAMES,
-            device=None, runs: int | None = None, **overrides) -> dict[str, list]:
-    """The runs of every configuration in ``names`` at ``profile`` (``runs`` seeds,
-    the profile's by default), computed if missing.
-
-    Returns ``{name: [RunResult per seed]}``.
-    """
+def results(profile: Profile, store: ResultStore | None = None, names=None,
+            runs: int | None = None, **overrides) -> dict[str, list]:
+    """``{name: [RunResult per seed]}``: the runs of every configuration in
+    ``names`` (all by default) at ``profile`` (``runs`` seeds, the profile's by
+    default), computed if missing."""
+    names = CONFIG_NAMES if names is None else list(names)
     store = store or ResultStore()
-    runs = profile.clic.runs if runs is None else check_int("runs", runs, low=1)
+    runs = EXPERIMENT.runs_at(profile) if runs is None else check_int("runs", runs, low=1)
     configs = [make_config(name, profile, **overrides) for name in names]
-    device = default_device(device)
-    loaded = store.get_or_compute_many(EXPERIMENT, profile.name, configs, range(runs), train,
-                                       NUMERICS, device, checkpoints=True, weights=WEIGHTS)
-    return dict(zip(names, loaded))
+    return dict(zip(names, store.runs(EXPERIMENT, profile.name, configs, range(runs))))
 
 
 #: Seeds per configuration behind the sensitivity table.
@@ -178,16 +180,15 @@ def sensitivity_configs(profile: Profile) -> list[tuple[str, dict]]:
 def sensitivity_runs(profile: Profile, deviation: str | None = None) -> int:
     """Seeds per configuration behind ``deviation``'s rows (any deviation's by default)."""
     runs = SENSITIVITY_RUNS if deviation is None else DEVIATION_RUNS.get(deviation, SENSITIVITY_RUNS)
-    return min(runs, profile.clic.runs)
+    return min(runs, EXPERIMENT.runs_at(profile))
 
 
-def sensitivity_results(profile: Profile, store: ResultStore | None = None,
-                        device=None) -> dict[str, dict[str, list]]:
+def sensitivity_results(profile: Profile,
+                        store: ResultStore | None = None) -> dict[str, dict[str, list]]:
     """``{deviation: {name: runs}}`` for the sensitivity table, each deviation's
     configurations with its other value (computed if missing, in one batch)."""
-    return deviation_runs(EXPERIMENT, NUMERICS, train, profile, sensitivity_configs(profile),
-                          lambda deviation: sensitivity_runs(profile, deviation), "name",
-                          store, device, SCHEDULE, WEIGHTS)
+    return deviation_runs(EXPERIMENT, profile, sensitivity_configs(profile),
+                          lambda deviation: sensitivity_runs(profile, deviation), "name", store)
 
 
 #: The run the chapter's animation shows (:mod:`devrl.clic.watch`): CLIC taught in Eh.
@@ -202,18 +203,27 @@ def watch_config(profile: Profile) -> dict:
 
 def claim_runs(profile: Profile) -> list[ClaimRuns]:
     """The runs the chapter's claims read: every configuration's seeds."""
-    return [ClaimRuns(tuple(CONFIG_NAMES), profile.clic.runs)]
+    return [ClaimRuns(tuple(CONFIG_NAMES), EXPERIMENT.runs_at(profile))]
 
 
 def book_configs(profile: Profile) -> list[tuple[dict, int]]:
     """Every configuration the chapter shows at ``profile``, with its number of
     seeds, those behind its sensitivity table, and the animation's run."""
-    return ([(make_config(name, profile), profile.clic.runs) for name in CONFIG_NAMES]
+    return ([(make_config(name, profile), EXPERIMENT.runs_at(profile)) for name in CONFIG_NAMES]
             + [(config, sensitivity_runs(profile, deviation))
                for deviation, config in sensitivity_configs(profile)]
             + [(watch_config(profile), WATCHED_RUN + 1)])
 
 
-__all__ = ["AGENTS", "BOBS", "CONFIG_NAMES", "FIGURES", "SENSITIVITY", "WATCHED", "WATCHED_RUN",
+EXPERIMENT = Experiment(
+    name="clic", numerics=NUMERICS, train=train, schedule=SHARED + ("hidden",), checkpointed=True,
+    device=None, weights=RunWeights(step_cost, run_memory), settings=ClicSettings, sizes=SIZES,
+    figures=FIGURES, claim_configs=FIGURES, make_config=make_config, results=results,
+    book_configs=book_configs, claim_runs=claim_runs, watch_config=watch_config,
+    watched=WATCHED, watched_run=WATCHED_RUN)
+
+
+__all__ = ["AGENTS", "BOBS", "CONFIG_NAMES", "EXPERIMENT", "SIZES", "ClicSizes", "FIGURES",
+           "SENSITIVITY", "WATCHED", "WATCHED_RUN",
            "watch_config", "book_configs", "claim_runs", "make_config",
            "results", "sensitivity_results"]

@@ -13,16 +13,14 @@ fixed grid of competences (exact on any platform: comparisons only).
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import torch
 
 from devrl.clic.bob import choose_objects
-from devrl.clic.experiments import make_config
+from devrl.clic.experiments import ClicSizes, make_config
 from devrl.clic.training import ClicBatch
 from devrl.runs.fingerprint import batch_numbers
-from devrl.runs.profiles import PROFILES, ClicSizes
+from devrl.runs.profiles import PROFILES
 
 SEEDS, STEPS, LOG_EVERY, WARMUP, DEMO_EVERY = 2, 3_000, 500, 256, 1_000
 #: The ``early`` block: a demonstration phase, the warm-up, 44 updates and one log.
@@ -35,7 +33,7 @@ CONFIGS = [("E6/CLIC/all", {}), ("E3/CLIC-RND/none", {}), ("Eh/CLIC/teaching", {
 def _trained(steps: int, log_every: int) -> dict[str, np.ndarray]:
     sizes = ClicSizes(runs=SEEDS, steps=steps, log_every=log_every, warmup=WARMUP,
                       demo_every=DEMO_EVERY)
-    profile = dataclasses.replace(PROFILES["smoke"], name="fingerprint", clic=sizes)
+    profile = PROFILES["smoke"].with_sizes("clic", sizes, name="fingerprint")
     specs = [(make_config(name, profile, **settings), seed)
              for name, settings in CONFIGS for seed in range(SEEDS)]
     return batch_numbers(ClicBatch(specs, "cpu"))

@@ -163,7 +163,7 @@ def diff(root: Path, rev_a: str, rev_b: str) -> list[ClaimChange]:
 
 def _reasons(root, a, b, old, new, runs: list[RunChange]) -> list[str]:
     spec = CHAPTERS[new["chapter"]]
-    names = set(spec.experiment.CLAIM_CONFIGS.get(new["figure"], ()))
+    names = set(spec.experiment.claim_configs.get(new["figure"], ()))
     reasons = [f"runs: {r.line()}" for r in runs
                if r.experiment == spec.package and r.profile == new["profile"]
                and (r.name in names or not names)]

@@ -33,14 +33,8 @@ import threading
 from pathlib import Path
 
 from devrl.book.build import available_chapters, print_status, quiet_loggers, regenerate
-from devrl.chapters import CHAPTERS
-from devrl.runs.profiles import (
-    PROFILE_ENV,
-    PROFILES,
-    check_chapter,
-    get_profile,
-    resolve_profile,
-)
+from devrl.chapters import CHAPTERS, check_chapter, resolve_profile
+from devrl.runs.profiles import PROFILE_ENV, PROFILES, get_profile
 from devrl.runs.provenance import REPO_ROOT
 from devrl.runs.validation import ParameterError
 

@@ -23,7 +23,7 @@ from devrl.runs.progress import duration
 from devrl.runs.store import ResultStore, RunResult
 from devrl.runs.validation import ParameterError, check_int
 from devrl.verdicts.claims import Claim, read_claims, runs_to_decide
-from devrl.verdicts.decided import _experiments, claim_configs, record
+from devrl.verdicts.decided import claim_configs, record
 
 
 @dataclass
@@ -72,11 +72,10 @@ def plan(claim: Claim, runs: int | None, profile: str | None, store: ResultStore
                                  "its observed effect; give --runs to add some anyway")
         runs = int(needed)
     runs = check_int("runs", runs, low=chapters.chapter(claim.chapter).runs(at) + 1)
-    module = _experiments(claim.chapter)
+    experiment = chapters.chapter(claim.chapter).experiment
     names = claim_configs(claim.chapter, claim.figure)
-    configs = [module.make_config(name, at) for name in names]
-    found = [store.read(module.EXPERIMENT, at.name, c, module.NUMERICS, r)
-             for c in configs for r in range(runs)]
+    configs = [experiment.make_config(name, at) for name in names]
+    found = [store.stored(experiment, at.name, c, r) for c in configs for r in range(runs)]
     stored = [f for f in found if isinstance(f, RunResult)]
     missing = len(found) - len(stored)
     walls = [r.record["wall_time_s"] for r in stored]
@@ -87,8 +86,8 @@ def plan(claim: Claim, runs: int | None, profile: str | None, store: ResultStore
 def execute(plan: Plan, store: ResultStore) -> None:
     """Compute the plan's missing runs (resumable: each batch is stored as it ends)
     and record that its figure's claims use them."""
-    module = _experiments(plan.claim.chapter)
-    module.results(plan.profile, store, names=plan.names, runs=plan.runs)
+    experiment = chapters.chapter(plan.claim.chapter).experiment
+    experiment.results(plan.profile, store, names=plan.names, runs=plan.runs)
     record(store.root, plan.claim.chapter, plan.profile.name, plan.claim.figure, plan.runs)
 
 

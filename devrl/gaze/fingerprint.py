@@ -12,12 +12,11 @@ MATCHING to OPPOSITE (the task on the step of the switch).
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
-from devrl.gaze.experiments import by_schedule, make_config, train
-from devrl.runs.profiles import PROFILES, GazeSizes
+from devrl.gaze.experiments import EXPERIMENT, GazeSizes, make_config, train
+from devrl.runs.profiles import PROFILES
+from devrl.runs.store import schedule_key
 
 EARLY_STEPS = 10
 #: (configuration, planner, trials, real steps before the switch, steps after it)
@@ -28,7 +27,7 @@ RUNS = [("ANY/R100/mu1/nu10", "vi", (24, 3), 60, 1), ("ANY/R0/mu0/nu1", "vi", (0
 
 def _config(name, planner, steps, switch_steps):
     sizes = GazeSizes(runs=2, steps=steps, switch_steps=switch_steps, planner_runs=2)
-    return make_config(name, dataclasses.replace(PROFILES["smoke"], name="fingerprint", gaze=sizes),
+    return make_config(name, PROFILES["smoke"].with_sizes("gaze", sizes, name="fingerprint"),
                        planner=planner)
 
 
@@ -37,7 +36,10 @@ def compute() -> dict[str, dict[str, np.ndarray]]:
                for name, planner, _, steps, switch_steps in RUNS]
     trials = {(c["name"], c["planner"]): run[2] for c, run in zip(configs, RUNS)}
     full, early = {}, {}
-    for group in by_schedule(configs):  # one batch per schedule, as the book batches them
+    groups: dict[str, list[dict]] = {}
+    for config in configs:  # one batch per schedule, as the store batches them
+        groups.setdefault(schedule_key(EXPERIMENT.schedule, config), []).append(config)
+    for group in groups.values():
         specs = [(c, t) for c in group for t in trials[c["name"], c["planner"]]]
         for (config, trial), curves in zip(specs, train(specs, None)):
             for name, values in curves.items():

@@ -28,7 +28,7 @@ FPS = 8
 def watched_run(profile: Profile, store: ResultStore, book_run) -> dict[str, np.ndarray]:
     """The watched trial's curves (computed if missing); refused if they differ
     from ``book_run``'s, the stored trial it replays."""
-    return animation.watched_run(experiments, profile, store, book_run, experiments.WATCHED_RUN)
+    return animation.watched_run(experiments.EXPERIMENT, profile, store, book_run)
 
 
 def frames(curves: dict[str, np.ndarray], shown=SHOWN) -> list[np.ndarray]:

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from devrl import chapters
-from devrl.chapters import ClaimRuns
+from devrl.runs.experiment import ClaimRuns
 from devrl.runs.profiles import Profile
 from devrl.runs.progress import duration
 from devrl.runs.store import ResultStore, RunResult
@@ -36,27 +36,29 @@ class FreshRuns:
         return range(self.claim.runs, 2 * self.claim.runs)
 
     def configs(self, profile: Profile) -> list[dict]:
-        module = chapters.chapter(self.chapter).experiment
-        return [module.make_config(name, profile, **dict(self.claim.overrides))
+        experiment = chapters.chapter(self.chapter).experiment
+        return [experiment.make_config(name, profile, **dict(self.claim.overrides))
                 for name in self.claim.names]
 
     def stored(self, profile: Profile, store: ResultStore) -> list[RunResult | None]:
         """Each fresh (configuration, run) as stored, None where not (yet) servable."""
-        found = [store.read(*self._key(profile, config), run)
+        experiment = chapters.chapter(self.chapter).experiment
+        found = [store.stored(experiment, profile.name, config, run)
                  for config in self.configs(profile) for run in self.indices]
         return [f if isinstance(f, RunResult) else None for f in found]
 
     def compute(self, profile: Profile, store: ResultStore) -> dict[str, list]:
         """The book's and the fresh runs, the missing ones computed (resumable)."""
-        module = chapters.chapter(self.chapter).experiment
-        return module.results(profile, store, names=list(self.claim.names),
+        experiment = chapters.chapter(self.chapter).experiment
+        return experiment.results(profile, store, names=list(self.claim.names),
                               runs=2 * self.claim.runs, **dict(self.claim.overrides))
 
     def describe(self, profile: Profile, store: ResultStore) -> str:
         stored = self.stored(profile, store)
         missing = sum(s is None for s in stored)
         walls = [s.record["wall_time_s"] for s in stored if s is not None]
-        book = [store.read(*self._key(profile, c), r) for c in self.configs(profile)
+        experiment = chapters.chapter(self.chapter).experiment
+        book = [store.stored(experiment, profile.name, c, r) for c in self.configs(profile)
                 for r in range(self.claim.runs)]
         walls += [b.record["wall_time_s"] for b in book if isinstance(b, RunResult)]
         cost = f", ≈ {duration(float(np.mean(walls)) * missing)} of one core" if walls else ""
@@ -65,12 +67,7 @@ class FreshRuns:
                 f"{len(self.claim.names)} configurations{extra}: {len(stored) - missing} stored, "
                 f"{missing} to compute{cost}")
 
-    def _key(self, profile: Profile, config: dict) -> tuple[str, str, dict, int]:
-        module = chapters.chapter(self.chapter).experiment
-        return module.EXPERIMENT, profile.name, config, module.NUMERICS
-
-
 def fresh_runs(chapter: int, profile: Profile) -> list[FreshRuns]:
     """Every set of fresh runs of ``chapter`` at ``profile``."""
-    module = chapters.chapter(chapter).experiment
-    return [FreshRuns(chapter, claim) for claim in module.claim_runs(profile)]
+    experiment = chapters.chapter(chapter).experiment
+    return [FreshRuns(chapter, claim) for claim in experiment.claim_runs(profile)]

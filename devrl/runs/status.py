@@ -18,6 +18,7 @@ from typing import NamedTuple
 import numpy as np
 
 from devrl import chapters
+from devrl.runs.experiment import Computation
 from devrl.runs.profiles import Profile
 from devrl.runs.progress import duration
 from devrl.runs.provenance import stable_hash
@@ -74,14 +75,14 @@ class ChapterStatus:
 
 def survey(chapter: int, profile: Profile, store: ResultStore) -> ChapterStatus:
     """The chapter's runs at ``profile`` in ``store``; reads files, computes nothing."""
-    module = chapters.chapter(chapter).experiment
-    status = ChapterStatus(chapter, module.EXPERIMENT, profile.name)
+    experiment = chapters.chapter(chapter).experiment
+    status = ChapterStatus(chapter, experiment.name, profile.name)
     to_compute = []
-    for config, runs in module.book_configs(profile):
-        others = store.other_versions(module.EXPERIMENT, profile.name, config, module.NUMERICS)
+    for config, runs in experiment.book_configs(profile):
+        others = store.other_versions(experiment.name, profile.name, config, experiment.numerics)
         for run in range(runs):
             status.runs += 1
-            found = store.read(module.EXPERIMENT, profile.name, config, module.NUMERICS, run)
+            found = store.stored(experiment, profile.name, config, run)
             if isinstance(found, RunResult):
                 status.stored += 1
                 status.records.append(found.record)
@@ -96,7 +97,7 @@ def survey(chapter: int, profile: Profile, store: ResultStore) -> ChapterStatus:
     fresh = [found for f in fresh_runs(chapter, profile) for found in f.stored(profile, store)]
     status.fresh = (sum(f is not None for f in fresh), len(fresh))
     if to_compute:
-        cost = estimate(store, module.EXPERIMENT, profile.name, to_compute, module.step_cost)
+        cost = estimate(store, experiment, profile.name, to_compute)
         status.estimate, status.basis = cost.seconds, cost.basis
     return status
 
@@ -140,16 +141,23 @@ def _records(folder: Path, step_cost) -> dict[str, list[_Rate]]:
 
 class TimeEstimate(NamedTuple):
     """What :func:`estimate` found: seconds per device type, the sentence saying
-    what they come from, and whose records gave them: "stored" (the store's own),
-    "committed" (the committed store's) or "stored and committed"."""
+    what they come from, whose records gave them: "stored" (the store's own),
+    "committed" (the committed store's) or "stored and committed", and whether
+    every configuration's rate came from runs of that same configuration
+    (``matched``; else from other runs, scaled by the two's cost of an agent-step)."""
 
     seconds: dict
     basis: str
     source: str
+    matched: bool = False
 
 
-def estimate(store: ResultStore, experiment: str, profile: str, configs: list[dict], step_cost
-             ) -> TimeEstimate:
+def _same_cost(config: dict) -> float:
+    return 1.0
+
+
+def estimate(store: ResultStore, experiment: Computation, profile: str,
+             configs: list[dict]) -> TimeEstimate:
     """Seconds to compute one run of each of ``configs`` (as one batch), per device
     type, from the experiment's records (any numerics version): each
     configuration's rate from the nearest kind of record, of the same
@@ -160,19 +168,23 @@ def estimate(store: ResultStore, experiment: str, profile: str, configs: list[di
     batch pays its start-up alone), times the steps to compute. A rate measured
     on another configuration is scaled by the two's ``step_cost`` (the
     experiment's: a wider network's agent-step is dearer)."""
-    own = _records(store.root / experiment, step_cost)
-    committed = DEFAULT_ROOT / experiment
-    theirs = ({} if committed.resolve() == (store.root / experiment).resolve()
+    step_cost = experiment.weights.step_cost or _same_cost
+    own = _records(store.root / experiment.name, step_cost)
+    committed = DEFAULT_ROOT / experiment.name
+    theirs = ({} if committed.resolve() == (store.root / experiment.name).resolve()
               else _records(committed, step_cost))
     size = len(configs)
     totals: dict[str, float] = {}
     used: set = set()
     read: set = set()
+    matched = bool(configs)
     for device in sorted(set(own) | set(theirs)):
         sources = (("stored", own.get(device, [])), ("committed", theirs.get(device, [])))
         total = 0.0
         for config in configs:
-            source, found = _nearest_kind(sources, stable_hash(config), profile)
+            key = stable_hash(config)
+            source, found = _nearest_kind(sources, key, profile)
+            matched = matched and found[0].config_hash == key
             used.add(source)
             nearest = min(abs(np.log(r.batch / size)) for r in found)
             rows = [r for r in found if abs(np.log(r.batch / size)) == nearest]
@@ -180,8 +192,9 @@ def estimate(store: ResultStore, experiment: str, profile: str, configs: list[di
             total += float(np.mean([r.seconds for r in rows])) * step_cost(config) * config["steps"]
         totals[device] = total
     source = " and ".join(s for s in ("stored", "committed") if s in used) or "stored"
-    return TimeEstimate(totals, f"from the agent-step rates of {len(read)} {source} {experiment} "
-                                f"runs, in batches nearest to {size} runs", source)
+    return TimeEstimate(totals, f"from the agent-step rates of {len(read)} {source} {experiment.name} "
+                                f"runs, in batches nearest to {size} runs", source,
+                        matched and bool(totals))
 
 
 def _nearest_kind(sources, key: str, profile: str) -> tuple[str, list]:

@@ -33,7 +33,7 @@ import io
 import json
 import os
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -41,11 +41,12 @@ from pathlib import Path
 import numpy as np
 
 from devrl.runs import provenance
+from devrl.runs.device import default_device
 from devrl.runs.executors import BatchTask, Finished, get_executor
+from devrl.runs.experiment import Computation
 from devrl.runs.files import atomic_write, sha256, sweep_temporary
 from devrl.runs.profiles import get_profile
 from devrl.runs.validation import ParameterError, check_int, check_str
-from devrl.runs.weights import UNWEIGHTED, RunWeights
 
 #: Environment variable overriding where results are stored.
 RESULTS_ENV = "DEVRL_RESULTS"
@@ -57,13 +58,6 @@ DEFAULT_ROOT = provenance.REPO_ROOT / "results"
 CHECKPOINTS = ".checkpoints"
 #: Profiles whose results are committed with the book (``smoke``'s are gitignored).
 COMMITTED_PROFILES = ("small", "paper")
-
-#: ``compute(config, runs, device) -> one dict of curves per run``.
-ComputeFn = Callable[[dict, list[int], object], list[dict[str, np.ndarray]]]
-#: ``compute([(config, run), ...], device) -> one dict of curves per pair``, with
-#: ``checkpoint=<path>`` as well when the store is asked for checkpoints.
-ManyComputeFn = Callable[[list[tuple[dict, int]], object], list[dict[str, np.ndarray]]]
-
 
 class CorruptResults(RuntimeError):
     """Stored runs that cannot be served, in strict mode."""
@@ -95,6 +89,13 @@ class Corrupt:
 def flag_set(name: str) -> bool:
     """Whether the environment variable ``name`` is set to something other than 0."""
     return os.environ.get(name, "") not in ("", "0")
+
+
+def schedule_key(schedule: Sequence[str], config: dict) -> str:
+    """What the runs of one batch share of ``config``: its values of ``schedule``
+    (a late setting, one a config names only when it departs from its default,
+    may be absent)."""
+    return json.dumps([config.get(k) for k in schedule], sort_keys=True, default=str)
 
 
 def version_suffix(numerics: int) -> str:
@@ -171,45 +172,50 @@ class ResultStore:
             return None
         return found
 
-    def get_or_compute_many(self, experiment: str, profile: str, configs: Sequence[dict],
-                            runs: Sequence[int], compute: ManyComputeFn, numerics: int,
-                            device=None, batch_size: int | None = None,
-                            checkpoints: bool = False, executor=None,
-                            weights: RunWeights = UNWEIGHTED) -> list[list[RunResult]]:
-        """Every run in ``runs`` of every config, loaded if finished, otherwise computed.
+    def stored(self, experiment: Computation, profile: str, config: dict,
+               run: int) -> RunResult | Corrupt | None:
+        """Run ``run`` of ``experiment``'s ``config`` at ``profile`` as stored (the
+        reading twin of :meth:`runs`): its result, why it cannot be served, or None."""
+        return self.read(experiment.name, profile, config, experiment.numerics, run)
 
-        The missing (config, run) pairs are computed ``batch_size`` at a time
-        (all at once by default) by ``compute(pairs, device)``, which trains them
-        as one batched program and returns their curves in order. Each batch is
-        stored as soon as it ends, so a killed computation loses only its
-        unfinished batch; with ``checkpoints``, ``compute`` also receives
-        ``checkpoint=`` :meth:`checkpoint_path` to keep its progress in, and loses
-        only what it did since its last save. Corrupt runs are reported (every
-        one, before any compute) and recomputed, or raise in strict mode. The
-        batches go to ``executor`` (:func:`devrl.runs.executors.get_executor` by
-        default: this process unless ``$DEVRL_EXECUTOR`` says ray), weighed by
-        their ``weights`` (see :meth:`plan`).
+    def runs(self, experiment: Computation, profile: str, configs: Sequence[dict],
+             runs: Sequence[int], batch_size: int | None = None,
+             executor=None) -> list[list[RunResult]]:
+        """Every run in ``runs`` of every config of ``experiment`` at ``profile``,
+        loaded if finished, otherwise computed: the store's one entry point.
+
+        The missing (config, run) pairs are grouped by the settings a batch must
+        share (the experiment's ``schedule``) and computed ``batch_size`` at a time
+        (a group at once by default) by the experiment's ``train(pairs, device)``
+        on its device, which trains them as one batched program and returns their
+        curves in order. Each batch is stored as soon as it ends, so a killed
+        computation loses only its unfinished batch; a checkpointed experiment's
+        ``train`` also receives ``checkpoint=`` :meth:`checkpoint_path` to keep its
+        progress in, and loses only what it did since its last save. Corrupt runs
+        are reported (every one, before any compute) and recomputed, or raise in
+        strict mode. The batches go to ``executor``
+        (:func:`devrl.runs.executors.get_executor` by default: this process
+        unless ``$DEVRL_EXECUTOR`` says otherwise), weighed by the experiment's
+        ``weights`` (see :meth:`plan`).
         """
-        found, tasks = self.plan(experiment, profile, configs, runs, compute, numerics, device,
-                                 batch_size, checkpoints, weights)
+        found, tasks = self.plan(experiment, profile, configs, runs, batch_size)
         if tasks:
             for done in (executor or get_executor()).run(tasks):
                 found.update(self.store_finished(done))
         return [[found[i, r] for r in runs] for i in range(len(configs))]
 
-    def plan(self, experiment: str, profile: str, configs: Sequence[dict], runs: Sequence[int],
-             compute: ManyComputeFn, numerics: int, device=None, batch_size: int | None = None,
-             checkpoints: bool = False, weights: RunWeights = UNWEIGHTED
-             ) -> tuple[dict, list[BatchTask]]:
+    def plan(self, experiment: Computation, profile: str, configs: Sequence[dict],
+             runs: Sequence[int], batch_size: int | None = None) -> tuple[dict, list[BatchTask]]:
         """What is stored of every run in ``runs`` of every config (keyed by
-        (config index, run)), and the batches that would compute the rest, each
-        with its runs' mean cost of an agent-step, which an executor shares the
-        work by, and the bytes its dearest run holds, which it cuts batches to fit
-        by (:class:`RunWeights`); corrupt runs reported, and the committed store
+        (config index, run)), and the batches that would compute the rest: one
+        per group of configs sharing the experiment's ``schedule``, each with its
+        runs' mean cost of an agent-step, which an executor shares the work by,
+        and the bytes its dearest run holds, which it cuts batches to fit by
+        (:class:`devrl.runs.weights.RunWeights`); corrupt runs reported, and the committed store
         refused to uncommitted code, first."""
         runs = [check_int("run", r, low=0) for r in runs]
-        found = {(i, r): self.read(experiment, profile, c, numerics, r)
-                 for i, c in enumerate(configs) for r in runs}
+        key = functools.partial(self.read, experiment.name, profile, numerics=experiment.numerics)
+        found = {(i, r): key(c, run=r) for i, c in enumerate(configs) for r in runs}
         corrupt = [f for f in found.values() if isinstance(f, Corrupt)]
         if corrupt:
             self._report(corrupt)
@@ -220,29 +226,48 @@ class ResultStore:
             provenance.code_at_start()
             self._check_committed_code(profile)
         for i in sorted({i for i, _ in missing}):
-            sweep_temporary(self.config_dir(experiment, profile, configs[i], numerics))
-        for i, r in missing:  # curves whose record was never written: an interrupted store
-            directory = self.config_dir(experiment, profile, configs[i], numerics)
+            self._sweep(experiment, profile, configs[i], [r for j, r in missing if j == i])
+        stored = {k: f for k, f in found.items() if isinstance(f, RunResult)}
+        groups: dict[str, list[tuple[int, int]]] = {}
+        for i, r in missing:
+            groups.setdefault(schedule_key(experiment.schedule, configs[i]), []).append((i, r))
+        tasks = [task for keys in groups.values()
+                 for task in self._tasks(experiment, profile, configs, keys, batch_size)]
+        return stored, tasks
+
+    def _sweep(self, experiment: Computation, profile: str, config: dict, runs: list[int]) -> None:
+        """Remove what interrupted writes of ``config``'s missing ``runs`` left:
+        temporary files, and curves whose record was never written."""
+        directory = self.config_dir(experiment.name, profile, config, experiment.numerics)
+        sweep_temporary(directory)
+        for r in runs:
             if not (directory / f"run_{r}.json").exists():
                 (directory / f"run_{r}.npz").unlink(missing_ok=True)
-        size = check_int("batch_size", batch_size or max(len(missing), 1), low=1)
-        checkpoint_for = (functools.partial(self.checkpoint_path, experiment, profile,
-                                            numerics=numerics) if checkpoints else None)
+
+    def _tasks(self, experiment: Computation, profile: str, configs: Sequence[dict],
+               keys: list[tuple[int, int]], batch_size: int | None) -> list[BatchTask]:
+        """The batches of one schedule group's missing (config index, run) ``keys``."""
+        size = check_int("batch_size", batch_size or max(len(keys), 1), low=1)
+        checkpoint_for = (functools.partial(self.checkpoint_path, experiment.name, profile,
+                                            numerics=experiment.numerics)
+                          if experiment.checkpointed else None)
+        device = default_device(experiment.device)
         tasks = []
-        for keys in (missing[s:s + size] for s in range(0, len(missing), size)):
-            pairs = tuple((configs[i], r) for i, r in keys)
+        for part in (keys[s:s + size] for s in range(0, len(keys), size)):
+            pairs = tuple((configs[i], r) for i, r in part)
             batch = [config for config, _ in pairs]
-            tasks.append(BatchTask(experiment, profile, numerics, compute, pairs, tuple(keys),
-                                   device, checkpoint_for, weights.cost(batch), weights.memory(batch)))
-        return {k: f for k, f in found.items() if isinstance(f, RunResult)}, tasks
+            weights = experiment.weights
+            tasks.append(BatchTask(experiment.name, profile, experiment.numerics, experiment.train,
+                                   pairs, tuple(part), device, checkpoint_for,
+                                   weights.cost(batch), weights.memory(batch)))
+        return tasks
 
     def store_finished(self, done: Finished) -> dict:
         """Store a finished batch's runs (then drop its checkpoint): {key: RunResult}."""
         task = done.task
         git = {k: v for k, v in provenance.code_at_start().items() if k != "changed"}
         context = dict(done.context, batch=len(task.pairs), git=git)
-        out = {key: self._save(task.experiment, task.profile, config, task.numerics, run, curves,
-                               context)
+        out = {key: self._save(task, config, run, curves, context)
                for key, (config, run), curves in zip(done.task.keys, done.task.pairs,
                                                       done.curves)}
         if done.task.checkpoint is not None:
@@ -283,7 +308,8 @@ class ResultStore:
         for c in corrupt:
             print(f"devrl: corrupt result, recomputing it: {c}", file=sys.stderr)
 
-    def _save(self, experiment, profile, config, numerics, run, curves, context) -> RunResult:
+    def _save(self, task: BatchTask, config: dict, run: int, curves, context) -> RunResult:
+        experiment, profile, numerics = task.experiment, task.profile, task.numerics
         directory = self.config_dir(experiment, profile, config, numerics)
         directory.mkdir(parents=True, exist_ok=True)
         arrays = {name: np.asarray(value) for name, value in curves.items()}

@@ -206,7 +206,7 @@ def frozen_claims(chapter: int, profile: Profile, results: Path, commit: str = F
     from devrl.chapters import chapter as chapter_spec
     from devrl.runs.provenance import REPO_ROOT, git
 
-    package = chapter_spec(chapter).experiment.__name__.rsplit(".", 1)[0]
+    package = f"devrl.{chapter_spec(chapter).package}"
     (n,) = {f.claim.runs for f in main_runs(chapter, profile)}
     names = [name for f in main_runs(chapter, profile) for name in f.claim.names]
     script = (

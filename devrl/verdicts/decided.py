@@ -19,13 +19,9 @@ from devrl.runs.validation import ParameterError
 DECIDED = "decided.json"
 
 
-def _experiments(chapter: int):
-    return chapters.chapter(chapter).experiment
-
-
 def claim_configs(chapter: int, figure: str) -> list[str]:
-    """The configurations ``figure``'s claims compare (the experiment's ``CLAIM_CONFIGS``)."""
-    figures = _experiments(chapter).CLAIM_CONFIGS
+    """The configurations ``figure``'s claims compare (the experiment's ``claim_configs``)."""
+    figures = chapters.chapter(chapter).experiment.claim_configs
     if figure not in figures:
         raise ParameterError(f"figure {figure} has no configurations in chapter {chapter} "
                              f"({', '.join(figures)})")
@@ -61,4 +57,5 @@ def decided_results(results: dict, chapter: int, profile: Profile, store: Result
     if runs is None:
         return results
     names = list(dict.fromkeys(n for f in figures for n in claim_configs(chapter, f)))
-    return {**results, **_experiments(chapter).results(profile, store, names=names, runs=runs)}
+    experiment = chapters.chapter(chapter).experiment
+    return {**results, **experiment.results(profile, store, names=names, runs=runs)}

@@ -4,36 +4,25 @@ first few seeds of the book's runs."""
 
 from __future__ import annotations
 
-import json
+from collections.abc import Callable
 
-from devrl.runs.device import default_device
+from devrl.runs.experiment import Experiment
 from devrl.runs.store import ResultStore
-from devrl.runs.weights import UNWEIGHTED, RunWeights
 from devrl.verdicts.claims import FAILS, HOLDS, INCONCLUSIVE
 
 
-def deviation_runs(experiment: str, numerics: int, train, profile, configs, runs,
-                   label: str, store: ResultStore | None = None,
-                   device=None, schedule: tuple = (), weights: RunWeights = UNWEIGHTED
-                   ) -> dict[str, dict[str, list]]:
+def deviation_runs(experiment: Experiment, profile, configs: list[tuple[str, dict]],
+                   runs: Callable[[str], int], label: str,
+                   store: ResultStore | None = None) -> dict[str, dict[str, list]]:
     """``{deviation: {config[label]: runs}}`` for the (deviation, config) pairs
-    ``configs``: runs 0 to ``runs`` − 1 of each (``runs``: a number, or a function
-    of the deviation giving its own), so run r shares its seed with the book's run
-    r, computed if missing: in one batch per number of runs and per value of the
-    settings a batch must share (``schedule``, the experiment's ``SCHEDULE``),
-    weighed by the experiment's ``weights`` where an executor shares them out."""
+    ``configs``: runs 0 to ``runs(deviation)`` − 1 of each, so run r shares its
+    seed with the book's run r, computed if missing (through the store, which
+    batches the runs sharing a number of runs and a schedule)."""
     store = store or ResultStore()
-    count = runs if callable(runs) else (lambda deviation: runs)
-
-    def group_of(deviation, config):
-        return count(deviation), json.dumps([config.get(k) for k in schedule], default=str)
     out: dict[str, dict[str, list]] = {}
-    for key in dict.fromkeys(group_of(d, c) for d, c in configs):
-        n = key[0]
-        group = [(d, c) for d, c in configs if group_of(d, c) == key]
-        loaded = store.get_or_compute_many(experiment, profile.name, [c for _, c in group],
-                                           range(n), train, numerics, default_device(device),
-                                           checkpoints=True, weights=weights)
+    for n in dict.fromkeys(runs(d) for d, _ in configs):
+        group = [(d, c) for d, c in configs if runs(d) == n]
+        loaded = store.runs(experiment, profile.name, [c for _, c in group], range(n))
         for (deviation, config), found in zip(group, loaded):
             out.setdefault(deviation, {})[config[label]] = found
     return {d: out[d] for d in dict.fromkeys(d for d, _ in configs)}
