@@ -7,7 +7,7 @@ import pytest
 from devrl.abcl.claims import claims_3_3, claims_3_4, claims_3_5, sensitivity
 from devrl.abcl.noise import noise_cp, noise_share
 from devrl.runs.store import RunResult
-from devrl.verdicts.claims import FAILS, HOLDS, NOT_TESTABLE
+from devrl.verdicts.decision import FAILS, HOLDS, NOT_TESTABLE
 
 EPSILONS = [0.02, 0.03, 0.04, 0.05]
 
@@ -106,9 +106,9 @@ def test_the_sensitivity_rows_give_each_measure_its_own_verdict():
         for run in runs:
             run.curves["success"] = 1.0 - run.curves["success"]
     [beats, *_] = sensitivity(results, {}, "paper")
-    assert beats["claim"] == claims_3_3(results, "paper")[0].thesis
-    assert (beats["default"], beats["other value"], beats["n"]) == (HOLDS, FAILS, 4)
-    assert beats["deviation"] == ("analysis: Figure 3.3's success by the competence test "
+    assert beats.claim == claims_3_3(results, "paper")[0].thesis
+    assert (beats.default, beats.other_value, beats.n) == (HOLDS, FAILS, 4)
+    assert beats.deviation == ("analysis: Figure 3.3's success by the competence test "
                                   "(target actor) → evaluation (online actor)")
 
 
@@ -119,9 +119,9 @@ def test_a_deviation_that_reverses_a_gap_flips_its_verdict_on_the_variants_seeds
     results = _results(500_000, 0.2, seeds=5)
     variant = {s: runs[:4] for s, runs in _results(500_000, -0.2).items()}
     rows = [r for r in sensitivity(results, {"noise": variant}, "paper")
-            if r["deviation"] == "noise = 'ou'"]
+            if r.deviation == "noise = 'ou'"]
     first = rows[0]
-    assert first["claim"] == claims_3_3(results, "paper")[0].thesis
-    assert (first["default"], first["other value"], first["n"]) == (HOLDS, FAILS, 4)
+    assert first.claim == claims_3_3(results, "paper")[0].thesis
+    assert (first.default, first.other_value, first.n) == (HOLDS, FAILS, 4)
     every = claims_3_3(results, "paper") + claims_3_4(results, "paper") + claims_3_5(results, "paper")
-    assert [r["claim"] for r in rows] == [c.thesis for c in every]
+    assert [r.claim for r in rows] == [c.thesis for c in every]

@@ -23,7 +23,7 @@ from selenium.webdriver.support.ui import WebDriverWait
 from devrl.book.build import available_chapters
 from devrl.book.pdf import CHROMEDRIVER, CHROMIUM
 from devrl.chapters import CHAPTERS
-from devrl.verdicts.claims import VERDICTS
+from devrl.verdicts.decision import VERDICTS
 
 #: Not in `make unit`: it builds the book at smoke and loads its pages in Chromium.
 pytestmark = pytest.mark.slow
@@ -498,7 +498,7 @@ def test_the_pdf_holds_every_chapter_with_its_formulas_typeset(built_book, tmp_p
 
 def test_each_page_opens_with_the_headline_of_its_final_claims(regenerated):
     from devrl.book.reporting import page_headline
-    from devrl.verdicts.claims import read_claims
+    from devrl.verdicts.records import read_claims
 
     for chapter in available_chapters():
         notebook = nbformat.read(regenerated / CHAPTERS[chapter].notebook, as_version=4)

@@ -10,16 +10,9 @@ import numpy as np
 import pytest
 
 from devrl.book.page import open_chapter
-from devrl.verdicts.claims import (
-    Claim,
-    claim_record,
-    first_event,
-    interval,
-    named_samples,
-    read_claims,
-    sign,
-    write_claims,
-)
+from devrl.verdicts.claims import Claim
+from devrl.verdicts.estimates import first_event, interval, named_samples, sign
+from devrl.verdicts.records import claim_record, read_claims, write_claims
 
 
 def _values(claim):

@@ -1,18 +1,14 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
+from rows import as_rows
 
 from devrl.book.reporting import claims_table
-from devrl.verdicts.claims import (
-    FAILS,
-    HOLDS,
-    INCONCLUSIVE,
-    NO_VERDICT,
-    Claim,
-    claim_record,
-    read_claims,
-    verdict,
-    write_claims,
-)
+from devrl.verdicts.claims import Claim
+from devrl.verdicts.decision import FAILS, HOLDS, INCONCLUSIVE, NO_VERDICT, verdict
+from devrl.verdicts.estimates import Analysis
+from devrl.verdicts.records import claim_record, read_claims, write_claims
 
 #: The "what reproduces" labels, each a MyST link to its glossary entry.
 NOT_REPRODUCED, UNDECIDED, ONLY_HERE, NARROWLY, NO_VERDICT_LABEL = (
@@ -44,8 +40,9 @@ def _reproduce(claims, rows=(), influence=()):
     """The "what reproduces" paragraph of ``claims`` once a page has recorded its
     sensitivity ``rows`` and single-run ``influence`` in their records."""
     from devrl.book.reporting import reproduction
-    from devrl.verdicts.claims import with_analyses, with_influence
-    return reproduction(with_influence(with_analyses(claims, list(rows)), list(influence)))
+    from devrl.verdicts.claims import with_influence
+    from devrl.verdicts.sensitivity import with_analyses
+    return reproduction(with_influence(with_analyses(claims, as_rows(rows)), list(influence)))
 
 def test_verdict_threshold_shifts_boundary():
     assert verdict(0.6, 0.9, "greater", threshold=0.5) == HOLDS
@@ -73,9 +70,9 @@ def test_claim_roundtrip_and_table(tmp_path):
 def test_a_sensitivity_tables_other_reading_makes_a_claim_fragile_and_is_stored(tmp_path):
     import json
 
-    from devrl.book.build import _collect_claims
     from devrl.book.reporting import multiplicity
-    from devrl.verdicts.claims import with_analyses
+    from devrl.verdicts.records import collect_claims
+    from devrl.verdicts.sensitivity import with_analyses
     holds = Claim.test(chapter=2, figure="2.5", thesis="the guidance is continuous",
                        statistic="s", value=0.2, ci=(0.1, 0.3), direction="greater",
                        profile="paper", n=30, at=lambda c: (0.2, 0.1, 0.3))
@@ -87,7 +84,7 @@ def test_a_sensitivity_tables_other_reading_makes_a_claim_fragile_and_is_stored(
              "other value": FAILS, "n": 4},  # another agent, not another reading
             {"deviation": "analysis: ν = 5 → ν = 1", "claim": other.thesis, "default": HOLDS,
              "other value": HOLDS, "n": 30}]
-    fragile, by_setting = with_analyses([holds, other], rows)
+    fragile, by_setting = with_analyses([holds, other], as_rows(rows))
     assert fragile.robustness == "fragile"
     assert fragile.flips == ["analysis: “inconclusive” under analysis: above 0.05 → above 0.1"]
     assert fragile.axes["setting"].status == "not measured"
@@ -102,7 +99,7 @@ def test_a_sensitivity_tables_other_reading_makes_a_claim_fragile_and_is_stored(
                                 "reward = 'code', on 4 runs"]
     write_claims(tmp_path / "claims" / "ch2.json", [fragile, by_setting])
     assert read_claims(tmp_path / "claims" / "ch2.json") == [fragile, by_setting]
-    _collect_claims(tmp_path / "claims", tmp_path / "claims.json")
+    collect_claims(tmp_path / "claims", tmp_path / "claims.json")
     first, second = json.loads((tmp_path / "claims.json").read_text())
     assert first["id"] == "2.5-the-guidance-is-continuous" and first["robustness"] == "fragile"
     assert first["alternatives"][0]["verdict"] == INCONCLUSIVE
@@ -117,30 +114,28 @@ def test_a_sensitivity_tables_other_reading_makes_a_claim_fragile_and_is_stored(
 
 def test_another_reading_is_crossed_with_its_interval_methods():
     from devrl.book.page import table
-    from devrl.verdicts.claims import with_analyses
-    from devrl.verdicts.sensitivity import table_rows
+    from devrl.verdicts.sensitivity import reading_rows, with_analyses
     kwargs = dict(chapter=3, figure="3.4", statistic="s", direction="greater", profile="paper",
                   n=10)
     holds = Claim.test(thesis="ε = 0.02 keeps progressing", value=0.2, ci=(0.1, 0.3),
-                       alternatives={"interval: median": (0.2, 0.05, 0.35)}, **kwargs)
+                       alternatives={Analysis(interval="median"): (0.2, 0.05, 0.35)}, **kwargs)
     # the other reading holds under its t interval, not under its median's
     other = Claim.test(thesis=holds.thesis, value=0.1, ci=(0.02, 0.2),
-                       alternatives={"interval: median": (0.1, -0.01, 0.2)}, **kwargs)
-    rows = table_rows("analysis: raw cp", [(holds, other)])
+                       alternatives={Analysis(interval="median"): (0.1, -0.01, 0.2)}, **kwargs)
+    rows = reading_rows("raw cp", [(holds, other)])
     assert list(table(rows).frame.columns) == ["deviation", "claim", "default", "other value", "n"]
     (combined,) = with_analyses([holds], rows)
-    assert [a["analysis"] for a in combined.alternatives] == [
+    assert [a.analysis.name for a in combined.alternatives] == [
         "interval: median", "analysis: raw cp", "analysis: raw cp, interval: median"]
-    assert combined.alternatives[1]["ci_low"] == 0.02  # the reading enters with its numbers
+    assert combined.alternatives[1].ci_low == 0.02  # the reading enters with its numbers
     assert combined.flips == ["analysis: “inconclusive” under analysis: raw cp, interval: median"]
     # without its claim (a table written by hand), the row's verdict alone enters
-    bare = [{k: v for k, v in rows[0].items() if k != "_other"}]
-    (alone,) = with_analyses([holds], bare)
-    assert alone.robustness == "robust" and alone.alternatives[1]["value"] is None
+    (alone,) = with_analyses([holds], [replace(rows[0], other=None)])
+    assert alone.robustness == "robust" and alone.alternatives[1].value is None
 
 
 def test_a_time_to_event_claim_is_also_read_as_a_restricted_mean_time():
-    from devrl.verdicts.claims import first_event
+    from devrl.verdicts.estimates import first_event
     kwargs = dict(chapter=2, figure="2.7", thesis="a reacts faster", statistic="s",
                   direction="greater", profile="paper", n=12, threshold=0.5)
     # a is 60, 70, ..., 150 steps faster in 10 pairs, slower by 10 and 20 in 2: 10 of
@@ -150,8 +145,8 @@ def test_a_time_to_event_claim_is_also_read_as_a_restricted_mean_time():
     estimate, _ = first_event(a, b, 2000.0)
     claim = Claim.from_estimate(found=(estimate, ""), **kwargs)
     (mean,) = claim.alternatives
-    assert mean["analysis"] == "restricted mean time to 2,000 steps, interval: paired t"
-    assert mean["value"] == 85 and mean["verdict"] == HOLDS  # judged against 0, not ½
+    assert mean.analysis == Analysis("restricted mean time to 2,000 steps", "paired t")
+    assert mean.value == 85 and mean.verdict == HOLDS  # judged against 0, not ½
     assert claim.verdict == HOLDS  # 10 of 12 first: Clopper–Pearson [0.516, 0.979]
     # a pair where neither sees the event within the horizon adds a 0 difference, and
     # an event after the horizon counts as the horizon (2000 − 1900 in the sixth pair):
@@ -159,7 +154,7 @@ def test_a_time_to_event_claim_is_also_read_as_a_restricted_mean_time():
     a[:5] = b[:5] = 2000.0
     a[5], b[5] = 1900.0, 2500.0
     estimate, _ = first_event(a, b, 2000.0)
-    assert Claim.from_estimate(found=(estimate, ""), **kwargs).alternatives[0]["value"] == 610 / 12
+    assert Claim.from_estimate(found=(estimate, ""), **kwargs).alternatives[0].value == 610 / 12
 
 
 def test_a_statistic_without_an_interval_has_no_verdict_never_inconclusive():
@@ -210,7 +205,7 @@ def test_float_rounding_never_decides_a_verdict():
 
 
 def test_an_interval_not_verified_at_its_n_gives_no_verdict():
-    from devrl.verdicts.claims import interval
+    from devrl.verdicts.estimates import interval
     # counts mostly 0: neither the t interval nor, at n = 4, the sign-test median covers
     (value, low, high), note = interval("t", [0.0, 0.0, 0.0, 2.0])
     assert value == 0.5 and np.isnan(low) and np.isnan(high)
@@ -240,7 +235,7 @@ def test_the_kind_of_values_is_measured_from_them():
 
 
 def test_a_t_interval_on_values_it_does_not_cover_gives_the_median_verdict():
-    from devrl.verdicts.claims import interval
+    from devrl.verdicts.estimates import interval
     counts = np.array([0.0, 0.0, 3.0, 0.0, 0.0, 5.0, 0.0, 4.0, 0.0, 0.0])  # tied at 0
     (value, low, high), note = interval("t", counts)
     assert (value, low, high) == (0.0, 0.0, 4.0)  # the 2nd and 9th order statistics
@@ -249,7 +244,7 @@ def test_a_t_interval_on_values_it_does_not_cover_gives_the_median_verdict():
 
 
 def test_a_claim_records_its_verdict_under_the_other_interval_method():
-    from devrl.verdicts.claims import interval
+    from devrl.verdicts.estimates import interval
 
     def claim(x):
         estimate, note = interval("t", x)
@@ -261,9 +256,9 @@ def test_a_claim_records_its_verdict_under_the_other_interval_method():
     fragile = claim(x)
     assert fragile.kind == "continuous" and fragile.method == "t"
     (other,) = fragile.alternatives
-    assert other["analysis"] == "interval: sign-test interval of the median"
-    assert (other["value"], other["ci_low"], other["ci_high"]) == (pytest.approx(0.425), -0.05, 1.1)
-    assert fragile.verdict == HOLDS and other["verdict"] == INCONCLUSIVE
+    assert other.analysis.name == "interval: sign-test interval of the median"
+    assert (other.value, other.ci_low, other.ci_high) == (pytest.approx(0.425), -0.05, 1.1)
+    assert fragile.verdict == HOLDS and other.verdict == INCONCLUSIVE
     assert fragile.robustness == "fragile"
     assert fragile.flips == ["analysis: “inconclusive” under interval: sign-test interval of the "
                              "median"]
@@ -430,7 +425,7 @@ def test_single_run_influence_also_finds_the_run_that_keeps_a_verdict_undecided(
 
 
 def _reaction_claim(a, b, horizon):
-    from devrl.verdicts.claims import first_event
+    from devrl.verdicts.estimates import first_event
     estimate, note = first_event(np.array(a, float), np.array(b, float), horizon)
     return Claim.from_estimate(found=(estimate, note), chapter=2, figure="2.7", thesis="a reacts faster",
                                statistic="share a first", direction="greater", threshold=0.5,
@@ -463,7 +458,7 @@ def test_a_reaction_time_with_many_one_sided_informative_pairs_holds():
 
 
 def test_a_sign_test_on_mostly_tied_counts_does_not_decide_on_four_seeds():
-    from devrl.verdicts.claims import sign
+    from devrl.verdicts.estimates import sign
     a, b = np.array([1, 2, 1, 3, 0, 0, 0, 0, 0, 0.0]), np.zeros(10)
     (share, low, high), note = sign(a, b)
     assert (share, high) == (1.0, 1.0) and low == pytest.approx(0.025 ** 0.25)
@@ -473,7 +468,7 @@ def test_a_sign_test_on_mostly_tied_counts_does_not_decide_on_four_seeds():
 
 
 def test_a_share_near_1_gets_an_interval_inside_its_support():
-    from devrl.verdicts.claims import interval
+    from devrl.verdicts.estimates import interval
     # mean 0.9, sd 0.077 (a rate, not within one sd of 1): t at n = 4 reaches 1.02
     shares = np.array([0.8, 0.88, 0.95, 0.97])
     (_, low, high), _ = interval("t", shares)
@@ -498,7 +493,8 @@ def test_float32_values_exactly_at_a_threshold_reach_it_in_any_precision():
 def test_a_verdicts_p_value_is_the_test_its_interval_inverts():
     from scipy import stats as scipy_stats
 
-    from devrl.verdicts.claims import decision_p, interval
+    from devrl.verdicts.decision import decision_p
+    from devrl.verdicts.estimates import interval
     x = np.array([0.3, 0.1, 0.5, 0.2, -0.1, 0.4])
     estimate, _ = interval("t", x)
     # a t interval decides "mean > 0" at confidence c until it reaches 0: p is the t test's
@@ -531,7 +527,7 @@ def test_a_refutation_that_another_reading_reverses_is_called_fragile_not_a_devi
 def test_the_runs_an_undecided_claim_needs_grow_as_its_effect_shrinks():
     from scipy.stats import norm
 
-    from devrl.verdicts.claims import runs_to_decide
+    from devrl.verdicts.power import runs_to_decide
 
     def claim(value, low, high, n=10, **kwargs):
         return Claim.test(chapter=3, figure="3.3", thesis="a > b", statistic="a − b",

@@ -41,7 +41,7 @@ def test_failing_notebook_exits_non_zero_in_two_lines_and_leaves_no_claims(tmp_p
 
     import nbformat
 
-    from devrl.book import build
+    from devrl.book import text_forms
     from devrl.commands import cli
 
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # the kept log, kept there
@@ -56,8 +56,8 @@ def test_failing_notebook_exits_non_zero_in_two_lines_and_leaves_no_claims(tmp_p
     notebook.cells = [parameters, nbformat.v4.new_code_cell(
         "open(claims_path, 'w').write('[]')\nraise RuntimeError('broken chapter')")]
     nbformat.write(notebook, notebooks / "ch4_clic.ipynb")
-    monkeypatch.setattr(build, "NOTEBOOKS_DIR", notebooks)
-    build.write_text_form(4)
+    monkeypatch.setattr(text_forms, "NOTEBOOKS_DIR", notebooks)
+    text_forms.write_text_form(4)
     out = tmp_path / "out"
     capsys.readouterr()
     assert cli.main(["regenerate", "--profile", "smoke", "--chapter", "4", "--executor", "local",
@@ -82,7 +82,7 @@ def test_a_failed_comparison_at_another_profile_fails_the_regeneration(tmp_path,
     monkeypatch.setattr(build, "_execute", lambda *args: True)  # the book's own execution
     for outcome, failed in ((False, 1), (None, 0), (True, 0)):
         monkeypatch.setattr(build, "compare_claims", lambda *args, o=outcome: o)
-        assert build.regenerate("paper", [4], tmp_path, None) == failed
+        assert build.regenerate("paper", [4], tmp_path, build.Source()) == failed
 
 
 def test_a_figure_says_its_profile_unless_it_is_the_thesis_one(tmp_path):
@@ -152,7 +152,7 @@ def test_ctrl_c_during_a_notebook_ends_in_two_lines_and_exit_130(tmp_path):
     root = str(tmp_path)
     cell = f"import time; open({str(tmp_path / 'running')!r}, 'w').close(); time.sleep(120)"
     script = "\n".join([
-        "import nbformat", "from pathlib import Path", "from devrl.book import build",
+        "import nbformat", "from pathlib import Path", "from devrl.book import text_forms",
         "from devrl.commands import cli",
         f"root = Path({root!r})", "(root / 'notebooks').mkdir()",
         "notebook = nbformat.v4.new_notebook()",
@@ -163,7 +163,7 @@ def test_ctrl_c_during_a_notebook_ends_in_two_lines_and_exit_130(tmp_path):
         "parameters.metadata['tags'] = ['parameters']",
         f"notebook.cells = [parameters, nbformat.v4.new_code_cell({cell!r})]",
         "nbformat.write(notebook, root / 'notebooks' / 'ch4_clic.ipynb')",
-        "build.NOTEBOOKS_DIR = root / 'notebooks'", "build.write_text_form(4)",
+        "text_forms.NOTEBOOKS_DIR = root / 'notebooks'", "text_forms.write_text_form(4)",
         "raise SystemExit(cli.main(['regenerate', '--profile', 'smoke', '--chapter', '4', "
         "'--executor', 'local', '--results', str(root / 'results'), '--out', str(root / 'out')]))"])
     env = {k: v for k, v in os.environ.items() if k != "DEVRL_EXECUTOR"}
@@ -402,3 +402,28 @@ def test_side_by_side_a_failed_notebook_fails_and_a_dead_process_loses_its_chapt
             2: True, 3: False, 4: False}
     assert sorted(path.name for path in tmp_path.glob("ch*.json")) == ["ch2.json", "ch3.json"]
     assert capsys.readouterr().err == "chapters 4: not executed (a notebook's process died)\n"
+
+
+def test_a_regeneration_passes_its_settings_to_the_notebooks_as_parameters_not_the_environment(
+        tmp_path, monkeypatch):
+    """The command writes no DEVRL_* variable (a later command in the same process would
+    inherit it); each notebook gets the store, strictness and executor as parameters,
+    and the page opens its store with them."""
+    import os
+
+    from devrl.book.build import Source
+    from devrl.book.page import open_chapter
+    from devrl.commands import cli
+    from devrl.runs.executors import LocalExecutor
+
+    for name in ("DEVRL_EXECUTOR", "DEVRL_STRICT", "DEVRL_JOBS"):
+        monkeypatch.delenv(name, raising=False)
+    before = {k: v for k, v in os.environ.items() if k.startswith("DEVRL_")}
+    assert cli.main(["regenerate", "--profile", "smoke", "--chapter", "2", "--strict",
+                     "--dry-run", "--results", str(tmp_path)]) == 0
+    assert {k: v for k, v in os.environ.items() if k.startswith("DEVRL_")} == before
+    assert Source(tmp_path, True).parameters() == {"results_dir": str(tmp_path.resolve()),
+                                                   "strict": True, "executor": "local"}
+    chapter = open_chapter(2, profile="smoke", results_dir=str(tmp_path), strict=True,
+                           executor="local")
+    assert chapter.store.strict and isinstance(chapter.store.executor, LocalExecutor)

@@ -7,7 +7,7 @@ import pytest
 
 from devrl.clic.claims import claims_4_2, claims_4_3, claims_4_5, claims_4_7
 from devrl.runs.store import RunResult
-from devrl.verdicts.claims import FAILS, HOLDS, NOT_TESTABLE
+from devrl.verdicts.decision import FAILS, HOLDS, NOT_TESTABLE
 
 SEEDS = 6
 

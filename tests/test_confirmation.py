@@ -11,15 +11,11 @@ from scipy import stats as scipy_stats
 from devrl.book.confirmation_text import confirmation_section, confirmation_sentence
 from devrl.verdicts.claims import (
     CONFIRMED,
-    FAILS,
-    HOLDS,
-    INCONCLUSIVE,
     NOT_CONFIRMED,
     POOLED_DECIDES,
     POOLED_OPEN,
     Claim,
     confirmation,
-    named_samples,
     with_seeds,
 )
 from devrl.verdicts.confirmation import (
@@ -30,6 +26,8 @@ from devrl.verdicts.confirmation import (
     predicted_confirmation,
     with_fresh_runs,
 )
+from devrl.verdicts.decision import FAILS, HOLDS, INCONCLUSIVE
+from devrl.verdicts.estimates import named_samples
 
 
 def _claim(thesis, low, high, value=None, **kwargs):

@@ -164,7 +164,7 @@ def _called_equivalent(interval, dist, n, side) -> float:
     equivalent to a band whose upper (``side`` 1) or lower (-1) edge it lies on.
     The band is 2048 wide, so only that edge can stop them; the intervals are
     shifted by the truth so that the edge is exactly 0."""
-    from devrl.verdicts.claims import EQUIVALENT, tost
+    from devrl.verdicts.decision import EQUIVALENT, tost
 
     return sum(tost(lambda confidence, low=low - truth, high=high - truth: (None, low, high),
                     -side * 1024.0, 1024.0) == EQUIVALENT
@@ -199,7 +199,7 @@ def test_two_one_sided_tests_show_a_null_effect_equivalent_when_the_data_allow()
     """The other side of the test: 30 normal paired differences of sd 1 around 0,
     against ±1, are shown equivalent nearly always (the 90% interval's half-width
     ≈ 0.31), and never against ±0.1."""
-    from devrl.verdicts.claims import EQUIVALENT, tost
+    from devrl.verdicts.decision import EQUIVALENT, tost
 
     rng = np.random.default_rng(3)
     draws = [rng.normal(0, 1, 30) for _ in range(200)]

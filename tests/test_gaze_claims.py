@@ -9,7 +9,7 @@ from devrl.gaze.agent import PLACEMENT_CORRECT, PLACEMENT_WRONG
 from devrl.gaze.claims import claims_2_3, claims_2_4, claims_2_5, claims_2_6, claims_2_7, crossing_step
 from devrl.gaze.experiments import FIGURES
 from devrl.runs.store import RunResult
-from devrl.verdicts.claims import FAILS, HOLDS, NOT_TESTABLE
+from devrl.verdicts.decision import FAILS, HOLDS, NOT_TESTABLE
 
 TRIALS = 12
 

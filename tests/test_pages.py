@@ -15,7 +15,7 @@ from pages import FRAGILE_LABELS, REPRODUCTION_LABELS, listed, scorecard_rows, t
 from devrl.book.reporting import claim_anchors
 from devrl.chapters import CHAPTERS
 from devrl.runs.provenance import REPO_ROOT
-from devrl.verdicts.claims import claim_from_record
+from devrl.verdicts.records import claim_from_record
 
 
 def _numbers(text: str) -> list[tuple[float, float]]:

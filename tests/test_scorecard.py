@@ -6,7 +6,8 @@ import json
 import numpy as np
 
 from devrl.book.scorecard import figure_anchors, scorecard
-from devrl.verdicts.claims import Claim
+from devrl.verdicts.claims import Alternative, Claim
+from devrl.verdicts.estimates import Analysis
 
 
 def _claim(chapter, figure, verdict, profile="small"):
@@ -78,7 +79,7 @@ def test_a_comparison_shows_the_other_profiles_verdicts_and_counts_the_changes(t
 def test_the_adjusted_verdicts_follow_holm_and_benjamini_hochberg_by_hand(tmp_path):
     """Holm multiplies the k-th smallest of m p-values by m − k + 1, Benjamini–
     Hochberg by m / k (each made monotone); a decided claim survives below 0.05."""
-    from devrl.verdicts.claims import adjusted_verdicts
+    from devrl.verdicts.power import adjusted_verdicts
     from devrl.verdicts.stats import benjamini_hochberg, holm
 
     def claim(verdict, p):
@@ -144,8 +145,7 @@ def test_a_page_opens_with_its_headline_and_the_verdicts_that_do_not_stand():
                   profile="paper", n=10)
     holds = Claim.test(thesis="a > b", value=0.2, ci=(0.1, 0.3), **kwargs)
     fragile = replace(holds, thesis="e > f", alternatives=(
-        {"analysis": "interval: sign test", "value": 0.2, "ci_low": -0.1, "ci_high": 0.4,
-         "verdict": "inconclusive"},))
+        Alternative(Analysis(interval="sign test"), "inconclusive", 0.2, -0.1, 0.4),))
     refuted = Claim.test(thesis="c > d", value=-0.2, ci=(-0.3, -0.1), **kwargs)
     text = page_headline([holds, fragile, refuted])
     assert text.startswith("**In one minute.** **Chapter 3** (Accuracy-based curriculum "

@@ -1,6 +1,8 @@
 """The runs behind the sensitivity tables (Chapters 3 and 4), on a toy compute."""
 
 import numpy as np
+from rows import as_rows
+from toy import toy
 
 from devrl.runs.profiles import get_profile
 from devrl.runs.store import ResultStore
@@ -15,20 +17,21 @@ def test_each_deviations_runs_come_back_by_label_with_the_book_runs_seeds(tmp_pa
     configs = [("lp", {"name": "x", "root_seed": 1}), ("lp", {"name": "y", "root_seed": 2}),
                ("reward", {"name": "x", "root_seed": 3})]
     store = ResultStore(tmp_path)
-    out = deviation_runs("toy", 1, _toy, get_profile("smoke"), configs, 2, "name", store, "cpu")
+    out = deviation_runs(toy(_toy, device="cpu"), get_profile("smoke"), configs, lambda d: 2,
+                         "name", store)
     assert {d: sorted(runs) for d, runs in out.items()} == {"lp": ["x", "y"], "reward": ["x"]}
     assert [r.curves["curve"][0] for r in out["reward"]["x"]] == [30.0, 31.0]  # runs 0 and 1
     assert out["lp"]["y"][1].record["config"] == configs[1][1]
-    again = deviation_runs("toy", 1, lambda *a, **k: 1 / 0, get_profile("smoke"), configs, 2,
-                           "name", store, "cpu")  # stored: nothing is computed
+    again = deviation_runs(toy(lambda *a, **k: 1 / 0, device="cpu"), get_profile("smoke"),
+                           configs, lambda d: 2, "name", store)  # stored: nothing is computed
     assert again["lp"]["x"][0].curves["curve"].tolist() == [10.0] * 3
 
 
 def test_a_deviation_can_have_fewer_runs_than_the_others(tmp_path):
     configs = [("lp", {"name": "x", "root_seed": 1}), ("hidden", {"name": "x", "root_seed": 4})]
     store = ResultStore(tmp_path)
-    out = deviation_runs("toy", 1, _toy, get_profile("smoke"), configs,
-                         lambda deviation: 1 if deviation == "hidden" else 3, "name", store, "cpu")
+    out = deviation_runs(toy(_toy, device="cpu"), get_profile("smoke"), configs,
+                         lambda deviation: 1 if deviation == "hidden" else 3, "name", store)
     assert list(out) == ["lp", "hidden"]  # in the order of configs
     assert [r.curves["curve"][0] for r in out["lp"]["x"]] == [10.0, 11.0, 12.0]
     assert [r.curves["curve"][0] for r in out["hidden"]["x"]] == [40.0]
@@ -59,7 +62,7 @@ def test_the_condensed_table_keeps_the_rows_that_move_a_verdict_with_what_to_con
         {"deviation": "empty_demos = True", "claim": "first", "default": "holds",
          "other value": "inconclusive", "n": 5},
     ]
-    table = condensed(rows, claims)
+    table = condensed(as_rows(rows), claims)
     assert [(r["claim"], r["deviation or reading"]) for r in table] == [
         ("first", "reward = 'code'"), ("first", "empty_demos = True"),
         ("second", "analysis: margin ±0.05 → ±0.1"), ("second", "empty_demos = True"),

@@ -23,6 +23,8 @@ LONG = {
     "devrl/commands/decide.py:main": "one parameter per command-line option, named at its one "
     "call (devrl.commands.cli)",
     "devrl/book/rerun.py:main": "one parameter per command-line option, named at its one call",
+    "devrl/book/page.py:open_chapter": "one parameter per notebook parameter (papermill's), "
+    "named at each notebook's one call",
 }
 
 

@@ -28,8 +28,14 @@ from devrl.abcl.experiments import SENSITIVITY
 from devrl.abcl.noise import NOISE_DRAWS, excess_cp, noise_window_shares
 from devrl.runs.store import stack
 from devrl.runs.validation import check_choice
-from devrl.verdicts.claims import Claim, interval, verdict_rng
-from devrl.verdicts.sensitivity import deviation_label, table_rows
+from devrl.verdicts.claims import Claim
+from devrl.verdicts.estimates import interval, verdict_rng
+from devrl.verdicts.sensitivity import (
+    SensitivityRow,
+    deviation_label,
+    reading_rows,
+    setting_rows,
+)
 
 #: The thesis' time points (§3.3.3), in training steps.
 EARLY_END, THESIS_STEPS, END_START = 150_000, 500_000, 450_000
@@ -196,7 +202,7 @@ def all_claims(results, profile, measure: str = "test") -> list[Claim]:
             + claims_3_5(results, profile))
 
 
-def sensitivity(results, variants, profile) -> list[dict]:
+def sensitivity(results, variants, profile) -> list[SensitivityRow]:
     """The verdicts the deviations could move, under this page's default and
     under the other value: Figure 3.3's claims under each measure of the success
     (both recorded in every run, so on all the runs: another reading), its "beats"
@@ -204,25 +210,25 @@ def sensitivity(results, variants, profile) -> list[dict]:
     of ``variants`` (:func:`devrl.abcl.experiments.sensitivity_results`), on its
     runs' seeds, the book's runs of the same seeds standing for the default."""
     default, other = (claims_3_3(results, profile, m) for m in MEASURES)
-    rows = table_rows(f"analysis: Figure 3.3's success by the {MEASURES['test']} → "
+    rows = reading_rows(f"Figure 3.3's success by the {MEASURES['test']} → "
                       f"{MEASURES['evaluation']}", zip(default, other))
-    rows += table_rows(f"analysis: Figure 3.3's “beats” {BEATS['run'][0]} → {BEATS['end'][0]}",
+    rows += reading_rows(f"Figure 3.3's “beats” {BEATS['run'][0]} → {BEATS['end'][0]}",
                        [(a, b) for a, b in zip(default, claims_3_3(results, profile, beats="end"))
                         if "beats" in a.thesis])
     both = claims_3_3(results, profile, "evaluation", beats="end")
-    rows += table_rows(f"analysis: Figure 3.3's success by the {MEASURES['evaluation']} and "
+    rows += reading_rows(f"Figure 3.3's success by the {MEASURES['evaluation']} and "
                        f"“beats” {BEATS['end'][0]}",
                        [(a, b) for a, b in zip(default, both) if "beats" in a.thesis])
-    rows += table_rows(f"analysis: Figure 3.4's {CP_QUANTITIES['beyond noise']} → "
+    rows += reading_rows(f"Figure 3.4's {CP_QUANTITIES['beyond noise']} → "
                        f"{CP_QUANTITIES['raw']}",
                        zip(claims_3_4(results, profile), claims_3_4(results, profile, "raw")))
-    rows += table_rows(f"analysis: Figure 3.5's early share {EARLY_SHARES['beyond noise']} → "
+    rows += reading_rows(f"Figure 3.5's early share {EARLY_SHARES['beyond noise']} → "
                        f"{EARLY_SHARES['cumulative']}",
                        zip(claims_3_5(results, profile)[:1],
                            claims_3_5(results, profile, "cumulative")[:1]))
     for deviation, runs in variants.items():
         seeds = len(next(iter(runs.values())))
         book_runs = {s: r[:seeds] for s, r in results.items()}
-        rows += table_rows(deviation_label(SENSITIVITY[deviation][0]),
+        rows += setting_rows(deviation_label(SENSITIVITY[deviation][0]),
                            zip(all_claims(book_runs, profile), all_claims(runs, profile)))
     return rows

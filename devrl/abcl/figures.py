@@ -9,7 +9,7 @@ from devrl.abcl.analysis import MEASURES, episode_shares, steps_of, success
 from devrl.abcl.noise import fallback_logs, noise_cp_curves, noise_window_shares
 from devrl.book.plotting import DISTINCT, band_plot, legend_below
 from devrl.runs.store import stack
-from devrl.verdicts.claims import verdict_rng
+from devrl.verdicts.estimates import verdict_rng
 
 STRATEGY_LABELS = {"baseline": "baseline (ε = 0.02)", "random": "RANDOM-ε", "active": "ACTIVE-ε"}
 

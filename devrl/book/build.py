@@ -8,18 +8,21 @@ command line and calls it."""
 from __future__ import annotations
 
 import functools
-import json
 import os
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
+from devrl.book import text_forms
+from devrl.book.final_views import write_final_views
 from devrl.chapters import CHAPTERS, resolve_profile
 from devrl.runs.profiles import get_profile
 from devrl.runs.provenance import REPO_ROOT
-from devrl.verdicts.claims import claim_record, read_claims
+from devrl.runs.status import cost_per_run
+from devrl.runs.store import ResultStore
+from devrl.verdicts.records import collect_claims
 
-NOTEBOOKS_DIR = REPO_ROOT / "notebooks"
 #: Notebook metadata that changes at every execution (papermill's clock and paths).
 VOLATILE_METADATA = ("start_time", "end_time", "duration", "input_path", "output_path")
 #: The profile whose verdicts the scorecard shows beside each profile's (``claims/<it>/``).
@@ -36,6 +39,28 @@ NOTEBOOK_MEMORY = 1.0e9
 KERNEL_ORPHAN_WAIT = 2.0
 
 
+@dataclass(frozen=True)
+class Source:
+    """Where a regeneration's notebooks read their runs, and how they treat what
+    is not stored: passed to each notebook as its parameters (never through the
+    environment)."""
+
+    #: The result store (None: ``results/`` at the top of the repository).
+    results: Path | None = None
+    #: A corrupt stored run is an error naming it, not recomputed.
+    strict: bool = False
+    #: How a notebook computes a run the plan did not foresee (in its own kernel).
+    executor: str = "local"
+
+    def store(self) -> ResultStore:
+        return ResultStore(self.results, self.strict)
+
+    def parameters(self) -> dict:
+        """The notebook parameters that say it."""
+        return {"results_dir": None if self.results is None else str(self.results.resolve()),
+                "strict": self.strict, "executor": self.executor}
+
+
 def quiet_loggers() -> None:
     """Silence :data:`QUIET_LOGGERS` in this process."""
     import logging
@@ -47,14 +72,14 @@ def quiet_loggers() -> None:
 
 def available_chapters() -> list[int]:
     """Chapters whose notebook exists."""
-    return [n for n, c in CHAPTERS.items() if (NOTEBOOKS_DIR / c.notebook).exists()]
+    return [n for n, c in CHAPTERS.items() if (text_forms.NOTEBOOKS_DIR / c.notebook).exists()]
+
 
 def print_status(profile: str | None, chapters: list[int], results: Path | None,
                  jobs: int = 1) -> list:
     """Print each chapter's :func:`devrl.runs.status.survey` (its estimate shared among
     ``jobs`` worker processes); return the corrupt runs."""
     from devrl.runs.status import survey
-    from devrl.runs.store import ResultStore
 
     store, corrupt = ResultStore(results), []
     for chapter in chapters:
@@ -65,36 +90,35 @@ def print_status(profile: str | None, chapters: list[int], results: Path | None,
 
 
 def regenerate(profile: str | None, chapters: list[int], out: Path | None,
-               results: Path | None, jobs: int = 1) -> int:
+               source: Source = Source(), jobs: int = 1) -> int:
     """Execute the chapters' notebooks, up to ``jobs`` at a time as the memory holds
     (each in a kernel of its own); return the number that failed. A chapter at
     ``paper`` is also executed at ``small`` when the store holds all its small runs
     (:func:`compare_claims`), for the scorecard's comparison."""
-    nb_dir = (out or NOTEBOOKS_DIR).resolve()
+    nb_dir = (out or text_forms.NOTEBOOKS_DIR).resolve()
     root = (out or REPO_ROOT).resolve()
     claims_dir = root / "claims"
     claims_dir.mkdir(parents=True, exist_ok=True)
-    succeeded = _execute_chapters(chapters, jobs, profile, nb_dir, root, results)
+    succeeded = _execute_chapters(chapters, jobs, profile, nb_dir, root, source)
     failed = [chapter for chapter, ok in succeeded.items() if not ok]
-    _collect_claims(claims_dir, root / "claims.json")
+    collect_claims(claims_dir, root / "claims.json")
     notebooks = {n: nb_dir / c.notebook if (nb_dir / c.notebook).exists()
-                 else NOTEBOOKS_DIR / c.notebook for n, c in CHAPTERS.items()}
+                 else text_forms.NOTEBOOKS_DIR / c.notebook for n, c in CHAPTERS.items()}
     write_final_views({c: p for c, p in notebooks.items() if p.parent == nb_dir},
                       root / "claims.json")
     from devrl.book.provenance_page import write_appendix
     from devrl.book.scorecard import write_scorecard
-    from devrl.runs.store import ResultStore
 
     profiles = {c: resolve_profile(profile, c).name for c in available_chapters()}
     write_scorecard(root / "claims.json", notebooks, root / "book" / "scorecard.md",
                     {p: claims_dir / p for p in set(COMPARED_PROFILES.values())},
-                    cost_per_run(profiles, ResultStore(results)))
-    write_appendix(profiles, ResultStore(results), root / "book" / "provenance.md")
+                    cost_per_run(profiles, source.store()))
+    write_appendix(profiles, source.store(), root / "book" / "provenance.md")
     return len(failed)
 
 
 def _execute_chapters(chapters: list[int], jobs: int, profile: str | None, nb_dir: Path,
-                      root: Path, results: Path | None) -> dict[int, bool]:
+                      root: Path, source: Source) -> dict[int, bool]:
     """{chapter: whether :func:`_execute_with_comparison` succeeded}, in ``chapters``'
     order, run in this process or, for several chapters and jobs, side by side in
     ``min(jobs, len(chapters))`` processes, as many as the memory holds
@@ -104,7 +128,7 @@ def _execute_chapters(chapters: list[int], jobs: int, profile: str | None, nb_di
     from devrl.runs.executors import machine_memory, workers_fitting
 
     execute = functools.partial(_execute_with_comparison, profile=profile, nb_dir=nb_dir,
-                                root=root, results=results)
+                                root=root, source=source)
     workers = workers_fitting(min(jobs, len(chapters)), machine_memory(), NOTEBOOK_MEMORY)
     succeeded = {}
     with tqdm(total=len(chapters), desc="regenerate", unit="chapter") as bar:
@@ -226,159 +250,17 @@ def _most_runs_first(chapters: list[int], profile: str | None) -> list[int]:
 
 
 def _execute_with_comparison(chapter: int, profile: str | None, nb_dir: Path, root: Path,
-                             results: Path | None) -> bool:
+                             source: Source) -> bool:
     """Execute one chapter's notebook, then its comparison at the profile
     :data:`COMPARED_PROFILES` names: whether both ran (a comparison skipped for
     lack of stored runs is no failure)."""
     claims_dir = root / "claims"
     if not _execute(chapter, profile, nb_dir, root / "figures", claims_dir / f"ch{chapter}.json",
-                    results):
+                    source):
         return False
     compared = COMPARED_PROFILES.get(resolve_profile(profile, chapter).name)
     return not (compared and compare_claims(chapter, compared, claims_dir / compared /
-                                            f"ch{chapter}.json", results) is False)
-
-
-#: The cells whose outputs a regeneration rewrites from every chapter's final claims
-#: (beside the claims tables, found by their outputs' metadata, and the cell whose
-#: id is ``multiplicity``).
-HEADLINE_SOURCE, REPRODUCTION_SOURCE, CONFIRMATION_SOURCE = (
-    "chapter.headline()", "chapter.reproduction()", "chapter.confirmation()")
-
-
-def _set_markdown(cell, text: str) -> None:
-    import nbformat
-
-    cell.outputs = [nbformat.v4.new_output(
-        "execute_result", data={"text/markdown": text,
-                                "text/plain": "<IPython.core.display.Markdown object>"},
-        execution_count=cell.execution_count)]
-
-
-def _rewrite_views(cell, by_anchor: dict) -> None:
-    """Render each claims table among ``cell``'s outputs again from the final
-    records of its claims (``by_anchor``: the chapter's claims by row anchor)."""
-    from devrl.book.page import VIEW_KEY, ClaimsView
-
-    for output in cell.get("outputs", []):
-        view = output.get("metadata", {}).get(VIEW_KEY)
-        if view is None:
-            continue
-        missing = [a for a in view["anchors"] if a not in by_anchor]
-        if missing:
-            raise ValueError(f"claims table of {', '.join(missing)}: no such claim in "
-                             "claims.json")
-        final = ClaimsView([by_anchor[a] for a in view["anchors"]], view["anchors"])
-        output["data"] = {"text/html": final._repr_html_(), "text/plain": repr(final)}
-
-
-def write_final_views(notebooks: dict[int, Path], claims_path: Path) -> None:
-    """Render every place a page shows its claims from their final records in
-    ``claims_path`` (after every reading, setting, run left out, adjustment and
-    confirmation): the claims table under each figure, the headline (the cell
-    ``chapter.headline()``), "What reproduces" (``chapter.reproduction()``) and
-    "many claims at once" (the cell ``multiplicity``). A page executed before the
-    other chapters, or before its own claims were final, could only show an
-    earlier state; a second regeneration rewrites nothing."""
-    import nbformat
-
-    from devrl.book.confirmation_text import confirmation_section
-    from devrl.book.reporting import claim_anchors, multiplicity, page_headline, reproduction
-    from devrl.verdicts.confirmation import stored_checks
-
-    everything = read_claims(claims_path) if claims_path.exists() else []
-    claims: dict = {}
-    for c in everything:
-        claims.setdefault(c.chapter, []).append(c)
-    for chapter, path in notebooks.items():
-        if chapter not in claims:
-            continue
-        mine = claims[chapter]
-        by_anchor = dict(zip(claim_anchors(mine), mine))
-        notebook = nbformat.read(path, as_version=4)
-        others = [c for c in everything if c.chapter != chapter]
-        for cell in notebook.cells:
-            if cell.get("id") == "multiplicity":
-                _set_markdown(cell, multiplicity(mine, others))
-            elif cell.cell_type == "code" and cell.source.strip() == HEADLINE_SOURCE:
-                _set_markdown(cell, page_headline(mine))
-            elif cell.cell_type == "code" and cell.source.strip() == REPRODUCTION_SOURCE:
-                _set_markdown(cell, reproduction(mine))
-            elif cell.cell_type == "code" and cell.source.strip() == CONFIRMATION_SOURCE:
-                _set_markdown(cell, confirmation_section(
-                    mine, *stored_checks(claims_path.parent / "claims", chapter)))
-            elif cell.cell_type == "code":
-                _rewrite_views(cell, by_anchor)
-        nbformat.write(notebook, path)
-
-
-def cost_per_run(profiles: dict[int, str], store) -> dict[int, float]:
-    """Each chapter's median wall time per stored run at its profile (seconds), for
-    the scorecard's cost of the runs an open claim needs: the median, because a few
-    costly sensitivity runs (the code's 400 × 300 network costs ≈ 25 times the
-    thesis' width) would otherwise set the price of the book's own runs."""
-    import statistics
-
-    from devrl.runs.status import survey
-
-    costs = {}
-    for chapter, profile in profiles.items():
-        records = survey(chapter, get_profile(profile), store).records
-        if records:
-            costs[chapter] = statistics.median(r["wall_time_s"] for r in records)
-    return costs
-
-
-#: The format of the notebooks' text forms (MyST markdown, through jupytext), kept in
-#: ``notebooks/text/``: each holds its notebook's prose and code and is what is edited and
-#: reviewed; the executed ``.ipynb`` beside them is the book's output.
-TEXT_FORMAT = "md:myst"
-
-
-def text_form(chapter: int) -> Path:
-    """The chapter's text form: ``notebooks/text/ch<N>_<package>.md``."""
-    return NOTEBOOKS_DIR / "text" / Path(CHAPTERS[chapter].notebook).with_suffix(".md").name
-
-
-def source_notebook(chapter: int):
-    """The notebook a regeneration executes: the cells of the chapter's text form,
-    each keeping the id and metadata of the committed notebook's same cell (so
-    that an unchanged page regenerates to the same file) but the text form's
-    tags (what the page hides is the text's to say)."""
-    import jupytext
-    import nbformat
-    from jupytext.combine import combine_inputs_with_outputs
-
-    path = text_form(chapter)
-    if not path.exists():
-        raise FileNotFoundError(f"{path}: chapter {chapter}'s text form is missing (write it "
-                                f"from its notebook: jupytext --to text//{TEXT_FORMAT} "
-                                f"notebooks/{CHAPTERS[chapter].notebook})")
-    notebook = jupytext.read(path, fmt=TEXT_FORMAT)
-    committed = NOTEBOOKS_DIR / CHAPTERS[chapter].notebook
-    if committed.exists():
-        tags = [cell.metadata.get("tags", []) for cell in notebook.cells]
-        notebook = combine_inputs_with_outputs(notebook, nbformat.read(committed, as_version=4),
-                                               fmt=TEXT_FORMAT)
-        for cell, cell_tags in zip(notebook.cells, tags):
-            if cell_tags or "tags" in cell.metadata:
-                cell.metadata["tags"] = cell_tags
-    return notebook
-
-
-def write_text_form(chapter: int) -> Path:
-    """Write the chapter's text form from its committed notebook (without the cell
-    papermill injects): how a page edited as a notebook goes back to its text."""
-    import jupytext
-    import nbformat
-
-    notebook = nbformat.read(NOTEBOOKS_DIR / CHAPTERS[chapter].notebook, as_version=4)
-    notebook.cells = [c for c in notebook.cells
-                      if "injected-parameters" not in c.metadata.get("tags", [])]
-    path = text_form(chapter)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    jupytext.write(notebook, path, fmt=TEXT_FORMAT)
-    return path
+                                            f"ch{chapter}.json", source) is False)
 
 
 def _logged_kernel(log):
@@ -399,7 +281,7 @@ def _logged_kernel(log):
 
 
 def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
-             claims_path: Path, results: Path | None) -> bool:
+             claims_path: Path, source: Source) -> bool:
     """Execute one chapter's notebook into ``nb_dir``, its figures to ``figures`` and
     its claims to ``claims_path``; False (and no claims file) if it failed, with one
     line that says why (:func:`failure_line`), whose kernel log is kept; stopped,
@@ -414,13 +296,13 @@ def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
     nb_dir = nb_dir.resolve()
     parameters = {"profile": profile, "figures_dir": _path_for(figures, nb_dir),
                   "claims_path": _path_for(claims_path, nb_dir),
-                  "results_dir": None if results is None else str(results.resolve())}
+                  **source.parameters()}
     log = Path(tempfile.mkstemp(prefix=f"devrl-ch{chapter}-", suffix=".log")[1])
     ok = reported = False
     _RUNNING.update(claims=claims_path, log=log)
     try:
         with log.open("w") as kernel_messages:
-            papermill.execute_notebook(source_notebook(chapter), nb_dir / name,
+            papermill.execute_notebook(text_forms.source_notebook(chapter), nb_dir / name,
                                        parameters=parameters, cwd=str(nb_dir),
                                        progress_bar=False,
                                        kernel_manager_class=_logged_kernel(kernel_messages))
@@ -463,7 +345,7 @@ def failure_line(chapter: int, error: BaseException, log: Path) -> str:
 
 
 def compare_claims(chapter: int, profile: str, claims_path: Path,
-                   results: Path | None) -> bool | None:
+                   source: Source) -> bool | None:
     """The chapter's claims on its stored runs at ``profile`` (the scorecard shows them
     beside the book's verdicts, so that a reader sees which ones the longer runs
     changed), written to ``claims_path``; only from stored runs: if the store lacks
@@ -472,17 +354,16 @@ def compare_claims(chapter: int, profile: str, claims_path: Path,
     import tempfile
 
     from devrl.runs.status import survey
-    from devrl.runs.store import ResultStore
 
     claims_path.unlink(missing_ok=True)
-    status = survey(chapter, get_profile(profile), ResultStore(results))
+    status = survey(chapter, get_profile(profile), source.store())
     if not status.runs or status.to_compute:
         print(f"chapter {chapter}: not compared with {profile}: {status.to_compute} of "
               f"{status.runs} runs not stored")
         return None
     with tempfile.TemporaryDirectory() as scratch:  # its notebook and figures are not the book's
         return _execute(chapter, profile, Path(scratch), Path(scratch) / "figures",
-                        claims_path, results)
+                        claims_path, source)
 
 
 def _path_for(path: Path, nb_dir: Path) -> str:
@@ -514,24 +395,3 @@ def clean_notebook(path: Path) -> None:
             if "remove-cell" not in tags:
                 cell.metadata["tags"] = [*tags, "remove-cell"]
     nbformat.write(notebook, path)
-
-
-def _collect_claims(claims_dir: Path, path: Path) -> None:
-    """Merge every chapter's claims into one file, keeping chapters not rerun, each
-    with its verdicts adjusted over the book's claims and, where open, the runs
-    that would decide it."""
-    import numpy as np
-
-    from devrl.verdicts.claims import ADJUSTMENTS, adjusted_verdicts, runs_to_decide
-
-    claims = [c for chapter_file in sorted(claims_dir.glob("ch*.json"))
-              for c in read_claims(chapter_file)]
-    adjusted = {method: adjusted_verdicts(claims, method) for method in ADJUSTMENTS}
-    records = []
-    for i, c in enumerate(claims):
-        needed = runs_to_decide(c)
-        records.append({**claim_record(c),
-                        "adjusted": {method: verdicts[i] for method, verdicts in adjusted.items()},
-                        "runs_to_decide": None if np.isnan(needed) else
-                        "no feasible number" if np.isinf(needed) else int(needed)})
-    path.write_text(json.dumps(records, indent=1, ensure_ascii=False) + "\n")

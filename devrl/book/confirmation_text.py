@@ -7,15 +7,9 @@ from __future__ import annotations
 import numpy as np
 
 from devrl.book.numbers import bracket, quoted, readable
-from devrl.verdicts.claims import (
-    DECIDED,
-    NO_VERDICT,
-    NOT_CONFIRMED,
-    NOT_TESTABLE,
-    Claim,
-    confirmation,
-)
+from devrl.verdicts.claims import NOT_CONFIRMED, Claim, confirmation
 from devrl.verdicts.confirmation import FROZEN_AT, POWER_PROMISED, Confirmation, FrozenChange, Share
+from devrl.verdicts.decision import DECIDED, NO_VERDICT, NOT_TESTABLE
 
 
 def _share(s: Share) -> str:

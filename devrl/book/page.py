@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -37,13 +38,9 @@ from devrl.runs.progress import duration
 from devrl.runs.provenance import REPO_ROOT, stable_hash
 from devrl.runs.store import ResultStore
 from devrl.runs.validation import check_str
-from devrl.verdicts.claims import (
-    Claim,
-    read_claims,
-    with_analyses,
-    with_influence,
-    write_claims,
-)
+from devrl.verdicts.claims import Claim, with_influence
+from devrl.verdicts.records import read_claims, write_claims
+from devrl.verdicts.sensitivity import SensitivityRow, with_analyses
 
 DEFAULT_FIGURES = REPO_ROOT / "figures"
 CAPTIONS = REPO_ROOT / "book" / "thesis_captions.json"
@@ -176,10 +173,11 @@ class Chapter:
         path = self.claims_path
         return Markdown(page_headline(read_claims(path) if path and path.exists() else []))
 
-    def add_analyses(self, sensitivity: list[dict]) -> None:
+    def add_analyses(self, sensitivity: list[SensitivityRow]) -> None:
         """Record, among each claim's alternatives, the rows of the page's
-        sensitivity table that read the same runs another way
-        (:func:`devrl.verdicts.claims.with_analyses`), and write the claims again."""
+        sensitivity table that read the same runs another way, and among its
+        settings the others (:func:`devrl.verdicts.sensitivity.with_analyses`), and
+        write the claims again."""
         self.claims = with_analyses(self.claims, sensitivity)
         if self.claims_path is not None:
             write_claims(self.claims_path, self.claims)
@@ -347,15 +345,20 @@ def _optional_path(name: str, value) -> Path | None:
 
 
 def open_chapter(number: int, profile=None, results_dir=None, figures_dir=None,
-                 claims_path=None) -> Chapter:
-    """Validate a notebook's parameters and set up its chapter."""
+                 claims_path=None, strict=False, executor=None) -> Chapter:
+    """Validate a notebook's parameters and set up its chapter: its profile, its
+    store (``strict``: a corrupt stored run is an error; ``executor``: how a
+    missing run is computed, :func:`devrl.runs.executors.get_executor`'s name),
+    where its figures and claims go."""
+    from devrl.runs.executors import get_executor
+
     number = check_chapter(number)
     resolved = resolve_profile(profile, number)
     results = _optional_path("results_dir", results_dir)
     figures = _optional_path("figures_dir", figures_dir) or DEFAULT_FIGURES
+    store = ResultStore(results, strict or None, get_executor(executor))
     plotting.use_style()
-    return Chapter(number, resolved, ResultStore(results), figures,
-                   _optional_path("claims_path", claims_path))
+    return Chapter(number, resolved, store, figures, _optional_path("claims_path", claims_path))
 
 
 def run_summary(results: dict[str, list]):
@@ -374,10 +377,10 @@ def run_summary(results: dict[str, list]):
     return Table(pd.DataFrame(rows))
 
 
-def table(rows: list[dict]):
-    """A list of rows (dicts) as a page's :class:`Table`, without their hidden
-    columns (names starting with "_")."""
-    return Table(pd.DataFrame([{k: v for k, v in row.items() if not k.startswith("_")}
+def table(rows: Sequence[dict | SensitivityRow]):
+    """A list of rows (dicts, or sensitivity rows as they show themselves) as a
+    page's :class:`Table`."""
+    return Table(pd.DataFrame([row.shown() if isinstance(row, SensitivityRow) else row
                                for row in rows]))
 
 

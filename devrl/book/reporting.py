@@ -16,19 +16,9 @@ import pandas as pd
 
 from devrl.book.numbers import bracket, quoted, readable
 from devrl.chapters import CHAPTERS
-from devrl.verdicts.claims import (
-    ADJUSTMENTS,
-    AXES,
-    FAILS,
-    HOLDS,
-    INCONCLUSIVE,
-    NO_VERDICT,
-    NOT_TESTABLE,
-    VERDICTS,
-    Claim,
-    adjusted_verdicts,
-    runs_to_decide,
-)
+from devrl.verdicts.claims import AXES, Claim
+from devrl.verdicts.decision import FAILS, HOLDS, INCONCLUSIVE, NO_VERDICT, NOT_TESTABLE, VERDICTS
+from devrl.verdicts.power import ADJUSTMENTS, adjusted_verdicts, runs_to_decide
 
 
 def _numbers(c: Claim) -> tuple[str, str, str]:
@@ -171,9 +161,9 @@ def _moves(claim: Claim) -> tuple[list[str], list[str]]:
     (holds ↔ does not hold, or an undecided claim decided); weakened: a decided
     claim that another one leaves undecided (a setting on its row's runs, often
     fewer than the page's, which neither confirms nor reverses it)."""
-    others = [(a["verdict"], f"under {a['analysis']}" if a["analysis"].startswith("analysis:")
-               else f"{ANALYSIS} {a['analysis']}", claim.n) for a in claim.alternatives
-              if a["verdict"] not in (NO_VERDICT, NOT_TESTABLE)]
+    others = [(a.verdict, f"under {a.analysis.name}" if a.analysis.reading
+               else f"{ANALYSIS} {a.analysis.name}", claim.n) for a in claim.alternatives
+              if a.verdict not in (NO_VERDICT, NOT_TESTABLE)]
     others += [(row["other"], f"under {row['setting']}", row["n"])
                for row in claim.settings or () if row["default"] == claim.verdict]
     reversed_, weakened = [], []

@@ -26,17 +26,11 @@ from devrl.book.reporting import claim_anchors, glossary_anchor, interval_text, 
 from devrl.chapters import CHAPTERS
 from devrl.runs.files import atomic_write
 from devrl.runs.progress import duration
-from devrl.verdicts.claims import (
-    ADJUSTMENTS,
-    AXES,
-    NOT_TESTABLE,
-    VERDICTS,
-    Claim,
-    adjusted_verdicts,
-    read_claims,
-    runs_to_decide,
-)
+from devrl.verdicts.claims import AXES, Claim
 from devrl.verdicts.confirmation import Confirmation, Share, stored_aa
+from devrl.verdicts.decision import NOT_TESTABLE, VERDICTS
+from devrl.verdicts.power import ADJUSTMENTS, adjusted_verdicts, runs_to_decide
+from devrl.verdicts.records import read_claims
 
 _FIGURE_HEADING = re.compile(r"^#{2,3} (.+\(Figures? (\d\.\d)[^)]*\))\s*$", re.MULTILINE)
 

@@ -27,8 +27,14 @@ from devrl.clic.experiments import SENSITIVITY, SENSITIVITY_LABELS
 from devrl.clic.layouts import LAYOUTS, shortest_path_length
 from devrl.runs.store import stack
 from devrl.runs.validation import check_choice
-from devrl.verdicts.claims import Claim, interval, sign
-from devrl.verdicts.sensitivity import deviation_label, table_rows
+from devrl.verdicts.claims import Claim
+from devrl.verdicts.estimates import interval, sign
+from devrl.verdicts.sensitivity import (
+    SensitivityRow,
+    deviation_label,
+    reading_rows,
+    setting_rows,
+)
 from devrl.verdicts.stats import above, area_under_curve, at_least, below
 
 
@@ -468,7 +474,7 @@ def all_claims(results, profile) -> list[Claim]:
     return [c for claims in (*CLAIMS.values(), claims_4_7) for c in claims(results, profile)]
 
 
-def analysis_rows(results, profile) -> list[dict]:
+def analysis_rows(results, profile) -> list[SensitivityRow]:
     """The verdicts under readings as reasonable as this page's, on all its runs:
     the "in progress" band of "one object at a time", the reading of the LP bump
     (:data:`BUMPS`), the window of "once O1 is mastered", that of "early in
@@ -479,24 +485,24 @@ def analysis_rows(results, profile) -> list[dict]:
     one, speed = (_index(default_43, t) for t in (ONE_AT_A_TIME, NO_SPEED_UP))
     for band in BANDS:
         other = claims_4_3(results, profile, band=band)
-        rows += table_rows(f"analysis: “in progress” {BAND[0]:g}–{BAND[1]:g} → {band[0]:g}–{band[1]:g}",
+        rows += reading_rows(f"“in progress” {BAND[0]:g}–{BAND[1]:g} → {band[0]:g}–{band[1]:g}",
                            [(default_43[one], other[one])])
-    rows += table_rows(f"analysis: Figure 4.5's bump at 50K, {BUMPS['peak']} → "
+    rows += reading_rows(f"Figure 4.5's bump at 50K, {BUMPS['peak']} → "
                        f"{BUMPS['window']}", [(claims_4_5(results, profile)[0],
                                                claims_4_5(results, profile, bump="window")[0])])
-    rows += table_rows(f"analysis: “once O1 is mastered” {AFTER_MASTERY['mastery']} → "
+    rows += reading_rows(f"“once O1 is mastered” {AFTER_MASTERY['mastery']} → "
                        f"{AFTER_MASTERY['last 100K']}",
                        [(claims_4_5(results, profile)[-1],
                          claims_4_5(results, profile, "last 100K")[-1])])
     for early in EARLY_WINDOWS:
-        rows += table_rows(f"analysis: Figure 4.6's “early in learning” first {EARLY:,} → "
+        rows += reading_rows(f"Figure 4.6's “early in learning” first {EARLY:,} → "
                            f"first {early:,} steps",
                            [(claims_4_6(results, profile)[0],
                              claims_4_6(results, profile, early)[0])])
     for margin in MARGINS:
         other_43, other_44 = claims_4_3(results, profile, margin=margin), claims_4_4(
             results, profile, margin=margin)
-        rows += table_rows(f"analysis: margin of “≈ 0” ±{MARGIN:g} → ±{margin:g}",
+        rows += reading_rows(f"margin of “≈ 0” ±{MARGIN:g} → ±{margin:g}",
                            [(default_43[speed], other_43[speed]), (default_44[0], other_44[0])])
     return rows
 
@@ -523,7 +529,7 @@ def width_values(results, wide: dict[str, list], profile) -> list[dict]:
     return rows
 
 
-def sensitivity(results, variants, profile) -> list[dict]:
+def sensitivity(results, variants, profile) -> list[SensitivityRow]:
     """The verdicts of the claims each deviation could move, on the sensitivity
     runs' seeds: under this page's default (the same seeds of the book's runs)
     and under the deviation's other value. ``variants``:
@@ -537,6 +543,6 @@ def sensitivity(results, variants, profile) -> list[dict]:
         other = {**default, **variants[deviation]}
         for figure in figures:
             pairs = zip(CLAIMS[figure](default, profile), CLAIMS[figure](other, profile))
-            rows += table_rows(SENSITIVITY_LABELS.get(deviation, deviation_label(override)),
+            rows += setting_rows(SENSITIVITY_LABELS.get(deviation, deviation_label(override)),
                                ((a, b) for a, b in pairs if a.figure == figure))
     return rows

@@ -32,7 +32,7 @@ import sys
 import threading
 from pathlib import Path
 
-from devrl.book.build import available_chapters, print_status, quiet_loggers, regenerate
+from devrl.book.build import Source, available_chapters, print_status, quiet_loggers, regenerate
 from devrl.chapters import CHAPTERS, check_chapter, resolve_profile
 from devrl.runs.profiles import PROFILE_ENV, PROFILES, get_profile
 from devrl.runs.provenance import REPO_ROOT
@@ -129,9 +129,6 @@ def _executor(args):
 
     executor = get_executor(args.executor or os.environ.get(EXECUTOR_ENV) or "processes",
                             args.address, args.jobs)
-    # the notebooks' kernels inherit this: they find every run stored, and compute
-    # in their own process whatever the plan could not foresee
-    os.environ[EXECUTOR_ENV] = "local"
     return None if executor.name == "local" else executor
 
 
@@ -284,10 +281,6 @@ def _main(args) -> int:
 
         print_status(args.profile, chapters, args.results, resolve_jobs(args.jobs))
         return 0
-    if args.strict:
-        from devrl.runs.store import STRICT_ENV
-
-        os.environ[STRICT_ENV] = "1"  # the notebooks' kernels inherit it
     corrupt = print_status(args.profile, chapters, args.results,
                            getattr(executor, "jobs", 1))
     if corrupt and args.strict:
@@ -309,11 +302,15 @@ def _main(args) -> int:
         from devrl.runs.precompute import compute_missing
         from devrl.runs.store import ResultStore
 
-        computed = compute_missing(chapters, args.profile, ResultStore(args.results), executor)
+        computed = compute_missing(chapters, args.profile,
+                                   ResultStore(args.results, args.strict or None), executor)
         # before the notebooks' own lines, which their processes print
         print(f"computed {computed} runs with the {executor.name} executor", flush=True)
     # the notebooks run `jobs` at a time too (the local executor keeps to this process)
-    failures = regenerate(args.profile, chapters, args.out, args.results,
+    # the notebooks find every run stored, and compute in their own kernel whatever
+    # the plan could not foresee
+    failures = regenerate(args.profile, chapters, args.out,
+                          Source(args.results, bool(args.strict), "local"),
                           getattr(executor, "jobs", 1))
     if failures:
         print(f"error: {failures} notebook(s) failed (above); {_kept(args)}", file=sys.stderr)

@@ -4,8 +4,6 @@ judge them by the frozen analysis.
 
 from __future__ import annotations
 
-import os
-
 from devrl import chapters
 from devrl.runs.fresh import fresh_runs
 from devrl.runs.profiles import get_profile
@@ -16,7 +14,7 @@ def main(numbers, profile: str | None, results, jobs: int | None, dry_run: bool)
     """``python -m devrl confirm``: print (and unless ``dry_run`` compute) the fresh
     runs of the chapters ``numbers`` (default: every chapter), each at its profile
     (or ``profile``)."""
-    from devrl.runs.executors import EXECUTOR_ENV, JOBS_ENV, ProcessExecutor
+    from devrl.runs.executors import worker_processes
 
     store = ResultStore(results)
     specs = [chapters.chapter(n) for n in (numbers or chapters.CHAPTERS)]
@@ -28,9 +26,7 @@ def main(numbers, profile: str | None, results, jobs: int | None, dry_run: bool)
     if dry_run:
         return 0
     store.check_writable()
-    workers = ProcessExecutor(jobs).jobs  # checked before any compute
-    os.environ.setdefault(EXECUTOR_ENV, "processes")  # the chapters' results() compute there
-    os.environ[JOBS_ENV] = str(workers)
+    store = ResultStore(results, executor=worker_processes(jobs))  # checked before any compute
     for at, fresh in plans:
         fresh.compute(at, store)
         print(fresh.describe(at, store), flush=True)

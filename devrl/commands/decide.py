@@ -22,8 +22,10 @@ from devrl.runs.profiles import Profile, get_profile
 from devrl.runs.progress import duration
 from devrl.runs.store import ResultStore, RunResult
 from devrl.runs.validation import ParameterError, check_int
-from devrl.verdicts.claims import Claim, read_claims, runs_to_decide
+from devrl.verdicts.claims import Claim
 from devrl.verdicts.decided import claim_configs, record
+from devrl.verdicts.power import runs_to_decide
+from devrl.verdicts.records import read_claims
 
 
 @dataclass
@@ -95,24 +97,19 @@ def main(claim_id: str, runs: int | None, profile: str | None, results, jobs: in
          dry_run: bool, no_regenerate: bool) -> int:
     """``python -m devrl decide``: plan (and unless ``dry_run`` compute) the runs that
     would decide a claim, then regenerate its chapter."""
-    import os
-
-    from devrl.book.build import regenerate
-    from devrl.runs.executors import EXECUTOR_ENV, JOBS_ENV, ProcessExecutor
+    from devrl.book.build import Source, regenerate
+    from devrl.runs.executors import worker_processes
     from devrl.runs.provenance import REPO_ROOT
     from devrl.runs.store import ResultStore
 
-    store = ResultStore(results)
     claim = find_claim(claim_id, REPO_ROOT / "claims.json")
-    planned = plan(claim, runs, profile, store)
+    planned = plan(claim, runs, profile, ResultStore(results))
     print(planned.describe(), flush=True)
     if dry_run:
         return 0
+    store = ResultStore(results, executor=worker_processes(jobs))  # checked before any compute
     store.check_writable()
-    workers = ProcessExecutor(jobs).jobs  # checked before any compute
-    os.environ.setdefault(EXECUTOR_ENV, "processes")  # the chapter's results() compute there
-    os.environ[JOBS_ENV] = str(workers)
     execute(planned, store)
     if no_regenerate:
         return 0
-    return 1 if regenerate(planned.profile.name, [claim.chapter], None, results) else 0
+    return 1 if regenerate(planned.profile.name, [claim.chapter], None, Source(results)) else 0

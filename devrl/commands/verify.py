@@ -118,7 +118,7 @@ DERIVED = ("id", "robustness", "axes", "ruled_out")
 
 def check_records(root: Path, findings: Findings) -> None:
     """Step 3, first part: each record's derived fields are what its own fields give."""
-    from devrl.verdicts.claims import claim_from_record, claim_record
+    from devrl.verdicts.records import claim_from_record, claim_record
 
     records = json.loads((root / "claims.json").read_text())
     for record in records:
@@ -140,7 +140,7 @@ def check_pages(root: Path, findings: Findings) -> None:
 
     import nbformat
 
-    from devrl.book.build import write_final_views
+    from devrl.book.final_views import write_final_views
 
     check_records(root, findings)
     with tempfile.TemporaryDirectory() as scratch:
@@ -166,9 +166,10 @@ def check_pages(root: Path, findings: Findings) -> None:
 
 
 def _check_scorecard(root: Path, findings: Findings) -> None:
-    from devrl.book.build import COMPARED_PROFILES, cost_per_run
+    from devrl.book.build import COMPARED_PROFILES
     from devrl.book.scorecard import scorecard_text
     from devrl.runs.profiles import get_profile
+    from devrl.runs.status import cost_per_run
     from devrl.runs.store import ResultStore
 
     kept = root / "book" / "scorecard.md"

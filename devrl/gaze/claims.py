@@ -42,8 +42,9 @@ from devrl.gaze.analysis import (
 from devrl.gaze.experiments import FIGURES, parse_name
 from devrl.gaze.planning import TERMS
 from devrl.runs.store import stack
-from devrl.verdicts.claims import Claim, Estimate, first_event, interval, named_samples, sign
-from devrl.verdicts.sensitivity import table_rows
+from devrl.verdicts.claims import Claim
+from devrl.verdicts.estimates import Estimate, first_event, interval, named_samples, sign
+from devrl.verdicts.sensitivity import SensitivityRow, reading_rows, setting_rows
 from devrl.verdicts.stats import binomial_interval, median_interval_censored
 
 #: The thesis' time points (§2.4): steps of an ANY trial, its "very beginning",
@@ -423,23 +424,23 @@ def all_claims(results, profile) -> list[Claim]:
             for c in claims(results, profile)]
 
 
-def sensitivity(results, planners, tutors, profile) -> list[dict]:
+def sensitivity(results, planners, tutors, profile) -> list[SensitivityRow]:
     """The verdicts of the claims each deviation could move, under its default
     and its other value: the planner (Figure 2.3's claims on the planner
     comparison's trials), the tutor at the switch (Figure 2.7's on the
     sensitivity table's trials) and the crossing's share (Figure 2.7's)."""
     continuous, rewarded = claims_2_5(results, profile)[4:], claims_2_6(results, profile)[-1:]
-    analyses = [(f"analysis: “continuous” above {CONTINUOUS:g} → above {t:g}",
+    variants = [(reading_rows, f"“continuous” above {CONTINUOUS:g} → above {t:g}",
                  [continuous, claims_2_5(results, profile, t)[4:]]) for t in CONTINUOUS_RANGE]
-    analyses += [(f"analysis: Figure 2.6's rewarded comparison at ν = 5 → ν = {nu:g}",
+    variants += [(reading_rows, f"Figure 2.6's rewarded comparison at ν = 5 → ν = {nu:g}",
                   [rewarded, claims_2_6(results, profile, nu)[-1:]]) for nu in (1, 10)]
-    variants = analyses + [
-        ("planner: value iteration → UCT",
+    variants += [
+        (setting_rows, "planner: value iteration → UCT",
          [claims_2_3(planners[p], profile) for p in ("vi", "uct")]),
-        ("tutor at the switch: re-targets → keeps the old box",
+        (setting_rows, "tutor at the switch: re-targets → keeps the old box",
          [claims_2_7(tutors[t], profile) for t in (True, False)]),
-        (f"analysis: Figure 2.7's share: last {SHARE_WINDOW} steps → since the switch",
+        (reading_rows, f"Figure 2.7's share: last {SHARE_WINDOW} steps → since the switch",
          [claims_2_7(results, profile, m) for m in CROSSING_MEASURES]),
     ]
-    return [row for deviation, (defaults, others) in variants
-            for row in table_rows(deviation, zip(defaults, others))]
+    return [row for rows_of, deviation, (defaults, others) in variants
+            for row in rows_of(deviation, zip(defaults, others))]

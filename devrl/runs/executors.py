@@ -506,3 +506,10 @@ def get_executor(name: str | None = None, address: str | None = None, jobs: int 
     if name == "processes":
         return ProcessExecutor(jobs)
     return RayExecutor(address or os.environ.get(ADDRESS_ENV))
+
+
+def worker_processes(jobs: int | None):
+    """The executor of a command that computes runs itself (``decide``, ``confirm``):
+    ``$DEVRL_EXECUTOR``'s if set, else ``jobs`` worker processes."""
+    name = os.environ.get(EXECUTOR_ENV) or "processes"
+    return get_executor(name, None, jobs if name == "processes" else None)

@@ -19,7 +19,7 @@ import numpy as np
 
 from devrl import chapters
 from devrl.runs.experiment import Computation
-from devrl.runs.profiles import Profile
+from devrl.runs.profiles import Profile, get_profile
 from devrl.runs.progress import duration
 from devrl.runs.provenance import stable_hash
 from devrl.runs.store import DEFAULT_ROOT, Corrupt, ResultStore, RunResult
@@ -207,3 +207,19 @@ def _nearest_kind(sources, key: str, profile: str) -> tuple[str, list]:
             if found:
                 return source, found
     raise ValueError("no record to estimate from")  # callers pass a device that has some
+
+
+def cost_per_run(profiles: dict[int, str], store) -> dict[int, float]:
+    """Each chapter's median wall time per stored run at its profile (seconds), for
+    the scorecard's cost of the runs an open claim needs: the median, because a few
+    costly sensitivity runs (the code's 400 × 300 network costs ≈ 25 times the
+    thesis' width) would otherwise set the price of the book's own runs."""
+    import statistics
+
+
+    costs = {}
+    for chapter, profile in profiles.items():
+        records = survey(chapter, get_profile(profile), store).records
+        if records:
+            costs[chapter] = statistics.median(r["wall_time_s"] for r in records)
+    return costs

@@ -106,9 +106,13 @@ def version_suffix(numerics: int) -> str:
 class ResultStore:
     """Results of every experiment under one root directory."""
 
-    def __init__(self, root: str | os.PathLike | None = None, strict: bool | None = None):
+    def __init__(self, root: str | os.PathLike | None = None, strict: bool | None = None,
+                 executor=None):
+        """``executor``: where :meth:`runs` computes missing batches by default
+        (:func:`devrl.runs.executors.get_executor`'s when None)."""
         self.root = Path(root or os.environ.get(RESULTS_ENV) or DEFAULT_ROOT)
         self.strict = flag_set(STRICT_ENV) if strict is None else strict
+        self.executor = executor
 
     def check_writable(self) -> Path:
         """The store's directory, created if missing, if a file can be written in it;
@@ -193,14 +197,14 @@ class ResultStore:
         ``train`` also receives ``checkpoint=`` :meth:`checkpoint_path` to keep its
         progress in, and loses only what it did since its last save. Corrupt runs
         are reported (every one, before any compute) and recomputed, or raise in
-        strict mode. The batches go to ``executor``
-        (:func:`devrl.runs.executors.get_executor` by default: this process
-        unless ``$DEVRL_EXECUTOR`` says otherwise), weighed by the experiment's
-        ``weights`` (see :meth:`plan`).
+        strict mode. The batches go to ``executor`` (by default the store's, else
+        :func:`devrl.runs.executors.get_executor`'s: this process unless
+        ``$DEVRL_EXECUTOR`` says otherwise), weighed by the experiment's ``weights``
+        (see :meth:`plan`).
         """
         found, tasks = self.plan(experiment, profile, configs, runs, batch_size)
         if tasks:
-            for done in (executor or get_executor()).run(tasks):
+            for done in (executor or self.executor or get_executor()).run(tasks):
                 found.update(self.store_finished(done))
         return [[found[i, r] for r in runs] for i in range(len(configs))]
 

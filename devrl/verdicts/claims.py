@@ -14,313 +14,22 @@ make it hold.
 
 from __future__ import annotations
 
-import json
-import os
 import re
-from collections.abc import Callable, Iterable, Iterator, Mapping
-from dataclasses import asdict, dataclass, field, replace
-from dataclasses import fields as dataclass_fields
-from pathlib import Path
-from typing import Any
+from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy.stats import norm
 
-from devrl.runs.files import atomic_write
-from devrl.runs.validation import check_choice, check_float
 from devrl.verdicts import stats
-
-HOLDS, FAILS, INCONCLUSIVE = "holds", "does not hold", "inconclusive"
-NO_VERDICT, NOT_TESTABLE = "no verdict", "not testable at this profile"
-VERDICTS = (HOLDS, FAILS, INCONCLUSIVE, NO_VERDICT, NOT_TESTABLE)
-DECIDED = (HOLDS, FAILS)
-#: greater: statistic > threshold; less: statistic < threshold;
-#: equivalent: |statistic - threshold| < margin.
-DIRECTIONS = ("greater", "less", "equivalent")
-ROUNDING = 1e-9
-#: Seed of every random draw behind a verdict (Chapter 3's simulated test noise), so the
-#: same data give the same verdict.
-VERDICT_SEED = 2019
-
-
-def verdict_rng() -> np.random.Generator:
-    """A fresh generator for a verdict's random draws."""
-    return np.random.default_rng(VERDICT_SEED)
-
-
-#: A statistic's interval at a given confidence: ``(estimate, low, high)``.
-IntervalAt = Callable[[float], tuple[float, float, float]]
-#: Per-run values, each sample named as the interval functions call it (:func:`named_samples`).
-Samples = tuple[tuple[str, np.ndarray], ...]
-
-
-@dataclass(frozen=True, eq=False)
-class Estimate:
-    """A statistic with its 95% interval, read as the triple ``(value, low, high)``
-    (it unpacks and indexes as one), and what a claim built from it keeps."""
-
-    value: float
-    low: float
-    high: float
-    #: The interval at another confidence: what a claim's p-value and the book's
-    #: multiplicity adjustment are computed from (None: not available).
-    at: IntervalAt | None = None
-    #: The measured kind of the values (:func:`devrl.verdicts.stats.measured_kind`).
-    kind: str = ""
-    #: The interval's name on the page.
-    method: str = ""
-    #: ``{analysis: Estimate}``: the same claim under another calibrated interval
-    #: method or reading, whose verdict the claim records beside its own.
-    alternatives: Mapping[str, Estimate] = field(default_factory=dict)
-    #: The claim's boundary on this estimate's scale where it is not the claim's own
-    #: (an alternative measuring the claim another way); None: the claim's.
-    threshold: float | None = None
-    #: The per-run values it was computed from, kept for the page's download.
-    samples: Samples = ()
-
-    @classmethod
-    def of(cls, triple, at: IntervalAt | None = None, kind: str = "", method: str = "",
-           **fields) -> Estimate:
-        """The estimate of an ``(estimate, low, high)`` triple."""
-        value, low, high = (float(x) for x in triple)
-        return cls(value, low, high, at, kind, method, **fields)
-
-    def __iter__(self) -> Iterator[float]:
-        return iter((self.value, self.low, self.high))
-
-    def __getitem__(self, index: int) -> float:
-        return (self.value, self.low, self.high)[index]
-
-    def __len__(self) -> int:
-        return 3
-
-
-#: What every interval function returns: an estimate and the note saying how it was
-#: computed.
-Found = tuple[Estimate, str]
-
-
-#: The names of a claim's samples, as the interval functions of :mod:`devrl.verdicts.stats`
-#: call their arguments: x for one sample, a and b for a pair (the statistic's a − b).
-SAMPLE_NAMES = {1: ("x",), 2: ("a", "b")}
-
-
-def named_samples(*samples) -> tuple[tuple[str, np.ndarray], ...]:
-    """``((name, values), ...)``: each sample's values per seed or trial, in the
-    order they entered the statistic (the pairing order for a pair), named by
-    :data:`SAMPLE_NAMES`; read-only copies, so that what the caller later does
-    to its arrays cannot change what a claim says it was computed from."""
-    named = []
-    for name, values in zip(SAMPLE_NAMES[len(samples)], samples, strict=True):
-        values = np.array(values, dtype=float)
-        values.flags.writeable = False
-        named.append((name, values))
-    return tuple(named)
-
-
-def decision_p(at, direction: str, threshold: float = 0.0, margin: float = 0.0) -> float | None:
-    """The p-value of a claim's verdict, by inverting its interval: with c* the
-    largest confidence at which the interval ``at(c)`` still decides the claim (it
-    holds, or it does not hold), p = 1 − c*, so that the claim is decided at 95%
-    exactly when p < 0.05. One decision per claim, whichever way it goes: this is
-    what a family-wise or false-discovery adjustment over the book's claims
-    takes. None without ``at``; 1 when no confidence decides it."""
-    if at is None:
-        return None
-
-    def decided(confidence):
-        _, low, high = at(confidence)
-        return verdict(low, high, direction, threshold, margin) in (HOLDS, FAILS)
-
-    low, high = 0.0, 1.0 - 1e-12
-    if not decided(low + 1e-9):
-        return 1.0
-    if decided(high):
-        return 1e-12
-    for _ in range(50):  # intervals nest as the confidence grows: bisect the boundary
-        middle = (low + high) / 2
-        low, high = (middle, high) if decided(middle) else (low, middle)
-    return 1.0 - low
-
-
-#: The intervals a claim may use: function, name on the page, and the key its
-#: coverage is verified under in :data:`devrl.verdicts.stats.CALIBRATED`.
-INTERVALS: dict[str, tuple[Callable[..., tuple[float, float, float]], str, str]] = {
-             "t": (stats.t_interval, "t", "t"),
-             "paired_t": (stats.paired_t_interval, "paired t", "paired_t"),
-             "paired_sd_ratio": (stats.paired_sd_ratio_interval, "Pitman–Morgan interval",
-                                 "paired_sd_ratio"),
-             "median": (stats.median_interval, "sign-test interval of the median", "median"),
-             "paired_median": (stats.paired_median_interval,
-                               "sign-test interval of the median paired difference", "median")}
-#: The key under which each interval a claim names (its page name) is verified
-#: (:data:`devrl.verdicts.stats.CALIBRATED`, :data:`devrl.verdicts.stats.TOST_CALIBRATED`).
-METHOD_KEYS = {**{name: key for _, name, key in INTERVALS.values()},
-               "Clopper–Pearson": "binomial",
-               "sign-test interval of the median, censored": "median"}
-#: The other reasonable method for the same location (the mean or the median):
-#: a claim records its verdict under it, and when the values' measured kind
-#: rules the first out, the verdict is the other's.
-OTHER_METHOD = {"t": "median", "median": "t", "paired_t": "paired_median",
-                "paired_median": "paired_t"}
-
-
-def _estimate(method: str, kind: str, samples, support) -> Estimate | None:
-    """``method``'s Estimate on ``samples`` when it is calibrated for ``kind`` at
-    their n, else None."""
-    function, name, key = INTERVALS[method]
-    if len(samples[0]) < 3 or not stats.calibrated(key, kind, len(samples[0])):
-        return None
-
-    def at(confidence):
-        found = function(*samples, confidence=confidence)
-        return found if support is None else stats.clipped(found, *support)
-    triple = at(0.95)
-    return None if np.isnan(triple[1]) else Estimate.of(triple, at, kind, name)
-
-
-def _share_of_ones(x, unit: str) -> tuple[Estimate, str]:
-    """The share of 1s among 0/1 values and its Clopper–Pearson interval (exact;
-    a t interval on 0/1 values that are all 1 would be [1, 1])."""
-    x = x[np.isfinite(x)]
-    k, n = int(x.sum()), len(x)
-    return (Estimate.of(stats.binomial_interval(k, n), lambda c: stats.binomial_interval(k, n, c),
-                     "binary", "Clopper–Pearson"),
-            f"Clopper–Pearson over {n} {unit} (binary values: their mean is a share)")
-
-
-def interval(method: str, *samples, unit: str = "seeds",
-             support: tuple[float, float] | None = None) -> tuple[Estimate, str]:
-    """``((estimate, low, high), note)`` of ``method`` on ``samples`` (one value
-    per seed or trial each), when :func:`devrl.verdicts.stats.calibrated` verifies it for
-    the kind of values they hold, measured from them
-    (:func:`devrl.verdicts.stats.measured_kind`), at their n. Where it is not verified and
-    the other method for the same location (:data:`OTHER_METHOD`: the sign-test
-    median for a t interval) is, the verdict is the other's, and the note says
-    so (a t interval on 0/1 values is always Clopper–Pearson's on their share); with neither,
-    the interval is (nan, nan), so the claim has no verdict, and the note says
-    why. The other method's estimate, where calibrated, rides along as an
-    alternative analysis. ``support``: the values the statistic can
-    take (a share's [0, 1]); the interval is cut to it (:func:`devrl.verdicts.stats.clipped`,
-    which keeps its coverage). Whichever interval it is, the estimate carries
-    ``samples`` (:func:`named_samples`): the single gate every chapter's claims
-    go through is where their per-run values are all at hand."""
-    check_choice("method", method, INTERVALS)
-    samples = tuple(np.asarray(s, dtype=float) for s in samples)
-    estimate, note = _interval(method, samples, unit, support)
-    return replace(estimate, samples=named_samples(*samples)), note
-
-
-def _interval(method: str, samples: tuple, unit: str, support) -> tuple[Estimate, str]:
-    """:func:`interval` on validated float ``samples``, without their values."""
-    n, nan = len(samples[0]), float("nan")
-    if not any(np.isfinite(s).any() for s in samples):
-        return Estimate(nan, nan, nan), f"no value over {n} {unit}: no verdict"
-    kind = stats.measured_kind(*samples)
-    if kind == "binary" and method == "t":  # a mean of 0/1 values is a share: exact interval,
-        return _share_of_ones(samples[0], unit)  # which a t interval is not near 0 or 1
-    other = OTHER_METHOD.get(method)
-    found = _estimate(method, kind, samples, support)
-    second = _estimate(other, kind, samples, support) if other else None
-    name = INTERVALS[method][1]
-    if found is not None:
-        if second is not None:
-            found = replace(found, alternatives={f"interval: {second.method}": second})
-        return found, f"{name} over {n} {unit} ({kind.replace('_', ' ')} values)"
-    if second is not None:
-        return second, (f"{second.method} over {n} {unit}: the {name} interval is not verified "
-                        f"for {kind.replace('_', ' ')} values at n = {n}")
-    estimate = INTERVALS[method][0](*samples) if n >= 3 else (nan, nan, nan)
-    return (Estimate(estimate[0], nan, nan, kind=kind, method=name),
-            f"{name} not verified for {kind.replace('_', ' ')} values at n = {n} {unit}: no verdict")
-
-
-#: The fewest pairs whose order is known that can decide a time-to-event claim at
-#: 95%: with 5, even 5 of 5 leave the Clopper–Pearson interval across ½.
-MIN_INFORMATIVE = 6
-
-
-def first_event(a, b, horizon: float, unit: str = "trials") -> Found:
-    """``((share, low, high), note)``: in how many of the pairs (a[i], b[i]) whose
-    order is known a's event comes first, for times to an event that may never
-    happen within the run (a time ≥ ``horizon`` is censored). A claim "a reacts
-    faster than b" is this share > ½. Pairs where neither event happens are no
-    evidence for either side, never a tie that refutes the claim: with fewer than
-    :data:`MIN_INFORMATIVE` informative pairs the interval cannot exclude ½ and
-    the note says so."""
-    estimate, informative, neither = stats.paired_first_event(a, b, horizon)
-    estimate = Estimate.of(estimate, lambda c: stats.paired_first_event(a, b, horizon, c)[0],
-                        "censored", "Clopper–Pearson of the paired first event",
-                        samples=named_samples(a, b))
-    censored = ("a trial without the event censored" if np.isinf(horizon) else
-                f"events censored at {horizon:,g}")
-    note = (f"Clopper–Pearson over the {informative} of {len(a)} {unit} whose order is known "
-            f"({censored}); in {neither} neither event happens")
-    if informative < MIN_INFORMATIVE:
-        note += f": fewer than {MIN_INFORMATIVE} informative pairs cannot decide"
-    return replace(estimate, alternatives=restricted_mean(a, b, horizon)), note
-
-
-def restricted_mean(a, b, horizon: float) -> dict[str, Estimate]:
-    """The comparison of :func:`first_event` read as a difference of times: how
-    much earlier a's event comes than b's on average, each time capped at the
-    horizon (a restricted mean time: a censored run counts as the horizon, a lower
-    bound of its time), over the pairs, > 0 when a is faster. With an infinite
-    ``horizon`` (an event that never happens is inf) the cap is the latest event
-    seen in either sample. ``{analysis: Estimate}``: the paired t interval where
-    the differences' measured kind admits it (:func:`interval`), else nothing.
-    Never the median difference: where most pairs are censored ties it is 0 on
-    [0, 0], the refutation by ties that :func:`first_event` exists to avoid."""
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    seen = np.concatenate([a[np.isfinite(a)], b[np.isfinite(b)]])
-    cap = horizon if np.isfinite(horizon) else (seen.max() if seen.size else np.nan)
-    if not np.isfinite(cap):
-        return {}
-    found, _ = interval("paired_t", np.minimum(b, cap), np.minimum(a, cap))
-    if found.method != INTERVALS["paired_t"][1] or not np.isfinite(found[1]):
-        return {}
-    found = replace(found, threshold=0.0, alternatives={})
-    return {f"restricted mean time to {cap:,g} steps, interval: {found.method}": found}
-
-
-def sign(a, b, unit: str = "seeds") -> Found:
-    """``((share, low, high), note)``: the share of the pairs (a[i], b[i]) that
-    differ in which a > b (the sign test's Clopper–Pearson interval). A claim
-    "a exceeds b" on counts that are mostly tied (0 and 0) is this share > ½:
-    ties are no evidence for either side, and with fewer than
-    :data:`MIN_INFORMATIVE` untied pairs the note says the test cannot decide."""
-    estimate, untied = stats.paired_sign_interval(a, b)
-    estimate = Estimate.of(estimate, lambda c: stats.paired_sign_interval(a, b, c)[0],
-                        stats.measured_kind(a, b), "sign test", samples=named_samples(a, b))
-    note = f"sign test: Clopper–Pearson over the {untied} of {len(a)} {unit} that differ"
-    if untied < MIN_INFORMATIVE:
-        note += f": fewer than {MIN_INFORMATIVE} cannot decide"
-    return estimate, note
-
-
-def verdict(low: float, high: float, direction: str, threshold: float = 0.0,
-            margin: float = 0.0) -> str:
-    """The verdict of a claim whose statistic has confidence interval [low, high]."""
-    check_choice("direction", direction, DIRECTIONS)
-    check_float("margin", margin, low=0.0)
-    if np.isnan(low) or np.isnan(high):  # no calibrated interval, or no value at all
-        return NO_VERDICT
-    if low > high:
-        raise ValueError(f"confidence interval [{low}, {high}] has low > high")
-    # Bounds within ROUNDING of the boundary count as on it: float rounding
-    # (an interval bound of 1e-16 for an exact 0) never decides a verdict.
-    # An unbounded end (a censored upper bound) stays unbounded.
-    low, high = (round(x / ROUNDING) * ROUNDING if np.isfinite(x) else x for x in (low, high))
-    if direction == "greater":
-        return HOLDS if low > threshold else FAILS if high <= threshold else INCONCLUSIVE
-    if direction == "less":
-        return HOLDS if high < threshold else FAILS if low >= threshold else INCONCLUSIVE
-    if threshold - margin < low and high < threshold + margin:
-        return HOLDS
-    if high <= threshold - margin or low >= threshold + margin:
-        return FAILS
-    return INCONCLUSIVE
-
+from devrl.verdicts.decision import (
+    DECIDED,
+    INCONCLUSIVE,
+    NO_VERDICT,
+    NOT_TESTABLE,
+    decision_p,
+    tost,
+    verdict,
+)
+from devrl.verdicts.estimates import METHOD_KEYS, Analysis, Estimate
 
 #: Greek letters and signs of the thesis' sentences, spelt out in claim ids.
 _SPELT = {"ε": "eps", "ν": "nu", "μ": "mu", "≈": "approx", "≫": "much-more-than", ">": "gt",
@@ -356,14 +65,15 @@ class Claim:
     margin: float = 0.0
     kind: str = ""  # of the values, measured (:func:`devrl.verdicts.stats.measured_kind`)
     method: str = ""  # of the interval
-    #: the claim under its other reasonable analyses: ``{"analysis", "value",
-    #: "ci_low", "ci_high", "verdict"}`` each (None: a sensitivity table's row,
-    #: which gives the verdict only; :func:`with_analyses`)
-    alternatives: tuple = ()
+    #: the claim under its other reasonable analyses (:class:`Alternative`; its
+    #: numbers None for a sensitivity table's row, which gives the verdict only:
+    #: :func:`devrl.verdicts.sensitivity.with_analyses`)
+    alternatives: tuple[Alternative, ...] = ()
     #: the sensitivity table's rows that read the claim under another setting of
     #: the agent (the original code's, or another documented one): ``{"setting",
     #: "n", "default", "other"}`` each, the verdicts on that row's runs under the
-    #: page's setting and the other (:func:`with_analyses`); None: no row reads it
+    #: page's setting and the other (:func:`devrl.verdicts.sensitivity.with_analyses`);
+    #: None: no row reads it
     settings: tuple | None = None
     #: the single runs without which the verdict changes: ``{"unit", "run",
     #: "without"}`` each (:func:`single_run_influence`, :func:`with_influence`);
@@ -434,11 +144,12 @@ class Claim:
              alternatives=None, values=()) -> Claim:
         """Build a claim and compute its verdict from ``ci = (low, high)``, its
         p-value from ``at`` (the interval at any confidence) where given, and the
-        verdict under each of ``alternatives`` (``{analysis: (estimate, low, high)}``);
+        verdict under each of ``alternatives`` (``{Analysis: (estimate, low, high)}``);
         ``values``: the per-run values behind it (:func:`named_samples`)."""
         low, high = (float(c) for c in ci)
-        others = tuple(alternative(name, triple, direction, _threshold_of(triple, threshold),
-                                   margin) for name, triple in (alternatives or {}).items())
+        others = tuple(alternative(analysis, triple, direction,
+                                   _threshold_of(triple, threshold), margin)
+                       for analysis, triple in (alternatives or {}).items())
         claim = cls(chapter, figure, thesis, statistic, float(value), low, high,
                     verdict(low, high, direction, threshold, margin), profile, int(n), note,
                     decision_p(at, direction, threshold, margin), direction, float(threshold),
@@ -487,12 +198,34 @@ def _threshold_of(estimate, threshold: float) -> float:
     return threshold if own is None else own
 
 
-def alternative(analysis: str, estimate, direction: str, threshold: float = 0.0,
-                margin: float = 0.0) -> dict:
+@dataclass(frozen=True)
+class Alternative:
+    """A claim under one other analysis, with its verdict; its numbers None where
+    only the verdict is known (a sensitivity table's row)."""
+
+    analysis: Analysis
+    verdict: str
+    value: float | None = None
+    ci_low: float | None = None
+    ci_high: float | None = None
+
+    def record(self) -> dict:
+        """As ``claims.json`` holds it."""
+        return {"analysis": self.analysis.name, "value": self.value, "ci_low": self.ci_low,
+                "ci_high": self.ci_high, "verdict": self.verdict}
+
+    @classmethod
+    def from_record(cls, record: dict) -> Alternative:
+        return cls(Analysis.named(record["analysis"]), record["verdict"], record["value"],
+                   record["ci_low"], record["ci_high"])
+
+
+def alternative(analysis: Analysis, estimate, direction: str, threshold: float = 0.0,
+                margin: float = 0.0) -> Alternative:
     """One other analysis of a claim, with its verdict."""
     value, low, high = (float(x) for x in estimate)
-    return {"analysis": analysis, "value": value, "ci_low": low, "ci_high": high,
-            "verdict": verdict(low, high, direction, threshold, margin)}
+    return Alternative(analysis, verdict(low, high, direction, threshold, margin), value, low,
+                       high)
 
 
 #: The axes a verdict can move along, and what each covers.
@@ -534,9 +267,8 @@ def _join_words(parts: list[str]) -> str:
 def _analysis_axis(c: Claim) -> Axis:
     """Other readings and interval methods that give another verdict (one without a
     calibrated interval says nothing), and the single runs without which it changes."""
-    judged = [a for a in c.alternatives if a["verdict"] not in (NO_VERDICT, NOT_TESTABLE)]
-    moves = [f"“{a['verdict']}” under {a['analysis']}" for a in judged
-             if a["verdict"] != c.verdict]
+    judged = [a for a in c.alternatives if a.verdict not in (NO_VERDICT, NOT_TESTABLE)]
+    moves = [f"“{a.verdict}” under {a.analysis.name}" for a in judged if a.verdict != c.verdict]
     influence = c.influence or ()
     for without in dict.fromkeys(r["without"] for r in influence):
         rows = [r for r in influence if r["without"] == without]
@@ -639,26 +371,6 @@ def ruled_out(c: Claim) -> RuledOut | None:
     return None if found is None or (found.below is None and found.above is None) else found
 
 
-#: The verdicts of the two one-sided tests at α = 0.05 against ±δ (the 90% interval
-#: of the claim's own method inside (boundary − δ, boundary + δ), or not), and
-#: :data:`NO_VERDICT` where that interval's one-sided coverage is not verified for
-#: the claim's values (:data:`devrl.verdicts.stats.TOST_CALIBRATED`).
-EQUIVALENT, NOT_SHOWN = "equivalent within ±δ", "not shown equivalent"
-TOST = (EQUIVALENT, NOT_SHOWN, NO_VERDICT)
-#: The confidence of the interval the two one-sided tests at 5% each read.
-TOST_CONFIDENCE = 0.90
-
-
-def tost(at, boundary: float, delta: float) -> str:
-    """The two one-sided tests' verdict against ``boundary`` ± ``delta`` from a
-    claim's interval at any confidence (``at``): :data:`EQUIVALENT` when its 90%
-    interval lies strictly inside, :data:`NOT_SHOWN` otherwise or without one."""
-    _, low, high = at(TOST_CONFIDENCE)
-    if not (np.isfinite(low) and np.isfinite(high)):
-        return NOT_SHOWN
-    return EQUIVALENT if boundary - delta < low and high < boundary + delta else NOT_SHOWN
-
-
 def single_run_influence(evaluate, results: dict[str, list], unit: str = "run") -> list[dict]:
     """The verdicts that one run alone turns, in both directions: a decided
     verdict that is undecided or reversed without it, and an undecided one that
@@ -685,108 +397,6 @@ def single_run_influence(evaluate, results: dict[str, list], unit: str = "run") 
     return rows
 
 
-#: The power at which :func:`runs_to_decide` sizes a claim's runs, and the most
-#: runs (a multiple of the current ones) it calls feasible.
-POWER, FEASIBLE = 0.8, 20
-
-
-def runs_to_decide(c: Claim) -> float:
-    """How many runs (seeds or trials, of each configuration the claim compares)
-    an undecided claim needs for its interval to decide it with 80% power, if the
-    effect and spread are what its data show: its interval's half-width h on the
-    side of the nearest boundary, at distance d from the estimate, shrinks as
-    1/√n, and must reach d·z₀.₉₇₅ / (z₀.₉₇₅ + z₀.₈), so n' = n (h (z₀.₉₇₅ + z₀.₈) /
-    (z₀.₉₇₅ d))² (normal theory: a guide, not a guarantee). inf when the estimate
-    sits on a boundary or n' exceeds :data:`FEASIBLE` times n (no feasible number
-    of runs decides it at the observed effect); NaN for a claim that is decided,
-    not testable, or without an interval."""
-    if c.verdict != INCONCLUSIVE or not (np.isfinite(c.ci_low) and np.isfinite(c.ci_high)):
-        return float("nan")
-    bounds = [b for b in (c.threshold - c.margin, c.threshold + c.margin) if np.isfinite(b)]
-    nearest = min(bounds, key=lambda b: abs(b - c.value))
-    distance = abs(nearest - c.value)
-    half = (c.ci_high - c.value) if nearest > c.value else (c.value - c.ci_low)
-    if distance == 0 or half <= 0:
-        return float("inf")
-    z, z_power = norm.ppf(0.975), norm.ppf(POWER)
-    needed = c.n * (half * (z + z_power) / (z * distance)) ** 2
-    return float(np.ceil(needed)) if needed <= FEASIBLE * c.n else float("inf")
-
-
-#: The adjustments of the book's verdicts for testing many claims at once.
-ADJUSTMENTS = {"Holm": "family-wise error (Holm)", "BH": "false discovery rate (Benjamini–Hochberg)"}
-
-
-def adjusted_verdicts(claims: list[Claim], method: str) -> list[str | None]:
-    """Each claim's verdict when its p-value is adjusted over all ``claims`` by
-    ``method`` (:data:`ADJUSTMENTS`): a decided claim stays decided when its
-    adjusted p-value is below 0.05, and is inconclusive otherwise; an undecided
-    claim stays so. The family is every claim with a p-value; a decided claim
-    without one has no adjusted verdict (None)."""
-    check_choice("method", method, ADJUSTMENTS)
-    tested = [i for i, c in enumerate(claims) if c.p_value is not None]
-    p = np.array([claims[i].p_value for i in tested])
-    adjusted = dict(zip(tested, stats.holm(p) if method == "Holm" else stats.benjamini_hochberg(p)))
-    out: list[str | None] = []
-    for i, c in enumerate(claims):
-        if c.verdict in (HOLDS, FAILS) and i not in adjusted:
-            out.append(None)
-        elif c.verdict in (HOLDS, FAILS):
-            out.append(c.verdict if adjusted[i] < 0.05 else INCONCLUSIVE)
-        else:
-            out.append(c.verdict)
-    return out
-
-
-def claim_record(claim: Claim) -> dict:
-    """A claim as ``claims.json`` holds it: its id, its fields, its robustness;
-    not its per-run values (the figure's CSV holds them: claims.json stays the
-    size and the bytes it was)."""
-    record = asdict(replace(claim, values=()))
-    del record["values"]
-    bound = claim.ruled_out
-    return {"id": claim.id, **record, "robustness": claim.robustness,
-            "axes": {name: {"status": axis.status, "checked": axis.checked,
-                            "moves": list(axis.moves)} for name, axis in claim.axes.items()},
-            "ruled_out": None if bound is None else asdict(bound)}
-
-
-def with_analyses(claims: list[Claim], sensitivity: list[dict]) -> list[Claim]:
-    """``claims`` with, among their alternatives, the analysis rows of a
-    sensitivity table (deviation labels starting "analysis:": another reading of
-    the same runs, not another agent) that concern them, and among their
-    :attr:`Claim.settings` its other rows (another setting of the agent), the
-    analysis rows crossed with the
-    interval methods of each: a row whose other reading's claim rides along
-    (``_other``, as :func:`devrl.verdicts.sensitivity.table_rows` keeps it) enters with its
-    numbers, and each of that claim's own interval alternatives enters as the
-    combination "reading, interval: method", so that every combination of a
-    reading and an interval method is judged."""
-    out = []
-    for c in claims:
-        rows = [r for r in sensitivity if r["claim"] == c.thesis and r["default"] == c.verdict
-                and r["deviation"].startswith("analysis:")]
-        known = {a["analysis"] for a in c.alternatives}
-        extra = []
-        for r in rows:
-            other = r.get("_other")
-            found = [] if other is None else [
-                {"analysis": r["deviation"], "value": other.value, "ci_low": other.ci_low,
-                 "ci_high": other.ci_high, "verdict": other.verdict},
-                *({**a, "analysis": f"{r['deviation']}, {a['analysis']}"}
-                  for a in other.alternatives if a["analysis"].startswith("interval:"))]
-            found = found or [{"analysis": r["deviation"], "value": None, "ci_low": None,
-                               "ci_high": None, "verdict": r["other value"]}]
-            extra += [a for a in found if a["analysis"] not in known]
-            known |= {a["analysis"] for a in found}
-        settings = tuple({"setting": r["deviation"], "n": r["n"], "default": r["default"],
-                          "other": r["other value"]} for r in sensitivity
-                         if r["claim"] == c.thesis and not r["deviation"].startswith("analysis:"))
-        out.append(replace(c, alternatives=c.alternatives + tuple(extra),
-                           settings=(c.settings or ()) + settings if settings else c.settings))
-    return out
-
-
 def with_influence(claims: list[Claim], influence: list[dict]) -> list[Claim]:
     """``claims`` with the single runs without which each one's verdict changes
     (rows of :func:`single_run_influence`, which evaluated every claim): the
@@ -795,29 +405,3 @@ def with_influence(claims: list[Claim], influence: list[dict]) -> list[Claim]:
         {"unit": r["unit"], "run": r["run"], "without": r["without"]} for r in influence
         if (r["figure"], r["claim"]) == (c.figure, c.thesis) and r["verdict"] == c.verdict))
         if c.verdict != NOT_TESTABLE else c for c in claims]
-
-
-def write_claims(path: str | os.PathLike, claims: Iterable[Claim]) -> None:
-    """Write claims as a JSON list (replacing the file atomically)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    text = json.dumps([claim_record(c) for c in claims], indent=1).encode()
-    atomic_write(path, lambda handle: handle.write(text))
-
-
-def read_claims(path: str | os.PathLike) -> list[Claim]:
-    """Claims written by :func:`write_claims`."""
-    return [claim_from_record(record) for record in json.loads(Path(path).read_text())]
-
-
-#: The fields of a claim's record that hold a sequence (JSON lists, tuples here).
-_SEQUENCES = ("alternatives", "settings", "influence")
-
-
-def claim_from_record(record: dict) -> Claim:
-    """The claim a record of ``claims.json`` holds (the fields it derives from
-    them, its id, robustness, axes and ruled-out bound, left out)."""
-    fields = {f.name for f in dataclass_fields(Claim)}
-    kept: dict[str, Any] = {k: tuple(v) if k in _SEQUENCES and v is not None else v
-                            for k, v in record.items() if k in fields}
-    return Claim(**kept)

@@ -33,19 +33,10 @@ from scipy import stats as scipy_stats
 from devrl.runs.profiles import Profile
 from devrl.runs.store import ResultStore
 from devrl.verdicts import stats
-from devrl.verdicts.claims import (
-    CONFIRMED,
-    DECIDED,
-    HOLDS,
-    INCONCLUSIVE,
-    POOLED_DECIDES,
-    POWER,
-    Claim,
-    confirmation,
-    interval,
-    runs_to_decide,
-    with_seeds,
-)
+from devrl.verdicts.claims import CONFIRMED, POOLED_DECIDES, Claim, confirmation, with_seeds
+from devrl.verdicts.decision import DECIDED, HOLDS, INCONCLUSIVE
+from devrl.verdicts.estimates import interval
+from devrl.verdicts.power import POWER, runs_to_decide
 
 #: The commit that started the fresh runs: its analysis (each claim's statistic,
 #: window, threshold, margin and interval method), with the smallest effects of
@@ -286,7 +277,7 @@ def stored_checks(claims_dir: Path, chapter: int) -> tuple[Share | None, list | 
     its regeneration stored them (None where not stored); the frozen judgment is
     read from ``claims_dir`` or, for a regeneration elsewhere, the checkout's."""
     from devrl.runs.provenance import REPO_ROOT
-    from devrl.verdicts.claims import read_claims
+    from devrl.verdicts.records import read_claims
 
     fresh, _, frozen = fresh_files(claims_dir, chapter)
     if not frozen.exists():

@@ -11,9 +11,7 @@ on normal data and on rates of 10 trials from n = 4 on, and on 0/1 outcomes
 from n = 10; the F interval of a ratio of standard deviations
 (:func:`sd_ratio_interval`) on normal data; the exact intervals of a median
 (:func:`median_interval`, the sign test's) and of a share (Clopper–Pearson,
-:func:`binomial_interval`) cover at least their level on any data. The
-percentile bootstrap the book used before covers about 78% at n = 4 and 89%
-at n = 10 on normal data (``tests/test_coverage.py`` shows it) and is gone.
+:func:`binomial_interval`) cover at least their level on any data.
 """
 
 from __future__ import annotations
