@@ -649,3 +649,42 @@ def test_every_animation_pauses_and_plays_from_its_button(served_book, browser):
         assert browser.execute_script(state)[:3] == ["true", False, "hidden"], chapter
         browser.execute_script("document.querySelector('button.devrl-play').click();")
         assert browser.execute_script(state)[:3] == ["false", True, "visible"], chapter
+
+
+def test_a_regeneration_killed_at_any_point_leaves_the_previous_pages_whole(regenerated,
+                                                                           smoke_root, tmp_path):
+    """Chapter 3 at smoke regenerated into a copy of the book, then killed outright
+    (SIGKILL, the command with its kernel and workers) at several points of its
+    notebook: every output is byte for byte the previous one (nothing half
+    executed, no claims lost); the scratch it leaves is gitignored (``.tmp-…``) and
+    swept by the next regeneration, whose outputs are the same bytes again."""
+    import signal
+    import time
+
+    from processes import kill, marked
+
+    out = tmp_path / "out"
+    shutil.copytree(regenerated, out)
+    before = {p: b for p, b in _snapshot(out).items() if not p.parts[0].startswith(".tmp-")}
+    env = {**os.environ, "DEVRL_RESULTS": str(smoke_root / "results"), "TQDM_DISABLE": "1"}
+    for name in ("DEVRL_PROFILE", "DEVRL_EXECUTOR", "DEVRL_JOBS"):
+        env.pop(name, None)
+    for i, delay in enumerate((3.0, 8.0, 14.0)):
+        marker = f"DEVRL_TEST_KILL_{os.getpid()}_{i}"
+        process = subprocess.Popen(
+            [sys.executable, "-m", "devrl", "regenerate", "--profile", "smoke", "--chapter", "3",
+             "--out", str(out)], env={**env, marker: "1"}, stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL, start_new_session=True)
+        time.sleep(delay)
+        os.killpg(process.pid, signal.SIGKILL)
+        kill(marked(marker))  # a kernel in a session of its own
+        process.wait(timeout=60)
+        after = _snapshot(out)
+        kept = {p: b for p, b in after.items() if not p.parts[0].startswith(".tmp-")}
+        assert kept.keys() == before.keys(), delay
+        changed = [str(p) for p in kept if kept[p] != before[p]]
+        assert not changed, (delay, changed)
+    _regenerate(smoke_root / "results", out, "--chapter", "3")
+    assert not list(out.glob(".tmp-regenerate-*"))  # swept
+    assert {p: b for p, b in _snapshot(out).items()
+            if not p.parts[0].startswith(".tmp-")} == before  # the same bytes written

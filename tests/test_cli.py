@@ -1,6 +1,7 @@
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from processes import kill, marked, outliving
@@ -270,40 +271,45 @@ def test_the_notebooks_reading_the_most_runs_start_first():
 
 
 def test_a_chapter_ended_leaves_nothing_for_a_stop_to_kill_or_remove(tmp_path, monkeypatch):
-    """While a chapter's notebook runs, its process holds the claims file and the
-    kernel log it writes (what a stop removes); once it ended, nothing: a stop of
-    the process while it waits for its next chapter removes no finished chapter's
-    claims. A failed notebook's claims are removed and its log kept (its line names
-    it); a stopped one's kernel is killed while its claims are still there (it may
-    be writing them), then its claims and log are removed."""
+    """While a chapter's notebook runs, its process holds the scratch folder its
+    outputs are written to and the kernel log (what a stop removes); once it ended,
+    nothing: a stop while it waits for its next chapter removes no finished
+    chapter's outputs. A finished chapter's claims move into place; a failed one's
+    scratch is discarded, its previous claims kept and its log kept (its line names
+    it); a stopped one's kernel is killed while its scratch is still there (it may be
+    writing it), then the scratch and the log are removed."""
     import tempfile
 
     import papermill
 
     from devrl.book import build
 
-    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # where the kernel logs go
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "logs"))  # the kernel logs
+    (tmp_path / "logs").mkdir()
     claims = tmp_path / "claims" / "ch3.json"
+    targets = build.Targets(tmp_path / "notebooks", tmp_path / "figures", claims, tmp_path)
     seen = []
 
-    def notebook(*args, **kwargs):
+    def notebook(*args, parameters, cwd, **kwargs):
         seen.append(dict(build._RUNNING))
-        claims.write_text("[]")
+        (Path(cwd) / parameters["claims_path"]).write_text(f"[{len(seen)}]")
 
     monkeypatch.setattr(papermill, "execute_notebook", notebook)
-    assert build._execute(3, "smoke", tmp_path, tmp_path / "figures", claims, None)
-    assert list(seen[0]) == ["claims", "log"] and seen[0]["claims"] == claims
-    assert build._RUNNING == {} and claims.exists() and not seen[0]["log"].exists()
+    assert build._execute(3, "smoke", targets, build.Source())
+    assert list(seen[0]) == ["scratch", "log"] and seen[0]["scratch"].parent == tmp_path
+    assert build._RUNNING == {} and claims.read_text() == "[1]" and not seen[0]["log"].exists()
+    assert not seen[0]["scratch"].exists()
 
     def ending(error):
         def run(*args, **kwargs):
-            notebook()
+            notebook(*args, **kwargs)
             raise error
         return run
 
     monkeypatch.setattr(papermill, "execute_notebook", ending(RuntimeError("a cell failed")))
-    assert not build._execute(3, "smoke", tmp_path, tmp_path / "figures", claims, None)
-    assert build._RUNNING == {} and not claims.exists() and seen[-1]["log"].exists()
+    assert not build._execute(3, "smoke", targets, build.Source())
+    assert build._RUNNING == {} and claims.read_text() == "[1]" and seen[-1]["log"].exists()
+    assert not seen[-1]["scratch"].exists()
     seen[-1]["log"].unlink()
 
     class Kernel:
@@ -311,43 +317,41 @@ def test_a_chapter_ended_leaves_nothing_for_a_stop_to_kill_or_remove(tmp_path, m
             return None
 
         def kill(self):
-            killed.append(claims.exists())
+            killed.append(seen[-1]["scratch"].exists())
 
         def wait(self, timeout):
             return -9
 
     def stopped(*args, **kwargs):
         build._RUNNING["kernel"] = Kernel()
-        ending(KeyboardInterrupt())()
+        ending(KeyboardInterrupt())(*args, **kwargs)
 
     killed = []
     monkeypatch.setattr(papermill, "execute_notebook", stopped)
     with pytest.raises(KeyboardInterrupt):
-        build._execute(3, "smoke", tmp_path, tmp_path / "figures", claims, None)
-    assert killed == [True] and build._RUNNING == {} and not claims.exists()
-    assert not list(tmp_path.glob("devrl-ch3-*.log"))
+        build._execute(3, "smoke", targets, build.Source())
+    assert killed == [True] and build._RUNNING == {} and claims.read_text() == "[1]"
+    assert not seen[-1]["scratch"].exists() and not list((tmp_path / "logs").glob("devrl-ch3-*"))
 
 
 def test_a_notebooks_process_ended_kills_its_kernel_and_removes_what_it_wrote(tmp_path,
                                                                            monkeypatch):
-    """What a stop runs in a notebook's process: its kernel is killed, the claims
-    (with their temporary copy) and the log being written are removed; a kernel
-    ended already is not signalled (its pid may be another process's since)."""
+    """What a stop runs in a notebook's process: its kernel is killed, the scratch
+    outputs and the log being written are removed; a kernel ended already is not
+    signalled (its pid may be another process's since)."""
     import subprocess
 
     from devrl.book import build
 
     kernel = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
-    written = {name: tmp_path / name for name in ("ch3.json", ".tmp-0f-ch3.json",
-                                                  "devrl-ch3.log")}
-    for path in written.values():
-        path.write_text("half")
-    monkeypatch.setattr(build, "_RUNNING", {"kernel": kernel,
-                                               "claims": written["ch3.json"],
-                                               "log": written["devrl-ch3.log"]})
+    scratch, log = tmp_path / ".tmp-regenerate-ch3-1-x", tmp_path / "devrl-ch3.log"
+    (scratch / "claims").mkdir(parents=True)
+    (scratch / "claims" / "ch3.json").write_text("half")
+    log.write_text("half")
+    monkeypatch.setattr(build, "_RUNNING", {"kernel": kernel, "scratch": scratch, "log": log})
     build._end_running()
     assert kernel.wait(timeout=10) == -9
-    assert not any(path.exists() for path in written.values())
+    assert not scratch.exists() and not log.exists()
 
     class Ended:
         def poll(self):

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from devrl.book import text_forms
 from devrl.book.final_views import write_final_views
+from devrl.book.transaction import Outputs, sweep
 from devrl.chapters import CHAPTERS, resolve_profile
 from devrl.runs.profiles import get_profile
 from devrl.runs.provenance import REPO_ROOT
@@ -99,6 +100,7 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
     root = (out or REPO_ROOT).resolve()
     claims_dir = root / "claims"
     claims_dir.mkdir(parents=True, exist_ok=True)
+    sweep(root)  # what a killed regeneration left
     succeeded = _execute_chapters(chapters, jobs, profile, nb_dir, root, source)
     failed = [chapter for chapter, ok in succeeded.items() if not ok]
     collect_claims(claims_dir, root / "claims.json")
@@ -146,10 +148,11 @@ def _side_by_side(chapters: list[int], workers: int, execute, claims_dir: Path, 
                   ) -> dict[int, bool]:
     """``execute`` of each chapter in ``workers`` spawned processes, in this order (a
     notebook's kernel does the work; its process waits on it). Stopped (Ctrl-C,
-    SIGTERM), the processes are ended, each with its kernel, removing the claims and
-    the kernel log being written; killed outright, they end so by themselves
-    (:func:`_notebook_worker`). A process that dies fails the chapters it took with it
-    (their claims removed once their orphaned kernels have ended)."""
+    SIGTERM), the processes are ended, each with its kernel, removing the scratch
+    outputs and the kernel log being written; killed outright, they end so by
+    themselves (:func:`_notebook_worker`). A process that dies fails the chapters it
+    took with it (their scratch swept once their orphaned kernels have ended, their
+    previous outputs kept)."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
@@ -175,24 +178,21 @@ def _side_by_side(chapters: list[int], workers: int, execute, claims_dir: Path, 
             pool.shutdown(wait=True, cancel_futures=True)
     if lost:  # an orphaned kernel notices within a second, and may write until then
         time.sleep(KERNEL_ORPHAN_WAIT)
-        for chapter in lost:  # one was half-written (a notebook writes them as it goes)
-            for path in (claims_dir / f"ch{chapter}.json",
-                         *claims_dir.glob(f"*/ch{chapter}.json")):
-                path.unlink(missing_ok=True)
+        sweep(claims_dir.parent)  # their scratch outputs; their previous ones stand
         print(f"chapters {', '.join(map(str, sorted(lost)))}: not executed (a notebook's "
               f"process died)", file=sys.stderr)
     return {**succeeded, **dict.fromkeys(lost, False)}
 
 
-#: In a notebook's process: the kernel it runs (its ``Popen``), the claims file and
-#: the kernel log it writes, which a stop kills and removes.
+#: In a notebook's process: the kernel it runs (its ``Popen``), the scratch folder of
+#: its outputs and the kernel log it writes, which a stop kills and removes.
 _RUNNING: dict = {}
 
 
 def _notebook_worker(command: int) -> None:
     """A notebook's process: it leaves Ctrl-C to the ``command`` (which ends it);
     ended (SIGTERM) or orphaned (the command killed outright), it kills its kernel
-    and removes the claims and the kernel log being written before it exits; its
+    and removes the scratch outputs and the kernel log being written before it exits; its
     lines reach the terminal as they are printed; papermill's loggers are as quiet
     as the command's."""
     import signal
@@ -217,24 +217,22 @@ def _end_and_exit(*_) -> None:
 
 def _end_running() -> None:
     """Kill this process's running kernel and wait (briefly) until it is gone, then
-    remove the claims it was writing, their temporary copy, and its kernel's log (a
-    stopped chapter has no failure to read there). A kernel ended already is not
+    remove the scratch outputs it was writing and its kernel's log (a stopped
+    chapter has no failure to read there). A kernel ended already is not
     signalled: its pid may be another process's since."""
+    import shutil
     import subprocess
 
-    from devrl.runs.files import TMP_PREFIX
-
     running = dict(_RUNNING)  # the chapter's own thread may clear it meanwhile
-    kernel, claims, log = (running.get(key) for key in ("kernel", "claims", "log"))
+    kernel, scratch, log = (running.get(key) for key in ("kernel", "scratch", "log"))
     if kernel is not None and kernel.poll() is None:
         kernel.kill()
         try:
             kernel.wait(timeout=KERNEL_ORPHAN_WAIT)
         except subprocess.TimeoutExpired:
             pass
-    if claims is not None:
-        for path in (claims, *claims.parent.glob(f"{TMP_PREFIX}*-{claims.name}")):
-            path.unlink(missing_ok=True)
+    if scratch is not None:
+        shutil.rmtree(scratch, ignore_errors=True)
     if log is not None:
         log.unlink(missing_ok=True)
 
@@ -255,8 +253,7 @@ def _execute_with_comparison(chapter: int, profile: str | None, nb_dir: Path, ro
     :data:`COMPARED_PROFILES` names: whether both ran (a comparison skipped for
     lack of stored runs is no failure)."""
     claims_dir = root / "claims"
-    if not _execute(chapter, profile, nb_dir, root / "figures", claims_dir / f"ch{chapter}.json",
-                    source):
+    if not _execute(chapter, profile, Targets.of_book(chapter, nb_dir, root), source):
         return False
     compared = COMPARED_PROFILES.get(resolve_profile(profile, chapter).name)
     return not (compared and compare_claims(chapter, compared, claims_dir / compared /
@@ -280,47 +277,64 @@ def _logged_kernel(log):
     return LoggedKernelManager
 
 
-def _execute(chapter: int, profile: str | None, nb_dir: Path, figures: Path,
-             claims_path: Path, source: Source) -> bool:
-    """Execute one chapter's notebook into ``nb_dir``, its figures to ``figures`` and
-    its claims to ``claims_path``; False (and no claims file) if it failed, with one
-    line that says why (:func:`failure_line`), whose kernel log is kept; stopped,
-    neither its claims nor its log are left."""
+@dataclass(frozen=True)
+class Targets:
+    """Where one chapter's execution writes: its executed notebook's folder, its
+    figures' folder and its claims file; those under ``root`` are the book's,
+    written as one transaction (:class:`devrl.book.transaction.Outputs`)."""
+
+    notebooks: Path
+    figures: Path
+    claims: Path
+    root: Path
+
+    @classmethod
+    def of_book(cls, chapter: int, nb_dir: Path, root: Path) -> Targets:
+        return cls(nb_dir, root / "figures", root / "claims" / f"ch{chapter}.json", root)
+
+
+def _execute(chapter: int, profile: str | None, targets: Targets, source: Source) -> bool:
+    """Execute one chapter's notebook, its figures and its claims into ``targets``,
+    moved into place together only if it succeeded; False (the previous outputs
+    left as they were) if it failed, with one line that says why
+    (:func:`failure_line`), whose kernel log is kept; stopped, neither its new
+    outputs nor its log are left."""
     import tempfile
 
     import papermill
 
     name = CHAPTERS[chapter].notebook
-    claims_path.parent.mkdir(parents=True, exist_ok=True)
-    claims_path.unlink(missing_ok=True)
-    nb_dir = nb_dir.resolve()
-    parameters = {"profile": profile, "figures_dir": _path_for(figures, nb_dir),
-                  "claims_path": _path_for(claims_path, nb_dir),
-                  **source.parameters()}
+    outputs = Outputs(targets.root, chapter)
+    nb_dir, claims = outputs.path(targets.notebooks), outputs.path(targets.claims)
+    for folder in (nb_dir, claims.parent):
+        folder.mkdir(parents=True, exist_ok=True)
+    parameters = {"profile": profile, "figures_dir": _path_for(outputs.path(targets.figures), nb_dir),
+                  "claims_path": _path_for(claims, nb_dir), **source.parameters()}
     log = Path(tempfile.mkstemp(prefix=f"devrl-ch{chapter}-", suffix=".log")[1])
     ok = reported = False
-    _RUNNING.update(claims=claims_path, log=log)
+    _RUNNING.update(scratch=outputs.scratch, log=log)
     try:
         with log.open("w") as kernel_messages:
             papermill.execute_notebook(text_forms.source_notebook(chapter), nb_dir / name,
                                        parameters=parameters, cwd=str(nb_dir),
                                        progress_bar=False,
                                        kernel_manager_class=_logged_kernel(kernel_messages))
-        _RUNNING.pop("claims")  # finished: a stop may no longer remove them
+        if (nb_dir / name).exists():
+            clean_notebook(nb_dir / name)
+        _RUNNING.pop("scratch")  # finished: a stop may no longer discard it
+        outputs.commit()
         ok = True
     except Exception as error:  # papermill raises many types; report and go on
         print(failure_line(chapter, error, log), file=sys.stderr)
         reported = True
     finally:
-        if not ok and not reported:  # stopped: its kernel may be writing claims still
+        if not ok and not reported:  # stopped: its kernel may be writing still
             _end_running()
         if not reported:  # the log of a failure is where its line sends the reader
             log.unlink(missing_ok=True)
-        if not ok:  # a failed or stopped chapter's claims are not its verdicts
-            claims_path.unlink(missing_ok=True)
+        if not ok:  # a failed or stopped chapter's outputs are not its page
+            outputs.discard()
         _RUNNING.clear()  # ended: nothing of this chapter's is left for a stop to end
-    if (nb_dir / name).exists():
-        clean_notebook(nb_dir / name)
     return ok
 
 
@@ -362,8 +376,8 @@ def compare_claims(chapter: int, profile: str, claims_path: Path,
               f"{status.runs} runs not stored")
         return None
     with tempfile.TemporaryDirectory() as scratch:  # its notebook and figures are not the book's
-        return _execute(chapter, profile, Path(scratch), Path(scratch) / "figures",
-                        claims_path, source)
+        return _execute(chapter, profile, Targets(Path(scratch), Path(scratch) / "figures",
+                                                  claims_path, claims_path.parent), source)
 
 
 def _path_for(path: Path, nb_dir: Path) -> str:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from devrl.runs.files import atomic_write
 from devrl.verdicts.records import read_claims
 
 #: The cells whose outputs a regeneration rewrites from every chapter's final claims
@@ -78,4 +79,14 @@ def write_final_views(notebooks: dict[int, Path], claims_path: Path) -> None:
                     mine, *stored_checks(claims_path.parent / "claims", chapter)))
             elif cell.cell_type == "code":
                 _rewrite_views(cell, by_anchor)
-        nbformat.write(notebook, path)
+        write_notebook(notebook, path)
+
+
+def write_notebook(notebook, path: Path) -> None:
+    """Write ``notebook`` to ``path`` as nbformat writes it, by an atomic rename: a
+    stop never leaves a page half written."""
+    import nbformat
+
+    text = nbformat.writes(notebook)
+    data = (text if text.endswith("\n") else text + "\n").encode()
+    atomic_write(path, lambda handle: handle.write(data))

@@ -379,9 +379,10 @@ def run_summary(results: dict[str, list]):
 
 def table(rows: Sequence[dict | SensitivityRow]):
     """A list of rows (dicts, or sensitivity rows as they show themselves) as a
-    page's :class:`Table`."""
-    return Table(pd.DataFrame([row.shown() if isinstance(row, SensitivityRow) else row
-                               for row in rows]))
+    page's :class:`Table`, without the dicts' hidden columns (names starting with "_")."""
+    shown = (row.shown() if isinstance(row, SensitivityRow) else row for row in rows)
+    return Table(pd.DataFrame([{k: v for k, v in row.items() if not k.startswith("_")}
+                               for row in shown]))
 
 
 class Table:

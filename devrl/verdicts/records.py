@@ -74,4 +74,5 @@ def collect_claims(claims_dir: Path, path: Path) -> None:
                         "adjusted": {method: verdicts[i] for method, verdicts in adjusted.items()},
                         "runs_to_decide": None if np.isnan(needed) else
                         "no feasible number" if np.isinf(needed) else int(needed)})
-    path.write_text(json.dumps(records, indent=1, ensure_ascii=False) + "\n")
+    text = (json.dumps(records, indent=1, ensure_ascii=False) + "\n").encode()
+    atomic_write(path, lambda handle: handle.write(text))
