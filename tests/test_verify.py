@@ -99,3 +99,40 @@ def test_a_page_whose_claims_table_is_not_what_claims_json_renders_is_named(tmp_
     check_pages(tmp_path, findings)
     assert findings.problems == {3: [f"ch3_abcl.ipynb, cell {index} ({notebook.cells[index].id}): "
                                      "its claims are not what claims.json renders"]}
+
+
+def test_an_edited_figure_or_paragraph_is_named_against_its_regeneration(tmp_path):
+    """The committed figures and pages against a regeneration into ``--out``'s
+    layout (here a copy of them, its pages naming their figures' folder as
+    ``--out`` does): the same, nothing named; one value of a figure's CSV or one
+    sentence of a page changed, that file or cell is named."""
+    import nbformat
+
+    from devrl.commands.verify import compare_outputs
+
+    again = tmp_path / "again"
+    shutil.copytree(REPO_ROOT / "figures", again / "figures")
+    for page in (REPO_ROOT / "notebooks").glob("ch*.ipynb"):
+        text = page.read_text().replace("../figures/", "figures/")
+        (again / page.name).write_text(text)
+    findings = Findings()
+    compare_outputs(REPO_ROOT, again, findings)
+    assert findings.ok and findings.checked[3] == ["its figures and page"]
+
+    csv = again / "figures" / "fig3_3.csv"
+    lines = csv.read_text().splitlines()
+    header, first = lines[0], lines[1].split(",")
+    k = next(k for k, x in enumerate(first) if x.replace(".", "", 1).replace("-", "", 1).isdigit())
+    first[k] = str(float(first[k]) + 1.0)
+    csv.write_text("\n".join([header, ",".join(first), *lines[2:]]) + "\n")
+    page = again / "ch4_clic.ipynb"
+    notebook = nbformat.read(page, as_version=4)
+    index = next(i for i, c in enumerate(notebook.cells) if c.cell_type == "markdown" and i > 2)
+    notebook.cells[index].source += " One sentence more."
+    nbformat.write(notebook, page)
+    findings = Findings()
+    compare_outputs(REPO_ROOT, again, findings)
+    assert findings.problems[3] == ["figures/fig3_3.csv: not what the stored runs draw"]
+    cell = notebook.cells[index].get("id")
+    assert [p for p in findings.problems[4] if "cell" in p] == [
+        f"ch4_clic.ipynb, cell {index - 1} ({cell}): its text not what its execution gives"]

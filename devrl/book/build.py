@@ -369,9 +369,9 @@ def compare_claims(chapter: int, profile: str, claims_path: Path,
 
     from devrl.runs.status import survey
 
-    claims_path.unlink(missing_ok=True)
     status = survey(chapter, get_profile(profile), source.store())
     if not status.runs or status.to_compute:
+        claims_path.unlink(missing_ok=True)
         print(f"chapter {chapter}: not compared with {profile}: {status.to_compute} of "
               f"{status.runs} runs not stored")
         return None

@@ -7,13 +7,16 @@ what it says it is, from its own files, computing no run.
    its curves file matches the checksum in its record, and its record's
    configuration hashes to the key it is stored under (``<hash>-n<numerics>``,
    with the record's numerics version), so an edited curve or record is named.
-2. **The claims.** Every chapter is executed again into a scratch directory at
-   its committed profile, from the stored runs only (a missing run is an
-   error, never computed), and its claims are compared with the committed
-   ``claims.json``: every field of every claim's record the same (value,
-   interval, verdict, alternatives, settings, runs left out, fresh-run
+2. **The claims, figures and pages.** Every chapter is executed again into a
+   scratch directory at its committed profile, from the stored runs only (a
+   missing run is an error, never computed), and its claims are compared with
+   the committed ``claims.json``: every field of every claim's record the same
+   (value, interval, verdict, alternatives, settings, runs left out, fresh-run
    verdicts, robustness and each axis, adjusted verdicts, runs to decide, the
-   bound ruled out, the two one-sided tests).
+   bound ruled out, the two one-sided tests); every figure's CSV, SVG and PNG
+   the committed bytes (the animations, whose frames a machine may draw a few
+   pixels otherwise, aside); every cell of every executed notebook, its text
+   and its outputs, the committed one's (:func:`compare_outputs`).
 3. **The pages.** Each record's derived fields (robustness, axes, ruled-out
    bound) are what its own fields give, so an edited robustness word is named;
    every place a chapter page shows a claim (its claims tables, headline, "What
@@ -208,8 +211,55 @@ def check_claims(root: Path, findings: Findings) -> None:
                 findings.add(number, f"its regeneration failed: {run.stderr.strip()[-300:]}")
             return
         again = json.loads(again_path.read_text())
+        compare_outputs(root, Path(scratch), findings)
     for number in CHAPTERS:
         _compare(number, committed, again, findings)
+
+
+#: Figure files a regeneration writes the same bytes of on any machine that has the
+#: pinned versions (drawn from stored curves, without clocks); the animations' frames
+#: may differ by a few pixels (:data:`devrl.book.animation.REDRAWN_PIXELS`).
+COMPARED_FIGURES = ("fig*.csv", "fig*.svg", "fig*.png", "claims*.csv")
+
+
+def _page_cells(path: Path) -> list[tuple[str, str, str]]:
+    """(id, source, outputs) of each cell of an executed notebook but papermill's
+    injected one (where each execution names its own folders), its figures' folder
+    written as the book's (``figures/``, wherever the notebook was executed)."""
+    import nbformat
+
+    cells = []
+    for cell in nbformat.read(path, as_version=4).cells:
+        if "injected-parameters" in cell.metadata.get("tags", []):
+            continue
+        outputs = json.dumps(cell.get("outputs"), sort_keys=True).replace("../figures/", "figures/")
+        cells.append((cell.get("id"), cell.source, outputs))
+    return cells
+
+
+def compare_outputs(root: Path, again: Path, findings: Findings) -> None:
+    """Name every committed figure file and executed notebook cell of ``root`` that
+    is not what the regeneration into ``again`` (``--out`` layout) wrote."""
+    for number, spec in CHAPTERS.items():
+        for pattern in (p.replace("*", f"{number}_*", 1) for p in COMPARED_FIGURES):
+            for kept in sorted((root / "figures").glob(pattern)):
+                drawn = again / "figures" / kept.name
+                if not drawn.exists() or drawn.read_bytes() != kept.read_bytes():
+                    findings.add(number, f"figures/{kept.name}: not what the stored runs draw")
+        page, executed = root / "notebooks" / spec.notebook, again / spec.notebook
+        if not (page.exists() and executed.exists()):
+            continue
+        kept_cells, drawn_cells = _page_cells(page), _page_cells(executed)
+        if len(kept_cells) != len(drawn_cells):
+            findings.add(number, f"{spec.notebook}: {len(kept_cells)} cells, its execution "
+                                 f"{len(drawn_cells)}")
+            continue
+        for i, (a, b) in enumerate(zip(kept_cells, drawn_cells)):
+            what = [w for w, x, y in (("text", a[1], b[1]), ("outputs", a[2], b[2])) if x != y]
+            if what:
+                findings.add(number, f"{spec.notebook}, cell {i} ({a[0]}): its "
+                                     f"{' and '.join(what)} not what its execution gives")
+        findings.note(number, "its figures and page")
 
 
 def check_fingerprints(root: Path, findings: Findings) -> None:
