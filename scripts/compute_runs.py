@@ -32,8 +32,7 @@ def main(argv) -> int:
     found, tasks = store.plan(module.EXPERIMENT, profile.name, configs,
                               [int(r) for r in runs.split(",")])
     print(f"{len(found)} stored; to compute: {[task.describe() for task in tasks]}", flush=True)
-    for done in LocalExecutor().run(tasks):
-        print(f"stored {len(store.store_finished(done))} runs", flush=True)
+    print(f"stored {len(store.compute(tasks, LocalExecutor()))} runs", flush=True)
     return 0
 
 

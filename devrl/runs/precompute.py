@@ -33,7 +33,4 @@ def book_tasks(chapters, profile: str | None, store: ResultStore) -> list[BatchT
 
 def compute_missing(chapters, profile: str | None, store: ResultStore, executor) -> int:
     """Compute and store every missing run of ``chapters``; returns how many."""
-    computed = 0
-    for done in executor.run(book_tasks(chapters, profile, store)):
-        computed += len(store.store_finished(done))
-    return computed
+    return len(store.compute(book_tasks(chapters, profile, store), executor))

@@ -18,6 +18,7 @@ from typing import NamedTuple
 import numpy as np
 
 from devrl import chapters
+from devrl.runs import leases
 from devrl.runs.experiment import Computation
 from devrl.runs.profiles import Profile, get_profile
 from devrl.runs.progress import duration
@@ -43,6 +44,8 @@ class ChapterStatus:
     basis: str = ""
     #: The fresh runs that confirm the claims (:mod:`devrl.runs.fresh`): stored, in all.
     fresh: tuple[int, int] = (0, 0)
+    #: Missing runs another live process is computing, counted by who it is.
+    computing: dict[str, int] = field(default_factory=dict)
 
     @property
     def to_compute(self) -> int:
@@ -58,6 +61,7 @@ class ChapterStatus:
         if self.fresh[1]:
             counts += (f"; fresh runs {self.fresh[0]} of {self.fresh[1]} stored "
                        "(python -m devrl confirm)")
+        counts += "".join(f"; {n} being computed by {who}" for who, n in self.computing.items())
         if not self.to_compute:
             return counts + ": nothing to compute"
         if not self.estimate:
@@ -88,6 +92,11 @@ def survey(chapter: int, profile: Profile, store: ResultStore) -> ChapterStatus:
                 status.records.append(found.record)
                 continue
             to_compute.append(config)
+            lease = leases.holder(leases.lease_path(
+                store.config_dir(experiment.name, profile.name, config, experiment.numerics)
+                / f"run_{run}.json"))
+            if lease is not None:
+                status.computing[lease.describe()] = status.computing.get(lease.describe(), 0) + 1
             if isinstance(found, Corrupt):
                 status.corrupt.append(found)
             elif any((d / f"run_{run}.json").exists() for d in others):

@@ -33,14 +33,15 @@ import io
 import json
 import os
 import sys
+import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
 
-from devrl.runs import provenance
+from devrl.runs import leases, provenance
 from devrl.runs.device import default_device
 from devrl.runs.executors import BatchTask, Finished, get_executor
 from devrl.runs.experiment import Computation
@@ -56,6 +57,8 @@ STRICT_ENV = "DEVRL_STRICT"
 ALLOW_DIRTY_ENV = "DEVRL_ALLOW_DIRTY"
 DEFAULT_ROOT = provenance.REPO_ROOT / "results"
 CHECKPOINTS = ".checkpoints"
+#: Seconds between two looks at runs another process is computing.
+WAIT_S = 5.0
 #: Profiles whose results are committed with the book (``smoke``'s are gitignored).
 COMMITTED_PROFILES = ("small", "paper")
 
@@ -200,13 +203,66 @@ class ResultStore:
         strict mode. The batches go to ``executor`` (by default the store's, else
         :func:`devrl.runs.executors.get_executor`'s: this process unless
         ``$DEVRL_EXECUTOR`` says otherwise), weighed by the experiment's ``weights``
-        (see :meth:`plan`).
+        (see :meth:`plan`). A run another live process is computing (its lease,
+        :mod:`devrl.runs.leases`) is waited for, not computed again; one whose
+        holder is gone is taken over.
         """
-        found, tasks = self.plan(experiment, profile, configs, runs, batch_size)
-        if tasks:
-            for done in (executor or self.executor or get_executor()).run(tasks):
-                found.update(self.store_finished(done))
-        return [[found[i, r] for r in runs] for i in range(len(configs))]
+        runs = list(runs)
+        wanted = {(i, r) for i in range(len(configs)) for r in runs}
+        found: dict = {}
+        waiting = ""
+        while True:
+            stored, tasks = self.plan(experiment, profile, configs, runs, batch_size)
+            found.update(stored)
+            if wanted <= found.keys():
+                return [[found[i, r] for r in runs] for i in range(len(configs))]
+            if tasks:
+                found.update(self.compute(tasks, executor))
+                continue
+            others = self.computing(experiment, profile, configs, runs)
+            if others != waiting:
+                print(f"devrl: waiting for {others}", file=sys.stderr, flush=True)
+                waiting = others
+            time.sleep(WAIT_S)
+
+    def compute(self, tasks: list[BatchTask], executor=None) -> dict:
+        """Compute and store ``tasks``' runs, holding each run's lease while its batch
+        computes (a run another process has leased meanwhile is left out): {key:
+        RunResult}."""
+        held, mine = [], []
+        for task in tasks:
+            paths = [self._lease(task, config, run) for config, run in task.pairs]
+            kept = [k for k, path in enumerate(paths) if leases.acquire(path)]
+            held += [paths[k] for k in kept]
+            if kept:
+                mine.append(replace(task, pairs=tuple(task.pairs[k] for k in kept),
+                                    keys=tuple(task.keys[k] for k in kept)))
+        out: dict = {}
+        try:
+            with leases.Heartbeat(held):
+                for done in (executor or self.executor or get_executor()).run(mine):
+                    out.update(self.store_finished(done))
+        finally:
+            for path in held:
+                leases.release(path)
+        return out
+
+    def computing(self, experiment: Computation, profile: str, configs: Sequence[dict],
+                  runs: Sequence[int]) -> str:
+        """Which of these runs other live processes hold the leases of, in words
+        ("" for none)."""
+        holders: dict[str, int] = {}
+        for config in configs:
+            directory = self.config_dir(experiment.name, profile, config, experiment.numerics)
+            for r in runs:
+                lease = leases.holder(leases.lease_path(directory / f"run_{r}.json"))
+                if lease is not None and lease.pid != os.getpid():
+                    holders[lease.describe()] = holders.get(lease.describe(), 0) + 1
+        return "; ".join(f"{n} runs {who} is computing" for who, n in holders.items())
+
+    def _lease(self, task: BatchTask, config: dict, run: int) -> Path:
+        directory = self.config_dir(task.experiment, task.profile, config, task.numerics)
+        return leases.lease_path(directory / f"run_{run}.json")
 
     def plan(self, experiment: Computation, profile: str, configs: Sequence[dict],
              runs: Sequence[int], batch_size: int | None = None) -> tuple[dict, list[BatchTask]]:
@@ -215,8 +271,9 @@ class ResultStore:
         per group of configs sharing the experiment's ``schedule``, each with its
         runs' mean cost of an agent-step, which an executor shares the work by,
         and the bytes its dearest run holds, which it cuts batches to fit by
-        (:class:`devrl.runs.weights.RunWeights`); corrupt runs reported, and the committed store
-        refused to uncommitted code, first."""
+        (:class:`devrl.runs.weights.RunWeights`); corrupt runs reported, and the
+        committed store refused to uncommitted code, first. Runs another live
+        process holds the leases of are neither stored nor planned here."""
         runs = [check_int("run", r, low=0) for r in runs]
         key = functools.partial(self.read, experiment.name, profile, numerics=experiment.numerics)
         found = {(i, r): key(c, run=r) for i, c in enumerate(configs) for r in runs}
@@ -224,12 +281,17 @@ class ResultStore:
         if corrupt:
             self._report(corrupt)
         missing = [(i, r) for (i, r), f in found.items() if not isinstance(f, RunResult)]
+        # runs another live process is computing: neither planned nor swept (their
+        # folders may hold its writes in progress)
+        theirs = {(i, r) for i, r in missing
+                  if self._leased_elsewhere(experiment, profile, configs[i], r)}
+        missing = [key for key in missing if key not in theirs]
         if missing:
             # the code this process computes with: the tree as it is when its first
             # computation is planned (a later edit must not pass for it)
             provenance.code_at_start()
             self._check_committed_code(profile)
-        for i in sorted({i for i, _ in missing}):
+        for i in sorted({i for i, _ in missing} - {i for i, _ in theirs}):
             self._sweep(experiment, profile, configs[i], [r for j, r in missing if j == i])
         stored = {k: f for k, f in found.items() if isinstance(f, RunResult)}
         groups: dict[str, list[tuple[int, int]]] = {}
@@ -238,6 +300,13 @@ class ResultStore:
         tasks = [task for keys in groups.values()
                  for task in self._tasks(experiment, profile, configs, keys, batch_size)]
         return stored, tasks
+
+    def _leased_elsewhere(self, experiment: Computation, profile: str, config: dict,
+                          run: int) -> bool:
+        """Whether another live process holds the lease of ``config``'s run ``run``."""
+        directory = self.config_dir(experiment.name, profile, config, experiment.numerics)
+        lease = leases.holder(leases.lease_path(directory / f"run_{run}.json"))
+        return lease is not None and lease.pid != os.getpid()
 
     def _sweep(self, experiment: Computation, profile: str, config: dict, runs: list[int]) -> None:
         """Remove what interrupted writes of ``config``'s missing ``runs`` left:
