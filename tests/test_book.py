@@ -23,6 +23,7 @@ from selenium.webdriver.support.ui import WebDriverWait
 from devrl.book.build import available_chapters
 from devrl.book.pdf import CHROMEDRIVER, CHROMIUM
 from devrl.chapters import CHAPTERS
+from devrl.runs.files import TMP_PREFIX
 from devrl.verdicts.decision import VERDICTS
 
 #: Not in `make unit`: it builds the book at smoke and loads its pages in Chromium.
@@ -238,9 +239,10 @@ def test_a_regeneration_stopped_while_its_notebooks_run_side_by_side_leaves_no_p
     """SIGTERM (``kill``) or SIGKILL (``kill -9``, the out-of-memory killer) while two
     chapters' notebooks run side by side, a process and a kernel each: after SIGTERM
     the command's two lines and exit 143; after either, within seconds, none of its
-    processes left (found by a marker their environments inherit) and no claims file
-    of the unfinished chapters (their notebooks write them figure by figure), nor
-    any log (a kernel's or the command's)."""
+    processes left (found by a marker their environments inherit), no scratch
+    outputs of the unfinished chapters (their notebooks write claims figure by
+    figure there), no claims in place but a finished chapter's, nor any log (a
+    kernel's or the command's)."""
     import signal
     import time
 
@@ -266,10 +268,11 @@ def test_a_regeneration_stopped_while_its_notebooks_run_side_by_side_leaves_no_p
             kernels = [pid for pid in marked(marker) if _is_kernel(pid)]
             time.sleep(0.2)
         assert len(kernels) == 2, "the two notebooks never ran side by side"
-        claims = tmp_path / "out" / "claims"
-        while not list(claims.glob("ch*.json")) and time.monotonic() < deadline:
+        out = tmp_path / "out"
+        writing = f"{TMP_PREFIX}regenerate-*/claims/ch*.json"
+        while not list(out.glob(writing)) and time.monotonic() < deadline:
             time.sleep(0.2)  # until a notebook has written its first figure's claims
-        assert list(claims.glob("ch*.json")), "no notebook wrote claims in 120 s"
+        assert list(out.glob(writing)), "no notebook wrote claims in 120 s"
         process.send_signal(getattr(signal, signal_name))  # long before either ends
         _, err = process.communicate(timeout=60)
         if signal_name == "SIGTERM":
@@ -277,7 +280,10 @@ def test_a_regeneration_stopped_while_its_notebooks_run_side_by_side_leaves_no_p
             assert process.returncode == 143 and len(lines) == 2, err
             assert lines[0] == "error: stopped (SIGTERM)" and "every stored run is kept" in lines[1]
         assert not outliving(marker, 20)  # a process notices its parent is gone within a second
-        assert not list(claims.glob("**/ch*.json"))
+        assert not list(out.glob(f"{TMP_PREFIX}regenerate-*"))  # the scratch outputs removed
+        for claims in out.glob("claims/ch*.json"):  # only a chapter that finished is in place
+            chapter = int(claims.stem.removeprefix("ch"))
+            assert (out / CHAPTERS[chapter].notebook).exists(), claims
         assert not list((tmp_path / "tmp").glob("devrl-*.log"))  # neither a kernel's nor its own
     finally:
         kill(marked(marker))  # a failed test leaves nothing running
@@ -295,18 +301,18 @@ def test_the_scorecard_counts_the_regenerated_claims(regenerated):
 
 
 def test_compared_claims_come_from_the_stored_runs_alone(regenerated, smoke_root, tmp_path):
-    from devrl.book.build import compare_claims
+    from devrl.book.build import Source, compare_claims
 
     results = smoke_root / "results"
     before = _snapshot(results)
     path = tmp_path / "claims" / "smoke" / "ch3.json"
-    assert compare_claims(3, "smoke", path, results)
+    assert compare_claims(3, "smoke", path, Source(results))
     # the same runs give the same verdicts as the page's own execution
     assert json.loads(path.read_text()) == json.loads((regenerated / "claims" / "ch3.json").read_text())
     stale = tmp_path / "claims" / "small" / "ch3.json"
     stale.parent.mkdir(parents=True)
     stale.write_text("[]")
-    assert not compare_claims(3, "small", stale, results)  # no small run stored: none computed
+    assert not compare_claims(3, "small", stale, Source(results))  # no small run stored: none computed
     assert not stale.exists() and _snapshot(results) == before
 
 

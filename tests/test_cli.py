@@ -389,8 +389,8 @@ def test_no_more_notebooks_run_side_by_side_than_the_memory_holds(tmp_path, monk
 def test_side_by_side_a_failed_notebook_fails_and_a_dead_process_loses_its_chapter(
         tmp_path, monkeypatch, capsys):
     """In the notebooks' processes: a chapter whose notebook fails is counted failed
-    (its own claims are its notebook's to remove); one whose process dies is
-    failed too, with one line, and the claims it was writing are removed; the
+    (its scratch outputs are its own to discard); one whose process dies is failed
+    too, with one line, and the scratch outputs it was writing are swept; the
     chapters finished before it keep theirs."""
     import functools
 
@@ -400,11 +400,12 @@ def test_side_by_side_a_failed_notebook_fails_and_a_dead_process_loses_its_chapt
     from devrl.book import build
 
     monkeypatch.setattr(build, "KERNEL_ORPHAN_WAIT", 0.0)  # no kernel to wait for here
-    execute = functools.partial(fake_chapters.execute, claims_dir=str(tmp_path))
+    execute = functools.partial(fake_chapters.execute, root=str(tmp_path))
     with tqdm(disable=True) as bar:  # one process: the chapters run in this order
-        assert build._side_by_side([2, 3, 4], 1, execute, tmp_path, bar) == {
+        assert build._side_by_side([2, 3, 4], 1, execute, tmp_path / "claims", bar) == {
             2: True, 3: False, 4: False}
-    assert sorted(path.name for path in tmp_path.glob("ch*.json")) == ["ch2.json", "ch3.json"]
+    assert sorted(path.name for path in (tmp_path / "claims").glob("ch*.json")) == ["ch2.json"]
+    assert not list(tmp_path.glob(".tmp-regenerate-*"))
     assert capsys.readouterr().err == "chapters 4: not executed (a notebook's process died)\n"
 
 

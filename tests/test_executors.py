@@ -533,9 +533,9 @@ def test_the_books_batches_carry_their_experiments_cost_of_an_agent_step(tmp_pat
 
     experiment = chapter_spec(chapter).experiment
     tasks = book_tasks([chapter], "smoke", ResultStore(tmp_path))
-    assert tasks and all(t.cost == pytest.approx(experiment.step_cost(t.pairs[0][0]))
-                         for t in tasks)
-    assert all(t.memory == experiment.run_memory(t.pairs[0][0]) > 0 for t in tasks)
+    weights = experiment.weights
+    assert tasks and all(t.cost == pytest.approx(weights.step_cost(t.pairs[0][0])) for t in tasks)
+    assert all(t.memory == weights.run_memory(t.pairs[0][0]) > 0 for t in tasks)
     if chapter == 2:  # UCT trials cost more than value-iteration ones of their length
         uct = {t.pairs[0][0]["steps"]: t.cost for t in tasks if t.pairs[0][0]["planner"] == "uct"}
         vi = {t.pairs[0][0]["steps"]: t.cost for t in tasks if t.pairs[0][0]["planner"] == "vi"}

@@ -225,10 +225,11 @@ class ResultStore:
                 waiting = others
             time.sleep(WAIT_S)
 
-    def compute(self, tasks: list[BatchTask], executor=None) -> dict:
+    def compute(self, tasks: list[BatchTask], executor=None) -> list[tuple[tuple, RunResult]]:
         """Compute and store ``tasks``' runs, holding each run's lease while its batch
-        computes (a run another process has leased meanwhile is left out): {key:
-        RunResult}."""
+        computes (a run another process has leased meanwhile is left out): (key,
+        RunResult) of each, keyed as its task names its pairs (tasks planned apart
+        may share keys)."""
         held, mine = [], []
         for task in tasks:
             paths = [self._lease(task, config, run) for config, run in task.pairs]
@@ -237,11 +238,11 @@ class ResultStore:
             if kept:
                 mine.append(replace(task, pairs=tuple(task.pairs[k] for k in kept),
                                     keys=tuple(task.keys[k] for k in kept)))
-        out: dict = {}
+        out: list[tuple[tuple, RunResult]] = []
         try:
             with leases.Heartbeat(held):
                 for done in (executor or self.executor or get_executor()).run(mine):
-                    out.update(self.store_finished(done))
+                    out += self.store_finished(done).items()
         finally:
             for path in held:
                 leases.release(path)
