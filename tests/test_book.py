@@ -671,7 +671,12 @@ def test_a_regeneration_killed_at_any_point_leaves_the_previous_pages_whole(rege
 
     out = tmp_path / "out"
     shutil.copytree(regenerated, out)
-    before = {p: b for p, b in _snapshot(out).items() if not p.parts[0].startswith(".tmp-")}
+    def kept_files(snapshot):  # a scratch folder or an atomic write's temporary file is
+        # gitignored (``.tmp-…``) and never a page's: what a kill may leave beside them
+        return {p: b for p, b in snapshot.items()
+                if not any(part.startswith(TMP_PREFIX) for part in p.parts)}
+
+    before = kept_files(_snapshot(out))
     env = {**os.environ, "DEVRL_RESULTS": str(smoke_root / "results"), "TQDM_DISABLE": "1"}
     for name in ("DEVRL_PROFILE", "DEVRL_EXECUTOR", "DEVRL_JOBS"):
         env.pop(name, None)
@@ -685,12 +690,10 @@ def test_a_regeneration_killed_at_any_point_leaves_the_previous_pages_whole(rege
         os.killpg(process.pid, signal.SIGKILL)
         kill(marked(marker))  # a kernel in a session of its own
         process.wait(timeout=60)
-        after = _snapshot(out)
-        kept = {p: b for p, b in after.items() if not p.parts[0].startswith(".tmp-")}
+        kept = kept_files(_snapshot(out))
         assert kept.keys() == before.keys(), delay
         changed = [str(p) for p in kept if kept[p] != before[p]]
         assert not changed, (delay, changed)
     _regenerate(smoke_root / "results", out, "--chapter", "3")
     assert not list(out.glob(".tmp-regenerate-*"))  # swept
-    assert {p: b for p, b in _snapshot(out).items()
-            if not p.parts[0].startswith(".tmp-")} == before  # the same bytes written
+    assert kept_files(_snapshot(out)) == before  # the same bytes written
