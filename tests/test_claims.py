@@ -86,7 +86,8 @@ def test_a_sensitivity_tables_other_reading_makes_a_claim_fragile_and_is_stored(
              "other value": HOLDS, "n": 30}]
     fragile, by_setting = with_analyses([holds, other], as_rows(rows))
     assert fragile.robustness == "fragile"
-    assert fragile.flips == ["analysis: “inconclusive” under analysis: above 0.05 → above 0.1"]
+    assert fragile.flips == ["analysis: “inconclusive” under another reading (above 0.05 → "
+                             "above 0.1)"]
     assert fragile.axes["setting"].status == "not measured"
     # the other agent's row is no other reading (alternatives: the reading that agrees
     # only), but the setting axis: the original code's reward reverses the verdict, so
@@ -128,7 +129,8 @@ def test_another_reading_is_crossed_with_its_interval_methods():
     assert [a.analysis.name for a in combined.alternatives] == [
         "interval: median", "analysis: raw cp", "analysis: raw cp, interval: median"]
     assert combined.alternatives[1].ci_low == 0.02  # the reading enters with its numbers
-    assert combined.flips == ["analysis: “inconclusive” under analysis: raw cp, interval: median"]
+    assert combined.flips == ["analysis: “inconclusive” under another reading (raw cp) with the "
+                              "median interval"]
     # without its claim (a table written by hand), the row's verdict alone enters
     (alone,) = with_analyses([holds], [replace(rows[0], other=None)])
     assert alone.robustness == "robust" and alone.alternatives[1].value is None
@@ -260,7 +262,7 @@ def test_a_claim_records_its_verdict_under_the_other_interval_method():
     assert (other.value, other.ci_low, other.ci_high) == (pytest.approx(0.425), -0.05, 1.1)
     assert fragile.verdict == HOLDS and other.verdict == INCONCLUSIVE
     assert fragile.robustness == "fragile"
-    assert fragile.flips == ["analysis: “inconclusive” under interval: sign-test interval of the "
+    assert fragile.flips == ["analysis: “inconclusive” under the sign-test interval of the "
                              "median"]
     # shifted by +0.5 both intervals clear 0, by −0.3 neither does: robust either way
     assert claim(x + 0.5).verdict == HOLDS and claim(x + 0.5).robustness == "robust"
@@ -517,8 +519,8 @@ def test_a_refutation_that_another_reading_reverses_is_called_fragile_not_a_devi
     row = {"claim": fails.thesis, "default": FAILS, "other value": HOLDS, "n": 30,
            "deviation": "analysis: “continuous” above 0.05 → above 0.02"}
     text = _reproduce([fails], [row])
-    assert "it is fragile: its verdict is “holds” under analysis: “continuous” above 0.05 → " \
-           "above 0.02 (sensitivity table), a reading as reasonable as the page's" in text
+    assert "it is fragile: its verdict is “holds” under another reading (“continuous” above " \
+           "0.05 → above 0.02) (sensitivity table), a reading as reasonable as the page's" in text
     assert "a deviation is the likely reason" not in text
     deviation = dict(row, deviation="noise = 'ou'")
     assert "a deviation is the likely reason" in _reproduce([fails], [deviation])
@@ -593,3 +595,16 @@ def test_a_claims_notation_is_typeset_and_the_rest_escaped():
     assert math_html("after C_k(O1) ≥ 0.9: I(O1) / L_i ∩ L_j") == (
         f"after {span.format('C_k(O_1)')} ≥ 0.9: {span.format('I(O_1)')} / {both}")
     assert math_html("I think O1 is easy") == "I think O1 is easy"
+
+
+def test_the_committed_claims_name_their_other_analyses_in_words():
+    """What moves a verdict reads as prose on every page ("under another reading
+    (…)", "under the t interval"), never as a label inside a label ("analysis: …
+    under analysis: …", "under interval: …")."""
+    import json
+
+    from devrl.runs.provenance import REPO_ROOT
+
+    moves = [m for c in json.loads((REPO_ROOT / "claims.json").read_text())
+             for axis in c["axes"].values() for m in axis["moves"]]
+    assert moves and not [m for m in moves if "under analysis:" in m or "under interval:" in m]

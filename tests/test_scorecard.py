@@ -152,6 +152,6 @@ def test_a_page_opens_with_its_headline_and_the_verdicts_that_do_not_stand():
                            "learning (ABCL), at `paper`): 2 of 3 claims hold")
     assert text.splitlines()[2:] == [
         "- Figure 3.3, “e > f”: holds, a − b = 0.200 [0.100, 0.300]; analysis: “inconclusive” "
-        "under interval: sign test.",
+        "under the sign test.",
         "- Figure 3.3, “c > d”: does not hold, a − b = -0.200 [-0.300, -0.100]."]
     assert "The headline is written once" in page_headline([])

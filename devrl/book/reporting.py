@@ -142,10 +142,6 @@ def points_against(c: Claim) -> bool:
     return c.margin > 0 and abs(c.value - c.threshold) >= c.margin
 
 
-#: How a sensitivity row that varies the analysis (not the agent) starts its label.
-ANALYSIS = "under analysis:"
-
-
 def interval_text(c: Claim) -> str:
     """A claim's value and 95% interval, written unambiguously ("0.12 [0.05, 0.19]",
     :func:`bracket`)."""
@@ -155,26 +151,27 @@ def interval_text(c: Claim) -> str:
     return f"{value} {bracket(low, high)}"
 
 
-def _moves(claim: Claim) -> tuple[list[str], list[str]]:
-    """What changes ``claim``'s verdict, from its record: (reversed, weakened).
-    Reversed: another reading, interval method or setting decides it otherwise
-    (holds ↔ does not hold, or an undecided claim decided); weakened: a decided
-    claim that another one leaves undecided (a setting on its row's runs, often
-    fewer than the page's, which neither confirms nor reverses it)."""
-    others = [(a.verdict, f"under {a.analysis.name}" if a.analysis.reading
-               else f"{ANALYSIS} {a.analysis.name}", claim.n) for a in claim.alternatives
-              if a.verdict not in (NO_VERDICT, NOT_TESTABLE)]
-    others += [(row["other"], f"under {row['setting']}", row["n"])
+def _moves(claim: Claim) -> tuple[list[str], list[str], bool]:
+    """What changes ``claim``'s verdict, from its record: (reversed, weakened,
+    whether only other analyses reverse it). Reversed: another reading, interval
+    method or setting decides it otherwise (holds ↔ does not hold, or an undecided
+    claim decided); weakened: a decided claim that another one leaves undecided (a
+    setting on its row's runs, often fewer than the page's, which neither
+    confirms nor reverses it)."""
+    others = [(a.verdict, f"under {a.analysis.words}", claim.n, True)
+              for a in claim.alternatives if a.verdict not in (NO_VERDICT, NOT_TESTABLE)]
+    others += [(row["other"], f"under {row['setting']}", row["n"], False)
                for row in claim.settings or () if row["default"] == claim.verdict]
-    reversed_, weakened = [], []
-    for other, how, n in others:
+    reversed_, weakened, by_analysis = [], [], True
+    for other, how, n, analysis in others:
         if other == claim.verdict:
             continue
         if other in (HOLDS, FAILS):
             reversed_.append(f"“{other}” {how}")
+            by_analysis = by_analysis and analysis
         elif claim.verdict in (HOLDS, FAILS):
             weakened.append(f"“{other}” {how} on n = {n}")
-    return reversed_, weakened
+    return reversed_, weakened, by_analysis
 
 
 def _rests_on(claim: Claim) -> str:
@@ -215,12 +212,12 @@ def reproduction(claims: list[Claim]) -> str:
     summary, _ = interpretation(claims)
     lines = [summary.replace("Of the thesis'", "Over the whole page, of the thesis'", 1), ""]
     by = {v: [c for c in claims if c.verdict == v] for v in VERDICTS}
-    reversed_, weakened = {}, {}
+    reversed_, weakened, by_analysis = {}, {}, {}
     for c in claims:
-        reversed_[id(c)], weakened[id(c)] = _moves(c)
+        reversed_[id(c)], weakened[id(c)], by_analysis[id(c)] = _moves(c)
     one_run = {id(c): _rests_on(c) for c in claims}
     for c in by[FAILS]:
-        if reversed_[id(c)] and all(ANALYSIS in r for r in reversed_[id(c)]):
+        if reversed_[id(c)] and by_analysis[id(c)]:
             reason = (f"it is fragile: its verdict is {_join(reversed_[id(c)])} (sensitivity "
                       "table), a reading as reasonable as the page's")
         elif reversed_[id(c)]:

@@ -268,7 +268,7 @@ def _analysis_axis(c: Claim) -> Axis:
     """Other readings and interval methods that give another verdict (one without a
     calibrated interval says nothing), and the single runs without which it changes."""
     judged = [a for a in c.alternatives if a.verdict not in (NO_VERDICT, NOT_TESTABLE)]
-    moves = [f"“{a.verdict}” under {a.analysis.name}" for a in judged if a.verdict != c.verdict]
+    moves = [f"“{a.verdict}” under {a.analysis.words}" for a in judged if a.verdict != c.verdict]
     influence = c.influence or ()
     for without in dict.fromkeys(r["without"] for r in influence):
         rows = [r for r in influence if r["without"] == without]

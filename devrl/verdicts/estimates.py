@@ -256,6 +256,17 @@ class Analysis:
         return ", ".join([f"analysis: {self.reading}"] * bool(self.reading)
                          + [f"interval: {self.interval}"] * bool(self.interval))
 
+    @property
+    def words(self) -> str:
+        """In a sentence: "another reading (…)", "the … interval", or the reading
+        with its interval."""
+        method = self.interval and (f"the {self.interval}" if "interval" in self.interval
+                                    or "test" in self.interval else f"the {self.interval} interval")
+        if not self.reading:
+            return method
+        reading = f"another reading ({self.reading})"
+        return f"{reading} with {method}" if method else reading
+
     @classmethod
     def named(cls, name: str) -> Analysis:
         """The analysis a :attr:`name` names (``claims.json``'s records)."""
