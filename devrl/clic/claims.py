@@ -108,15 +108,19 @@ def claims_4_2(results, profile) -> list[Claim]:
     shown, later = _plateau(results[e6["123"]])
     kept = int((~np.isnan(shown)).sum())
     auc = "mean C(k) over the run"
+
+    def faster(figure, thesis, a, b):
+        """"a learns faster than b": the paired difference of their areas under C(k)."""
+        (label_a, name_a), (label_b, name_b) = a, b
+        return _claim(figure=figure, thesis=thesis, statistic=f"{auc}: {label_a} − {label_b}",
+                      found=_paired(area(results[name_a]), area(results[name_b])),
+                      direction="greater", profile=profile, n=n)
+
     claims = [
-        _claim(figure="4.2A", thesis="CLIC learns faster the more objects Bob acts on: all > O1–O3",
-               statistic=f"{auc}: Bob on all − Bob on O1–O3",
-               found=_paired(area(results[e6["all"]]), area(results[e6["123"]])), direction="greater",
-               profile=profile, n=n),
-        _claim(figure="4.2A", thesis="CLIC learns faster the more objects Bob acts on: O1–O3 > none",
-               statistic=f"{auc}: Bob on O1–O3 − no Bob",
-               found=_paired(area(results[e6["123"]]), area(results[e6["none"]])), direction="greater",
-               profile=profile, n=n),
+        faster("4.2A", "CLIC learns faster the more objects Bob acts on: all > O1–O3",
+               ("Bob on all", e6["all"]), ("Bob on O1–O3", e6["123"])),
+        faster("4.2A", "CLIC learns faster the more objects Bob acts on: O1–O3 > none",
+               ("Bob on O1–O3", e6["123"]), ("no Bob", e6["none"])),
     ]
     estimate, note = _mean(shown[~np.isnan(shown)], "seeds that master O1–O3")
     claims.append(_claim(
@@ -146,14 +150,10 @@ def claims_4_2(results, profile) -> list[Claim]:
                found=_paired(final(competence_4[..., 4:].mean(-1)),
                         final(stack(results[eh["56"]], "competence")[..., 4:].mean(-1))), direction="less",
                profile=profile, n=n),
-        _claim(figure="4.2B", thesis="no Bob learns least: Bob on O4 > none",
-               statistic=f"{auc}: Bob on O4 − no Bob",
-               found=_paired(area(results[eh["4"]]), area(results[eh["none"]])), direction="greater",
-               profile=profile, n=n),
-        _claim(figure="4.2B", thesis="no Bob learns least: Bob on O5, O6 > none",
-               statistic=f"{auc}: Bob on O5, O6 − no Bob",
-               found=_paired(area(results[eh["56"]]), area(results[eh["none"]])), direction="greater",
-               profile=profile, n=n),
+        faster("4.2B", "no Bob learns least: Bob on O4 > none", ("Bob on O4", eh["4"]),
+               ("no Bob", eh["none"])),
+        faster("4.2B", "no Bob learns least: Bob on O5, O6 > none", ("Bob on O5, O6", eh["56"]),
+               ("no Bob", eh["none"])),
     ]
     return claims
 
