@@ -1,5 +1,7 @@
-"""The book's chapters, declared once: every module that needs the list of
-chapters, a chapter's title, notebook, experiment or figures reads it here.
+"""The book's chapters, declared once, for every module that needs them.
+
+Every module that needs the list of chapters, a chapter's title, notebook,
+experiment or figures reads it here.
 
 Adding a chapter means writing its package (``devrl/<package>/`` with an
 ``experiments`` module that builds its :class:`devrl.runs.experiment.Experiment`
@@ -76,8 +78,9 @@ CHAPTERS: dict[int, ChapterSpec] = {
 
 
 def chapter(number) -> ChapterSpec:
-    """The chapter numbered ``number``; a clear error naming the book's chapters
-    for any other value."""
+    """The chapter numbered ``number``.
+
+    Any other value raises a clear error naming the book's chapters."""
     return CHAPTERS[check_choice("chapter", number, CHAPTERS)]
 
 
@@ -92,7 +95,9 @@ def check_chapter(number) -> int:
 
 
 def resolve_profile(name, number: int) -> Profile:
-    """The profile chapter ``number`` runs at: ``name`` if given, else
-    ``$DEVRL_PROFILE``, else the chapter's committed profile (the registry's)."""
+    """The profile chapter ``number`` runs at.
+
+    ``name`` if given, else ``$DEVRL_PROFILE``, else the chapter's committed
+    profile (the registry's)."""
     spec = chapter(number)
     return get_profile(name or os.environ.get(PROFILE_ENV) or spec.profile)

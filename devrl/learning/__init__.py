@@ -1,2 +1,3 @@
-"""The pieces the agents are built of: batched networks, replay buffers, batch checks,
-the settings base class."""
+"""The pieces the agents are built of.
+
+Batched networks, replay buffers, batch checks, the settings base class."""

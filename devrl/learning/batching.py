@@ -4,8 +4,10 @@ from __future__ import annotations
 
 
 def shared_settings(configs, keys, defaults=None) -> dict:
-    """The values of ``keys`` that all ``configs`` share, a key a config does not
-    name taking its value in ``defaults``; raises if a batch mixes them."""
+    """The values of ``keys`` that all ``configs`` share.
+
+    A key a config does not name takes its value in ``defaults``; raises if a
+    batch mixes them."""
     values = [{key: config[key] if defaults is None or key in config else defaults[key]
                for key in keys} for config in configs]
     for other in values[1:]:

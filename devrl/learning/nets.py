@@ -68,9 +68,11 @@ class BatchedMLP(nn.Module):
 
     @torch.no_grad()
     def backward(self, layers: list[torch.Tensor], grad: torch.Tensor) -> None:
-        """Write into every parameter's ``.grad`` the gradient of Σ grad · output,
-        from :meth:`activations`' ``layers`` and ``grad`` (R, M, output), the
-        output's gradient on the first M of its N rows (the others carry no loss).
+        """Write into every parameter's ``.grad`` the gradient of Σ grad · output.
+
+        It is computed from :meth:`activations`' ``layers`` and ``grad`` (R, M,
+        output), the output's gradient on the first M of its N rows (the others
+        carry no loss).
 
         With M = N these are the products and reductions of autograd's backward
         of :meth:`forward`, in its order and shapes, so its numbers bit for bit,
@@ -87,13 +89,14 @@ class BatchedMLP(nn.Module):
                     torch.bmm(grad, weight.transpose(1, 2)), below, 0)
 
     def backward_rows(self, total: int, rows: int) -> int:
-        """How many of a layer's ``total`` rows :meth:`backward` must run over when
-        only the first ``rows`` carry loss for it to write the numbers of a
-        backward over all ``total``: ``rows`` where this machine's kernels give
-        them (their sums skip the zero rows without changing their order:
-        :func:`zero_rows_drop_exactly`), else ``total``. Where the other rows'
-        activations are finite: an infinite one times its zero gradient is NaN
-        over all rows, nothing over the first."""
+        """How many of a layer's ``total`` rows :meth:`backward` must run over: ``rows`` or ``total``.
+
+        When only the first ``rows`` carry loss, for :meth:`backward` to write the
+        numbers of a backward over all ``total`` it must run over ``rows`` where
+        this machine's kernels give them (their sums skip the zero rows without
+        changing their order: :func:`zero_rows_drop_exactly`), else ``total``.
+        Where the other rows' activations are finite: an infinite one times its
+        zero gradient is NaN over all rows, nothing over the first."""
         if rows == total:
             return total
         weight = self.weights[0]
@@ -115,10 +118,12 @@ def _grad(p: torch.Tensor) -> torch.Tensor:
 def zero_rows_drop_exactly(runs: int, sizes: tuple[int, ...], total: int, rows: int,
                            dtype: torch.dtype, device: str, threads: int,
                            precision: str) -> bool:
-    """Whether :meth:`BatchedMLP.backward` over the first ``rows`` of ``total``
-    rows writes, here, the gradients of one over all ``total`` whose other rows
-    are zero: checked once per process and shapes on random numbers, with the
-    parameters laid out as in training (views of one flat buffer,
+    """Whether dropping zero rows leaves :meth:`BatchedMLP.backward`'s gradients unchanged here.
+
+    That is, whether :meth:`BatchedMLP.backward` over the first ``rows`` of
+    ``total`` rows writes, here, the gradients of one over all ``total`` whose
+    other rows are zero: checked once per process and shapes on random numbers,
+    with the parameters laid out as in training (views of one flat buffer,
     :class:`FlatParameters`), since a kernel's order of summation depends on the
     shapes, strides, device, threads and ``precision`` (torch's float32 matmul
     precision), not on the values. Equal as numbers: a zero gradient's sign may
@@ -138,8 +143,10 @@ def zero_rows_drop_exactly(runs: int, sizes: tuple[int, ...], total: int, rows: 
 
 
 class FlatParameters:
-    """A network's stacked parameters as views of one (R, P) buffer, and their
-    gradients as views of another: run r's P parameters are row r.
+    """A network's stacked parameters and their gradients, as views of two (R, P) buffers.
+
+    The parameters are views of one (R, P) buffer and their gradients views of
+    another: run r's P parameters are row r.
 
     Whole-network passes (Adam, soft target updates, copies) then take one
     operation per run or per network instead of one per layer. Build it after
@@ -189,8 +196,7 @@ class FlatParameters:
 
 
 class BatchedAdam:
-    """Adam (Kingma & Ba 2015) over a network's :class:`FlatParameters`, with a
-    step count per run.
+    """Adam (Kingma & Ba 2015) over a network's :class:`FlatParameters`, with a step count per run.
 
     torch's fused Adam sees each run's row as a parameter of its own, so every
     run has its own moments and step count. ``step(active)`` hides the rows of
@@ -219,10 +225,12 @@ class BatchedAdam:
         self._lists.clear()
 
     def _fused_step(self, on: tuple) -> None:
-        """torch's fused Adam kernel on the active rows, called as ``Adam.step``
-        calls it, without its Python over every row and with the rows' step
-        counts as views of one tensor, incremented at once (a few hundred rows
-        made those most of Adam's time): the same kernel, the same numbers."""
+        """Step the active rows with torch's fused Adam kernel, called as ``Adam.step`` calls it.
+
+        It runs without ``Adam.step``'s Python over every row and with the rows'
+        step counts as views of one tensor, incremented at once (with a few
+        hundred rows, those are most of Adam's time): the same kernel, the same
+        numbers."""
         if on not in self._lists:
             linked = self._link_step_counts()
             states = [self.adam.state[row] for row, o in zip(self.rows, on) if o]
@@ -242,8 +250,7 @@ class BatchedAdam:
                            grad_scale=None, found_inf=None)
 
     def _link_step_counts(self) -> torch.Tensor:
-        """Make every started row's step count a view of :attr:`counts` (R,), and
-        return it."""
+        """Make every started row's step count a view of :attr:`counts` (R,), and return it."""
         like = next(s["step"] for s in self.adam.state.values() if s)
         if self.counts is None:
             self.counts = torch.zeros(len(self.rows), dtype=like.dtype, device=like.device)

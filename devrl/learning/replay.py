@@ -31,8 +31,9 @@ class GroupedRing:
         self.size = (self.size + 1).clamp(max=self.capacity)
 
     def extend(self, group: torch.Tensor, values: dict) -> None:
-        """Append entries to the groups ``group`` (M,), in the order given; a group
-        receiving more than ``capacity`` entries keeps its last ``capacity``."""
+        """Append entries to the groups ``group`` (M,), in the order given.
+
+        A group receiving more than ``capacity`` entries keeps its last ``capacity``."""
         if group.numel() == 0:
             return
         order = torch.sort(group, stable=True).indices
@@ -55,10 +56,10 @@ class GroupedRing:
 
     def sample(self, group: torch.Tensor, u: torch.Tensor,
                ends_excluded: torch.Tensor | None = None) -> dict:
-        """Entries drawn uniformly from groups ``group`` (G,), one per uniform in
-        ``u`` (G, K): returns fields of shape (G, K, ...). Where ``ends_excluded``
-        (G,) is true, never a group's oldest nor its newest entry (with fewer than 3,
-        the newest)."""
+        """Entries drawn uniformly from groups ``group`` (G,), one per uniform in ``u`` (G, K).
+
+        Returns fields of shape (G, K, ...). Where ``ends_excluded`` (G,) is true,
+        never a group's oldest nor its newest entry (with fewer than 3, the newest)."""
         size = self.size[group][:, None]
         index = uniform_index(size, u)
         if ends_excluded is not None and ends_excluded.any():

@@ -1,5 +1,7 @@
-"""Sampling from explicit uniforms, so every random draw of a batched run comes
-from that run's own generator (see :mod:`devrl.runs.seeding`)."""
+"""Sampling from explicit uniforms, each run's draws from its own generator.
+
+Every random draw of a batched run thus comes from that run's own generator
+(see :mod:`devrl.runs.seeding`)."""
 
 from __future__ import annotations
 
@@ -7,8 +9,10 @@ import torch
 
 
 def categorical(probabilities: torch.Tensor, u: torch.Tensor) -> torch.Tensor:
-    """Inverse-CDF draw along the last axis: the first index whose cumulative
-    probability exceeds ``u`` times the total (``u`` in [0, 1), shape = batch)."""
+    """The index drawn by inverse CDF along the last axis, one per uniform of ``u``.
+
+    It is the first index whose cumulative probability exceeds ``u`` times the
+    total (``u`` in [0, 1), shape = batch)."""
     cumulative = probabilities.cumsum(-1)
     threshold = u[..., None] * cumulative[..., -1:]
     index = (cumulative <= threshold).sum(-1)

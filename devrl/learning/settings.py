@@ -1,8 +1,10 @@
-"""Agent settings as typed, documented data: one frozen dataclass per chapter
-(``devrl/<package>/settings.py``, a docstring under each field), and the one
-validator, :func:`resolve`, that turns a configuration's overrides into the
-settings its runs are stored under, with the errors of :mod:`devrl.runs.validation`
-(each names the setting, the value and what is allowed) before any compute.
+"""Agent settings as typed, documented data, and :func:`resolve`, their one validator.
+
+One frozen dataclass per chapter (``devrl/<package>/settings.py``, a docstring
+under each field), and the one validator, :func:`resolve`, that turns a
+configuration's overrides into the settings its runs are stored under, with the
+errors of :mod:`devrl.runs.validation` (each names the setting, the value and
+what is allowed) before any compute.
 
 A field's type says what it accepts: a ``Literal`` its choices, ``bool`` True or
 False, ``int`` and ``float`` a number in the field's range (:func:`setting`),
@@ -23,8 +25,10 @@ from devrl.runs.validation import ParameterError, check_choice, check_float, che
 
 
 def setting(default, *, low=None, high=None, late: bool = False):
-    """A field of a settings dataclass: its ``default``, the range ``[low, high]``
-    a number must lie in, and whether it is ``late``."""
+    """A field of a settings dataclass.
+
+    It holds its ``default``, the range ``[low, high]`` a number must lie in, and
+    whether it is ``late``."""
     metadata = {"low": low, "high": high, "late": late}
     if isinstance(default, list):
         return dataclasses.field(default_factory=lambda: list(default), metadata=metadata)
@@ -32,8 +36,9 @@ def setting(default, *, low=None, high=None, late: bool = False):
 
 
 def defaults(cls, late: bool | None = None) -> dict:
-    """The fields of ``cls`` with their defaults: all of them, or only the late
-    (``late=True``) or the others (``late=False``)."""
+    """The fields of ``cls`` with their defaults.
+
+    All of them, or only the late (``late=True``) or the others (``late=False``)."""
     instance = cls()
     return {f.name: getattr(instance, f.name) for f in dataclasses.fields(cls)
             if late is None or f.metadata.get("late", False) == late}
@@ -73,8 +78,9 @@ def _check(name: str, value, kind, metadata: Mapping):
 
 
 def resolve(cls, overrides: dict, label: str) -> dict:
-    """The settings of ``cls`` with ``overrides`` applied, each checked, in field
-    order; a late field at its default left out. ``label`` names the agent in the
+    """The settings of ``cls`` with ``overrides`` applied, each checked, in field order.
+
+    A late field at its default is left out. ``label`` names the agent in the
     error for a setting ``cls`` does not have."""
     names = [f.name for f in dataclasses.fields(cls)]
     unknown = set(overrides) - set(names)

@@ -1,2 +1,4 @@
-"""Computing and keeping runs: the result store, executors, the run loop, checkpoints,
-provenance, fingerprints, profiles and the status of what is stored."""
+"""Computing and keeping runs.
+
+The result store, executors, the run loop, checkpoints, provenance, fingerprints,
+profiles and the status of what is stored."""

@@ -23,9 +23,11 @@ SAVE_EVERY = 300.0
 
 
 class Checkpointer:
-    """Resumes a batch from ``path`` if it holds a checkpoint, and saves it there
-    when asked once ``every`` seconds have passed since the last save (or the
-    start). With no ``path`` it does nothing.
+    """Resumes a batch from its checkpoint at ``path``, and saves it there when due.
+
+    It resumes from ``path`` if that holds a checkpoint, and saves there when
+    asked once ``every`` seconds have passed since the last save (or the start).
+    With no ``path`` it does nothing.
 
     A checkpoint resumes only on the device type it was saved from: the same
     runs on another device give other numbers, which must not be mixed into one run.
@@ -57,9 +59,10 @@ class Checkpointer:
 
 
 def elapsed_path(path: Path) -> Path:
-    """Where a checkpoint keeps the compute time its batch had spent and the
-    agent-steps it had trained when it was saved (beside it, small, so that they
-    are read without loading the checkpoint)."""
+    """Where a checkpoint keeps the compute time its batch had spent and the agent-steps it had trained.
+
+    Both as of when it was saved; the file lies beside it, small, so that they are
+    read without loading the checkpoint."""
     return Path(path).with_suffix(".elapsed.json")
 
 
@@ -75,8 +78,9 @@ def elapsed_before(path: Path | None) -> float:
 
 
 def trained_before(path: Path | None) -> int:
-    """Agent-steps (steps × runs) a batch had trained up to its checkpoint at
-    ``path``: 0 without one, or for one saved before the count was kept."""
+    """Agent-steps (steps × runs) a batch had trained up to its checkpoint at ``path``.
+
+    0 without one, or for one saved before the count was kept."""
     return int(_saved_progress(path).get("agent_steps", 0))
 
 

@@ -1,7 +1,8 @@
-"""Where the store's missing batches are computed: in this process, one after
-another (``local``, the library's default), on worker processes of this machine
-(``processes``, the command line's default: one per core, one thread each), or
-as the tasks of a Ray cluster (``ray``).
+"""Where the store's missing batches are computed: this process, this machine's workers, or Ray.
+
+In this process, one after another (``local``, the library's default), on worker
+processes of this machine (``processes``, the command line's default: one per
+core, one thread each), or as the tasks of a Ray cluster (``ray``).
 
 The store hands an executor :class:`BatchTask` objects and writes each
 :class:`Finished` one as soon as it comes back, so the workers need no access
@@ -123,8 +124,9 @@ CGROUP_LIMITS = (Path("/sys/fs/cgroup/memory.max"),
 
 
 def machine_memory(meminfo: Path = MEMINFO, limits=CGROUP_LIMITS) -> float | None:
-    """The bytes of memory this machine has (Linux's ``MemTotal``, else the
-    physical pages), or its container's limit where that is smaller; None where
+    """The bytes of memory this machine has, or its container's limit where that is smaller.
+
+    The machine's is Linux's ``MemTotal``, else the physical pages; None where
     nothing is known. The total, not what is free now: a batch is then cut the
     same way each time, so a killed computation resumes from its checkpoints."""
     total = None
@@ -148,35 +150,39 @@ def machine_memory(meminfo: Path = MEMINFO, limits=CGROUP_LIMITS) -> float | Non
 
 
 def memory_for_runs(workers: int, total: float | None) -> float | None:
-    """The bytes ``workers`` workers' runs may hold together out of a machine's
-    ``total`` (:data:`MEMORY_SHARE` of it, less each worker's own
-    :data:`WORKER_MEMORY`); None (no limit) where the total is unknown."""
+    """The bytes ``workers`` workers' runs may hold together out of a machine's ``total``.
+
+    That is :data:`MEMORY_SHARE` of it, less each worker's own
+    :data:`WORKER_MEMORY`; None (no limit) where the total is unknown."""
     if total is None:
         return None
     return max(MEMORY_SHARE * total - workers * WORKER_MEMORY, 0.0)
 
 
 def workers_fitting(jobs: int, total: float | None, run_memory: float) -> int:
-    """At most ``jobs`` workers, as many as can each hold itself and one run of
-    ``run_memory`` bytes in :data:`MEMORY_SHARE` of ``total`` (one at least)."""
+    """How many workers fit in :data:`MEMORY_SHARE` of ``total``: at most ``jobs``, one at least.
+
+    As many as can each hold itself and one run of ``run_memory`` bytes there."""
     if total is None:
         return jobs
     return max(1, min(jobs, int(MEMORY_SHARE * total // (WORKER_MEMORY + run_memory))))
 
 
 def most_runs(task: BatchTask, memory: float | None) -> int:
-    """The most runs of ``task`` a batch may hold in ``memory`` bytes (all of them
-    where either is unknown or the limit is infinite; one at least): a batch's
-    runs train side by side, so its memory grows with them (Chapter 2's trials
-    ≈ 25 MB each)."""
+    """The most runs of ``task`` a batch may hold in ``memory`` bytes (one at least).
+
+    All of them where either is unknown or the limit is infinite. A batch's runs
+    train side by side, so its memory grows with them (Chapter 2's trials ≈ 25 MB
+    each)."""
     if memory is None or math.isinf(memory) or task.memory <= 0:
         return len(task.pairs)
     return max(1, min(len(task.pairs), int(memory // task.memory)))
 
 
 def fitting(task: BatchTask, memory: float | None) -> list[BatchTask]:
-    """``task`` as it is if its runs fit in ``memory`` bytes, else cut into as
-    few pieces of near-equal size as fit (:func:`most_runs`)."""
+    """``task`` as it is if its runs fit in ``memory`` bytes, else cut into pieces that fit.
+
+    It is cut into as few pieces of near-equal size as fit (:func:`most_runs`)."""
     pieces = -(-len(task.pairs) // most_runs(task, memory))
     cut = []
     for left in range(pieces, 1, -1):
@@ -186,8 +192,10 @@ def fitting(task: BatchTask, memory: float | None) -> list[BatchTask]:
 
 
 def _say_memory(workers: int, jobs: int, memory: float | None, tasks, handed) -> None:
-    """One line on stderr where memory changed the computation: fewer workers
-    than asked, or batches cut to fit (the reader sees why it is slower)."""
+    """One line on stderr where memory changed the computation.
+
+    That is fewer workers than asked, or batches cut to fit (the reader sees why
+    it is slower)."""
     cut = len(handed) > len(split_for(tasks, workers))
     if (workers < jobs or cut) and memory is not None:
         fewer = f"{workers} of {jobs} workers (the memory holds no more), " if workers < jobs else ""
@@ -198,10 +206,11 @@ def _say_memory(workers: int, jobs: int, memory: float | None, tasks, handed) ->
 
 
 class LocalExecutor:
-    """Every batch in this process, one after another, as given, except that a
-    batch whose runs would hold more than ``memory`` bytes (by default
-    :func:`memory_for_runs` of one worker on this machine; ``math.inf``: no
-    limit) is first cut to fit (:func:`fitting`)."""
+    """Every batch in this process, one after another, as given.
+
+    Except that a batch whose runs would hold more than ``memory`` bytes (by
+    default :func:`memory_for_runs` of one worker on this machine; ``math.inf``:
+    no limit) is first cut to fit (:func:`fitting`)."""
 
     name = "local"
 
@@ -228,23 +237,24 @@ def default_jobs() -> int:
 
 
 def resolve_jobs(jobs: int | None) -> int:
-    """The worker processes of ``processes``: ``jobs`` if given (checked), else
-    :func:`default_jobs`."""
+    """The worker processes of ``processes``: ``jobs`` if given (checked), else :func:`default_jobs`."""
     return default_jobs() if jobs is None else check_int("jobs", jobs, low=1)
 
 
 def split_for(tasks: list[BatchTask], workers: int, memory: float | None = None
               ) -> list[BatchTask]:
-    """The batches cut so that ``workers`` share the work (agent-steps times their
-    cost) evenly, in the order to hand them out. The pool's own schedule is
-    played ahead: the largest batch goes to the worker with the least work so
-    far, and a batch that would carry it more than one run past an even share is
-    cut there, the rest going back among the batches to hand out. So no worker
+    """The batches cut so that ``workers`` share the work (agent-steps times their cost) evenly.
+
+    They come in the order to hand them out. The pool's own schedule is played
+    ahead: the largest batch goes to the worker with the least work so far, and
+    a batch that would carry it more than one run past an even share is cut
+    there, the rest going back among the batches to hand out. So no worker
     trains alone at the end while the others idle, and a batch is cut only where
-    a worker's share ends (a run gives the same numbers however its batch is cut).
-    With ``memory``, the bytes the workers' runs may hold together, a batch
-    holding more than a worker's part of it is cut there too (:func:`most_runs`),
-    so batches that fit are cut as they would be without it."""
+    a worker's share ends (a run gives the same numbers however its batch is
+    cut). With ``memory``, the bytes the workers' runs may hold together, a
+    batch holding more than a worker's part of it is cut there too
+    (:func:`most_runs`), so batches that fit are cut as they would be without
+    it."""
     part = None if memory is None else memory / max(workers, 1)
     pending = sorted(tasks, key=_work, reverse=True)
     loads = [0.0] * max(workers, 1)
@@ -265,22 +275,25 @@ def split_for(tasks: list[BatchTask], workers: int, memory: float | None = None
 
 
 def _work(task: BatchTask) -> float:
-    """A batch's agent-steps (its runs, where its configurations name no steps)
-    times the cost of one."""
+    """A batch's agent-steps times the cost of one.
+
+    Its runs count as its agent-steps where its configurations name no steps."""
     return task.cost * sum(config.get("steps", 1) for config, _ in task.pairs)
 
 
 def _agent_steps(tasks: list[BatchTask]) -> int | None:
-    """The agent-steps of ``tasks`` (None, an open-ended bar, where a configuration
-    names no steps)."""
+    """The agent-steps of ``tasks``, None where a configuration names no steps.
+
+    None makes an open-ended bar."""
     steps = [config.get("steps") for task in tasks for config, _ in task.pairs]
     return None if None in steps else sum(steps)
 
 
 def _trained_before(tasks: list[BatchTask]) -> int:
-    """The agent-steps the checkpoints of ``tasks`` hold, which their batches resume
-    from; where some do, one line on stderr says how many (the estimate printed
-    before counted them as still to compute)."""
+    """The agent-steps the checkpoints of ``tasks`` hold, which their batches resume from.
+
+    Where some do, one line on stderr says how many (the estimate printed before
+    counted them as still to compute)."""
     kept = [path for path in (task.checkpoint for task in tasks)
             if path is not None and path.exists()]
     if not kept:
@@ -300,25 +313,27 @@ BAR_EVERY = 1.0
 
 
 def terminate_workers(pool) -> None:
-    """End a process pool's workers now: one still busy would keep the pool's
-    shutdown, and so its caller, waiting (None: no pool started)."""
+    """End a process pool's workers now (``pool`` None: no pool started).
+
+    One still busy would keep the pool's shutdown, and so its caller, waiting."""
     for process in list((getattr(pool, "_processes", None) or {}).values()):
         process.terminate()
 
 
 class ProcessExecutor:
-    """Every batch on one of ``jobs`` worker processes of this machine (the
-    standard library's process pool, spawned), each on one thread, batches
+    """Every batch on one of ``jobs`` worker processes of this machine, each on one thread.
+
+    The workers are the standard library's process pool, spawned. Batches are
     cut so that the workers share the work and each fits its part of the
-    machine's memory (:meth:`plan`); each batch keeps
-    its own checkpoint, so a killed run resumes. A batch that fails stops the run
-    with :class:`BatchFailed`; Ctrl-C (or SIGTERM, which the command line turns
-    into it) stops the workers too, and what came back is stored; a worker whose
-    executor died outright exits by itself (:func:`devrl.runs.progress.share`). One
-    bar shows the agent-steps every worker has trained, live (:mod:`devrl.runs.progress`),
-    from those the batches' checkpoints already hold (``resumed``), so that a
-    resumed run's bar tells its remaining time; ``trained`` holds the workers'
-    own count after a run."""
+    machine's memory (:meth:`plan`); each batch keeps its own checkpoint, so a
+    killed run resumes. A batch that fails stops the run with
+    :class:`BatchFailed`; Ctrl-C (or SIGTERM, which the command line turns into
+    it) stops the workers too, and what came back is stored; a worker whose
+    executor died outright exits by itself (:func:`devrl.runs.progress.share`).
+    One bar shows the agent-steps every worker has trained, live
+    (:mod:`devrl.runs.progress`), from those the batches' checkpoints already
+    hold (``resumed``), so that a resumed run's bar tells its remaining time;
+    ``trained`` holds the workers' own count after a run."""
 
     name = "processes"
 
@@ -328,9 +343,11 @@ class ProcessExecutor:
         self.trained = self.resumed = 0
 
     def plan(self, tasks: list[BatchTask]) -> tuple[int, list[BatchTask]]:
-        """The workers and the batches to hand them: no more workers than the
-        machine's memory holds with one run each (:func:`workers_fitting`), and
-        the batches split for them within their runs' memory (:func:`split_for`)."""
+        """The workers and the batches to hand them.
+
+        No more workers than the machine's memory holds with one run each
+        (:func:`workers_fitting`), and the batches split for them within their
+        runs' memory (:func:`split_for`)."""
         largest = max((t.memory for t in tasks), default=0.0)
         workers = workers_fitting(self.jobs, self.total_memory, largest)
         memory = memory_for_runs(workers, self.total_memory)
@@ -397,10 +414,12 @@ ADDRESS_TIMEOUT = 3.0
 
 
 def check_address(address: str) -> str:
-    """``address`` (``host:port`` or ``ray://host:port``; ``auto`` and ``local``
-    name no host) if its host resolves and its port accepts a connection within
-    :data:`ADDRESS_TIMEOUT` seconds; otherwise a :class:`ParameterError` naming
-    it, before Ray is asked to connect (which retries a dead address for minutes)."""
+    """``address`` if its host resolves and its port accepts a connection, else a :class:`ParameterError`.
+
+    ``address`` is ``host:port`` or ``ray://host:port`` (``auto`` and ``local``
+    name no host); its port must accept within :data:`ADDRESS_TIMEOUT` seconds.
+    The error names it, before Ray is asked to connect (which retries a dead
+    address for minutes)."""
     import socket
 
     if address in ("auto", "local"):
@@ -420,11 +439,11 @@ def check_address(address: str) -> str:
 
 
 class RayExecutor:
-    """Every batch as a Ray task on one CPU (and one GPU when its device
-    is CUDA), batches split while workers would stay idle; a task whose worker
-    dies is retried ``retries`` times, resuming from its checkpoint when the
-    worker can reach it; a batch that fails stops the run with
-    :class:`BatchFailed`."""
+    """Every batch as a Ray task on one CPU (and one GPU when its device is CUDA).
+
+    Batches are split while workers would stay idle; a task whose worker dies is
+    retried ``retries`` times, resuming from its checkpoint when the worker can
+    reach it; a batch that fails stops the run with :class:`BatchFailed`."""
 
     name = "ray"
 
@@ -493,8 +512,9 @@ def _traceback(error: BaseException) -> str:
 
 
 def get_executor(name: str | None = None, address: str | None = None, jobs: int | None = None):
-    """The executor ``name`` (else ``$DEVRL_EXECUTOR``, else local); ``jobs``: the
-    worker processes of ``processes`` (default :func:`default_jobs`)."""
+    """The executor ``name`` (else ``$DEVRL_EXECUTOR``, else local).
+
+    ``jobs``: the worker processes of ``processes`` (default :func:`default_jobs`)."""
     name = check_choice("executor", name or os.environ.get(EXECUTOR_ENV) or "local", EXECUTORS)
     if name != "ray" and address:
         raise ParameterError(f"address={address!r} is for the ray executor; the {name} one "
@@ -509,7 +529,8 @@ def get_executor(name: str | None = None, address: str | None = None, jobs: int 
 
 
 def worker_processes(jobs: int | None):
-    """The executor of a command that computes runs itself (``decide``, ``confirm``):
+    """The executor of a command that computes runs itself (``decide``, ``confirm``).
+
     ``$DEVRL_EXECUTOR``'s if set, else ``jobs`` worker processes."""
     name = os.environ.get(EXECUTOR_ENV) or "processes"
     return get_executor(name, None, jobs if name == "processes" else None)

@@ -1,6 +1,7 @@
-"""An experiment: one chapter's runs as the store, the executors, the status,
-the animation and the fingerprints see them, built once in the chapter's
-``experiments.py`` (:class:`Experiment`)."""
+"""An experiment: one chapter's runs, built once in its ``experiments.py`` (:class:`Experiment`).
+
+It holds the runs as the store, the executors, the status, the animation and
+the fingerprints see them."""
 
 from __future__ import annotations
 
@@ -22,9 +23,11 @@ TrainFn = Callable[..., list]
 
 @dataclass(frozen=True)
 class RunSizes:
-    """The sizes of one chapter's runs at one profile (each chapter extends it
-    with its own: its steps, logging period, ...): every field a positive
-    integer, and ``steps`` at least ``log_every`` where a chapter logs."""
+    """The sizes of one chapter's runs at one profile.
+
+    Each chapter extends it with its own (its steps, logging period, ...): every
+    field a positive integer, and ``steps`` at least ``log_every`` where a chapter
+    logs."""
 
     runs: int  # runs of each configuration (trials, runs or seeds: the thesis' word)
     steps: int
@@ -41,8 +44,10 @@ class RunSizes:
 
 @dataclass(frozen=True)
 class ClaimRuns:
-    """Configurations whose claims read ``runs`` runs each (indices 0 … runs − 1),
-    with the settings they share beside their names (e.g. another planner)."""
+    """Configurations whose claims read ``runs`` runs each (indices 0 … runs − 1).
+
+    ``overrides`` holds the settings they share beside their names (e.g. another
+    planner)."""
 
     names: tuple[str, ...]
     runs: int
@@ -60,8 +65,9 @@ class Results(Protocol):
 
 @dataclass(frozen=True, kw_only=True, eq=False)
 class Computation:
-    """What the store needs to key, batch and compute an experiment's runs
-    (:meth:`devrl.runs.store.ResultStore.runs`)."""
+    """What the store needs to key, batch and compute an experiment's runs.
+
+    :meth:`devrl.runs.store.ResultStore.runs` reads it."""
 
     #: The store's name for the runs (``results/<name>/``).
     name: str
@@ -82,9 +88,10 @@ class Computation:
 
 @dataclass(frozen=True, kw_only=True, eq=False)
 class Experiment(Computation):
-    """One chapter's runs, declared once in its ``experiments.py``: what the
-    store computes (:class:`Computation`), its sizes at each profile, its figures
-    and the functions that name its configurations.
+    """One chapter's runs, declared once in its ``experiments.py``.
+
+    It holds what the store computes (:class:`Computation`), its sizes at each
+    profile, its figures and the functions that name its configurations.
 
     ``make_config`` builds every config from a configuration's name and a
     profile, so the chapter's package and one registry entry are all a new
@@ -118,8 +125,9 @@ class Experiment(Computation):
                 or self.sizes[check_choice("profile", profile.name, self.sizes)])
 
     def resized(self, profile: Profile, name: str | None = None, **sizes: int) -> Profile:
-        """``profile`` with some of this chapter's run sizes replaced (a test's or a
-        fingerprint's short runs), checked as the chapter's own are."""
+        """``profile`` with some of this chapter's run sizes replaced, checked as the chapter's own are.
+
+        For a test's or a fingerprint's short runs."""
         return profile.with_sizes(self.name, dataclasses.replace(self.sizes_at(profile), **sizes),
                                   name)
 

@@ -13,8 +13,9 @@ TMP_PREFIX = ".tmp-"
 
 
 def atomic_write(path: Path, write: Callable) -> None:
-    """Write ``path`` with ``write(handle)`` to a temporary name, then rename it into
-    place: a process killed meanwhile leaves the previous file (or none), never half a file."""
+    """Write ``path`` with ``write(handle)`` to a temporary name, then rename it into place.
+
+    A process killed meanwhile leaves the previous file (or none), never half a file."""
     tmp = path.with_name(f"{TMP_PREFIX}{uuid.uuid4().hex}-{path.name}")
     try:
         with open(tmp, "wb") as handle:

@@ -1,5 +1,6 @@
-"""Fingerprints: what each experiment's code computes, reduced to numbers that
-any change of its numerics must move.
+"""Fingerprints: what each experiment's code computes, reduced to a few numbers.
+
+They are numbers that any change of its numerics must move.
 
 A stored run is keyed by its experiment's numerics version (``NUMERICS`` in
 ``devrl/<experiment>/experiments.py``), not by a hash of the code, so a
@@ -70,10 +71,11 @@ def platform_tag() -> dict:
 
 
 def checksums(tree, runs: int, prefix: str = "") -> dict[str, np.ndarray]:
-    """Per-run checksums of every floating-point leaf of a nested state
-    (``state_dict`` of networks, optimisers, simulators): for each run, the sum,
-    the sum of magnitudes and a position-weighted sum of its values (which a
-    permutation moves too)."""
+    """Per-run checksums of every floating-point leaf of a nested state.
+
+    The state is a ``state_dict`` of networks, optimisers, simulators; for each
+    run, the sum, the sum of magnitudes and a position-weighted sum of its values
+    (which a permutation moves too)."""
     import torch
 
     out = {}
@@ -99,8 +101,10 @@ def checksums(tree, runs: int, prefix: str = "") -> dict[str, np.ndarray]:
 
 
 def batch_numbers(batch, prefix: str = "") -> dict[str, np.ndarray]:
-    """Train a batched trainer (:class:`devrl.runs.runner.Batch`) to its end: its curves,
-    stacked over runs, and the checksums of its :meth:`~devrl.runs.runner.Batch.parts`."""
+    """Train a batched trainer (:class:`devrl.runs.runner.Batch`) to its end and return its numbers.
+
+    Its curves, stacked over runs, and the checksums of its
+    :meth:`~devrl.runs.runner.Batch.parts`."""
     curves = batch.run()
     out = {f"{prefix}curves/{name}": np.stack([c[name] for c in curves]) for name in curves[0]}
     parts = {name: part.state_dict() for name, part in batch.parts().items()}
@@ -223,8 +227,9 @@ def record(experiment: str) -> str:
 
 
 def main(experiments: list[str], recording: bool) -> int:
-    """``python -m devrl fingerprint``: check or record the fingerprints; return the
-    number that did not agree (or could not be recorded)."""
+    """``python -m devrl fingerprint``: check or record the fingerprints; return how many failed.
+
+    A fingerprint fails when it did not agree (or could not be recorded)."""
     import sys
 
     from devrl.runs.validation import ParameterError

@@ -25,8 +25,10 @@ from devrl.runs.store import ResultStore, RunResult
 
 @dataclass(frozen=True)
 class FreshRuns:
-    """One set of a chapter's claim runs and its fresh runs: indices
-    ``claim.runs … 2 · claim.runs − 1`` of the same configurations."""
+    """One set of a chapter's claim runs and its fresh runs.
+
+    The fresh runs are indices ``claim.runs … 2 · claim.runs − 1`` of the same
+    configurations."""
 
     chapter: int
     claim: ClaimRuns

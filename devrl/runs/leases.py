@@ -1,5 +1,7 @@
-"""Leases: which process is computing a run, so that two processes on one store
-(two regenerations, a ``decide`` beside a ``make book``) compute each run once.
+"""Leases: which process is computing a run, so that processes sharing a store compute each run once.
+
+Two processes on one store are, for one, two regenerations, or a ``decide``
+beside a ``make book``.
 
 A run being computed has a lease file beside its future record,
 ``run_<i>.lease`` (:class:`Lease`: owner, host, process, batch, when it
@@ -53,8 +55,9 @@ def lease_path(record: Path) -> Path:
 
 
 def holder(path: Path) -> Lease | None:
-    """The live holder of the lease at ``path``, None if there is none or it is gone
-    (dead process on this host, heartbeat stale, unreadable file)."""
+    """The live holder of the lease at ``path``, None if there is none or it is gone.
+
+    Gone: its process dead on this host, its heartbeat stale, or its file unreadable."""
     try:
         lease = Lease(**json.loads(path.read_text()))
         touched = path.stat().st_mtime
@@ -76,8 +79,10 @@ def _alive(pid: int) -> bool:
 
 
 def acquire(path: Path) -> bool:
-    """Take the lease at ``path`` for this process: created if absent, taken over
-    if its holder is gone; False while another live process holds it."""
+    """Take the lease at ``path`` for this process, returning whether it holds it.
+
+    The lease is created if absent, taken over if its holder is gone; False
+    while another live process holds it."""
     mine = Lease.here()
     for _ in range(2):
         try:
@@ -103,8 +108,9 @@ def release(path: Path) -> None:
 
 
 class Heartbeat:
-    """Touch ``paths`` every :data:`HEARTBEAT_S` seconds while a batch computes (a
-    context manager); its thread ends with it."""
+    """A context manager touching ``paths`` every :data:`HEARTBEAT_S` seconds while a batch computes.
+
+    Its thread ends with it."""
 
     def __init__(self, paths: list[Path]):
         self.paths, self._stop = paths, threading.Event()

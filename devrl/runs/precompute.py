@@ -1,6 +1,7 @@
-"""Every run the book's chapters show that the store lacks, planned as batches
-for one executor at once: the step of ``regenerate --executor ray`` that fans
-the whole run grid out over a cluster before the notebooks read it.
+"""Every run the book's chapters show that the store lacks, planned as batches for one executor.
+
+They are planned all at once: the step of ``regenerate --executor ray`` that
+fans the whole run grid out over a cluster before the notebooks read it.
 
 The runs of a chapter are grouped as its experiment's batched trainer requires
 (one number of runs, and the store groups them by the settings in the
@@ -17,8 +18,9 @@ from devrl.runs.store import ResultStore
 
 
 def book_tasks(chapters, profile: str | None, store: ResultStore) -> list[BatchTask]:
-    """The batches that would compute every missing run of ``chapters`` at
-    ``profile`` (each chapter's committed profile if None)."""
+    """The batches that would compute every missing run of ``chapters`` at ``profile``.
+
+    A ``profile`` of None means each chapter's committed profile."""
     tasks = []
     for chapter in chapters:
         experiment = chapter_spec(chapter).experiment

@@ -19,10 +19,12 @@ PROFILE_ENV = "DEVRL_PROFILE"
 
 @dataclass(frozen=True)
 class Profile:
-    """One size of the whole book, by name: each chapter's experiment holds its
-    own run sizes at each profile (:attr:`devrl.runs.experiment.Experiment.sizes`).
-    ``resized`` replaces one chapter's sizes (a test's or a fingerprint's tiny
-    runs); the runs keep the profile's ``name`` in the store."""
+    """One size of the whole book, by name.
+
+    Each chapter's experiment holds its own run sizes at each profile
+    (:attr:`devrl.runs.experiment.Experiment.sizes`). ``resized`` replaces one
+    chapter's sizes (a test's or a fingerprint's tiny runs); the runs keep the
+    profile's ``name`` in the store."""
 
     name: str
     #: (experiment name, its sizes) pairs replacing the chapter's own at ``name``.

@@ -1,12 +1,14 @@
-"""How far the training loops have got. Each loop of a batch iterates its steps
-through :func:`steps`: a tqdm bar in the process that runs it and, in a worker
-of the process executor, a count of agent-steps (steps × runs of the batch)
-shared with the executor, whose one bar shows every worker's progress live
-(the workers' own bars would overwrite each other on one terminal line). A
-worker whose executor died without stopping it (killed with SIGKILL, by the
-out-of-memory killer) exits within a second, whatever it is doing, instead of
-training for hours with nobody to store its runs. :func:`duration` writes how long
-work takes, as the status and the estimates print it."""
+"""How far the training loops have got, and how long work takes (:func:`duration`).
+
+Each loop of a batch iterates its steps through :func:`steps`: a tqdm bar in the
+process that runs it and, in a worker of the process executor, a count of
+agent-steps (steps × runs of the batch) shared with the executor, whose one bar
+shows every worker's progress live (the workers' own bars would overwrite each
+other on one terminal line). A worker whose executor died without stopping it
+(killed with SIGKILL, by the out-of-memory killer) exits within a second,
+whatever it is doing, instead of training for hours with nobody to store its
+runs. :func:`duration` writes how long work takes, as the status and the
+estimates print it."""
 
 from __future__ import annotations
 
@@ -25,18 +27,21 @@ _shared = None  # the executor's shared count, in its worker processes only
 
 
 def share(counter) -> None:
-    """In a worker process: report the agent-steps trained to ``counter`` (a
-    ``multiprocessing.Value``), show no bar of its own, and exit once the
-    executor (this process's parent) is gone."""
+    """In a worker process: report progress to ``counter`` and exit once the executor is gone.
+
+    It reports the agent-steps trained to ``counter`` (a ``multiprocessing.Value``),
+    shows no bar of its own, and exits once the executor (this process's parent)
+    is gone."""
     global _shared
     _shared = counter
     watch_parent()
 
 
 def watch_parent(parent: int | None = None, before_exit=None) -> None:
-    """In a worker process: exit within :data:`WATCH_EVERY` seconds of its
-    ``parent`` (the process that started it; this one's parent by default)
-    ending, whatever the worker is doing, after ``before_exit()`` if given."""
+    """In a worker process: exit within :data:`WATCH_EVERY` seconds of its ``parent`` ending.
+
+    ``parent`` is the process that started it (this one's parent by default); the
+    worker exits whatever it is doing, after ``before_exit()`` if given."""
     parent = os.getppid() if parent is None else parent
     threading.Thread(target=_exit_when_orphaned, args=(parent, before_exit), daemon=True).start()
 
@@ -60,8 +65,9 @@ def _report(agent_steps: int) -> None:
 
 
 def steps(start: int, total: int, runs: int, desc: str):
-    """The steps ``start`` … ``total`` − 1 of a batch of ``runs`` runs, with their
-    progress shown (tqdm's ``TQDM_DISABLE`` turns the bar off) and reported."""
+    """The steps ``start`` … ``total`` − 1 of a batch of ``runs`` runs, their progress shown and reported.
+
+    tqdm's ``TQDM_DISABLE`` turns the bar off."""
     pending = 0
     # tqdm reads TQDM_DISABLE when it is imported, before a worker is told to share
     hidden = {"disable": True} if _shared is not None else {}

@@ -86,9 +86,10 @@ def cpu_model(cpuinfo: Path = Path("/proc/cpuinfo")) -> str | None:
 
 
 def torch_cpu_capability() -> str:
-    """The instruction set torch's CPU kernels dispatch to (AVX2, AVX512, …): with
-    the CPU, what decides a run's rounding, so what another machine must match to
-    give a stored run's numbers bit for bit."""
+    """The instruction set torch's CPU kernels dispatch to (AVX2, AVX512, …).
+
+    With the CPU, it decides a run's rounding, so it is what another machine must
+    match to give a stored run's numbers bit for bit."""
     import torch
 
     return torch.backends.cpu.get_cpu_capability()
@@ -103,9 +104,9 @@ def machine() -> dict:
 
 @functools.cache
 def code_at_start() -> dict:
-    """:func:`git_state` when this process first asked (``devrl.runs.store`` asks
-    when it first plans a computation), with the uncommitted code files then
-    (``changed``)."""
+    """:func:`git_state` when this process first asked, with the uncommitted code files then (``changed``).
+
+    ``devrl.runs.store`` asks when it first plans a computation."""
     state = git_state()
     try:
         changed = uncommitted_code()

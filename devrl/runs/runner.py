@@ -1,5 +1,4 @@
-"""The run loop of the batched trainers (Chapters 3 and 4), and the state their
-checkpoints save.
+"""The run loop of the batched trainers (Chapters 3 and 4), and the state their checkpoints save.
 
 A :class:`Batch` trains R runs as one program: :meth:`Batch.step` advances every
 run by one step, :meth:`Batch.log` records their curves every ``log_every``
@@ -16,10 +15,12 @@ from devrl.runs.validation import ParameterError
 
 
 class Batch:
-    """R runs trained together. Subclasses set ``s`` (their shared settings,
-    with ``steps`` and ``log_every``), ``R``, ``device`` and ``done_steps``, and
-    name in ``SAVED`` every attribute a resumed batch needs besides what its
-    constructor rebuilds from the same specs and its :meth:`parts`."""
+    """R runs trained together.
+
+    Subclasses set ``s`` (their shared settings, with ``steps`` and
+    ``log_every``), ``R``, ``device`` and ``done_steps``, and name in ``SAVED``
+    every attribute a resumed batch needs besides what its constructor rebuilds
+    from the same specs and its :meth:`parts`."""
 
     #: The shared settings (``steps``, ``log_every`` among them).
     s: dict
@@ -45,14 +46,17 @@ class Batch:
         raise NotImplementedError
 
     def parts(self) -> dict:
-        """The objects saved through their own ``state_dict``/``load_state_dict``
-        (networks as their flat buffers, optimisers, simulators)."""
+        """The objects saved through their own ``state_dict``/``load_state_dict``.
+
+        Networks as their flat buffers, optimisers, simulators."""
         return {}
 
     def run(self, checkpoint=None, save_every: float = SAVE_EVERY) -> list[dict]:
-        """Train to the last step and return :meth:`curves`; with a ``checkpoint``
-        path, resume from it and save there after a log every ``save_every`` s.
-        Its progress is shown and reported by :func:`devrl.runs.progress.steps`."""
+        """Train to the last step and return :meth:`curves`.
+
+        With a ``checkpoint`` path, resume from it and save there after a log every
+        ``save_every`` s. Its progress is shown and reported by
+        :func:`devrl.runs.progress.steps`."""
         steps = self.s["steps"]
         if steps < self.s["log_every"]:  # no log: nothing to return, found before training
             raise ParameterError(f"{self.NAME}: steps={steps} is below log_every="

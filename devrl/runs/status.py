@@ -52,9 +52,11 @@ class ChapterStatus:
         return self.runs - self.stored
 
     def summary(self, jobs: int = 1) -> str:
-        """One line (and one per corrupt run); ``jobs``: the worker processes that
-        would compute what is missing, whose wall time is the estimate shared
-        among them at best (among no more of them than there are runs)."""
+        """One line (and one per corrupt run) saying what is stored and what computing the rest takes.
+
+        ``jobs``: the worker processes that would compute what is missing, whose
+        wall time is the estimate shared among them at best (among no more of
+        them than there are runs)."""
         counts = (f"chapter {self.chapter} ({self.experiment}) at {self.profile}: {self.runs} runs, "
                   f"{self.stored} stored, {self.stale} stale, {len(self.corrupt)} corrupt, "
                   f"{self.to_compute - self.stale - len(self.corrupt)} never computed")
@@ -112,8 +114,10 @@ def survey(chapter: int, profile: Profile, store: ResultStore) -> ChapterStatus:
 
 
 def _rate(record: dict) -> tuple[int, float] | None:
-    """(runs in its batch, seconds per agent-step) of a stored record; None for a
-    resumed run whose record kept its last process only (its time is partial)."""
+    """(runs in its batch, seconds per agent-step) of a stored record.
+
+    None for a resumed run whose record kept its last process only (its time is
+    partial)."""
     if record.get("resumed") and "compute_time_s" not in record:
         return None
     batch = record.get("runs_in_batch", 1)
@@ -132,8 +136,9 @@ class _Rate(NamedTuple):
 
 
 def _records(folder: Path, step_cost) -> dict[str, list[_Rate]]:
-    """Per device type, the :class:`_Rate` of every readable record under
-    ``folder`` (an experiment's store)."""
+    """Per device type, the :class:`_Rate` of every readable record under ``folder``.
+
+    ``folder`` is an experiment's store."""
     records = defaultdict(list)
     for path in folder.glob("*/*/run_*.json"):
         try:
@@ -149,11 +154,13 @@ def _records(folder: Path, step_cost) -> dict[str, list[_Rate]]:
 
 
 class TimeEstimate(NamedTuple):
-    """What :func:`estimate` found: seconds per device type, the sentence saying
-    what they come from, whose records gave them: "stored" (the store's own),
-    "committed" (the committed store's) or "stored and committed", and whether
-    every configuration's rate came from runs of that same configuration
-    (``matched``; else from other runs, scaled by the two's cost of an agent-step)."""
+    """What :func:`estimate` found: seconds per device type, and where they come from.
+
+    The sentence saying what they come from (``basis``), whose records gave them
+    (``source``): "stored" (the store's own), "committed" (the committed store's)
+    or "stored and committed", and whether every configuration's rate came from
+    runs of that same configuration (``matched``; else from other runs, scaled by
+    the two's cost of an agent-step)."""
 
     seconds: dict
     basis: str
@@ -167,8 +174,9 @@ def _same_cost(config: dict) -> float:
 
 def estimate(store: ResultStore, experiment: Computation, profile: str,
              configs: list[dict]) -> TimeEstimate:
-    """Seconds to compute one run of each of ``configs`` (as one batch), per device
-    type, from the experiment's records (any numerics version): each
+    """Seconds to compute one run of each of ``configs`` (as one batch), per device type.
+
+    They come from the experiment's records (any numerics version): each
     configuration's rate from the nearest kind of record, of the same
     configuration, else of the profile's runs, else of any, the store's own
     before the committed store's at each (so a store holding a few smoke runs
@@ -207,8 +215,10 @@ def estimate(store: ResultStore, experiment: Computation, profile: str,
 
 
 def _nearest_kind(sources, key: str, profile: str) -> tuple[str, list]:
-    """(source, its records) of the first non-empty kind of record: of the
-    configuration ``key``, of ``profile``, of any; the first source first at each."""
+    """(source, its records) of the first non-empty kind of record.
+
+    The kinds, in order: of the configuration ``key``, of ``profile``, of any; the
+    first source first at each."""
     kinds = (lambda r: r.config_hash == key, lambda r: r.profile == profile, lambda r: True)
     for matches in kinds:
         for source, rows in sources:
@@ -219,10 +229,12 @@ def _nearest_kind(sources, key: str, profile: str) -> tuple[str, list]:
 
 
 def cost_per_run(profiles: dict[int, str], store) -> dict[int, float]:
-    """Each chapter's median wall time per stored run at its profile (seconds), for
-    the scorecard's cost of the runs an open claim needs: the median, because a few
-    costly sensitivity runs (the code's 400 × 300 network costs ≈ 25 times the
-    thesis' width) would otherwise set the price of the book's own runs."""
+    """Each chapter's median wall time per stored run at its profile (seconds).
+
+    It gives the scorecard's cost of the runs an open claim needs: the median,
+    because a few costly sensitivity runs (the code's 400 × 300 network costs
+    ≈ 25 times the thesis' width) would otherwise set the price of the book's
+    own runs."""
     import statistics
 
 

@@ -95,9 +95,10 @@ def flag_set(name: str) -> bool:
 
 
 def schedule_key(schedule: Sequence[str], config: dict) -> str:
-    """What the runs of one batch share of ``config``: its values of ``schedule``
-    (a late setting, one a config names only when it departs from its default,
-    may be absent)."""
+    """What the runs of one batch share of ``config``: its values of ``schedule``.
+
+    A late setting (one a config names only when it departs from its default) may
+    be absent."""
     return json.dumps([config.get(k) for k in schedule], sort_keys=True, default=str)
 
 
@@ -111,15 +112,17 @@ class ResultStore:
 
     def __init__(self, root: str | os.PathLike | None = None, strict: bool | None = None,
                  executor=None):
-        """``executor``: where :meth:`runs` computes missing batches by default
-        (:func:`devrl.runs.executors.get_executor`'s when None)."""
+        """``executor``: where :meth:`runs` computes missing batches by default.
+
+        None means :func:`devrl.runs.executors.get_executor`'s."""
         self.root = Path(root or os.environ.get(RESULTS_ENV) or DEFAULT_ROOT)
         self.strict = flag_set(STRICT_ENV) if strict is None else strict
         self.executor = executor
 
     def check_writable(self) -> Path:
-        """The store's directory, created if missing, if a file can be written in it;
-        else a :class:`ParameterError` naming it, before anything is computed for it."""
+        """The store's directory, created if missing, if a file can be written in it.
+
+        Else a :class:`ParameterError` naming it, before anything is computed for it."""
         import tempfile
 
         try:
@@ -143,8 +146,9 @@ class ResultStore:
                 / f"{provenance.stable_hash(config)}-{version_suffix(numerics)}")
 
     def other_versions(self, experiment: str, profile: str, config: dict, numerics: int) -> list[Path]:
-        """Directories of ``config`` computed by other numerics versions (or the
-        code hashes keyed before them): its stale results."""
+        """Directories of ``config`` computed by other numerics versions: its stale results.
+
+        Those keyed by the code hashes used before numerics versions count too."""
         current = self.config_dir(experiment, profile, config, numerics)
         return sorted(p for p in current.parent.glob(f"{provenance.stable_hash(config)}-*")
                       if p != current)
@@ -181,15 +185,17 @@ class ResultStore:
 
     def stored(self, experiment: Computation, profile: str, config: dict,
                run: int) -> RunResult | Corrupt | None:
-        """Run ``run`` of ``experiment``'s ``config`` at ``profile`` as stored (the
-        reading twin of :meth:`runs`): its result, why it cannot be served, or None."""
+        """Run ``run`` of ``experiment``'s ``config`` at ``profile``, as stored.
+
+        The reading twin of :meth:`runs`: its result, why it cannot be served, or None."""
         return self.read(experiment.name, profile, config, experiment.numerics, run)
 
     def runs(self, experiment: Computation, profile: str, configs: Sequence[dict],
              runs: Sequence[int], batch_size: int | None = None,
              executor=None) -> list[list[RunResult]]:
-        """Every run in ``runs`` of every config of ``experiment`` at ``profile``,
-        loaded if finished, otherwise computed: the store's one entry point.
+        """Every run in ``runs`` of every config of ``experiment`` at ``profile``, loaded or computed.
+
+        Loaded if finished, otherwise computed: this is the store's one entry point.
 
         The missing (config, run) pairs are grouped by the settings a batch must
         share (the experiment's ``schedule``) and computed ``batch_size`` at a time
@@ -226,10 +232,11 @@ class ResultStore:
             time.sleep(WAIT_S)
 
     def compute(self, tasks: list[BatchTask], executor=None) -> list[tuple[tuple, RunResult]]:
-        """Compute and store ``tasks``' runs, holding each run's lease while its batch
-        computes (a run another process has leased meanwhile is left out): (key,
-        RunResult) of each, keyed as its task names its pairs (tasks planned apart
-        may share keys)."""
+        """Compute and store ``tasks``' runs, returning (key, RunResult) of each.
+
+        Each run's lease is held while its batch computes (a run another process
+        has leased meanwhile is left out); each result is keyed as its task names
+        its pairs (tasks planned apart may share keys)."""
         held, mine = [], []
         for task in tasks:
             paths = [self._lease(task, config, run) for config, run in task.pairs]
@@ -250,8 +257,7 @@ class ResultStore:
 
     def computing(self, experiment: Computation, profile: str, configs: Sequence[dict],
                   runs: Sequence[int]) -> str:
-        """Which of these runs other live processes hold the leases of, in words
-        ("" for none)."""
+        """Which of these runs other live processes hold the leases of, in words ("" for none)."""
         holders: dict[str, int] = {}
         for config in configs:
             directory = self.config_dir(experiment.name, profile, config, experiment.numerics)
@@ -267,11 +273,12 @@ class ResultStore:
 
     def plan(self, experiment: Computation, profile: str, configs: Sequence[dict],
              runs: Sequence[int], batch_size: int | None = None) -> tuple[dict, list[BatchTask]]:
-        """What is stored of every run in ``runs`` of every config (keyed by
-        (config index, run)), and the batches that would compute the rest: one
-        per group of configs sharing the experiment's ``schedule``, each with its
-        runs' mean cost of an agent-step, which an executor shares the work by,
-        and the bytes its dearest run holds, which it cuts batches to fit by
+        """What is stored of every run in ``runs`` of every config, and the batches computing the rest.
+
+        What is stored is keyed by (config index, run). The batches: one per group
+        of configs sharing the experiment's ``schedule``, each with its runs' mean
+        cost of an agent-step, which an executor shares the work by, and the bytes
+        its dearest run holds, which it cuts batches to fit by
         (:class:`devrl.runs.weights.RunWeights`); corrupt runs reported, and the
         committed store refused to uncommitted code, first. Runs another live
         process holds the leases of are neither stored nor planned here."""
@@ -310,8 +317,9 @@ class ResultStore:
         return lease is not None and lease.pid != os.getpid()
 
     def _sweep(self, experiment: Computation, profile: str, config: dict, runs: list[int]) -> None:
-        """Remove what interrupted writes of ``config``'s missing ``runs`` left:
-        temporary files, and curves whose record was never written."""
+        """Remove what interrupted writes of ``config``'s missing ``runs`` left.
+
+        That is temporary files, and curves whose record was never written."""
         directory = self.config_dir(experiment.name, profile, config, experiment.numerics)
         sweep_temporary(directory)
         for r in runs:
@@ -362,8 +370,9 @@ class ResultStore:
         return profile in COMMITTED_PROFILES and self.root.resolve() == DEFAULT_ROOT.resolve()
 
     def _check_committed_code(self, profile: str) -> None:
-        """Refuse, before any compute, to add results to the committed store from
-        code that differs from its commit (the record could not say what computed it)."""
+        """Refuse, before any compute, to add results to the committed store from uncommitted code.
+
+        Code that differs from its commit: the record could not say what computed it."""
         if not self.commits_results(profile) or flag_set(ALLOW_DIRTY_ENV):
             return
         changed = provenance.code_at_start()["changed"]

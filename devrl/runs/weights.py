@@ -8,7 +8,8 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class RunWeights:
-    """What the executors weigh an experiment's runs by, from its configuration:
+    """What the executors weigh an experiment's runs by, from its configuration.
+
     ``step_cost``, an agent-step's cost in agent-steps of the chapter's default
     runs, which the work is shared by, and ``run_memory``, the bytes a run holds,
     which a batch is cut to fit by (:class:`devrl.chapters.Experiment`). Unknown
@@ -18,8 +19,9 @@ class RunWeights:
     run_memory: Callable[[dict], float] | None = None
 
     def cost(self, configs: Sequence[dict]) -> float:
-        """The mean cost of an agent-step over a batch's runs' ``configs``: a
-        batch's configurations share what it depends on (the experiment's
+        """The mean cost of an agent-step over a batch's runs' ``configs``.
+
+        A batch's configurations share what it depends on (the experiment's
         ``SCHEDULE``), so the mean is each one's."""
         if self.step_cost is None:
             return 1.0
