@@ -1,5 +1,6 @@
-"""Command line: ``python -m devrl regenerate | status | fingerprint | decide | confirm |
-figure | verify | diff``.
+"""Command line: ``python -m devrl COMMAND``, with one of the eight commands below.
+
+``python -m devrl regenerate | status | fingerprint | decide | confirm | figure | verify | diff``.
 
 ``regenerate`` prints what the store holds for each chapter (``status``), then
 executes the chapter notebooks with papermill at a profile. With ``--out DIR``
@@ -122,9 +123,10 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _executor(args):
-    """The executor that computes the chapters' missing runs before their notebooks
-    run (None for ``local``: the notebooks compute what is missing in their own
-    processes); checked (Ray imported and connected) before any compute."""
+    """The executor that computes the chapters' missing runs before their notebooks run.
+
+    None for ``local``: the notebooks compute what is missing in their own processes. The
+    executor is checked (Ray imported and connected) before any compute."""
     from devrl.runs.executors import EXECUTOR_ENV, get_executor
 
     executor = get_executor(args.executor or os.environ.get(EXECUTOR_ENV) or "processes",
@@ -164,10 +166,11 @@ def _kept(args) -> str:
 
 
 class Terminated(KeyboardInterrupt):
-    """SIGTERM (``kill``, a scheduler ending the job, a container stopping): the
-    same stop as Ctrl-C, so that worker processes are stopped and what came back
-    is stored (by default the command would die at once and leave its workers
-    training with nobody to store their runs)."""
+    """SIGTERM (``kill``, a scheduler ending the job, a container stopping) as the same stop as Ctrl-C.
+
+    It is raised so that worker processes are stopped and what came back is stored (by
+    default the command would die at once and leave its workers training with nobody to
+    store their runs)."""
 
 
 #: Whether this command was sent SIGTERM: Ray's waits turn any KeyboardInterrupt
@@ -185,17 +188,20 @@ def _terminate(signum, frame):
 
 
 def _on_sigterm_stop():
-    """SIGTERM handled as :func:`_terminate` says, where signals can be handled
-    (the main thread); returns the handler to put back."""
+    """Handle SIGTERM as :func:`_terminate` says; return the handler to put back.
+
+    Only where signals can be handled (the main thread)."""
     if threading.current_thread() is not threading.main_thread():
         return None
     return signal.signal(signal.SIGTERM, _terminate)
 
 
 def _stopped(error: BaseException, args) -> int:
-    """A run that stopped: one line for what stopped it, one for what is kept and how
-    to continue. A fault's traceback goes to a log file whose path is printed; a stop
-    asked for (Ctrl-C, SIGTERM) has no fault to show, so it leaves no file behind."""
+    """Report a run that stopped, and return the command's exit status.
+
+    One line for what stopped it, one for what is kept and how to continue. A fault's
+    traceback goes to a log file whose path is printed; a stop asked for (Ctrl-C, SIGTERM)
+    has no fault to show, so it leaves no file behind."""
     import tempfile
     import traceback
 

@@ -1,5 +1,6 @@
-"""``python -m devrl confirm``: compute the fresh runs (:mod:`devrl.runs.fresh`) and
-judge them by the frozen analysis.
+"""``python -m devrl confirm``: compute the fresh runs and judge them by the frozen analysis.
+
+The fresh runs are those of :mod:`devrl.runs.fresh`.
 """
 
 from __future__ import annotations
@@ -11,9 +12,10 @@ from devrl.runs.store import ResultStore
 
 
 def main(numbers, profile: str | None, results, jobs: int | None, dry_run: bool) -> int:
-    """``python -m devrl confirm``: print (and unless ``dry_run`` compute) the fresh
-    runs of the chapters ``numbers`` (default: every chapter), each at its profile
-    (or ``profile``)."""
+    """``python -m devrl confirm``: print (and unless ``dry_run`` compute) the chapters' fresh runs.
+
+    The chapters are ``numbers`` (default: every chapter), each at its profile (or
+    ``profile``)."""
     from devrl.runs.executors import worker_processes
 
     store = ResultStore(results)
@@ -34,9 +36,11 @@ def main(numbers, profile: str | None, results, jobs: int | None, dry_run: bool)
 
 
 def judge_frozen(numbers, profile: str | None, results) -> int:
-    """``python -m devrl confirm --frozen``: for each chapter (default: every one)
-    whose fresh runs are all stored, its claims on them as the analysis frozen when
-    they started judges them (:func:`devrl.verdicts.confirmation.frozen_claims`), written to
+    """``python -m devrl confirm --frozen``: each chapter's fresh runs judged by the frozen analysis.
+
+    For each chapter (default: every one) whose fresh runs are all stored, its claims on them
+    as the analysis frozen when they started judges them
+    (:func:`devrl.verdicts.confirmation.frozen_claims`), written to
     ``claims/fresh/ch<N>.frozen.json`` for its page's list of changes since."""
     import json
     from pathlib import Path

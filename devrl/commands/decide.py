@@ -49,8 +49,7 @@ class Plan:
 
 
 def find_claim(claim_id: str, claims_path: Path) -> Claim:
-    """The claim called ``claim_id`` in ``claims_path``, or an error naming the
-    nearest ids."""
+    """The claim called ``claim_id`` in ``claims_path``, or an error naming the nearest ids."""
     claims = read_claims(claims_path)
     for claim in claims:
         if claim.id == claim_id:
@@ -61,8 +60,9 @@ def find_claim(claim_id: str, claims_path: Path) -> Claim:
 
 
 def plan(claim: Claim, runs: int | None, profile: str | None, store: ResultStore) -> Plan:
-    """What deciding ``claim`` takes: ``runs`` per configuration of its figure
-    (default: what its interval needs), at ``profile`` (default: the claim's)."""
+    """What deciding ``claim`` takes: ``runs`` per configuration of its figure, at ``profile``.
+
+    ``runs`` defaults to what its interval needs, ``profile`` to the claim's."""
     at = get_profile(profile or claim.profile)
     if runs is None:
         needed = runs_to_decide(claim)
@@ -86,8 +86,9 @@ def plan(claim: Claim, runs: int | None, profile: str | None, store: ResultStore
 
 
 def execute(plan: Plan, store: ResultStore) -> None:
-    """Compute the plan's missing runs (resumable: each batch is stored as it ends)
-    and record that its figure's claims use them."""
+    """Compute the plan's missing runs and record that its figure's claims use them.
+
+    Resumable: each batch is stored as it ends."""
     experiment = chapters.chapter(plan.claim.chapter).experiment
     experiment.results(plan.profile, store, names=plan.names, runs=plan.runs)
     record(store.root, plan.claim.chapter, plan.profile.name, plan.claim.figure, plan.runs)
@@ -95,8 +96,9 @@ def execute(plan: Plan, store: ResultStore) -> None:
 
 def main(claim_id: str, runs: int | None, profile: str | None, results, jobs: int | None,
          dry_run: bool, no_regenerate: bool) -> int:
-    """``python -m devrl decide``: plan (and unless ``dry_run`` compute) the runs that
-    would decide a claim, then regenerate its chapter."""
+    """``python -m devrl decide``: decide a claim with more runs, then regenerate its chapter.
+
+    It plans (and unless ``dry_run`` computes) the runs that would decide the claim."""
     from devrl.book.build import Source, regenerate
     from devrl.runs.executors import worker_processes
     from devrl.runs.provenance import REPO_ROOT

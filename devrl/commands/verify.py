@@ -1,5 +1,6 @@
-"""``python -m devrl verify [CHECKOUT | ARCHIVE]``: check that a copy of the book is
-what it says it is, from its own files, computing no run.
+"""``python -m devrl verify [CHECKOUT | ARCHIVE]``: check that a copy of the book is what it says it is.
+
+The check reads the copy's own files and computes no run.
 
 0. **The manifest**, for an archive (``make archive``, :mod:`devrl.book.archive`):
    every file's SHA-256 is the manifest's, none is missing, none added.
@@ -137,8 +138,10 @@ def check_records(root: Path, findings: Findings) -> None:
 
 
 def check_pages(root: Path, findings: Findings) -> None:
-    """Step 3: the records' derived fields, then every chapter page's claims and the
-    scorecard against what the final records of ``claims.json`` render."""
+    """Step 3: the records' derived fields, then the chapter pages' claims and the scorecard.
+
+    Every chapter page's claims and the scorecard are checked against what the final records
+    of ``claims.json`` render."""
     import shutil
 
     import nbformat
@@ -223,9 +226,10 @@ COMPARED_FIGURES = ("fig*.csv", "fig*.svg", "fig*.png", "claims*.csv")
 
 
 def _page_cells(path: Path) -> list[tuple[str, str, str]]:
-    """(id, source, outputs) of each cell of an executed notebook but papermill's
-    injected one (where each execution names its own folders), its figures' folder
-    written as the book's (``figures/``, wherever the notebook was executed)."""
+    """(id, source, outputs) of each cell of an executed notebook but papermill's injected one.
+
+    The injected cell is where each execution names its own folders; the notebook's figures'
+    folder is written as the book's (``figures/``, wherever the notebook was executed)."""
     import nbformat
 
     cells = []
@@ -238,8 +242,10 @@ def _page_cells(path: Path) -> list[tuple[str, str, str]]:
 
 
 def compare_outputs(root: Path, again: Path, findings: Findings) -> None:
-    """Name every committed figure file and executed notebook cell of ``root`` that
-    is not what the regeneration into ``again`` (``--out`` layout) wrote."""
+    """Name every committed figure file and executed notebook cell that the regeneration does not repeat.
+
+    Those are the files and cells of ``root`` that are not what the regeneration into
+    ``again`` (``--out`` layout) wrote."""
     for number, spec in CHAPTERS.items():
         for pattern in (p.replace("*", f"{number}_*", 1) for p in COMPARED_FIGURES):
             for kept in sorted((root / "figures").glob(pattern)):
@@ -288,8 +294,9 @@ def check_archive(root: Path, findings: Findings) -> None:
 
 
 def verify(root: Path, steps=STEPS) -> Findings:
-    """Run the checks ``steps`` on the checkout (or unpacked archive) at ``root``;
-    an archive's manifest is checked first, before anything writes beside its files."""
+    """The findings of the checks ``steps`` on the checkout (or unpacked archive) at ``root``.
+
+    An archive's manifest is checked first, before anything writes beside its files."""
     from devrl.book.archive import MANIFEST
 
     findings = Findings()
@@ -320,6 +327,7 @@ def report(findings: Findings) -> list[str]:
 
 def main(checkout: Path, only) -> int:
     """``python -m devrl verify``: one line per chapter; 1 if anything did not hold.
+
     An archive (a file) is unpacked into a scratch folder first."""
     from devrl.book.archive import unpack
     from devrl.runs.validation import ParameterError

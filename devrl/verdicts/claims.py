@@ -102,19 +102,20 @@ class Claim:
 
     @property
     def axes(self) -> dict[str, Axis]:
-        """The claim's robustness on each axis it can be moved along
-        (:data:`AXES`): the analysis (other readings and interval methods, and one
-        run left out), the setting (the sensitivity table's other values), the
-        seeds (fresh runs)."""
+        """The claim's robustness on each axis it can be moved along (:data:`AXES`).
+
+        The axes are the analysis (other readings and interval methods, and one run left
+        out), the setting (the sensitivity table's other values), the seeds (fresh runs)."""
         return {"analysis": _analysis_axis(self), "setting": _setting_axis(self),
                 "seeds": _seeds_axis(self)}
 
     @property
     def robustness(self) -> str:
-        """"robust" when the verdict is the same on every axis measured for it,
-        "fragile" when one moves it (:attr:`flips` names what does), "one
-        analysis" when no axis was measured; "" for a claim without a verdict
-        (not testable, or no calibrated interval)."""
+        """The claim's robustness in one word: "robust", "fragile", "one analysis" or "".
+
+        "robust" when the verdict is the same on every axis measured for it, "fragile" when
+        one moves it (:attr:`flips` names what does), "one analysis" when no axis was
+        measured; "" for a claim without a verdict (not testable, or no calibrated interval)."""
         if self.verdict in (NOT_TESTABLE, NO_VERDICT):
             return ""
         measured = [a for a in self.axes.values() if a.measured]
@@ -134,17 +135,19 @@ class Claim:
 
     @property
     def id(self) -> str:
-        """A stable name for the claim, from its figure and its sentence, e.g.
-        ``3.3-active-eps-beats-random-eps``: the same at every profile and rerun."""
+        """A stable name for the claim, from its figure and its sentence.
+
+        E.g. ``3.3-active-eps-beats-random-eps``: the same at every profile and rerun."""
         return f"{self.figure}-{slug(self.thesis)}"
 
     @classmethod
     def test(cls, *, chapter, figure, thesis, statistic, value, ci, direction, profile, n,
              threshold=0.0, margin=0.0, note="", at=None, kind="", method="",
              alternatives=None, values=()) -> Claim:
-        """Build a claim and compute its verdict from ``ci = (low, high)``, its
-        p-value from ``at`` (the interval at any confidence) where given, and the
-        verdict under each of ``alternatives`` (``{Analysis: (estimate, low, high)}``);
+        """Build a claim and compute its verdict from ``ci = (low, high)``.
+
+        Also compute its p-value from ``at`` (the interval at any confidence) where given, and
+        the verdict under each of ``alternatives`` (``{Analysis: (estimate, low, high)}``);
         ``values``: the per-run values behind it (:func:`named_samples`)."""
         low, high = (float(c) for c in ci)
         others = tuple(alternative(analysis, triple, direction,
@@ -172,9 +175,10 @@ class Claim:
 
     @classmethod
     def from_estimate(cls, *, found: tuple[Estimate | tuple, str], **kwargs) -> Claim:
-        """:meth:`test` from what an interval function returns, ``found = (estimate,
-        note)``, keeping what an :class:`Estimate` carries (a bare ``(estimate, low,
-        high)`` triple carries nothing more); ``kwargs``: :meth:`test`'s others."""
+        """:meth:`test` from what an interval function returns, ``found = (estimate, note)``.
+
+        It keeps what an :class:`Estimate` carries (a bare ``(estimate, low, high)`` triple
+        carries nothing more); ``kwargs``: :meth:`test`'s others."""
         triple, note = found
         estimate = triple if isinstance(triple, Estimate) else Estimate.of(triple)
         return cls.test(value=estimate.value, ci=(estimate.low, estimate.high), note=note,
@@ -183,8 +187,10 @@ class Claim:
 
 
 def smallest_effect(c: Claim) -> float | None:
-    """δ of the claim's two one-sided tests: an equivalence claim's own margin, else
-    the one declared for it (:data:`devrl.verdicts.effects.SMALLEST_EFFECTS`), else None."""
+    """δ of the claim's two one-sided tests, or None.
+
+    An equivalence claim's own margin, else the one declared for it
+    (:data:`devrl.verdicts.effects.SMALLEST_EFFECTS`), else None."""
     from devrl.verdicts.effects import SMALLEST_EFFECTS
 
     if c.direction == "equivalent" and c.margin > 0:
@@ -200,8 +206,9 @@ def _threshold_of(estimate, threshold: float) -> float:
 
 @dataclass(frozen=True)
 class Alternative:
-    """A claim under one other analysis, with its verdict; its numbers None where
-    only the verdict is known (a sensitivity table's row)."""
+    """A claim under one other analysis, with its verdict.
+
+    Its numbers are None where only the verdict is known (a sensitivity table's row)."""
 
     analysis: Analysis
     verdict: str
@@ -238,9 +245,10 @@ AXES = {"analysis": "the page's other readings of the thesis' sentence × the ca
 
 @dataclass(frozen=True)
 class Axis:
-    """A claim's robustness along one axis (:data:`AXES`): whether anything was
-    measured there, how many analyses, settings or run sets, and what moves the
-    verdict, in words."""
+    """A claim's robustness along one axis (:data:`AXES`).
+
+    Whether anything was measured there, how many analyses, settings or run sets, and what
+    moves the verdict, in words."""
 
     measured: bool
     checked: int = 0
@@ -265,7 +273,9 @@ def _join_words(parts: list[str]) -> str:
 
 
 def _analysis_axis(c: Claim) -> Axis:
-    """Other readings and interval methods that give another verdict (one without a
+    """The analysis axis: the readings, interval methods and single runs that move the verdict.
+
+    Other readings and interval methods that give another verdict (one without a
     calibrated interval says nothing), and the single runs without which it changes."""
     judged = [a for a in c.alternatives if a.verdict not in (NO_VERDICT, NOT_TESTABLE)]
     moves = [f"“{a.verdict}” under {a.analysis.words}" for a in judged if a.verdict != c.verdict]
@@ -278,9 +288,10 @@ def _analysis_axis(c: Claim) -> Axis:
 
 
 def setting_move(default: str, other: str) -> str:
-    """How another setting moves a verdict on the same runs: "same", "reverses
-    it", "decides it" or "undecides it" ("" where either setting has no verdict on
-    them: no calibrated interval on the row's few runs compares nothing)."""
+    """How another setting moves a verdict on the same runs, in words.
+
+    "same", "reverses it", "decides it" or "undecides it" ("" where either setting has no
+    verdict on them: no calibrated interval on the row's few runs compares nothing)."""
     if {default, other} & {NO_VERDICT, NOT_TESTABLE}:
         return ""
     if other == default:
@@ -291,8 +302,9 @@ def setting_move(default: str, other: str) -> str:
 
 
 def _setting_axis(c: Claim) -> Axis:
-    """The setting axis: the rows whose runs under the page's setting read the
-    page's verdict, so that the other setting is the only difference (a row whose
+    """The setting axis: the rows whose runs under the page's setting read the page's verdict.
+
+    Only those count, so that the other setting is the only difference (a row whose
     few runs already read otherwise under the page's own setting judges nothing)."""
     rows = [r for r in (c.settings or ()) if setting_move(r["default"], r["other"])
             and r["default"] == c.verdict]
@@ -303,9 +315,10 @@ def _setting_axis(c: Claim) -> Axis:
 
 
 def with_seeds(claims: list[Claim], fresh: list[Claim], pooled: list[Claim]) -> list[Claim]:
-    """``claims`` with their verdicts on the fresh runs alone (``fresh``: the same
-    page's claims evaluated on them) and on the book's and fresh runs pooled
-    (``pooled``): the seeds axis of each."""
+    """``claims`` with their verdicts on the fresh runs alone and on the book's and fresh runs pooled.
+
+    ``fresh`` is the same page's claims evaluated on the fresh runs, ``pooled`` on the book's
+    and fresh runs pooled: the seeds axis of each."""
     out = []
     for c, f, p in zip(claims, fresh, pooled, strict=True):
         if not (c.figure, c.thesis) == (f.figure, f.thesis) == (p.figure, p.thesis):
@@ -322,10 +335,11 @@ CONFIRMED, NOT_CONFIRMED, POOLED_DECIDES, POOLED_OPEN = (
 
 
 def confirmation(c: Claim) -> str:
-    """A decided claim is :data:`CONFIRMED` when its fresh runs give the same
-    verdict, else :data:`NOT_CONFIRMED`; an inconclusive one is
-    :data:`POOLED_DECIDES` or :data:`POOLED_OPEN` by its pooled runs' verdict;
-    "" without fresh runs or without a verdict on the book's."""
+    """What the fresh runs say of a claim, or "" where they say nothing.
+
+    A decided claim is :data:`CONFIRMED` when its fresh runs give the same verdict, else
+    :data:`NOT_CONFIRMED`; an inconclusive one is :data:`POOLED_DECIDES` or :data:`POOLED_OPEN`
+    by its pooled runs' verdict; "" without fresh runs or without a verdict on the book's."""
     if not c.seeds or c.verdict in (NO_VERDICT, NOT_TESTABLE):
         return ""
     if c.verdict in DECIDED:
@@ -346,8 +360,9 @@ def _seeds_axis(c: Claim) -> Axis:
 
 @dataclass(frozen=True)
 class RuledOut:
-    """What an undecided claim's 95% interval excludes, in its statistic's units:
-    values below ``below`` and above ``above`` (None: that side excludes nothing the
+    """What an undecided claim's 95% interval excludes, in its statistic's units.
+
+    Values below ``below`` and above ``above`` (None: that side excludes nothing the
     claim is about)."""
 
     below: float | None
@@ -355,12 +370,13 @@ class RuledOut:
 
 
 def ruled_out(c: Claim) -> RuledOut | None:
-    """The bound an inconclusive claim's interval rules out on the side the thesis
-    claims: for "a > b" the largest effect still compatible with the data (its
-    interval's upper end: a larger one is ruled out at 95%), for "a < b" its lower
-    end, for an equivalence both ends. None for a decided claim, one without an
-    interval, or an end that excludes nothing: unbounded (a censored time) or at
-    the limit a share cannot pass (an interval of a share reaching 0 or 1)."""
+    """The bound an inconclusive claim's interval rules out on the side the thesis claims.
+
+    For "a > b" the largest effect still compatible with the data (its interval's upper end: a
+    larger one is ruled out at 95%), for "a < b" its lower end, for an equivalence both ends.
+    None for a decided claim, one without an interval, or an end that excludes nothing:
+    unbounded (a censored time) or at the limit a share cannot pass (an interval of a share
+    reaching 0 or 1)."""
     if c.verdict != INCONCLUSIVE or not (np.isfinite(c.ci_low) or np.isfinite(c.ci_high)):
         return None
     share = all(0.0 <= x <= 1.0 for x in (c.value, c.ci_low, c.ci_high, c.threshold))
@@ -372,17 +388,17 @@ def ruled_out(c: Claim) -> RuledOut | None:
 
 
 def single_run_influence(evaluate, results: dict[str, list], unit: str = "run") -> list[dict]:
-    """The verdicts that one run alone turns, in both directions: a decided
-    verdict that is undecided or reversed without it, and an undecided one that
-    is decided without it. ``evaluate(results)`` gives a page's claims from
-    ``{name: [run per seed]}``; each is evaluated again without run i of every
-    name (run i shares its seed across names, so paired runs stay paired). Rows
-    ``figure``, ``claim``, ``verdict``, ``unit``, ``run`` (its index), ``without``
-    (the verdict then) for every claim that is judged (not "not testable") and
-    whose verdict changes, when the interval without the run is still
-    calibrated: a verdict that changes only because no interval is verified at
-    n − 1 says nothing about the run. ``unit`` names a run on the page ("run",
-    "seed", "trial")."""
+    """The verdicts that one run alone turns, in both directions.
+
+    A decided verdict that is undecided or reversed without it, and an undecided one that is
+    decided without it. ``evaluate(results)`` gives a page's claims from
+    ``{name: [run per seed]}``; each is evaluated again without run i of every name (run i
+    shares its seed across names, so paired runs stay paired). Rows ``figure``, ``claim``,
+    ``verdict``, ``unit``, ``run`` (its index), ``without`` (the verdict then) for every claim
+    that is judged (not "not testable") and whose verdict changes, when the interval without
+    the run is still calibrated: a verdict that changes only because no interval is verified
+    at n − 1 says nothing about the run. ``unit`` names a run on the page ("run", "seed",
+    "trial")."""
     full = evaluate(results)
     rows = []
     for i in range(max(len(runs) for runs in results.values())):
@@ -398,8 +414,9 @@ def single_run_influence(evaluate, results: dict[str, list], unit: str = "run") 
 
 
 def with_influence(claims: list[Claim], influence: list[dict]) -> list[Claim]:
-    """``claims`` with the single runs without which each one's verdict changes
-    (rows of :func:`single_run_influence`, which evaluated every claim): the
+    """``claims`` with the single runs without which each one's verdict changes.
+
+    The runs are rows of :func:`single_run_influence`, which evaluated every claim: the
     analysis axis measured for each, () where no run changes it."""
     return [replace(c, influence=tuple(
         {"unit": r["unit"], "run": r["run"], "without": r["without"]} for r in influence

@@ -1,11 +1,10 @@
-"""The claims judged again on fresh seeds, and the book's confidence checked
-against what they give (:mod:`devrl.runs.fresh` computes the runs).
+"""The claims judged again on fresh seeds, and the book's confidence checked against what they give.
 
-The fresh runs of a chapter are runs ``n … 2n − 1`` of the configurations its
-claims read; they judge each claim alone and pooled with the book's
-(:func:`devrl.verdicts.claims.with_seeds`) under the analysis frozen at the commit that
-started them (:data:`FROZEN_AT`). Three checks follow, per chapter and for the
-book:
+:mod:`devrl.runs.fresh` computes the runs. The fresh runs of a chapter are runs
+``n … 2n − 1`` of the configurations its claims read; they judge each claim alone and
+pooled with the book's (:func:`devrl.verdicts.claims.with_seeds`) under the analysis frozen
+at the commit that started them (:data:`FROZEN_AT`). Three checks follow, per chapter and
+for the book:
 
 - the share of decided verdicts the fresh runs confirm (Clopper–Pearson), beside
   the share the book predicted (:func:`predicted_confirmation`);
@@ -50,8 +49,9 @@ ANALYSIS_FIELDS = ("statistic", "direction", "threshold", "margin", "method", "k
 
 
 def main_runs(chapter: int, profile: Profile):
-    """The chapter's fresh runs of the configurations its page's claims read
-    (the sets without settings overrides: those are a sensitivity row's)."""
+    """The chapter's fresh runs of the configurations its page's claims read.
+
+    They are the sets without settings overrides: those are a sensitivity row's."""
     from devrl.runs.fresh import fresh_runs
 
     return [f for f in fresh_runs(chapter, profile) if not f.claim.overrides]
@@ -64,8 +64,9 @@ def fresh_stored(chapter: int, profile: Profile, store: ResultStore) -> bool:
 
 
 def pooled_results(chapter: int, profile: Profile, store: ResultStore):
-    """``({name: [book runs, then fresh runs]}, n)`` of the chapter's claims, n the
-    book's runs per configuration; None unless every fresh run is stored (this
+    """``({name: [book runs, then fresh runs]}, n)`` of the chapter's claims, or None.
+
+    n is the book's runs per configuration; None unless every fresh run is stored (this
     never computes one)."""
     if not fresh_stored(chapter, profile, store):
         return None
@@ -77,9 +78,10 @@ def pooled_results(chapter: int, profile: Profile, store: ResultStore):
 
 
 def with_fresh_runs(claims: list[Claim], evaluate, pooled) -> tuple[list[Claim], list[Claim]]:
-    """``(claims with their seeds axis, the claims on the fresh runs alone)``:
-    ``evaluate(results)`` (the page's claims from ``{name: runs}``) on the fresh
-    runs alone and on all of ``pooled`` (:func:`pooled_results`); ``(claims, [])``
+    """``(claims with their seeds axis, the claims on the fresh runs alone)``.
+
+    Both come from ``evaluate(results)`` (the page's claims from ``{name: runs}``) on the
+    fresh runs alone and on all of ``pooled`` (:func:`pooled_results`); ``(claims, [])``
     where ``pooled`` is None."""
     if pooled is None:
         return claims, []
@@ -89,12 +91,13 @@ def with_fresh_runs(claims: list[Claim], evaluate, pooled) -> tuple[list[Claim],
 
 
 def predicted_confirmation(c: Claim) -> float | None:
-    """The probability that a fresh set of the same size decides a decided claim
-    the same way, were its observed effect and spread the truth (normal theory:
-    the fresh estimate ~ N(value, se²), se the claim's interval half-width on the
-    boundary's side over 1.96, and the fresh interval as wide as the book's). An
-    observed effect that was selected by being decided is optimistic: this is an
-    upper reading. None for an undecided claim or one without an interval."""
+    """The probability that a fresh set of the same size decides a decided claim the same way.
+
+    It is computed as if its observed effect and spread were the truth (normal theory: the fresh
+    estimate ~ N(value, se²), se the claim's interval half-width on the boundary's side over
+    1.96, and the fresh interval as wide as the book's). An observed effect that was selected by
+    being decided is optimistic: this is an upper reading. None for an undecided claim or one
+    without an interval."""
     if c.verdict not in DECIDED or not (np.isfinite(c.ci_low) and np.isfinite(c.ci_high)):
         return None
     z = scipy_stats.norm.ppf(0.975)
@@ -132,10 +135,11 @@ class Share:
 
 @dataclass(frozen=True)
 class Confirmation:
-    """What the fresh runs say of a set of claims: the decided verdicts they
-    confirm, the share the book predicted, the open claims the pooled runs were
-    expected to decide (runs-to-decide at most the pooled number) and how many
-    they did."""
+    """What the fresh runs say of a set of claims.
+
+    The decided verdicts they confirm, the share the book predicted, the open claims the
+    pooled runs were expected to decide (runs-to-decide at most the pooled number) and how
+    many they did."""
 
     confirmed: Share
     predicted: float | None
@@ -164,12 +168,13 @@ AA_METHODS = {"paired t": "paired_t", "sign-test interval of the median paired d
 
 
 def aa_decisions(book: list[Claim], fresh: list[Claim]) -> Share:
-    """A/A: for each comparison claim (two samples, a paired statistic), its
-    statistic between the book's values of each sample and the fresh runs' values
-    of the same sample, through the same gate (:func:`devrl.verdicts.claims.interval`),
-    against no difference (a ratio of 1): how many are decided, of those with an
-    interval. The samples are independent, so any pairing is valid; a sample read
-    by several claims in the same way counts once."""
+    """A/A: how many comparison statistics between the book's and the fresh runs are decided.
+
+    For each comparison claim (two samples, a paired statistic), its statistic between the
+    book's values of each sample and the fresh runs' values of the same sample, through the
+    same gate (:func:`devrl.verdicts.claims.interval`), against no difference (a ratio of
+    1): how many are decided, of those with an interval. The samples are independent, so
+    any pairing is valid; a sample read by several claims in the same way counts once."""
     seen, decided, tested = set(), 0, 0
     for b, f in zip(book, fresh, strict=True):
         method = AA_METHODS.get(b.method)
@@ -191,8 +196,9 @@ def aa_decisions(book: list[Claim], fresh: list[Claim]) -> Share:
 
 def frozen_claims(chapter: int, profile: Profile, results: Path, commit: str = FROZEN_AT
                   ) -> list[dict]:
-    """The chapter's claims on its fresh runs as the code at ``commit`` judges
-    them: run in a worktree of that commit, on the store at ``results``, which
+    """The chapter's claims on its fresh runs as the code at ``commit`` judges them.
+
+    The code is run in a worktree of that commit, on the store at ``results``, which
     must hold every fresh run (nothing is computed)."""
     from devrl.chapters import chapter as chapter_spec
     from devrl.runs.provenance import REPO_ROOT, git
@@ -226,8 +232,9 @@ def frozen_claims(chapter: int, profile: Profile, results: Path, commit: str = F
 
 @dataclass(frozen=True)
 class FrozenChange:
-    """A claim whose analysis changed after the fresh runs started: the fields
-    that changed (frozen → now) and its verdict on the fresh runs under each."""
+    """A claim whose analysis changed after the fresh runs started.
+
+    The fields that changed (frozen → now) and its verdict on the fresh runs under each."""
 
     claim: str
     fields: tuple[tuple[str, object, object], ...]
@@ -236,9 +243,11 @@ class FrozenChange:
 
 
 def frozen_changes(frozen: list[dict], now: list[Claim]) -> list[FrozenChange]:
-    """Every claim of ``now`` (judged on the fresh runs by today's analysis) whose
-    analysis differs from ``frozen`` (the same runs judged at :data:`FROZEN_AT`),
-    in a field of :data:`ANALYSIS_FIELDS` or in its verdict, with both verdicts."""
+    """Every claim of ``now`` whose analysis differs from ``frozen``, with both verdicts.
+
+    ``now`` is judged on the fresh runs by today's analysis, ``frozen`` is the same runs
+    judged at :data:`FROZEN_AT`; the analysis differs in a field of :data:`ANALYSIS_FIELDS`
+    or in its verdict."""
     by_sentence = {(r["figure"], r["thesis"]): r for r in frozen}
     out = []
     for c in now:
@@ -255,8 +264,9 @@ def frozen_changes(frozen: list[dict], now: list[Claim]) -> list[FrozenChange]:
 
 
 def fresh_files(claims_dir: Path, chapter: int) -> tuple[Path, Path, Path]:
-    """Where a chapter's fresh-run judgments lie beside its claims file: the claims
-    on the fresh runs alone, the A/A comparison, and the claims as the frozen
+    """Where a chapter's fresh-run judgments lie beside its claims file.
+
+    The claims on the fresh runs alone, the A/A comparison, and the claims as the frozen
     analysis judges the fresh runs (``python -m devrl confirm --frozen``)."""
     base = claims_dir / "fresh" / f"ch{chapter}"
     return (base.with_suffix(".json"), base.with_suffix(".aa.json"),
@@ -273,8 +283,9 @@ def stored_aa(claims_dir: Path, chapter: int) -> Share | None:
 
 
 def stored_checks(claims_dir: Path, chapter: int) -> tuple[Share | None, list | None]:
-    """The chapter's A/A comparison and its changes since the frozen analysis, as
-    its regeneration stored them (None where not stored); the frozen judgment is
+    """The chapter's A/A comparison and its changes since the frozen analysis, as stored.
+
+    Both are as its regeneration stored them (None where not stored); the frozen judgment is
     read from ``claims_dir`` or, for a regeneration elsewhere, the checkout's."""
     from devrl.runs.provenance import REPO_ROOT
     from devrl.verdicts.records import read_claims

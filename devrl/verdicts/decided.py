@@ -1,5 +1,6 @@
-"""The runs a figure's claims use after ``decide`` added seeds, recorded in the
-result store's ``decided.json`` and read back by each chapter
+"""The runs a figure's claims use after ``decide`` added seeds.
+
+They are recorded in the result store's ``decided.json`` and read back by each chapter
 (:func:`decided_results`); ``python -m devrl decide`` (:mod:`devrl.commands.decide`)
 plans and computes them.
 """
@@ -51,8 +52,10 @@ def decided_runs(root: Path, chapter: int, profile: str, figures) -> int | None:
 
 def decided_results(results: dict, chapter: int, profile: Profile, store: ResultStore,
                     *figures: str) -> dict:
-    """``results`` with the configurations of ``figures`` extended to the runs a
-    decide recorded for them (:func:`record`); ``results`` itself when none did."""
+    """``results`` with the configurations of ``figures`` extended to the runs decided for them.
+
+    Those are the runs a decide recorded for them (:func:`record`); ``results`` itself when
+    none did."""
     runs = decided_runs(store.root, chapter, profile.name, figures)
     if runs is None:
         return results

@@ -1,7 +1,8 @@
-"""A claim's verdict from its interval: the vocabulary (*holds*, *does not hold*,
-*inconclusive*, *no verdict*, *not testable at this profile*), the rule that maps an
-interval to one (:func:`verdict`), the p-value of a verdict (:func:`decision_p`) and
-the two one-sided tests against a smallest effect (:func:`tost`)."""
+"""A claim's verdict from its interval, with the verdict's p-value and two one-sided tests.
+
+The vocabulary (*holds*, *does not hold*, *inconclusive*, *no verdict*, *not testable at this
+profile*), the rule that maps an interval to one (:func:`verdict`), the p-value of a verdict
+(:func:`decision_p`) and the two one-sided tests against a smallest effect (:func:`tost`)."""
 
 from __future__ import annotations
 
@@ -20,12 +21,13 @@ ROUNDING = 1e-9
 
 
 def decision_p(at, direction: str, threshold: float = 0.0, margin: float = 0.0) -> float | None:
-    """The p-value of a claim's verdict, by inverting its interval: with c* the
-    largest confidence at which the interval ``at(c)`` still decides the claim (it
-    holds, or it does not hold), p = 1 − c*, so that the claim is decided at 95%
-    exactly when p < 0.05. One decision per claim, whichever way it goes: this is
-    what a family-wise or false-discovery adjustment over the book's claims
-    takes. None without ``at``; 1 when no confidence decides it."""
+    """The p-value of a claim's verdict, by inverting its interval.
+
+    With c* the largest confidence at which the interval ``at(c)`` still decides the claim (it
+    holds, or it does not hold), p = 1 − c*, so that the claim is decided at 95% exactly when
+    p < 0.05. One decision per claim, whichever way it goes: this is what a family-wise or
+    false-discovery adjustment over the book's claims takes. None without ``at``; 1 when no
+    confidence decides it."""
     if at is None:
         return None
 
@@ -79,8 +81,9 @@ TOST_CONFIDENCE = 0.90
 
 
 def tost(at, boundary: float, delta: float) -> str:
-    """The two one-sided tests' verdict against ``boundary`` ± ``delta`` from a
-    claim's interval at any confidence (``at``): :data:`EQUIVALENT` when its 90%
+    """The two one-sided tests' verdict against ``boundary`` ± ``delta`` from a claim's interval.
+
+    ``at`` gives the claim's interval at any confidence: :data:`EQUIVALENT` when its 90%
     interval lies strictly inside, :data:`NOT_SHOWN` otherwise or without one."""
     _, low, high = at(TOST_CONFIDENCE)
     if not (np.isfinite(low) and np.isfinite(high)):

@@ -1,8 +1,8 @@
-"""The smallest effects of interest: for a comparison the thesis states as a
-difference, the size below which a difference would not matter to its
-sentence, declared with its reason before any claim is judged on the fresh
-runs (:mod:`devrl.runs.fresh`), so that no declaration is chosen for the verdict
-it gives.
+"""The smallest effects of interest of the comparisons the thesis states as a difference.
+
+For such a comparison, the smallest effect is the size below which a difference would not
+matter to its sentence, declared with its reason before any claim is judged on the fresh
+runs (:mod:`devrl.runs.fresh`), so that no declaration is chosen for the verdict it gives.
 
 Where one is declared, an undecided claim also gets the verdict of the two
 one-sided tests (TOST) against ±δ around its boundary: *equivalent within ±δ*

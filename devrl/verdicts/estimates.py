@@ -1,7 +1,8 @@
-"""Estimates: a statistic with its calibrated 95% interval (:class:`Estimate`),
-the interval chosen for the values measured (:func:`interval`, from
-:mod:`devrl.verdicts.stats`), the comparisons of first events and signs, and the
-other analyses an estimate carries (:class:`Analysis`)."""
+"""Estimates: statistics with their calibrated 95% intervals, and the analyses they carry.
+
+A statistic with its calibrated 95% interval (:class:`Estimate`), the interval chosen for
+the values measured (:func:`interval`, from :mod:`devrl.verdicts.stats`), the comparisons
+of first events and signs, and the other analyses an estimate carries (:class:`Analysis`)."""
 
 from __future__ import annotations
 
@@ -31,8 +32,9 @@ Samples = tuple[tuple[str, np.ndarray], ...]
 
 @dataclass(frozen=True, eq=False)
 class Estimate:
-    """A statistic with its 95% interval, read as the triple ``(value, low, high)``
-    (it unpacks and indexes as one), and what a claim built from it keeps."""
+    """A statistic with its 95% interval, read as the triple ``(value, low, high)``.
+
+    It unpacks and indexes as one, and holds what a claim built from it keeps."""
 
     value: float
     low: float
@@ -81,10 +83,11 @@ SAMPLE_NAMES = {1: ("x",), 2: ("a", "b")}
 
 
 def named_samples(*samples) -> tuple[tuple[str, np.ndarray], ...]:
-    """``((name, values), ...)``: each sample's values per seed or trial, in the
-    order they entered the statistic (the pairing order for a pair), named by
-    :data:`SAMPLE_NAMES`; read-only copies, so that what the caller later does
-    to its arrays cannot change what a claim says it was computed from."""
+    """``((name, values), ...)``: each sample's values per seed or trial, named by :data:`SAMPLE_NAMES`.
+
+    The values are in the order they entered the statistic (the pairing order for a pair),
+    as read-only copies, so that what the caller later does to its arrays cannot change
+    what a claim says it was computed from."""
     named = []
     for name, values in zip(SAMPLE_NAMES[len(samples)], samples, strict=True):
         values = np.array(values, dtype=float)
@@ -116,8 +119,7 @@ OTHER_METHOD = {"t": "median", "median": "t", "paired_t": "paired_median",
 
 
 def _estimate(method: str, kind: str, samples, support) -> Estimate | None:
-    """``method``'s Estimate on ``samples`` when it is calibrated for ``kind`` at
-    their n, else None."""
+    """``method``'s Estimate on ``samples`` when it is calibrated for ``kind`` at their n, else None."""
     function, name, key = INTERVALS[method]
     if len(samples[0]) < 3 or not stats.calibrated(key, kind, len(samples[0])):
         return None
@@ -130,8 +132,9 @@ def _estimate(method: str, kind: str, samples, support) -> Estimate | None:
 
 
 def _share_of_ones(x, unit: str) -> tuple[Estimate, str]:
-    """The share of 1s among 0/1 values and its Clopper–Pearson interval (exact;
-    a t interval on 0/1 values that are all 1 would be [1, 1])."""
+    """The share of 1s among 0/1 values and its Clopper–Pearson interval.
+
+    The interval is exact; a t interval on 0/1 values that are all 1 would be [1, 1]."""
     x = x[np.isfinite(x)]
     k, n = int(x.sum()), len(x)
     return (Estimate.of(stats.binomial_interval(k, n), lambda c: stats.binomial_interval(k, n, c),
@@ -141,9 +144,11 @@ def _share_of_ones(x, unit: str) -> tuple[Estimate, str]:
 
 def interval(method: str, *samples, unit: str = "seeds",
              support: tuple[float, float] | None = None) -> tuple[Estimate, str]:
-    """``(estimate, note)``: ``method``'s interval on ``samples`` (one value per
-    seed or trial each) where its coverage is verified for their measured kind at
-    their n, else the other method's (:data:`OTHER_METHOD`), else none (nan).
+    """``(estimate, note)``: ``method``'s interval on ``samples``, else the other method's, else none.
+
+    Each sample holds one value per seed or trial. ``method``'s interval is used where its
+    coverage is verified for their measured kind at their n, else the other method's
+    (:data:`OTHER_METHOD`), else none (nan).
 
     The note says which and why; the other method's estimate, where verified,
     rides along as an alternative; ``support`` (a share's [0, 1]) clips the
@@ -184,13 +189,13 @@ MIN_INFORMATIVE = 6
 
 
 def first_event(a, b, horizon: float, unit: str = "trials") -> Found:
-    """``((share, low, high), note)``: in how many of the pairs (a[i], b[i]) whose
-    order is known a's event comes first, for times to an event that may never
-    happen within the run (a time ≥ ``horizon`` is censored). A claim "a reacts
-    faster than b" is this share > ½. Pairs where neither event happens are no
-    evidence for either side, never a tie that refutes the claim: with fewer than
-    :data:`MIN_INFORMATIVE` informative pairs the interval cannot exclude ½ and
-    the note says so."""
+    """``((share, low, high), note)``: in how many pairs whose order is known a's event comes first.
+
+    The pairs are (a[i], b[i]), of times to an event that may never happen within the run
+    (a time ≥ ``horizon`` is censored). A claim "a reacts faster than b" is this share > ½.
+    Pairs where neither event happens are no evidence for either side, never a tie that
+    refutes the claim: with fewer than :data:`MIN_INFORMATIVE` informative pairs the
+    interval cannot exclude ½ and the note says so."""
     estimate, informative, neither = stats.paired_first_event(a, b, horizon)
     estimate = Estimate.of(estimate, lambda c: stats.paired_first_event(a, b, horizon, c)[0],
                         "censored", "Clopper–Pearson of the paired first event",
@@ -205,15 +210,15 @@ def first_event(a, b, horizon: float, unit: str = "trials") -> Found:
 
 
 def restricted_mean(a, b, horizon: float) -> dict[Analysis, Estimate]:
-    """The comparison of :func:`first_event` read as a difference of times: how
-    much earlier a's event comes than b's on average, each time capped at the
-    horizon (a restricted mean time: a censored run counts as the horizon, a lower
-    bound of its time), over the pairs, > 0 when a is faster. With an infinite
-    ``horizon`` (an event that never happens is inf) the cap is the latest event
-    seen in either sample. ``{Analysis: Estimate}``: the paired t interval where
-    the differences' measured kind admits it (:func:`interval`), else nothing.
-    Never the median difference: where most pairs are censored ties it is 0 on
-    [0, 0], the refutation by ties that :func:`first_event` exists to avoid."""
+    """The comparison of :func:`first_event` read as a difference of times.
+
+    How much earlier a's event comes than b's on average, each time capped at the horizon (a
+    restricted mean time: a censored run counts as the horizon, a lower bound of its time), over
+    the pairs, > 0 when a is faster. With an infinite ``horizon`` (an event that never happens
+    is inf) the cap is the latest event seen in either sample. ``{Analysis: Estimate}``: the
+    paired t interval where the differences' measured kind admits it (:func:`interval`), else
+    nothing. Never the median difference: where most pairs are censored ties it is 0 on [0, 0],
+    the refutation by ties that :func:`first_event` exists to avoid."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     seen = np.concatenate([a[np.isfinite(a)], b[np.isfinite(b)]])
     cap = horizon if np.isfinite(horizon) else (seen.max() if seen.size else np.nan)
@@ -227,11 +232,12 @@ def restricted_mean(a, b, horizon: float) -> dict[Analysis, Estimate]:
 
 
 def sign(a, b, unit: str = "seeds") -> Found:
-    """``((share, low, high), note)``: the share of the pairs (a[i], b[i]) that
-    differ in which a > b (the sign test's Clopper–Pearson interval). A claim
-    "a exceeds b" on counts that are mostly tied (0 and 0) is this share > ½:
-    ties are no evidence for either side, and with fewer than
-    :data:`MIN_INFORMATIVE` untied pairs the note says the test cannot decide."""
+    """``((share, low, high), note)``: the share of the pairs (a[i], b[i]) that differ in which a > b.
+
+    The interval is the sign test's Clopper–Pearson interval. A claim "a exceeds b" on counts
+    that are mostly tied (0 and 0) is this share > ½: ties are no evidence for either side, and
+    with fewer than :data:`MIN_INFORMATIVE` untied pairs the note says the test cannot
+    decide."""
     estimate, untied = stats.paired_sign_interval(a, b)
     estimate = Estimate.of(estimate, lambda c: stats.paired_sign_interval(a, b, c)[0],
                         stats.measured_kind(a, b), "sign test", samples=named_samples(a, b))
@@ -243,9 +249,11 @@ def sign(a, b, unit: str = "seeds") -> Found:
 
 @dataclass(frozen=True)
 class Analysis:
-    """Which other analysis of a claim: another reading of the thesis' sentence
-    (``reading``, e.g. another window), another calibrated interval method
-    (``interval``), or a reading with its own method; "" for the page's own."""
+    """Which other analysis of a claim: another reading, another interval method, or both.
+
+    Another reading of the thesis' sentence (``reading``, e.g. another window), another
+    calibrated interval method (``interval``), or a reading with its own method; "" for the
+    page's own."""
 
     reading: str = ""
     interval: str = ""
@@ -258,8 +266,9 @@ class Analysis:
 
     @property
     def words(self) -> str:
-        """In a sentence: "another reading (…)", "the … interval", or the reading
-        with its interval."""
+        """The analysis in a sentence.
+
+        "another reading (…)", "the … interval", or the reading with its interval."""
         method = self.interval and (f"the {self.interval}" if "interval" in self.interval
                                     or "test" in self.interval else f"the {self.interval} interval")
         if not self.reading:

@@ -1,6 +1,7 @@
-"""Many claims at once and more runs: each claim's verdict adjusted over the
-book's family (Holm, Benjamini–Hochberg) and the runs an undecided claim needs
-to decide with 80% power (:func:`runs_to_decide`)."""
+"""Many claims at once and more runs: adjusted verdicts, and the runs that would decide a claim.
+
+Each claim's verdict adjusted over the book's family (Holm, Benjamini–Hochberg) and the runs
+an undecided claim needs to decide with 80% power (:func:`runs_to_decide`)."""
 
 from __future__ import annotations
 
@@ -18,15 +19,15 @@ POWER, FEASIBLE = 0.8, 20
 
 
 def runs_to_decide(c: Claim) -> float:
-    """How many runs (seeds or trials, of each configuration the claim compares)
-    an undecided claim needs for its interval to decide it with 80% power, if the
-    effect and spread are what its data show: its interval's half-width h on the
-    side of the nearest boundary, at distance d from the estimate, shrinks as
-    1/√n, and must reach d·z₀.₉₇₅ / (z₀.₉₇₅ + z₀.₈), so n' = n (h (z₀.₉₇₅ + z₀.₈) /
-    (z₀.₉₇₅ d))² (normal theory: a guide, not a guarantee). inf when the estimate
-    sits on a boundary or n' exceeds :data:`FEASIBLE` times n (no feasible number
-    of runs decides it at the observed effect); NaN for a claim that is decided,
-    not testable, or without an interval."""
+    """How many runs an undecided claim needs for its interval to decide it with 80% power.
+
+    The runs are seeds or trials, of each configuration the claim compares, and the count holds
+    if the effect and spread are what its data show: its interval's half-width h on the side of
+    the nearest boundary, at distance d from the estimate, shrinks as 1/√n, and must reach
+    d·z₀.₉₇₅ / (z₀.₉₇₅ + z₀.₈), so n' = n (h (z₀.₉₇₅ + z₀.₈) / (z₀.₉₇₅ d))² (normal theory: a
+    guide, not a guarantee). inf when the estimate sits on a boundary or n' exceeds
+    :data:`FEASIBLE` times n (no feasible number of runs decides it at the observed effect); NaN
+    for a claim that is decided, not testable, or without an interval."""
     if c.verdict != INCONCLUSIVE or not (np.isfinite(c.ci_low) and np.isfinite(c.ci_high)):
         return float("nan")
     bounds = [b for b in (c.threshold - c.margin, c.threshold + c.margin) if np.isfinite(b)]
@@ -45,11 +46,12 @@ ADJUSTMENTS = {"Holm": "family-wise error (Holm)", "BH": "false discovery rate (
 
 
 def adjusted_verdicts(claims: list[Claim], method: str) -> list[str | None]:
-    """Each claim's verdict when its p-value is adjusted over all ``claims`` by
-    ``method`` (:data:`ADJUSTMENTS`): a decided claim stays decided when its
-    adjusted p-value is below 0.05, and is inconclusive otherwise; an undecided
-    claim stays so. The family is every claim with a p-value; a decided claim
-    without one has no adjusted verdict (None)."""
+    """Each claim's verdict when its p-value is adjusted over all ``claims`` by ``method``.
+
+    ``method`` is one of :data:`ADJUSTMENTS`. A decided claim stays decided when its adjusted
+    p-value is below 0.05, and is inconclusive otherwise; an undecided claim stays so. The
+    family is every claim with a p-value; a decided claim without one has no adjusted verdict
+    (None)."""
     check_choice("method", method, ADJUSTMENTS)
     tested = [i for i, c in enumerate(claims) if c.p_value is not None]
     p = np.array([claims[i].p_value for i in tested])

@@ -1,5 +1,4 @@
-"""Claims as ``claims.json`` holds them: one record per claim, written and read
-back to an equal claim."""
+"""Claims as ``claims.json`` holds them: one record per claim, written and read back to an equal claim."""
 
 from __future__ import annotations
 
@@ -16,9 +15,10 @@ from devrl.verdicts.claims import Alternative, Claim
 
 
 def claim_record(claim: Claim) -> dict:
-    """A claim as ``claims.json`` holds it: its id, its fields, its robustness;
-    not its per-run values (the figure's CSV holds them: claims.json stays the
-    size and the bytes it was)."""
+    """A claim as ``claims.json`` holds it: its id, its fields, its robustness.
+
+    Not its per-run values: the figure's CSV holds them, so that claims.json stays the
+    size and the bytes it was."""
     record = asdict(replace(claim, values=(), alternatives=()))
     del record["values"]
     record["alternatives"] = [a.record() for a in claim.alternatives]
@@ -47,8 +47,10 @@ _SEQUENCES = ("alternatives", "settings", "influence")
 
 
 def claim_from_record(record: dict) -> Claim:
-    """The claim a record of ``claims.json`` holds (the fields it derives from
-    them, its id, robustness, axes and ruled-out bound, left out)."""
+    """The claim a record of ``claims.json`` holds.
+
+    The record's fields that a claim derives from its others (its id, robustness, axes and
+    ruled-out bound) are left out."""
     fields = {f.name for f in dataclass_fields(Claim)}
     kept: dict[str, Any] = {k: tuple(v) if k in _SEQUENCES and v is not None else v
                             for k, v in record.items() if k in fields}
@@ -57,9 +59,10 @@ def claim_from_record(record: dict) -> Claim:
 
 
 def collect_claims(claims_dir: Path, path: Path) -> None:
-    """Merge every chapter's claims into one file, keeping chapters not rerun, each
-    with its verdicts adjusted over the book's claims and, where open, the runs
-    that would decide it."""
+    """Merge every chapter's claims into one file, keeping chapters not rerun.
+
+    Each claim is written with its verdicts adjusted over the book's claims and, where open,
+    the runs that would decide it."""
     import numpy as np
 
     from devrl.verdicts.power import ADJUSTMENTS, adjusted_verdicts, runs_to_decide

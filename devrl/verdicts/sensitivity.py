@@ -1,7 +1,8 @@
-"""A chapter's sensitivity table: the runs behind it (the chapter's
-configurations with one deviation set to its other value, on the first few
-seeds of the book's runs), its rows (:class:`SensitivityRow`), and the claims'
-alternatives and settings they give (:func:`with_analyses`)."""
+"""A chapter's sensitivity table: the runs behind it, its rows, and what they give the claims.
+
+The runs are the chapter's configurations with one deviation set to its other value, on the
+first few seeds of the book's runs; the rows are :class:`SensitivityRow`; they give the
+claims' alternatives and settings (:func:`with_analyses`)."""
 
 from __future__ import annotations
 
@@ -18,10 +19,11 @@ from devrl.verdicts.estimates import Analysis
 def deviation_runs(experiment: Computation, profile, configs: list[tuple[str, dict]],
                    runs: Callable[[str], int], label: str,
                    store: ResultStore | None = None) -> dict[str, dict[str, list]]:
-    """``{deviation: {config[label]: runs}}`` for the (deviation, config) pairs
-    ``configs``: runs 0 to ``runs(deviation)`` − 1 of each, so run r shares its
-    seed with the book's run r, computed if missing (through the store, which
-    batches the runs sharing a number of runs and a schedule)."""
+    """``{deviation: {config[label]: runs}}`` for the (deviation, config) pairs ``configs``.
+
+    Runs 0 to ``runs(deviation)`` − 1 of each, so run r shares its seed with the book's run r,
+    computed if missing (through the store, which batches the runs sharing a number of runs and
+    a schedule)."""
     store = store or ResultStore()
     out: dict[str, dict[str, list]] = {}
     for n in dict.fromkeys(runs(d) for d, _ in configs):
@@ -43,13 +45,13 @@ READING, SETTING = "reading", "setting"
 
 @dataclass(frozen=True)
 class SensitivityRow:
-    """One row of a chapter's sensitivity table: a claim's verdict under the
-    page's choice (``default``) and under one other (``other_value``): another
-    reading of the thesis' sentence on the same runs (``kind`` :data:`READING`),
-    or another setting of the agent on that row's runs (:data:`SETTING`), ``n``
-    runs behind the default's statistic. A reading keeps its claim
-    (``other``), so that it enters the claim's alternatives with its numbers
-    (:func:`with_analyses`)."""
+    """One row of a chapter's sensitivity table: a claim's verdict under the page's choice and one other.
+
+    The verdict under the page's choice is ``default``, under one other ``other_value``: another
+    reading of the thesis' sentence on the same runs (``kind`` :data:`READING`), or another
+    setting of the agent on that row's runs (:data:`SETTING`), with ``n`` runs behind the
+    default's statistic. A reading keeps its claim (``other``), so that it enters the claim's
+    alternatives with its numbers (:func:`with_analyses`)."""
 
     kind: str
     label: str  # what changes, e.g. "planner: value iteration → UCT"
@@ -71,22 +73,25 @@ class SensitivityRow:
 
 
 def reading_rows(label: str, pairs) -> list[SensitivityRow]:
-    """The rows of another reading of the same runs: each (this page's claim, the
-    claim under the reading) pair of ``pairs``."""
+    """The rows of another reading of the same runs, one per pair of ``pairs``.
+
+    Each pair is (this page's claim, the claim under the reading)."""
     return [SensitivityRow(READING, label, a.thesis, a.verdict, b.verdict, a.n, b)
             for a, b in pairs]
 
 
 def setting_rows(label: str, pairs) -> list[SensitivityRow]:
-    """The rows of another setting of the agent: each (claim on the row's runs at
-    the page's setting, the same claim at the other) pair of ``pairs``."""
+    """The rows of another setting of the agent, one per pair of ``pairs``.
+
+    Each pair is (the claim on the row's runs at the page's setting, the same claim at the other)."""
     return [SensitivityRow(SETTING, label, a.thesis, a.verdict, b.verdict, a.n)
             for a, b in pairs]
 
 
 def _conclusion(row: SensitivityRow, page: str) -> str:
-    """What a reader should conclude from one row whose verdict moves, ``page``
-    being the claim's verdict on all of the page's runs."""
+    """What a reader should conclude from one row whose verdict moves.
+
+    ``page`` is the claim's verdict on all of the page's runs."""
     default, other, n = row.default, row.other_value, row.n
     if row.kind == READING:
         return "fragile: the verdict depends on this reading of the thesis' sentence"
@@ -101,11 +106,12 @@ def _conclusion(row: SensitivityRow, page: str) -> str:
 
 
 def condensed(rows: list[SensitivityRow], claims) -> list[dict]:
-    """A sensitivity table a reader can take in: one row per claim and deviation
-    (or reading) that moves its verdict, grouped by claim in the page's order, with
-    the claim's verdict on the page, the verdicts on the deviation's runs under
-    the page's setting ("default") and under the other value, and what to
-    conclude. Rows that move nothing are left out (the full table follows it)."""
+    """A sensitivity table a reader can take in: one row per claim and deviation that moves its verdict.
+
+    A deviation may be a reading. The rows are grouped by claim in the page's order, with the
+    claim's verdict on the page, the verdicts on the deviation's runs under the page's setting
+    ("default") and under the other value, and what to conclude. Rows that move nothing are left
+    out (the full table follows it)."""
     order = {c.thesis: (i, c) for i, c in enumerate(claims)}
     moved = sorted((r for r in rows if r.default != r.other_value),
                    key=lambda r: order.get(r.claim, (len(order), None))[0])
@@ -121,11 +127,13 @@ def condensed(rows: list[SensitivityRow], claims) -> list[dict]:
 
 
 def with_analyses(claims: list[Claim], rows: list[SensitivityRow]) -> list[Claim]:
-    """``claims`` with, among their alternatives, the reading rows that concern
-    them (another reading of the same runs, not another agent), each crossed with
-    the interval methods of its own claim ("reading, interval: method", so that
-    every combination of a reading and an interval method is judged), and among
-    their :attr:`Claim.settings` the setting rows (another setting of the agent)."""
+    """``claims`` with the sensitivity rows that concern them among their alternatives and settings.
+
+    Among their alternatives, the reading rows that concern them (another reading of the
+    same runs, not another agent), each crossed with the interval methods of its own claim
+    ("reading, interval: method", so that every combination of a reading and an interval
+    method is judged), and among their :attr:`Claim.settings` the setting rows (another
+    setting of the agent)."""
     out = []
     for c in claims:
         known = {a.analysis for a in c.alternatives}

@@ -63,12 +63,12 @@ TIED_SHARE = 0.5
 
 
 def measured_kind(*samples) -> str:
-    """The kind of values (:data:`KINDS`) ``samples`` hold, one value per seed or
-    trial each, measured from the values, never declared: "binary" when all are
-    0 or 1; "tied" when one value holds at least :data:`TIED_SHARE` of them (of
-    the paired differences a − b for two samples, which a paired interval
-    sees); "near_bound" when all lie in [0, 1] and a sample's mean is closer to
-    0 or 1 than its standard deviation; "rate" when all lie in [0, 1];
+    """The kind of values (:data:`KINDS`) ``samples`` hold, measured from the values, never declared.
+
+    Each sample holds one value per seed or trial. "binary" when all are 0 or 1; "tied" when one
+    value holds at least :data:`TIED_SHARE` of them (of the paired differences a − b for two
+    samples, which a paired interval sees); "near_bound" when all lie in [0, 1] and a sample's
+    mean is closer to 0 or 1 than its standard deviation; "rate" when all lie in [0, 1];
     "continuous" otherwise. NaN values are left out."""
     arrays = [np.asarray(s, dtype=float).ravel() for s in samples]
     values = np.concatenate(arrays)
@@ -91,9 +91,10 @@ def measured_kind(*samples) -> str:
 
 
 def calibrated(interval: str, kind: str, n: int, table=None) -> bool:
-    """Whether ``interval`` is verified for ``n`` values of ``kind``
-    (:data:`CALIBRATED`, or ``table``: :data:`TOST_CALIBRATED` for the two
-    one-sided tests)."""
+    """Whether ``interval`` is verified for ``n`` values of ``kind``.
+
+    The verification is that of :data:`CALIBRATED`, or of ``table``: :data:`TOST_CALIBRATED`
+    for the two one-sided tests."""
     smallest = (CALIBRATED if table is None else table).get((interval, kind))
     return smallest is not None and n >= smallest
 
@@ -148,8 +149,9 @@ def t_interval(x, confidence: float = 0.95) -> tuple[float, float, float]:
 
 
 def paired_t_interval(a, b, confidence: float = 0.95) -> tuple[float, float, float]:
-    """mean(a − b) over seeds paired by index (the same seed under two settings)
-    and its Student-t interval."""
+    """mean(a − b) over seeds paired by index and its Student-t interval.
+
+    Seeds are paired by index: the same seed under two settings."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     if a.shape != b.shape:
         raise ValueError(f"paired samples differ in shape: {a.shape} vs {b.shape}")
@@ -157,11 +159,12 @@ def paired_t_interval(a, b, confidence: float = 0.95) -> tuple[float, float, flo
 
 
 def median_interval(x, confidence: float = 0.95) -> tuple[float, float, float]:
-    """The median of ``x`` and its distribution-free interval between order
-    statistics (the sign test's): [x_(k), x_(n+1−k)] with k the largest rank such
-    that P(Binomial(n, ½) < k) ≤ (1 − confidence)/2; coverage ≥ ``confidence``
-    for any distribution (ties only widen it). Below 6 values no such k exists
-    at 95% and the interval is (nan, nan): no verdict."""
+    """The median of ``x`` and its distribution-free interval between order statistics (the sign test's).
+
+    The interval is [x_(k), x_(n+1−k)] with k the largest rank such that
+    P(Binomial(n, ½) < k) ≤ (1 − confidence)/2; coverage ≥ ``confidence`` for any
+    distribution (ties only widen it). Below 6 values no such k exists at 95% and the
+    interval is (nan, nan): no verdict."""
     x = np.sort(np.asarray(x, dtype=float))
     check_float("confidence", confidence, low=0.0, high=1.0)
     n = len(x)
@@ -176,8 +179,9 @@ def median_interval(x, confidence: float = 0.95) -> tuple[float, float, float]:
 
 
 def paired_median_interval(a, b, confidence: float = 0.95) -> tuple[float, float, float]:
-    """The median of the paired differences a − b (seeds paired by index) and its
-    sign-test interval (:func:`median_interval`)."""
+    """The median of the paired differences a − b and its sign-test interval (:func:`median_interval`).
+
+    Seeds are paired by index."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     if a.shape != b.shape:
         raise ValueError(f"paired samples differ in shape: {a.shape} vs {b.shape}")
@@ -185,8 +189,9 @@ def paired_median_interval(a, b, confidence: float = 0.95) -> tuple[float, float
 
 
 def binomial_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float, float]:
-    """The share successes / n and its Clopper–Pearson interval (exact: coverage
-    ≥ ``confidence`` for every true share)."""
+    """The share successes / n and its Clopper–Pearson interval.
+
+    The interval is exact: coverage ≥ ``confidence`` for every true share."""
     n = check_int("n", n, low=1)
     successes = check_int("successes", successes, low=0, high=n)
     check_float("confidence", confidence, low=0.0, high=1.0)
@@ -197,11 +202,12 @@ def binomial_interval(successes: int, n: int, confidence: float = 0.95) -> tuple
 
 
 def paired_sign_interval(a, b, confidence: float = 0.95):
-    """The share of the untied pairs in which a > b and its Clopper–Pearson
-    interval (the sign test, exact given the untied pairs), with their number:
-    ``(share, low, high), untied``; (nan, 0, 1) without one. For values with many
-    ties (counts that are mostly 0), where a tie is no evidence either way and a
-    median or mean difference of 0 would read as a refutation."""
+    """The share of the untied pairs in which a > b, its Clopper–Pearson interval and their number.
+
+    ``(share, low, high), untied``: the interval is the sign test's, exact given the untied
+    pairs; (nan, 0, 1) without one. For values with many ties (counts that are mostly 0),
+    where a tie is no evidence either way and a median or mean difference of 0 would read as
+    a refutation."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     if a.shape != b.shape:
         raise ValueError(f"paired samples differ in shape: {a.shape} vs {b.shape}")
@@ -212,17 +218,15 @@ def paired_sign_interval(a, b, confidence: float = 0.95):
 
 
 def paired_first_event(a, b, horizon: float, confidence: float = 0.95):
-    """Which of two paired runs sees an event first, when a run may end before
-    its event (a time ≥ ``horizon`` is censored: the event never happened).
+    """Which of two paired runs sees an event first, when a run may end before its event.
 
-    A pair is informative when its order is known: both events happen at
-    different times, or one happens and the other never does within the same
-    horizon. Returns ``(share, low, high), informative, both_censored``: the
-    share of informative pairs in which a's event comes first and its
-    Clopper–Pearson interval (the sign test of a paired Gehan comparison, exact
-    given the informative pairs); (nan, 0, 1) without one. Pairs where neither
-    event happens, or both at the same step, say nothing about the order and
-    never count for either side."""
+    A time ≥ ``horizon`` is censored: the event never happened. A pair is informative when its
+    order is known: both events happen at different times, or one happens and the other never
+    does within the same horizon. Returns ``(share, low, high), informative, both_censored``:
+    the share of informative pairs in which a's event comes first and its Clopper–Pearson
+    interval (the sign test of a paired Gehan comparison, exact given the informative pairs);
+    (nan, 0, 1) without one. Pairs where neither event happens, or both at the same step, say
+    nothing about the order and never count for either side."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     if a.shape != b.shape:
         raise ValueError(f"paired samples differ in shape: {a.shape} vs {b.shape}")
@@ -237,9 +241,10 @@ def paired_first_event(a, b, horizon: float, confidence: float = 0.95):
 
 
 def median_interval_censored(x, horizon: float, confidence: float = 0.95):
-    """:func:`median_interval` of times to an event where a time ≥ ``horizon`` is
-    censored (the event never happened): an order statistic that is censored is
-    only a lower bound, so an upper end that falls on one is +inf."""
+    """:func:`median_interval` of times to an event where a time ≥ ``horizon`` is censored.
+
+    A censored time is one whose event never happened: an order statistic that is censored
+    is only a lower bound, so an upper end that falls on one is +inf."""
     median, low, high = median_interval(x, confidence)
     if not np.isnan(high) and high >= horizon:
         high = float("inf")
@@ -249,10 +254,11 @@ def median_interval_censored(x, horizon: float, confidence: float = 0.95):
 
 
 def clipped(estimate, low_bound: float, high_bound: float) -> tuple[float, float, float]:
-    """An ``(estimate, low, high)`` interval cut to the support [low_bound, high_bound]
-    of its statistic: a true value lies in the support, so the cut interval covers
-    whenever the whole one does (the same coverage), and it never claims values
-    the statistic cannot take (a share above 1)."""
+    """An ``(estimate, low, high)`` interval cut to the support [low_bound, high_bound] of its statistic.
+
+    A true value lies in the support, so the cut interval covers whenever the whole one does
+    (the same coverage), and it never claims values the statistic cannot take (a share above
+    1)."""
     value, low, high = estimate
     return value, float(np.clip(low, low_bound, high_bound)), float(np.clip(high, low_bound, high_bound))
 
@@ -271,8 +277,9 @@ def welch_interval(a, b, confidence: float = 0.95) -> tuple[float, float, float]
 
 
 def sd_ratio_interval(a, b, confidence: float = 0.95) -> tuple[float, float, float]:
-    """sd(a) / sd(b) for independent groups and its F interval (exact for normal
-    data): a claim that a varies less than b holds when the interval is below 1."""
+    """sd(a) / sd(b) for independent groups and its F interval (exact for normal data).
+
+    A claim that a varies less than b holds when the interval is below 1."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     check_float("confidence", confidence, low=0.0, high=1.0)
     sa, sb = a.std(ddof=1), b.std(ddof=1)
@@ -285,10 +292,11 @@ def sd_ratio_interval(a, b, confidence: float = 0.95) -> tuple[float, float, flo
 
 
 def paired_sd_ratio_interval(a, b, confidence: float = 0.95) -> tuple[float, float, float]:
-    """sd(a) / sd(b) over seeds paired by index and its Pitman–Morgan interval
-    (exact for bivariate normal data): with F = s_a²/s_b², r the correlation of a
-    and b and K = 1 + 2(1 − r²) t²(n − 2) / (n − 2), the variance ratio lies in
-    F·[K − √(K² − 1), K + √(K² − 1)]."""
+    """sd(a) / sd(b) over seeds paired by index and its Pitman–Morgan interval.
+
+    The interval is exact for bivariate normal data: with F = s_a²/s_b², r the correlation of a
+    and b and K = 1 + 2(1 − r²) t²(n − 2) / (n − 2), the variance ratio lies in F·[K − √(K² −
+    1), K + √(K² − 1)]."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     check_float("confidence", confidence, low=0.0, high=1.0)
     n = len(a)
@@ -306,8 +314,9 @@ def paired_sd_ratio_interval(a, b, confidence: float = 0.95) -> tuple[float, flo
 
 
 def holm(p) -> np.ndarray:
-    """Holm's step-down adjusted p-values (family-wise error): the k-th smallest
-    p times (m − k + 1), made non-decreasing, capped at 1."""
+    """Holm's step-down adjusted p-values (family-wise error).
+
+    The k-th smallest p times (m − k + 1), made non-decreasing, capped at 1."""
     p = np.asarray(p, dtype=float)
     order = np.argsort(p, kind="stable")
     m = len(p)
@@ -324,7 +333,8 @@ def benjamini_hochberg(p) -> np.ndarray:
 
 
 def area_under_curve(curves, steps):
-    """Per-seed area under each curve (trapezoidal rule) divided by the span of
-    ``steps``: the mean height of the curve over the run."""
+    """Per-seed area under each curve (trapezoidal rule) divided by the span of ``steps``.
+
+    That is the mean height of the curve over the run."""
     steps = np.asarray(steps, dtype=float)
     return np.trapezoid(np.asarray(curves, dtype=float), steps, axis=-1) / (steps[-1] - steps[0])
