@@ -76,8 +76,9 @@ class BatchedCritic(nn.Module):
 
 
 def invert_gradients(grad: torch.Tensor, action: torch.Tensor, low=-1.0, high=1.0):
-    """Hausknecht & Stone's inverting gradients on dQ/da: scaled by
-    (high − a)/(high − low) where it pushes a up (≥ 0), by (a − low)/(high − low)
+    """The gradient dQ/da inverted at the action bounds (Hausknecht & Stone's inverting gradients).
+
+    It is scaled by (high − a)/(high − low) where it pushes a up (≥ 0), by (a − low)/(high − low)
     where it pushes a down, so actions approach the bounds ever more slowly."""
     width = high - low
     return torch.where(grad >= 0, grad * (high - action) / width, grad * (action - low) / width)

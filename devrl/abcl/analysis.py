@@ -1,6 +1,7 @@
-"""Chapter 3's quantities, computed from the stored runs: what its figures draw
-and its claims test (:mod:`devrl.abcl.figures`, :mod:`devrl.abcl.claims`; the
-tests' noise alone is :mod:`devrl.abcl.noise`)."""
+"""Chapter 3's quantities, computed from the stored runs.
+
+They are what its figures draw and its claims test (:mod:`devrl.abcl.figures`,
+:mod:`devrl.abcl.claims`; the tests' noise alone is :mod:`devrl.abcl.noise`)."""
 
 from __future__ import annotations
 
@@ -32,9 +33,10 @@ def success(runs, measure: str = "test") -> np.ndarray:
 
 
 def episode_shares(runs, cumulative: bool = False) -> np.ndarray:
-    """Runs × logs × ε: share of the episodes started with each ε, in each log
-    window, or (``cumulative``) since the start of training, as the original
-    code counted them and the thesis' caption reads ("proportions of all ε sampled")."""
+    """Runs × logs × ε: the share of the episodes started with each ε.
+
+    The share is taken in each log window, or (``cumulative``) since the start of training, as the
+    original code counted them and the thesis' caption reads ("proportions of all ε sampled")."""
     episodes = stack(runs, "episodes")
     if cumulative:
         episodes = episodes.cumsum(1)

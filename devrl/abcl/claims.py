@@ -73,8 +73,9 @@ BEATS = {"run": ("over 500K steps", (0, THESIS_STEPS)),
 
 
 def claims_3_3(results, profile, measure: str = "test", beats: str = "run") -> list[Claim]:
-    """Figure 3.3's claims on the success at ε = 0.02 by ``measure``, "beats" read
-    over the window ``beats`` (:data:`BEATS`)."""
+    """Figure 3.3's claims on the success at ε = 0.02 by ``measure``.
+
+    Each "beats" is read over the window ``beats`` (:data:`BEATS`)."""
     rate = {s: success(r, measure) for s, r in results.items()}
     steps = steps_of(results["baseline"])
     n = len(rate["baseline"])
@@ -203,12 +204,14 @@ def all_claims(results, profile, measure: str = "test") -> list[Claim]:
 
 
 def sensitivity(results, variants, profile) -> list[SensitivityRow]:
-    """The verdicts the deviations could move, under this page's default and
-    under the other value: Figure 3.3's claims under each measure of the success
-    (both recorded in every run, so on all the runs: another reading), its "beats"
-    in the end, and the two together; then every claim under each
-    of ``variants`` (:func:`devrl.abcl.experiments.sensitivity_results`), on its
-    runs' seeds, the book's runs of the same seeds standing for the default."""
+    """The verdicts the deviations could move, under this page's default and under the other value.
+
+    These are Figure 3.3's claims under each measure of the success (both recorded in every run, so
+    on all the runs: another reading), its "beats" in the end, and the two together; Figure 3.4's
+    claims on the cp as plotted and Figure 3.5's first claim on the share since the start (other
+    readings too); then every claim under each of ``variants``
+    (:func:`devrl.abcl.experiments.sensitivity_results`), on its runs' seeds, the book's runs of
+    the same seeds standing for the default."""
     default, other = (claims_3_3(results, profile, m) for m in MEASURES)
     rows = reading_rows(f"Figure 3.3's success by the {MEASURES['test']} → "
                       f"{MEASURES['evaluation']}", zip(default, other))

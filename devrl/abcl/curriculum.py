@@ -18,8 +18,10 @@ CP_BEFORE_HISTORY = 0.001
 
 
 def competence_progress(competences: np.ndarray, n: int = 3) -> np.ndarray:
-    """Eq. 3.5 on a history of tests (..., tests, ε): |Σ last n − Σ previous n| / 2n,
-    ``CP_BEFORE_HISTORY`` for every ε while fewer than 2n tests exist."""
+    """The competence progress of each ε (eq. 3.5) on a history of tests (..., tests, ε).
+
+    It is |Σ last n − Σ previous n| / 2n, and ``CP_BEFORE_HISTORY`` for every ε while fewer than
+    2n tests exist."""
     competences = np.asarray(competences, dtype=float)
     if competences.shape[-2] < 2 * n:
         return np.full(competences.shape[:-2] + competences.shape[-1:], CP_BEFORE_HISTORY)

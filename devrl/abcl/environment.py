@@ -34,9 +34,10 @@ OBS_SIZE = 11
 
 
 def sample_initial_state(rng: np.random.Generator, init_qpos, init_qvel):
-    """Reacher-v5's reset distribution, drawn in its order: arm qpos U(±0.1), a
-    target uniform on the disk of radius 0.2 (rejection from the square), arm
-    qvel U(±0.005), target at rest. Returns (qpos, qvel)."""
+    """A draw (qpos, qvel) of Reacher-v5's reset distribution, drawn in its order.
+
+    Arm qpos U(±0.1), a target uniform on the disk of radius 0.2 (rejection from the square),
+    arm qvel U(±0.005), target at rest."""
     qpos = rng.uniform(-QPOS_NOISE, QPOS_NOISE, size=len(init_qpos)) + init_qpos
     while True:
         goal = rng.uniform(-TARGET_RADIUS, TARGET_RADIUS, size=2)
@@ -49,9 +50,9 @@ def sample_initial_state(rng: np.random.Generator, init_qpos, init_qvel):
 
 
 def initial_states(rng: np.random.Generator, count: int, init_qpos, init_qvel):
-    """``count`` draws of the reset distribution of :func:`sample_initial_state`,
-    vectorised (the same distribution, drawn in another order). Returns
-    (qpos, qvel), each (count, 4)."""
+    """``count`` draws (qpos, qvel), each (count, 4), of :func:`sample_initial_state`'s distribution.
+
+    Vectorised: the same distribution, drawn in another order."""
     qpos = rng.uniform(-QPOS_NOISE, QPOS_NOISE, size=(count, len(init_qpos))) + init_qpos
     goals = np.empty((0, 2))
     while len(goals) < count:
@@ -64,8 +65,9 @@ def initial_states(rng: np.random.Generator, count: int, init_qpos, init_qvel):
 
 
 def agent_input(qpos, qvel, fingertip, epsilon) -> np.ndarray:
-    """The 11 raw inputs of the original code, along the last axis:
-    cos θ1, cos θ2, sin θ1, sin θ2, θ̇1, θ̇2, fingertip x, y, target x, y, ε."""
+    """The 11 raw inputs of the original code, along the last axis.
+
+    In order: cos θ1, cos θ2, sin θ1, sin θ2, θ̇1, θ̇2, fingertip x, y, target x, y, ε."""
     qpos, qvel, fingertip = np.asarray(qpos), np.asarray(qvel), np.asarray(fingertip)
     theta = qpos[..., :2]
     epsilon = np.broadcast_to(np.asarray(epsilon, dtype=float), theta.shape[:-1])

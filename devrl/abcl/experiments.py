@@ -26,8 +26,7 @@ ROOT_SEED = 20180423
 
 @dataclass(frozen=True)
 class AbclSizes(RunSizes):
-    """Chapter 3's run sizes (§3.3): independent runs per strategy and DDPG
-    training steps."""
+    """Chapter 3's run sizes (§3.3): independent runs per strategy and DDPG training steps."""
 
     log_every: int  # evaluation / curriculum test period (1000 in the thesis)
     warmup: int  # updates start once more than this many transitions are stored (192)
@@ -50,8 +49,9 @@ def make_config(strategy: str, profile: Profile, /, **overrides) -> dict:
 
 
 def train(specs, device, checkpoint=None):
-    """Store-compatible compute: train the (config, run) pairs as one batch,
-    resuming from and saving to ``checkpoint`` (on the one thread that
+    """Each run's curves, the (config, run) pairs ``specs`` trained as one batch (the store's compute).
+
+    The batch resumes from and saves to ``checkpoint`` (on the one thread that
     :func:`devrl.runs.executors.execute` gives every batch)."""
     return AbclBatch(specs, device or "cpu").run(checkpoint=checkpoint)
 
@@ -63,15 +63,17 @@ RUN_MEMORY = 60e6
 
 
 def run_memory(config: dict) -> float:
-    """The bytes one run holds while it trains (:data:`RUN_MEMORY`), by which the
-    executors cut a batch too large for a worker's memory."""
+    """The bytes one run holds while it trains (:data:`RUN_MEMORY`).
+
+    The executors cut a batch too large for a worker's memory by it."""
     return RUN_MEMORY
 
 
 def step_cost(config: dict) -> float:
-    """The cost of one agent-step of ``config`` relative to the chapter's other
-    runs, which the executors weigh batches by: 1 (every run trains the same
-    networks on the same batch and update schedule)."""
+    """The cost of one agent-step of ``config`` relative to the chapter's other runs: 1.
+
+    The executors weigh batches by it; it is 1 because every run trains the same networks on the
+    same batch and update schedule."""
     return 1.0
 
 
@@ -81,8 +83,9 @@ FIGURES = {"3.3": list(STRATEGIES), "3.4": ["active"], "3.5": ["active"]}
 
 def results(profile: Profile, store: ResultStore | None = None, names=None,
             runs: int | None = None, **overrides) -> dict[str, list]:
-    """The runs of every strategy in ``names`` (all by default) at ``profile``
-    (``runs`` of them, the profile's by default), computed if missing."""
+    """The runs of every strategy in ``names`` (all by default) at ``profile``, computed if missing.
+
+    ``runs`` of them are returned, the profile's number by default."""
     names = list(STRATEGIES) if names is None else list(names)
     store = store or ResultStore()
     runs = EXPERIMENT.runs_at(profile) if runs is None else check_int("runs", runs, low=1)
@@ -122,8 +125,9 @@ def sensitivity_runs(profile: Profile) -> int:
 
 def sensitivity_results(profile: Profile,
                         store: ResultStore | None = None) -> dict[str, dict[str, list]]:
-    """``{deviation: {strategy: runs}}`` for the sensitivity table (computed if missing),
-    the book's runs of the same seeds for the strategies a deviation leaves unchanged."""
+    """``{deviation: {strategy: runs}}`` for the sensitivity table, computed if missing.
+
+    The book's runs of the same seeds stand for the strategies a deviation leaves unchanged."""
     changed = deviation_runs(EXPERIMENT, profile, sensitivity_configs(profile),
                              lambda deviation: sensitivity_runs(profile), "strategy", store)
     book = results(profile, store, runs=sensitivity_runs(profile))
@@ -140,14 +144,16 @@ def claim_runs(profile: Profile) -> list[ClaimRuns]:
 
 
 def watch_config(profile: Profile) -> dict:
-    """The watched run's configuration: the book's, marked so that its run, which
-    also keeps its final actor, is stored apart (its curves are the book run's)."""
+    """The watched run's configuration: the book's, marked so that its run is stored apart.
+
+    Its run also keeps its final actor; its curves are the book run's."""
     return watched(make_config(WATCHED, profile))
 
 
 def book_configs(profile: Profile) -> list[tuple[dict, int]]:
-    """Every configuration the chapter shows at ``profile``, with its number of
-    runs, those behind its sensitivity table, and the animation's run."""
+    """Every configuration the chapter shows at ``profile``, with its number of runs.
+
+    They include those behind its sensitivity table, and the animation's run."""
     return ([(make_config(s, profile), EXPERIMENT.runs_at(profile)) for s in STRATEGIES]
             + [(config, sensitivity_runs(profile)) for _, config in sensitivity_configs(profile)]
             + [(watch_config(profile), WATCHED_RUN + 1)])

@@ -15,8 +15,9 @@ STRATEGY_LABELS = {"baseline": "baseline (ε = 0.02)", "random": "RANDOM-ε", "a
 
 
 def figure_3_3(results, measure: str = "test") -> plt.Figure:
-    """Success rate at ε = 0.02 (``measure``), mean ± 1 std over runs, for the three
-    strategies."""
+    """Figure 3.3: the success rate at ε = 0.02 (``measure``) of the three strategies.
+
+    Each curve is the mean ± 1 std over runs."""
     fig, ax = plt.subplots(figsize=(6, 3.8))
     for strategy, runs in results.items():
         band_plot(ax, steps_of(runs) / 1000, success(runs, measure), STRATEGY_LABELS[strategy],
@@ -28,8 +29,9 @@ def figure_3_3(results, measure: str = "test") -> plt.Figure:
 
 
 def _per_epsilon(ax, runs, values, ylabel, title):
-    """One line per ε, the mean over runs of ``values`` (runs × logs × ε; a log
-    where no run has a value is left blank)."""
+    """Draw on ``ax`` one line per ε, the mean over runs of ``values``.
+
+    ``values`` is runs × logs × ε; a log where no run has a value is left blank."""
     epsilons = runs[0].record["config"]["epsilons"]
     defined = ~np.isnan(values)
     mean = np.where(defined.any(0), np.where(defined, values, 0).sum(0)
@@ -40,8 +42,10 @@ def _per_epsilon(ax, runs, values, ylabel, title):
 
 
 def figure_3_4(results) -> plt.Figure:
-    """ACTIVE-ε: competence progress per ε, mean over runs (A, the thesis' figure),
-    beside the cp the tests' noise alone gives around the competences measured (B)."""
+    """Figure 3.4: ACTIVE-ε's competence progress per ε, mean over runs, beside the tests' noise.
+
+    A is the thesis' figure; B, beside it, the cp the tests' noise alone gives around the
+    competences measured."""
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
     runs = results["active"]
     _per_epsilon(axes[0], runs, stack(runs, "cp"), "competence progress $cp_i$",
@@ -53,11 +57,12 @@ def figure_3_4(results) -> plt.Figure:
 
 
 def figure_3_5(results) -> plt.Figure:
-    """ACTIVE-ε: share of the episodes started with each ε since the start (A, the
-    thesis' and the code's quantity) and in each 1000-step window (B), mean over
-    runs; beside them (C) the shares eq. 3.6 gives when cp is the tests' noise
-    alone, and (dotted) the share of runs whose every cp is 0, so that the next
-    window falls back to ε = 0.02."""
+    """Figure 3.5: ACTIVE-ε's share of the episodes started with each ε, mean over runs.
+
+    The share since the start (A, the thesis' and the code's quantity) and in each 1000-step
+    window (B); beside them (C) the shares eq. 3.6 gives when cp is the tests' noise alone, and
+    (dotted) the share of runs whose every cp is 0, so that the next window falls back to
+    ε = 0.02."""
     fig, axes = plt.subplots(1, 3, figsize=(14, 3.8), sharey=True)
     runs = results["active"]
     _per_epsilon(axes[0], runs, episode_shares(runs, True), "share of episodes",
@@ -75,10 +80,11 @@ def figure_3_5(results) -> plt.Figure:
 
 
 def fallback_table(runs, start: int, end: int) -> list[dict]:
-    """Per run of ACTIVE-ε: the logs whose every cp is 0 (the sampler then falls
-    back to ε = 0.02 for the next window), over the whole run and over the logs in
-    (start, end], the share of ε = 0.02 among the episodes of those windows, and
-    the share of those episodes that the fallback drew."""
+    """A row per run of ACTIVE-ε on the logs whose every cp is 0.
+
+    The sampler then falls back to ε = 0.02 for the next window. Each row counts those logs over
+    the whole run and over the logs in (start, end], and gives the share of ε = 0.02 among the
+    episodes of those windows and the share of those episodes that the fallback drew."""
     steps = steps_of(runs)
     inside = (steps > start) & (steps <= end)
     fallback = fallback_logs(runs)

@@ -1,7 +1,8 @@
-"""Chapter 3's fingerprint (:mod:`devrl.runs.fingerprint`): the three strategies, and
-ACTIVE-ε with the code's exploration noise and the averaged actor gradient, two
-seeds each, trained for 600 steps in one batch; and ACTIVE-ε with the other
-values of the batch-wide test options in a second batch.
+"""Chapter 3's fingerprint (:mod:`devrl.runs.fingerprint`): short trainings of its strategies.
+
+The three strategies, and ACTIVE-ε with the code's exploration noise and the
+averaged actor gradient, two seeds each, trained for 600 steps in one batch; and
+ACTIVE-ε with the other values of the batch-wide test options in a second batch.
 
 Its accuracies are coarser than the book's (ε ∈ {0.05, …, 0.2}, evaluation at
 0.15) so that successes and competences are already non-zero within 600 steps,

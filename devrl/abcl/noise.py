@@ -20,9 +20,10 @@ NOISE_DRAWS = 200
 
 
 def noise_cp(p, n_cp: int, targets: int) -> np.ndarray:
-    """E[cp] of eq. 3.5 when nothing is learned: each of the 2N tests' competences is
-    Binomial(targets, p) / targets around the same p, so cp = |S1 − S2| / (2N · targets)
-    with S1, S2 independent Binomial(N · targets, p)."""
+    """E[cp] of eq. 3.5 when nothing is learned, around competences ``p``.
+
+    Each of the 2N tests' competences is Binomial(targets, p) / targets around the same p, so
+    cp = |S1 − S2| / (2N · targets) with S1, S2 independent Binomial(N · targets, p)."""
     m = n_cp * targets
     k = np.arange(m + 1)
     pmf = scipy_stats.binom.pmf(k, m, np.asarray(p, dtype=float)[..., None])
@@ -31,8 +32,7 @@ def noise_cp(p, n_cp: int, targets: int) -> np.ndarray:
 
 
 def window_competence(competence, n_cp: int) -> np.ndarray:
-    """Runs × logs × ε: the mean competence over the 2N tests eq. 3.5 looks at,
-    NaN where fewer than 2N tests exist."""
+    """Runs × logs × ε: the mean competence over the 2N tests eq. 3.5 looks at, NaN where fewer exist."""
     out = np.full(competence.shape, np.nan)
     for k in range(2 * n_cp - 1, competence.shape[1]):
         out[:, k] = competence[:, k - 2 * n_cp + 1:k + 1].mean(1)
@@ -40,8 +40,9 @@ def window_competence(competence, n_cp: int) -> np.ndarray:
 
 
 def noise_shares(p, beta: float, n_cp: int, targets: int, rng, draws: int = NOISE_DRAWS):
-    """The probabilities eq. 3.6 gives to each ε (..., ε) when cp is the tests'
-    noise around competences ``p`` (..., ε): a Monte Carlo mean over ``draws``."""
+    """The probabilities eq. 3.6 gives to each ε (..., ε) when cp is the tests' noise around ``p``.
+
+    ``p`` holds competences (..., ε); the probabilities are a Monte Carlo mean over ``draws``."""
     p = np.asarray(p, dtype=float)
     m = n_cp * targets
     s1, s2 = (rng.binomial(m, p, size=(draws, *p.shape)) for _ in range(2))
@@ -50,16 +51,18 @@ def noise_shares(p, beta: float, n_cp: int, targets: int, rng, draws: int = NOIS
 
 
 def noise_share(p, beta: float, n_cp: int, targets: int, rng, draws: int = NOISE_DRAWS):
-    """The probability eq. 3.6 gives to ε ≥ 0.04 (the last two ε) when cp is the
-    tests' noise around competences ``p`` (..., ε): a Monte Carlo mean."""
+    """The probability eq. 3.6 gives to ε ≥ 0.04 (the last two ε) when cp is the tests' noise.
+
+    The noise is around competences ``p`` (..., ε); the probability is a Monte Carlo mean."""
     return noise_shares(p, beta, n_cp, targets, rng, draws)[..., 2:].sum(-1)
 
 
 def noise_window_shares(runs, rng) -> np.ndarray:
-    """Runs × logs × ε: the share of each ε that eq. 3.6 gives to the tests' noise
-    alone in each log window, around the competences the runs measured (the
-    episodes of window k are drawn with the cp of log k − 1; uniform before 2N
-    tests exist, as the code's 0.001 for every ε gives)."""
+    """Runs × logs × ε: the share eq. 3.6 gives each ε in each log window on the tests' noise alone.
+
+    The noise is around the competences the runs measured (the episodes of window k are drawn
+    with the cp of log k − 1; uniform before 2N tests exist, as the code's 0.001 for every ε
+    gives)."""
     config = runs[0].record["config"]
     p = window_competence(stack(runs, "competence"), config["n_cp"])
     previous = np.concatenate([np.full_like(p[:, :1], np.nan), p[:, :-1]], 1)
@@ -69,8 +72,9 @@ def noise_window_shares(runs, rng) -> np.ndarray:
 
 
 def noise_cp_curves(runs) -> np.ndarray:
-    """Runs × logs × ε: the cp eq. 3.5 gets from the tests' noise alone around the
-    competences the runs measured (NaN before 2N tests)."""
+    """Runs × logs × ε: the cp eq. 3.5 gets from the tests' noise alone (NaN before 2N tests).
+
+    The noise is around the competences the runs measured."""
     config = runs[0].record["config"]
     p = window_competence(stack(runs, "competence"), config["n_cp"])
     noise = noise_cp(np.nan_to_num(p), config["n_cp"], config["test_targets"])
@@ -83,7 +87,8 @@ def excess_cp(runs) -> np.ndarray:
 
 
 def fallback_logs(runs) -> np.ndarray:
-    """Runs × logs, True where every logged cp is 0: eq. 3.6 is then undefined and
-    the sampler falls back to ε = 0.02 (the original code's choice) for the next
-    window's episodes: every ε succeeded (or failed) alike in the last 2N tests."""
+    """Runs × logs, True where every logged cp is 0.
+
+    Eq. 3.6 is then undefined and the sampler falls back to ε = 0.02 (the original code's choice)
+    for the next window's episodes: every ε succeeded (or failed) alike in the last 2N tests."""
     return (stack(runs, "cp") == 0).all(-1)

@@ -1,7 +1,8 @@
-"""DDPG's and the accuracy curriculum's settings (thesis §3.3.2, and the
-original code, pifouuu/deep-rl branch ``dev_pf``, where the thesis is silent):
-what :func:`devrl.abcl.experiments.make_config` accepts as overrides, checked by
-:func:`devrl.learning.settings.resolve`."""
+"""DDPG's and the accuracy curriculum's settings, from thesis §3.3.2 and the original code.
+
+The original code (pifouuu/deep-rl, branch ``dev_pf``) is followed where the thesis is
+silent. They are what :func:`devrl.abcl.experiments.make_config` accepts as overrides,
+checked by :func:`devrl.learning.settings.resolve`."""
 
 from __future__ import annotations
 

@@ -119,8 +119,9 @@ class AbclBatch(Batch):
         self.k_block = k
 
     def _start_episodes(self, ids: np.ndarray, row: int) -> None:
-        """Draw ε by each run's strategy (uniform ``row`` of the block) and reset
-        the runs ``ids`` to their next pooled start state."""
+        """Draw ε by each run's strategy and reset the runs ``ids`` to their next pooled start state.
+
+        Each run's ε is drawn with the uniform ``row`` of the block."""
         pool = self.pool_next[ids]
         self.env.reset(ids, self.pool_qpos[ids, pool], self.pool_qvel[ids, pool])
         self.pool_next[ids] += 1
@@ -134,8 +135,7 @@ class AbclBatch(Batch):
         self.t_episode[ids] = 0
 
     def step(self, k: int) -> None:
-        """Training step ``k``: act, then update once more than ``warmup``
-        transitions are stored."""
+        """Training step ``k``: act, then update once more than ``warmup`` transitions are stored."""
         if k > 0 and k % BLOCK == 0:
             self._refill(k)
         self.act(k - self.k_block)
@@ -172,8 +172,10 @@ class AbclBatch(Batch):
             self._start_episodes(np.flatnonzero(done), row=j + 1)
 
     def update(self, u: torch.Tensor) -> None:
-        """One DDPG update per run: critic, actor (inverted gradients, summed over the
-        minibatch as the code, or averaged: ``actor_grad``), soft targets."""
+        """One DDPG update per run: critic, actor, soft targets.
+
+        The actor's gradients are inverted, and summed over the minibatch as the code does, or
+        averaged (``actor_grad``)."""
         with torch.autocast(self.device.type, dtype=torch.bfloat16, enabled=self.bf16):
             self._update(u)
 
@@ -202,7 +204,8 @@ class AbclBatch(Batch):
 
     def _episodes(self, env: BatchedReacher, actor, epsilon: np.ndarray, per_run: int,
                   qpos, qvel) -> np.ndarray:
-        """Deterministic 50-step episodes, ``per_run`` per run; success of each (R, per_run).
+        """The success (R, per_run) of deterministic 50-step episodes, ``per_run`` per run.
+
         A success on the last step counts only with ``last_step_success`` (the code's
         test loop stops at the step limit before it looks at the success)."""
         env.reset(np.arange(env.n), qpos.reshape(env.n, -1), qvel.reshape(env.n, -1))
@@ -219,7 +222,9 @@ class AbclBatch(Batch):
         return np.stack([q for q, _ in states]), np.stack([v for _, v in states])
 
     def log(self) -> None:
-        """Every ``log_every`` steps: the evaluation of the online actor at ε = 0.02
+        """Log the online actor's evaluation, the target actor's test and the new competence progress.
+
+        Every ``log_every`` steps: the evaluation of the online actor at ε = 0.02
         and the test of the target actor on the same targets with every ε (the
         competences: ACTIVE-ε's, and at ε = 0.02 the code's measure of Figure 3.3;
         new targets at each test unless ``fixed_test_targets``; the arm's start
@@ -246,8 +251,10 @@ class AbclBatch(Batch):
         self.episode_counts[:] = 0
 
     def curves(self) -> list[dict[str, np.ndarray]]:
-        """Each run's logged curves: success (logs,), the others (logs, ε); a watched
-        run's (config ``watch``) also its final online actor, flat (the animation's agent)."""
+        """Each run's logged curves: success (logs,), the others (logs, ε).
+
+        A watched run's curves (config ``watch``) also hold its final online actor, flat (the
+        animation's agent)."""
         stacked = {name: np.stack(values, 1) for name, values in self.logs.items()}
         out = [{name: values[r] for name, values in stacked.items()} for r in range(self.R)]
         for r, config in enumerate(self.configs):

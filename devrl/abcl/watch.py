@@ -1,8 +1,9 @@
-"""Chapter 3's animation: the Reacher arm of ACTIVE-ε (run 0, at the end of its
-training) reaching random targets at ε = 0.05, then at ε = 0.02, deterministic
-actions of its final online actor, rendered by MuJoCo's own renderer offscreen
-(``MUJOCO_GL=egl`` unless set; where no OpenGL context can be made the
-animation is skipped with a message saying why).
+"""Chapter 3's animation: ACTIVE-ε's Reacher arm reaching random targets at ε = 0.05, then 0.02.
+
+The arm is run 0's, at the end of its training, with deterministic actions of its
+final online actor, rendered by MuJoCo's own renderer offscreen (``MUJOCO_GL=egl``
+unless set; where no OpenGL context can be made the animation is skipped with a
+message saying why).
 """
 
 from __future__ import annotations
@@ -32,8 +33,9 @@ CAMERA = {"trackbodyid": 0, "distance": 0.75, "elevation": -90.0, "azimuth": 90.
 
 
 def watched_run(profile: Profile, store: ResultStore, book_run) -> dict[str, np.ndarray]:
-    """The watched run's curves (computed if missing), refused if they differ
-    from ``book_run``'s, the stored run it repeats."""
+    """The watched run's curves (computed if missing), refused if they differ from ``book_run``'s.
+
+    ``book_run`` is the stored run it repeats."""
     return animation.watched_run(experiments.EXPERIMENT, profile, store, book_run)
 
 
@@ -76,8 +78,7 @@ def episodes(actor: np.ndarray, render: bool = True):
 
 
 def outcome(curves: dict[str, np.ndarray]) -> str:
-    """What the animation shows, in a sentence: per ε, the targets reached and
-    in how many steps."""
+    """What the animation shows, in a sentence: per ε, the targets reached and in how many steps."""
     shown = episodes(curves["actor"], render=False)
     parts = []
     for epsilon in EPSILONS:

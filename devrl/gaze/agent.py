@@ -26,9 +26,10 @@ PLACEMENT_NONE, PLACEMENT_CORRECT, PLACEMENT_WRONG = 0, 1, 2
 
 
 def novelty_update(novelty: np.ndarray, space: StateSpace, state, action: int) -> None:
-    """N(·, action, V) after adding (state, action) to V, in place on the (pairs,)
-    table: the min over visited states of the range-scaled L1 distance / 14 (the
-    object features never differ, so only the variable ones count)."""
+    """Update N(·, action, V) in place on the (pairs,) table after adding (state, action) to V.
+
+    N is the min over visited states of the range-scaled L1 distance / 14 (the object features
+    never differ, so only the variable ones count)."""
     span = (HIGH - LOW).astype(float)
     variable = list(VARIABLE)
     distance = (np.abs(space.states[:, variable] - np.asarray(state)[variable]) / span[variable]).sum(1)
@@ -37,8 +38,9 @@ def novelty_update(novelty: np.ndarray, space: StateSpace, state, action: int) -
 
 
 class Rewards:
-    """R = r_pred + ν N(s, a, V) + μ J(s, σ_obs) (eq. 2.8), term by term, computed
-    only for the pairs a planner asks about."""
+    """The reward of eq. 2.8, R = r_pred + ν N(s, a, V) + μ J(s, σ_obs), term by term.
+
+    The terms are computed only for the pairs a planner asks about."""
 
     def __init__(self, predicted, novelty, nu, mu, gaze_obs, pair_gaze):
         self.predicted, self.novelty, self.nu, self.mu = predicted, novelty, nu, mu
@@ -99,10 +101,11 @@ class GazeTrials:
                        self.gaze_obs, self.pair_gaze)
 
     def run(self) -> list[dict[str, np.ndarray]]:
-        """Every trial to its last step; each trial's per-step curves (its progress
-        shown and reported by :func:`devrl.runs.progress.steps`). A watched trial's (config
-        ``watch``, the animation's) also hold, per step, the state and the tutor's
-        gaze it acts on: recording draws nothing, so its other curves are those
+        """Each trial's per-step curves, every trial run to its last step.
+
+        The progress is shown and reported by :func:`devrl.runs.progress.steps`. A watched
+        trial's curves (config ``watch``, the animation's) also hold, per step, the state and
+        the tutor's gaze it acts on: recording draws nothing, so its other curves are those
         of the same trial unwatched."""
         steps = self.s["steps"]
         logs = {"action": np.zeros((self.R, steps), np.int8),

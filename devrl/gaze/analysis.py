@@ -1,5 +1,7 @@
-"""Chapter 2's quantities, computed from the stored trials: what its figures
-draw and its claims test (:mod:`devrl.gaze.figures`, :mod:`devrl.gaze.claims`)."""
+"""Chapter 2's quantities, computed from the stored trials.
+
+They are what its figures draw and its claims test (:mod:`devrl.gaze.figures`,
+:mod:`devrl.gaze.claims`)."""
 
 from __future__ import annotations
 
@@ -26,15 +28,17 @@ def accumulated_placements(runs) -> np.ndarray:
 
 
 def term_shares(runs) -> np.ndarray:
-    """Trials × steps × terms: each term's share |Q_k| / Σ_k |Q_k| of the chosen
-    action's Q (Figure 2.5); steps where Q = 0 count as no share."""
+    """Trials × steps × terms: each term's share |Q_k| / Σ_k |Q_k| of the chosen action's Q.
+
+    Figure 2.5's quantity; steps where Q = 0 count as no share."""
     q = np.abs(stack(runs, "q_terms"))
     return q / np.maximum(q.sum(-1, keepdims=True), 1e-12)
 
 
 def correct_share_after_switch(runs) -> np.ndarray:
-    """Trials × steps after the switch: the share of correct (OPPOSITE) placements
-    among the placements made since the switch (NaN before the first)."""
+    """Trials × steps after the switch: the share of correct (OPPOSITE) placements since the switch.
+
+    The share is among the placements made since the switch (NaN before the first)."""
     switch = runs[0].record["config"]["switch_step"]
     placement = stack(runs, "placement")[:, switch:]
     correct = (placement == PLACEMENT_CORRECT).cumsum(1)
@@ -44,9 +48,10 @@ def correct_share_after_switch(runs) -> np.ndarray:
 
 
 def running_share(runs, window: int = SHARE_WINDOW) -> np.ndarray:
-    """Trials × steps: the share of correct placements (for the task of their
-    step: MATCHING, then OPPOSITE) among those of the last ``window`` steps,
-    over the whole run (NaN where the window holds none)."""
+    """Trials × steps: the share of correct placements among those of the last ``window`` steps.
+
+    A placement is correct for the task of its step (MATCHING, then OPPOSITE); the share is
+    taken over the whole run (NaN where the window holds none)."""
     placement = stack(runs, "placement")
     trailing = lambda x: np.convolve(x, np.ones(window))[:len(x)]  # noqa: E731
     correct = np.apply_along_axis(trailing, 1, (placement == PLACEMENT_CORRECT).astype(float))

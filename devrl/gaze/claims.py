@@ -67,8 +67,9 @@ def _paired(a, b, method="paired_t"):
 
 
 def _share(hits: np.ndarray):
-    """The share of True in ``hits`` and its Clopper–Pearson interval, carrying the
-    hits as 0/1 per trial."""
+    """The share of True in ``hits`` and its Clopper–Pearson interval, with its note.
+
+    The estimate carries the hits as 0/1 per trial."""
     hits = np.asarray(hits, dtype=bool)
     if not len(hits):
         return (float("nan"),) * 3, "no trial to count"
@@ -94,16 +95,18 @@ def discovery_step(runs) -> np.ndarray:
 
 
 def first_placement(runs) -> np.ndarray:
-    """Per trial, the step of its first block put in a box (the task, in the
-    unrewarded trials of Figure 2.6); inf if none (censored)."""
+    """Per trial, the step of its first block put in a box; inf if none (censored).
+
+    That placement is the task in the unrewarded trials of Figure 2.6."""
     placed = stack(runs, "placement") != 0
     return np.where(placed.any(1), placed.argmax(1) + 1, np.inf)
 
 
 def crossing_step(runs, measure: str = "window") -> np.ndarray:
-    """Per trial, steps after the switch until it does OPPOSITE more often than
-    MATCHING (:data:`CROSSING_MEASURES`); the OPPOSITE phase's length if never.
-    The window measure starts once its window lies wholly after the switch."""
+    """Per trial, steps after the switch until it does OPPOSITE more often than MATCHING.
+
+    "More often" is by ``measure`` (:data:`CROSSING_MEASURES`); the OPPOSITE phase's length if
+    never. The window measure starts once its window lies wholly after the switch."""
     switch = runs[0].record["config"]["switch_step"]
     if measure == "window":
         share = running_share(runs, SHARE_WINDOW)[:, switch:]
@@ -284,8 +287,9 @@ def claims_2_5(results, profile, continuous: float = CONTINUOUS) -> list[Claim]:
 
 
 def claims_2_6(results, profile, nu_reward: float = 5) -> list[Claim]:
-    """Figure 2.6's claims; the comparison with the rewarded agent at ν = ``nu_reward``
-    (the thesis' figure shows ν = 5; ν = 1 and 10 are as reasonable readings)."""
+    """Figure 2.6's claims, the comparison with the rewarded agent at ν = ``nu_reward``.
+
+    The thesis' figure shows ν = 5; ν = 1 and 10 are as reasonable readings."""
     names = FIGURES["2.6"]
     steps = _steps(results, names)
     five = "ANY/R0/mu1/nu5"
@@ -341,8 +345,9 @@ def claims_2_6(results, profile, nu_reward: float = 5) -> list[Claim]:
 
 
 def _deviation(values) -> np.ndarray:
-    """Each trial's distance to its configuration's median: a spread that a
-    two-valued outcome (the task found or not) does not make normal."""
+    """Each trial's distance to its configuration's median.
+
+    It measures a spread that a two-valued outcome (the task found or not) does not make normal."""
     return np.abs(values - np.median(values))
 
 
@@ -425,10 +430,12 @@ def all_claims(results, profile) -> list[Claim]:
 
 
 def sensitivity(results, planners, tutors, profile) -> list[SensitivityRow]:
-    """The verdicts of the claims each deviation could move, under its default
-    and its other value: the planner (Figure 2.3's claims on the planner
-    comparison's trials), the tutor at the switch (Figure 2.7's on the
-    sensitivity table's trials) and the crossing's share (Figure 2.7's)."""
+    """The verdicts of the claims each deviation could move, under its default and its other value.
+
+    The deviations are the readings of Figure 2.5's “continuous” (its last claims, at each end
+    of :data:`CONTINUOUS_RANGE`) and of Figure 2.6's rewarded comparison (at ν = 1 and 10), the
+    planner (Figure 2.3's claims on the planner comparison's trials), the tutor at the switch
+    (Figure 2.7's on the sensitivity table's trials) and the crossing's share (Figure 2.7's)."""
     continuous, rewarded = claims_2_5(results, profile)[4:], claims_2_6(results, profile)[-1:]
     variants = [(reading_rows, f"“continuous” above {CONTINUOUS:g} → above {t:g}",
                  [continuous, claims_2_5(results, profile, t)[4:]]) for t in CONTINUOUS_RANGE]

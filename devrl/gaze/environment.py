@@ -84,8 +84,9 @@ def step(state: tuple[int, ...], action: int) -> tuple[tuple[int, ...], Placemen
 
 
 class Tutor:
-    """The tutor's gaze (§2.3): a random source until the agent picks a block, then
-    a box (random for ANY, the rewarded colour otherwise) until the agent puts it.
+    """The tutor's gaze (§2.3): a random source until the agent picks a block, then a box.
+
+    The box is random for ANY, the rewarded colour otherwise, until the agent puts the block.
 
     ``retarget``: when the task changes while the agent holds a block (Figure
     2.7's switch), the tutor looks at the box the new task rewards (§2.4.3: "the

@@ -33,8 +33,9 @@ TASKS = {"ANY": ("ANY", None), "SWITCH": ("MATCHING", "OPPOSITE")}
 
 @dataclass(frozen=True)
 class GazeSizes(RunSizes):
-    """Chapter 2's run sizes (§2.4.1): trials per configuration (the thesis' word
-    in §2.4) and real steps per trial."""
+    """Chapter 2's run sizes (§2.4.1): trials per configuration and real steps per trial.
+
+    "Trial" is the thesis' word for a run (§2.4)."""
 
     switch_steps: int  # steps after the MATCHING -> OPPOSITE switch (Figure 2.7)
     planner_runs: int  # trials of the UCT vs value-iteration comparison
@@ -79,8 +80,9 @@ def parse_name(name: str) -> dict:
 
 
 def make_config(name: str, profile: Profile, /, **overrides) -> dict:
-    """The full settings of configuration ``name`` at ``profile``; ``overrides``
-    set any agent setting (e.g. ``planner="uct"``), checked before any compute."""
+    """The full settings of configuration ``name`` at ``profile``, checked before any compute.
+
+    ``overrides`` set any agent setting (e.g. ``planner="uct"``)."""
     parsed = parse_name(name)
     settings = resolve(GazeSettings, overrides, "gaze")
     sizes = EXPERIMENT.sizes_at(profile)
@@ -108,9 +110,9 @@ REFERENCE_STEPS, SETTLING, UCT_COST = 800, 0.42, 3.2
 
 
 def step_cost(config: dict) -> float:
-    """The cost of one real step of ``config`` in steps of an 800-step trial
-    planned by value iteration, which the executors weigh batches by (a batch
-    shares its planner and its length)."""
+    """The cost of one real step of ``config`` in steps of an 800-step trial planned by value iteration.
+
+    The executors weigh batches by it (a batch shares its planner and its length)."""
     settled = (config["steps"] / REFERENCE_STEPS) ** -SETTLING
     return settled * (UCT_COST if config["planner"] == "uct" else 1.0)
 
@@ -125,18 +127,20 @@ RUN_MEMORY = 26e6
 
 
 def run_memory(config: dict) -> float:
-    """The bytes one trial holds while it trains (:data:`RUN_MEMORY`), by which
-    the executors cut a batch too large for a worker's memory (Chapter 2's
-    570 trials of 800 steps hold ≈ 14 GB)."""
+    """The bytes one trial holds while it trains (:data:`RUN_MEMORY`).
+
+    The executors cut a batch too large for a worker's memory by it (Chapter 2's 570 trials of
+    800 steps hold ≈ 14 GB)."""
     return RUN_MEMORY
 
 
 def results(profile: Profile, store: ResultStore | None = None, names=None,
             runs: int | None = None, **overrides) -> dict[str, list]:
-    """``{name: [RunResult per trial]}``: the trials of every configuration in
-    ``names`` (all by default) at ``profile`` (``runs`` of them, the profile's by
-    default), computed if missing, one batch per planner and length (a killed
-    computation loses only its unfinished batches)."""
+    """``{name: [RunResult per trial]}``: the trials of the configurations ``names`` at ``profile``.
+
+    Every configuration by default, ``runs`` trials of each (the profile's number by default),
+    computed if missing, one batch per planner and length (a killed computation loses only its
+    unfinished batches)."""
     names = CONFIG_NAMES if names is None else list(names)
     store = store or ResultStore()
     trials = EXPERIMENT.runs_at(profile) if runs is None else check_int("runs", runs, low=1)
@@ -153,23 +157,26 @@ WATCHED, WATCHED_RUN = "ANY/R100/mu1/nu10", 0
 
 
 def watch_config(profile: Profile) -> dict:
-    """The watched trial's configuration: the book's, marked so that its replay
-    (which also records the states and the tutor's gaze) is stored apart."""
+    """The watched trial's configuration: the book's, marked so that its replay is stored apart.
+
+    The replay also records the states and the tutor's gaze."""
     return watched(make_config(WATCHED, profile))
 
 
 def claim_runs(profile: Profile) -> list[ClaimRuns]:
-    """The runs the chapter's claims read: every configuration's trials, and
-    Figure 2.3's with UCT for the planner comparison (its value-iteration half
-    is their first trials)."""
+    """The runs the chapter's claims read: every configuration's trials, and Figure 2.3's with UCT.
+
+    The UCT trials are for the planner comparison (its value-iteration half is their first
+    trials)."""
     sizes = EXPERIMENT.sizes_at(profile)
     return [ClaimRuns(tuple(CONFIG_NAMES), sizes.runs),
             ClaimRuns(tuple(FIGURES["2.3"]), sizes.planner_runs, (("planner", "uct"),))]
 
 
 def book_configs(profile: Profile) -> list[tuple[dict, int]]:
-    """Every configuration the chapter shows at ``profile``, with its number of
-    trials: the 25 with value iteration, Figure 2.3's with UCT for the planner
+    """Every configuration the chapter shows at ``profile``, with its number of trials.
+
+    These are the 25 with value iteration, Figure 2.3's with UCT for the planner
     comparison (its value-iteration half is the first trials of the 25),
     Figure 2.7's with the tutor that keeps the old task's box for the
     sensitivity table, and the animation's replayed trial."""
@@ -187,16 +194,19 @@ def _sensitivity_runs(profile: Profile) -> int:
 
 
 def tutor_comparison(profile: Profile, store: ResultStore | None = None) -> dict[bool, dict]:
-    """Figure 2.7's configurations with each tutor (re-targeting at the switch or
-    not), the sensitivity table's trials each: ``{retarget: {name: runs}}``."""
+    """``{retarget: {name: runs}}``: Figure 2.7's configurations with each tutor.
+
+    A tutor re-targets at the switch or not; each configuration has the sensitivity table's
+    trials."""
     trials = _sensitivity_runs(profile)
     return {retarget: results(profile, store, FIGURES["2.7"], trials, tutor_retarget=retarget)
             for retarget in (True, False)}
 
 
 def planner_comparison(profile: Profile, store: ResultStore | None = None) -> dict[str, dict]:
-    """Figure 2.3's configurations with each planner, ``planner_runs`` trials each:
-    ``{planner: {name: runs}}``."""
+    """``{planner: {name: runs}}``: Figure 2.3's configurations with each planner.
+
+    Each configuration has ``planner_runs`` trials."""
     trials = EXPERIMENT.sizes_at(profile).planner_runs
     return {planner: results(profile, store, FIGURES["2.3"], trials, planner=planner)
             for planner in PLANNERS}

@@ -64,8 +64,9 @@ def figure_2_3(results) -> plt.Figure:
 
 
 def figure_2_4(results) -> plt.Figure:
-    """Final accumulated reward of each trial, binned per ν in the thesis' six bins:
-    a circle at the bin's mean, its area proportional to the number of trials in it."""
+    """Figure 2.4: the final accumulated reward of each trial, binned per ν in the thesis' six bins.
+
+    Each bin is a circle at its mean, its area proportional to the number of trials in it."""
     fig, ax = plt.subplots(figsize=(7, 4))
     names = FIGURES["2.4"]
     for x, name in enumerate(names):
@@ -87,8 +88,9 @@ def figure_2_4(results) -> plt.Figure:
 
 
 def figure_2_5(results) -> plt.Figure:
-    """Share of each term of eq. 2.8 in the chosen action's Q, mean over trials;
-    each panel's title says how many of its trials found the task, since the mean
+    """Figure 2.5: the share of each term of eq. 2.8 in the chosen action's Q, mean over trials.
+
+    Each panel's title says how many of its trials found the task, since the mean
     mixes those with the ones that never did."""
     names = FIGURES["2.5"]
     fig, axes = plt.subplots(1, len(names), figsize=(11, 3.8), sharey=True)
@@ -105,8 +107,9 @@ def figure_2_5(results) -> plt.Figure:
 
 
 def figure_2_6(results) -> plt.Figure:
-    """Reward-free learning: blocks put in boxes (×100) accumulated, median and
-    25-75% band over trials; one colour per ν, dashed without the tutor."""
+    """Figure 2.6, reward-free learning: blocks put in boxes (×100) accumulated, median and band.
+
+    The median and 25-75% band are over trials; one colour per ν, dashed without the tutor."""
     fig, ax = plt.subplots(figsize=(6.5, 4))
     for name in FIGURES["2.6"]:
         parsed, values = parse_name(name), accumulated_placements(results[name])
@@ -126,13 +129,13 @@ def _share_curve(ax, name, share, steps) -> None:
 
 
 def figure_2_7(results, window: int = SHARE_WINDOW) -> plt.Figure:
-    """MATCHING, then OPPOSITE after the switch: left, the share of correct
-    placements over the last ``window`` steps across the whole run (the reading
-    of the thesis' "evolution of the proportion" the book tests); right, the share
-    among all placements since the switch. Plain lines without environment
-    reward (R = 0), dashed with it, as in the thesis; each curve is the mean over
-    the trials with a placement in the window (their count in the legend: trials
-    with at least one)."""
+    """Figure 2.7: the share of correct placements, MATCHING, then OPPOSITE after the switch.
+
+    Left, the share of correct placements over the last ``window`` steps across the whole run
+    (the reading of the thesis' "evolution of the proportion" the book tests); right, the share
+    among all placements since the switch. Plain lines without environment reward (R = 0),
+    dashed with it, as in the thesis; each curve is the mean over the trials with a placement
+    in the window (their count in the legend: trials with at least one)."""
     fig, (left, right) = plt.subplots(1, 2, figsize=(12, 4), sharey=True)
     switch = results[FIGURES["2.7"][0]][0].record["config"]["switch_step"]
     for name in FIGURES["2.7"]:

@@ -1,7 +1,8 @@
-"""Chapter 2's fingerprint (:mod:`devrl.runs.fingerprint`): every trial's per-step
-actions, rewards, placements and Q-value terms, for value iteration on ANY
-with and without the environment reward and on SWITCH, and for UCT. The
-``early`` block is their first 10 steps.
+"""Chapter 2's fingerprint (:mod:`devrl.runs.fingerprint`): a few trials' per-step curves.
+
+They are every trial's per-step actions, rewards, placements and Q-value terms,
+for value iteration on ANY with and without the environment reward and on
+SWITCH, and for UCT. The ``early`` block is their first 10 steps.
 
 The trials are chosen from the committed paper runs so that the code paths of
 the events come early: trials 24 and 3 of ``ANY/R100/mu1/nu10`` place a block

@@ -29,8 +29,9 @@ TREES, SHARE = 5, 0.55
 
 
 class StateSpace:
-    """Every combination of the variable features (5·5·2·2·5·5 = 2,500 states),
-    the object cells fixed; pairs are numbered ``state * N_ACTIONS + action``."""
+    """Every combination of the variable features (5·5·2·2·5·5 = 2,500 states), the object cells fixed.
+
+    Pairs are numbered ``state * N_ACTIONS + action``."""
 
     def __init__(self):
         self.sizes = HIGH[list(VARIABLE)] - LOW[list(VARIABLE)] + 1
@@ -47,8 +48,9 @@ class StateSpace:
         self.change_maps = [self._change_map(f) for f in VARIABLE]
 
     def _change_map(self, f: int):
-        """Per current value of feature f: the pairs at it and the (changes, next
-        values) 0/1 matrix; outcome k is the change k − span, clipped to the grid."""
+        """Per current value of feature f: the pairs at it and the (changes, next values) 0/1 matrix.
+
+        Outcome k is the change k − span, clipped to the grid."""
         span = int(HIGH[f] - LOW[f])
         current = self.pair_inputs[:, f]
         maps = []
@@ -68,8 +70,10 @@ def model_input(state, action: int) -> np.ndarray:
 
 
 class Forest:
-    """Five trees voting on one target; ``table`` is their mean distribution for
-    every row of ``table_inputs``, updated as the trees learn."""
+    """Five trees voting on one target, and the table of their mean distribution.
+
+    ``table`` is their mean distribution for every row of ``table_inputs``, updated as the trees
+    learn."""
 
     def __init__(self, rng, n_outcomes: int, default: int, table_inputs: np.ndarray,
                  trees: int = TREES, share: float = SHARE, skip: float = SKIP):
@@ -105,10 +109,11 @@ class Forest:
 
 
 def _moved(old_leaves, old_table, new_leaves, new_table):
-    """The table rows whose distribution a tree's rebuild changed, and by how much
-    (new − old), from the rows' leaves before and after and the leaves'
-    distributions: each pair of (old leaf, new leaf) is computed once, the rows
-    taking their pair's change (the same numbers as row by row)."""
+    """The table rows whose distribution a tree's rebuild changed, and by how much (new − old).
+
+    They come from the rows' leaves before and after and the leaves' distributions: each
+    pair of (old leaf, new leaf) is computed once, the rows taking their pair's change (the
+    same numbers as row by row)."""
     pair = old_leaves * len(new_table) + new_leaves
     present = np.flatnonzero(np.bincount(pair, minlength=len(old_table) * len(new_table)))
     change = new_table[present % len(new_table)] - old_table[present // len(new_table)]

@@ -34,8 +34,9 @@ SUCCESSORS = 16
 
 
 def transition_entries(marginals, strides, limit: int = SUCCESSORS):
-    """(row, next state, probability) of the products of the per-feature next-value
-    distributions ``marginals[f]`` (rows, values of f), the state index being
+    """(row, next state, probability) of the products of the per-feature next-value distributions.
+
+    The distributions are ``marginals[f]`` (rows, values of f), the state index being
     Σ_f value_f · strides[f]. Rows whose features are all certain (most, once the
     trees have learnt) take a fast path with one successor. An uncertain early
     model can spread a pair over hundreds of next states: each row keeps its
@@ -55,9 +56,10 @@ def transition_entries(marginals, strides, limit: int = SUCCESSORS):
 
 
 class Transitions:
-    """One trial's (pairs, states) transition matrix, rebuilt row by row: only the
-    pairs whose predictions changed are expanded again; and its restriction to
-    the states the model says can be reached from a given state."""
+    """One trial's (pairs, states) transition matrix, and its restriction to the reachable states.
+
+    The matrix is rebuilt row by row: only the pairs whose predictions changed are expanded
+    again. The restriction is to the states the model says can be reached from a given state."""
 
     def __init__(self, space):
         self.space = space
@@ -81,9 +83,10 @@ class Transitions:
         return self.matrix
 
     def reachable(self, state: int):
-        """The states reachable from ``state`` under the model (breadth first over
-        the matrix's non-zero entries), their pairs, and the matrix restricted to
-        them: a closed sub-MDP, so the value of ``state`` is exact on it."""
+        """The states reachable from ``state`` under the model, their pairs, and the matrix among them.
+
+        The states are found breadth first over the matrix's non-zero entries; the matrix
+        restricted to them is a closed sub-MDP, so the value of ``state`` is exact on it."""
         if self.closure is None or not self.closure[3][state]:
             rows, index, _ = self.entries
             graph = sparse.csr_matrix((np.ones(len(rows)), (rows // N_ACTIONS, index)),
@@ -97,8 +100,9 @@ class Transitions:
 
 
 def _expanded(marginals, support, strides, limit: int):
-    """(row, next state, probability) of the non-zero products, row by row, the
-    ``limit`` most likely per row, renormalised."""
+    """(row, next state, probability) of the non-zero products, row by row.
+
+    Only the ``limit`` most likely per row are kept, renormalised."""
     pairs = len(marginals[0])
     rows, index, prob = np.arange(pairs), np.zeros(pairs, dtype=np.int64), np.ones(pairs)
     for marginal, nonzero, stride in zip(marginals, support, strides):
@@ -272,8 +276,9 @@ class UCT:
 
 
 def first_occurrences(states: np.ndarray) -> np.ndarray:
-    """(rows, depth) booleans: whether each entry is its row's first occurrence of
-    that state (the rollout's outermost visit, the one TEXPLORE updates)."""
+    """(rows, depth) booleans: whether each entry is its row's first occurrence of that state.
+
+    That occurrence is the rollout's outermost visit, the one TEXPLORE updates."""
     order = np.argsort(states, axis=1, kind="stable")
     ranked = np.take_along_axis(states, order, 1)
     new = np.ones_like(ranked, dtype=bool)

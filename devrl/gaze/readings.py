@@ -1,6 +1,7 @@
-"""What Chapter 2's figures show where they go against the thesis, in words written
-from the trials: why the tutor does not help at a low ν (Figure 2.3), and what
-the planner changes (the planner comparison)."""
+"""What Chapter 2's figures show where they go against the thesis, in words written from the trials.
+
+They say why the tutor does not help at a low ν (Figure 2.3), and what the planner
+changes (the planner comparison)."""
 
 from __future__ import annotations
 
@@ -10,11 +11,11 @@ from devrl.gaze.experiments import FIGURES, parse_name
 
 
 def tutor_rows(results) -> list[dict]:
-    """Per ν of Figure 2.3, with the tutor (μ = 1) and without (μ = 0): the trials
-    that find the task, and the mean reward at the last step of those that do
-    and over all trials: whether the tutor changes how often the task is found,
-    or what is collected once it is (eq. 2.8's gaze term competes with novelty
-    for the agent's attention, §2.4)."""
+    """Per ν of Figure 2.3, with the tutor (μ = 1) and without (μ = 0): the trials that find the task.
+
+    Each row also holds the mean reward at the last step of those that do and over all
+    trials: whether the tutor changes how often the task is found, or what is collected
+    once it is (eq. 2.8's gaze term competes with novelty for the agent's attention, §2.4)."""
     rows: dict = {}
     for name in FIGURES["2.3"]:
         parsed, runs = parse_name(name), results[name]
@@ -28,8 +29,9 @@ def tutor_rows(results) -> list[dict]:
 
 
 def tutor_reading(rows: list[dict]) -> str:
-    """The sentence under Figure 2.3 for the ν where the tutor lowers the mean
-    accumulated reward: is it fewer trials finding the task, or less once found?"""
+    """The sentence under Figure 2.3 for the ν where the tutor lowers the mean accumulated reward.
+
+    It says whether it is fewer trials finding the task, or less reward once found."""
     worse = [r for r in rows if r["_mean with the tutor"] < r["_mean without"]]
     if not worse:
         return "With the tutor the mean accumulated reward is higher at every ν, as the thesis says."
@@ -48,10 +50,11 @@ def tutor_reading(rows: list[dict]) -> str:
 
 
 def planner_reading(comparison, claims_of) -> str:
-    """What the planner changes on Figure 2.3's configurations: the mean reward at the
-    last step under each planner (its range over the configurations) and the
-    verdicts of Figure 2.3's claims computed on each planner's trials
-    (``claims_of(results)``)."""
+    """What the planner changes on Figure 2.3's configurations, in words.
+
+    It gives the mean reward at the last step under each planner (its range over the
+    configurations) and the verdicts of Figure 2.3's claims computed on each planner's
+    trials (``claims_of(results)``)."""
     finals = {planner: {name: accumulated_reward(runs)[:, -1].mean() for name, runs in results.items()}
               for planner, results in comparison.items()}
     lower = sum(finals["uct"][n] < finals["vi"][n] for n in finals["vi"])

@@ -1,6 +1,7 @@
-"""TEXPLORE-VANIR's settings (thesis §2.1.2, §2.2, and the original code where
-the thesis is silent): what :func:`devrl.gaze.experiments.make_config` accepts
-as overrides, checked by :func:`devrl.learning.settings.resolve`."""
+"""TEXPLORE-VANIR's settings (thesis §2.1.2, §2.2, and the original code where the thesis is silent).
+
+They are what :func:`devrl.gaze.experiments.make_config` accepts as overrides,
+checked by :func:`devrl.learning.settings.resolve`."""
 
 from __future__ import annotations
 

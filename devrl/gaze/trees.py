@@ -36,8 +36,10 @@ def _entropy_of_counts(counts: np.ndarray) -> np.ndarray:
 
 
 def split_ratios(inputs: np.ndarray, labels: np.ndarray, n_outcomes: int):
-    """Gain ratios of every candidate split at once: arrays (features, values, 2)
-    for the kinds (≤, ==), and which candidates exist (values present)."""
+    """Gain ratios of every candidate split at once, and which candidates exist.
+
+    Both are arrays (features, values, 2) for the kinds (≤, ==); a candidate exists where
+    its value is present."""
     n, features = inputs.shape
     n_values = int(inputs.max()) + 1
     index = (np.arange(features) * n_values + inputs) * n_outcomes + labels[:, None]
@@ -59,9 +61,9 @@ def split_ratios(inputs: np.ndarray, labels: np.ndarray, n_outcomes: int):
 
 def best_split(inputs: np.ndarray, labels: np.ndarray, n_outcomes: int,
                rng: np.random.Generator, skip: float = SKIP):
-    """(feature, value, kind) of the highest gain ratio (≥ 1e-4) among the
-    candidates not skipped, or None. One uniform per candidate, in the order
-    feature, value, kind."""
+    """(feature, value, kind) of the highest gain ratio (≥ 1e-4) among the candidates not skipped, or None.
+
+    One uniform is drawn per candidate, in the order feature, value, kind."""
     ratio, present = split_ratios(inputs, labels, n_outcomes)
     kept = present.copy()
     kept[present] = rng.random(int(present.sum())) >= skip
@@ -135,9 +137,10 @@ class Tree:
         return self.leaf[node]
 
     def leaves_of(self, inputs: np.ndarray) -> np.ndarray:
-        """Leaf index of every row of ``inputs``: the rows are split node by node,
-        each node's test one array operation over the rows that reach it (a tree
-        has tens of nodes, a table tens of thousands of rows)."""
+        """Leaf index of every row of ``inputs``.
+
+        The rows are split node by node, each node's test one array operation over the
+        rows that reach it (a tree has tens of nodes, a table tens of thousands of rows)."""
         columns = np.asarray(inputs).T
         leaves = np.empty(columns.shape[1], dtype=np.int64)
         reaching = [(0, np.arange(columns.shape[1]))]
@@ -159,8 +162,9 @@ class Tree:
         return counts / total
 
     def distributions(self) -> np.ndarray:
-        """Every leaf's :meth:`distribution`, one row each, in one pass (the counts
-        are whole numbers, so their totals do not depend on the order of the sum)."""
+        """Every leaf's :meth:`distribution`, one row each, in one pass.
+
+        The counts are whole numbers, so their totals do not depend on the order of the sum."""
         counts = np.array(self.counts)
         totals = counts.sum(1)
         empty = totals == 0
@@ -173,16 +177,17 @@ class Tree:
         return self.distribution(self.leaf_of(np.asarray(x)))
 
     def rebuilds_at(self, leaf: int, label: int) -> bool:
-        """Whether learning an experience that reaches ``leaf`` with ``label``
-        rebuilds the tree: the leaf is empty or gives ``label`` a probability
-        below 0.75."""
+        """Whether learning an experience that reaches ``leaf`` with ``label`` rebuilds the tree.
+
+        It does when the leaf is empty or gives ``label`` a probability below 0.75."""
         counts = self.counts[leaf]
         total = counts.sum()
         return total == 0 or counts[label] / total < REBUILD_BELOW
 
     def add(self, x, label: int):
-        """Learn one experience. Returns "rebuilt", or the leaf whose counts
-        changed (its distribution may be unchanged)."""
+        """Learn one experience and return "rebuilt", or the leaf whose counts changed.
+
+        The leaf's distribution may be unchanged."""
         x = np.asarray(x)
         leaf = self.leaf_of(x)
         return self.add_at(x, label, leaf, self.rebuilds_at(leaf, label))

@@ -1,6 +1,7 @@
-"""Chapter 2's animation: one trial of the book's best configuration (μ = 1,
-ν = 10), replayed with its states and the tutor's gaze recorded, drawn step by
-step around its first placements.
+"""Chapter 2's animation: one trial of the book's best configuration (μ = 1, ν = 10), step by step.
+
+The trial is replayed with its states and the tutor's gaze recorded, and drawn
+step by step around its first placements.
 
 The replay is a trial of the committed profile trained again (a few seconds);
 its actions must equal the stored trial's, so the animation shows the run
@@ -26,14 +27,17 @@ FPS = 8
 
 
 def watched_run(profile: Profile, store: ResultStore, book_run) -> dict[str, np.ndarray]:
-    """The watched trial's curves (computed if missing); refused if they differ
-    from ``book_run``'s, the stored trial it replays."""
+    """The watched trial's curves (computed if missing); refused if they differ from ``book_run``'s.
+
+    ``book_run`` is the stored trial it replays."""
     return animation.watched_run(experiments.EXPERIMENT, profile, store, book_run)
 
 
 def frames(curves: dict[str, np.ndarray], shown=SHOWN) -> list[np.ndarray]:
-    """One frame per step of ``shown``: the grid with the sources and boxes, the
-    agent and the block it holds, where it looks and where the tutor looks."""
+    """One frame per step of ``shown``, drawing the grid, the agent and the two gazes.
+
+    Each frame shows the grid with the sources and boxes, the agent and the block it holds,
+    where it looks and where the tutor looks."""
     import matplotlib.pyplot as plt
 
     steps = len(curves["action"])
