@@ -1,2 +1,1 @@
-"""The book: the page object, the prose of verdicts, the scorecard, figures, the build,
-the PDF and the archive."""
+"""The book: the page object, the prose of verdicts, the scorecard, figures, build, PDF and archive."""

@@ -1,5 +1,6 @@
-"""Agents you can watch: a chapter's animation, drawn frame by frame from a
-stored run, saved as a looping GIF with a poster frame (its first frame, PNG)
+"""Agents you can watch: a chapter's animation, drawn frame by frame from a stored run.
+
+The animation is saved as a looping GIF with a poster frame (its first frame, PNG)
 beside the chapter's figures, and embedded in the chapter page.
 
 A chapter writes ``anim<chapter>.gif`` and ``anim<chapter>.png``; both are
@@ -39,17 +40,19 @@ class AnimationTooLarge(RuntimeError):
 
 
 def watched(config: dict) -> dict:
-    """A book configuration marked as its chapter's watched run: stored apart
-    (its run also keeps what the animation replays) while its curves are the
-    book run's."""
+    """A book configuration marked as its chapter's watched run.
+
+    The watched run is stored apart (its run also keeps what the animation replays) while
+    its curves are the book run's."""
     return {**config, "watch": True}
 
 
 def watched_run(experiment, profile, store, book_run) -> dict:
-    """The curves of the watched run of ``experiment``
-    (:class:`devrl.runs.experiment.Experiment`) at ``profile`` (computed if
-    missing, like every run), refused if any curve of ``book_run``, the stored
-    run it repeats, differs: the animation shows the agent behind the figures."""
+    """The curves of the watched run of ``experiment`` at ``profile``, computed if missing.
+
+    ``experiment`` is a :class:`devrl.runs.experiment.Experiment`; the run is computed if
+    missing like every run, and refused if any curve of ``book_run``, the stored run it
+    repeats, differs: the animation shows the agent behind the figures."""
     index = experiment.watched_run
     [[run]] = store.runs(experiment, profile.name, [experiment.watch_config(profile)], [index])
     for name in book_run.curves:
@@ -67,8 +70,9 @@ def figure_frame(fig) -> np.ndarray:
 
 
 def gif_bytes(frames: list[np.ndarray], fps: float) -> bytes:
-    """``frames`` (RGB arrays of one shape) as a looping GIF at ``fps``, every frame
-    on the palette of all of them (so that Pillow stores only what changes)."""
+    """``frames`` (RGB arrays of one shape) as a looping GIF at ``fps``.
+
+    Every frame is on the palette of all of them (so that Pillow stores only what changes)."""
     from PIL import Image
 
     stacked = Image.fromarray(np.concatenate(frames[::max(1, len(frames) // 16)], 0))
@@ -83,8 +87,9 @@ def gif_bytes(frames: list[np.ndarray], fps: float) -> bytes:
 
 def save_animation(frames: list[np.ndarray], directory: str | Path, chapter: int,
                    fps: float) -> tuple[Path, Path]:
-    """Write ``anim<chapter>.gif`` and its poster ``anim<chapter>.png`` (the first
-    frame); refuse, before writing, a GIF over :data:`MAX_BYTES`."""
+    """Write ``anim<chapter>.gif`` and its poster ``anim<chapter>.png``; return their paths.
+
+    The poster is the first frame; a GIF over :data:`MAX_BYTES` is refused before writing."""
     from PIL import Image
 
     if not frames:
@@ -105,8 +110,9 @@ def save_animation(frames: list[np.ndarray], directory: str | Path, chapter: int
 
 
 def _same_picture(saved: bytes, drawn: bytes) -> bool:
-    """Whether two images (GIF or PNG) have the same frames, timing and size, each
-    frame differing in at most :data:`REDRAWN_PIXELS` of its pixels."""
+    """Whether two images (GIF or PNG) have the same frames, timing and size, near enough.
+
+    Each frame may differ in at most :data:`REDRAWN_PIXELS` of its pixels."""
     from PIL import Image, ImageSequence
 
     a, b = Image.open(io.BytesIO(saved)), Image.open(io.BytesIO(drawn))

@@ -81,8 +81,10 @@ def unpack(archive: Path, into: Path) -> Path:
 
 
 def check_manifest(root: Path) -> list[str]:
-    """What in the folder at ``root`` its manifest does not vouch for: a file whose
-    checksum differs or that is missing, and a file the manifest does not list."""
+    """What in the folder at ``root`` its manifest does not vouch for, one problem each.
+
+    The problems are a file whose checksum differs or that is missing, and a file the
+    manifest does not list."""
     problems, listed = [], set()
     for line in (root / MANIFEST).read_text().splitlines():
         digest, path = line.split("  ", 1)

@@ -1,9 +1,10 @@
-"""The book's build: execute each chapter's notebook at a profile with papermill
-(its figures, its claims), execute it again at ``small`` from stored runs for the
-scorecard's comparison, merge the claims into ``claims.json`` with their adjusted
-verdicts, render every place a page shows a claim again from the final records,
-and write the scorecard and the provenance page. :mod:`devrl.commands.cli` parses the
-command line and calls it."""
+"""The book's build: the chapters' notebooks executed, their claims merged, the pages written.
+
+It executes each chapter's notebook at a profile with papermill (its figures, its claims),
+executes it again at ``small`` from stored runs for the scorecard's comparison, merges the
+claims into ``claims.json`` with their adjusted verdicts, renders every place a page shows
+a claim again from the final records, and writes the scorecard and the provenance page.
+:mod:`devrl.commands.cli` parses the command line and calls it."""
 
 from __future__ import annotations
 
@@ -42,9 +43,9 @@ KERNEL_ORPHAN_WAIT = 2.0
 
 @dataclass(frozen=True)
 class Source:
-    """Where a regeneration's notebooks read their runs, and how they treat what
-    is not stored: passed to each notebook as its parameters (never through the
-    environment)."""
+    """Where a regeneration's notebooks read their runs, and how they treat what is not stored.
+
+    Both are passed to each notebook as its parameters (never through the environment)."""
 
     #: The result store (None: ``results/`` at the top of the repository).
     results: Path | None = None
@@ -78,8 +79,9 @@ def available_chapters() -> list[int]:
 
 def print_status(profile: str | None, chapters: list[int], results: Path | None,
                  jobs: int = 1) -> list:
-    """Print each chapter's :func:`devrl.runs.status.survey` (its estimate shared among
-    ``jobs`` worker processes); return the corrupt runs."""
+    """Print each chapter's :func:`devrl.runs.status.survey`; return the corrupt runs.
+
+    Each survey's estimate is shared among ``jobs`` worker processes."""
     from devrl.runs.status import survey
 
     store, corrupt = ResultStore(results), []
@@ -92,8 +94,9 @@ def print_status(profile: str | None, chapters: list[int], results: Path | None,
 
 def regenerate(profile: str | None, chapters: list[int], out: Path | None,
                source: Source = Source(), jobs: int = 1) -> int:
-    """Execute the chapters' notebooks, up to ``jobs`` at a time as the memory holds
-    (each in a kernel of its own); return the number that failed. A chapter at
+    """Execute the chapters' notebooks; return the number that failed.
+
+    Up to ``jobs`` run at a time as the memory holds (each in a kernel of its own). A chapter at
     ``paper`` is also executed at ``small`` when the store holds all its small runs
     (:func:`compare_claims`), for the scorecard's comparison."""
     nb_dir = (out or text_forms.NOTEBOOKS_DIR).resolve()
@@ -121,8 +124,9 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
 
 def _execute_chapters(chapters: list[int], jobs: int, profile: str | None, nb_dir: Path,
                       root: Path, source: Source) -> dict[int, bool]:
-    """{chapter: whether :func:`_execute_with_comparison` succeeded}, in ``chapters``'
-    order, run in this process or, for several chapters and jobs, side by side in
+    """{chapter: whether :func:`_execute_with_comparison` succeeded}, in ``chapters``' order.
+
+    The chapters run in this process or, for several chapters and jobs, side by side in
     ``min(jobs, len(chapters))`` processes, as many as the memory holds
     (:data:`NOTEBOOK_MEMORY`; :func:`_side_by_side`)."""
     from tqdm import tqdm
@@ -146,9 +150,11 @@ def _execute_chapters(chapters: list[int], jobs: int, profile: str | None, nb_di
 
 def _side_by_side(chapters: list[int], workers: int, execute, claims_dir: Path, bar
                   ) -> dict[int, bool]:
-    """``execute`` of each chapter in ``workers`` spawned processes, in this order (a
-    notebook's kernel does the work; its process waits on it). Stopped (Ctrl-C,
-    SIGTERM), the processes are ended, each with its kernel, removing the scratch
+    """{chapter: whether it succeeded}, from ``execute`` of each chapter in ``workers`` processes.
+
+    The processes are spawned and take the chapters in this order (a notebook's kernel does
+    the work; its process waits on it). Stopped (Ctrl-C, SIGTERM), the processes are
+    ended, each with its kernel, removing the scratch
     outputs and the kernel log being written; killed outright, they end so by
     themselves (:func:`_notebook_worker`). A process that dies fails the chapters it
     took with it (their scratch swept once their orphaned kernels have ended, their
@@ -190,11 +196,12 @@ _RUNNING: dict = {}
 
 
 def _notebook_worker(command: int) -> None:
-    """A notebook's process: it leaves Ctrl-C to the ``command`` (which ends it);
-    ended (SIGTERM) or orphaned (the command killed outright), it kills its kernel
+    """Prepare a notebook's process, which leaves Ctrl-C to the ``command`` (which ends it).
+
+    Ended (SIGTERM) or orphaned (the command killed outright), the process kills its kernel
     and removes the scratch outputs and the kernel log being written before it exits; its
-    lines reach the terminal as they are printed; papermill's loggers are as quiet
-    as the command's."""
+    lines reach the terminal as they are printed; papermill's loggers are as quiet as the
+    command's."""
     import signal
 
     from devrl.runs import progress
@@ -216,10 +223,11 @@ def _end_and_exit(*_) -> None:
 
 
 def _end_running() -> None:
-    """Kill this process's running kernel and wait (briefly) until it is gone, then
-    remove the scratch outputs it was writing and its kernel's log (a stopped
-    chapter has no failure to read there). A kernel ended already is not
-    signalled: its pid may be another process's since."""
+    """Kill this process's running kernel, then remove the scratch outputs it was writing and its log.
+
+    It waits (briefly) until the kernel is gone before removing them; a stopped chapter has
+    no failure to read in its kernel's log. A kernel ended already is not signalled: its pid
+    may be another process's since."""
     import shutil
     import subprocess
 
@@ -238,8 +246,9 @@ def _end_running() -> None:
 
 
 def _most_runs_first(chapters: list[int], profile: str | None) -> list[int]:
-    """``chapters`` by the runs their notebooks read at ``profile``, most first: the
-    longest notebooks start first, so that none starts last while the others idle."""
+    """``chapters`` by the runs their notebooks read at ``profile``, most first.
+
+    The longest notebooks start first, so that none starts last while the others idle."""
     def runs(chapter: int) -> int:
         return sum(n for _, n in CHAPTERS[chapter].experiment.book_configs(
             resolve_profile(profile, chapter)))
@@ -249,9 +258,10 @@ def _most_runs_first(chapters: list[int], profile: str | None) -> list[int]:
 
 def _execute_with_comparison(chapter: int, profile: str | None, nb_dir: Path, root: Path,
                              source: Source) -> bool:
-    """Execute one chapter's notebook, then its comparison at the profile
-    :data:`COMPARED_PROFILES` names: whether both ran (a comparison skipped for
-    lack of stored runs is no failure)."""
+    """Execute one chapter's notebook, then its comparison; return whether both ran.
+
+    The comparison is at the profile :data:`COMPARED_PROFILES` names; a comparison skipped
+    for lack of stored runs is no failure."""
     claims_dir = root / "claims"
     if not _execute(chapter, profile, Targets.of_book(chapter, nb_dir, root), source):
         return False
@@ -261,9 +271,10 @@ def _execute_with_comparison(chapter: int, profile: str | None, nb_dir: Path, ro
 
 
 def _logged_kernel(log):
-    """A kernel manager whose kernels write their own messages (the transport
-    warning at start, the tracebacks of a shutdown after Ctrl-C) to ``log``, an
-    open file, instead of the terminal; the cells' outputs are the notebook's."""
+    """A kernel manager whose kernels write their own messages to ``log`` instead of the terminal.
+
+    Their messages are the transport warning at start and the tracebacks of a shutdown after
+    Ctrl-C; ``log`` is an open file; the cells' outputs are the notebook's."""
     from jupyter_client.manager import AsyncKernelManager
 
     class LoggedKernelManager(AsyncKernelManager):
@@ -279,9 +290,10 @@ def _logged_kernel(log):
 
 @dataclass(frozen=True)
 class Targets:
-    """Where one chapter's execution writes: its executed notebook's folder, its
-    figures' folder and its claims file; those under ``root`` are the book's,
-    written as one transaction (:class:`devrl.book.transaction.Outputs`)."""
+    """Where one chapter's execution writes: its executed notebook's and figures' folders, claims file.
+
+    Those under ``root`` are the book's, written as one transaction
+    (:class:`devrl.book.transaction.Outputs`)."""
 
     notebooks: Path
     figures: Path
@@ -294,11 +306,12 @@ class Targets:
 
 
 def _execute(chapter: int, profile: str | None, targets: Targets, source: Source) -> bool:
-    """Execute one chapter's notebook, its figures and its claims into ``targets``,
-    moved into place together only if it succeeded; False (the previous outputs
-    left as they were) if it failed, with one line that says why
-    (:func:`failure_line`), whose kernel log is kept; stopped, neither its new
-    outputs nor its log are left."""
+    """Execute one chapter's notebook, its figures and its claims into ``targets``; whether it succeeded.
+
+    The outputs are moved into place together only if it succeeded; it returns False (the
+    previous outputs left as they were) if it failed, with one line that says why
+    (:func:`failure_line`), whose kernel log is kept; stopped, neither its new outputs nor
+    its log are left."""
     import tempfile
 
     import papermill
@@ -339,9 +352,10 @@ def _execute(chapter: int, profile: str | None, targets: Targets, source: Source
 
 
 def failure_line(chapter: int, error: BaseException, log: Path) -> str:
-    """One line for a chapter whose notebook failed: the error raised in its cell
-    (papermill's, whose text is the cell's whole traceback), with the traceback
-    added to ``log`` (which holds the kernel's own messages), whose path the line gives."""
+    """One line for a chapter whose notebook failed: the error raised in its cell, and ``log``'s path.
+
+    The error is papermill's, whose text is the cell's whole traceback; the traceback is added
+    to ``log`` (which holds the kernel's own messages), whose path the line gives."""
     import traceback
 
     from papermill.exceptions import PapermillExecutionError
@@ -360,11 +374,12 @@ def failure_line(chapter: int, error: BaseException, log: Path) -> str:
 
 def compare_claims(chapter: int, profile: str, claims_path: Path,
                    source: Source) -> bool | None:
-    """The chapter's claims on its stored runs at ``profile`` (the scorecard shows them
-    beside the book's verdicts, so that a reader sees which ones the longer runs
-    changed), written to ``claims_path``; only from stored runs: if the store lacks
-    any, nothing is computed, ``claims_path`` is removed, so no stale set remains,
-    and the result is None. Otherwise whether the notebook ran."""
+    """Write the chapter's claims on its stored runs at ``profile`` to ``claims_path``; whether it ran.
+
+    The scorecard shows them beside the book's verdicts, so that a reader sees which ones the
+    longer runs changed. They come only from stored runs: if the store lacks any, nothing is
+    computed, ``claims_path`` is removed, so no stale set remains, and the result is None.
+    Otherwise the result is whether the notebook ran."""
     import tempfile
 
     from devrl.runs.status import survey
@@ -381,19 +396,21 @@ def compare_claims(chapter: int, profile: str, claims_path: Path,
 
 
 def _path_for(path: Path, nb_dir: Path) -> str:
-    """``path`` as the notebook, run in the folder it is written to (``nb_dir``),
-    reaches it: relative when both lie in the repository or ``path`` lies beside
-    the notebook, so that the committed notebooks name no machine's paths and a
-    page's figures are found next to it wherever it is built; else absolute."""
+    """``path`` as the notebook, run in the folder it is written to (``nb_dir``), reaches it.
+
+    It is relative when both lie in the repository or ``path`` lies beside the notebook, so
+    that the committed notebooks name no machine's paths and a page's figures are found next
+    to it wherever it is built; else absolute."""
     path = path.resolve()
     inside = path.is_relative_to(REPO_ROOT) and nb_dir.is_relative_to(REPO_ROOT)
     return os.path.relpath(path, nb_dir) if inside or path.is_relative_to(nb_dir) else str(path)
 
 
 def clean_notebook(path: Path) -> None:
-    """Make an executed notebook depend on its inputs only: papermill's injected
-    cell hidden (the page states its profile itself) with a fixed id, and no
-    execution times, durations or absolute paths in any metadata."""
+    """Make an executed notebook depend on its inputs only.
+
+    Papermill's injected cell is hidden (the page states its profile itself) with a fixed id,
+    and no metadata holds execution times, durations or absolute paths."""
     import nbformat
 
     notebook = nbformat.read(path, as_version=4)

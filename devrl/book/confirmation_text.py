@@ -1,5 +1,6 @@
-"""The fresh-seed confirmation in words (:mod:`devrl.verdicts.confirmation` computes it):
-the sentence a page's and the book's one-minute answers start from, and the
+"""The fresh-seed confirmation in words (:mod:`devrl.verdicts.confirmation` computes it).
+
+It gives the sentence a page's and the book's one-minute answers start from, and the
 section of a chapter page that reports it claim by claim."""
 
 from __future__ import annotations
@@ -19,8 +20,10 @@ def _share(s: Share) -> str:
 
 
 def confirmation_sentence(claims: list[Claim]) -> str:
-    """How many of the claims' decided verdicts the fresh seeds confirm, with its
-    interval, what the book predicted, and the claims not confirmed, named."""
+    """How many of the claims' decided verdicts the fresh seeds confirm, in a sentence.
+
+    The sentence gives that share with its interval, what the book predicted, and the
+    claims not confirmed, named."""
     summary = Confirmation.of(claims)
     if not summary.judged:
         return ("Not yet judged on fresh seeds: the fresh runs of these claims are not all "
@@ -56,11 +59,12 @@ def _outcome(c: Claim) -> str:
 
 def confirmation_section(claims: list[Claim], aa: Share | None,
                          changes: list[FrozenChange] | None) -> str:
-    """A chapter page's "Fresh seeds" section (Markdown): what was run and which
-    analysis judges it, the confirmation, the open claims the pooled runs were
-    expected to decide, the A/A comparison, every change to the analysis since it
-    was frozen with both verdicts, and a table of each claim on the book's, the
-    fresh and the pooled runs."""
+    """A chapter page's "Fresh seeds" section (Markdown).
+
+    It says what was run and which analysis judges it, and gives the confirmation, the open
+    claims the pooled runs were expected to decide, the A/A comparison, every change to the
+    analysis since it was frozen with both verdicts, and a table of each claim on the book's,
+    the fresh and the pooled runs."""
     judged = [c for c in claims if c.seeds]
     if not judged:
         return (f"{confirmation_sentence(claims)} Each claim's robustness on the *seeds* axis "

@@ -1,6 +1,7 @@
-"""The claims an executed page shows, rendered again from their final records
-(:func:`write_final_views`): a page executed before the other chapters, or
-before its own claims were final, could only show an earlier state."""
+"""The claims an executed page shows, rendered again from their final records (:func:`write_final_views`).
+
+A page executed before the other chapters, or before its own claims were final, could only
+show an earlier state."""
 
 from __future__ import annotations
 
@@ -26,8 +27,9 @@ def _set_markdown(cell, text: str) -> None:
 
 
 def _rewrite_views(cell, by_anchor: dict) -> None:
-    """Render each claims table among ``cell``'s outputs again from the final
-    records of its claims (``by_anchor``: the chapter's claims by row anchor)."""
+    """Render each claims table among ``cell``'s outputs again from the final records of its claims.
+
+    ``by_anchor`` holds the chapter's claims by row anchor."""
     from devrl.book.page import VIEW_KEY, ClaimsView
 
     for output in cell.get("outputs", []):
@@ -43,9 +45,10 @@ def _rewrite_views(cell, by_anchor: dict) -> None:
 
 
 def write_final_views(notebooks: dict[int, Path], claims_path: Path) -> None:
-    """Render every place a page shows its claims from their final records in
-    ``claims_path`` (after every reading, setting, run left out, adjustment and
-    confirmation): the claims table under each figure, the headline (the cell
+    """Render every place a page shows its claims from their final records in ``claims_path``.
+
+    The records are final after every reading, setting, run left out, adjustment and
+    confirmation. The places are the claims table under each figure, the headline (the cell
     ``chapter.headline()``), "What reproduces" (``chapter.reproduction()``) and
     "many claims at once" (the cell ``multiplicity``). A page executed before the
     other chapters, or before its own claims were final, could only show an
@@ -83,8 +86,9 @@ def write_final_views(notebooks: dict[int, Path], claims_path: Path) -> None:
 
 
 def write_notebook(notebook, path: Path) -> None:
-    """Write ``notebook`` to ``path`` as nbformat writes it, by an atomic rename: a
-    stop never leaves a page half written."""
+    """Write ``notebook`` to ``path`` as nbformat writes it, by an atomic rename.
+
+    A stop never leaves a page half written."""
     import nbformat
 
     text = nbformat.writes(notebook)

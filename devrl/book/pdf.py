@@ -1,5 +1,6 @@
-"""The whole book as one PDF, made offline: Jupyter Book's single-page HTML
-build, opened in headless Chromium (the browser the tests use) and printed once
+"""The whole book as one PDF, made offline from Jupyter Book's single-page HTML build.
+
+The build is opened in headless Chromium (the browser the tests use) and printed once
 every image has loaded and the book's own MathJax has typeset every formula.
 
     python -m devrl.book.pdf [BOOK_DIR] [--out PDF]     (``make pdf``)
@@ -60,8 +61,9 @@ def _browser():
 
 
 def print_page(page: Path, pdf: Path, timeout: float = 120) -> int:
-    """Print an HTML page to ``pdf`` once its images and formulas are done; return
-    the number of formulas MathJax typeset."""
+    """Print an HTML page to ``pdf``; return the number of formulas MathJax typeset.
+
+    The page is printed once its images and formulas are done."""
     from selenium.webdriver.support.ui import WebDriverWait
 
     driver = _browser()

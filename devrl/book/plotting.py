@@ -52,9 +52,10 @@ def band_plot(ax, steps, runs, label: str, center: str = "median", color=None,
 
 
 def legend_below(fig, ncol: int = 4) -> None:
-    """One legend for the whole figure, under its panels, so that it never hides
-    data: each label once, in the order the panels first draw it (the panels'
-    own legends removed)."""
+    """One legend for the whole figure, under its panels, so that it never hides data.
+
+    It holds each label once, in the order the panels first draw it (the panels' own legends
+    removed)."""
     entries: dict = {}
     for ax in fig.axes:
         for handle, label in zip(*ax.get_legend_handles_labels()):
@@ -73,9 +74,9 @@ def legend_under(ax, ncol: int = 2) -> None:
 
 
 def smallest_text_px(fig) -> float | None:
-    """The height of the figure's smallest visible text (its font size) in the
-    pixels of its saved bitmap (at ``savefig.dpi``, which may be "figure"); None
-    for a figure without text."""
+    """The height of the figure's smallest visible text (its font size) in its saved bitmap's pixels.
+
+    The bitmap is at ``savefig.dpi``, which may be "figure"; None for a figure without text."""
     sizes = [t.get_fontsize() for t in fig.findobj(matplotlib.text.Text)
              if t.get_visible() and t.get_text().strip()]
     dpi = matplotlib.rcParams["savefig.dpi"]
@@ -83,8 +84,9 @@ def smallest_text_px(fig) -> float | None:
 
 
 def stack_plot(ax, x, layers, labels, **style):
-    """``ax.stackplot`` of ``layers`` (layers × steps), each layer keeping its own
-    values (not the stacked sums) for :func:`figure_data`."""
+    """``ax.stackplot`` of ``layers`` (layers × steps), each layer keeping its own values.
+
+    The values kept are the layer's (not the stacked sums), for :func:`figure_data`."""
     polygons = ax.stackplot(x, layers, labels=labels, **style)
     for polygon, y in zip(polygons, layers):
         polygon.layer = (np.asarray(x), np.asarray(y))
@@ -92,8 +94,10 @@ def stack_plot(ax, x, layers, labels, **style):
 
 
 def save_figure(fig, directory: str | Path, chapter: int, number) -> list[Path]:
-    """Save ``fig`` as ``fig<chapter>_<number>.{png,svg}`` in ``directory``, and
-    what it plots (:func:`figure_data`) as ``fig<chapter>_<number>.csv``."""
+    """Save ``fig`` and what it plots in ``directory``; return the paths written.
+
+    The figure is ``fig<chapter>_<number>.{png,svg}``, what it plots (:func:`figure_data`)
+    ``fig<chapter>_<number>.csv``."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     paths = [directory / f"fig{chapter}_{number}.{fmt}" for fmt in FORMATS]
@@ -113,10 +117,11 @@ def _panels(fig):
 
 
 def figure_data(fig) -> pd.DataFrame:
-    """Every value a figure plots, one row per point: its panel, series, x and y;
-    a curve drawn by :func:`band_plot` also has its band; a layer of
-    :func:`stack_plot` its own value; a scatter point its marker size. Reference
-    lines (drawn in axes coordinates) are left out."""
+    """Every value a figure plots, one row per point: its panel, series, x and y.
+
+    A curve drawn by :func:`band_plot` also has its band; a layer of :func:`stack_plot` its
+    own value; a scatter point its marker size. Reference lines (drawn in axes coordinates)
+    are left out."""
     rows = []
     for ax, panel in _panels(fig):
         common = {"panel": panel, "x_label": ax.get_xlabel(), "y_label": ax.get_ylabel()}
@@ -153,9 +158,10 @@ def _plain(label: str) -> str:
 
 
 def alt_text(fig, what: str) -> str:
-    """A figure described from its data for a reader who cannot see it: per panel,
-    what is plotted against what, and where each series ends (a curve) or lies
-    (points)."""
+    """A figure described from its data for a reader who cannot see it.
+
+    Per panel, it says what is plotted against what, and where each series ends (a curve)
+    or lies (points)."""
     data = figure_data(fig)
     parts = [what]
     for panel, rows in data.groupby("panel", sort=False):

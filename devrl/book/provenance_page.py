@@ -23,8 +23,9 @@ def _listed(counter: Counter) -> str:
 
 
 def machine_label(machine: dict) -> str:
-    """A record's machine as the page shows it: architecture, CPU and torch's
-    kernels (a record stored before they were recorded says so)."""
+    """A record's machine as the page shows it: architecture, CPU and torch's kernels.
+
+    A record stored before they were recorded says so."""
     if "torch_cpu_capability" not in machine:
         return f"{machine['processor']}, CPU not recorded"
     return (f"{machine['processor']}, {machine['cpu'] or 'unknown CPU'}, "
@@ -32,18 +33,18 @@ def machine_label(machine: dict) -> str:
 
 
 def compute_label(records: list[dict]) -> str:
-    """The records' summed compute time: every process's for a run resumed from a
-    checkpoint whose record has it (``compute_time_s``); one stored before records
-    kept it holds its last process's only, so the sum is then a lower bound and
-    says so."""
+    """The records' summed compute time, as the page shows it.
+
+    A run resumed from a checkpoint counts every process's time where its record has it
+    (``compute_time_s``); one stored before records kept it holds its last process's only,
+    so the sum is then a lower bound and says so."""
     total = duration(sum(r.get("compute_time_s", r["wall_time_s"]) for r in records))
     partial = sum(bool(r["resumed"]) and "compute_time_s" not in r for r in records)
     return f"≥ {total} ({partial} resumed: their last process only)" if partial else total
 
 
 def _listed_profiles(chapters: dict[int, str], store: ResultStore) -> list[tuple[int, str]]:
-    """Each chapter at its page's profile, then at every other committed profile
-    the store holds runs of."""
+    """Each chapter at its page's profile, then at every other committed profile the store holds runs of."""
     pairs = []
     for chapter, profile in sorted(chapters.items()):
         pairs.append((chapter, profile))

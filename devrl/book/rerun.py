@@ -1,4 +1,6 @@
-"""One thesis figure again with other settings, and its claims judged on those runs:
+"""One thesis figure again with other settings, and its claims judged on those runs.
+
+For example:
 
     python -m devrl figure 4.3 --set '{"hidden": [400, 300]}' --runs 3 --out /tmp/wide
 
@@ -28,8 +30,9 @@ from devrl.runs.validation import ParameterError, check_choice
 
 
 def figure_names(spec, figure: str) -> list[str]:
-    """The configurations behind ``figure`` (e.g. "4.2": Figures 4.2A and 4.2B) and
-    its claims, in the chapter's order."""
+    """The configurations behind ``figure`` and its claims, in the chapter's order.
+
+    ``figure`` is e.g. "4.2" (Figures 4.2A and 4.2B)."""
     experiment = spec.experiment
     keys = [k for k in {**experiment.figures, **experiment.claim_configs}
             if k.rstrip("ABCD") == figure]
@@ -38,8 +41,9 @@ def figure_names(spec, figure: str) -> list[str]:
 
 
 def rerunnable(spec, figure: str) -> bool:
-    """Whether ``figure`` ("4.3") is one the `figure` command reruns: a numbered
-    figure of ``spec``'s chapter with configurations behind it."""
+    """Whether ``figure`` ("4.3") is one the `figure` command reruns.
+
+    Those are the numbered figures of ``spec``'s chapter with configurations behind them."""
     return figure.split(".", 1)[1].isdigit() and bool(figure_names(spec, figure))
 
 
@@ -69,16 +73,20 @@ def command(figure: str, overrides: dict | None = None, runs: int | None = None)
 
 
 def _missing(store: ResultStore, spec, profile, config: dict, runs: int) -> int:
-    """The runs of ``config`` the store cannot serve (absent or corrupt), read as
-    :func:`devrl.runs.status.survey` reads them: without the side effects of planning."""
+    """The runs of ``config`` the store cannot serve (absent or corrupt).
+
+    They are read as :func:`devrl.runs.status.survey` reads them: without the side effects of
+    planning."""
     return sum(not isinstance(store.stored(spec.experiment, profile.name, config, r), RunResult)
                for r in range(runs))
 
 
 def cost(figure: str, profile_name: str, store: ResultStore | None = None,
          overrides: dict | None = None, runs: int | None = None) -> str:
-    """What computing ``figure``'s runs with ``overrides`` would take here: the runs
-    not stored yet, and their time from the stored records, as one batch of them."""
+    """What computing ``figure``'s runs with ``overrides`` would take here, in words.
+
+    It gives the runs not stored yet, and their time from the stored records, as one batch
+    of them."""
     spec, profile = _chapter_of(figure), get_profile(profile_name)
     store = store or ResultStore()
     runs = runs or spec.runs(profile)
@@ -97,11 +105,13 @@ def cost(figure: str, profile_name: str, store: ResultStore | None = None,
 
 
 def rerun_line(figure: str, profile_name: str, store: ResultStore | None = None) -> str:
-    """What a figure's section says of rerunning it: the command with the chapter's
-    example setting, and what that command's runs cost at this profile from scratch:
-    priced from the stored runs of that setting where every configuration has some,
-    otherwise from the chapter's other runs scaled by its model of an agent-step's
-    cost (:func:`devrl.runs.status.estimate`), and the line says which."""
+    """What a figure's section says of rerunning it.
+
+    It gives the command with the chapter's example setting, and what that command's runs
+    cost at this profile from scratch: priced from the stored runs of that setting where
+    every configuration has some, otherwise from the chapter's other runs scaled by its
+    model of an agent-step's cost (:func:`devrl.runs.status.estimate`), and the line says
+    which."""
     spec, profile = _chapter_of(figure), get_profile(profile_name)
     store = store or ResultStore()
     setting = dict(spec.example_setting)
@@ -129,8 +139,9 @@ def rerun_line(figure: str, profile_name: str, store: ResultStore | None = None)
 
 def rerun(figure: str, profile_name: str, overrides: dict, runs: int | None, out: Path,
           store: ResultStore | None = None) -> tuple[list[Path], list]:
-    """Compute (or load) ``figure``'s runs with ``overrides``, save the figure into
-    ``out`` and return its files and its claims on those runs."""
+    """Compute (or load) ``figure``'s runs with ``overrides``; return its files and claims on them.
+
+    The figure is saved into ``out``."""
     spec, profile = _chapter_of(figure), get_profile(profile_name)
     names = figure_names(spec, figure)
     results = spec.experiment.results(profile, store, names, runs=runs, **overrides)

@@ -1,5 +1,6 @@
-"""The notebooks' text forms (MyST markdown, through jupytext, in
-``notebooks/text/``): what is edited and reviewed, and the notebook a
+"""The notebooks' text forms (MyST markdown, through jupytext, in ``notebooks/text/``).
+
+They are what is edited and reviewed; the module also makes the notebook a
 regeneration executes from one (:func:`source_notebook`)."""
 
 from __future__ import annotations
@@ -24,10 +25,11 @@ def text_form(chapter: int) -> Path:
 
 
 def source_notebook(chapter: int):
-    """The notebook a regeneration executes: the cells of the chapter's text form,
-    each keeping the id and metadata of the committed notebook's same cell (so
-    that an unchanged page regenerates to the same file) but the text form's
-    tags (what the page hides is the text's to say)."""
+    """The notebook a regeneration executes: the cells of the chapter's text form.
+
+    Each cell keeps the id and metadata of the committed notebook's same cell (so that an
+    unchanged page regenerates to the same file) but the text form's tags (what the page
+    hides is the text's to say)."""
     import jupytext
     import nbformat
     from jupytext.combine import combine_inputs_with_outputs
@@ -50,8 +52,10 @@ def source_notebook(chapter: int):
 
 
 def write_text_form(chapter: int) -> Path:
-    """Write the chapter's text form from its committed notebook (without the cell
-    papermill injects): how a page edited as a notebook goes back to its text."""
+    """Write the chapter's text form from its committed notebook; return its path.
+
+    The cell papermill injects is left out. This is how a page edited as a notebook goes
+    back to its text."""
     import jupytext
     import nbformat
 

@@ -1,8 +1,9 @@
-"""One chapter's outputs as a transaction (:class:`Outputs`): its executed
-notebook, figures and claims are written under a scratch copy of their folders'
-layout and moved into place only once the chapter succeeded, each file by an
-atomic rename; a failed or stopped chapter's scratch is discarded, so the
-previous complete set stays.
+"""One chapter's outputs as a transaction (:class:`Outputs`): moved into place only on success.
+
+Its executed notebook, figures and claims are written under a scratch copy of their
+folders' layout and moved into place only once the chapter succeeded, each file by an
+atomic rename; a failed or stopped chapter's scratch is discarded, so the previous
+complete set stays.
 
 A process killed outright leaves its scratch folder (``.tmp-regenerate-…``,
 gitignored) beside the outputs it would have replaced, and those outputs whole;
@@ -27,8 +28,9 @@ COMMITTING = ".committing"
 
 
 class Outputs:
-    """The outputs of one chapter's execution under ``root``, written to a scratch
-    folder inside it (same file system: each moves by a rename)."""
+    """The outputs of one chapter's execution under ``root``, written to a scratch folder inside it.
+
+    The scratch folder is on the same file system: each output moves by a rename."""
 
     def __init__(self, root: Path, chapter: int):
         self.root = Path(root).resolve()
@@ -37,8 +39,10 @@ class Outputs:
                                              dir=self.root))
 
     def path(self, final: Path) -> Path:
-        """Where ``final`` is written meanwhile: its place in the scratch copy when it
-        lies under the root, else itself (a throwaway file the book does not keep)."""
+        """Where ``final`` is written meanwhile.
+
+        That is its place in the scratch copy when it lies under the root, else itself (a
+        throwaway file the book does not keep)."""
         final = Path(final).resolve()
         return self.scratch / final.relative_to(self.root) if final.is_relative_to(
             self.root) else final
@@ -79,9 +83,10 @@ def _owner_alive(scratch: Path) -> bool:
 
 
 def sweep(root: Path) -> list[Path]:
-    """Clear what killed regenerations left under ``root`` (and its claims' folders):
-    a scratch folder whose process is gone is removed, or, if its commit had begun,
-    moved into place; the scratch folders swept."""
+    """Clear what killed regenerations left under ``root`` (and its claims' folders); the folders swept.
+
+    A scratch folder whose process is gone is removed, or, if its commit had begun, moved
+    into place."""
     root = Path(root)
     found = [*root.glob(f"{SCRATCH}*"), *root.glob(f"claims/*/{SCRATCH}*")]
     swept = []

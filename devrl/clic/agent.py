@@ -1,5 +1,6 @@
-"""CLIC's learner: a gated multi-head double DQN with large-margin imitation
-(thesis §4.4.1-4.4.3, eqs. 4.1-4.3), for R runs at once.
+"""CLIC's learner: a gated multi-head double DQN with large-margin imitation, for R runs at once.
+
+It follows thesis §4.4.1-4.4.3 (eqs. 4.1-4.3).
 
 The Q-network has two hidden layers of ReLU (32 × 32 in the thesis, §4.4.5;
 400 × 300 in the original code's ``--layers``) and one head of 5 actions per
@@ -24,6 +25,7 @@ CODE_BIAS = 3e-4
 
 def q_network(runs: int, n_objects: int, generators, hidden=HIDDEN, biased=None) -> BatchedMLP:
     """R Q-networks: 2 + n inputs -> ``hidden`` ReLU layers -> n heads × 5 actions.
+
     Output biases start at 0, or U(±3e-4) for the runs ``biased`` names (drawn
     after the weights, from each run's generator)."""
     network = BatchedMLP(runs, (2 + n_objects, *hidden, n_objects * N_ACTIONS), generators)
@@ -34,8 +36,9 @@ def q_network(runs: int, n_objects: int, generators, hidden=HIDDEN, biased=None)
 
 
 def agent_inputs(raw: torch.Tensor, lengths: torch.Tensor) -> torch.Tensor:
-    """Raw states (R, N, 2 + n) to the agent's 2 + n inputs (original code):
-    (x − 5) / 5, (y − 5) / 5 and o_i / l_i, with ``lengths`` (R, n)."""
+    """The agent's 2 + n inputs (original code) from raw states (R, N, 2 + n).
+
+    The inputs are (x − 5) / 5, (y − 5) / 5 and o_i / l_i, with ``lengths`` (R, n)."""
     centre = (GRID_SIZE - 1) / 2
     raw = raw.float()
     return torch.cat([(raw[..., :2] - centre) / centre, raw[..., 2:] / lengths[:, None, :]], -1)
@@ -62,8 +65,9 @@ def object_reward(next_objects: torch.Tensor, lengths: torch.Tensor, goal: torch
 
 
 def double_dqn_target(reward, terminal, q_next_online, q_next_target, gamma, low, high):
-    """Eq. 4.2's target r + γ Q̃(s', argmax_a Q(s', a)), bootstrapped unless
-    terminal, clipped to [low, high] (original code: [-1/(1-γ), 0]).
+    """Eq. 4.2's double-DQN target r + γ Q̃(s', argmax_a Q(s', a)), clipped to [low, high].
+
+    The target is bootstrapped unless terminal; the clip is [-1/(1-γ), 0] in the original code.
 
     ``q_next_*``: (R, N, A); ``reward``, ``terminal``: (R, N); ``gamma``,
     ``low``, ``high``: per run (R,).
@@ -75,8 +79,9 @@ def double_dqn_target(reward, terminal, q_next_online, q_next_target, gamma, low
 
 
 def margin_loss(q: torch.Tensor, expert_action: torch.Tensor, margin: float) -> torch.Tensor:
-    """Eq. 4.3: max_a [Q(s_B, a) + l(a_B, a)] − Q(s_B, a_B), with l = margin for
-    a ≠ a_B and 0 for a = a_B. ``q``: (..., A), ``expert_action``: (...)."""
+    """Eq. 4.3's large-margin loss max_a [Q(s_B, a) + l(a_B, a)] − Q(s_B, a_B).
+
+    Here l = margin for a ≠ a_B and 0 for a = a_B. ``q``: (..., A), ``expert_action``: (...)."""
     penalty = torch.full_like(q, margin).scatter(-1, expert_action[..., None], 0.0)
     expert = q.gather(-1, expert_action[..., None]).squeeze(-1)
     return (q + penalty).amax(-1) - expert

@@ -39,9 +39,10 @@ def final(values: np.ndarray, fraction: float = 0.1) -> np.ndarray:
 
 
 def first_reach(values: np.ndarray, threshold: float) -> np.ndarray:
-    """Per seed (and object), the first log index where ``values`` (seeds × logs
-    [× objects]) reaches ``threshold`` (:func:`devrl.verdicts.stats.at_least`); the number
-    of logs if never."""
+    """Per seed (and object), the first log index where ``values`` reaches ``threshold``.
+
+    ``values`` is seeds × logs [× objects]; reaching is :func:`devrl.verdicts.stats.at_least`;
+    the index is the number of logs if never."""
     reached = at_least(values, threshold)
     return np.where(reached.any(1), reached.argmax(1), values.shape[1])
 
@@ -51,9 +52,10 @@ START_STEPS = (25_000, 50_000, 75_000, 100_000, 200_000)
 
 
 def o1_timing(settings: dict[str, list], column: str, steps=START_STEPS) -> list[dict]:
-    """Which setting reproduces Figure 4.5's timing: for each setting (``{label:
-    E1/CLIC/all runs}``, the same seeds), the median over seeds of C_k(O1) at
-    each of ``steps``; ``column`` names the setting."""
+    """Rows showing which setting reproduces Figure 4.5's timing: each one's median C_k(O1) at ``steps``.
+
+    For each setting (``{label: E1/CLIC/all runs}``, the same seeds), a row holds the median over
+    seeds of C_k(O1) at each of ``steps``; ``column`` names the setting."""
     rows = []
     for label, runs in settings.items():
         competence = stack(runs, "competence")[..., 0]

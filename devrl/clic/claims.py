@@ -39,9 +39,10 @@ from devrl.verdicts.stats import above, area_under_curve, at_least, below
 
 
 def layout_facts() -> list[dict]:
-    """§4.3.3's description of E6 and Eh, checked on the object lists used: facts
-    of the implementation (the same in every run, whatever the agent does), shown
-    beside the claims but never counted as reproduced or refuted."""
+    """§4.3.3's description of E6 and Eh, checked on the object lists used, as table rows.
+
+    These are facts of the implementation (the same in every run, whatever the agent does),
+    shown beside the claims but never counted as reproduced or refuted."""
     e6, eh = LAYOUTS["E6"], LAYOUTS["Eh"]
     shared = sum(len(set(a) & set(b)) for a, b in combinations(e6.objects, 2))
     spread = max(e6.lengths) - min(e6.lengths)
@@ -159,8 +160,9 @@ def claims_4_2(results, profile) -> list[Claim]:
 
 
 def _plateau(runs) -> tuple[np.ndarray, np.ndarray]:
-    """Per seed, the mean C_k of O4–O6 when O1–O3 first reach mean competence 0.9,
-    and its rise from then to the end (last 10% of logs); NaN for a seed that
+    """Per seed, the mean C_k of O4–O6 when O1–O3 first reach mean competence 0.9, and its rise.
+
+    The rise runs from then to the end (last 10% of logs); both are NaN for a seed that
     never masters O1–O3."""
     competence = stack(runs, "competence")
     when = first_reach(competence[..., :3].mean(-1), MASTERED)
@@ -170,9 +172,10 @@ def _plateau(runs) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _order_agreement(runs, objects=slice(None)) -> np.ndarray:
-    """Per seed, Kendall's τ between the order of ``objects`` (all by default) and
-    their mastery times (the run's length for those never mastered); NaN unless
-    two differ."""
+    """Per seed, Kendall's τ between the order of ``objects`` and their mastery times.
+
+    ``objects`` are all by default; the mastery time of those never mastered is the run's
+    length; τ is NaN unless two times differ."""
     when = first_reach(stack(runs, "competence")[..., objects], MASTERED)
     order = np.arange(when.shape[1])
     return np.array([kendalltau(order, w).statistic if len(set(w)) > 1 else np.nan
@@ -188,8 +191,9 @@ MARGIN, MARGINS = 0.05, (0.025, 0.1)
 
 
 def _one_at_a_time(runs, band=BAND) -> np.ndarray:
-    """Per seed, the share of the logs with an object in progress (C_k inside
-    ``band``) at which only one is (NaN if none ever is)."""
+    """Per seed, the share of the logs with an object in progress at which only one is.
+
+    An object is in progress when its C_k is inside ``band``; the share is NaN if none ever is."""
     c = stack(runs, "competence")
     in_progress = (above(c, band[0]) & below(c, band[1])).sum(-1)
     learning = in_progress > 0
@@ -198,8 +202,7 @@ def _one_at_a_time(runs, band=BAND) -> np.ndarray:
 
 
 def _mastered_before_shown(runs, objects=slice(3, 6)) -> np.ndarray:
-    """Per seed, how many of ``objects`` reach competence 0.9 before Bob first
-    demonstrates them."""
+    """Per seed, how many of ``objects`` reach competence 0.9 before Bob first demonstrates them."""
     mastered = first_reach(stack(runs, "competence")[..., objects], MASTERED)
     shown = first_reach(stack(runs, "bob_object")[..., objects], 0.5)
     logs = runs[0].curves["competence"].shape[0]
@@ -303,10 +306,11 @@ BUMP_WINDOW, BUMP_FLANK = (40_000, 60_000), 20_000
 
 def _share_after_mastery(imitation, competence, a: int, among=slice(None),
                          start: int | None = None) -> np.ndarray:
-    """Per seed, I(O_a) over the imitation of the objects ``among`` (all by
-    default), summed over the logs after C_k(O_a) first reaches 0.9, or after log
-    ``start`` where given (NaN for a seed that never masters O_a or imitates none
-    of them after)."""
+    """Per seed, I(O_a) over the imitation of the objects ``among``, once O_a is mastered.
+
+    ``among`` is all objects by default. The imitation is summed over the logs after C_k(O_a)
+    first reaches 0.9, or after log ``start`` where given (NaN for a seed that never masters
+    O_a or imitates none of them after)."""
     when = first_reach(competence[..., a], MASTERED)
     if start is not None:
         when = np.where(when < competence.shape[1], start, when)
@@ -351,8 +355,9 @@ def _bump(clic, steps, bump: str, profile) -> Claim:
 
 
 def claims_4_5(results, profile, after: str = "mastery", bump: str = "peak") -> list[Claim]:
-    """Figure 4.5: the E1 runs of Figure 4.4, object by object; "once O1 is
-    mastered" read as ``after`` (:data:`AFTER_MASTERY`), the bump as ``bump``
+    """Figure 4.5: the E1 runs of Figure 4.4, object by object.
+
+    "Once O1 is mastered" is read as ``after`` (:data:`AFTER_MASTERY`), the bump as ``bump``
     (:data:`BUMPS`)."""
     rnd, clic = results["E1/CLIC-RND/all"], results["E1/CLIC/all"]
     imitation = {a: stack(r, "imitation") for a, r in (("rnd", rnd), ("clic", clic))}
@@ -397,8 +402,9 @@ def early_area(runs, end: int) -> np.ndarray:
 
 
 def claims_4_6(results, profile, early: int = EARLY) -> list[Claim]:
-    """Figure 4.6: CLIC against CLIC-RND in Eh, Bob random or teaching; "early in
-    learning" the first ``early`` steps."""
+    """Figure 4.6: CLIC against CLIC-RND in Eh, Bob random or teaching.
+
+    "Early in learning" is the first ``early`` steps."""
     gain = {b: area(results[f"Eh/CLIC/{b}"]) - area(results[f"Eh/CLIC-RND/{b}"])
             for b in ("all", "teaching")}
     n = len(gain["all"])
@@ -427,8 +433,10 @@ def claims_4_6(results, profile, early: int = EARLY) -> list[Claim]:
 
 
 def _imitation_of_mastered(runs, steps, start: int, end: int) -> np.ndarray:
-    """Per seed, the share of imitation minibatches spent on objects already
-    mastered (C_k ≥ 0.9 at the previous log) over the logs in (start, end]."""
+    """Per seed, the share of imitation minibatches spent on objects already mastered.
+
+    An object is mastered when C_k ≥ 0.9 at the previous log; the share is over the logs in
+    (start, end]."""
     competence, imitation = stack(runs, "competence"), stack(runs, "imitation")
     mastered = at_least(competence[:, :-1], MASTERED)
     inside = ((steps > start) & (steps <= end))[1:]
@@ -475,9 +483,10 @@ def all_claims(results, profile) -> list[Claim]:
 
 
 def analysis_rows(results, profile) -> list[SensitivityRow]:
-    """The verdicts under readings as reasonable as this page's, on all its runs:
-    the "in progress" band of "one object at a time", the reading of the LP bump
-    (:data:`BUMPS`), the window of "once O1 is mastered", that of "early in
+    """The verdicts under readings as reasonable as this page's, on all its runs.
+
+    The readings are the "in progress" band of "one object at a time", the reading of the
+    LP bump (:data:`BUMPS`), the window of "once O1 is mastered", that of "early in
     learning" and the margin of "≈ 0", each at the ends of its range
     (:data:`BANDS`, :data:`EARLY_WINDOWS`, :data:`MARGINS`)."""
     rows = []
@@ -508,10 +517,12 @@ def analysis_rows(results, profile) -> list[SensitivityRow]:
 
 
 def width_values(results, wide: dict[str, list], profile) -> list[dict]:
-    """The statistics of Figure 4.2A's, 4.3's and 4.5's claims and of Figure 4.4's in E1
-    (Figure 4.5's runs) on the seeds run at the code's width (``wide``: ``{name: runs}`` at 400 × 300)
-    and on the same seeds of this page's 32 × 32 runs, side by side: too few seeds
-    for an interval, they show whether the width moves the numbers the claims are about."""
+    """Rows of claims' statistics at the code's width and at this page's 32 × 32, on the same seeds.
+
+    The claims are Figure 4.2A's, 4.3's and 4.5's and Figure 4.4's in E1 (Figure 4.5's runs);
+    their statistics on the seeds run at the code's width (``wide``: ``{name: runs}`` at
+    400 × 300) and on the same seeds of this page's 32 × 32 runs stand side by side: too few
+    seeds for an interval, they show whether the width moves the numbers the claims are about."""
     seeds = len(next(iter(wide.values())))
     narrow = {n: r[:seeds] for n, r in results.items()}
     rows = []
@@ -530,9 +541,10 @@ def width_values(results, wide: dict[str, list], profile) -> list[dict]:
 
 
 def sensitivity(results, variants, profile) -> list[SensitivityRow]:
-    """The verdicts of the claims each deviation could move, on the sensitivity
-    runs' seeds: under this page's default (the same seeds of the book's runs)
-    and under the deviation's other value. ``variants``:
+    """The verdicts of the claims each deviation could move, on the sensitivity runs' seeds.
+
+    They are given under this page's default (the same seeds of the book's runs) and under
+    the deviation's other value. ``variants``:
     :func:`devrl.clic.experiments.sensitivity_results` (CLIC-RND's runs stand
     for themselves under the LP variants, which do not change them)."""
     rows = analysis_rows(results, profile)

@@ -45,8 +45,9 @@ class Outcomes:
         return self._window_mean(0)
 
     def thesis_progress(self, wait_full: torch.Tensor | bool = False) -> torch.Tensor:
-        """LP_k = |C_k − C_{k−l}|, with C_{k−l} the mean of the (up to) l outcomes
-        before the last l. The thesis is silent on the first 2l episodes: C_{k−l}
+        """LP_k = |C_k − C_{k−l}|, with C_{k−l} the mean of the (up to) l outcomes before the last l.
+
+        The thesis is silent on the first 2l episodes: C_{k−l}
         is 0 while there are at most l outcomes (so LP = C_k), then the mean of the
         partial older window; for the runs where ``wait_full`` is true, LP = 0
         until 2l outcomes exist."""
@@ -56,9 +57,10 @@ class Outcomes:
 
 
 def code_progress(snapshots: torch.Tensor) -> torch.Tensor:
-    """The original code's progress from competence snapshots (runs, objects, T),
-    oldest first, taken every 2000 steps: the change over the last ``CODE_LAG``
-    snapshots through the dead zone max(|CP + 0.05| − 0.05, 0)."""
+    """The original code's progress from competence snapshots (runs, objects, T), oldest first.
+
+    The snapshots are taken every 2000 steps; the progress is the change over the last
+    ``CODE_LAG`` snapshots through the dead zone max(|CP + 0.05| − 0.05, 0)."""
     lag = min(CODE_LAG, snapshots.shape[-1] - 1)
     change = snapshots[..., -1] - snapshots[..., -1 - lag]
     return ((change + CODE_DEAD_ZONE).abs() - CODE_DEAD_ZONE).clamp(min=0)
@@ -66,8 +68,9 @@ def code_progress(snapshots: torch.Tensor) -> torch.Tensor:
 
 def object_probabilities(progress: torch.Tensor, epsilon: torch.Tensor,
                          available: torch.Tensor | None = None) -> torch.Tensor:
-    """p(O_i) = ε'/N + (1 − ε') LP_i / Σ LP over the available objects, uniform
-    where Σ LP = 0. ``epsilon`` is per run (0.2 for CLIC, 1 for CLIC-RND)."""
+    """p(O_i) = ε'/N + (1 − ε') LP_i / Σ LP over the available objects, uniform where Σ LP = 0.
+
+    ``epsilon`` is per run (0.2 for CLIC, 1 for CLIC-RND)."""
     if available is None:
         available = torch.ones_like(progress, dtype=torch.bool)
     progress = progress * available

@@ -130,8 +130,9 @@ class BatchedGrid:
         self.previous[mask] = -1
 
     def step(self, intended: torch.Tensor, u_sticky: torch.Tensor) -> torch.Tensor:
-        """Step every copy with its intended action; ``u_sticky`` (B,) uniforms
-        decide sticky repeats. Returns the executed actions."""
+        """The executed actions, after stepping every copy with its intended action.
+
+        ``u_sticky`` (B,) uniforms decide sticky repeats."""
         sticky = (self.previous >= 0) & (u_sticky < STICKY)
         executed = torch.where(sticky, self.previous, intended)
         self.previous = intended.clone()

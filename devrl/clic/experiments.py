@@ -68,8 +68,9 @@ SIZES = {"smoke": ClicSizes(runs=2, steps=2_000, log_every=500, warmup=256, demo
 
 
 def make_config(name: str, profile: Profile, /, **overrides) -> dict:
-    """The full settings of configuration ``name`` at ``profile``; ``overrides``
-    set any agent setting (e.g. ``lp="code"``), checked before any compute."""
+    """The full settings of configuration ``name`` at ``profile``.
+
+    ``overrides`` set any agent setting (e.g. ``lp="code"``), checked before any compute."""
     environment, agent, bob = name.split("/")
     get_layout(environment)
     check_choice("agent", agent, AGENTS)
@@ -83,8 +84,9 @@ def make_config(name: str, profile: Profile, /, **overrides) -> dict:
 
 
 def train(specs, device, checkpoint=None):
-    """Store-compatible compute: train the (config, run) pairs as one batch,
-    resuming from and saving to ``checkpoint``."""
+    """Store-compatible compute: the results of training the (config, run) pairs as one batch.
+
+    The batch resumes from and saves to ``checkpoint``."""
     return ClicBatch(specs, device or "cpu").run(checkpoint=checkpoint)
 
 
@@ -115,23 +117,26 @@ def _parameters(config: dict, hidden=None) -> int:
 
 
 def run_memory(config: dict) -> float:
-    """The bytes one run of ``config`` holds while it trains, by which the
-    executors cut a batch too large for a worker's memory."""
+    """The bytes one run of ``config`` holds while it trains.
+
+    The executors cut a batch too large for a worker's memory by these bytes."""
     return RUN_BYTES + PARAMETER_BYTES * _parameters(config)
 
 
 def step_cost(config: dict) -> float:
-    """The cost of one agent-step of ``config`` in agent-steps at the default
-    width (32 × 32), which the executors weigh batches by: a worker given the
-    400 × 300 runs is not also given as many agent-steps as the others."""
+    """The cost of one agent-step of ``config`` in agent-steps at the default width (32 × 32).
+
+    The executors weigh batches by it: a worker given the 400 × 300 runs is not also
+    given as many agent-steps as the others."""
     ratio = _parameters(config) / _parameters(config, HIDDEN)
     return 1 + PRODUCTS_SHARE * (ratio - 1)
 
 
 def results(profile: Profile, store: ResultStore | None = None, names=None,
             runs: int | None = None, **overrides) -> dict[str, list]:
-    """``{name: [RunResult per seed]}``: the runs of every configuration in
-    ``names`` (all by default) at ``profile`` (``runs`` seeds, the profile's by
+    """``{name: [RunResult per seed]}``: the runs of every configuration in ``names`` at ``profile``.
+
+    ``names`` are all configurations by default; each has ``runs`` seeds (the profile's by
     default), computed if missing."""
     names = CONFIG_NAMES if names is None else list(names)
     store = store or ResultStore()
@@ -185,8 +190,9 @@ def sensitivity_runs(profile: Profile, deviation: str | None = None) -> int:
 
 def sensitivity_results(profile: Profile,
                         store: ResultStore | None = None) -> dict[str, dict[str, list]]:
-    """``{deviation: {name: runs}}`` for the sensitivity table, each deviation's
-    configurations with its other value (computed if missing, in one batch)."""
+    """``{deviation: {name: runs}}`` for the sensitivity table.
+
+    Each deviation's configurations run with its other value (computed if missing, in one batch)."""
     return deviation_runs(EXPERIMENT, profile, sensitivity_configs(profile),
                           lambda deviation: sensitivity_runs(profile, deviation), "name", store)
 
@@ -196,8 +202,9 @@ WATCHED, WATCHED_RUN = "Eh/CLIC/teaching", 0
 
 
 def watch_config(profile: Profile) -> dict:
-    """The watched run's configuration: the book's, marked so that its run, which
-    also keeps its final network, is stored apart (its curves are the book run's)."""
+    """The watched run's configuration: the book's, marked so that its run is stored apart.
+
+    That run also keeps its final network; its curves are the book run's."""
     return watched(make_config(WATCHED, profile))
 
 
@@ -207,8 +214,10 @@ def claim_runs(profile: Profile) -> list[ClaimRuns]:
 
 
 def book_configs(profile: Profile) -> list[tuple[dict, int]]:
-    """Every configuration the chapter shows at ``profile``, with its number of
-    seeds, those behind its sensitivity table, and the animation's run."""
+    """Every configuration the chapter shows at ``profile``, with its number of seeds.
+
+    They are the chapter's configurations, those behind its sensitivity table, and the
+    animation's run."""
     return ([(make_config(name, profile), EXPERIMENT.runs_at(profile)) for name in CONFIG_NAMES]
             + [(config, sensitivity_runs(profile, deviation))
                for deviation, config in sensitivity_configs(profile)]

@@ -17,10 +17,11 @@ _SLOTS = [(0.22, 0.72), (0.5, 0.72), (0.78, 0.72), (0.22, 0.3), (0.5, 0.3), (0.7
 
 
 def draw_layout(ax, layout: Layout, colors=None) -> None:
-    """Draw an environment like the thesis' Figure 4.1: the 11×11 grid, each
-    object's cells in its colour numbered in the order they must be acted on,
-    the start cell, and uncontrollable objects (learner cannot advance them)
-    drawn hollow."""
+    """Draw an environment like the thesis' Figure 4.1 on ``ax``.
+
+    The drawing shows the 11×11 grid, each object's cells in its colour numbered in the
+    order they must be acted on, the start cell, and uncontrollable objects (learner
+    cannot advance them) drawn hollow."""
     colors = colors or DISTINCT
     ax.set_xlim(0, GRID_SIZE)
     ax.set_ylim(0, GRID_SIZE)
@@ -83,7 +84,9 @@ def _panels(n, width=4.2, height=3.4):
 
 
 def figure_4_2(results) -> plt.Figure:
-    """A: C(k) in E6 with Bob doing nothing, acting on O1–O3, acting on all.
+    """Figure 4.2: C(k) with Bob in different roles, A in E6 and B in Eh.
+
+    A: C(k) in E6 with Bob doing nothing, acting on O1–O3, acting on all.
     B: C(k) in Eh with no Bob, Bob on O4, Bob on O5 and O6."""
     fig, (a, b) = _panels(2)
     _competence_panel(a, results, ["E6/CLIC/none", "E6/CLIC/123", "E6/CLIC/all"], "A. E6", "bob")
@@ -137,8 +140,9 @@ def figure_4_4(results) -> plt.Figure:
 
 
 def figure_4_5(results) -> plt.Figure:
-    """E1 runs of Figure 4.4: A LP_k(O1), B I_k(O1), C C_k(O1), D I_k(O6); B and D
-    on one scale, so that their levels compare."""
+    """E1 runs of Figure 4.4: A LP_k(O1), B I_k(O1), C C_k(O1), D I_k(O6).
+
+    B and D are on one scale, so that their levels compare."""
     fig, axes = plt.subplots(2, 2, figsize=(8.4, 6.4))
     axes[0, 1].sharey(axes[1, 1])
     panels = (("A", "progress", 0, "$LP_k(O_1)$"), ("B", "imitation", 0, PERIOD_LABEL % 1),
@@ -167,8 +171,10 @@ def figure_4_6(results) -> plt.Figure:
 
 
 def figure_4_7(results) -> plt.Figure:
-    """Eh, Bob teaching: A/C competence per object, B/D imitation minibatches per
-    object, for CLIC-RND (A, B) and CLIC (C, D)."""
+    """Eh, Bob teaching: competence and imitation minibatches per object, of CLIC-RND and CLIC.
+
+    A/C show competence per object, B/D imitation minibatches per object, for CLIC-RND (A, B)
+    and CLIC (C, D)."""
     fig, axes = plt.subplots(2, 2, figsize=(8.4, 6.4))
     for row, agent in enumerate(("CLIC-RND", "CLIC")):
         runs = results[f"Eh/{agent}/teaching"]

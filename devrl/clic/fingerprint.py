@@ -1,9 +1,10 @@
-"""Chapter 4's fingerprint (:mod:`devrl.runs.fingerprint`): four configurations (E6,
-E3 and Eh; CLIC and CLIC-RND; Bob absent, random, restricted and teaching; the
-thesis' and the code's progress, reward, early LP, demonstration set and target
-copy after imitation), two seeds each, 3,000
-steps in one batch: three demonstration phases with their imitation, the
-warm-up, 2,744 updates and two target copies.
+"""Chapter 4's fingerprint (:mod:`devrl.runs.fingerprint`): four configurations, two seeds each.
+
+The four configurations span E6, E3 and Eh; CLIC and CLIC-RND; Bob absent, random,
+restricted and teaching; the thesis' and the code's progress, reward, early LP,
+demonstration set and target copy after imitation. Their two seeds each train 3,000
+steps in one batch: three demonstration phases with their imitation, the warm-up,
+2,744 updates and two target copies.
 
 So short a run never brings a competence near the teaching threshold (0.9,
 §4.5.2) that the paper runs cross once an object is mastered, so both blocks

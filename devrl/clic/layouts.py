@@ -48,8 +48,10 @@ class Layout:
 
 
 def shortest_path_length(cells, start: Cell = START) -> int:
-    """Steps of an optimal actor without sticky actions: walk to each cell in
-    order (Manhattan distance, the grid has no walls) and ACT once on it."""
+    """Steps of an optimal actor without sticky actions through ``cells``, from ``start``.
+
+    The actor walks to each cell in order (Manhattan distance, the grid has no walls) and
+    ACTs once on it."""
     steps, here = 0, start
     for cell in cells:
         steps += abs(cell[0] - here[0]) + abs(cell[1] - here[1]) + 1

@@ -1,6 +1,7 @@
-"""CLIC's settings (thesis §4.4.5, and the original code, psFournier/clic,
-where the thesis is silent): what :func:`devrl.clic.experiments.make_config`
-accepts as overrides, checked by :func:`devrl.learning.settings.resolve`."""
+"""CLIC's settings: what :func:`devrl.clic.experiments.make_config` accepts as overrides.
+
+They are the thesis' (§4.4.5), and the original code's (psFournier/clic) where the
+thesis is silent, checked by :func:`devrl.learning.settings.resolve`."""
 
 from __future__ import annotations
 

@@ -1,6 +1,7 @@
-"""Algorithm 7 (CLIC) for many runs at once: one batched program over a leading
-run axis (environments, replay and demo buffers, networks, optimisers,
-curricula). Runs may differ in environment, Bob, ε' and progress measure.
+"""Algorithm 7 (CLIC) for many runs at once: one batched program over a leading run axis.
+
+The axis runs through the environments, replay and demo buffers, networks, optimisers
+and curricula. Runs may differ in environment, Bob, ε' and progress measure.
 
 Every random draw of run r comes from r's own generator, in an order fixed by
 the step count alone, and the optimiser keeps a step count per run: a run
@@ -150,8 +151,9 @@ class ClicBatch(Batch):
         return object_probabilities(self._progress(), self.epsilon, available)
 
     def step(self, k: int) -> None:
-        """Training step ``k``: a demonstration phase every ``demo_every`` steps,
-        then one learner step and one update."""
+        """Training step ``k``: one learner step and one update, after a demonstration phase if due.
+
+        A demonstration phase comes every ``demo_every`` steps."""
         if k % BLOCK == 0:
             self.u = self._uniforms((min(BLOCK, self.s["steps"] - k), U_REPLAY + self.s["batch"]))
         if k % self.s["demo_every"] == 0:
@@ -187,8 +189,10 @@ class ClicBatch(Batch):
             self.goal = torch.where(done, new_goal, self.goal)
 
     def _store(self, transition: torch.Tensor, done: torch.Tensor) -> None:
-        """Put each run's new transition in its replay now, or, for the runs that
-        store at episode end, with the rest of its episode once ``done``."""
+        """Put each run's new transition in its replay, now or at the end of its episode.
+
+        The runs that store at episode end put it there with the rest of its episode once
+        ``done``."""
         if not self.store_at_end.any():
             self.replay.add_all({"transition": transition})
             return
@@ -216,16 +220,19 @@ class ClicBatch(Batch):
                 packed[..., -1])
 
     def _inputs(self, packed):
-        """A minibatch's actions and goals, its states' and next states' inputs
-        (R, 2K, ·), the next states and K."""
+        """A minibatch's inputs, actions, next states, goals and K, in that order.
+
+        The inputs are its states' and next states' (R, 2K, ·)."""
         state, action, next_state, goal = self._unpack(packed)
         inputs = torch.cat([self.features(state), self.features(next_state)], 1)
         return inputs, action, next_state, goal, goal.shape[1]
 
     @torch.no_grad()
     def _target(self, q_both, inputs, next_state, goal, k):
-        """Eq. 4.2's double-DQN target y (R, K), from the online Q-values of the
-        states and next states ``q_both`` (R, 2K, n·5)."""
+        """Eq. 4.2's double-DQN target y (R, K) of a minibatch.
+
+        It is computed from the online Q-values of the states and next states ``q_both``
+        (R, 2K, n·5)."""
         q_next_online = head_values(q_both[:, k:], goal)
         q_next_target = head_values(self.target(inputs[:, k:]), goal)
         reward, terminal = object_reward(next_state[..., 2:], self.lengths,
@@ -234,8 +241,7 @@ class ClicBatch(Batch):
                                  self.q_low, self.q_high)
 
     def _td(self, packed):
-        """Per-run double-DQN loss on a minibatch (R, K), with the Q-values of
-        its heads and its actions."""
+        """Per-run double-DQN loss on a minibatch (R, K), with the Q-values of its heads and its actions."""
         inputs, action, next_state, goal, k = self._inputs(packed)
         q_both = self.online(inputs)
         q = head_values(q_both[:, :k], goal)
@@ -273,9 +279,10 @@ class ClicBatch(Batch):
                    ready & (self.train_steps % self.s["target_every"] == 0))
 
     def demo_phase(self) -> None:
-        """Bob's d trajectories, their storage, then N_imit imitation minibatches
-        (Algorithm 7, lines 11-22); the per-object demonstration rings are kept
-        across phases (the code) or emptied after each (``empty_demos``, line 22)."""
+        """Bob's d trajectories, their storage, then N_imit imitation minibatches.
+
+        This is Algorithm 7, lines 11-22; the per-object demonstration rings are kept across
+        phases (the code) or emptied after each (``empty_demos``, line 22)."""
         s = self.s
         u_object = self._uniforms((1,))[:, 0]
         u_bob = self._uniforms((s["demos"], s["bob_horizon"], 2))
@@ -296,9 +303,11 @@ class ClicBatch(Batch):
             self.demo_buffer.clear((self.rows[self.empty_demos, None] * self.n + objects).reshape(-1))
 
     def imitate(self, u: torch.Tensor) -> None:
-        """One imitation minibatch: J_DQ + J_I (eqs. 4.2, 4.3) on the demos of an
-        object drawn by the curriculum among those with enough demos, then (as the
-        code, unless ``target_after_imitation`` is off) a hard target copy."""
+        """One imitation minibatch: J_DQ + J_I (eqs. 4.2, 4.3), then a hard target copy.
+
+        The minibatch is of the demos of an object drawn by the curriculum among those with
+        enough demos; the target copy follows as in the code, unless ``target_after_imitation``
+        is off."""
         available = self.demo_buffer.size.view(self.R, self.n) > self.s["min_demos"]
         active = available.any(-1)
         if not active.any():
@@ -329,8 +338,10 @@ class ClicBatch(Batch):
             value.zero_()
 
     def curves(self) -> list[dict[str, np.ndarray]]:
-        """Each run's logged curves, each of shape (logs, objects); a watched run's
-        (config ``watch``) also its final online network, flat (the animation's agent)."""
+        """Each run's logged curves, each of shape (logs, objects).
+
+        A watched run's (config ``watch``) also hold its final online network, flat (the
+        animation's agent)."""
         stacked = {name: np.stack(values, 1) for name, values in self.logs.items()}
         out = [{name: values[r] for name, values in stacked.items()} for r in range(self.R)]
         for r, config in enumerate(self.configs):

@@ -1,6 +1,7 @@
-"""Chapter 4's animation: CLIC taught by Bob in Eh (seed 0, the book's run,
-trained again with its final network kept), pursuing each object in turn from
-the start, greedily, in the environment's gymnasium face.
+"""Chapter 4's animation: CLIC taught by Bob in Eh, pursuing each object in turn from the start.
+
+The run is seed 0, the book's run, trained again with its final network kept; it
+pursues the objects greedily, in the environment's gymnasium face.
 
 The watched run is trained beside the book's runs (same numbers: its curves
 must equal the book run's, or it is refused), so this is the agent behind the
@@ -29,14 +30,16 @@ ENV_SEED = 0  # the sticky actions' draws
 
 
 def watched_run(profile: Profile, store: ResultStore, book_run) -> dict[str, np.ndarray]:
-    """The watched run's curves (computed if missing), refused if they differ
-    from ``book_run``'s, the stored run it repeats."""
+    """The watched run's curves (computed if missing).
+
+    They are refused if they differ from ``book_run``'s, the stored run it repeats."""
     return animation.watched_run(experiments.EXPERIMENT, profile, store, book_run)
 
 
 def greedy_policy(online: np.ndarray, layout):
-    """The learner's greedy action for (observation, object pursued), from its
-    final network's flat parameters."""
+    """The learner's greedy policy: its action for (observation, object pursued).
+
+    The policy is built from the learner's final network's flat parameters."""
     n = len(layout.objects)
     net = q_network(1, n, [torch.Generator().manual_seed(0)])
     FlatParameters(net).load_state_dict({"data": torch.as_tensor(online)[None]})
@@ -66,8 +69,10 @@ def rollouts(online: np.ndarray, layout_name: str = "Eh") -> list[tuple[int, lis
 
 
 def outcome(curves: dict[str, np.ndarray], layout_name: str = "Eh") -> str:
-    """What the animation shows, in a sentence: the objects reached, in how many
-    steps, and those not reached within :data:`MAX_STEPS`."""
+    """What the animation shows, in a sentence.
+
+    The sentence gives the objects reached, in how many steps, and those not reached
+    within :data:`MAX_STEPS`."""
     shown = rollouts(curves["online"], layout_name)
     reached = [f"O{goal + 1} in {len(seen) - 1} steps" for goal, seen, done in shown if done]
     missed = [f"O{goal + 1}" for goal, _, done in shown if not done]
@@ -77,8 +82,9 @@ def outcome(curves: dict[str, np.ndarray], layout_name: str = "Eh") -> str:
 
 
 def frames(curves: dict[str, np.ndarray], layout_name: str = "Eh") -> list[np.ndarray]:
-    """The grid of Figure 4.1 with the learner and the objects' states, one frame
-    per step of each pursuit (the last one held a moment)."""
+    """The animation's frames: the grid of Figure 4.1 with the learner and the objects' states.
+
+    There is one frame per step of each pursuit (the last one held a moment)."""
     import matplotlib.pyplot as plt
 
     from devrl.clic.figures import draw_layout
