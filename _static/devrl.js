@@ -26,7 +26,7 @@
   };
 
   const number = (text) => {
-    const match = text.replace(/,/g, "").replace("−", "-").match(/^\s*(-?\d+(\.\d+)?)/);
+    const match = text.replace(/[,\u202f]/g, "").replace("−", "-").match(/^\s*(-?\d+(\.\d+)?)/);
     return match ? parseFloat(match[1]) : null;
   };
 
@@ -92,6 +92,15 @@
     (table.closest(".pst-scrollable-table-container") || table).before(input);
   };
 
+  // A table of claims (or of deviations) becomes one card per row on a narrow screen
+  // (_static/devrl.css): each cell is labelled with its column's heading.
+  const cards = (table, headings) => {
+    table.classList.add("devrl-cards");
+    Array.from(table.tBodies[0].rows).forEach((row) => Array.from(row.cells).forEach((cell, i) => {
+      if (!cell.dataset.label && headings[i]) cell.dataset.label = headings[i].textContent.trim();
+    }));
+  };
+
   document.addEventListener("DOMContentLoaded", () => {
     document.querySelectorAll("article img.devrl-figure").forEach(legible);
     document.querySelectorAll("article img.devrl-animation").forEach(controls);
@@ -103,7 +112,9 @@
         heading.title = "Sort by this column";
         heading.addEventListener("click", () => sortBy(table, column, heading));
       });
-      if (headings.some((h) => h.textContent.trim() === "verdict")) addFilter(table);
+      const named = (name) => headings.some((h) => h.textContent.trim() === name);
+      if (named("verdict")) addFilter(table);
+      if (named("verdict") || named("why")) cards(table, headings);
     });
   });
 })();

@@ -34,7 +34,16 @@ class Shown:
 
 
 def _text(node) -> str:
-    return " ".join(node.get_text(" ").split())
+    """The node's text, its runs of spaces and line breaks made one space (a number's
+    thousands separator, a narrow no-break space, kept)."""
+    return re.sub(r"[ \t\r\n]+", " ", node.get_text(" ")).strip()
+
+
+def _robustness(cell, label: str) -> str:
+    """The robustness a row shows: its whole text where the row folds it
+    (``.devrl-robustness``), else its column's label."""
+    whole = cell.find(class_="devrl-robustness") if cell is not None else None
+    return _text(whole) if whole is not None else label
 
 
 def table_rows(html: str, where: str) -> list[Shown]:
@@ -46,19 +55,18 @@ def table_rows(html: str, where: str) -> list[Shown]:
             "thead") else []
         if "robustness" not in heads:
             continue
-        for row in table.find("tbody").find_all("tr"):
-            cells = dict(zip(heads, row.find_all(["td", "th"])[-len(heads):]))
-            anchor = cells["figure"].find("a", id=re.compile("^claim-"))
-            value, ci = _text(cells["value"]), _text(cells["95% CI"])
+        for row in table.find("tbody").find_all("tr", recursive=False):
+            cells = dict(zip(heads, row.find_all("td", recursive=False)))
+            anchor = cells["claim"].find("a", id=re.compile("^claim-"))
             shown.append(Shown(where, anchor["id"], _text(cells["verdict"]),
-                               _text(cells["robustness"]),
-                               value if ci == "—" else f"{value} {ci}"))
+                               _robustness(cells["claim"], _text(cells["robustness"])),
+                               _text(cells["value [95% CI]"])))
     return shown
 
 
 def scorecard_rows(markdown: str) -> list[Shown]:
     """The claims of the scorecard's tables (its Markdown, each row linking to the
-    claim's row on its chapter's page)."""
+    claim's row on its chapter's page; the adjusted verdicts on the claim's second line)."""
     shown = []
     heads = []
     for line in markdown.splitlines():
@@ -74,9 +82,14 @@ def scorecard_rows(markdown: str) -> list[Shown]:
         row = dict(zip(heads, cells))
         anchor = re.search(r"#(claim-[a-z0-9-]+)", row["thesis claim"]).group(1)
         verdict = _text(BeautifulSoup(row["verdict"], "html.parser"))
-        shown.append(Shown("scorecard", anchor, verdict,
-                           _text(BeautifulSoup(row["robustness"], "html.parser")),
-                           row["value [95% CI]"], (row["Holm"].strip("*"), row["BH"].strip("*"))))
+        claim = BeautifulSoup(row["thesis claim"], "html.parser")
+        adjusted = _text(claim.find(class_="devrl-adjusted"))
+        holm, bh = re.fullmatch(r"Holm (.+) · BH (.+)", adjusted).groups()
+        more = _text(claim.find(class_="devrl-more"))
+        robustness = _text(BeautifulSoup(row["robustness"], "html.parser"))
+        whole = next((part for part in more.split(" · ") if part.startswith("fragile:")), "")
+        shown.append(Shown("scorecard", anchor, verdict, whole or robustness,
+                           row["value [95% CI]"], (holm, bh)))
     return shown
 
 

@@ -119,7 +119,7 @@ def test_a_deviation_that_reverses_a_gap_flips_its_verdict_on_the_variants_seeds
     results = _results(500_000, 0.2, seeds=5)
     variant = {s: runs[:4] for s, runs in _results(500_000, -0.2).items()}
     rows = [r for r in sensitivity(results, {"noise": variant}, "paper")
-            if r.deviation == "noise = 'ou'"]
+            if r.deviation.endswith("(noise = 'ou')")]
     first = rows[0]
     assert first.claim == claims_3_3(results, "paper")[0].thesis
     assert (first.default, first.other_value, first.n) == (HOLDS, FAILS, 4)

@@ -271,13 +271,14 @@ def test_a_claim_records_its_verdict_under_the_other_interval_method():
 
 def test_numbers_are_shown_for_readers():
     from devrl.book.numbers import readable
+    # thousands set apart by a narrow no-break space, a true minus sign
     assert [readable(x) for x in (48213.3, -0.0769, 12.345, 999.9, 2.0, float("nan"))] == \
-        ["48,213", "-0.077", "12.3", "1,000", "2", "—"]
+        ["48\u202f213", "−0.077", "12.3", "1\u202f000", "2", "—"]
     # a statistic and its interval share their decimals, chosen by the largest
     assert [readable(x, 1.53, 0.95, 2.1) for x in (1.53, 0.95, 2.1)] == ["1.53", "0.95", "2.10"]
     assert [readable(x, 0.001, -0.012, 0.015) for x in (0.001, -0.012, 0.015)] == \
-        ["0.001", "-0.012", "0.015"]
-    assert readable(62_000.0, 46_919.4, 77_080.6) == "62,000"
+        ["0.001", "−0.012", "0.015"]
+    assert readable(62_000.0, 46_919.4, 77_080.6) == "62\u202f000"
     assert readable(3.0, float("nan"), float("nan")) == "3"
 
 
@@ -290,9 +291,9 @@ def test_the_interpretation_follows_the_claims():
     summary, details = interpretation([holds, fails])
     assert summary == ("Of the thesis' 2 statements about Figure 2.3 tested at profile paper, "
                        "1 holds and 1 does not hold.")
-    # bounds with thousands separators are split by "; ", never a comma
-    assert details == ["“ν = 10 is best”: does not hold; Δ reward = -1,234, 95% CI [-2,000; "
-                       "-500] (n = 30; paired t over 30 trials)."]
+    # one interval notation: the comma separates the bounds, never thousands
+    assert details == ["“ν = 10 is best”: does not hold; Δ reward = −1\u202f234, 95% CI "
+                       "[−2\u202f000, −500] (n = 30; paired t over 30 trials)."]
     untestable = Claim(2, "2.3", "ν = 10 is best", "Δ", nan, nan, nan, "not testable at this profile",
                        "smoke", 0, "needs runs of 800 steps")
     summary, details = interpretation([holds, untestable])
@@ -316,6 +317,11 @@ def test_an_undecided_claim_whose_estimate_points_against_the_thesis_is_said_so(
     assert [AGAINST in d for d in details] == [True, False, True]
 
 
+def _reasons(lines: list[str]) -> str:
+    """The "Likely reasons" sentence of a "What reproduces" text's lines."""
+    return next(line for line in lines if line.startswith("Likely reasons"))
+
+
 def test_the_reproduction_paragraph_gives_each_unreproduced_claim_its_reason_from_the_data():
     nan = float("nan")
     holds = Claim(4, "4.4", "CLIC beats CLIC-RND", "Δ AUC", 0.2, 0.1, 0.3, HOLDS, "paper", 10)
@@ -336,14 +342,14 @@ def test_the_reproduction_paragraph_gives_each_unreproduced_claim_its_reason_fro
                              "and 1 is not testable at this profile.")
     assert (f"- {NOT_REPRODUCED}: Figure 4.5, “O1 and O6 equally”: share = 0.850; no deviation of "
             "the sensitivity table changes this verdict.") in lines
-    assert (f"- {UNDECIDED}: Figure 4.2A, “all > O1–O3”: Δ C = 0.001, 95% CI [-0.012, 0.015] on "
+    assert (f"- {UNDECIDED}: Figure 4.2A, “all > O1–O3”: Δ C = 0.001, 95% CI [−0.012, 0.015] on "
             "n = 10 crosses the claim's boundary.") in lines
     assert (f"- {NO_VERDICT_LABEL}: Figure 4.2A, “then explores”: Δ = 0.400; t not verified for "
             "rate values at n = 1 seeds: no verdict.") in lines
     assert "- Not testable: Figure 4.7, “at 400K”: needs runs of 420,000 steps." in lines
     assert (f"- {ONLY_HERE}: Figure 4.4, “CLIC beats CLIC-RND”: its "
             "verdict is “does not hold” under early_lp = 'zero'.") in lines
-    assert lines[-1] == ("Likely reasons, from the data: of these claims, 1 undecided have "
+    assert _reasons(lines) == ("Likely reasons, from the data: of these claims, 1 undecided have "
                          "intervals that more runs would narrow; 1 have no calibrated interval "
                          "for their values (no verdict); 1 need runs longer than this "
                          "profile's; 1 that hold depend on a deviation's default.")
@@ -358,7 +364,7 @@ def test_the_reproduction_paragraph_gives_each_unreproduced_claim_its_reason_fro
     assert (f"- {NOT_REPRODUCED}: Figure 4.5, “O1 and O6 equally”: share = 0.850; it is "
             "“inconclusive” under reward = 'code' on n = 5 (sensitivity table), which neither "
             "confirms nor reverses it.") in lines
-    assert lines[-1] == ("Likely reasons, from the data: of these claims, 1 decided are "
+    assert _reasons(lines) == ("Likely reasons, from the data: of these claims, 1 decided are "
                          "undecided under a deviation's other value, on the sensitivity "
                          "table's runs.")
     lines = _reproduce([holds], [dict(flips[0], **{"other value": INCONCLUSIVE})]).splitlines()
@@ -398,12 +404,12 @@ def test_the_reproduction_paragraph_says_which_verdicts_one_run_turns():
     influence += [{"figure": "4.3", "claim": "CLIC-RND first", "verdict": HOLDS, "unit": "seed",
                    "run": i, "without": INCONCLUSIVE} for i in (0, 1, 4, 9)]
     lines = _reproduce([fails, holds], [], influence).splitlines()
-    assert (f"- {NOT_REPRODUCED}: Figure 3.3, “a beats b”: a − b = -0.50; no deviation of the "
+    assert (f"- {NOT_REPRODUCED}: Figure 3.3, “a beats b”: a − b = −0.50; no deviation of the "
             "sensitivity table changes this verdict; one run turns it: without run 3 it is "
             "“inconclusive”.") in lines
     assert (f"- {NARROWLY}: Figure 4.3, “CLIC-RND first”: without any one of 4 of its 10 "
             "seeds it is “inconclusive”.") in lines
-    assert lines[-1] == ("Likely reasons, from the data: of these claims, 2 decided turn on a "
+    assert _reasons(lines) == ("Likely reasons, from the data: of these claims, 2 decided turn on a "
                          "single run.")
     # a verdict of another figure's claim of the same sentence is not this one's
     assert "one run turns it" not in _reproduce([fails], [], [dict(influence[0], figure="3.4")])
@@ -423,7 +429,7 @@ def test_single_run_influence_also_finds_the_run_that_keeps_a_verdict_undecided(
     assert any(line.startswith(f"- {UNDECIDED}: Figure 3.3, “a beats b”") and
                "; one run keeps it undecided: without run 3 it is “holds”." in line
                for line in lines), lines
-    assert "1 undecided are decided without a single run" in lines[-1]
+    assert "1 undecided are decided without a single run" in _reasons(lines)
 
 
 def _reaction_claim(a, b, horizon):

@@ -20,11 +20,10 @@ from devrl.verdicts.records import claim_from_record
 
 def _numbers(text: str) -> list[tuple[float, float]]:
     """The numbers of a shown "value [low, high]" with half a unit of each one's
-    last digit (what its rounding may hide); ``[-1,549; 609]`` has thousands
-    separators."""
-    if ";" in text:
-        text = text.replace(",", "").replace(";", ",")
-    found = re.findall(r"-?\d+(?:\.\d+)?(?:e-?\d+)?", text.replace("−", "-"))
+    last digit (what its rounding may hide); ``[−1\u202f549, 609]`` has a thousands
+    separator."""
+    found = re.findall(r"-?\d+(?:\.\d+)?(?:e-?\d+)?",
+                       text.replace("−", "-").replace("\u202f", ""))
     out = []
     for number in found:
         digits = len(number.split(".")[1].split("e")[0]) if "." in number else 0

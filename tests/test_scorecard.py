@@ -21,6 +21,11 @@ def _thesis(claim: Claim, page: str) -> str:
     return f'<a href="../notebooks/{page}.html#{anchor}">{claim.thesis}</a>'
 
 
+def _row(page: str, claim: Claim, chapter_page: str = "ch4") -> str:
+    """The scorecard's row of ``claim``."""
+    return next(line for line in page.splitlines() if _thesis(claim, chapter_page) in line)
+
+
 def _notebook(tmp_path, name, headings):
     cells = [{"cell_type": "markdown", "source": [f"## {h}\n", "text\n"]} for h in headings]
     path = tmp_path / f"{name}.ipynb"
@@ -38,7 +43,7 @@ def test_counts_and_links_follow_the_claims(tmp_path):
     assert '<a href="../notebooks/ch4.html#imitating-bob-figure-4-2">4.2B</a>' in page
     assert page.count("../notebooks/ch2.html#outcomes-per-trial-figure-2-4") == 2
     # each row's claim links to its own row there, a repeated id made unique
-    assert f"4.2B</a> | {_thesis(claims[3], 'ch4')} |" in page
+    assert f"4.2B</a> | {_thesis(claims[3], 'ch4')}<br>" in page
     assert page.count("ch2.html#claim-2-4-claim-of-2-4") == 2
     assert "ch2.html#claim-2-4-claim-of-2-4-2" in page
     flipped = scorecard([_claim(2, "2.4", "does not hold")] + claims[1:], notebooks)
@@ -62,16 +67,18 @@ def test_a_comparison_shows_the_other_profiles_verdicts_and_counts_the_changes(t
     assert "2 of 3 verdicts differ, 1 of them because the claim was not testable" in page
     holds = ('<a class="devrl-term" href="glossary.html#term-holds">'  # the glossary's entry
              '<span class="verdict verdict-holds">holds</span></a>')
-    assert (f"4.2A</a> | {_thesis(claims[0], 'ch4')} | {holds} | — | one analysis | — | — | — |  "
-            "| holds |") in page
-    assert (f"4.2B</a> | {_thesis(claims[1], 'ch4')} | {holds} | — | one analysis | — | — | — |  "
-            "| **not testable at this profile** |") in page
+    # the other profile's verdict on the claim's second line, in bold where it differs
+    assert f"{holds} | — | one analysis |" in _row(page, claims[0])
+    assert "p — · " in _row(page, claims[0]) and "at small: holds</small>" in _row(page, claims[0])
+    assert "at small: <b>not testable at this profile</b>" in _row(page, claims[1])
     # a claim the other profile lacks is shown as such and not counted as a change
     page = scorecard(claims, notebooks, {4: small[:2]})
-    assert (f'4.2C</a> | {_thesis(claims[2], "ch4")} | '
-            '<a class="devrl-term" href="glossary.html#term-inconclusive">'
-            '<span class="verdict verdict-inconclusive">inconclusive</span></a> '
-            "| — | one analysis | — | inconclusive | inconclusive |  | — |") in page
+    row = _row(page, claims[2])
+    assert row.endswith('<a class="devrl-term" href="glossary.html#term-inconclusive">'
+                        '<span class="verdict verdict-inconclusive">inconclusive</span></a> '
+                        "| — | one analysis |")
+    assert ('<span class="devrl-adjusted">Holm inconclusive · BH inconclusive</span>' in row
+            and "at small: —</small>" in row)
     assert "1 of 3 verdicts differ" in page
     assert "at small" not in scorecard(claims, notebooks)
 
@@ -108,8 +115,9 @@ def test_an_open_claim_says_the_runs_that_would_decide_it_and_their_cost(tmp_pat
     hopeless = Claim.test(chapter=3, figure="3.3", thesis="c > d", statistic="c − d",
                           value=0.0, ci=(-0.1, 0.1), direction="greater", profile="paper", n=10)
     page = scorecard([open_claim, hopeless], notebooks, cost_per_run={3: 3600.0})
-    assert "| ≈ 82 runs (now 10), ≈ 72.0 h per configuration |" in page  # 72 more of an hour
-    assert "| no feasible number at the observed effect |" in page
+    # 72 more of an hour
+    assert "to decide: ≈ 82 runs (now 10), ≈ 72.0 h per configuration</small>" in page
+    assert "to decide: no feasible number at the observed effect</small>" in page
 
 
 def test_the_headline_says_what_holds_what_does_not_and_what_more_runs_could_decide(tmp_path):
@@ -133,7 +141,8 @@ def test_an_interval_with_thousands_is_written_unambiguously():
     from devrl.book.reporting import interval_text
     claim = Claim.test(chapter=2, figure="2.7", thesis="x", statistic="s", value=-470.0,
                        ci=(-1549.0, 609.0), direction="greater", profile="paper", n=30)
-    assert interval_text(claim) == "-470 [-1,549; 609]"
+    # the comma only separates the bounds: thousands are set apart by a narrow space
+    assert interval_text(claim) == "−470 [−1\u202f549, 609]"
 
 
 def test_a_page_opens_with_its_headline_and_the_verdicts_that_do_not_stand():
@@ -153,5 +162,5 @@ def test_a_page_opens_with_its_headline_and_the_verdicts_that_do_not_stand():
     assert text.splitlines()[2:] == [
         "- Figure 3.3, “e > f”: holds, a − b = 0.200 [0.100, 0.300]; analysis: “inconclusive” "
         "under the sign test.",
-        "- Figure 3.3, “c > d”: does not hold, a − b = -0.200 [-0.300, -0.100]."]
+        "- Figure 3.3, “c > d”: does not hold, a − b = −0.200 [−0.300, −0.100]."]
     assert "The headline is written once" in page_headline([])

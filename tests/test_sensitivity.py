@@ -1,6 +1,7 @@
 """The runs behind the sensitivity tables (Chapters 3 and 4), on a toy compute."""
 
 import numpy as np
+import pytest
 from rows import as_rows
 from toy import toy
 
@@ -72,3 +73,18 @@ def test_the_condensed_table_keeps_the_rows_that_move_a_verdict_with_what_to_con
         "fragile", "on these 5 runs the page's own setting already reads “inconclusive”",
         "the deviation decides it (“holds”) on these 5 runs"]
     assert table[0]["on the page"] == "holds" and table[0]["figure"] == "4.2A"
+
+
+@pytest.mark.parametrize("module", ["devrl.abcl.experiments", "devrl.clic.experiments"])
+def test_every_deviation_is_named_in_words_then_by_the_setting_that_reruns_it(module):
+    """The sensitivity table names a deviation as a reader says it, then the setting a
+    rerun passes (``--set``), e.g. "… (empty_demos = True)"."""
+    import importlib
+
+    experiments = importlib.import_module(module)
+    assert set(experiments.SENSITIVITY_LABELS) == set(experiments.SENSITIVITY)
+    for deviation, (override, _) in experiments.SENSITIVITY.items():
+        label = experiments.SENSITIVITY_LABELS[deviation]
+        setting = ", ".join(f"{k} = {v!r}" for k, v in override.items())
+        assert label.endswith(f"({setting})") or label.endswith(f"; {setting})"), label
+        assert len(label) > len(setting) + 10, label  # words before the setting

@@ -24,7 +24,7 @@ import functools
 import numpy as np
 
 from devrl.abcl.analysis import MEASURES, episode_shares, steps_of, success
-from devrl.abcl.experiments import SENSITIVITY
+from devrl.abcl.experiments import SENSITIVITY_LABELS
 from devrl.abcl.noise import NOISE_DRAWS, excess_cp, noise_window_shares
 from devrl.runs.store import stack
 from devrl.runs.validation import check_choice
@@ -32,7 +32,6 @@ from devrl.verdicts.claims import Claim
 from devrl.verdicts.estimates import interval, verdict_rng
 from devrl.verdicts.sensitivity import (
     SensitivityRow,
-    deviation_label,
     reading_rows,
     setting_rows,
 )
@@ -232,6 +231,6 @@ def sensitivity(results, variants, profile) -> list[SensitivityRow]:
     for deviation, runs in variants.items():
         seeds = len(next(iter(runs.values())))
         book_runs = {s: r[:seeds] for s, r in results.items()}
-        rows += setting_rows(deviation_label(SENSITIVITY[deviation][0]),
+        rows += setting_rows(SENSITIVITY_LABELS[deviation],
                            zip(all_claims(book_runs, profile), all_claims(runs, profile)))
     return rows

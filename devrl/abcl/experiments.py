@@ -104,6 +104,9 @@ SENSITIVITY_RUNS = 5
 #: the first window; the replay's two excluded transitions are 2 of 10⁵–10⁶.)
 SENSITIVITY: dict[str, tuple[dict, Sequence[str]]] = {"noise": ({"noise": "ou"}, STRATEGIES),
                                                      "n_cp": ({"n_cp": 10}, ("active",))}
+#: How the sensitivity table names each deviation: in words, then the setting that reruns it.
+SENSITIVITY_LABELS = {"noise": "the code's Ornstein–Uhlenbeck exploration noise (noise = 'ou')",
+                      "n_cp": "the code's cp window N = 10 of eq. 3.5 (n_cp = 10)"}
 #: Deviations run at some profiles only: the window N at the thesis protocol (and at
 #: smoke, which runs every path of the page); `small`'s runs end before the thesis'
 #: time points, where no claim is testable.

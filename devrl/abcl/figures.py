@@ -52,6 +52,7 @@ def figure_3_4(results) -> plt.Figure:
                  "A: measured (eq. 3.5)")
     _per_epsilon(axes[1], runs, noise_cp_curves(runs), "competence progress $cp_i$",
                  "B: the tests' noise alone")
+    axes[1].tick_params(labelleft=True)  # the shared scale read on each panel
     legend_below(fig)
     return fig
 
@@ -75,6 +76,7 @@ def figure_3_5(results) -> plt.Figure:
                  linewidth=1.2, label="runs with every cp = 0 (→ ε = 0.02)")
     for ax in axes:
         ax.set(ylim=(-0.02, 1.02))
+        ax.tick_params(labelleft=True)
     legend_below(fig, ncol=5)
     return fig
 

@@ -7,10 +7,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from devrl.book.folds import folded_markdown
 from devrl.book.numbers import bracket, quoted, readable
+from devrl.book.reporting import badge
 from devrl.verdicts.claims import NOT_CONFIRMED, Claim, confirmation
 from devrl.verdicts.confirmation import FROZEN_AT, POWER_PROMISED, Confirmation, FrozenChange, Share
 from devrl.verdicts.decision import DECIDED, NO_VERDICT, NOT_TESTABLE
+
+#: The path from a chapter page (in ``notebooks/``) to the book's folder, for its glossary links.
+BOOK = "../book/"
 
 
 def _share(s: Share) -> str:
@@ -43,10 +48,10 @@ def confirmation_sentence(claims: list[Claim]) -> str:
 
 def _verdict_and_value(verdict: str, value: float, low: float, high: float) -> str:
     if np.isnan(value):
-        return verdict
+        return badge(verdict, BOOK)
     shown = [readable(x, value, low, high) for x in (value, low, high)]
     interval = "" if not (np.isfinite(low) and np.isfinite(high)) else f" {bracket(*shown[1:])}"
-    return f"{verdict}, {shown[0]}{interval}"
+    return f"{badge(verdict, BOOK)} {shown[0]}{interval}"
 
 
 def _outcome(c: Claim) -> str:
@@ -112,12 +117,14 @@ def confirmation_section(claims: list[Claim], aa: Share | None,
             lines.append(f"- {change.claim}: {moved}; frozen analysis: {change.frozen}, "
                          f"today's: {change.now}.")
         lines.append("")
-    lines += ["| figure | thesis claim | book | fresh | pooled | outcome |",
-              "|---|---|---|---|---|---|"]
+    table = ["| figure | thesis claim | book | fresh | pooled | outcome |",
+             "|---|---|---|---|---|---|"]
     for c in judged:
         low, high = c.fresh["fresh_ci"]
-        lines.append(f"| {c.figure} | {c.thesis} | {c.verdict} | "
+        table.append(f"| {c.figure} | {c.thesis} | {badge(c.verdict, BOOK)} | "
                      f"{_verdict_and_value(c.fresh['fresh'], c.fresh['fresh_value'], low, high)}"
-                     f" | {c.fresh['pooled']} | {_outcome(c)} |")
-    return "\n".join(lines) + "\n"
+                     f" | {badge(c.fresh['pooled'], BOOK)} | {_outcome(c)} |")
+    summary = (f"Each of the {len(judged)} claims on the book's, the fresh and the pooled "
+               "runs, with its outcome (table)")
+    return "\n".join(lines + [folded_markdown(summary, "\n".join(table))]) + "\n"
 

@@ -20,20 +20,27 @@ def _decimals(numbers) -> int:
     return 1 if max(finite) >= 10 else 2 if max(finite) >= 1 else 3
 
 
+#: The thousands separator of every number a page shows: a narrow no-break space
+#: (ISO 80000-1), so that the comma only ever separates an interval's bounds.
+THOUSANDS = "\u202f"
+
+
 def readable(x: float, *shown_with: float) -> str:
-    """A number as a reader wants it, with the decimals of the numbers it is shown
-    with (a statistic and its interval get the same): thousands separators,
-    three significant digits of the largest, none for whole numbers, "—" when
-    undefined."""
+    """A number as a reader wants it, "—" when undefined.
+
+    It gets the decimals of the numbers it is shown with (a statistic and its
+    interval get the same): three significant digits of the largest, none for
+    whole numbers; thousands are set apart by :data:`THOUSANDS` and a negative
+    number has a true minus sign ("−1 549")."""
     if np.isnan(x):
         return "—"
-    return f"{x:,.{_decimals([x, *shown_with])}f}"
+    text = f"{x:,.{_decimals([x, *shown_with])}f}".replace(",", THOUSANDS)
+    return text.replace("-", "−")
 
 
 def bracket(low: str, high: str) -> str:
-    """An interval's formatted bounds, written unambiguously: ``[0.05, 0.19]``, but
-    ``[-1,549; 609]`` when a bound has a thousands separator."""
-    return f"[{low}{'; ' if ',' in low + high else ', '}{high}]"
+    """An interval's formatted bounds, ``[0.05, 0.19]`` (``[−1 549, 609]``: :func:`readable`)."""
+    return f"[{low}, {high}]"
 
 
 def quoted(c: Claim) -> str:

@@ -18,12 +18,14 @@ import pandas as pd
 
 from devrl import chapters
 from devrl.book import animation, plotting
+from devrl.book.folds import folded_html
 from devrl.book.reporting import (
-    anchored,
+    BADGES,
+    badge,
     claim_anchors,
     claim_values,
+    claims_html,
     claims_table,
-    glossary_link,
     interpretation,
     math_html,
     multiplicity,
@@ -57,13 +59,14 @@ class Chapter:
     claims_path: Path | None
     claims: list[Claim] = field(default_factory=list)
 
-    def save_figure(self, fig, number) -> list[Path]:
+    def save_figure(self, fig, number, alt: str | None = None) -> list[Path]:
         """Save a figure of this chapter as ``fig<chapter>_<number>`` (PNG, SVG and
         the CSV of what it plots) and show it on the page as those files, under
         its thesis caption, with alt text drawn from its data and links to its
         vector form, its data and its runs' folder. One not at the thesis'
         profile says which it is in its corner, so that a copy of it cannot pass
-        for a thesis figure."""
+        for a thesis figure. ``alt``: the alt text, where the figure's data cannot say what
+        it shows (a map rather than curves)."""
         import matplotlib.pyplot as plt
         from IPython.display import Markdown, display
 
@@ -72,7 +75,8 @@ class Chapter:
                      va="bottom", fontsize=7, color="0.4")
         paths = plotting.save_figure(fig, self.figures_dir, self.number, number)
         label = f"Figure {self.number}.{number}".replace("_", " ")
-        alt, smallest = plotting.alt_text(fig, label), plotting.smallest_text_px(fig)
+        alt = f"{label}. {alt}" if alt else plotting.alt_text(fig, label)
+        smallest = plotting.smallest_text_px(fig)
         plt.close(fig)
         display(Markdown(figure_markdown(thesis_caption(f"{self.number}.{number}"), paths, alt,
                                          self.runs_folder(), smallest)))
@@ -264,15 +268,9 @@ class ClaimsView:
 
     def __init__(self, claims: list[Claim], anchors: list[str] | None = None,
                  values: Path | None = None):
-        # a page lies in notebooks/, the glossary in book/
-        verdict = functools.partial(glossary_link, href_to_book="../book/")
         self.claims, self.values = claims, values
         self.anchors = claim_anchors(claims) if anchors is None else anchors
         self.frame = claims_table(claims)
-        cells = [anchored(f, a) for f, a in zip(self.frame["figure"], self.anchors, strict=True)]
-        # the claims' notation typeset (their text stays plain in the claims file)
-        self.table = Table(self.frame.assign(figure=cells), formatters={
-            "verdict": verdict, "thesis claim": math_html, "statistic": math_html})
 
     @property
     def markdown(self) -> str:
@@ -284,8 +282,12 @@ class ClaimsView:
     def _repr_html_(self) -> str:
         summary, details = interpretation(self.claims)
         items = "".join(f"<li>{math_html(d)}</li>" for d in details)
-        return (f"<p>{math_html(summary)}</p>" + (f"<ul>{items}</ul>" if items else "")
-                + self.table._repr_html_())
+        folded = (f'<details class="devrl-fold"><summary>In words: the {len(details)} '
+                  f"{'claim' if len(details) == 1 else 'claims'} not holding as stated"
+                  f"</summary><ul>{items}</ul></details>") if items else ""
+        # a page lies in notebooks/, the glossary in book/
+        return (f"<p>{math_html(summary)}</p>{folded}"
+                + claims_html(self.claims, self.anchors, href_to_book="../book/"))
 
     def _ipython_display_(self) -> None:
         """Show the view as two outputs in order, the table then the download: one
@@ -377,23 +379,35 @@ def run_summary(results: dict[str, list]):
     return Table(pd.DataFrame(rows))
 
 
-def table(rows: Sequence[dict | SensitivityRow]):
-    """A list of rows (dicts, or sensitivity rows as they show themselves) as a
-    page's :class:`Table`, without the dicts' hidden columns (names starting with "_")."""
+def table(rows: Sequence[dict | SensitivityRow], fold: str | None = None):
+    """A list of rows (dicts, or sensitivity rows as they show themselves) as a page's :class:`Table`.
+
+    The dicts' hidden columns (names starting with "_") are left out; ``fold``: the
+    summary the table is folded behind (None: shown open)."""
     shown = (row.shown() if isinstance(row, SensitivityRow) else row for row in rows)
     return Table(pd.DataFrame([{k: v for k, v in row.items() if not k.startswith("_")}
-                               for row in shown]))
+                               for row in shown]), fold=fold)
+
+
+def _verdict_cell(value) -> str:
+    """A table's cell as HTML: a verdict as its badge (:func:`devrl.book.reporting.badge`), else as is."""
+    return badge(value, "../book/") if isinstance(value, str) and value in BADGES else value
 
 
 class Table:
-    """A table as a page shows it: HTML in the book, plain text elsewhere, both the
-    same at every execution (pandas' Styler gives each table a random id and its
-    plain form is its memory address)."""
+    """A table as a page shows it, the same at every execution.
+
+    HTML in the book (every verdict a badge), plain text elsewhere (pandas' Styler gives
+    each table a random id and its plain form is its memory address)."""
 
     def __init__(self, frame: pd.DataFrame, precision: int | None = None,
-                 formatters: dict | None = None):
-        """``formatters``: a column's cells as HTML (e.g. a link), in the book only."""
-        self.frame, self.precision, self.formatters = frame, precision, formatters or {}
+                 formatters: dict | None = None, fold: str | None = None):
+        """``formatters``: a column's cells as HTML (e.g. a link), in the book only;
+        ``fold``: the summary the table is folded behind (None: shown open)."""
+        self.frame, self.precision, self.fold = frame, precision, fold
+        verdicts = {name: _verdict_cell for name in frame.columns
+                    if frame[name].dtype == object and frame[name].isin(list(BADGES)).any()}
+        self.formatters = verdicts | (formatters or {})
 
     def _repr_html_(self) -> str:
         styler = self.frame.style.hide(axis="index").set_uuid(stable_hash(self.frame.to_json()))
@@ -401,8 +415,7 @@ class Table:
             styler = styler.format(precision=self.precision)
         if self.formatters:
             styler = styler.format(self.formatters, subset=list(self.formatters))
-        return styler.to_html()
+        return styler.to_html() if self.fold is None else folded_html(self.fold, styler.to_html())
 
     def __repr__(self) -> str:
         return self.frame.to_string(index=False)
-

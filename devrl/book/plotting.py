@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import matplotlib.text
@@ -111,9 +112,16 @@ def save_figure(fig, directory: str | Path, chapter: int, number) -> list[Path]:
 
 
 def _panels(fig):
-    """The figure's data axes (colour bars left out) with a name for each."""
+    """The figure's data axes (colour bars left out) with a name for each, in plain words."""
     axes = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
-    return [(ax, ax.get_title() or f"panel {i + 1}") for i, ax in enumerate(axes)]
+    return [(ax, plain(ax.get_title()) or f"panel {i + 1}") for i, ax in enumerate(axes)]
+
+
+def _y_label(ax) -> str:
+    """The y label of ``ax``, or of a panel it shares its y axis with (which then shows it)."""
+    return ax.get_ylabel() or next((other.get_ylabel() for other in
+                                    ax.get_shared_y_axes().get_siblings(ax)
+                                    if other.get_ylabel()), "")
 
 
 def figure_data(fig) -> pd.DataFrame:
@@ -124,23 +132,23 @@ def figure_data(fig) -> pd.DataFrame:
     are left out."""
     rows = []
     for ax, panel in _panels(fig):
-        common = {"panel": panel, "x_label": ax.get_xlabel(), "y_label": ax.get_ylabel()}
+        common = {"panel": panel, "x_label": plain(ax.get_xlabel()), "y_label": plain(_y_label(ax))}
         lines = [line for line in ax.get_lines() if line.get_transform() == ax.transData]
         for k, line in enumerate(lines):
             x, y = np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float)
             low, high = getattr(line, "band", (np.full_like(y, np.nan),) * 2)
             label = line.get_label()
-            series = label if not label.startswith("_") else f"line {k + 1}"
+            series = plain(label) if not label.startswith("_") else f"line {k + 1}"
             rows += [{**common, "series": series, "x": a, "y": b, "band_low": lo,
                       "band_high": hi} for a, b, lo, hi in zip(x, y, low, high)]
         for layer in (c for c in ax.collections if hasattr(c, "layer")):
-            rows += [{**common, "series": layer.get_label(), "x": a, "y": b}
+            rows += [{**common, "series": plain(layer.get_label()), "x": a, "y": b}
                      for a, b in zip(*(np.asarray(v, float) for v in layer.layer))]
         for k, points in enumerate(c for c in ax.collections if hasattr(c, "get_offsets")
                                    and not hasattr(c, "layer") and len(c.get_sizes())):
             sizes = np.broadcast_to(points.get_sizes(), (len(points.get_offsets()),))
             label = points.get_label()
-            series = label if not label.startswith("_") else f"points {k + 1}"
+            series = plain(label) if not label.startswith("_") else f"points {k + 1}"
             rows += [{**common, "series": series, "x": a, "y": b, "marker_size": size}
                      for (a, b), size in zip(np.asarray(points.get_offsets(), float), sizes)]
     columns = ["panel", "x_label", "y_label", "series", "x", "y", "band_low", "band_high",
@@ -149,12 +157,38 @@ def figure_data(fig) -> pd.DataFrame:
 
 
 def _number(value: float) -> str:
+    """A value as a sentence says it: three significant digits, "≈ 0" below a thousandth."""
+    if value != 0 and abs(value) < 1e-3:
+        return "≈ 0"
     return f"{value:.3g}" if abs(value) < 100 else f"{value:,.0f}"
 
 
-def _plain(label: str) -> str:
-    """A label without matplotlib's math markup (``$C_k(O_i)$`` → ``C_k(O_i)``)."""
-    return label.replace("$", "").replace("\\", "")
+#: The TeX a figure's labels write and the characters a plain text says them with.
+_TEX = {"\\nu": "ν", "\\mu": "μ", "\\varepsilon": "ε", "\\epsilon": "ε", "\\gamma": "γ",
+        "\\beta": "β", "\\Sigma": "Σ", "\\sum": "Σ", "\\leq": "≤", "\\geq": "≥", "\\times": "×"}
+
+
+def plain(label: str) -> str:
+    """A label in plain text, without matplotlib's math markup.
+
+    ``$\\nu N$`` → ``ν N``, ``$r_{pred}$`` → ``r pred``, ``$C_k(O_i)$`` → ``Cₖ(Oᵢ)``; a line
+    break becomes a space."""
+    for tex, character in _TEX.items():
+        label = re.sub(re.escape(tex) + r"(?![A-Za-z])", character, label)
+    label = re.sub(r"_\{?([A-Za-z0-9]+)\}?", _subscript, label)
+    label = label.replace("$", "").replace("{", "").replace("}", "").replace("\\", "")
+    return " ".join(label.split())
+
+
+_SUBSCRIPTS = str.maketrans("0123456789aehijklmnoprstuvx", "₀₁₂₃₄₅₆₇₈₉ₐₑₕᵢⱼₖₗₘₙₒₚᵣₛₜᵤᵥₓ")
+
+
+def _subscript(match: re.Match) -> str:
+    """A TeX subscript in Unicode subscripts (``k`` → ``ₖ``), or after a space where one
+    of its characters has none (``pred`` → `` pred``)."""
+    text = match.group(1)
+    shown = text.translate(_SUBSCRIPTS)
+    return shown if all(a != b for a, b in zip(text, shown)) else f" {text}"
 
 
 def alt_text(fig, what: str) -> str:
@@ -166,7 +200,7 @@ def alt_text(fig, what: str) -> str:
     parts = [what]
     for panel, rows in data.groupby("panel", sort=False):
         first = rows.iloc[0]
-        axes = (f"{_plain(first.y_label)} against {_plain(first.x_label)}; "
+        axes = (f"{first.y_label} against {first.x_label}; "
                 if first.y_label and first.x_label else "")
         points = rows[rows.marker_size.notna()]
         ends = [f"{series} ends at {_number(curve.y.iloc[-1])} (x = {_number(curve.x.iloc[-1])})"
@@ -174,7 +208,7 @@ def alt_text(fig, what: str) -> str:
         if len(points):
             ends.append(f"{len(points)} points, y from {_number(points.y.min())} to "
                         f"{_number(points.y.max())}")
-        parts.append(f"{_plain(panel)}: {axes}" + "; ".join(ends))
+        parts.append(f"{panel}: {axes}" + "; ".join(ends))
     return ". ".join(parts) + "."
 
 

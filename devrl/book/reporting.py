@@ -14,6 +14,7 @@ from collections.abc import Iterable
 import numpy as np
 import pandas as pd
 
+from devrl.book.folds import folded_markdown
 from devrl.book.numbers import bracket, quoted, readable
 from devrl.chapters import CHAPTERS
 from devrl.verdicts.claims import AXES, Claim
@@ -254,7 +255,9 @@ def reproduction(claims: list[Claim]) -> str:
     for c in by[HOLDS]:
         if one_run[id(c)]:
             lines.append(f"- {_NARROWLY}: {quoted(c)}: {one_run[id(c)]}.")
-    if len(lines) == 2:
+    lines = [math_markdown(line) for line in lines]
+    listed = len(lines) - 2
+    if not listed:
         lines.append("- Every claim tested here holds.")
     reasons = [
         (sum(bool(reversed_[id(c)]) for c in by[FAILS] + by[INCONCLUSIVE]),
@@ -271,9 +274,13 @@ def reproduction(claims: list[Claim]) -> str:
         (sum(bool(one_run[id(c)]) for c in by[INCONCLUSIVE]),
          "undecided are decided without a single run")]
     said = [f"{count} {text}" for count, text in reasons if count]
-    if said:
-        lines += ["", f"Likely reasons, from the data: of these claims, {'; '.join(said)}."]
-    return "\n".join(lines)
+    reasons_text = [f"Likely reasons, from the data: of these claims, {'; '.join(said)}.", ""
+                    ] if said else []
+    if not listed:
+        return "\n".join(lines[:2] + reasons_text + lines[2:])
+    return "\n".join(lines[:2] + reasons_text + [folded_markdown(
+        f"The {_counted(listed, 'claim', 'claims')} not reproduced, undecided or holding "
+        "only narrowly, each with its likely reason", "\n".join(lines[2:]))])
 
 
 def multiplicity(claims: list[Claim], others: list[Claim]) -> str:
@@ -299,7 +306,7 @@ def multiplicity(claims: list[Claim], others: list[Claim]) -> str:
 
 
 def claims_table(claims: Iterable[Claim]) -> pd.DataFrame:
-    """The claims as a table for display under their figure."""
+    """The claims as a plain table (the page's text form, :meth:`ClaimsView.__repr__`)."""
     rows = []
     for c in claims:
         value, low, high = _numbers(c)
@@ -309,6 +316,62 @@ def claims_table(claims: Iterable[Claim]) -> pd.DataFrame:
                      "interval": c.note})
     return pd.DataFrame(rows, columns=["figure", "thesis claim", "statistic", "value",
                                        "95% CI", "n", "verdict", "robustness", "interval"])
+
+
+#: Each verdict's badge class (``_static/devrl.css``: colour beside the word, never instead).
+BADGES = {HOLDS: "holds", FAILS: "fails", INCONCLUSIVE: "inconclusive",
+          NO_VERDICT: "none", NOT_TESTABLE: "untestable"}
+
+
+def badge(verdict: str, href_to_book: str = "") -> str:
+    """A verdict as every table shows it: its word in a labelled badge, linked to its
+    glossary entry (``href_to_book``: as :func:`glossary_link`'s)."""
+    return (f'<a class="devrl-term" href="{href_to_book}glossary.html#{glossary_anchor(verdict)}">'
+            f'<span class="verdict verdict-{BADGES[verdict]}">{verdict}</span></a>')
+
+
+def robustness_label(c: Claim) -> str:
+    """A claim's robustness in a word, then the axes that move it ("fragile
+    (setting, analysis)"); the whole of it is :func:`robustness_text`."""
+    moving = [name for name, axis in c.axes.items() if axis.moves] if c.robustness else []
+    return f"{c.robustness} ({', '.join(moving)})" if moving else c.robustness
+
+
+#: The columns of a claims table: what a reader looks for first, the rest folded under the claim.
+CLAIM_COLUMNS = ("claim", "verdict", "value [95% CI]", "robustness")
+
+
+def _claim_cell(c: Claim, anchor: str) -> str:
+    """A claims table's first cell: the figure (the claim's anchor), the thesis'
+    sentence, the statistic on a line of its own, then folded the interval's method,
+    p, the whole robustness and what an undecided claim's interval rules out."""
+    details = [f"<b>n</b> = {c.n}; <b>interval</b>: {math_html(c.note) or '—'}"]
+    if c.p_value is not None:
+        details.append(f"<b>p</b> = {c.p_value:.2g}")
+    if c.robustness:
+        details.append(f'<b>robustness</b>: <span class="devrl-robustness">'
+                       f"{math_html(robustness_text(c))}</span>")
+    details += [math_html(text) for text in _bounds(c)]
+    return (f"{anchored(c.figure, anchor)} {math_html(c.thesis)}"
+            f'<div class="devrl-statistic">{math_html(c.statistic)}</div>'
+            '<details class="devrl-how"><summary>how it is judged</summary>'
+            + "".join(f"<p>{d}</p>" for d in details) + "</details>")
+
+
+def claims_html(claims: Iterable[Claim], anchors: Iterable[str], href_to_book: str) -> str:
+    """The claims as a page's table (:data:`CLAIM_COLUMNS`): each row anchored
+    (:func:`claim_anchors`), its verdict a badge, its cells labelled for a phone's
+    screen, where ``_static/devrl.css`` shows each row as a card."""
+    head = "".join(f"<th>{name}</th>" for name in CLAIM_COLUMNS)
+    rows = []
+    for c, anchor in zip(claims, anchors, strict=True):
+        cells = (_claim_cell(c, anchor), badge(c.verdict, href_to_book),
+                 html.escape(interval_text(c)), html.escape(robustness_label(c)))
+        rows.append("<tr>" + "".join(
+            f'<td data-label="{name}">{cell}</td>' for name, cell in zip(CLAIM_COLUMNS, cells))
+            + "</tr>")
+    return (f'<table class="devrl-claims devrl-cards"><thead><tr>{head}</tr></thead>'
+            f"<tbody>{''.join(rows)}</tbody></table>")
 
 
 def claim_anchors(claims: Iterable[Claim]) -> list[str]:
@@ -357,6 +420,15 @@ def math_html(text: str) -> str:
                   f'<span class="math notranslate nohighlight">\\({_tex(match.group())}\\)</span>']
         last = match.end()
     return "".join(parts) + html.escape(text[last:])
+
+
+def math_markdown(text: str) -> str:
+    """``text`` as MyST Markdown with its notation (:data:`NOTATION`) typeset as ``$…$``.
+
+    The thesis' own sentences, quoted between “ and ”, are left as they are written."""
+    parts = re.split(r"(“[^”]*”)", text)
+    return "".join(part if part.startswith("“") else
+                   NOTATION.sub(lambda m: f"${_tex(m.group())}$", part) for part in parts)
 
 
 #: The columns of a figure's per-run values (:func:`claim_values`).
@@ -470,6 +542,10 @@ def one_minute(claims: list[Claim]) -> str:
     return f"{headline(claims)} {seeds}"
 
 
+#: The most claims a page's headline lists open; more are folded behind their count.
+HEADLINE_OPEN = 4
+
+
 def page_headline(claims: list[Claim]) -> str:
     """A chapter page's answer before its figures: how many of its decided verdicts
     fresh seeds confirm (once they are in), the chapter's :func:`headline`, then
@@ -477,9 +553,17 @@ def page_headline(claims: list[Claim]) -> str:
     with its value and what moves it."""
     if not claims:
         return "*The headline is written once this chapter's claims are (a regeneration).*"
-    lines = [f"**In one minute.** {one_minute(claims)}", ""]
+    lines = [f"**In one minute.** {math_markdown(one_minute(claims))}", ""]
+    listed = []
     for c in claims:
         if c.verdict == FAILS or (c.robustness == "fragile" and c.verdict == HOLDS):
             flips = f"; {'; '.join(c.flips)}" if c.flips else ""
-            lines.append(f"- {quoted(c)}: {c.verdict}, {c.statistic} = {interval_text(c)}{flips}.")
-    return "\n".join(lines).rstrip() + "\n"
+            listed.append(math_markdown(
+                f"- {quoted(c)}: {c.verdict}, {c.statistic} = {interval_text(c)}{flips}."))
+    if len(listed) > HEADLINE_OPEN:
+        refuted = sum(c.verdict == FAILS for c in claims)
+        listed = [folded_markdown(
+            f"The {_counted(len(listed), 'verdict', 'verdicts')} that do not stand as the thesis "
+            f"says: {_counted(refuted, 'claim', 'claims')} not holding, "
+            f"{len(listed) - refuted} holding but fragile", "\n".join(listed))]
+    return "\n".join(lines + listed).rstrip() + "\n"

@@ -22,7 +22,14 @@ from pathlib import Path
 import numpy as np
 from docutils.nodes import make_id
 
-from devrl.book.reporting import claim_anchors, glossary_anchor, interval_text, one_minute, robustness_text
+from devrl.book.reporting import (
+    badge,
+    claim_anchors,
+    interval_text,
+    one_minute,
+    robustness_label,
+    robustness_text,
+)
 from devrl.chapters import CHAPTERS
 from devrl.runs.files import atomic_write
 from devrl.runs.progress import duration
@@ -100,8 +107,9 @@ def _comparison(claims: list[Claim], other: list[Claim]) -> tuple[list[str], dic
     verdicts = {_key(c): c.verdict for c in other}
     profile = other[0].profile
     changed = [verdicts[_key(c)] for c in claims if verdicts.get(_key(c), c.verdict) != c.verdict]
-    text = (f"At `{profile}` (the same claims on its committed runs; the column *at "
-            f"{profile}*, in bold where it differs): {len(changed)} of {len(claims)} verdicts "
+    text = (f"At `{profile}` (the same claims on its committed runs; *at "
+            f"{profile}* under each claim, in bold where it differs): {len(changed)} of "
+            f"{len(claims)} verdicts "
             f"differ, {changed.count(NOT_TESTABLE)} of them because the claim was not "
             f"testable at `{profile}`.")
     return [text, ""], verdicts
@@ -121,18 +129,6 @@ def _to_decide(c: Claim, cost_per_run: float | None) -> str:
     return f"≈ {int(needed):,} runs (now {c.n}){cost}"
 
 
-#: Each verdict's badge class (``_static/devrl.css``: colour beside the word, never instead).
-BADGES = {"holds": "holds", "does not hold": "fails", "inconclusive": "inconclusive",
-          "no verdict": "none", "not testable at this profile": "untestable"}
-
-
-def badge(verdict: str) -> str:
-    """A verdict as the scorecard shows it: its word in a labelled badge, linked to
-    its glossary entry."""
-    return (f'<a class="devrl-term" href="glossary.html#{glossary_anchor(verdict)}">'
-            f'<span class="verdict verdict-{BADGES[verdict]}">{verdict}</span></a>')
-
-
 def _table(claims: list[Claim], page: Path, other: list[Claim],
            adjusted: dict[str, list[str | None]], cost_per_run: float | None = None) -> list[str]:
     """A chapter's table; ``claims``: all the chapter's, in its page's order, so
@@ -140,23 +136,29 @@ def _table(claims: list[Claim], page: Path, other: list[Claim],
     anchors = figure_anchors(page)
     html = f"../notebooks/{page.stem}.html"
     header, verdicts = _comparison(claims, other) if other else ([], {})
-    extra = f" at {other[0].profile} |" if other else ""
-    lines = header + ["| figure | thesis claim | verdict | value [95% CI] | robustness | p | Holm | BH "
-                      "| to decide |" + extra, "|---|---|---|---|---|---|---|---|---|" + "---|" * bool(other)]
+    lines = header + ["| figure | thesis claim | verdict | value [95% CI] | robustness |",
+                      "|---|---|---|---|---|"]
     for c, row_id, holm, bh in zip(claims, claim_anchors(claims), adjusted["Holm"],
                                    adjusted["BH"]):
         anchor = anchors.get(c.figure[:3])
         target = f"{html}#{anchor}" if anchor else html
-        p = "—" if c.p_value is None else f"{c.p_value:.2g}"
-        marks = ["—" if v is None else f"**{v}**" if v != c.verdict else v for v in (holm, bh)]
-        row = (f'| <a href="{target}">{c.figure}</a> | '
-               f'<a href="{html}#{row_id}">{_cell(c.thesis)}</a> | '
-               f"{badge(c.verdict)} | {_cell(interval_text(c))} | {_cell(robustness_text(c))} | "
-               f"{p} | {marks[0]} | {marks[1]} | {_to_decide(c, cost_per_run)} |")
+        more = [f"p {'—' if c.p_value is None else f'{c.p_value:.2g}'}",
+                '<span class="devrl-adjusted">' + " · ".join(
+                    f"{name} {'—' if v is None else f'<b>{v}</b>' if v != c.verdict else v}"
+                    for name, v in (("Holm", holm), ("BH", bh))) + "</span>"]
+        if c.robustness == "fragile":
+            more.append(robustness_text(c))
+        if _to_decide(c, cost_per_run):
+            more.append(f"to decide: {_to_decide(c, cost_per_run)}")
         if other:
             then = verdicts.get(_key(c), "—")
-            row += f" **{then}** |" if then not in ("—", c.verdict) else f" {then} |"
-        lines.append(row)
+            more.append(f"at {other[0].profile}: "
+                        + (f"<b>{then}</b>" if then not in ("—", c.verdict) else then))
+        lines.append(
+            f'| <a href="{target}">{c.figure}</a> | <a href="{html}#{row_id}">{_cell(c.thesis)}</a>'
+            f'<br><small class="devrl-more">{_cell(" · ".join(more))}</small> | '
+            f"{badge(c.verdict)} | {_cell(interval_text(c))} | "
+            f"{_cell(robustness_label(c))} |")
     return lines + [""]
 
 

@@ -23,7 +23,7 @@ from scipy.stats import kendalltau
 
 from devrl.book.numbers import readable
 from devrl.clic.analysis import area, final, first_reach, global_competence, steps_of
-from devrl.clic.experiments import SENSITIVITY, SENSITIVITY_LABELS
+from devrl.clic.experiments import SENSITIVITY_LABELS
 from devrl.clic.layouts import LAYOUTS, shortest_path_length
 from devrl.runs.store import stack
 from devrl.runs.validation import check_choice
@@ -31,7 +31,6 @@ from devrl.verdicts.claims import Claim
 from devrl.verdicts.estimates import interval, sign
 from devrl.verdicts.sensitivity import (
     SensitivityRow,
-    deviation_label,
     reading_rows,
     setting_rows,
 )
@@ -549,12 +548,11 @@ def sensitivity(results, variants, profile) -> list[SensitivityRow]:
     for themselves under the LP variants, which do not change them)."""
     rows = analysis_rows(results, profile)
     for deviation, figures in SENSITIVE_FIGURES.items():
-        override, _ = SENSITIVITY[deviation]
         seeds = len(next(iter(variants[deviation].values())))
         default = {n: r[:seeds] for n, r in results.items()}
         other = {**default, **variants[deviation]}
         for figure in figures:
             pairs = zip(CLAIMS[figure](default, profile), CLAIMS[figure](other, profile))
-            rows += setting_rows(SENSITIVITY_LABELS.get(deviation, deviation_label(override)),
+            rows += setting_rows(SENSITIVITY_LABELS[deviation],
                                ((a, b) for a, b in pairs if a.figure == figure))
     return rows

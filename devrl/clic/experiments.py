@@ -169,9 +169,16 @@ DEVIATION_RUNS = {"hidden": 3}
 DEVIATION_PROFILES = {"hidden": ("smoke", "paper")}
 
 
-#: How the sensitivity table names a deviation whose setting's name does not say it:
-#: the code's rewards 0 / +100 are eq. 4.1's with every Q-value started at −100.
-SENSITIVITY_LABELS = {"reward": "Q-values start at −100 (the code's initq; reward = 'code')"}
+#: How the sensitivity table names each deviation: in words, then the setting that
+#: reruns it (the code's rewards 0 / +100 are eq. 4.1's with every Q-value started at −100).
+SENSITIVITY_LABELS = {
+    "reward": "Q-values start at −100 (the code's initq; reward = 'code')",
+    "empty_demos": "D emptied after each imitation phase, as Algorithm 7 says (empty_demos = True)",
+    "target_after_imitation": "no target copy after imitation (target_after_imitation = False)",
+    "lp": "the code's learning progress, over competence snapshots (lp = 'code')",
+    "early_lp": "no learning progress before 2l outcomes (early_lp = 'zero')",
+    "hidden": "the code's width, 400 × 300 (hidden = [400, 300])",
+}
 
 
 def sensitivity_configs(profile: Profile) -> list[tuple[str, dict]]:

@@ -13,7 +13,7 @@ from devrl.runs.store import stack
 
 # Where, inside a cell, the marker of object i goes (a 3×2 arrangement, so the
 # six objects of Eh that share a cell stay readable).
-_SLOTS = [(0.22, 0.72), (0.5, 0.72), (0.78, 0.72), (0.22, 0.3), (0.5, 0.3), (0.78, 0.3)]
+_SLOTS = [(0.2, 0.73), (0.5, 0.73), (0.8, 0.73), (0.2, 0.27), (0.5, 0.27), (0.8, 0.27)]
 
 
 def draw_layout(ax, layout: Layout, colors=None) -> None:
@@ -32,12 +32,12 @@ def draw_layout(ax, layout: Layout, colors=None) -> None:
     ax.set_yticklabels([])
     ax.tick_params(length=0)
     ax.grid(True, color="0.85", linewidth=0.8)
-    ax.add_patch(Rectangle(START, 1, 1, facecolor="0.85", edgecolor="none"))
-    ax.text(START[0] + 0.5, START[1] + 0.5, "start", ha="center", va="center", fontsize=6)
+    # the start cell is named in the legend: a word inside it would hide an object's marker there
+    ax.add_patch(Rectangle(START, 1, 1, facecolor="0.8", edgecolor="0.5", linewidth=1.2))
     for i, (cells, controllable) in enumerate(zip(layout.objects, layout.controllable)):
         dx, dy = _SLOTS[i]
         for k, (x, y) in enumerate(cells, start=1):
-            ax.scatter(x + dx, y + dy, s=90, marker="o", linewidths=1.2,
+            ax.scatter(x + dx, y + dy, s=70, marker="o", linewidths=1.2,
                        facecolor=colors[i] if controllable else "white", edgecolor=colors[i])
             ax.text(x + dx, y + dy, str(k), ha="center", va="center", fontsize=6,
                     color="white" if controllable else colors[i], fontweight="bold")
@@ -46,15 +46,17 @@ def draw_layout(ax, layout: Layout, colors=None) -> None:
 
 def figure_layouts(layouts) -> plt.Figure:
     """One panel per environment, with a shared legend of the objects."""
-    fig, axes = plt.subplots(1, len(layouts), figsize=(4.2 * len(layouts), 4.6))
+    # cells large enough for six objects' markers side by side, as in Eh's shared cells
+    fig, axes = plt.subplots(1, len(layouts), figsize=(5.6 * len(layouts), 6.0))
     axes = [axes] if len(layouts) == 1 else list(axes)
     colors = DISTINCT[:max(len(layout.objects) for layout in layouts)]
     for ax, layout in zip(axes, layouts):
         draw_layout(ax, layout, colors)
     handles = [plt.Line2D([], [], marker="o", linestyle="", color=c, label=f"O{i + 1}")
                for i, c in enumerate(colors)]
+    handles.append(Rectangle((0, 0), 1, 1, facecolor="0.8", edgecolor="0.5", label="start"))
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False)
-    fig.subplots_adjust(bottom=0.12, wspace=0.08)
+    fig.subplots_adjust(bottom=0.1, wspace=0.06)
     return fig
 
 
@@ -163,9 +165,11 @@ def figure_4_5(results) -> plt.Figure:
 def figure_4_6(results) -> plt.Figure:
     """C(k) in Eh of CLIC-RND and CLIC: A Bob acting on random objects, B Bob teaching."""
     fig, axes = _panels(2)
+    # Bob on all objects demonstrates one drawn at random each time: the caption's words
+    titles = {"all": "Bob on random objects", "teaching": BOB_LABELS["teaching"]}
     for ax, (panel, bob) in zip(axes, (("A", "all"), ("B", "teaching"))):
         _competence_panel(ax, results, [f"Eh/CLIC-RND/{bob}", f"Eh/CLIC/{bob}"],
-                          f"{panel}. Eh, {BOB_LABELS[bob]}", "agent")
+                          f"{panel}. Eh, {titles[bob]}", "agent")
     legend_below(fig)
     return fig
 

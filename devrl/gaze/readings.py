@@ -5,7 +5,7 @@ changes (the planner comparison)."""
 
 from __future__ import annotations
 
-from devrl.book.numbers import bracket
+from devrl.book.numbers import bracket, readable
 from devrl.gaze.analysis import accumulated_reward, discovered
 from devrl.gaze.experiments import FIGURES, parse_name
 
@@ -62,7 +62,7 @@ def planner_reading(comparison, claims_of) -> str:
     changed = [f"“{a.thesis}” ({a.verdict} → {b.verdict})"
                for a, b in zip(verdicts["vi"], verdicts["uct"]) if a.verdict != b.verdict]
     trials = len(next(iter(comparison["vi"].values())))
-    span = {p: bracket(f"{min(f.values()):,.0f}", f"{max(f.values()):,.0f}")
+    span = {p: bracket(*(readable(float(round(v))) for v in (min(f.values()), max(f.values()))))
             for p, f in finals.items()}
     levels = (f"On the comparison's {trials} trials per configuration, UCT accumulates less "
               f"than value iteration in {lower} of {len(finals['vi'])} configurations (mean "

@@ -34,11 +34,6 @@ def deviation_runs(experiment: Computation, profile, configs: list[tuple[str, di
     return {d: out[d] for d in dict.fromkeys(d for d, _ in configs)}
 
 
-def deviation_label(override: dict) -> str:
-    """A deviation's other value as the table names it, e.g. ``noise = 'ou'``."""
-    return ", ".join(f"{k} = {v!r}" for k, v in override.items())
-
-
 #: A row's kind: another reading of the same runs, or another setting of the agent.
 READING, SETTING = "reading", "setting"
 
