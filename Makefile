@@ -35,10 +35,12 @@ $(VENV)/.benchmarks: benchmarks/requirements.txt $(VENV)/.installed
 benchmarks: $(VENV)/.benchmarks
 
 # Regenerate missing results at each chapter's default profile, execute the
-# notebooks, build the HTML with warnings as errors.
-book: $(VENV)/.installed
+# notebooks, build the HTML with warnings as errors, then print the whole book as one
+# PDF (headless Chromium) into the built HTML, where every page links it.
+book: $(VENV)/.installed browser
 	$(PY) -m devrl regenerate
 	$(VENV)/bin/jupyter-book build . -W -n --keep-going
+	$(PY) -m devrl.book.pdf --ship
 
 # The whole book as one PDF (_build/pdf/devrl.pdf), printed offline by the headless
 # Chromium the tests use, from the executed notebooks (nothing is computed).

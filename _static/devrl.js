@@ -5,7 +5,7 @@
   // A figure is never shown so small that its smallest text (its height in the
   // bitmap rides on the image as a class, devrl-smallest-<tenths of a pixel>) is
   // under LEGIBLE_PX on the screen; a figure wider than its column then scrolls
-  // inside its own box.
+  // inside its own box, under a cue saying so.
   const LEGIBLE_PX = 8;
   const minScale = (img) => {
     const match = img.className.match(/devrl-smallest-(\d+)/);
@@ -17,9 +17,14 @@
     box.className = "devrl-figure-box";
     img.replaceWith(box);
     box.appendChild(img);
+    const cue = document.createElement("div");
+    cue.className = "devrl-scroll-cue";
+    cue.textContent = "↔ wider than the screen: scroll the figure sideways";
+    box.after(cue);
     const fit = () => {
       const width = Math.max(box.clientWidth, Math.ceil(img.naturalWidth * minScale(img)));
       img.style.width = `${Math.min(width, img.naturalWidth)}px`;
+      cue.hidden = box.scrollWidth <= box.clientWidth + 1;
     };
     if (img.complete) fit(); else img.addEventListener("load", fit);
     window.addEventListener("resize", fit);
@@ -92,6 +97,9 @@
     (table.closest(".pst-scrollable-table-container") || table).before(input);
   };
 
+  // A table of claims gets a filter box from this many rows on.
+  const FILTERED_ROWS = 8;
+
   // A table of claims (or of deviations) becomes one card per row on a narrow screen
   // (_static/devrl.css): each cell is labelled with its column's heading.
   const cards = (table, headings) => {
@@ -101,7 +109,21 @@
     }));
   };
 
+  // Every page links the whole book as one PDF, shipped beside the built pages
+  // (``python -m devrl.book.pdf --ship``, which ``make book`` runs).
+  const pdfLink = () => {
+    const buttons = document.querySelector(".article-header-buttons");
+    if (!buttons) return;
+    const link = document.createElement("a");
+    link.className = "btn btn-sm devrl-pdf-link";
+    link.href = `${document.documentElement.dataset.content_root || ""}devrl.pdf`;
+    link.textContent = "PDF";
+    link.title = "The whole book as one PDF";
+    buttons.prepend(link);
+  };
+
   document.addEventListener("DOMContentLoaded", () => {
+    pdfLink();
     document.querySelectorAll("article img.devrl-figure").forEach(legible);
     document.querySelectorAll("article img.devrl-animation").forEach(controls);
     document.querySelectorAll("article table").forEach((table) => {
@@ -113,7 +135,7 @@
         heading.addEventListener("click", () => sortBy(table, column, heading));
       });
       const named = (name) => headings.some((h) => h.textContent.trim() === name);
-      if (named("verdict")) addFilter(table);
+      if (named("verdict") && table.tBodies[0].rows.length >= FILTERED_ROWS) addFilter(table);
       if (named("verdict") || named("why")) cards(table, headings);
     });
   });

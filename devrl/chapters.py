@@ -47,6 +47,11 @@ class ChapterSpec:
     #: A setting of the chapter's Deviations table at its other value: the example
     #: each figure's rerun command gives (``python -m devrl figure``).
     example_setting: tuple = ()
+    #: The chapter's main findings, as its conclusion (§2.6, §3.4, §4.7) states them, each the
+    #: start of the sentences of one or more of its claims (claims of one finding differ by a
+    #: parameter in parentheses): what the book's answer, the scorecard and the page name
+    #: first, chosen for their place in the thesis, never for their verdicts.
+    findings: tuple[str, ...] = ()
 
     @property
     def notebook(self) -> str:
@@ -69,11 +74,23 @@ class ChapterSpec:
 
 CHAPTERS: dict[int, ChapterSpec] = {
     2: ChapterSpec(2, "gaze", "Novelty search and gaze following", "trials", "paper",
-                   ("3", "4", "5", "6", "7"), ("3_planners",), (("sweeps", 5),)),
+                   ("3", "4", "5", "6", "7"), ("3_planners",), (("sweeps", 5),),
+                   ("the task is discovered faster with the tutor",
+                    "the tutor's gaze leads to better policies",
+                    "without reward, the tutor makes the task happen regularly",
+                    "R = 0 reacts faster to the switch than R = 100")),
     3: ChapterSpec(3, "abcl", "Accuracy-based curriculum learning (ABCL)", "runs", "paper",
-                   ("3", "4", "5"), ("3_evaluation",), (("n_cp", 10),)),
+                   ("3", "4", "5"), ("3_evaluation",), (("n_cp", 10),),
+                   ("RANDOM-ε beats the baseline", "ACTIVE-ε beats RANDOM-ε",
+                    "ACTIVE-ε reaches a higher final accuracy",
+                    "in the end ε = 0.02 is sampled almost exclusively")),
     4: ChapterSpec(4, "clic", "CLIC: Curriculum Learning and Imitation for Control", "seeds",
-                   "paper", ("1", "2", "3", "4", "5", "6", "7"), (), (("hidden", [400, 300]),)),
+                   "paper", ("1", "2", "3", "4", "5", "6", "7"), (), (("hidden", [400, 300]),),
+                   ("CLIC learns faster the more objects Bob acts on",
+                    "CLIC follows the order of Bob's demonstrations",
+                    "in E1, CLIC learns faster than CLIC-RND",
+                    "CLIC imitates the uncontrollable O6 less than CLIC-RND",
+                    "CLIC stops imitating O1 once it masters it")),
 }
 
 

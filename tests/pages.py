@@ -8,15 +8,8 @@ from dataclasses import dataclass
 
 from bs4 import BeautifulSoup
 
-#: The labels of the "What reproduces" list and the verdicts they stand for.
-REPRODUCTION_LABELS = {"Not reproduced": "does not hold", "Undecided": "inconclusive",
-                       "No verdict": "no verdict", "Not testable": "not testable at this profile",
-                       "Holds only under this page's choices": "holds",
-                       "Holds, not confirmed under every deviation": "holds",
-                       "Holds narrowly": "holds"}
-
-#: The labels that say a claim holds but is fragile.
-FRAGILE_LABELS = ("Holds only under this page's choices", "Holds narrowly")
+#: The qualifiers of the "What reproduces" list that say a claim holds but may not stand.
+FRAGILE_QUALIFIERS = ("{term}`fragile`", "narrowly")
 
 
 @dataclass(frozen=True)
@@ -97,17 +90,17 @@ def scorecard_rows(markdown: str) -> list[Shown]:
 _VERDICT = "holds|does not hold|inconclusive|no verdict|not testable at this profile"
 
 
-def listed(markdown: str) -> list[tuple[str, str, str]]:
-    """The claims a page's one-minute list or "What reproduces" names: (verdict
-    or label, figure, thesis sentence) per item, as the item says them."""
+def listed(markdown: str) -> list[tuple[str, str, str, str]]:
+    """The claims a page's one-minute list or "What reproduces" names: (verdict, its
+    qualifier or "", figure, thesis sentence) per item, as the item says them."""
     items = []
     for line in markdown.splitlines():
         minute = re.match(rf"- Figure ([^,]+), “(.+?)”: ({_VERDICT})[,;.]", line)
-        label = re.match(r"- (?:\{term\}`(.+?) <[^>]*>`|([A-Z][^:{]+)): Figure ([^,]+), “(.+?)”:",
-                         line)
+        label = re.match(r"- \{term\}`([^`<]+?)(?: <[^>]*>)?`(?: \(([^)]*)\))?: "
+                         r"Figure ([^,]+), “(.+?)”:", line)
         if minute:
-            items.append((minute.group(3), minute.group(1), minute.group(2)))
+            items.append((minute.group(3), "", minute.group(1), minute.group(2)))
         elif label:
-            term, plain, figure, thesis = label.groups()
-            items.append(((term or plain).strip(), figure, thesis))
+            verdict, qualifier, figure, thesis = label.groups()
+            items.append((verdict.strip(), qualifier or "", figure, thesis))
     return items

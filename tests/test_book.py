@@ -93,7 +93,7 @@ def built_book(regenerated, tmp_path_factory):
         shutil.copy(REPO / name, book / name)
     shutil.copytree(REPO / "book", book / "book")
     shutil.copytree(REPO / "_static", book / "_static")  # the book's stylesheet
-    for page in ("scorecard.md", "provenance.md"):
+    for page in ("scorecard.md", "answer.md", "provenance.md"):
         shutil.copy(regenerated / "book" / page, book / "book")
     (book / "notebooks").mkdir()
     # the pages show their figures as the files beside them
@@ -443,6 +443,135 @@ def _assert_no_raw_math(driver, page):
     assert not raw, (page, raw[:5])
 
 
+def _pages() -> list[str]:
+    """Every page of the book a reader opens, the chapters present here included."""
+    return ["book/intro.html", "book/scorecard.html", "book/provenance.html",
+            "book/glossary.html"] + [f"notebooks/{Path(CHAPTERS[c].notebook).stem}.html"
+                                     for c in available_chapters()]
+
+
+def _load(browser, url):
+    browser.get(url)
+    WebDriverWait(browser, 30).until(lambda d: d.execute_script(
+        "return document.readyState === 'complete' && "
+        "Array.from(document.images).every(i => i.complete)"))
+
+
+#: The cells of a claims table (its heading names them) a reader must see without
+#: scrolling, at a desktop's width and at a phone's.
+SEEN = {1400: ("verdict", "value [95% CI]"), 400: ("verdict",)}
+
+
+@pytest.mark.parametrize("width", [1400, 400])
+def test_every_claims_verdict_value_and_interval_lie_inside_the_column(served_book, browser,
+                                                                       width):
+    """In every table of claims (a "verdict" column: the chapters', the scorecard's, the
+    answer's), each claim's verdict cell (and at 1400 px its value and interval) lies
+    inside the text column, where no scrolling is needed to read it."""
+    browser.set_window_size(width, 900)
+    try:
+        for page in _pages():
+            _load(browser, f"{served_book}/{page}")
+            hidden = browser.execute_script("""
+                const column = document.querySelector('.bd-article').getBoundingClientRect();
+                const hidden = [];
+                for (const table of document.querySelectorAll('.bd-article table')) {
+                  if (!table.tHead) continue;
+                  const heads = Array.from(table.tHead.rows[table.tHead.rows.length - 1].cells)
+                    .map(th => th.textContent.trim());
+                  for (const name of arguments[0]) {
+                    const i = heads.indexOf(name);
+                    if (i < 0) continue;
+                    for (const row of table.tBodies[0].rows) {
+                      const box = row.cells[i].getBoundingClientRect();
+                      if (box.width === 0 || box.left < column.left - 1
+                          || box.right > column.right + 1)
+                        hidden.push(name + ': ' + row.cells[0].textContent.slice(0, 50));
+                    }
+                  }
+                }
+                return hidden;""", list(SEEN[width]))
+            assert not hidden, (page, width, hidden[:3])
+    finally:
+        browser.set_window_size(1400, 900)
+
+
+#: The tallest a chapter page may be at 1400 px: what a reader rarely needs is folded.
+TALLEST_PAGE_PX = 17_000
+
+
+def test_every_chapter_page_is_at_most_17000_px_tall_at_a_desktops_width(served_book, browser):
+    browser.set_window_size(1400, 900)
+    for chapter in available_chapters():
+        page = f"notebooks/{Path(CHAPTERS[chapter].notebook).stem}.html"
+        _load(browser, f"{served_book}/{page}")
+        height = browser.execute_script("return document.documentElement.scrollHeight;")
+        assert height <= TALLEST_PAGE_PX, (page, height)
+
+
+#: What a page must never show a reader: a label inside a label, a count of one-item
+#: lists, a subscript or a dollar left as TeX.
+UNREAD = re.compile(r"analysis: analysis:|all [12] analyses|\w_k\(|\$")
+
+
+def test_no_page_shows_raw_notation_or_doubled_labels_in_its_text_or_alt_text(served_book,
+                                                                              browser):
+    for page in _pages():
+        _load(browser, f"{served_book}/{page}")
+        text, alts = browser.execute_script(
+            "const body = document.querySelector('.bd-article').cloneNode(true);"
+            "body.querySelectorAll('pre, code, mjx-container, script, .cell_input')"
+            ".forEach(e => e.remove());"
+            "return [body.innerText, Array.from(document.images).map(i => i.alt).join(' | ')];")
+        found = [m.group() for m in UNREAD.finditer(text + " | " + alts)]
+        assert not found, (page, found[:5])
+
+
+def test_every_verdict_in_every_table_is_a_badge(served_book, browser):
+    """A table cell that says a verdict (alone, or first in the cell) shows it as the
+    scorecard's badge, never as a plain word."""
+    for page in _pages():
+        _load(browser, f"{served_book}/{page}")
+        plain = browser.execute_script(
+            "const verdicts = arguments[0];"
+            "return Array.from(document.querySelectorAll('.bd-article td'))"
+            ".filter(td => verdicts.some(v => td.textContent.trim() === v"
+            " || td.textContent.trim().startsWith(v + ' ')))"
+            ".filter(td => !td.querySelector('span.verdict'))"
+            ".map(td => td.textContent.trim().slice(0, 60));", list(VERDICTS))
+        assert not plain, (page, plain[:5])
+
+
+def test_a_figure_wider_than_a_phone_says_it_scrolls(served_book, browser):
+    """At 400 px a figure wider than its column carries a visible cue under it; one that
+    fits carries none."""
+    browser.set_window_size(400, 900)
+    try:
+        for chapter in available_chapters():
+            _load(browser, f"{served_book}/notebooks/{Path(CHAPTERS[chapter].notebook).stem}.html")
+            boxes = browser.execute_script(
+                "return Array.from(document.querySelectorAll('.devrl-figure-box')).map(b => ["
+                "b.scrollWidth > b.clientWidth + 1, b.nextElementSibling.matches('.devrl-scroll-cue')"
+                " && !b.nextElementSibling.hidden]);")
+            assert boxes and any(wide for wide, _ in boxes), chapter
+            assert all(wide == cue for wide, cue in boxes), (chapter, boxes)
+    finally:
+        browser.set_window_size(1400, 900)
+
+
+def test_dark_mode_draws_no_figure_on_a_light_rectangle(served_book, browser):
+    """In dark mode every figure and animation (drawn on white) is shown inverted, its
+    hues kept, so that no bright rectangle sits on the dark page."""
+    for chapter in available_chapters():
+        _load(browser, f"{served_book}/notebooks/{Path(CHAPTERS[chapter].notebook).stem}.html")
+        browser.execute_script("document.documentElement.dataset.theme = 'dark';"
+                               "document.documentElement.dataset.mode = 'dark';")
+        filters = browser.execute_script(
+            "return Array.from(document.querySelectorAll('img.devrl-figure, img.devrl-animation,"
+            " .devrl-animation-box canvas')).map(i => getComputedStyle(i).filter);")
+        assert filters and all("invert" in f for f in filters), (chapter, filters)
+
+
 @pytest.mark.parametrize("width", [1400, 400])
 def test_no_table_is_wider_than_its_text_column(served_book, browser, width):
     """At a desktop's width and a phone's, every table fits its column: a wide
@@ -486,20 +615,45 @@ def test_every_figure_has_data_alt_text_and_its_svg_and_csv(served_book, browser
                 assert any(link.endswith(f"/{stem}{suffix}") for link in links), (stem, suffix)
 
 
-def test_the_pdf_holds_every_chapter_with_its_formulas_typeset(built_book, tmp_path):
+@pytest.fixture(scope="session")
+def shipped_pdf(built_book, tmp_path_factory):
+    """The book printed as one PDF and shipped into the built HTML, as ``make book`` does;
+    (its path there, the number of formulas MathJax typeset)."""
+    from devrl.book.pdf import print_page, ship, single_page
+
+    book = built_book.parent.parent  # the folder the built book came from
+    pdf = tmp_path_factory.mktemp("pdf") / "book.pdf"
+    formulas = print_page(single_page(book), pdf)
+    return ship(pdf, built_book), formulas
+
+
+def test_the_pdf_holds_every_chapter_with_its_formulas_typeset(shipped_pdf):
     """``make pdf``: the book printed as one PDF, every chapter and page in it, its
     formulas typeset by MathJax (no TeX left in its text)."""
     import pypdf
 
-    from devrl.book.pdf import print_page, single_page
-
-    book = built_book.parent.parent  # the folder the built book came from
-    formulas = print_page(single_page(book), tmp_path / "book.pdf")
-    text = "".join(page.extract_text() for page in pypdf.PdfReader(tmp_path / "book.pdf").pages)
+    pdf, formulas = shipped_pdf
+    text = "".join(page.extract_text() for page in pypdf.PdfReader(pdf).pages)
     for chapter in available_chapters():
         assert CHAPTERS[chapter].title in " ".join(text.split()), chapter
     assert "Which of the thesis" in text and "Provenance" in text
     assert formulas > 20 and not RAW_MATH.search(text)
+
+
+def test_every_page_links_the_pdf_shipped_in_the_built_book(shipped_pdf, served_book, browser):
+    """The PDF lies in the built HTML and every page's header links it (it loads)."""
+    import urllib.request
+
+    pdf, _ = shipped_pdf
+    assert pdf.parent.name == "html" and pdf.stat().st_size > 100_000
+    for page in _pages():
+        browser.get(f"{served_book}/{page}")
+        href = browser.execute_script(
+            "const a = document.querySelector('.article-header-buttons a.devrl-pdf-link');"
+            "return a && a.href;")
+        assert href, page
+        with urllib.request.urlopen(href) as response:
+            assert response.read(5) == b"%PDF-", (page, href)
 
 
 def test_each_page_opens_with_the_headline_of_its_final_claims(regenerated):

@@ -10,11 +10,11 @@ from devrl.verdicts.decision import FAILS, HOLDS, INCONCLUSIVE, NO_VERDICT, verd
 from devrl.verdicts.estimates import Analysis
 from devrl.verdicts.records import claim_record, read_claims, write_claims
 
-#: The "what reproduces" labels, each a MyST link to its glossary entry.
-NOT_REPRODUCED, UNDECIDED, ONLY_HERE, NARROWLY, NO_VERDICT_LABEL = (
-    f"{{term}}`{label} <{label.lower()}>`" for label in (
-        "Not reproduced", "Undecided", "Holds only under this page's choices", "Holds narrowly",
-        "No verdict"))
+#: The "what reproduces" labels: the verdict as a MyST link to its glossary entry, then why.
+NOT_REPRODUCED, UNDECIDED, NO_VERDICT_LABEL = (
+    f"{{term}}`{v}`" for v in ("does not hold", "inconclusive", "no verdict"))
+ONLY_HERE = "{term}`holds` ({term}`fragile`: only under this page's choices)"
+NARROWLY = "{term}`holds` (narrowly: one run turns it)"
 
 
 @pytest.mark.parametrize("low, high, expected", [
@@ -346,7 +346,8 @@ def test_the_reproduction_paragraph_gives_each_unreproduced_claim_its_reason_fro
             "n = 10 crosses the claim's boundary.") in lines
     assert (f"- {NO_VERDICT_LABEL}: Figure 4.2A, “then explores”: Δ = 0.400; t not verified for "
             "rate values at n = 1 seeds: no verdict.") in lines
-    assert "- Not testable: Figure 4.7, “at 400K”: needs runs of 420,000 steps." in lines
+    assert ("- {term}`not testable at this profile`: Figure 4.7, “at 400K”: needs runs of "
+            "420,000 steps.") in lines
     assert (f"- {ONLY_HERE}: Figure 4.4, “CLIC beats CLIC-RND”: its "
             "verdict is “does not hold” under early_lp = 'zero'.") in lines
     assert _reasons(lines) == ("Likely reasons, from the data: of these claims, 1 undecided have "
@@ -368,7 +369,7 @@ def test_the_reproduction_paragraph_gives_each_unreproduced_claim_its_reason_fro
                          "undecided under a deviation's other value, on the sensitivity "
                          "table's runs.")
     lines = _reproduce([holds], [dict(flips[0], **{"other value": INCONCLUSIVE})]).splitlines()
-    assert ("- Holds, not confirmed under every deviation: Figure 4.4, “CLIC beats CLIC-RND”: "
+    assert ("- {term}`holds` (not confirmed under every deviation): Figure 4.4, “CLIC beats CLIC-RND”: "
             "it is “inconclusive” under early_lp = 'zero' on n = 5.") in lines
     assert not any("only under this page's choices" in line for line in lines)
 

@@ -10,7 +10,7 @@ import re
 
 import nbformat
 import pytest
-from pages import FRAGILE_LABELS, REPRODUCTION_LABELS, listed, scorecard_rows, table_rows
+from pages import FRAGILE_QUALIFIERS, listed, scorecard_rows, table_rows
 
 from devrl.book.reporting import claim_anchors
 from devrl.chapters import CHAPTERS
@@ -68,16 +68,15 @@ def disagreements(records: list[dict], shown, lists) -> list[str]:
                             f"{r['adjusted']}")
     for page, chapter, items in lists:
         by_sentence = {(r["figure"], r["thesis"]): r for r in records if r["chapter"] == chapter}
-        for said, figure, thesis in items:
+        for verdict, qualifier, figure, thesis in items:
             r = by_sentence.get((figure, thesis))
             if r is None:
                 problems.append(f"{page}: Figure {figure}, “{thesis}”: no such claim")
                 continue
-            verdict = REPRODUCTION_LABELS.get(said, said)
             if verdict != r["verdict"]:
-                problems.append(f"{page}: {r['id']}: listed as {said!r}, record {r['verdict']!r}")
-            if said in FRAGILE_LABELS and r["robustness"] != "fragile":
-                problems.append(f"{page}: {r['id']}: listed as {said!r}, record "
+                problems.append(f"{page}: {r['id']}: listed as {verdict!r}, record {r['verdict']!r}")
+            if qualifier.startswith(FRAGILE_QUALIFIERS) and r["robustness"] != "fragile":
+                problems.append(f"{page}: {r['id']}: listed as {verdict!r} ({qualifier}), record "
                                 f"{r['robustness']!r}")
     return problems
 
@@ -126,7 +125,7 @@ def test_a_claim_whose_page_and_record_differ_is_named(committed):
     problems = disagreements(edited, shown, lists)
     assert problems and all(target["id"] in p for p in problems)
     assert any(p.startswith("scorecard:") for p in problems)
-    assert any("Holds only under this page's choices" in p for p in problems)
+    assert any("only under this page's choices" in p for p in problems)
 
 
 def test_a_claim_reversed_by_the_original_codes_setting_is_not_robust(committed):

@@ -3,7 +3,8 @@
 It executes each chapter's notebook at a profile with papermill (its figures, its claims),
 executes it again at ``small`` from stored runs for the scorecard's comparison, merges the
 claims into ``claims.json`` with their adjusted verdicts, renders every place a page shows
-a claim again from the final records, and writes the scorecard and the provenance page.
+a claim again from the final records, and writes the scorecard, the book's answer and the
+provenance page.
 :mod:`devrl.commands.cli` parses the command line and calls it."""
 
 from __future__ import annotations
@@ -111,6 +112,7 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
                  else text_forms.NOTEBOOKS_DIR / c.notebook for n, c in CHAPTERS.items()}
     write_final_views({c: p for c, p in notebooks.items() if p.parent == nb_dir},
                       root / "claims.json")
+    from devrl.book.answer import write_answer
     from devrl.book.provenance_page import write_appendix
     from devrl.book.scorecard import write_scorecard
 
@@ -118,6 +120,7 @@ def regenerate(profile: str | None, chapters: list[int], out: Path | None,
     write_scorecard(root / "claims.json", notebooks, root / "book" / "scorecard.md",
                     {p: claims_dir / p for p in set(COMPARED_PROFILES.values())},
                     cost_per_run(profiles, source.store()))
+    write_answer(root / "claims.json", notebooks, root / "book" / "answer.md")
     write_appendix(profiles, source.store(), root / "book" / "provenance.md")
     return len(failed)
 

@@ -3,7 +3,7 @@
 The build is opened in headless Chromium (the browser the tests use) and printed once
 every image has loaded and the book's own MathJax has typeset every formula.
 
-    python -m devrl.book.pdf [BOOK_DIR] [--out PDF]     (``make pdf``)
+    python -m devrl.book.pdf [BOOK_DIR] [--out PDF] [--ship]     (``make pdf``; ``make book`` ships it)
 """
 
 from __future__ import annotations
@@ -23,6 +23,11 @@ PAGE = {"paperWidth": 8.27, "paperHeight": 11.69, "marginTop": 0.6, "marginBotto
         "displayHeaderFooter": True, "headerTemplate": "<span></span>",
         "footerTemplate": '<div style="font-size:8px;width:100%;text-align:center">'
                           '<span class="pageNumber"></span> / <span class="totalPages"></span></div>'}
+
+
+#: The PDF's name in the built HTML, beside its first page's folder (``_static/devrl.js``
+#: links every page to it).
+SHIPPED = "devrl.pdf"
 
 
 def single_page(book: Path) -> Path:
@@ -92,11 +97,25 @@ def main(argv=None) -> int:
     parser.add_argument("book", nargs="?", type=Path, default=REPO_ROOT,
                         help="the book's folder (default: this checkout)")
     parser.add_argument("--out", type=Path, help="the PDF (default: BOOK/_build/pdf/devrl.pdf)")
+    parser.add_argument("--ship", action="store_true",
+                        help=f"also copy it into the built HTML (BOOK/_build/html/{SHIPPED}), "
+                             "where every page links it")
     args = parser.parse_args(argv)
     pdf = args.out or args.book / "_build" / "pdf" / "devrl.pdf"
     formulas = print_page(single_page(args.book), pdf)
     print(f"{pdf}: the whole book, {formulas} formulas typeset")
+    if args.ship:
+        print(f"{ship(pdf, args.book / '_build' / 'html')}: linked from every page")
     return 0
+
+
+def ship(pdf: Path, html: Path) -> Path:
+    """Copy ``pdf`` into the built HTML folder ``html``; its path there."""
+    if not (html / "index.html").exists():
+        raise FileNotFoundError(f"{html}: no built book (jupyter-book build first)")
+    shipped = html / SHIPPED
+    shipped.write_bytes(pdf.read_bytes())
+    return shipped
 
 
 if __name__ == "__main__":

@@ -41,15 +41,13 @@ def glossary_link(word: str, href_to_book: str) -> str:
             f'{glossary_anchor(word)}">{word}</a>')
 
 
-def _term(label: str) -> str:
-    """A label of the "what reproduces" list as a MyST link to its glossary entry."""
-    return f"{{term}}`{label} <{label.lower()}>`"
-
-
-#: The labels of the "what reproduces" list, each linked to its glossary entry.
-_NOT_REPRODUCED, _UNDECIDED, _ONLY_HERE, _NARROWLY, _NO_VERDICT = (_term(label) for label in (
-    "Not reproduced", "Undecided", "Holds only under this page's choices", "Holds narrowly",
-    "No verdict"))
+#: How the "what reproduces" list says each kind of claim: the verdict, linked to its glossary
+#: entry as every badge is, and for a claim that holds but may not stand, why in words.
+_NOT_REPRODUCED, _UNDECIDED, _NO_VERDICT, _NOT_TESTABLE = (
+    f"{{term}}`{v}`" for v in (FAILS, INCONCLUSIVE, NO_VERDICT, NOT_TESTABLE))
+_ONLY_HERE = "{term}`holds` ({term}`fragile`: only under this page's choices)"
+_NOT_CONFIRMED = "{term}`holds` (not confirmed under every deviation)"
+_NARROWLY = "{term}`holds` (narrowly: one run turns it)"
 
 
 def _join(parts: list[str]) -> str:
@@ -242,7 +240,7 @@ def reproduction(claims: list[Claim]) -> str:
     for c in by[NO_VERDICT]:
         lines.append(f"- {_NO_VERDICT}: {quoted(c)}: {c.statistic} = {_numbers(c)[0]}; {c.note}.")
     for c in by[NOT_TESTABLE]:
-        lines.append(f"- Not testable: {quoted(c)}: {c.note}.")
+        lines.append(f"- {_NOT_TESTABLE}: {quoted(c)}: {c.note}.")
     fragile = [c for c in by[HOLDS] if reversed_[id(c)]]
     for c in fragile:
         lines.append(f"- {_ONLY_HERE}: {quoted(c)}: its verdict is "
@@ -250,7 +248,7 @@ def reproduction(claims: list[Claim]) -> str:
     unconfirmed = [c for c in by[HOLDS] + by[FAILS] if weakened[id(c)] and not reversed_[id(c)]]
     for c in unconfirmed:
         if c.verdict == HOLDS:
-            lines.append(f"- Holds, not confirmed under every deviation: {quoted(c)}: it is "
+            lines.append(f"- {_NOT_CONFIRMED}: {quoted(c)}: it is "
                          f"{_join(weakened[id(c)])}.")
     for c in by[HOLDS]:
         if one_run[id(c)]:
@@ -279,8 +277,8 @@ def reproduction(claims: list[Claim]) -> str:
     if not listed:
         return "\n".join(lines[:2] + reasons_text + lines[2:])
     return "\n".join(lines[:2] + reasons_text + [folded_markdown(
-        f"The {_counted(listed, 'claim', 'claims')} not reproduced, undecided or holding "
-        "only narrowly, each with its likely reason", "\n".join(lines[2:]))])
+        f"The {_counted(listed, 'claim', 'claims')} that do not hold, stay undecided or hold "
+        "but may not stand, each with its likely reason", "\n".join(lines[2:]))])
 
 
 def multiplicity(claims: list[Claim], others: list[Claim]) -> str:
@@ -530,16 +528,57 @@ def robustness_counts(decided: list[Claim]) -> str:
             "*robustness*).")
 
 
+def finding_claims(claims: list[Claim], finding: str) -> list[Claim]:
+    """The claims of one of a chapter's main findings (:attr:`devrl.chapters.ChapterSpec.findings`)."""
+    return [c for c in claims if c.thesis.startswith(finding)]
+
+
+def variant(c: Claim, finding: str) -> str:
+    """What sets a finding's claim apart from its others: the last parenthesis of the rest
+    of its sentence ("ν = 5"), else that rest ("all > O1–O3"); "" for a finding of one claim."""
+    rest = c.thesis[len(finding):].strip(" :")
+    groups = re.findall(r"\(([^()]*)\)", rest)
+    return groups[-1] if groups else rest
+
+
+def findings_by_verdict(claims: list[Claim], finding: str) -> list[tuple[str, list[Claim]]]:
+    """The claims of ``finding`` grouped by verdict, in the verdicts' order."""
+    mine = finding_claims(claims, finding)
+    return [(v, [c for c in mine if c.verdict == v]) for v in VERDICTS
+            if any(c.verdict == v for c in mine)]
+
+
+def findings_text(claims: list[Claim]) -> str:
+    """A chapter's main findings with their verdicts, as a sentence ("" without any).
+
+    A finding of several claims gives each verdict with the variants that get it: “the task
+    is discovered faster with the tutor”: holds at ν = 5 and ν = 10, inconclusive at ν = 0…"""
+    chapter = claims[0].chapter if claims else None
+    said = []
+    for finding in CHAPTERS[chapter].findings if chapter in CHAPTERS else ():
+        groups = findings_by_verdict(claims, finding)
+        if not groups:
+            continue
+        verdicts = [verdict if len(finding_claims(claims, finding)) == 1 else
+                    f"{verdict} at {_join([variant(c, finding) for c in mine])}"
+                    for verdict, mine in groups]
+        said.append(f"“{finding}”: {', '.join(verdicts)}")
+    return f"Its main findings: {'; '.join(said)}." if said else ""
+
+
 def one_minute(claims: list[Claim]) -> str:
-    """A chapter's answer in a few sentences: once its claims are judged on fresh
-    seeds, how many decided verdicts those confirm first, then its :func:`headline`
-    (which says otherwise that they are not yet judged)."""
+    """A chapter's answer in a few sentences.
+
+    Once its claims are judged on fresh seeds, how many decided verdicts those confirm comes
+    first, then its :func:`headline` and its main findings (:func:`findings_text`); before,
+    the sentence saying they are not yet judged comes last."""
     from devrl.book.confirmation_text import confirmation_sentence
 
     seeds = confirmation_sentence(claims)
+    findings = f" {findings_text(claims)}" if findings_text(claims) else ""
     if any(c.seeds for c in claims):
-        return f"{seeds} {headline(claims)}"
-    return f"{headline(claims)} {seeds}"
+        return f"{seeds} {headline(claims)}{findings}"
+    return f"{headline(claims)}{findings} {seeds}"
 
 
 #: The most claims a page's headline lists open; more are folded behind their count.

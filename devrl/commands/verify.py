@@ -190,6 +190,14 @@ def _check_scorecard(root: Path, findings: Findings) -> None:
     if text != kept.read_text():
         for number in CHAPTERS:
             findings.add(number, "book/scorecard.md: not what claims.json renders")
+    from devrl.book.answer import answer_text
+    from devrl.verdicts.records import read_claims
+
+    answer = root / "book" / "answer.md"
+    if not answer.exists() or answer_text(read_claims(root / "claims.json"),
+                                          notebooks) != answer.read_text():
+        for number in CHAPTERS:
+            findings.add(number, "book/answer.md: not what claims.json renders")
 
 
 def check_claims(root: Path, findings: Findings) -> None:
