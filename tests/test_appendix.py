@@ -11,7 +11,7 @@ def test_a_machine_shows_its_cpu_and_torchs_kernels():
 
 
 def test_a_record_stored_before_the_cpu_was_recorded_says_so():
-    assert machine_label({"processor": "x86_64", "node": "vm"}) == "x86_64, CPU not recorded"
+    assert machine_label({"processor": "x86_64", "node": "vm"}) == "x86_64 (model not recorded)"
 
 
 def test_compute_time_is_a_lower_bound_once_a_run_was_resumed():

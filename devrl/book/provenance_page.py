@@ -27,7 +27,7 @@ def machine_label(machine: dict) -> str:
 
     A record stored before they were recorded says so."""
     if "torch_cpu_capability" not in machine:
-        return f"{machine['processor']}, CPU not recorded"
+        return f"{machine['processor']} (model not recorded)"
     return (f"{machine['processor']}, {machine['cpu'] or 'unknown CPU'}, "
             f"torch {machine['torch_cpu_capability']}")
 
@@ -41,6 +41,19 @@ def compute_label(records: list[dict]) -> str:
     total = duration(sum(r.get("compute_time_s", r["wall_time_s"]) for r in records))
     partial = sum(bool(r["resumed"]) and "compute_time_s" not in r for r in records)
     return f"≥ {total} ({partial} resumed: their last process only)" if partial else total
+
+
+def _commits(records: list[dict]) -> str:
+    """The commits that computed ``records``, as the page shows them.
+
+    How many and whether every one was clean; their short hashes (with their runs) folded
+    under that."""
+    counts = Counter((r["git"]["commit"] or "?")[:10] for r in records)
+    dirty = sum(bool(r["git"]["dirty"]) for r in records)
+    state = "all clean" if not dirty else f"{dirty} runs from a dirty tree"
+    hashes = ", ".join(f"<code>{c}</code> ({n})" for c, n in sorted(counts.items()))
+    return (f"<details><summary>{len(counts)} {'commit' if len(counts) == 1 else 'commits'}, "
+            f"{state}</summary>{hashes}</details>")
 
 
 def _listed_profiles(chapters: dict[int, str], store: ResultStore) -> list[tuple[int, str]]:
@@ -59,12 +72,13 @@ def appendix(chapters: dict[int, str], store: ResultStore) -> str:
              "Every run behind the chapter pages, from its stored record (`results/`): the "
              "count in parentheses is the number of runs. Compute time is each batch's wall "
              "time shared among its runs, summed; a run resumed from a checkpoint after a "
-             "stop recorded its last process only, so there the sum is a lower bound (the "
-             "README gives the chapters' measured totals). A machine is its architecture, "
-             "CPU and the instruction set torch's kernels used (torch AVX2, …): the rounding a rerun must "
-             "share to give a run's numbers bit for bit (elsewhere each run differs by "
-             "rounding, which grows over training; runs stored before records named the CPU "
-             "say not recorded). *numerics* is the version of the experiment's numbers the "
+             "stop recorded its last process only, so there the sum is a lower bound. A "
+             "machine is its architecture, CPU and the instruction set torch's kernels used "
+             "(torch AVX2, …): the rounding a rerun must share to give a run's numbers bit for "
+             "bit (elsewhere each run differs by rounding, which grows over training); runs "
+             "stored before records named the CPU give the architecture only (*model not "
+             "recorded*). *commits*: the clean commits the runs were computed at (their hashes "
+             "under the count). *numerics* is the version of the experiment's numbers the "
              "runs were computed under (a run of another version is stale and recomputed). "
              "Each chapter's page is at its first profile listed; a chapter also stored at "
              "another profile is listed at it too, with what rerunning it there costs. "
@@ -76,13 +90,12 @@ def appendix(chapters: dict[int, str], store: ResultStore) -> str:
         devices = Counter(f"{r['device']['type']}" + (f" × {r['device']['threads']} thread"
                           if "threads" in r["device"] else "") for r in records)
         machines = Counter(machine_label(r["machine"]) for r in records)
-        commits = Counter(f"`{(r['git']['commit'] or '?')[:10]}`"
-                          + (" dirty" if r["git"]["dirty"] else "") for r in records)
+        commits = _commits(records)
         numerics = Counter(str(r["numerics_version"]) for r in records)
         command = (f"`DEVRL_RESULTS=DIR/results python -m devrl regenerate --chapter {chapter} "
                    f"--profile {profile} --out DIR`")
         lines.append(f"| {chapter} | {profile} | {len(records)} | {compute_label(records)} | "
-                     f"{_listed(devices)} | {_listed(machines)} | {_listed(commits)} | "
+                     f"{_listed(devices)} | {_listed(machines)} | {commits} | "
                      f"{_listed(numerics)} | {command} |")
     return "\n".join(lines) + "\n"
 
