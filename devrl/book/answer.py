@@ -35,8 +35,10 @@ def _link(text: str, page: str, anchor: str) -> str:
 
 
 def _finding_row(finding: str, claims: list[Claim], anchors: dict[int, str], page: str) -> str:
-    """A finding's row: its sentence, linked to its first claim, and each verdict with the
-    variants that get it, each linked to its claim."""
+    """A finding's row of a chapter's answer table (Markdown).
+
+    Its sentence, linked to its first claim, and each verdict with the variants that get it, each
+    linked to its claim."""
     mine = finding_claims(claims, finding)
     first = anchors[id(mine[0])]
     verdicts = []
@@ -70,8 +72,10 @@ def _undecided(claims: list[Claim]) -> str:
 
 
 def chapter_answer(claims: list[Claim], page: str) -> list[str]:
-    """A chapter's part of the answer (Markdown lines); ``claims``: all the chapter's, in its
-    page's order (their anchors there, :func:`devrl.book.reporting.claim_anchors`)."""
+    """A chapter's part of the answer (Markdown lines).
+
+    ``claims``: all the chapter's, in its page's order (their anchors there,
+    :func:`devrl.book.reporting.claim_anchors`)."""
     spec = CHAPTERS[claims[0].chapter]
     anchors = {id(c): a for c, a in zip(claims, claim_anchors(claims))}
     counts = Counter(c.verdict for c in claims)

@@ -1,5 +1,6 @@
-"""What a page folds away: a part a reader rarely needs, behind a summary that says
-what it holds (a sphinx-design dropdown, ``<details>`` in the built page)."""
+"""What a page folds away: a part a reader rarely needs, behind a summary that says what it holds.
+
+The fold is a sphinx-design dropdown, ``<details>`` in the built page."""
 
 from __future__ import annotations
 

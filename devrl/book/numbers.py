@@ -1,5 +1,6 @@
-"""Numbers and claims as a page writes them: decimals shown together, intervals,
-a claim named by its figure and sentence."""
+"""Numbers and claims as a page writes them.
+
+Decimals shown together, intervals, a claim named by its figure and sentence."""
 
 from __future__ import annotations
 
@@ -12,8 +13,9 @@ if TYPE_CHECKING:
 
 
 def _decimals(numbers) -> int:
-    """Decimals for numbers shown together: none for whole numbers or from 100 on,
-    else three significant digits of the largest."""
+    """The number of decimals for numbers shown together.
+
+    None for whole numbers or from 100 on, else three significant digits of the largest."""
     finite = [abs(x) for x in numbers if np.isfinite(x)]
     if not finite or all(float(x).is_integer() for x in finite) or max(finite) >= 100:
         return 0

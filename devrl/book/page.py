@@ -1,5 +1,4 @@
-"""What a chapter notebook needs: its validated parameters, the result store,
-where its figures and claims go.
+"""What a chapter notebook needs: validated parameters, the result store, where figures and claims go.
 
 A notebook's ``parameters`` cell holds ``profile``, ``results_dir``,
 ``figures_dir`` and ``claims_path``; :func:`open_chapter` checks them all
@@ -60,13 +59,14 @@ class Chapter:
     claims: list[Claim] = field(default_factory=list)
 
     def save_figure(self, fig, number, alt: str | None = None) -> list[Path]:
-        """Save a figure of this chapter as ``fig<chapter>_<number>`` (PNG, SVG and
-        the CSV of what it plots) and show it on the page as those files, under
-        its thesis caption, with alt text drawn from its data and links to its
-        vector form, its data and its runs' folder. One not at the thesis'
-        profile says which it is in its corner, so that a copy of it cannot pass
-        for a thesis figure. ``alt``: the alt text, where the figure's data cannot say what
-        it shows (a map rather than curves)."""
+        """Save a figure of this chapter and show it on the page; the paths of the files saved.
+
+        It is saved as ``fig<chapter>_<number>`` (PNG, SVG and the CSV of what it plots) and shown
+        on the page as those files, under its thesis caption, with alt text drawn from its data
+        and links to its vector form, its data and its runs' folder. One not at the thesis'
+        profile says which it is in its corner, so that a copy of it cannot pass for a thesis
+        figure. ``alt``: the alt text, where the figure's data cannot say what it shows (a map
+        rather than curves)."""
         import matplotlib.pyplot as plt
         from IPython.display import Markdown, display
 
@@ -102,10 +102,11 @@ class Chapter:
         return f"{self.store.root.name}/{folder.relative_to(self.store.root)}/"
 
     def save_animation(self, draw, curves, fps: float, alt: str) -> list[Path]:
-        """Draw the watched run's frames (``draw(curves)``), save the chapter's
-        animation (``anim<chapter>.gif`` and its poster PNG) and show it on the
-        page as that file; on a machine that cannot draw them, say so on the page
-        instead (nothing saved)."""
+        """Draw, save and show the chapter's animation; the paths of the files saved.
+
+        Draws the watched run's frames (``draw(curves)``), saves the chapter's animation
+        (``anim<chapter>.gif`` and its poster PNG) and shows it on the page as that file; on a
+        machine that cannot draw them, says so on the page instead (nothing saved)."""
         from IPython.display import Markdown, display
 
         try:
@@ -118,13 +119,13 @@ class Chapter:
         return list(paths)
 
     def add_claims(self, claims: list[Claim]):
-        """Record a figure's claims, write every claim so far and these claims'
-        per-run values (``claims<chapter>_<figure>.csv`` beside the figure's files,
-        :func:`devrl.book.reporting.claim_values`), return what the page shows under
-        the figure: their interpretation, their table, whose rows carry the ids
-        the scorecard links to (:func:`devrl.book.reporting.claim_anchors` over the
-        page's claims so far, so that they are unique on it), and the download of
-        their values."""
+        """Record a figure's claims; what the page shows under the figure (a :class:`ClaimsView`).
+
+        Writes every claim so far and these claims' per-run values (``claims<chapter>_<figure>.csv``
+        beside the figure's files, :func:`devrl.book.reporting.claim_values`). What the page shows:
+        their interpretation, their table, whose rows carry the ids the scorecard links to
+        (:func:`devrl.book.reporting.claim_anchors` over the page's claims so far, so that they
+        are unique on it), and the download of their values."""
         first = len(self.claims)
         self.claims.extend(claims)
         if self.claims_path is not None:
@@ -132,8 +133,9 @@ class Chapter:
         return ClaimsView(claims, claim_anchors(self.claims)[first:], self._write_values(claims))
 
     def _write_values(self, claims: list[Claim]) -> Path | None:
-        """Write the per-run values of ``claims`` into the figures' folder; their
-        path (None for no claim: no figure to name the file after)."""
+        """Write the per-run values of ``claims`` into the figures' folder; their path.
+
+        None for no claim: no figure to name the file after."""
         if not claims:
             return None
         path = self.figures_dir / values_name(self.number, claims)
@@ -144,17 +146,20 @@ class Chapter:
         return path
 
     def decided(self, results: dict, *figures: str) -> dict:
-        """``results`` with the configurations of ``figures`` extended to the runs a
-        ``python -m devrl decide`` recorded for them (:func:`devrl.verdicts.decided.decided_results`):
-        the figures' claims are computed on all of them."""
+        """``results`` with the configurations of ``figures`` extended to the runs decided for them.
+
+        Those are the runs a ``python -m devrl decide`` recorded for them
+        (:func:`devrl.verdicts.decided.decided_results`): the figures' claims are computed on all
+        of them."""
         from devrl.verdicts.decided import decided_results
 
         return decided_results(results, self.number, self.profile, self.store, *figures)
 
     def multiplicity(self):
-        """What an adjustment for the book's many tests changes on this page
-        (:func:`devrl.book.reporting.multiplicity`), the other chapters' claims read from
-        the files beside this chapter's."""
+        """What an adjustment for the book's many tests changes on this page.
+
+        :func:`devrl.book.reporting.multiplicity`, the other chapters' claims read from the files
+        beside this chapter's."""
         from IPython.display import Markdown
 
         others = []
@@ -169,38 +174,41 @@ class Chapter:
         return Markdown(multiplicity(self.claims, others))
 
     def headline(self):
-        """The page's answer before its figures (:func:`devrl.book.reporting.page_headline`),
-        from this chapter's claims as its last regeneration wrote them: the
-        regeneration rewrites it from the claims it has just computed."""
+        """The page's answer before its figures (:func:`devrl.book.reporting.page_headline`).
+
+        From this chapter's claims as its last regeneration wrote them: the regeneration rewrites it
+        from the claims it has just computed."""
         from IPython.display import Markdown
 
         path = self.claims_path
         return Markdown(page_headline(read_claims(path) if path and path.exists() else []))
 
     def add_analyses(self, sensitivity: list[SensitivityRow]) -> None:
-        """Record, among each claim's alternatives, the rows of the page's
-        sensitivity table that read the same runs another way, and among its
-        settings the others (:func:`devrl.verdicts.sensitivity.with_analyses`), and
-        write the claims again."""
+        """Record each claim's rows of the page's sensitivity table, and write the claims again.
+
+        Among each claim's alternatives, the rows that read the same runs another way, and among its
+        settings the others (:func:`devrl.verdicts.sensitivity.with_analyses`)."""
         self.claims = with_analyses(self.claims, sensitivity)
         if self.claims_path is not None:
             write_claims(self.claims_path, self.claims)
 
     def add_influence(self, influence: list[dict]) -> None:
-        """Record, for each claim, the single runs without which its verdict changes
-        (rows of :func:`devrl.verdicts.claims.single_run_influence`, which evaluated every
-        claim of the page), and write the claims again."""
+        """Record each claim's single runs without which its verdict changes, and write the claims again.
+
+        The rows of :func:`devrl.verdicts.claims.single_run_influence`, which evaluated every claim of
+        the page."""
         self.claims = with_influence(self.claims, influence)
         if self.claims_path is not None:
             write_claims(self.claims_path, self.claims)
 
     def add_seeds(self, evaluate) -> None:
-        """Judge the page's claims again on their fresh runs, alone and pooled with
-        the book's (:mod:`devrl.verdicts.confirmation`; ``evaluate(results)``: the page's
-        claims from ``{name: runs}``), once every fresh run is stored: the seeds
-        axis of each claim. Beside the claims file, ``fresh/ch<N>.json`` keeps the
-        claims on the fresh runs alone and the A/A comparison of the book's runs
-        with the fresh ones (:func:`devrl.verdicts.confirmation.aa_decisions`)."""
+        """Judge the page's claims again on their fresh runs, alone and pooled with the book's.
+
+        This is the seeds axis of each claim, judged once every fresh run is stored
+        (:mod:`devrl.verdicts.confirmation`; ``evaluate(results)``: the page's claims from
+        ``{name: runs}``). Beside the claims file, ``fresh/ch<N>.json`` keeps the claims on the
+        fresh runs alone and the A/A comparison of the book's runs with the fresh ones
+        (:func:`devrl.verdicts.confirmation.aa_decisions`)."""
         from devrl.verdicts.confirmation import aa_decisions, fresh_files, pooled_results, with_fresh_runs
 
         pooled = pooled_results(self.number, self.profile, self.store)
@@ -217,9 +225,10 @@ class Chapter:
         aa_path.write_text(json.dumps({"decided": aa.k, "tested": aa.n}) + "\n")
 
     def confirmation(self):
-        """The page's "Fresh seeds" section
-        (:func:`devrl.book.confirmation_text.confirmation_section`) from its claims as
-        they now are; the regeneration rewrites it from their final records."""
+        """The page's "Fresh seeds" section, from its claims as they now are.
+
+        :func:`devrl.book.confirmation_text.confirmation_section`; the regeneration rewrites it from
+        their final records."""
         from IPython.display import Markdown
 
         from devrl.book.confirmation_text import confirmation_section
@@ -230,8 +239,9 @@ class Chapter:
         return Markdown(confirmation_section(self.claims, aa, changes))
 
     def reproduction(self):
-        """The page's "What reproduces" (:func:`devrl.book.reporting.reproduction`) from
-        its claims as they now are; the regeneration rewrites it from their final
+        """The page's "What reproduces", from its claims as they now are.
+
+        :func:`devrl.book.reporting.reproduction`; the regeneration rewrites it from their final
         records."""
         from IPython.display import Markdown
 
@@ -244,9 +254,10 @@ def _captions() -> dict:
 
 
 def thesis_caption(figure: str) -> str | None:
-    """The thesis' caption of ``figure`` ("2.3") as the page quotes it above the
-    regenerated figure (``book/thesis_captions.json``, copied from the thesis by
-    ``scripts/extract_captions.py``); None for a figure of the book's own."""
+    """The thesis' caption of ``figure`` ("2.3") as the page quotes it above the regenerated figure.
+
+    From ``book/thesis_captions.json``, copied from the thesis by ``scripts/extract_captions.py``;
+    None for a figure of the book's own."""
     found = _captions().get(figure)
     if found is None:
         return None
@@ -260,11 +271,11 @@ VIEW_KEY = "devrl_claims"
 
 
 class ClaimsView:
-    """A figure's claims as the page shows them: what they say in words, then
-    their table, each row the anchor ``anchors`` gives it (its figure cell), then
-    the download of their per-run values (``values``: the CSV's path as the
-    notebook reaches it, as :func:`figure_markdown` writes a figure's; None: no
-    file)."""
+    """A figure's claims as the page shows them: in words, their table, the download of their values.
+
+    What they say in words, then their table, each row the anchor ``anchors`` gives it (its figure
+    cell), then the download of their per-run values (``values``: the CSV's path as the notebook
+    reaches it, as :func:`figure_markdown` writes a figure's; None: no file)."""
 
     def __init__(self, claims: list[Claim], anchors: list[str] | None = None,
                  values: Path | None = None):
@@ -290,13 +301,13 @@ class ClaimsView:
                 + claims_html(self.claims, self.anchors, href_to_book="../book/"))
 
     def _ipython_display_(self) -> None:
-        """Show the view as two outputs in order, the table then the download: one
-        output shows one of its types only (Jupyter and myst-nb take text/html
-        over text/markdown), and the download must be text/markdown, which the
-        book parses as MyST (``nb_render_markdown_format``) so that its
-        ``{download}`` role copies the CSV into the built book, as a figure's.
-        As a cell's last expression (the notebooks' ``chapter.add_claims(...)``)
-        this takes the place of the view's own output."""
+        """Show the view as two outputs in order, the table then the download.
+
+        One output shows one of its types only (Jupyter and myst-nb take text/html over
+        text/markdown), and the download must be text/markdown, which the book parses as MyST
+        (``nb_render_markdown_format``) so that its ``{download}`` role copies the CSV into the
+        built book, as a figure's. As a cell's last expression (the notebooks'
+        ``chapter.add_claims(...)``) this takes the place of the view's own output."""
         from IPython.display import Markdown, display
 
         display({"text/html": self._repr_html_(), "text/plain": repr(self)}, raw=True,
@@ -319,12 +330,12 @@ def image_directive(path: Path, alt: str, css_class: str) -> str:
 
 def figure_markdown(caption: str | None, paths: list[Path], alt: str, runs: str,
                     smallest_px: float | None = None) -> str:
-    """A figure as the page shows it: the thesis' caption, the bitmap with its
-    alt text, and the downloads (``paths``: PNG, SVG, CSV, as saved).
-    ``smallest_px``: the height of its smallest text in the bitmap's pixels, which
-    the page's script keeps legible (``_static/devrl.js``); it reaches the page as
-    a class, ``devrl-smallest-<tenths of a pixel>``, the one attribute an image
-    directive lets through."""
+    """A figure as the page shows it: the thesis' caption, the bitmap with its alt text, the downloads.
+
+    ``paths``: PNG, SVG, CSV, as saved. ``smallest_px``: the height of its smallest text in the
+    bitmap's pixels, which the page's script keeps legible (``_static/devrl.js``); it reaches the
+    page as a class, ``devrl-smallest-<tenths of a pixel>``, the one attribute an image directive
+    lets through."""
     png, svg, csv = paths
     smallest = "" if smallest_px is None else f" devrl-smallest-{round(smallest_px * 10)}"
     image = image_directive(png, alt, "devrl-figure" + smallest)
@@ -348,10 +359,11 @@ def _optional_path(name: str, value) -> Path | None:
 
 def open_chapter(number: int, profile=None, results_dir=None, figures_dir=None,
                  claims_path=None, strict=False, executor=None) -> Chapter:
-    """Validate a notebook's parameters and set up its chapter: its profile, its
-    store (``strict``: a corrupt stored run is an error; ``executor``: how a
-    missing run is computed, :func:`devrl.runs.executors.get_executor`'s name),
-    where its figures and claims go."""
+    """Validate a notebook's parameters and set up its chapter, a :class:`Chapter`.
+
+    The chapter holds its profile, its store (``strict``: a corrupt stored run is an error;
+    ``executor``: how a missing run is computed, :func:`devrl.runs.executors.get_executor`'s
+    name), where its figures and claims go."""
     from devrl.runs.executors import get_executor
 
     number = check_chapter(number)
@@ -402,8 +414,10 @@ class Table:
 
     def __init__(self, frame: pd.DataFrame, precision: int | None = None,
                  formatters: dict | None = None, fold: str | None = None):
-        """``formatters``: a column's cells as HTML (e.g. a link), in the book only;
-        ``fold``: the summary the table is folded behind (None: shown open)."""
+        """Hold ``frame`` to show it as a page's table.
+
+        ``formatters``: a column's cells as HTML (e.g. a link), in the book only; ``fold``: the
+        summary the table is folded behind (None: shown open)."""
         self.frame, self.precision, self.fold = frame, precision, fold
         verdicts = {name: _verdict_cell for name in frame.columns
                     if frame[name].dtype == object and frame[name].isin(list(BADGES)).any()}

@@ -184,8 +184,9 @@ _SUBSCRIPTS = str.maketrans("0123456789aehijklmnoprstuvx", "₀₁₂₃₄₅�
 
 
 def _subscript(match: re.Match) -> str:
-    """A TeX subscript in Unicode subscripts (``k`` → ``ₖ``), or after a space where one
-    of its characters has none (``pred`` → `` pred``)."""
+    """A TeX subscript in Unicode subscripts, or after a space where one of its characters has none.
+
+    ``k`` → ``ₖ``; ``pred`` → `` pred``."""
     text = match.group(1)
     shown = text.translate(_SUBSCRIPTS)
     return shown if all(a != b for a, b in zip(text, shown)) else f" {text}"

@@ -1,7 +1,7 @@
-"""How the claims read on a page: their table, their numbers, and the
-paragraphs written from them, on what a figure's data say
-(:func:`interpretation`), what reproduces and why not (:func:`reproduction`)
-and which verdicts testing the book's many claims at once leaves undecided
+"""How the claims read on a page: their table, their numbers, and the paragraphs written from them.
+
+The paragraphs say what a figure's data say (:func:`interpretation`), what reproduces and why not
+(:func:`reproduction`) and which verdicts testing the book's many claims at once leaves undecided
 (:func:`multiplicity`). The verdicts themselves are :mod:`devrl.verdicts.claims`'."""
 
 from __future__ import annotations
@@ -35,8 +35,10 @@ def glossary_anchor(term: str) -> str:
 
 
 def glossary_link(word: str, href_to_book: str) -> str:
-    """``word`` as an HTML link to its glossary entry; ``href_to_book``: the path from
-    the page to the book's ``book/`` folder (``""`` from a page in it)."""
+    """``word`` as an HTML link to its glossary entry.
+
+    ``href_to_book``: the path from the page to the book's ``book/`` folder (``""`` from a page in
+    it)."""
     return (f'<a class="devrl-term" href="{href_to_book}glossary.html#'
             f'{glossary_anchor(word)}">{word}</a>')
 
@@ -62,10 +64,11 @@ _VERB = {HOLDS: ("hold", "holds"), FAILS: ("do not hold", "does not hold"),
 
 
 def interpretation(claims: list[Claim]) -> tuple[str, list[str]]:
-    """What the data say about a figure's claims, in words: a summary sentence
-    and one line per claim that does not hold as stated (its statistic, value and
-    interval, or why it could not be judged). Written from the claims, so it
-    changes with them."""
+    """What the data say about a figure's claims, in words: a summary and the claims not holding.
+
+    A summary sentence and one line per claim that does not hold as stated (its statistic, value
+    and interval, or why it could not be judged). Written from the claims, so it changes with
+    them."""
     claims = list(claims)
     if not claims:
         return "The thesis makes no claim about this figure that the book tests.", []
@@ -91,8 +94,9 @@ def interpretation(claims: list[Claim]) -> tuple[str, list[str]]:
 
 
 def ruled_out_text(c: Claim) -> str:
-    """What an inconclusive claim's interval rules out, as a sentence ("" where it
-    rules out nothing on the claimed side, :func:`devrl.verdicts.claims.ruled_out`)."""
+    """What an inconclusive claim's interval rules out, as a sentence.
+
+    "" where it rules out nothing on the claimed side (:func:`devrl.verdicts.claims.ruled_out`)."""
     bound = c.ruled_out
     if bound is None:
         return ""
@@ -105,8 +109,9 @@ def ruled_out_text(c: Claim) -> str:
 
 
 def tost_text(c: Claim) -> str:
-    """The two one-sided tests' verdict against the claim's smallest effect of
-    interest, as a sentence ("" without one)."""
+    """The two one-sided tests' verdict against the claim's smallest effect of interest, as a sentence.
+
+    "" without one."""
     if not c.tost or c.delta is None:
         return ""
     delta = readable(c.delta, c.value, c.ci_low, c.ci_high)
@@ -129,9 +134,10 @@ AGAINST = (" The estimate points against the thesis: the data give its sentence 
 
 
 def points_against(c: Claim) -> bool:
-    """Whether a claim's estimate lies on the side its sentence denies (below the
-    threshold of a "greater" claim, above that of a "less" one, outside the
-    margin of an "equivalent" one)."""
+    """Whether a claim's estimate lies on the side its sentence denies.
+
+    Below the threshold of a "greater" claim, above that of a "less" one, outside the margin of an
+    "equivalent" one."""
     if np.isnan(c.value):
         return False
     if c.direction == "greater":
@@ -142,8 +148,7 @@ def points_against(c: Claim) -> bool:
 
 
 def interval_text(c: Claim) -> str:
-    """A claim's value and 95% interval, written unambiguously ("0.12 [0.05, 0.19]",
-    :func:`bracket`)."""
+    """A claim's value and 95% interval, written unambiguously ("0.12 [0.05, 0.19]", :func:`bracket`)."""
     value, low, high = _numbers(c)  # an undefined estimate reads "—", its interval still shown
     if np.isnan(c.ci_low):
         return value
@@ -151,12 +156,12 @@ def interval_text(c: Claim) -> str:
 
 
 def _moves(claim: Claim) -> tuple[list[str], list[str], bool]:
-    """What changes ``claim``'s verdict, from its record: (reversed, weakened,
-    whether only other analyses reverse it). Reversed: another reading, interval
-    method or setting decides it otherwise (holds ↔ does not hold, or an undecided
-    claim decided); weakened: a decided claim that another one leaves undecided (a
-    setting on its row's runs, often fewer than the page's, which neither
-    confirms nor reverses it)."""
+    """What changes ``claim``'s verdict, from its record: (reversed, weakened, by analysis only).
+
+    Reversed: another reading, interval method or setting decides it otherwise (holds ↔ does not
+    hold, or an undecided claim decided); weakened: a decided claim that another one leaves
+    undecided (a setting on its row's runs, often fewer than the page's, which neither confirms nor
+    reverses it); by analysis only: whether only other analyses reverse it."""
     others = [(a.verdict, f"under {a.analysis.words}", claim.n, True)
               for a in claim.alternatives if a.verdict not in (NO_VERDICT, NOT_TESTABLE)]
     others += [(row["other"], f"under {row['setting']}", row["n"], False)
@@ -174,9 +179,9 @@ def _moves(claim: Claim) -> tuple[list[str], list[str], bool]:
 
 
 def _rests_on(claim: Claim) -> str:
-    """Which single runs overturn ``claim``'s verdict, and into what, in words
-    (a count beyond three runs: the verdict is then at its boundary, not on one
-    outlier)."""
+    """Which single runs overturn ``claim``'s verdict, and into what, in words.
+
+    Beyond three runs, a count: the verdict is then at its boundary, not on one outlier."""
     rows = list(claim.influence or ())
     parts = []
     for without in dict.fromkeys(r["without"] for r in rows):
@@ -195,16 +200,15 @@ def _why_undecided(c: Claim) -> str:
 
 
 def reproduction(claims: list[Claim]) -> str:
-    """What reproduces on a chapter page, in words (Markdown), from the claims'
-    final records: the verdict counts, then every claim that is not reproduced,
-    with the most likely reason the data give: a setting whose other value
-    decides it otherwise (:attr:`devrl.verdicts.claims.Claim.settings`; one that only
-    leaves a decided claim undecided on its row's runs is reported as such, not
-    taken as the reason), a single run without which its verdict changes
-    (:attr:`devrl.verdicts.claims.Claim.influence`), an interval on both sides (seeds,
-    noise) and what it rules out, no calibrated interval, runs too short (not
-    testable); and the claims that hold only under this page's choices or so
-    narrowly that one run turns them."""
+    """What reproduces on a chapter page, in words (Markdown), from the claims' final records.
+
+    The verdict counts, then every claim that is not reproduced, with the most likely reason the
+    data give: a setting whose other value decides it otherwise
+    (:attr:`devrl.verdicts.claims.Claim.settings`; one that only leaves a decided claim undecided on
+    its row's runs is reported as such, not taken as the reason), a single run without which its
+    verdict changes (:attr:`devrl.verdicts.claims.Claim.influence`), an interval on both sides
+    (seeds, noise) and what it rules out, no calibrated interval, runs too short (not testable); and
+    the claims that hold only under this page's choices or so narrowly that one run turns them."""
     claims = list(claims)
     if not claims:
         return "No claim of the thesis is tested on this page."
@@ -282,9 +286,10 @@ def reproduction(claims: list[Claim]) -> str:
 
 
 def multiplicity(claims: list[Claim], others: list[Claim]) -> str:
-    """Which of a page's decided verdicts an adjustment for the book's many tests
-    leaves undecided (Markdown): the family is ``claims`` and ``others`` (the
-    other chapters' claims), as the scorecard adjusts them."""
+    """Which of a page's decided verdicts an adjustment for the book's many tests leaves undecided.
+
+    The text is Markdown; the family is ``claims`` and ``others`` (the other chapters' claims), as the
+    scorecard adjusts them."""
     family = list(claims) + list(others)
     tested = sum(c.p_value is not None for c in family)
     lines = ["Each verdict on this page is judged at 95% on its own. From the p-value of each "
@@ -322,15 +327,17 @@ BADGES = {HOLDS: "holds", FAILS: "fails", INCONCLUSIVE: "inconclusive",
 
 
 def badge(verdict: str, href_to_book: str = "") -> str:
-    """A verdict as every table shows it: its word in a labelled badge, linked to its
-    glossary entry (``href_to_book``: as :func:`glossary_link`'s)."""
+    """A verdict as every table shows it: its word in a labelled badge, linked to its glossary entry.
+
+    ``href_to_book``: as :func:`glossary_link`'s."""
     return (f'<a class="devrl-term" href="{href_to_book}glossary.html#{glossary_anchor(verdict)}">'
             f'<span class="verdict verdict-{BADGES[verdict]}">{verdict}</span></a>')
 
 
 def robustness_label(c: Claim) -> str:
-    """A claim's robustness in a word, then the axes that move it ("fragile
-    (setting, analysis)"); the whole of it is :func:`robustness_text`."""
+    """A claim's robustness in a word, then the axes that move it ("fragile (setting, analysis)").
+
+    The whole of it is :func:`robustness_text`."""
     moving = [name for name, axis in c.axes.items() if axis.moves] if c.robustness else []
     return f"{c.robustness} ({', '.join(moving)})" if moving else c.robustness
 
@@ -340,9 +347,10 @@ CLAIM_COLUMNS = ("claim", "verdict", "value [95% CI]", "robustness")
 
 
 def _claim_cell(c: Claim, anchor: str) -> str:
-    """A claims table's first cell: the figure (the claim's anchor), the thesis'
-    sentence, the statistic on a line of its own, then folded the interval's method,
-    p, the whole robustness and what an undecided claim's interval rules out."""
+    """A claims table's first cell: the figure, the thesis' sentence, the statistic, the rest folded.
+
+    The figure is the claim's anchor and the statistic is on a line of its own; folded: the
+    interval's method, p, the whole robustness and what an undecided claim's interval rules out."""
     details = [f"<b>n</b> = {c.n}; <b>interval</b>: {math_html(c.note) or '—'}"]
     if c.p_value is not None:
         details.append(f"<b>p</b> = {c.p_value:.2g}")
@@ -357,8 +365,9 @@ def _claim_cell(c: Claim, anchor: str) -> str:
 
 
 def claims_html(claims: Iterable[Claim], anchors: Iterable[str], href_to_book: str) -> str:
-    """The claims as a page's table (:data:`CLAIM_COLUMNS`): each row anchored
-    (:func:`claim_anchors`), its verdict a badge, its cells labelled for a phone's
+    """The claims as a page's table (:data:`CLAIM_COLUMNS`), in HTML.
+
+    Each row anchored (:func:`claim_anchors`), its verdict a badge, its cells labelled for a phone's
     screen, where ``_static/devrl.css`` shows each row as a card."""
     head = "".join(f"<th>{name}</th>" for name in CLAIM_COLUMNS)
     rows = []
@@ -373,13 +382,13 @@ def claims_html(claims: Iterable[Claim], anchors: Iterable[str], href_to_book: s
 
 
 def claim_anchors(claims: Iterable[Claim]) -> list[str]:
-    """The HTML id of each claim's row on its page, which the scorecard links to:
-    ``claim-`` and the claim's id lower-cased, every run of characters but a-z,
-    0-9 made one hyphen (as docutils makes Sphinx's ids: no dot or capital a CSS
-    selector or a URL fragment must escape). ``claims``: all the page's, in its
-    order (that of the chapter's claims file, which the scorecard reads): an id
-    already given on the page gets ``-2``, ``-3``… so that each row's is unique
-    there, a sanitised id coinciding with another's included."""
+    """The HTML id of each claim's row on its page, which the scorecard links to.
+
+    ``claim-`` and the claim's id lower-cased, every run of characters but a-z, 0-9 made one hyphen
+    (as docutils makes Sphinx's ids: no dot or capital a CSS selector or a URL fragment must
+    escape). ``claims``: all the page's, in its order (that of the chapter's claims file, which the
+    scorecard reads): an id already given on the page gets ``-2``, ``-3``… so that each row's is
+    unique there, a sanitised id coinciding with another's included."""
     anchors: list[str] = []
     for c in claims:
         base = "claim-" + re.sub(r"[^a-z0-9]+", "-", c.id.lower()).strip("-")
@@ -392,8 +401,9 @@ def claim_anchors(claims: Iterable[Claim]) -> list[str]:
 
 
 def anchored(text: str, anchor: str) -> str:
-    """``text`` as an HTML cell's content that is the anchor ``anchor`` and links to
-    itself (a link a reader can copy, as a heading's)."""
+    """``text`` as an HTML cell's content that is the anchor ``anchor`` and links to itself.
+
+    A link a reader can copy, as a heading's."""
     return f'<a id="{anchor}" href="#{anchor}">{html.escape(text)}</a>'
 
 
@@ -410,8 +420,9 @@ def _tex(plain: str) -> str:
 
 
 def math_html(text: str) -> str:
-    """``text`` as HTML with its notation (:data:`NOTATION`) typeset: each formula
-    in the inline-math span Sphinx writes, which the book's MathJax processes."""
+    """``text`` as HTML with its notation (:data:`NOTATION`) typeset.
+
+    Each formula is in the inline-math span Sphinx writes, which the book's MathJax processes."""
     parts, last = [], 0
     for match in NOTATION.finditer(text):
         parts += [html.escape(text[last:match.start()]),
@@ -434,11 +445,12 @@ VALUE_COLUMNS = ["claim", "statistic", "sample", "run", "value"]
 
 
 def claim_values(claims: Iterable[Claim]) -> pd.DataFrame:
-    """The per-run values behind ``claims``, one row per value: the claim's id, its
-    statistic, the sample (:data:`devrl.verdicts.claims.SAMPLE_NAMES`), the run (its
-    0-based position in the sample as it entered the statistic: the pairing index
-    of a pair, among the runs kept where some are left out) and the value. A claim
-    without values (not testable at the profile) has no row."""
+    """The per-run values behind ``claims``, one row per value.
+
+    Each row: the claim's id, its statistic, the sample (:data:`devrl.verdicts.claims.SAMPLE_NAMES`),
+    the run (its 0-based position in the sample as it entered the statistic: the pairing index of a
+    pair, among the runs kept where some are left out) and the value. A claim without values (not
+    testable at the profile) has no row."""
     rows = [{"claim": c.id, "statistic": c.statistic, "sample": name, "run": run,
              "value": value}
             for c in claims for name, values in c.values for run, value in enumerate(values)]
@@ -446,10 +458,10 @@ def claim_values(claims: Iterable[Claim]) -> pd.DataFrame:
 
 
 def values_name(chapter: int, claims: Iterable[Claim]) -> str:
-    """The file of the per-run values of ``claims``: ``claims<chapter>_<figure>.csv``
-    (``claims4_2.csv`` for Figures 4.2A and 4.2B), beside ``fig4_2.*``: the
-    figure's number without its panel letter, numbers joined by "-" where the
-    claims are of several figures."""
+    """The file of the per-run values of ``claims``: ``claims<chapter>_<figure>.csv``.
+
+    ``claims4_2.csv`` for Figures 4.2A and 4.2B, beside ``fig4_2.*``: the figure's number without
+    its panel letter, numbers joined by "-" where the claims are of several figures."""
     numbers = dict.fromkeys(re.sub(r"[A-Za-z]+$", "", c.figure.split(".", 1)[-1])
                             for c in claims)
     return f"claims{chapter}_{'-'.join(numbers)}.csv"
@@ -462,8 +474,10 @@ def _axis_status(name: str, axis) -> str:
 
 
 def robustness_text(c: Claim) -> str:
-    """A claim's robustness as every page shows it: the word, then each axis
-    (:data:`devrl.verdicts.claims.AXES`) and, where one moves the verdict, what does."""
+    """A claim's robustness as every page shows it: the word, then each axis and what moves it.
+
+    The axes are :data:`devrl.verdicts.claims.AXES`; where one moves the verdict, it says what
+    does."""
     if c.robustness in ("", "one analysis"):
         return c.robustness
     axes = c.axes
@@ -480,10 +494,11 @@ def _counted(n: int, one: str, many: str) -> str:
 
 
 def headline(claims: list[Claim]) -> str:
-    """One chapter's answer in a few sentences: how many claims hold, which are
-    refuted, how many stay open (and what their intervals rule out), how many
-    have no verdict, and how many decided verdicts one axis of robustness
-    moves, axis by axis."""
+    """One chapter's answer in a few sentences.
+
+    How many claims hold, which are refuted, how many stay open (and what their intervals rule out),
+    how many have no verdict, and how many decided verdicts one axis of robustness moves, axis by
+    axis."""
     counts = Counter(c.verdict for c in claims)
     chapter, profile = claims[0].chapter, claims[0].profile
     title = CHAPTERS[chapter].title if chapter in CHAPTERS else ""
@@ -513,9 +528,10 @@ def headline(claims: list[Claim]) -> str:
 
 
 def robustness_counts(decided: list[Claim]) -> str:
-    """How many of ``decided`` verdicts are robust on every axis measured, how many
-    an axis moves (axis by axis: one verdict may be moved by several) and how
-    many had no axis measured, as a sentence."""
+    """How many of ``decided`` verdicts are robust, how many an axis moves, as a sentence.
+
+    How many are robust on every axis measured, how many an axis moves (axis by axis: one verdict
+    may be moved by several) and how many had no axis measured."""
     counts = Counter(c.robustness for c in decided)
     moved = {name: sum(bool(c.axes[name].moves) for c in decided) for name in AXES}
     by_axis = [f"the {name} moves {moved[name]}" for name in AXES if moved[name]]
@@ -534,8 +550,9 @@ def finding_claims(claims: list[Claim], finding: str) -> list[Claim]:
 
 
 def variant(c: Claim, finding: str) -> str:
-    """What sets a finding's claim apart from its others: the last parenthesis of the rest
-    of its sentence ("ν = 5"), else that rest ("all > O1–O3"); "" for a finding of one claim."""
+    """What sets a finding's claim apart from its others ("" for a finding of one claim).
+
+    The last parenthesis of the rest of its sentence ("ν = 5"), else that rest ("all > O1–O3")."""
     rest = c.thesis[len(finding):].strip(" :")
     groups = re.findall(r"\(([^()]*)\)", rest)
     return groups[-1] if groups else rest
@@ -586,9 +603,10 @@ HEADLINE_OPEN = 4
 
 
 def page_headline(claims: list[Claim]) -> str:
-    """A chapter page's answer before its figures: how many of its decided verdicts
-    fresh seeds confirm (once they are in), the chapter's :func:`headline`, then
-    each claim that does not hold and each decided verdict one axis moves,
+    """A chapter page's answer before its figures (Markdown).
+
+    How many of its decided verdicts fresh seeds confirm (once they are in), the chapter's
+    :func:`headline`, then each claim that does not hold and each decided verdict one axis moves,
     with its value and what moves it."""
     if not claims:
         return "*The headline is written once this chapter's claims are (a regeneration).*"

@@ -43,8 +43,9 @@ _FIGURE_HEADING = re.compile(r"^#{2,3} (.+\(Figures? (\d\.\d)[^)]*\))\s*$", re.M
 
 
 def figure_anchors(notebook: Path) -> dict[str, str]:
-    """``{"2.3": "curiosity-and-guidance-...-figure-2-3"}``: the HTML id of the
-    section whose heading names each figure, in a chapter notebook."""
+    """The HTML id of the section whose heading names each figure, in a chapter notebook.
+
+    By figure: ``{"2.3": "curiosity-and-guidance-...-figure-2-3"}``."""
     cells = json.loads(notebook.read_text())["cells"]
     text = "\n".join("".join(c["source"]) for c in cells if c["cell_type"] == "markdown")
     anchors: dict[str, str] = {}
@@ -59,8 +60,9 @@ def _counts_row(label: str, claims: list[Claim], verdicts: list[str | None] | No
 
 
 def _multiplicity(claims: list[Claim], adjusted: dict[str, list[str | None]]) -> list[str]:
-    """The paragraph on the book's many tests: which decided verdicts an adjustment
-    over all the claims leaves undecided."""
+    """The paragraph on the book's many tests (Markdown lines).
+
+    It says which decided verdicts an adjustment over all the claims leaves undecided."""
     tested = sum(c.p_value is not None for c in claims)
     lines = [f"**Many claims at once.** Each verdict above is judged at 95% on its own. Over "
              f"the book's {tested} claims with a p-value (the p-value of the verdict, from its "
@@ -102,8 +104,9 @@ def _key(claim: Claim) -> tuple[str, str]:
 
 
 def _comparison(claims: list[Claim], other: list[Claim]) -> tuple[list[str], dict]:
-    """The sentence introducing a chapter's comparison with ``other`` (the same
-    claims at another profile) and the other verdict of each claim, by key."""
+    """The sentence introducing a chapter's comparison with ``other``, and each claim's other verdict.
+
+    ``other``: the same claims at another profile; the other verdicts are by key."""
     verdicts = {_key(c): c.verdict for c in other}
     profile = other[0].profile
     changed = [verdicts[_key(c)] for c in claims if verdicts.get(_key(c), c.verdict) != c.verdict]
@@ -116,9 +119,10 @@ def _comparison(claims: list[Claim], other: list[Claim]) -> tuple[list[str], dic
 
 
 def _to_decide(c: Claim, cost_per_run: float | None) -> str:
-    """What an undecided claim needs (:func:`devrl.verdicts.claims.runs_to_decide`), with
-    the cost of the extra runs of one configuration on the machine that made the
-    stored ones."""
+    """What an undecided claim needs (:func:`devrl.verdicts.power.runs_to_decide`), with its cost.
+
+    The cost is that of the extra runs of one configuration on the machine that made the stored
+    ones."""
     needed = runs_to_decide(c)
     if np.isnan(needed):
         return ""
@@ -131,8 +135,10 @@ def _to_decide(c: Claim, cost_per_run: float | None) -> str:
 
 def _table(claims: list[Claim], page: Path, other: list[Claim],
            adjusted: dict[str, list[str | None]], cost_per_run: float | None = None) -> list[str]:
-    """A chapter's table; ``claims``: all the chapter's, in its page's order, so
-    that :func:`devrl.book.reporting.claim_anchors` gives each the id of its row there."""
+    """A chapter's table (Markdown lines).
+
+    ``claims``: all the chapter's, in its page's order, so that
+    :func:`devrl.book.reporting.claim_anchors` gives each the id of its row there."""
     anchors = figure_anchors(page)
     html = f"../notebooks/{page.stem}.html"
     header, verdicts = _comparison(claims, other) if other else ([], {})
@@ -163,8 +169,9 @@ def _table(claims: list[Claim], page: Path, other: list[Claim],
 
 
 def _fresh_seeds(claims: list[Claim], aa: dict[int, Share]) -> list[str]:
-    """The fresh-seed confirmation per chapter and for the book: decided verdicts
-    confirmed (Clopper–Pearson), the share predicted, the open claims the pooled
+    """The fresh-seed confirmation per chapter and for the book (Markdown lines).
+
+    Decided verdicts confirmed (Clopper–Pearson), the share predicted, the open claims the pooled
     runs were expected to decide and did, the A/A false-decision rate."""
     chapters = sorted({c.chapter for c in claims})
     rows = []
@@ -211,11 +218,12 @@ def scorecard(claims: list[Claim], notebooks: dict[int, Path],
               compared: dict[int, list[Claim]] | None = None,
               cost_per_run: dict[int, float] | None = None,
               aa: dict[int, Share] | None = None) -> str:
-    """The scorecard page (MyST markdown) for ``claims``; ``notebooks`` maps each
-    chapter to its notebook, whose page the figure links point at; ``compared``
-    maps a chapter to the same claims computed at another profile;
-    ``cost_per_run``, a chapter's median wall time per stored run (seconds);
-    ``aa``, a chapter's A/A comparison of its book and fresh runs."""
+    """The scorecard page (MyST markdown) for ``claims``.
+
+    ``notebooks`` maps each chapter to its notebook, whose page the figure links point at;
+    ``compared`` maps a chapter to the same claims computed at another profile; ``cost_per_run``, a
+    chapter's median wall time per stored run (seconds); ``aa``, a chapter's A/A comparison of its
+    book and fresh runs."""
     compared = compared or {}
     cost_per_run = cost_per_run or {}
     chapters = sorted({c.chapter for c in claims})
@@ -268,8 +276,7 @@ def scorecard(claims: list[Claim], notebooks: dict[int, Path],
 def write_scorecard(claims_path: Path, notebooks: dict[int, Path], path: Path,
                     compared_dirs: dict[str, Path] | None = None,
                     cost_per_run: dict[int, float] | None = None) -> None:
-    """Write the scorecard of the claims in ``claims_path`` to ``path``
-    (:func:`scorecard_text`)."""
+    """Write the scorecard of the claims in ``claims_path`` to ``path`` (:func:`scorecard_text`)."""
     text = scorecard_text(claims_path, notebooks, compared_dirs, cost_per_run).encode()
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write(path, lambda handle: handle.write(text))
@@ -278,9 +285,10 @@ def write_scorecard(claims_path: Path, notebooks: dict[int, Path], path: Path,
 def scorecard_text(claims_path: Path, notebooks: dict[int, Path],
                    compared_dirs: dict[str, Path] | None = None,
                    cost_per_run: dict[int, float] | None = None) -> str:
-    """The scorecard of the claims in ``claims_path``, beside the claims of each
-    chapter found in ``compared_dirs`` (``{profile: dir}``, a ``ch<N>.json`` per
-    chapter) at a profile other than the chapter's own."""
+    """The scorecard of the claims in ``claims_path``, beside those of other profiles.
+
+    Beside the claims of each chapter found in ``compared_dirs`` (``{profile: dir}``, a
+    ``ch<N>.json`` per chapter) at a profile other than the chapter's own."""
     claims = read_claims(claims_path)
     own = {c.chapter: c.profile for c in claims}
     compared = {}
