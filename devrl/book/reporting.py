@@ -292,19 +292,26 @@ def multiplicity(claims: list[Claim], others: list[Claim]) -> str:
     scorecard adjusts them."""
     family = list(claims) + list(others)
     tested = sum(c.p_value is not None for c in family)
-    lines = ["Each verdict on this page is judged at 95% on its own. From the p-value of each "
-             "verdict (the confidence at which its interval stops deciding it), the verdicts of "
-             "this page that an adjustment for testing all the book's claims leaves undecided: "
-             "Holm's (the chance of any false decision) and Benjamini–Hochberg's (the expected "
-             "share of false decisions); the scorecard gives the whole book's.", "",
-             f"Adjusted over the book's {tested} claims with a p-value (this page's and the "
-             "other chapters'):"]
+    counts: list[int] = []
+    details = []
     for method, name in ADJUSTMENTS.items():
         verdicts = adjusted_verdicts(family, method)[:len(claims)]
         changed = [f"{quoted(c)} ({c.verdict} → {v})" for c, v in zip(claims, verdicts)
                    if v not in (None, c.verdict)]
-        lines.append(f"- {name}: " + (f"{len(changed)} change: {'; '.join(changed)}."
-                                       if changed else "no verdict of this page changes."))
+        counts.append(len(changed))
+        details.append(f"- {name}: " + (f"{len(changed)} change: {'; '.join(changed)}."
+                                         if changed else "no verdict of this page changes."))
+    holm, bh = counts
+    lines = [f"Each verdict on this page is judged at 95% on its own. Adjusted for testing the "
+             f"book's {tested} claims with a p-value at once, {holm} of this page's verdicts "
+             f"change under Holm's adjustment and {bh} under Benjamini–Hochberg's (the "
+             "scorecard gives the whole book's).", "",
+             folded_markdown("Which, under each adjustment", "\n".join([
+                 "From the p-value of each verdict (the confidence at which its interval stops "
+                 "deciding it): Holm's adjustment bounds the chance of any false decision, "
+                 "Benjamini–Hochberg's the expected share of false decisions. Adjusted over the "
+                 f"book's {tested} claims with a p-value (this page's and the other chapters'):",
+                 "", *details]))]
     return "\n".join(lines)
 
 
@@ -347,11 +354,13 @@ CLAIM_COLUMNS = ("claim", "verdict", "value [95% CI]", "robustness")
 
 
 def _claim_cell(c: Claim, anchor: str) -> str:
-    """A claims table's first cell: the figure, the thesis' sentence, the statistic, the rest folded.
+    """A claims table's first cell: the figure, the thesis' sentence, then folded how it is judged.
 
-    The figure is the claim's anchor and the statistic is on a line of its own; folded: the
-    interval's method, p, the whole robustness and what an undecided claim's interval rules out."""
-    details = [f"<b>n</b> = {c.n}; <b>interval</b>: {math_html(c.note) or '—'}"]
+    The figure is the claim's anchor; folded under the sentence: the statistic the value
+    measures (the first line), n and the interval's method, p, the whole robustness and what
+    an undecided claim's interval rules out."""
+    details = [f'<b>statistic</b>: <span class="devrl-statistic">{math_html(c.statistic)}</span>',
+               f"<b>n</b> = {c.n}; <b>interval</b>: {math_html(c.note) or '—'}"]
     if c.p_value is not None:
         details.append(f"<b>p</b> = {c.p_value:.2g}")
     if c.robustness:
@@ -359,8 +368,7 @@ def _claim_cell(c: Claim, anchor: str) -> str:
                        f"{math_html(robustness_text(c))}</span>")
     details += [math_html(text) for text in _bounds(c)]
     return (f"{anchored(c.figure, anchor)} {math_html(c.thesis)}"
-            f'<div class="devrl-statistic">{math_html(c.statistic)}</div>'
-            '<details class="devrl-how"><summary>how it is judged</summary>'
+            '<details class="devrl-how"><summary>statistic and how it is judged</summary>'
             + "".join(f"<p>{d}</p>" for d in details) + "</details>")
 
 
