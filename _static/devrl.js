@@ -6,7 +6,7 @@
   // bitmap rides on the image as a class, devrl-smallest-<tenths of a pixel>) is
   // under LEGIBLE_PX on the screen; a figure wider than its column then scrolls
   // inside its own box, under a cue saying so.
-  const LEGIBLE_PX = 8;
+  const LEGIBLE_PX = 10;
   const minScale = (img) => {
     const match = img.className.match(/devrl-smallest-(\d+)/);
     return match ? LEGIBLE_PX / (parseInt(match[1], 10) / 10) : 0;
@@ -98,7 +98,7 @@
   };
 
   // A table of claims gets a filter box from this many rows on.
-  const FILTERED_ROWS = 8;
+  const FILTERED_ROWS = 10;
 
   // A table of claims (or of deviations) becomes one card per row on a narrow screen
   // (_static/devrl.css): each cell is labelled with its column's heading.

@@ -93,8 +93,9 @@ def built_book(regenerated, tmp_path_factory):
         shutil.copy(REPO / name, book / name)
     shutil.copytree(REPO / "book", book / "book")
     shutil.copytree(REPO / "_static", book / "_static")  # the book's stylesheet
-    for page in ("scorecard.md", "answer.md", "provenance.md"):
+    for page in ("scorecard.md", "scorecard.csv", "answer.md", "provenance.md"):
         shutil.copy(regenerated / "book" / page, book / "book")
+    shutil.copy(regenerated / "claims.json", book)  # the scorecard's download
     (book / "notebooks").mkdir()
     # the pages show their figures as the files beside them
     shutil.copytree(regenerated / "figures", book / "notebooks" / "figures")
@@ -723,7 +724,7 @@ def test_every_verdict_word_links_to_its_glossary_entry(served_book, browser):
 
 
 #: The smallest text a figure may show, in screen pixels, at any width.
-LEGIBLE_PX = 8
+LEGIBLE_PX = 10
 
 
 @pytest.mark.parametrize("width", [1400, 400])

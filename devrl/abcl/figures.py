@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
+import pandas as pd
 
 from devrl.abcl.analysis import MEASURES, episode_shares, steps_of, success
 from devrl.abcl.noise import fallback_logs, noise_cp_curves, noise_window_shares
@@ -28,16 +29,30 @@ def figure_3_3(results, measure: str = "test") -> plt.Figure:
     return fig
 
 
-def _per_epsilon(ax, runs, values, ylabel, title):
+#: The logs a noisy panel's running mean spans (a log every 1000 steps): 10K steps.
+SMOOTHED_LOGS = 10
+
+
+def _per_epsilon(ax, runs, values, ylabel, title, smooth: int = 1):
     """Draw on ``ax`` one line per ε, the mean over runs of ``values``.
 
-    ``values`` is runs × logs × ε; a log where no run has a value is left blank."""
+    ``values`` is runs × logs × ε; a log where no run has a value is left blank. With ``smooth``
+    > 1, each line is the centred running mean over that many logs, drawn over the mean at
+    each log (faint), which the figure's data keep too."""
     epsilons = runs[0].record["config"]["epsilons"]
     defined = ~np.isnan(values)
     mean = np.where(defined.any(0), np.where(defined, values, 0).sum(0)
                     / np.maximum(defined.sum(0), 1), np.nan)
+    steps = steps_of(runs) / 1000
     for i, eps in enumerate(epsilons):
-        ax.plot(steps_of(runs) / 1000, mean[..., i], color=DISTINCT[i], label=f"ε = {eps}")
+        if smooth > 1:
+            raw, = ax.plot(steps, mean[..., i], color=DISTINCT[i], alpha=0.25, linewidth=0.6,
+                           label="_each log")
+            raw.series = f"ε = {eps}, each log"
+            ax.plot(steps, pd.Series(mean[..., i]).rolling(smooth, center=True, min_periods=1)
+                    .mean().to_numpy(), color=DISTINCT[i], label=f"ε = {eps}")
+        else:
+            ax.plot(steps, mean[..., i], color=DISTINCT[i], label=f"ε = {eps}")
     ax.set(xlabel="steps (×1000)", ylabel=ylabel, title=title)
 
 
@@ -49,7 +64,7 @@ def figure_3_4(results) -> plt.Figure:
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
     runs = results["active"]
     _per_epsilon(axes[0], runs, stack(runs, "cp"), "competence progress $cp_i$",
-                 "A: measured (eq. 3.5)")
+                 "A: measured (eq. 3.5), 10K-step mean", SMOOTHED_LOGS)
     _per_epsilon(axes[1], runs, noise_cp_curves(runs), "competence progress $cp_i$",
                  "B: the tests' noise alone")
     axes[1].tick_params(labelleft=True)  # the shared scale read on each panel
@@ -69,9 +84,9 @@ def figure_3_5(results) -> plt.Figure:
     _per_epsilon(axes[0], runs, episode_shares(runs, True), "share of episodes",
                  "A: since the start of training")
     _per_epsilon(axes[1], runs, episode_shares(runs), "share of episodes",
-                 "B: in each 1000-step window")
+                 "B: per 1000-step window, 10K-step mean", SMOOTHED_LOGS)
     _per_epsilon(axes[2], runs, noise_window_shares(runs, verdict_rng()), "share of episodes",
-                 "C: eq. 3.6 on the tests' noise alone")
+                 "C: eq. 3.6 on the tests' noise, 10K-step mean", SMOOTHED_LOGS)
     axes[2].plot(steps_of(runs) / 1000, fallback_logs(runs).mean(0), color="0.3", linestyle=":",
                  linewidth=1.2, label="runs with every cp = 0 (→ ε = 0.02)")
     for ax in axes:

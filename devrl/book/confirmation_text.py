@@ -124,7 +124,7 @@ def confirmation_section(claims: list[Claim], aa: Share | None,
         table.append(f"| {c.figure} | {c.thesis} | {badge(c.verdict, BOOK)} | "
                      f"{_verdict_and_value(c.fresh['fresh'], c.fresh['fresh_value'], low, high)}"
                      f" | {badge(c.fresh['pooled'], BOOK)} | {_outcome(c)} |")
-    summary = (f"Each of the {len(judged)} claims on the book's, the fresh and the pooled "
-               "runs, with its outcome (table)")
-    return "\n".join(lines + [folded_markdown(summary, "\n".join(table))]) + "\n"
+    fold = (f"Each of the {len(judged)} claims on the book's, the fresh and the pooled runs, "
+            "with its outcome (table)")
+    return "\n".join(lines + [folded_markdown(fold, "\n".join(table))]) + "\n"
 

@@ -138,7 +138,8 @@ def figure_data(fig) -> pd.DataFrame:
             x, y = np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float)
             low, high = getattr(line, "band", (np.full_like(y, np.nan),) * 2)
             label = line.get_label()
-            series = plain(label) if not label.startswith("_") else f"line {k + 1}"
+            series = getattr(line, "series", None) or (
+                plain(label) if not label.startswith("_") else f"line {k + 1}")
             rows += [{**common, "series": series, "x": a, "y": b, "band_low": lo,
                       "band_high": hi} for a, b, lo, hi in zip(x, y, low, high)]
         for layer in (c for c in ax.collections if hasattr(c, "layer")):

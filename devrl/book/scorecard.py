@@ -20,6 +20,7 @@ from collections import Counter
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 from docutils.nodes import make_id
 
 from devrl.book.reporting import (
@@ -231,7 +232,10 @@ def scorecard(claims: list[Claim], notebooks: dict[int, Path],
              "Every claim the chapters test, with the verdict computed from the regenerated "
              "data at the profile shown (the chapter pages give the statistic, its interval "
              "and the data behind each). Generated from `claims.json` by "
-             "`python -m devrl regenerate`.", "", "## In one minute", ""]
+             "`python -m devrl regenerate`; every claim as a table of numbers: "
+             f"{{download}}`{TABLE.name} <{TABLE.name}>` (a row per claim), "
+             "{download}`claims.json <../claims.json>` (every record).", "",
+             "## In one minute", ""]
     lines += [f"- {one_minute([c for c in claims if c.chapter == ch])}" for ch in chapters]
     lines += ["", "The verdicts: {term}`holds`, the claim's whole 95% interval lies on the side "
               "the thesis claims; {term}`does not hold`, on the other side; {term}`inconclusive`, "
@@ -276,10 +280,36 @@ def scorecard(claims: list[Claim], notebooks: dict[int, Path],
 def write_scorecard(claims_path: Path, notebooks: dict[int, Path], path: Path,
                     compared_dirs: dict[str, Path] | None = None,
                     cost_per_run: dict[int, float] | None = None) -> None:
-    """Write the scorecard of the claims in ``claims_path`` to ``path`` (:func:`scorecard_text`)."""
+    """Write the scorecard of the claims in ``claims_path`` to ``path`` (:func:`scorecard_text`).
+
+    Beside it, :data:`TABLE` holds its claims as numbers (:func:`scorecard_table`)."""
     text = scorecard_text(claims_path, notebooks, compared_dirs, cost_per_run).encode()
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write(path, lambda handle: handle.write(text))
+    table = scorecard_table(read_claims(claims_path)).to_csv(
+        index=False, float_format="%.6g", lineterminator="\n").encode()
+    atomic_write(path.parent / TABLE.name, lambda handle: handle.write(table))
+
+
+#: The scorecard's claims as numbers, beside the page (``book/scorecard.csv``).
+TABLE = Path("scorecard.csv")
+
+
+def scorecard_table(claims: list[Claim]) -> pd.DataFrame:
+    """The scorecard's claims as a table of numbers, a row per claim, in the scorecard's order.
+
+    Its columns: the claim's id, chapter, figure, sentence and statistic, the verdict, value and
+    95% interval, n, p, the verdicts after Holm's and Benjamini–Hochberg's adjustments, the
+    robustness and the runs that would decide it (empty where none would)."""
+    adjusted = {method: adjusted_verdicts(claims, method) for method in ADJUSTMENTS}
+    rows = [{"id": c.id, "chapter": c.chapter, "figure": c.figure, "thesis": c.thesis,
+             "statistic": c.statistic, "profile": c.profile, "verdict": c.verdict,
+             "value": c.value, "ci_low": c.ci_low, "ci_high": c.ci_high, "n": c.n,
+             "p": c.p_value, "Holm": adjusted["Holm"][i], "BH": adjusted["BH"][i],
+             "robustness": c.robustness,
+             "runs_to_decide": runs_to_decide(c) if np.isfinite(runs_to_decide(c)) else None}
+            for i, c in enumerate(claims)]
+    return pd.DataFrame(rows)
 
 
 def scorecard_text(claims_path: Path, notebooks: dict[int, Path],

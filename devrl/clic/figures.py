@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.patches import Rectangle
 
 from devrl.book.plotting import DISTINCT, band_plot, legend_below, legend_under
@@ -13,7 +14,7 @@ from devrl.runs.store import stack
 
 # Where, inside a cell, the marker of object i goes (a 3×2 arrangement, so the
 # six objects of Eh that share a cell stay readable).
-_SLOTS = [(0.2, 0.73), (0.5, 0.73), (0.8, 0.73), (0.2, 0.27), (0.5, 0.27), (0.8, 0.27)]
+_SLOTS = [(0.18, 0.74), (0.5, 0.74), (0.82, 0.74), (0.18, 0.26), (0.5, 0.26), (0.82, 0.26)]
 
 
 def draw_layout(ax, layout: Layout, colors=None) -> None:
@@ -37,9 +38,9 @@ def draw_layout(ax, layout: Layout, colors=None) -> None:
     for i, (cells, controllable) in enumerate(zip(layout.objects, layout.controllable)):
         dx, dy = _SLOTS[i]
         for k, (x, y) in enumerate(cells, start=1):
-            ax.scatter(x + dx, y + dy, s=70, marker="o", linewidths=1.2,
+            ax.scatter(x + dx, y + dy, s=115, marker="o", linewidths=1.0,
                        facecolor=colors[i] if controllable else "white", edgecolor=colors[i])
-            ax.text(x + dx, y + dy, str(k), ha="center", va="center", fontsize=6,
+            ax.text(x + dx, y + dy, str(k), ha="center", va="center", fontsize=8,
                     color="white" if controllable else colors[i], fontweight="bold")
     ax.set_title(layout.name)
 
@@ -52,8 +53,8 @@ def figure_layouts(layouts) -> plt.Figure:
     colors = DISTINCT[:max(len(layout.objects) for layout in layouts)]
     for ax, layout in zip(axes, layouts):
         draw_layout(ax, layout, colors)
-    handles = [plt.Line2D([], [], marker="o", linestyle="", color=c, label=f"O{i + 1}")
-               for i, c in enumerate(colors)]
+    handles: list[Artist] = [plt.Line2D([], [], marker="o", linestyle="", color=c,
+                                        label=f"O{i + 1}") for i, c in enumerate(colors)]
     handles.append(Rectangle((0, 0), 1, 1, facecolor="0.8", edgecolor="0.5", label="start"))
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False)
     fig.subplots_adjust(bottom=0.1, wspace=0.06)
