@@ -628,7 +628,6 @@ def page_headline(claims: list[Claim]) -> str:
     if len(listed) > HEADLINE_OPEN:
         refuted = sum(c.verdict == FAILS for c in claims)
         listed = [folded_markdown(
-            f"The {_counted(len(listed), 'verdict', 'verdicts')} that do not stand as the thesis "
-            f"says: {_counted(refuted, 'claim', 'claims')} not holding, "
-            f"{len(listed) - refuted} holding but fragile", "\n".join(listed))]
+            f"The {_counted(len(listed), 'verdict', 'verdicts')} that may not stand: "
+            f"{refuted} not holding, {len(listed) - refuted} fragile", "\n".join(listed))]
     return "\n".join(lines + listed).rstrip() + "\n"
