@@ -477,13 +477,14 @@ def test_every_claims_verdict_value_and_interval_lie_inside_the_column(served_bo
                 const column = document.querySelector('.bd-article').getBoundingClientRect();
                 const hidden = [];
                 for (const table of document.querySelectorAll('.bd-article table')) {
-                  if (!table.tHead) continue;
+                  if (!table.tHead || !table.tBodies.length) continue;
                   const heads = Array.from(table.tHead.rows[table.tHead.rows.length - 1].cells)
                     .map(th => th.textContent.trim());
                   for (const name of arguments[0]) {
                     const i = heads.indexOf(name);
                     if (i < 0) continue;
                     for (const row of table.tBodies[0].rows) {
+                      if (!row.cells[i]) continue;  // a row spanning the table (a note)
                       const box = row.cells[i].getBoundingClientRect();
                       if (box.width === 0 || box.left < column.left - 1
                           || box.right > column.right + 1)
@@ -596,6 +597,11 @@ def test_no_table_is_wider_than_its_text_column(served_book, browser, width):
         browser.set_window_size(1400, 900)
 
 
+#: Figures whose alt text is written rather than drawn from their data (a map, not curves
+#: or points), with what it must say.
+WRITTEN_ALT = {"fig4_1": r"grids, E6 and Eh.*numbered in the order"}
+
+
 def test_every_figure_has_data_alt_text_and_its_svg_and_csv(served_book, browser):
     """A figure on a page is described from its data (what is plotted, where each
     series ends) and offers its vector form and the data it plots."""
@@ -611,7 +617,8 @@ def test_every_figure_has_data_alt_text_and_its_svg_and_csv(served_book, browser
                          + EXTRA_FIGURES.get(chapter, [])}, chapter
         for name, alt in figures:
             stem = name.rsplit(".", 1)[0]
-            assert alt.startswith("Figure ") and re.search(r"ends at|points", alt), (name, alt)
+            said = WRITTEN_ALT.get(name.rsplit(".", 1)[0], r"ends at|points")
+            assert alt.startswith("Figure ") and re.search(said, alt), (name, alt)
             for suffix in (".svg", ".csv"):
                 assert any(link.endswith(f"/{stem}{suffix}") for link in links), (stem, suffix)
 

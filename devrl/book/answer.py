@@ -15,13 +15,13 @@ import numpy as np
 
 from devrl.book.numbers import quoted
 from devrl.book.reporting import (
-    badge,
     claim_anchors,
     finding_claims,
     findings_by_verdict,
     math_markdown,
     variant,
 )
+from devrl.book.terms import badge
 from devrl.chapters import CHAPTERS
 from devrl.runs.files import atomic_write
 from devrl.verdicts.claims import Claim

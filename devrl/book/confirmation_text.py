@@ -9,7 +9,7 @@ import numpy as np
 
 from devrl.book.folds import folded_markdown
 from devrl.book.numbers import bracket, quoted, readable
-from devrl.book.reporting import badge
+from devrl.book.terms import badge
 from devrl.verdicts.claims import NOT_CONFIRMED, Claim, confirmation
 from devrl.verdicts.confirmation import FROZEN_AT, POWER_PROMISED, Confirmation, FrozenChange, Share
 from devrl.verdicts.decision import DECIDED, NO_VERDICT, NOT_TESTABLE

@@ -19,8 +19,6 @@ from devrl import chapters
 from devrl.book import animation, plotting
 from devrl.book.folds import folded_html
 from devrl.book.reporting import (
-    BADGES,
-    badge,
     claim_anchors,
     claim_values,
     claims_html,
@@ -33,6 +31,7 @@ from devrl.book.reporting import (
     values_name,
 )
 from devrl.book.rerun import rerun_line, rerunnable
+from devrl.book.terms import BADGES, badge
 from devrl.chapters import check_chapter, resolve_profile
 from devrl.runs.profiles import Profile, get_profile
 from devrl.runs.progress import duration
@@ -401,9 +400,14 @@ def table(rows: Sequence[dict | SensitivityRow], fold: str | None = None):
                                for row in shown]), fold=fold)
 
 
-def _verdict_cell(value) -> str:
-    """A table's cell as HTML: a verdict as its badge (:func:`devrl.book.reporting.badge`), else as is."""
-    return badge(value, "../book/") if isinstance(value, str) and value in BADGES else value
+def _cell_html(value) -> str:
+    """A table's text cell as HTML.
+
+    A verdict becomes its badge (:func:`devrl.book.terms.badge`), other text has its notation
+    typeset (:func:`devrl.book.reporting.math_html`)."""
+    if not isinstance(value, str):
+        return value
+    return badge(value, "../book/") if value in BADGES else math_html(value)
 
 
 class Table:
@@ -419,9 +423,8 @@ class Table:
         ``formatters``: a column's cells as HTML (e.g. a link), in the book only; ``fold``: the
         summary the table is folded behind (None: shown open)."""
         self.frame, self.precision, self.fold = frame, precision, fold
-        verdicts = {name: _verdict_cell for name in frame.columns
-                    if frame[name].dtype == object and frame[name].isin(list(BADGES)).any()}
-        self.formatters = verdicts | (formatters or {})
+        text = {name: _cell_html for name in frame.columns if frame[name].dtype == object}
+        self.formatters = text | (formatters or {})
 
     def _repr_html_(self) -> str:
         styler = self.frame.style.hide(axis="index").set_uuid(stable_hash(self.frame.to_json()))

@@ -16,6 +16,7 @@ import pandas as pd
 
 from devrl.book.folds import folded_markdown
 from devrl.book.numbers import bracket, quoted, readable
+from devrl.book.terms import badge
 from devrl.chapters import CHAPTERS
 from devrl.verdicts.claims import AXES, Claim
 from devrl.verdicts.decision import FAILS, HOLDS, INCONCLUSIVE, NO_VERDICT, NOT_TESTABLE, VERDICTS
@@ -27,20 +28,6 @@ def _numbers(c: Claim) -> tuple[str, str, str]:
     both = (c.value, c.ci_low, c.ci_high)
     value, low, high = (readable(x, *both) for x in both)
     return value, low, high
-
-
-def glossary_anchor(term: str) -> str:
-    """The id Sphinx gives ``term`` on the glossary page (``book/glossary.md``)."""
-    return "term-" + re.sub(r"[^A-Za-z0-9]+", "-", term).strip("-")
-
-
-def glossary_link(word: str, href_to_book: str) -> str:
-    """``word`` as an HTML link to its glossary entry.
-
-    ``href_to_book``: the path from the page to the book's ``book/`` folder (``""`` from a page in
-    it)."""
-    return (f'<a class="devrl-term" href="{href_to_book}glossary.html#'
-            f'{glossary_anchor(word)}">{word}</a>')
 
 
 #: How the "what reproduces" list says each kind of claim: the verdict, linked to its glossary
@@ -326,19 +313,6 @@ def claims_table(claims: Iterable[Claim]) -> pd.DataFrame:
                      "interval": c.note})
     return pd.DataFrame(rows, columns=["figure", "thesis claim", "statistic", "value",
                                        "95% CI", "n", "verdict", "robustness", "interval"])
-
-
-#: Each verdict's badge class (``_static/devrl.css``: colour beside the word, never instead).
-BADGES = {HOLDS: "holds", FAILS: "fails", INCONCLUSIVE: "inconclusive",
-          NO_VERDICT: "none", NOT_TESTABLE: "untestable"}
-
-
-def badge(verdict: str, href_to_book: str = "") -> str:
-    """A verdict as every table shows it: its word in a labelled badge, linked to its glossary entry.
-
-    ``href_to_book``: as :func:`glossary_link`'s."""
-    return (f'<a class="devrl-term" href="{href_to_book}glossary.html#{glossary_anchor(verdict)}">'
-            f'<span class="verdict verdict-{BADGES[verdict]}">{verdict}</span></a>')
 
 
 def robustness_label(c: Claim) -> str:

@@ -24,13 +24,13 @@ import pandas as pd
 from docutils.nodes import make_id
 
 from devrl.book.reporting import (
-    badge,
     claim_anchors,
     interval_text,
     one_minute,
     robustness_label,
     robustness_text,
 )
+from devrl.book.terms import badge
 from devrl.chapters import CHAPTERS
 from devrl.runs.files import atomic_write
 from devrl.runs.progress import duration
