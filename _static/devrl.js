@@ -127,7 +127,8 @@
     document.querySelectorAll("article img.devrl-figure").forEach(legible);
     document.querySelectorAll("article img.devrl-animation").forEach(controls);
     document.querySelectorAll("article table").forEach((table) => {
-      if (!table.tHead || !table.tBodies.length || table.tBodies[0].rows.length < 2) return;
+      if (!table.tHead || !table.tHead.rows.length || !table.tBodies.length
+          || table.tBodies[0].rows.length < 2) return;
       const headings = Array.from(table.tHead.rows[table.tHead.rows.length - 1].cells);
       headings.forEach((heading, column) => {
         heading.classList.add("devrl-sortable");

@@ -477,7 +477,7 @@ def test_every_claims_verdict_value_and_interval_lie_inside_the_column(served_bo
                 const column = document.querySelector('.bd-article').getBoundingClientRect();
                 const hidden = [];
                 for (const table of document.querySelectorAll('.bd-article table')) {
-                  if (!table.tHead || !table.tBodies.length) continue;
+                  if (!table.tHead || !table.tHead.rows.length || !table.tBodies.length) continue;
                   const heads = Array.from(table.tHead.rows[table.tHead.rows.length - 1].cells)
                     .map(th => th.textContent.trim());
                   for (const name of arguments[0]) {
