@@ -122,8 +122,55 @@
     buttons.prepend(link);
   };
 
+  // The first use of each glossary term in a page's prose links to its entry. The terms
+  // are read from the glossary page itself; a single letter is left alone (it would catch
+  // words), and so are the verdict words, which their badges already link.
+  const SKIPPED = "a, code, pre, script, style, summary, h1, h2, h3, h4, mjx-container, "
+    + ".cell_input, .verdict, thead, .headerlink";
+  const linkTerms = async () => {
+    const root = document.documentElement.dataset.content_root || "";
+    const glossary = `${root}book/glossary.html`;
+    if (location.pathname.endsWith("/book/glossary.html")) return;
+    let page;
+    try {
+      page = new DOMParser().parseFromString(await (await fetch(glossary)).text(), "text/html");
+    } catch (error) {
+      return;  // a page opened from a file: no glossary to read, no links
+    }
+    const badges = new Set(Array.from(document.querySelectorAll("span.verdict"))
+      .map((s) => s.textContent.trim()));
+    const terms = Array.from(page.querySelectorAll("dt[id]"))
+      .map((dt) => [dt.textContent.replace(/¶|#/g, "").trim(), dt.id])
+      .filter(([term]) => term.length > 1 && !badges.has(term))
+      .sort((a, b) => b[0].length - a[0].length);
+    const article = document.querySelector(".bd-article");
+    if (!article) return;
+    const escape = (text) => text.replace(/[.*+?^${}()|[\]\\]/g, "\\$&");
+    for (const [term, id] of terms) {
+      const pattern = new RegExp(`(^|[^\\w-])(${escape(term)})(?![\\w-])`);
+      const walker = document.createTreeWalker(article, NodeFilter.SHOW_TEXT, {
+        acceptNode: (node) => (node.parentElement.closest(SKIPPED)
+          ? NodeFilter.FILTER_REJECT : NodeFilter.FILTER_ACCEPT),
+      });
+      for (let node = walker.nextNode(); node; node = walker.nextNode()) {
+        const match = pattern.exec(node.textContent);
+        if (!match) continue;
+        const start = match.index + match[1].length;
+        const word = node.splitText(start);
+        word.splitText(term.length);
+        const link = document.createElement("a");
+        link.className = "devrl-term devrl-first-use";
+        link.href = `${glossary}#${id}`;
+        word.replaceWith(link);
+        link.appendChild(word);
+        break;
+      }
+    }
+  };
+
   document.addEventListener("DOMContentLoaded", () => {
     pdfLink();
+    linkTerms();
     document.querySelectorAll("article img.devrl-figure").forEach(legible);
     document.querySelectorAll("article img.devrl-animation").forEach(controls);
     document.querySelectorAll("article table").forEach((table) => {

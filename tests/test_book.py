@@ -561,6 +561,26 @@ def test_a_figure_wider_than_a_phone_says_it_scrolls(served_book, browser):
         browser.set_window_size(1400, 900)
 
 
+def test_each_pages_first_use_of_a_glossary_term_links_to_its_entry(served_book, browser):
+    """The page script links the first use of every glossary term (read from the glossary)
+    in a page's prose, once, to the entry that defines it."""
+    _load(browser, f"{served_book}/book/glossary.html")
+    defined = set(browser.execute_script(
+        "return Array.from(document.querySelectorAll('dt[id]')).map(d => d.id);"))
+    for chapter in available_chapters():
+        _load(browser, f"{served_book}/notebooks/{Path(CHAPTERS[chapter].notebook).stem}.html")
+        WebDriverWait(browser, 30).until(lambda d: d.execute_script(
+            "return document.querySelectorAll('a.devrl-first-use').length > 3"))
+        links = browser.execute_script(
+            "return Array.from(document.querySelectorAll('a.devrl-first-use'))"
+            ".map(a => [a.textContent, a.getAttribute('href').split('#')[1]]);")
+        words = [word for word, _ in links]
+        assert len(words) == len(set(words)), (chapter, words)
+        assert {anchor for _, anchor in links} <= defined, (chapter, links)
+        if chapter == 4:
+            assert {"Bob", "CLIC-RND", "E6", "Eh"} <= set(words), words
+
+
 def test_dark_mode_draws_no_figure_on_a_light_rectangle(served_book, browser):
     """In dark mode every figure and animation (drawn on white) is shown inverted, its
     hues kept, so that no bright rectangle sits on the dark page."""

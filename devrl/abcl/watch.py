@@ -111,6 +111,9 @@ def frames(curves: dict[str, np.ndarray]) -> list[np.ndarray]:
             label = f"ε = {epsilon:g}   step {k}"
             if k == len(shown) - 1:
                 label += "   reached" if success else "   not reached"
-            draw.text((8, 7), label, fill=(0, 0, 0), font=font)  # inside the arena's border
+            # inside the arena, on a light box: the border is dark and a label on it is lost
+            box = draw.textbbox((18, 16), label, font=font)
+            draw.rectangle((box[0] - 3, box[1] - 2, box[2] + 3, box[3] + 2), fill=(235, 235, 235))
+            draw.text((18, 16), label, fill=(0, 0, 0), font=font)
             out += [np.asarray(image)] * (1 if k < len(shown) - 1 else 6)
     return out
