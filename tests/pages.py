@@ -36,7 +36,7 @@ def _robustness(cell, label: str) -> str:
     """The robustness a row shows: its whole text where the row folds it
     (``.devrl-robustness``), else its column's label."""
     whole = cell.find(class_="devrl-robustness") if cell is not None else None
-    return _text(whole) if whole is not None else label
+    return _text(whole) if whole is not None else label.replace("—", "")
 
 
 def table_rows(html: str, where: str) -> list[Shown]:
@@ -81,7 +81,7 @@ def scorecard_rows(markdown: str) -> list[Shown]:
         more = _text(claim.find(class_="devrl-more"))
         robustness = _text(BeautifulSoup(row["robustness"], "html.parser"))
         whole = next((part for part in more.split(" · ") if part.startswith("fragile:")), "")
-        shown.append(Shown("scorecard", anchor, verdict, whole or robustness,
+        shown.append(Shown("scorecard", anchor, verdict, whole or robustness.replace("—", ""),
                            row["value [95% CI]"], (holm, bh)))
     return shown
 

@@ -318,9 +318,10 @@ def claims_table(claims: Iterable[Claim]) -> pd.DataFrame:
 def robustness_label(c: Claim) -> str:
     """A claim's robustness in a word, then the axes that move it ("fragile (setting, analysis)").
 
-    The whole of it is :func:`robustness_text`."""
+    The whole of it is :func:`robustness_text`; "—" for a claim without a decided verdict to
+    be robust or not (no verdict, not testable)."""
     moving = [name for name, axis in c.axes.items() if axis.moves] if c.robustness else []
-    return f"{c.robustness} ({', '.join(moving)})" if moving else c.robustness
+    return f"{c.robustness} ({', '.join(moving)})" if moving else c.robustness or "—"
 
 
 #: The columns of a claims table: what a reader looks for first, the rest folded under the claim.
