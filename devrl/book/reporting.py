@@ -279,19 +279,19 @@ def multiplicity(claims: list[Claim], others: list[Claim]) -> str:
     scorecard adjusts them."""
     family = list(claims) + list(others)
     tested = sum(c.p_value is not None for c in family)
-    counts: list[int] = []
+    changes: dict[str, int] = {}
     details = []
     for method, name in ADJUSTMENTS.items():
         verdicts = adjusted_verdicts(family, method)[:len(claims)]
         changed = [f"{quoted(c)} ({c.verdict} → {v})" for c, v in zip(claims, verdicts)
                    if v not in (None, c.verdict)]
-        counts.append(len(changed))
+        changes[method] = len(changed)
         details.append(f"- {name}: " + (f"{len(changed)} change: {'; '.join(changed)}."
                                          if changed else "no verdict of this page changes."))
-    holm, bh = counts
     lines = [f"Each verdict on this page is judged at 95% on its own. Adjusted for testing the "
-             f"book's {tested} claims with a p-value at once, {holm} of this page's verdicts "
-             f"change under Holm's adjustment and {bh} under Benjamini–Hochberg's (the "
+             f"book's {tested} claims with a p-value at once, {changes['Holm']} of this page's "
+             f"verdicts change under Holm's adjustment and {changes['BH']} under "
+             "Benjamini–Hochberg's (the "
              "scorecard gives the whole book's).", "",
              folded_markdown("Which, under each adjustment", "\n".join([
                  "From the p-value of each verdict (the confidence at which its interval stops "
@@ -559,7 +559,8 @@ def findings_text(claims: list[Claim]) -> str:
         groups = findings_by_verdict(claims, finding)
         if not groups:
             continue
-        verdicts = [verdict if len(finding_claims(claims, finding)) == 1 else
+        single = sum(len(mine) for _, mine in groups) == 1
+        verdicts = [verdict if single else
                     f"{verdict} at {_join([variant(c, finding) for c in mine])}"
                     for verdict, mine in groups]
         said.append(f"“{finding}”: {', '.join(verdicts)}")
@@ -575,7 +576,8 @@ def one_minute(claims: list[Claim]) -> str:
     from devrl.book.confirmation_text import confirmation_sentence
 
     seeds = confirmation_sentence(claims)
-    findings = f" {findings_text(claims)}" if findings_text(claims) else ""
+    findings = findings_text(claims)
+    findings = f" {findings}" if findings else ""
     if any(c.seeds for c in claims):
         return f"{seeds} {headline(claims)}{findings}"
     return f"{headline(claims)}{findings} {seeds}"

@@ -155,8 +155,9 @@ def _table(claims: list[Claim], page: Path, other: list[Claim],
                     for name, v in (("Holm", holm), ("BH", bh))) + "</span>"]
         if c.robustness == "fragile":
             more.append(robustness_text(c))
-        if _to_decide(c, cost_per_run):
-            more.append(f"to decide: {_to_decide(c, cost_per_run)}")
+        to_decide = _to_decide(c, cost_per_run)
+        if to_decide:
+            more.append(f"to decide: {to_decide}")
         if other:
             then = verdicts.get(_key(c), "—")
             more.append(f"at {other[0].profile}: "
@@ -302,12 +303,13 @@ def scorecard_table(claims: list[Claim]) -> pd.DataFrame:
     95% interval, n, p, the verdicts after Holm's and Benjamini–Hochberg's adjustments, the
     robustness and the runs that would decide it (empty where none would)."""
     adjusted = {method: adjusted_verdicts(claims, method) for method in ADJUSTMENTS}
+    needed = [runs_to_decide(c) for c in claims]
     rows = [{"id": c.id, "chapter": c.chapter, "figure": c.figure, "thesis": c.thesis,
              "statistic": c.statistic, "profile": c.profile, "verdict": c.verdict,
              "value": c.value, "ci_low": c.ci_low, "ci_high": c.ci_high, "n": c.n,
              "p": c.p_value, "Holm": adjusted["Holm"][i], "BH": adjusted["BH"][i],
              "robustness": c.robustness,
-             "runs_to_decide": runs_to_decide(c) if np.isfinite(runs_to_decide(c)) else None}
+             "runs_to_decide": needed[i] if np.isfinite(needed[i]) else None}
             for i, c in enumerate(claims)]
     return pd.DataFrame(rows)
 
