@@ -168,8 +168,59 @@
     }
   };
 
+
+  // The right-hand contents lists each section's claims under its heading, so a
+  // reader can go straight to a claim; the claim's own anchor and words are used.
+  const claimsInContents = () => {
+    const nav = document.querySelector("#pst-page-toc-nav");
+    if (!nav) return;
+    const sections = [];
+    nav.querySelectorAll("li.toc-h2 > a.nav-link").forEach((entry) => {
+      const section = document.getElementById(decodeURIComponent(entry.hash.slice(1)));
+      if (!section) return;
+      const anchors = section.querySelectorAll("a[id^='claim-']");
+      if (!anchors.length) return;
+      let list = entry.parentElement.querySelector(":scope > ul");
+      if (!list) {
+        list = document.createElement("ul");
+        list.className = "nav section-nav flex-column";
+        entry.parentElement.appendChild(list);
+      }
+      anchors.forEach((anchor) => {
+        const words = [];
+        for (let node = anchor.nextSibling; node && node.nodeName !== "DETAILS";
+          node = node.nextSibling) words.push(node.textContent);
+        const item = document.createElement("li");
+        item.className = "toc-h3 nav-item toc-entry devrl-toc-claim";
+        const link = document.createElement("a");
+        link.className = "reference internal nav-link";
+        link.href = `#${anchor.id}`;
+        link.textContent = `${anchor.textContent} ${words.join("").trim()} `;
+        const row = anchor.closest("tr");
+        const verdict = row && row.querySelector(".verdict");
+        if (verdict) link.appendChild(verdict.cloneNode(true)).classList.add("devrl-toc-verdict");
+        item.appendChild(link);
+        list.appendChild(item);
+      });
+      entry.parentElement.classList.add("devrl-toc-has-claims");
+      sections.push([section, entry.parentElement]);
+    });
+    // Only the claims of the section being read are listed open, as the theme
+    // opens a heading's subsections, so the contents stays short.
+    const open = () => {
+      let current = null;
+      sections.forEach(([section, item]) => {
+        if (section.getBoundingClientRect().top <= 120) current = item;
+      });
+      sections.forEach(([, item]) => item.classList.toggle("devrl-toc-open", item === current));
+    };
+    window.addEventListener("scroll", open, { passive: true });
+    open();
+  };
+
   document.addEventListener("DOMContentLoaded", () => {
     pdfLink();
+    claimsInContents();
     linkTerms();
     document.querySelectorAll("article img.devrl-figure").forEach(legible);
     document.querySelectorAll("article img.devrl-animation").forEach(controls);

@@ -511,6 +511,74 @@ def test_every_chapter_page_is_at_most_17000_px_tall_at_a_desktops_width(served_
         assert height <= TALLEST_PAGE_PX, (page, height)
 
 
+#: An A4 page's text width in CSS pixels, at the 1 cm margins a browser prints with.
+A4_TEXT_PX = 718
+
+
+def test_a_printed_page_shows_every_table_whole_and_no_control(served_book, browser):
+    """Printed (the print stylesheet, at an A4 page's width), every table of every page fits
+    the text column (no column cut off), what the screen folds is printed open, and no
+    control (filter box, play button, code toggles, sidebars) is printed."""
+    browser.set_window_size(1400, 900)
+    try:
+        for page in _pages():
+            _load(browser, f"{served_book}/{page}")
+            browser.execute_cdp_cmd("Emulation.setEmulatedMedia", {"media": "print"})
+            browser.execute_cdp_cmd("Emulation.setDeviceMetricsOverride", {
+                "width": A4_TEXT_PX, "height": 1000, "deviceScaleFactor": 1, "mobile": False})
+            printed = browser.execute_script("""
+                const column = document.querySelector('.bd-article').getBoundingClientRect();
+                const cut = Array.from(document.querySelectorAll('.bd-article table'))
+                  .filter(t => t.getBoundingClientRect().right > column.right + 1
+                               || t.scrollWidth > t.clientWidth + 1)
+                  .map(t => t.textContent.trim().slice(0, 60));
+                const shown = (e) => e.getClientRects().length > 0
+                  && getComputedStyle(e).visibility !== 'hidden';
+                const controls = Array.from(document.querySelectorAll(
+                  '.devrl-filter, .devrl-play, .toggle-button, .bd-sidebar-primary, '
+                  + '.bd-sidebar-secondary, .bd-header, .devrl-pdf-link')).filter(shown)
+                  .map(e => e.className);
+                const folded = Array.from(document.querySelectorAll(
+                  'details.devrl-fold > :not(summary, style, script)')).filter(e => !shown(e)).length;
+                return [cut, controls, folded];""")
+            assert printed == [[], [], 0], (page, printed)
+    finally:
+        browser.execute_cdp_cmd("Emulation.setEmulatedMedia", {"media": ""})
+        browser.execute_cdp_cmd("Emulation.clearDeviceMetricsOverride", {})
+        browser.set_window_size(1400, 900)
+
+
+def test_the_right_hand_contents_lists_every_claim_under_its_section(served_book, browser):
+    """Each chapter page's contents lists every claim, under the heading of the section
+    that judges it, linked to the claim's anchor and showing its verdict's badge; a
+    section's claims are open while that section is read."""
+    browser.set_window_size(1400, 900)
+    for chapter in available_chapters():
+        _load(browser, f"{served_book}/notebooks/{Path(CHAPTERS[chapter].notebook).stem}.html")
+        listed = browser.execute_script("""
+            const out = [];
+            document.querySelectorAll('#pst-page-toc-nav li.devrl-toc-claim > a').forEach(a => {
+              const section = a.closest('li.toc-h2').querySelector(':scope > a').hash.slice(1);
+              const anchor = document.getElementById(a.hash.slice(1));
+              out.push([a.hash.slice(1),
+                        anchor !== null && document.getElementById(section).contains(anchor),
+                        a.querySelector('.verdict') !== null]);
+            });
+            return out;""")
+        anchors = browser.execute_script(
+            "return Array.from(document.querySelectorAll('.bd-article a[id^=\"claim-\"]'))"
+            ".map(a => a.id);")
+        assert anchors and [a for a, _, _ in listed] == anchors, chapter
+        assert all(inside and badge for _, inside, badge in listed), (chapter, listed)
+        opened = browser.execute_script(
+            "const a = document.getElementById(arguments[0]);"
+            "window.scrollTo(0, a.getBoundingClientRect().top + window.scrollY - 50);"
+            "window.dispatchEvent(new Event('scroll'));"
+            "return document.querySelector('#pst-page-toc-nav a[href=\"#' + arguments[0] + '\"]')"
+            ".getBoundingClientRect().height;", anchors[-1])
+        assert opened > 0, chapter
+
+
 #: What a page must never show a reader: a label inside a label, a count of one-item
 #: lists, a subscript or a dollar left as TeX.
 UNREAD = re.compile(r"analysis: analysis:|all [12] analyses|\w_k\(|\$")
