@@ -7,7 +7,7 @@ export TQDM_DISABLE ?= 1
 # checkout names that one's font files, and once they are gone the figures' fonts fall back.
 export MPLCONFIGDIR ?= $(abspath $(VENV))/matplotlib
 
-.PHONY: book pdf archive test unit lint typecheck hooks browser cluster benchmarks clean
+.PHONY: book pdf archive test unit lint typecheck mutation hooks browser cluster benchmarks clean
 
 $(VENV)/.installed: requirements.txt pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -75,6 +75,11 @@ unit: $(VENV)/.installed
 # fixtures (a chapter at smoke, the built book, a Ray cluster) are made once, in one worker.
 test: $(VENV)/.installed $(VENV)/.cluster browser lint typecheck
 	$(PY) -m pytest -n auto --dist loadfile
+
+# Does every fingerprint catch the mutants of scripts/mutation_test.py? Its table, with the
+# machine and commit it ran on, is committed in benchmarks/mutation.md (≈ 10 min, one core).
+mutation: $(VENV)/.installed
+	$(PY) scripts/mutation_test.py --out benchmarks/mutation.md
 
 clean:
 	rm -rf _build

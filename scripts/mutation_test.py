@@ -3,15 +3,17 @@ constant or an expression of an experiment's code that no configuration holds
 (so it would change committed results without changing their keys); applied one
 at a time to a copy of ``devrl/``, it must move that experiment's fingerprint.
 
-    .venv/bin/python scripts/mutation_test.py [--experiment gaze] [--book-check]
+    .venv/bin/python scripts/mutation_test.py [--experiment gaze] [--book-check] [--out FILE]
 
-For every mutant the script computes, in a fresh process on the mutated copy,
-the experiment's fingerprint (:mod:`devrl.runs.fingerprint`, both blocks) and
-compares it with the unmutated code's computed the same way on the same machine
-(bit for bit: what the fingerprint test compares on the recording platform). A
-mutant is *caught early* when its ``early`` block moves beyond the tolerance the
-test allows on any platform, *caught* when only its ``full`` block moves
-(caught on the recording platform, CI), and *survives* otherwise. With
+(``make mutation`` runs it on every experiment and writes ``benchmarks/mutation.md``,
+committed with the machine it ran on.) For every mutant the script computes, in a
+fresh process on the mutated copy, the experiment's fingerprint
+(:mod:`devrl.runs.fingerprint`, every block) and compares it with the unmutated
+code's computed the same way on the same machine. A mutant is *caught on every
+platform* when its ``early`` block moves beyond the tolerance the test allows
+against another platform's record, or its ``probes`` block moves at all; *caught
+where recorded* when only its ``full`` block moves (bit for bit: caught on every
+platform with a record in ``fingerprint.json``); and *survives* otherwise. With
 ``--book-check`` it also trains a longer run of the book's configurations
 (:data:`BOOK_CHECK`) and says whether the mutant moves it: a mutant that moves no
 longer run is equivalent at the book's sizes and does not belong in the list.
@@ -49,6 +51,8 @@ MUTANTS = [
            "novelty's normalisation by the 14 features"),
     Mutant("gaze", "gaze/planning.py", "step = 10.0 / (self.n_pair[trials, pair] + 10.0)",
            "step = 12.0 / (self.n_pair[trials, pair] + 12.0)", "UCT's learning-rate schedule"),
+    Mutant("gaze", "gaze/planning.py", "SUCCESSORS = 16", "SUCCESSORS = 15",
+           "the planner's cap on a state-action's successors"),
     Mutant("gaze", "gaze/model.py", "self.reward = self.reward_forest.table @ np.array(REWARDS)",
            "self.reward = 0.9 * self.reward_forest.table @ np.array(REWARDS)",
            "the predicted reward r_pred of eq. 2.8"),
@@ -68,6 +72,12 @@ MUTANTS = [
            "Bob's choice of axis when both move him closer"),
     Mutant("clic", "clic/bob.py", "TEACHING_THRESHOLD = 0.9", "TEACHING_THRESHOLD = 0.8",
            "the competence above which teaching Bob moves on"),
+    Mutant("clic", "clic/curriculum.py", "CODE_DEAD_ZONE = 0.05", "CODE_DEAD_ZONE = 0.04",
+           "the dead zone of the code's learning progress"),
+    Mutant("clic", "clic/curriculum.py", "CODE_LAG = 9", "CODE_LAG = 8",
+           "the lag, in snapshots, of the code's learning progress"),
+    Mutant("clic", "clic/training.py", "CODE_SNAPSHOTS = 10", "CODE_SNAPSHOTS = 9",
+           "the competence snapshots the code's learning progress keeps"),
     Mutant("clic", "learning/nets.py", "bound = math.sqrt(3.0 / weight.shape[1])",
            "bound = math.sqrt(3.5 / weight.shape[1])", "the Q-network's initial weight scale"),
     Mutant("clic", "learning/nets.py", "betas=(0.9, 0.999), eps: float = 1e-7",
@@ -129,9 +139,11 @@ def _moved(base: dict, mutant: dict, prefix: str, rtol=0.0, atol=0.0) -> bool:
                for k in keys)
 
 
-def run(experiments, book: bool) -> int:
+def run(experiments, book: bool, say=print) -> int:
     from devrl.runs.fingerprint import ATOL, RTOL
 
+    say("| experiment | mutant | change | verdict |")
+    say("|---|---|---|---|")
     survived = 0
     with tempfile.TemporaryDirectory() as scratch:
         tree = Path(scratch)
@@ -152,18 +164,19 @@ def run(experiments, book: bool) -> int:
                     numbers = _compute(tree, experiment, book)
                 finally:
                     source.write_text(original)
-                if _moved(base, numbers, "early/", RTOL, ATOL):
-                    verdict = "caught early"
+                if _moved(base, numbers, "early/", RTOL, ATOL) or _moved(base, numbers, "probes/"):
+                    verdict = "caught on every platform"
                 elif _moved(base, numbers, "full/") or _moved(base, numbers, "early/"):
-                    verdict = "caught (full block: on the recording platform)"
+                    verdict = "caught where recorded (full block)"
                 else:
                     verdict = "SURVIVES"
                 caught += verdict != "SURVIVES"
                 survived += verdict == "SURVIVES"
                 moves = ("; moves the longer book runs" if _moved(base, numbers, "book/") else
                          "; EQUIVALENT on the longer book runs") if book else ""
-                print(f"{experiment}: {mutant.what} ({mutant.path}): {verdict}{moves}", flush=True)
-            print(f"{experiment}: mutation score {caught}/{len(mutants)}", flush=True)
+                say(f"| {experiment} | {mutant.what} | `{mutant.path}`: `{mutant.old}` → "
+                    f"`{mutant.new}` | {verdict}{moves} |")
+            say(f"| {experiment} | **mutation score** | | **{caught}/{len(mutants)}** |")
     return 1 if survived else 0
 
 
@@ -172,8 +185,28 @@ def main(argv=None) -> int:
     parser.add_argument("--experiment", action="append", choices=sorted(BOOK_CHECK))
     parser.add_argument("--book-check", action="store_true",
                         help="also train longer book runs to tell equivalent mutants")
+    parser.add_argument("--out", type=Path, help="also write the table, with the machine and "
+                        "commit it ran on, to this Markdown file")
     args = parser.parse_args(argv)
-    return run(args.experiment or list(BOOK_CHECK), args.book_check)
+    lines: list[str] = []
+
+    def say(line: str) -> None:
+        print(line, flush=True)
+        lines.append(line)
+
+    failed = run(args.experiment or list(BOOK_CHECK), args.book_check, say)
+    if args.out:
+        from devrl.runs.fingerprint import describe_platform
+        from devrl.runs.provenance import git_state
+
+        git = git_state()
+        args.out.write_text(
+            "# Mutation test of the fingerprints\n\n"
+            f"`make mutation` (`scripts/mutation_test.py`) on {describe_platform()}, at commit "
+            f"`{git['commit']}`{' (with uncommitted changes)' if git['dirty'] else ''}: each mutant "
+            "applied alone to a copy of `devrl/`, its fingerprint compared with the unmutated "
+            "code's computed on the same machine.\n\n" + "\n".join(lines) + "\n")
+    return failed
 
 
 if __name__ == "__main__":

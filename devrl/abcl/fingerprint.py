@@ -2,7 +2,8 @@
 
 The three strategies, and ACTIVE-ε with the code's exploration noise and the
 averaged actor gradient, two seeds each, trained for 600 steps in one batch; and
-ACTIVE-ε with the other values of the batch-wide test options in a second batch.
+ACTIVE-ε with the other values of the batch-wide test options in a second batch
+and with its networks in bfloat16 in a third.
 
 Its accuracies are coarser than the book's (ε ∈ {0.05, …, 0.2}, evaluation at
 0.15) so that successes and competences are already non-zero within 600 steps,
@@ -29,6 +30,10 @@ CONFIGS: list[tuple[str, dict]] = ([(strategy, {}) for strategy in STRATEGIES]
                                    + [("active", dict(noise="ou", actor_grad="mean"))])
 #: The batch-wide options the book's runs leave at their defaults, in a second batch.
 OTHER_OPTIONS = dict(test_arms="shared", last_step_success=True, fixed_test_targets=True)
+#: The networks in bfloat16, which committed sensitivity runs use, in a third batch (in
+#: the full block only: its rounding differs between CPUs with and without bfloat16
+#: instructions from the first update).
+BF16 = dict(precision="bf16")
 
 
 def _trained(steps: int, log_every: int, configs=CONFIGS, options=None,
@@ -43,4 +48,5 @@ def _trained(steps: int, log_every: int, configs=CONFIGS, options=None,
 def compute() -> dict[str, dict[str, np.ndarray]]:
     full = _trained(STEPS, LOG_EVERY)
     full.update(_trained(STEPS, LOG_EVERY, [("active", {})], OTHER_OPTIONS, "options/"))
+    full.update(_trained(STEPS, LOG_EVERY, [("active", {})], BF16, "bf16/"))
     return {"early": _trained(EARLY_STEPS, EARLY_STEPS), "full": full}

@@ -9,7 +9,11 @@ steps in one batch: three demonstration phases with their imitation, the warm-up
 So short a run never brings a competence near the teaching threshold (0.9,
 §4.5.2) that the paper runs cross once an object is mastered, so both blocks
 also hold a teacher probe: the object a teaching Bob chooses for each row of a
-fixed grid of competences (exact on any platform: comparisons only).
+fixed grid of competences (exact on any platform: comparisons only). Nor does it
+take the original code's learning progress (``lp = "code"``) past its first
+snapshots, or through its dead zone (a falling competence): the ``probes`` block
+holds that progress on a fixed grid of snapshot histories, of the length the
+trainer keeps (element-wise arithmetic only: the same bits on any platform).
 """
 
 from __future__ import annotations
@@ -18,8 +22,9 @@ import numpy as np
 import torch
 
 from devrl.clic.bob import choose_objects
+from devrl.clic.curriculum import code_progress
 from devrl.clic.experiments import ClicSizes, make_config
-from devrl.clic.training import ClicBatch
+from devrl.clic.training import CODE_SNAPSHOTS, ClicBatch
 from devrl.runs.fingerprint import batch_numbers
 from devrl.runs.profiles import PROFILES
 
@@ -55,7 +60,20 @@ def teacher_probe() -> np.ndarray:
     return chosen.numpy()
 
 
+def code_progress_probe() -> np.ndarray:
+    """The code's progress (:func:`~devrl.clic.curriculum.code_progress`) of 101 snapshot histories.
+
+    Each run and object of a history holds :data:`~devrl.clic.training.CODE_SNAPSHOTS`
+    competences, every hundredth in [0, 1] in a different order, so that its
+    changes over every lag are rising and falling, inside and outside the dead zone."""
+    slots = np.arange(CODE_SNAPSHOTS)
+    history = ((np.arange(101)[:, None, None] * 7 + np.arange(6)[None, :, None] * 13
+                + slots[None, None, :] ** 2 * 29) % 101) / 100
+    return code_progress(torch.tensor(history, dtype=torch.float32)).numpy()
+
+
 def compute() -> dict[str, dict[str, np.ndarray]]:
     probe = {"teacher/choice": teacher_probe()}
     return {"early": {**_trained(EARLY_STEPS, EARLY_STEPS), **probe},
-            "full": {**_trained(STEPS, LOG_EVERY), **probe}}
+            "full": {**_trained(STEPS, LOG_EVERY), **probe},
+            "probes": {"lp/code_progress": code_progress_probe()}}

@@ -8,7 +8,9 @@ The trials are chosen from the committed paper runs so that the code paths of
 the events come early: trials 24 and 3 of ``ANY/R100/mu1/nu10`` place a block
 correctly at steps 51 and 55 (the reward), and trial 15 of
 ``SWITCH/R100/mu1/nu5`` places one at step 34, where the fingerprint switches
-MATCHING to OPPOSITE (the task on the step of the switch).
+MATCHING to OPPOSITE (the task on the step of the switch). The first of them is
+run again with the tutor who keeps his target (``tutor_retarget = False``, which
+Figure 2.7's sensitivity runs use), in a batch of its own.
 """
 
 from __future__ import annotations
@@ -24,26 +26,36 @@ EARLY_STEPS = 10
 RUNS = [("ANY/R100/mu1/nu10", "vi", (24, 3), 60, 1), ("ANY/R0/mu0/nu1", "vi", (0, 1), 60, 1),
         ("SWITCH/R100/mu1/nu5", "vi", (15, 1), 34, 16),
         ("ANY/R100/mu0/nu5", "uct", (0, 1), 30, 1), ("ANY/R100/mu1/nu0", "uct", (0, 1), 30, 1)]
+#: Settings other than the book's defaults, each a batch of its own: (label, settings, run).
+VARIANTS = [("tutor-keeps-target", {"tutor_retarget": False}, RUNS[0])]
 
 
-def _config(name, planner, steps, switch_steps):
+def _config(name, planner, steps, switch_steps, **settings):
     sizes = GazeSizes(runs=2, steps=steps, switch_steps=switch_steps, planner_runs=2)
     return make_config(name, PROFILES["smoke"].with_sizes("gaze", sizes, name="fingerprint"),
-                       planner=planner)
+                       planner=planner, **settings)
+
+
+def _curves(specs, prefix, blocks) -> None:
+    """Train ``specs`` in one batch and file each trial's curves under ``prefix`` in both blocks."""
+    early, full = blocks
+    for (config, trial), curves in zip(specs, train(specs, None)):
+        for name, values in curves.items():
+            key = f"{prefix}{config['name']}/{config['planner']}/trial{trial}/{name}"
+            full[key], early[key] = values, values[:EARLY_STEPS]
 
 
 def compute() -> dict[str, dict[str, np.ndarray]]:
     configs = [_config(name, planner, steps, switch_steps)
                for name, planner, _, steps, switch_steps in RUNS]
     trials = {(c["name"], c["planner"]): run[2] for c, run in zip(configs, RUNS)}
-    full, early = {}, {}
+    blocks: tuple[dict, dict] = ({}, {})
     groups: dict[str, list[dict]] = {}
     for config in configs:  # one batch per schedule, as the store batches them
         groups.setdefault(schedule_key(EXPERIMENT.schedule, config), []).append(config)
     for group in groups.values():
-        specs = [(c, t) for c in group for t in trials[c["name"], c["planner"]]]
-        for (config, trial), curves in zip(specs, train(specs, None)):
-            for name, values in curves.items():
-                key = f"{config['name']}/{config['planner']}/trial{trial}/{name}"
-                full[key], early[key] = values, values[:EARLY_STEPS]
-    return {"early": early, "full": full}
+        _curves([(c, t) for c in group for t in trials[c["name"], c["planner"]]], "", blocks)
+    for label, settings, (name, planner, runs, steps, switch_steps) in VARIANTS:
+        config = _config(name, planner, steps, switch_steps, **settings)
+        _curves([(config, t) for t in runs], f"{label}/", blocks)
+    return {"early": blocks[0], "full": blocks[1]}

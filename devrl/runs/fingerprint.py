@@ -9,24 +9,30 @@ fingerprint: ``devrl/<experiment>/fingerprint.py`` computes a short canonical
 run of the experiment (a few configurations covering every code path of the
 book's runs, two seeds, a few hundred steps, one thread), reduced to its
 full-precision curves and checksums of its parameters and optimiser states,
-in two blocks: ``early`` (the first updates) and ``full`` (the whole short
-run). The committed ``devrl/<experiment>/fingerprint.json`` holds the numbers
-the current version gives, with the platform that recorded them.
+in up to three blocks: ``early`` (the first updates), ``full`` (the whole short
+run) and ``probes`` (code paths that so short a run cannot reach, evaluated on
+fixed inputs with comparisons and element-wise arithmetic only, so that their
+bits are the same on every platform).
 
-The test (``tests/test_fingerprints.py``) recomputes them:
+Rounding depends on the platform (CPU instruction set, library versions), so
+the committed ``devrl/<experiment>/fingerprint.json`` holds one *record* per
+platform the fingerprint was recorded on, each naming its platform and the
+commit it was recorded from. The test (``tests/test_fingerprints.py``)
+recomputes the blocks and compares each quantity
 
-- on the recording platform (same CPU features, libraries and versions: the
-  developers' machines and CI), both blocks must be identical, bit for bit;
-- on another platform, rounding differs for no fault of the code and grows
-  over hundreds of steps, so only the ``early`` block is compared, within
-  :data:`RTOL`/:data:`ATOL` (rounding stays far inside them after a few
-  updates; a real change moves them by orders of magnitude more), and the
-  ``full`` block's test is skipped with the reason.
+- with this platform's record, bit for bit, where it holds the quantity;
+- otherwise with another platform's record: ``early`` within :data:`RTOL`/
+  :data:`ATOL` (rounding stays far inside them after a few updates; a real
+  change moves them by orders of magnitude more), ``probes`` bit for bit, and
+  ``full`` not at all (rounding grows over hundreds of steps): the test says
+  that this platform has no record and how to make one.
 
 When the numbers move on purpose, bump ``NUMERICS`` (every stored result of
 that experiment becomes stale) and re-record: ``python -m devrl fingerprint
---record EXPERIMENT``, which refuses to overwrite moved numbers under an
-unchanged version.
+--record EXPERIMENT``, which then keeps only this platform's record. Under an
+unchanged version it refuses to overwrite a moved number, and adds this
+platform's record (or quantities new to it) only from a clean commit whose
+numbers agree with every other record as the test compares them.
 """
 
 from __future__ import annotations
@@ -41,11 +47,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from devrl.chapters import experiments
-from devrl.runs.provenance import REPO_ROOT, package_versions, torch_cpu_capability
+from devrl.runs.provenance import REPO_ROOT, cpu_model, package_versions, torch_cpu_capability
 
 EXPERIMENTS = experiments()
-BLOCKS = ("early", "full")
-#: Tolerances of the ``early`` block on a platform other than the recording one.
+BLOCKS = ("early", "full", "probes")
+#: How a block's quantity is compared with another platform's record where this
+#: platform's holds none: within tolerance, bit for bit, or not at all.
+ELSEWHERE = {"early": "tolerance", "probes": "exact", "full": None}
+#: Tolerances of the ``early`` block against another platform's record.
 RTOL, ATOL = 1e-4, 1e-6
 
 
@@ -120,16 +129,51 @@ def compute(experiment: str) -> dict[str, dict[str, np.ndarray]]:
     with one_thread():
         blocks = module.compute()
     return {block: {name: np.asarray(value, dtype=np.float64)
-                    for name, value in sorted(blocks[block].items())} for block in BLOCKS}
+                    for name, value in sorted(blocks[block].items())}
+            for block in BLOCKS if block in blocks}
 
 
-def load(experiment: str) -> dict:
-    """The committed fingerprint: numerics version, platform and blocks."""
+@dataclass
+class Record:
+    """One platform's numbers of an experiment's fingerprint, and the commit they came from."""
+
+    platform: dict
+    git: dict | None  # {"commit", "dirty"}; None for a record older than this field
+    blocks: dict[str, dict[str, np.ndarray]]
+    cpu: str | None = None  # the CPU's model name, for a reader: the platform tag decides
+
+    def describe(self) -> str:
+        """The platform in a few words: the CPU, its kernels' instruction set, its top features."""
+        features = [f for f in self.platform.get("cpu_features", []) if f.startswith("AVX512")]
+        top = ", ".join(f for f in features if f in ("AVX512FP16", "AVX512BF16", "AVX512VNNI")) or "none"
+        return (f"{self.cpu or 'CPU not named'} ({self.platform.get('machine')}, "
+                f"{self.platform.get('torch_cpu_capability')} kernels, {len(features)} AVX-512 "
+                f"features, of them {top})")
+
+
+@dataclass
+class Saved:
+    """A committed fingerprint: its numerics version and its records, one per platform."""
+
+    numerics: int
+    records: list[Record]
+
+    def own(self, platform: dict) -> Record | None:
+        return next((r for r in self.records if r.platform == platform), None)
+
+
+def _arrays(quantities: dict) -> dict[str, np.ndarray]:
+    return {name: np.array(q["values"], dtype=np.float64).reshape(q["shape"])
+            for name, q in quantities.items()}
+
+
+def load(experiment: str) -> Saved:
+    """The committed fingerprint of ``experiment``."""
     saved = json.loads(path(experiment).read_text())
-    saved["blocks"] = {block: {name: np.array(q["values"], dtype=np.float64).reshape(q["shape"])
-                               for name, q in quantities.items()}
-                       for block, quantities in saved["blocks"].items()}
-    return saved
+    return Saved(saved["numerics"],
+                 [Record(r["platform"], r["git"],
+                         {block: _arrays(quantities) for block, quantities in r["blocks"].items()},
+                         r.get("cpu")) for r in saved["records"]])
 
 
 def differences(recorded: dict, computed: dict, exact: bool) -> list[str]:
@@ -154,6 +198,16 @@ def differences(recorded: dict, computed: dict, exact: bool) -> list[str]:
     return lines
 
 
+def _elsewhere(saved: Saved, own: Record | None, block: str) -> dict[str, np.ndarray]:
+    """Each quantity of ``block`` as the first other platform's record holds it."""
+    reference: dict[str, np.ndarray] = {}
+    for record in saved.records:
+        if record is not own:
+            for name, value in record.blocks.get(block, {}).items():
+                reference.setdefault(name, value)
+    return reference
+
+
 @dataclass
 class Check:
     """The committed fingerprint of one experiment against the code's."""
@@ -161,12 +215,24 @@ class Check:
     experiment: str
     recorded_numerics: int
     numerics: int
-    same_platform: bool
-    moved: dict[str, list[str]]  # block -> differences (blocks compared only)
+    own: bool  # this platform has a record
+    moved: dict[str, list[str]]  # block -> differences
+    compared: dict[str, int]  # block -> quantities compared
+    unrecorded: dict[str, list[str]]  # block -> quantities no record could judge here
+    platforms: list[str]  # the recorded platforms, described
 
     @property
     def ok(self) -> bool:
         return self.recorded_numerics == self.numerics and not any(self.moved.values())
+
+    def unrecorded_message(self, block: str) -> str:
+        """What was left unjudged of ``block`` on this platform, and how to judge it."""
+        names = self.unrecorded[block]
+        return (f"{len(names)} quantities of the {self.experiment} fingerprint's {block} block "
+                f"have no record for this platform ({describe_platform()}), so they were not "
+                f"compared; recorded platforms: {'; '.join(self.platforms)}. Record this "
+                f"platform's from a clean commit with `python -m devrl fingerprint --record "
+                f"{self.experiment}`.")
 
     def message(self) -> str:
         module = f"devrl/{self.experiment}/experiments.py"
@@ -177,8 +243,9 @@ class Check:
                     f"re-record it with `{record}`.")
         lines = [f"{block}: {line}" for block, moved in self.moved.items() for line in moved]
         shown = "\n  ".join(lines[:12]) + (f"\n  … and {len(lines) - 12} more" if len(lines) > 12 else "")
-        how = ("exactly (same platform)" if self.same_platform
-               else f"within rtol={RTOL}, atol={ATOL} (another platform)")
+        how = ("bit for bit against this platform's record" if self.own
+               else f"against another platform's record (early within rtol={RTOL}, atol={ATOL}, "
+                    "probes bit for bit)")
         return (f"The {self.experiment} fingerprint moved: the code no longer computes the numbers "
                 f"of numerics version {self.numerics} (compared {how}):\n  {shown}\n"
                 f"If this change is meant to move {self.experiment}'s numbers, bump NUMERICS in "
@@ -187,42 +254,89 @@ class Check:
                 "Otherwise it is a regression: find what changed the numbers.")
 
 
+def describe_platform() -> str:
+    """This platform, as :meth:`Record.describe` says it."""
+    return Record(platform_tag(), None, {}, cpu_model()).describe()
+
+
 def check(experiment: str, computed: dict | None = None) -> Check:
-    """Compare the committed fingerprint with the code's (``computed``, or computed now)."""
+    """Compare the code's fingerprint (``computed``, or computed now) with the committed one.
+
+    Each quantity is compared with this platform's record where it holds it, else with
+    another platform's as :data:`ELSEWHERE` says, else left unrecorded."""
     saved = load(experiment)
     computed = compute(experiment) if computed is None else computed
-    same = saved["platform"] == platform_tag()
-    blocks = BLOCKS if same else ("early",)
-    moved = {block: differences(saved["blocks"][block], computed[block], exact=same)
-             for block in blocks}
-    return Check(experiment, saved["numerics"], experiments_module(experiment).NUMERICS, same, moved)
+    own = saved.own(platform_tag())
+    moved, compared, unrecorded = {}, {}, {}
+    for block in BLOCKS:
+        quantities = computed.get(block, {})
+        mine = own.blocks.get(block, {}) if own else {}
+        reference = _elsewhere(saved, own, block) if ELSEWHERE[block] else {}
+        if not (quantities or mine):
+            continue
+        # a quantity of this platform's record that the code no longer computes moved too
+        lines = differences(mine, {k: v for k, v in quantities.items() if k in mine}, exact=True)
+        rest = {k: v for k, v in quantities.items() if k not in mine}
+        judged = {k: v for k, v in rest.items() if k in reference}
+        lines += differences({k: reference[k] for k in judged}, judged,
+                             exact=ELSEWHERE[block] == "exact")
+        moved[block], compared[block] = lines, len(mine) + len(judged)
+        unrecorded[block] = sorted(set(rest) - set(judged))
+    return Check(experiment, saved.numerics, experiments_module(experiment).NUMERICS, own is not None,
+                 moved, compared, unrecorded, [r.describe() for r in saved.records])
 
 
-class FingerprintMoved(RuntimeError):
+class RecordRefused(RuntimeError):
+    """The fingerprint was not recorded: recording would vouch for numbers it cannot."""
+
+
+class FingerprintMoved(RecordRefused):
     """Re-recording would overwrite moved numbers under an unchanged numerics version."""
 
 
-def record(experiment: str) -> str:
-    """Compute and write the experiment's fingerprint; return what was done.
+def _json(records: list[Record], experiment: str, numerics: int) -> str:
+    blocks = [{"platform": r.platform, "cpu": r.cpu, "git": r.git,
+               "blocks": {block: {name: {"shape": list(v.shape), "values": v.ravel().tolist()}
+                                  for name, v in quantities.items()}
+                          for block, quantities in r.blocks.items()}} for r in records]
+    text = json.dumps({"experiment": experiment, "numerics": numerics, "records": blocks},
+                      indent=1, allow_nan=True)
+    # one line per list of numbers, so that a diff shows which quantity moved
+    return re.sub(r"\[\s*([^\[\]{}]*?)\s*\]",
+                  lambda m: "[" + ", ".join(x.strip() for x in m.group(1).split(",")) + "]", text)
 
-    Refuses (:class:`FingerprintMoved`) when the committed one has the same
-    numerics version and platform but other numbers: bump ``NUMERICS`` first."""
+
+def record(experiment: str) -> str:
+    """Compute the experiment's fingerprint and write this platform's record; say what was done.
+
+    Under a new numerics version this platform's record replaces every other. Under an
+    unchanged one it refuses (:class:`FingerprintMoved`) when a number moved (as
+    :func:`check` compares them), and (:class:`RecordRefused`) to add a record or
+    quantities from a commit that is not clean: they would vouch for code that no
+    commit holds."""
+    from devrl.runs.provenance import git_state
+
     numerics = experiments_module(experiment).NUMERICS
     computed = compute(experiment)
-    if path(experiment).exists():
-        result = check(experiment, computed)
-        if result.ok:
-            return f"{experiment}: unchanged (numerics version {numerics})"
-        if result.recorded_numerics == numerics and result.same_platform:
+    here, git = platform_tag(), git_state()
+    mine = Record(here, git, computed, cpu_model())
+    records = [mine]
+    if path(experiment).exists() and load(experiment).numerics == numerics:
+        saved, result = load(experiment), check(experiment, computed)
+        if not result.ok:
             raise FingerprintMoved(result.message())
-    blocks = {block: {name: {"shape": list(v.shape), "values": v.ravel().tolist()}
-                      for name, v in quantities.items()} for block, quantities in computed.items()}
-    text = json.dumps({"experiment": experiment, "numerics": numerics, "platform": platform_tag(),
-                       "blocks": blocks}, indent=1, allow_nan=True)
-    # one line per list of numbers, so that a diff shows which quantity moved
-    text = re.sub(r"\[\s*([^\[\]{}]*?)\s*\]",
-                  lambda m: "[" + ", ".join(x.strip() for x in m.group(1).split(",")) + "]", text)
-    path(experiment).write_text(text + "\n")
+        own = saved.own(here)
+        if own is not None and not any(result.unrecorded.values()):
+            return f"{experiment}: unchanged (numerics version {numerics}, this platform's record)"
+        if git["dirty"] is not False:
+            raise RecordRefused(
+                f"{experiment}: not recorded: this platform's numbers of an unchanged numerics "
+                f"version are recorded from a clean commit only (here {git}); commit, then record")
+        records = [mine if r is own else r for r in saved.records] + ([mine] if own is None else [])
+        path(experiment).write_text(_json(records, experiment, numerics) + "\n")
+        return (f"{experiment}: {'added quantities to' if own else 'added'} this platform's record "
+                f"(numerics version {numerics}, {describe_platform()})")
+    path(experiment).write_text(_json(records, experiment, numerics) + "\n")
     return f"{experiment}: recorded for numerics version {numerics}"
 
 
@@ -243,13 +357,18 @@ def main(experiments: list[str], recording: bool) -> int:
         if recording:
             try:
                 print(record(experiment))
-            except FingerprintMoved as error:
+            except RecordRefused as error:
                 print(f"not recorded: {error}", file=sys.stderr)
                 failed += 1
             continue
         result = check(experiment)
-        compared = "both blocks" if result.same_platform else "the early block (another platform)"
-        print(f"{experiment}: {'agrees' if result.ok else 'MOVED'} ({compared})")
+        compared = ", ".join(f"{block} {n}" for block, n in result.compared.items())
+        where = "this platform's record" if result.own else "no record for this platform"
+        print(f"{experiment}: {'agrees' if result.ok else 'MOVED'} ({where}; quantities compared: "
+              f"{compared})")
+        for block, names in result.unrecorded.items():
+            if names:
+                print(f"  {result.unrecorded_message(block)}")
         if not result.ok:
             print(result.message(), file=sys.stderr)
             failed += 1
