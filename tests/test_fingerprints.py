@@ -74,6 +74,8 @@ def toy(tmp_path, monkeypatch):
     monkeypatch.setattr(fingerprint, "experiments_module", lambda experiment: Module())
     monkeypatch.setattr(fingerprint, "platform_tag", lambda: state["platform"])
     monkeypatch.setattr(provenance, "git_state", lambda: {"commit": "c0ffee", "dirty": state["dirty"]})
+    monkeypatch.setattr(provenance, "uncommitted_code",
+                        lambda: ["devrl/toy/fingerprint.json"] + ["devrl/toy/x.py"] * state["dirty"])
     monkeypatch.setattr(fingerprint, "compute", lambda experiment: {
         "early": {"a": np.array([state["value"]])}, "full": {"b": np.array([2 * state["value"]])},
         "probes": {"p": np.array([state["probe"]])}})

@@ -314,11 +314,14 @@ def record(experiment: str) -> str:
     :func:`check` compares them), and (:class:`RecordRefused`) to add a record or
     quantities from a commit that is not clean: they would vouch for code that no
     commit holds."""
-    from devrl.runs.provenance import git_state
+    from devrl.runs.provenance import git_state, uncommitted_code
 
     numerics = experiments_module(experiment).NUMERICS
     computed = compute(experiment)
-    here, git = platform_tag(), git_state()
+    # the fingerprints themselves are not the code they vouch for: recording one
+    # experiment's leaves the next one's commit clean
+    code = [f for f in uncommitted_code() if not f.endswith("/fingerprint.json")]
+    here, git = platform_tag(), {"commit": git_state()["commit"], "dirty": bool(code)}
     mine = Record(here, git, computed, cpu_model())
     records = [mine]
     if path(experiment).exists() and load(experiment).numerics == numerics:
@@ -328,7 +331,7 @@ def record(experiment: str) -> str:
         own = saved.own(here)
         if own is not None and not any(result.unrecorded.values()):
             return f"{experiment}: unchanged (numerics version {numerics}, this platform's record)"
-        if git["dirty"] is not False:
+        if git["dirty"] or git["commit"] is None:
             raise RecordRefused(
                 f"{experiment}: not recorded: this platform's numbers of an unchanged numerics "
                 f"version are recorded from a clean commit only (here {git}); commit, then record")
