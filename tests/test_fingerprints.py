@@ -7,6 +7,7 @@ the experiment's numbers (bump ``NUMERICS`` in its ``experiments.py``, then
 """
 
 import functools
+import sys
 
 import numpy as np
 import pytest
@@ -165,6 +166,7 @@ def _mutation_script():
     spec = importlib.util.spec_from_file_location("mutation_test", fingerprint.REPO_ROOT / "scripts"
                                                   / "mutation_test.py")
     module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # a dataclass looks its module up there
     spec.loader.exec_module(module)
     return module
 
