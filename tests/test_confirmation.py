@@ -145,6 +145,31 @@ def test_the_aa_comparison_decides_about_5_percent_of_same_distribution_pairs():
     assert low < same.k / same.n < high
 
 
+def _event_comparison(rng, n, scale, method):
+    """A claim comparing two samples of times to an event, censored (∞) after 100 steps,
+    or of counts that are mostly 0 (the sign test's ties)."""
+    if method == "sign test":
+        a, b = rng.poisson(scale * 0.5, n).astype(float), rng.poisson(0.5, n).astype(float)
+    else:
+        a, b = rng.exponential(60 * scale, n), rng.exponential(60, n)
+        a[a >= 100], b[b >= 100] = np.inf, np.inf
+    return _claim("a first", 0.0, 1.0, method=method, values=named_samples(a, b))
+
+
+@pytest.mark.parametrize("method", ["Clopper–Pearson of the paired first event", "sign test"])
+def test_the_aa_comparison_of_first_events_and_signs_decides_at_most_5_percent(method):
+    """Censored times to an event and mostly tied counts, book and fresh from one
+    distribution: the paired first-event and sign tests decide at most ≈ 5% of the A/A
+    comparisons (they are exact, so conservative); with the fresh runs' events four
+    times slower (or their counts four times higher), many more."""
+    rng = np.random.default_rng(1)
+    book = [_event_comparison(rng, 30, 1.0, method) for _ in range(300)]
+    same = aa_decisions(book, [_event_comparison(rng, 30, 1.0, method) for _ in range(300)])
+    assert same.n >= 550 and same.k / same.n <= 0.06
+    moved = aa_decisions(book, [_event_comparison(rng, 30, 4.0, method) for _ in range(300)])
+    assert moved.k / moved.n > 0.25
+
+
 def test_a_change_to_the_analysis_after_the_fresh_runs_is_listed_with_both_verdicts():
     """A threshold raised from 0.5 to 0.6 after the fresh runs: the claim is listed
     with its verdict on them under the frozen analysis and today's."""

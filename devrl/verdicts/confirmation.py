@@ -161,10 +161,33 @@ class Confirmation:
                          len(decidable)), len(judged))
 
 
-#: The interval each comparison's A/A test reads (by the claim's method): the
-#: same statistic, between the book's and the fresh runs of one configuration.
-AA_METHODS = {"paired t": "paired_t", "sign-test interval of the median paired difference":
-              "paired_median", "Pitman–Morgan interval": "paired_sd_ratio"}
+def _gate(method: str):
+    """``(old, new) -> (value, low, high)``: the interval of ``method`` (a paired statistic's key)."""
+    def found(old, new):
+        estimate, _ = interval(method, old, new)
+        return tuple(estimate)
+    return found
+
+
+def _ordered(test):
+    """``(old, new) -> (share, low, high)``: a share's interval from :mod:`devrl.verdicts.stats`."""
+    def found(old, new):
+        return test(old, new)[0]
+    return found
+
+
+#: The A/A test of each comparison (by the claim's method): the same statistic between
+#: the book's and the fresh runs of one configuration, ``(interval, value of no
+#: difference)``. A time to an event is censored as the claims read it (a run without
+#: the event holds ∞, or the run's length, which ties with any other such run either way).
+AA_TESTS = {
+    "paired t": (_gate("paired_t"), 0.0),
+    "sign-test interval of the median paired difference": (_gate("paired_median"), 0.0),
+    "Pitman–Morgan interval": (_gate("paired_sd_ratio"), 1.0),
+    "Clopper–Pearson of the paired first event": (
+        _ordered(lambda old, new: stats.paired_first_event(old, new, np.inf)), 0.5),
+    "sign test": (_ordered(stats.paired_sign_interval), 0.5),
+}
 
 
 def aa_decisions(book: list[Claim], fresh: list[Claim]) -> Share:
@@ -172,23 +195,22 @@ def aa_decisions(book: list[Claim], fresh: list[Claim]) -> Share:
 
     For each comparison claim (two samples, a paired statistic), its statistic between the
     book's values of each sample and the fresh runs' values of the same sample, through the
-    same gate (:func:`devrl.verdicts.claims.interval`), against no difference (a ratio of
-    1): how many are decided, of those with an interval. The samples are independent, so
-    any pairing is valid; a sample read by several claims in the same way counts once."""
+    same interval (:data:`AA_TESTS`), against no difference: how many are decided, of
+    those with an interval. The samples are independent, so any pairing is valid; a sample
+    read by several claims in the same way counts once."""
     seen, decided, tested = set(), 0, 0
     for b, f in zip(book, fresh, strict=True):
-        method = AA_METHODS.get(b.method)
-        if method is None or len(b.values) != 2 or len(f.values) != 2:
+        if b.method not in AA_TESTS or len(b.values) != 2 or len(f.values) != 2:
             continue
+        test, null = AA_TESTS[b.method]
         for (_, old), (_, new) in zip(b.values, f.values):
-            key = (method, old.tobytes(), new.tobytes())
+            key = (b.method, old.tobytes(), new.tobytes())
             if key in seen or len(old) != len(new):
                 continue
             seen.add(key)
-            (_, low, high), _ = interval(method, old, new)
-            if not (np.isfinite(low) and np.isfinite(high)):
-                continue
-            null = 1.0 if method == "paired_sd_ratio" else 0.0
+            value, low, high = test(old, new)
+            if not (np.isfinite(value) and np.isfinite(low) and np.isfinite(high)):
+                continue  # no interval, or no pair whose order is known
             tested += 1
             decided += not (low <= null <= high)
     return Share(decided, tested)
