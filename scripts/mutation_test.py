@@ -189,6 +189,9 @@ def main(argv=None) -> int:
                         "commit it ran on, to this Markdown file")
     args = parser.parse_args(argv)
     lines: list[str] = []
+    from devrl.runs.provenance import git_state
+
+    git = git_state()  # the code the mutants are applied to is this commit's
 
     def say(line: str) -> None:
         print(line, flush=True)
@@ -197,9 +200,7 @@ def main(argv=None) -> int:
     failed = run(args.experiment or list(BOOK_CHECK), args.book_check, say)
     if args.out:
         from devrl.runs.fingerprint import describe_platform
-        from devrl.runs.provenance import git_state
 
-        git = git_state()
         args.out.write_text(
             "# Mutation test of the fingerprints\n\n"
             f"`make mutation` (`scripts/mutation_test.py`) on {describe_platform()}, at commit "
