@@ -8,9 +8,10 @@ The trials are chosen from the committed paper runs so that the code paths of
 the events come early: trials 24 and 3 of ``ANY/R100/mu1/nu10`` place a block
 correctly at steps 51 and 55 (the reward), and trial 15 of
 ``SWITCH/R100/mu1/nu5`` places one at step 34, where the fingerprint switches
-MATCHING to OPPOSITE (the task on the step of the switch). The first of them is
-run again with the tutor who keeps his target (``tutor_retarget = False``, which
-Figure 2.7's sensitivity runs use), in a batch of its own.
+MATCHING to OPPOSITE (the task on the step of the switch). The switch's trials are
+run again with the tutor who keeps his target while the agent holds a block
+(``tutor_retarget = False``, which Figure 2.7's sensitivity runs use), in a batch
+of their own: both of them act otherwise from the switch on.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ RUNS = [("ANY/R100/mu1/nu10", "vi", (24, 3), 60, 1), ("ANY/R0/mu0/nu1", "vi", (0
         ("SWITCH/R100/mu1/nu5", "vi", (15, 1), 34, 16),
         ("ANY/R100/mu0/nu5", "uct", (0, 1), 30, 1), ("ANY/R100/mu1/nu0", "uct", (0, 1), 30, 1)]
 #: Settings other than the book's defaults, each a batch of its own: (label, settings, run).
-VARIANTS = [("tutor-keeps-target", {"tutor_retarget": False}, RUNS[0])]
+VARIANTS = [("tutor-keeps-target", {"tutor_retarget": False}, RUNS[2])]
 
 
 def _config(name, planner, steps, switch_steps, **settings):
