@@ -796,14 +796,15 @@ def test_the_scorecards_claims_sort_by_a_column_and_filter_by_text(served_book, 
 
 def test_every_verdict_word_links_to_its_glossary_entry(served_book, browser):
     """The scorecard's badges and the chapters' verdict cells link to the glossary,
-    and the glossary defines every term they link to."""
+    and the glossary defines every term they link to. (The badges the right-hand
+    contents repeats beside each claim link to the claim.)"""
     links = set()
     pages = ["book/scorecard.html"] + [f"notebooks/{Path(CHAPTERS[c].notebook).stem}.html"
                                        for c in available_chapters()]
     for page in pages:
         browser.get(f"{served_book}/{page}")
         unlinked = browser.execute_script(
-            "return Array.from(document.querySelectorAll('span.verdict'))"
+            "return Array.from(document.querySelectorAll('.bd-article span.verdict'))"
             ".filter(s => !s.closest('a.devrl-term')).length")
         assert unlinked == 0, page
         hrefs = browser.execute_script(

@@ -26,6 +26,7 @@ from docutils.nodes import make_id
 from devrl.book.reporting import (
     claim_anchors,
     interval_text,
+    math_html,
     one_minute,
     robustness_label,
     robustness_text,
@@ -154,7 +155,7 @@ def _table(claims: list[Claim], page: Path, other: list[Claim],
                     f"{name} {'—' if v is None else f'<b>{v}</b>' if v != c.verdict else v}"
                     for name, v in (("Holm", holm), ("BH", bh))) + "</span>"]
         if c.robustness == "fragile":
-            more.append(robustness_text(c))
+            more.append(math_html(robustness_text(c)))
         to_decide = _to_decide(c, cost_per_run)
         if to_decide:
             more.append(f"to decide: {to_decide}")
