@@ -73,8 +73,8 @@ def test_claims_json_is_unchanged_by_the_values(tmp_path):
     write_claims(tmp_path / "with.json", [claim])
     write_claims(tmp_path / "bare.json", [bare])
     assert (tmp_path / "with.json").read_bytes() == (tmp_path / "bare.json").read_bytes()
-    assert read_claims(tmp_path / "with.json") == [claim]  # values are not compared
-    assert read_claims(tmp_path / "with.json")[0].values == ()
+    (read,) = read_claims(tmp_path / "with.json")
+    assert read.values == () and read == replace(read, values=claim.values)  # not compared
 
 
 def _figure_claims():

@@ -192,7 +192,8 @@ def test_an_inconclusive_comparison_states_the_bound_it_rules_out():
                       direction="less", threshold=1.0, **common)
     assert less.ruled_out.above is None
     assert less.ruled_out.below == pytest.approx(2 - half, rel=1e-6)
-    assert claim_record(less)["ruled_out"] == {"below": less.ci_low, "above": None}
+    assert claim_record(less)["ruled_out"] == {"below": pytest.approx(less.ci_low, rel=1e-10),
+                                               "above": None}
     share = Claim.test(thesis="most trials succeed", ci=(0.4, 1.0), direction="greater",
                        threshold=0.5, **{**common, "value": 0.8})
     assert share.verdict == INCONCLUSIVE and share.ruled_out is None
@@ -615,3 +616,24 @@ def test_the_committed_claims_name_their_other_analyses_in_words():
     moves = [m for c in json.loads((REPO_ROOT / "claims.json").read_text())
              for axis in c["axes"].values() for m in axis["moves"]]
     assert moves and not [m for m in moves if "under analysis:" in m or "under interval:" in m]
+
+
+def test_values_a_few_ulps_apart_are_written_as_the_same_bytes(tmp_path):
+    """Two machines' reductions of the same runs (here 0.005068006674234102 and …099, as
+    Chapter 3's sign-test interval came out on two CPUs) give one claims file."""
+    from devrl.verdicts.claims import alternative
+    texts = []
+    for value in (0.005068006674234102, 0.005068006674234099):
+        claim = Claim.test(chapter=3, figure="3.5", thesis="large ε sampled most",
+                           statistic="median difference", value=value,
+                           ci=(-0.021092064257655124, value * 12.1), direction="greater",
+                           profile="smoke", n=10)
+        claim = replace(claim, alternatives=(alternative(
+            Analysis.named("interval: sign-test interval of the median"),
+            (value, -0.021092064257655124, value * 12.1), "greater"),))
+        write_claims(tmp_path / "c.json", [claim])
+        texts.append((tmp_path / "c.json").read_bytes())
+    assert texts[0] == texts[1]
+    (record,) = __import__("json").loads(texts[0])
+    assert record["value"] == 0.005068006674 == record["alternatives"][0]["value"]
+    assert read_claims(tmp_path / "c.json")[0].value == 0.005068006674

@@ -13,20 +13,42 @@ from typing import Any
 from devrl.runs.files import atomic_write
 from devrl.verdicts.claims import Alternative, Claim
 
+#: Significant digits a claim's numbers keep in ``claims.json``. numpy's reductions take
+#: the order of the CPU's instruction set, so the same stored runs give values a few ulps
+#: apart on two machines; ten digits make a regeneration on another machine write the same
+#: bytes (a few-ulp difference crosses a rounding boundary about once in 10^6 values),
+#: while keeping six more digits than any page or verdict uses.
+DIGITS = 10
+
+
+def stable_number(value: Any) -> Any:
+    """``value`` with every float rounded to :data:`DIGITS` significant digits.
+
+    In lists, tuples and dicts too; NaN, infinities and everything else unchanged."""
+    if isinstance(value, float):
+        return float(f"{value:.{DIGITS}g}")
+    if isinstance(value, dict):
+        return {k: stable_number(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return type(value)(stable_number(v) for v in value)
+    return value
+
 
 def claim_record(claim: Claim) -> dict:
     """A claim as ``claims.json`` holds it: its id, its fields, its robustness.
 
-    Not its per-run values: the figure's CSV holds them, so that claims.json stays the
+    Its numbers to :data:`DIGITS` significant digits (:func:`stable_number`). Not its
+    per-run values: the figure's CSV holds them, so that claims.json stays the
     size and the bytes it was."""
     record = asdict(replace(claim, values=(), alternatives=()))
     del record["values"]
     record["alternatives"] = [a.record() for a in claim.alternatives]
     bound = claim.ruled_out
-    return {"id": claim.id, **record, "robustness": claim.robustness,
-            "axes": {name: {"status": axis.status, "checked": axis.checked,
-                            "moves": list(axis.moves)} for name, axis in claim.axes.items()},
-            "ruled_out": None if bound is None else asdict(bound)}
+    return stable_number({
+        "id": claim.id, **record, "robustness": claim.robustness,
+        "axes": {name: {"status": axis.status, "checked": axis.checked,
+                        "moves": list(axis.moves)} for name, axis in claim.axes.items()},
+        "ruled_out": None if bound is None else asdict(bound)})
 
 
 def write_claims(path: str | os.PathLike, claims: Iterable[Claim]) -> None:
