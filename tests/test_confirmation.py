@@ -32,7 +32,9 @@ from devrl.verdicts.estimates import named_samples
 
 def _claim(thesis, low, high, value=None, **kwargs):
     value = (low + high) / 2 if value is None else value
-    return Claim.test(chapter=4, figure="4.4", thesis=thesis, statistic="a − b", value=value,
+    chapter = kwargs.pop("chapter", 4)
+    return Claim.test(chapter=chapter, figure=kwargs.pop("figure", f"{chapter}.4"),
+                      thesis=thesis, statistic="a − b", value=value,
                       ci=(low, high), direction=kwargs.pop("direction", "greater"),
                       profile="paper", n=kwargs.pop("n", 10), **kwargs)
 
@@ -189,3 +191,37 @@ def test_a_change_to_the_analysis_after_the_fresh_runs_is_listed_with_both_verdi
     assert ("- 4.4-share-above-the-bar: threshold: 0.5 → 0.6; frozen analysis: holds, "
             "today's: inconclusive.") in section
     assert "decides 1 of 40 (2%, 95% CI [0%, 13%])" in section
+
+
+def test_the_books_answer_starts_from_its_confirmation_over_every_judged_chapter():
+    """Chapter 4: 2 decided, 1 confirmed; Chapter 2: 1 decided, confirmed; Chapter 3 not yet
+    judged. The book: 2 of 3 confirmed, Chapter 3 named as not judged; the answer names the
+    claim not confirmed under its chapter, linked to its row."""
+    from pathlib import Path
+
+    from devrl.book.answer import answer_text
+    from devrl.book.confirmation_text import book_confirmation_sentence
+
+    def chapter(number, *theses):
+        book = [_claim(t, 0.1, 0.5, chapter=number) for t in theses]
+        fresh = [_claim(t, *((-0.2, 0.3) if t == "book only" else (0.2, 0.6)), chapter=number)
+                 for t in theses]
+        return with_seeds(book, fresh, book)
+
+    judged = chapter(4, "both", "book only") + chapter(2, "alike")
+    unjudged = [_claim("later", 0.1, 0.5, chapter=3)]
+    sentence = book_confirmation_sentence(judged + unjudged)
+    assert sentence.startswith("Of the book's 3 decided verdicts, 2 of 3 (67%, 95% CI [9%, 99%]) "
+                               "are confirmed on fresh seeds; the book predicted ")
+    assert sentence.endswith(" (Chapter 3 not yet judged); 1 is not confirmed, named under "
+                             "its chapter.")
+    assert book_confirmation_sentence(unjudged) == ""
+    notebooks = {n: Path(f"ch{n}_page.ipynb") for n in (2, 3, 4)}
+    answer = answer_text(judged + unjudged, notebooks)
+    assert f"**On fresh seeds.** {sentence}" in answer
+    chapter_4 = answer[answer.index("### Chapter 4"):]
+    assert ("**Not confirmed on fresh seeds:** <a href=\"../notebooks/ch4_page.html#claim-4-4-"
+            "book-only\">Figure 4.4, “book only”</a> (holds → inconclusive)." in chapter_4)
+    chapter_2 = answer[answer.index("### Chapter 2"):answer.index("### Chapter 3")]
+    assert "**Not confirmed on fresh seeds:** none." in chapter_2
+    assert "fresh seeds" not in answer[answer.index("### Chapter 3"):answer.index("### Chapter 4")]

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from devrl.book.confirmation_text import book_confirmation_sentence
 from devrl.book.numbers import quoted
 from devrl.book.reporting import (
     claim_anchors,
@@ -24,7 +25,7 @@ from devrl.book.reporting import (
 from devrl.book.terms import badge
 from devrl.chapters import CHAPTERS
 from devrl.runs.files import atomic_write
-from devrl.verdicts.claims import Claim
+from devrl.verdicts.claims import NOT_CONFIRMED, Claim, confirmation
 from devrl.verdicts.decision import FAILS, HOLDS, INCONCLUSIVE, NO_VERDICT, NOT_TESTABLE
 from devrl.verdicts.power import runs_to_decide
 from devrl.verdicts.records import read_claims
@@ -90,11 +91,20 @@ def chapter_answer(claims: list[Claim], page: str) -> list[str]:
     lines += ["", "**Does not reproduce:** " + ("none." if not refuted else "; ".join(
         _link(math_markdown(quoted(c)), page, anchors[id(c)]) for c in refuted) + "."), "",
         _undecided(claims), ""]
+    if any(c.seeds for c in claims):
+        unconfirmed = [c for c in claims if confirmation(c) == NOT_CONFIRMED]
+        lines += ["**Not confirmed on fresh seeds:** " + ("none." if not unconfirmed else "; ".join(
+            f"{_link(math_markdown(quoted(c)), page, anchors[id(c)])} ({c.verdict} → "
+            f"{c.fresh['fresh']})" for c in unconfirmed) + "."), ""]
     return lines
 
 
 def answer_text(claims: list[Claim], notebooks: dict[int, Path]) -> str:
-    """The answer (Markdown): the book's counts, then each chapter's (:func:`chapter_answer`)."""
+    """The answer (Markdown): the book's counts and confirmation, then each chapter's.
+
+    The confirmation on fresh seeds once a chapter is judged
+    (:func:`devrl.book.confirmation_text.book_confirmation_sentence`); each chapter's part is
+    :func:`chapter_answer`."""
     counts = Counter(c.verdict for c in claims)
     undecided = len(claims) - counts[HOLDS] - counts[FAILS]
     chapters = [n for n in CHAPTERS if any(c.chapter == n for c in claims)]
@@ -106,6 +116,8 @@ def answer_text(claims: list[Claim], notebooks: dict[int, Path]) -> str:
              "their values). The main findings of each chapter's conclusion, what does not "
              "reproduce and why the rest stays open, each linked to its claim ("
              "{doc}`every claim on the scorecard <scorecard>`):", ""]
+    seeds = book_confirmation_sentence(claims)
+    lines += [f"**On fresh seeds.** {seeds}", ""] if seeds else []
     for chapter in chapters:
         mine = [c for c in claims if c.chapter == chapter]
         lines += chapter_answer(mine, notebooks[chapter].stem)

@@ -46,6 +46,33 @@ def confirmation_sentence(claims: list[Claim]) -> str:
     return text
 
 
+def book_confirmation_sentence(claims: list[Claim]) -> str:
+    """How many of the book's decided verdicts the fresh seeds confirm, in a sentence.
+
+    Over every chapter whose claims are judged on fresh seeds, those not yet judged named;
+    the claims not confirmed are counted (each chapter's answer names them). Empty before
+    any chapter is judged."""
+    chapters = sorted({c.chapter for c in claims})
+    judged = [n for n in chapters if any(c.seeds for c in claims if c.chapter == n)]
+    if not judged:
+        return ""
+    summary = Confirmation.of([c for c in claims if c.chapter in judged])
+    text = (f"Of the book's {summary.confirmed.n} decided verdicts, "
+            f"{_share(summary.confirmed)} are confirmed on fresh seeds")
+    if summary.predicted is not None:
+        text += (f"; the book predicted {summary.predicted * summary.confirmed.n:.1f} "
+                 f"({summary.predicted:.0%}, at the observed effects: an optimistic reading)")
+    missing = [n for n in chapters if n not in judged]
+    if missing:
+        text += (f" (Chapter{'s' if len(missing) > 1 else ''} "
+                 f"{' and '.join(map(str, missing))} not yet judged)")
+    count = len(summary.not_confirmed)
+    if count:
+        text += (f"; {count} {'is' if count == 1 else 'are'} not confirmed, named under "
+                 f"{'its' if count == 1 else 'their'} chapter")
+    return text + "."
+
+
 def _verdict_and_value(verdict: str, value: float, low: float, high: float) -> str:
     if np.isnan(value):
         return badge(verdict, BOOK)

@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 from docutils.nodes import make_id
 
+from devrl.book.confirmation_text import book_confirmation_sentence
 from devrl.book.reporting import (
     claim_anchors,
     interval_text,
@@ -238,6 +239,8 @@ def scorecard(claims: list[Claim], notebooks: dict[int, Path],
              f"{{download}}`{TABLE.name} <{TABLE.name}>` (a row per claim), "
              "{download}`claims.json <../claims.json>` (every record).", "",
              "## In one minute", ""]
+    book = book_confirmation_sentence(claims)
+    lines += [f"- **The book.** {book}"] if book else []
     lines += [f"- {one_minute([c for c in claims if c.chapter == ch])}" for ch in chapters]
     lines += ["", "The verdicts: {term}`holds`, the claim's whole 95% interval lies on the side "
               "the thesis claims; {term}`does not hold`, on the other side; {term}`inconclusive`, "
