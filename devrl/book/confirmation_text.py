@@ -24,6 +24,16 @@ def _share(s: Share) -> str:
                                                    f"[{low:.0%}, {high:.0%}])")
 
 
+def _confirmed(summary: Confirmation) -> str:
+    """"N decided verdicts, k of N (…) are confirmed on fresh seeds", and the book's prediction."""
+    text = (f"{summary.confirmed.n} decided verdicts, {_share(summary.confirmed)} are "
+            "confirmed on fresh seeds")
+    if summary.predicted is not None:
+        text += (f"; the book predicted {summary.predicted * summary.confirmed.n:.1f} "
+                 f"({summary.predicted:.0%}, at the observed effects: an optimistic reading)")
+    return text
+
+
 def confirmation_sentence(claims: list[Claim]) -> str:
     """How many of the claims' decided verdicts the fresh seeds confirm, in a sentence.
 
@@ -33,12 +43,7 @@ def confirmation_sentence(claims: list[Claim]) -> str:
     if not summary.judged:
         return ("Not yet judged on fresh seeds: the fresh runs of these claims are not all "
                 "in the store (`python -m devrl confirm`).")
-    text = f"Of {summary.confirmed.n} decided verdicts, {_share(summary.confirmed)} are " \
-           "confirmed on fresh seeds"
-    if summary.predicted is not None:
-        text += (f"; the book predicted {summary.predicted * summary.confirmed.n:.1f} "
-                 f"({summary.predicted:.0%}, at the observed effects: an optimistic reading)")
-    text += "."
+    text = f"Of {_confirmed(summary)}."
     if summary.not_confirmed:
         text += " Not confirmed: " + "; ".join(
             f"{quoted(c)} ({c.verdict} → {c.fresh['fresh']} on the fresh runs)"
@@ -57,11 +62,7 @@ def book_confirmation_sentence(claims: list[Claim]) -> str:
     if not judged:
         return ""
     summary = Confirmation.of([c for c in claims if c.chapter in judged])
-    text = (f"Of the book's {summary.confirmed.n} decided verdicts, "
-            f"{_share(summary.confirmed)} are confirmed on fresh seeds")
-    if summary.predicted is not None:
-        text += (f"; the book predicted {summary.predicted * summary.confirmed.n:.1f} "
-                 f"({summary.predicted:.0%}, at the observed effects: an optimistic reading)")
+    text = f"Of the book's {_confirmed(summary)}"
     missing = [n for n in chapters if n not in judged]
     if missing:
         text += (f" (Chapter{'s' if len(missing) > 1 else ''} "
